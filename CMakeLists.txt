@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(pkm_cell VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PKM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PKM_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
+
+# Every dependency through find_package (all Debian 12 packages; scripts/setup installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(CycloneDDS REQUIRED)
+if(PKM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+endif()
+if(PKM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Warnings on for our own targets only (generated code is compiled with its own settings).
+add_library(pkm_warnings INTERFACE)
+target_compile_options(pkm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+  # GCC 12 reports false array-bounds / maybe-uninitialized positives inside Eigen's SSE code for
+  # bounded-dynamic matrices (storage inline, size checked at run time).
+  -Wno-array-bounds -Wno-maybe-uninitialized)
+
+include(GNUInstallDirs)
+
+add_subdirectory(common)
+add_subdirectory(idl)
+add_subdirectory(robots)
+add_subdirectory(trajectory)
+add_subdirectory(apps/pkmctl)
+if(PKM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,277 @@
+// Sample builders and field-by-field comparison for the generated pkm::msg types.
+//
+// make_*(seed) sets EVERY field to a value derived from the seed, distinct for distinct seeds
+// and never the default-constructed value. compare(a, b, diff) checks every field of a type
+// and records the names that differ. Tests use both directions:
+//   * compare(in, roundtripped) must report no difference,
+//   * compare(make(1), make(2)) must report every field as different -- which proves that each
+//     field comparison can fail (and that a field left out of (de)serialization would be seen).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
+
+namespace pkm_test {
+
+struct Diff {
+  int checked = 0;
+  std::vector<std::string> differing;
+
+  template <class T>
+  void check(const char* field, const T& a, const T& b) {
+    ++checked;
+    if (!(a == b)) differing.emplace_back(field);
+  }
+  std::string names() const {
+    std::string s;
+    for (const auto& n : differing) s += n + " ";
+    return s;
+  }
+};
+
+// Values: integers carry the seed in every byte so truncation or byte swaps show up; doubles
+// are exactly representable so == is exact.
+inline std::uint64_t u64(int seed, int field) {
+  return 0x0101010101010101ULL * static_cast<std::uint64_t>(seed) +
+         static_cast<std::uint64_t>(field);
+}
+inline std::int64_t i64(int seed, int field) {
+  return -static_cast<std::int64_t>(u64(seed, field) >> 1);
+}
+inline double dbl(int seed, int field, int i = 0) {
+  return 100.0 * seed + field + 0.125 * i;
+}
+
+template <std::size_t N>
+inline std::array<double, N> arr(int seed, int field) {
+  std::array<double, N> a{};
+  for (std::size_t i = 0; i < N; ++i)
+    a[i] = dbl(seed, field, static_cast<int>(i)) * (i % 2 ? -1.0 : 1.0);
+  return a;
+}
+
+// A string of exactly `len` characters that depends on the seed (len = the bound tests the
+// largest legal value).
+inline std::string str(int seed, const char* tag, std::size_t len) {
+  std::string s = std::string(tag) + "-" + std::to_string(seed) + "-";
+  while (s.size() < len) s += static_cast<char>('a' + (s.size() * 7 + seed) % 26);
+  return s.substr(0, len);
+}
+
+// Pick a non-default enumerator that differs between seed 1 and seed 2.
+template <class E>
+inline E pick(int seed, int last) {
+  return static_cast<E>(last - (seed % 2));
+}
+
+using namespace pkm::msg;
+
+inline JointState make_joint_state(int s) {
+  JointState m;
+  m.seq(u64(s, 1));
+  m.stamp_ns(i64(s, 2));
+  m.sim_time_s(dbl(s, 3));
+  m.robot_id(u64(s, 4));
+  m.actuator_count(static_cast<uint16_t>(s + 4));
+  m.pose_count(static_cast<uint16_t>(s + 2));
+  m.flags(STATE_FLAG_TORQUE_ON | (s % 2 ? STATE_FLAG_SIMULATED : STATE_FLAG_COMMAND_HELD));
+  m.q(arr<MAX_ACTUATORS>(s, 8));
+  m.qdot(arr<MAX_ACTUATORS>(s, 9));
+  m.x(arr<MAX_POSE>(s, 10));
+  return m;
+}
+inline void compare(const JointState& a, const JointState& b, Diff& d) {
+  d.check("seq", a.seq(), b.seq());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("sim_time_s", a.sim_time_s(), b.sim_time_s());
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("actuator_count", a.actuator_count(), b.actuator_count());
+  d.check("pose_count", a.pose_count(), b.pose_count());
+  d.check("flags", a.flags(), b.flags());
+  d.check("q", a.q(), b.q());
+  d.check("qdot", a.qdot(), b.qdot());
+  d.check("x", a.x(), b.x());
+}
+constexpr int kJointStateFields = 10;
+
+inline Setpoint make_setpoint(int s) {
+  Setpoint m;
+  m.index(u64(s, 1));
+  m.time_s(dbl(s, 2));
+  m.robot_id(u64(s, 3));
+  m.actuator_count(static_cast<uint16_t>(s + 3));
+  m.pose_count(static_cast<uint16_t>(s + 1));
+  m.flags(s % 2 ? SETPOINT_FLAG_LAST : 0x80000000u);
+  m.qd(arr<MAX_ACTUATORS>(s, 7));
+  m.qd_dot(arr<MAX_ACTUATORS>(s, 8));
+  m.qd_ddot(arr<MAX_ACTUATORS>(s, 9));
+  m.xd(arr<MAX_POSE>(s, 10));
+  m.xd_dot(arr<MAX_POSE>(s, 11));
+  m.xd_ddot(arr<MAX_POSE>(s, 12));
+  return m;
+}
+inline void compare(const Setpoint& a, const Setpoint& b, Diff& d) {
+  d.check("index", a.index(), b.index());
+  d.check("time_s", a.time_s(), b.time_s());
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("actuator_count", a.actuator_count(), b.actuator_count());
+  d.check("pose_count", a.pose_count(), b.pose_count());
+  d.check("flags", a.flags(), b.flags());
+  d.check("qd", a.qd(), b.qd());
+  d.check("qd_dot", a.qd_dot(), b.qd_dot());
+  d.check("qd_ddot", a.qd_ddot(), b.qd_ddot());
+  d.check("xd", a.xd(), b.xd());
+  d.check("xd_dot", a.xd_dot(), b.xd_dot());
+  d.check("xd_ddot", a.xd_ddot(), b.xd_ddot());
+}
+constexpr int kSetpointFields = 12;
+
+inline Effort make_effort(int s) {
+  Effort m;
+  m.controller_id(str(s, "ctrl", 32));  // at the bound
+  m.seq(u64(s, 2));
+  m.state_stamp_ns(i64(s, 3));
+  m.stamp_ns(i64(s, 4));
+  m.compute_ns(i64(s, 5));
+  m.actuator_count(static_cast<uint16_t>(s + 4));
+  m.estimate_count(static_cast<uint16_t>(s + 14));
+  m.ready(s % 2 == 1);
+  m.tau(arr<MAX_ACTUATORS>(s, 9));
+  m.estimates(arr<MAX_ESTIMATES>(s, 10));
+  return m;
+}
+inline void compare(const Effort& a, const Effort& b, Diff& d) {
+  d.check("controller_id", a.controller_id(), b.controller_id());
+  d.check("seq", a.seq(), b.seq());
+  d.check("state_stamp_ns", a.state_stamp_ns(), b.state_stamp_ns());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("compute_ns", a.compute_ns(), b.compute_ns());
+  d.check("actuator_count", a.actuator_count(), b.actuator_count());
+  d.check("estimate_count", a.estimate_count(), b.estimate_count());
+  d.check("ready", a.ready(), b.ready());
+  d.check("tau", a.tau(), b.tau());
+  d.check("estimates", a.estimates(), b.estimates());
+}
+constexpr int kEffortFields = 10;
+
+inline Command make_command(int s) {
+  Command m;
+  m.seq(u64(s, 1));
+  m.state_stamp_ns(i64(s, 2));
+  m.supervisor_stamp_ns(i64(s, 3));
+  m.robot_id(u64(s, 4));
+  m.mode(pick<CommandMode>(s, MODE_TORQUE_OFF));
+  m.actuator_count(static_cast<uint16_t>(s + 4));
+  m.reserved(static_cast<uint16_t>(0xA5A0 + s));  // must be zero in use; any value round-trips
+  m.tau(arr<MAX_ACTUATORS>(s, 8));
+  return m;
+}
+inline void compare(const Command& a, const Command& b, Diff& d) {
+  d.check("seq", a.seq(), b.seq());
+  d.check("state_stamp_ns", a.state_stamp_ns(), b.state_stamp_ns());
+  d.check("supervisor_stamp_ns", a.supervisor_stamp_ns(), b.supervisor_stamp_ns());
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("mode", a.mode(), b.mode());
+  d.check("actuator_count", a.actuator_count(), b.actuator_count());
+  d.check("reserved", a.reserved(), b.reserved());
+  d.check("tau", a.tau(), b.tau());
+}
+constexpr int kCommandFields = 8;
+
+inline NodeStatus make_node_status(int s) {
+  NodeStatus m;
+  m.node(str(s, "node", 64));
+  m.state(pick<NodeState>(s, NODE_FAULT));
+  m.schema_version(MSG_SCHEMA_VERSION + static_cast<uint32_t>(s));
+  m.stamp_ns(i64(s, 4));
+  m.cycle(u64(s, 5));
+  m.last_seq(u64(s, 6));
+  m.deadline_misses(u64(s, 7));
+  m.events(u64(s, 8));
+  m.detail(str(s, "detail", 256));
+  return m;
+}
+inline void compare(const NodeStatus& a, const NodeStatus& b, Diff& d) {
+  d.check("node", a.node(), b.node());
+  d.check("state", a.state(), b.state());
+  d.check("schema_version", a.schema_version(), b.schema_version());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("cycle", a.cycle(), b.cycle());
+  d.check("last_seq", a.last_seq(), b.last_seq());
+  d.check("deadline_misses", a.deadline_misses(), b.deadline_misses());
+  d.check("events", a.events(), b.events());
+  d.check("detail", a.detail(), b.detail());
+}
+constexpr int kNodeStatusFields = 9;
+
+inline Event make_event(int s) {
+  Event m;
+  m.node(str(s, "supervisor", 64));
+  m.stamp_ns(i64(s, 2));
+  m.cycle(u64(s, 3));
+  m.seq(u64(s, 4));
+  m.reason(pick<EventReason>(s, REASON_INTERNAL_ERROR));
+  m.stop(pick<StopCategory>(s, STOP_CAT2));
+  m.actuator(static_cast<int16_t>(-s));
+  m.value(dbl(s, 8));
+  m.limit(-dbl(s, 9));
+  m.text(str(s, "text", 128));
+  return m;
+}
+inline void compare(const Event& a, const Event& b, Diff& d) {
+  d.check("node", a.node(), b.node());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("cycle", a.cycle(), b.cycle());
+  d.check("seq", a.seq(), b.seq());
+  d.check("reason", a.reason(), b.reason());
+  d.check("stop", a.stop(), b.stop());
+  d.check("actuator", a.actuator(), b.actuator());
+  d.check("value", a.value(), b.value());
+  d.check("limit", a.limit(), b.limit());
+  d.check("text", a.text(), b.text());
+}
+constexpr int kEventFields = 10;
+
+inline Request make_request(int s) {
+  Request m;
+  m.request_id(u64(s, 1));
+  m.client(str(s, "pkmctl", 64));
+  m.target(str(s, "ctrl", 64));
+  m.verb(pick<RequestVerb>(s, VERB_SET_PARAMETER));
+  m.argument(str(s, "kp=", 256));
+  return m;
+}
+inline void compare(const Request& a, const Request& b, Diff& d) {
+  d.check("request_id", a.request_id(), b.request_id());
+  d.check("client", a.client(), b.client());
+  d.check("target", a.target(), b.target());
+  d.check("verb", a.verb(), b.verb());
+  d.check("argument", a.argument(), b.argument());
+}
+constexpr int kRequestFields = 5;
+
+inline Reply make_reply(int s) {
+  Reply m;
+  m.request_id(u64(s, 1));
+  m.client(str(s, "pkmctl", 64));
+  m.node(str(s, "supervisor", 64));
+  m.stamp_ns(i64(s, 4));
+  m.ok(s % 2 == 1);
+  m.message(str(s, "done", 256));
+  return m;
+}
+inline void compare(const Reply& a, const Reply& b, Diff& d) {
+  d.check("request_id", a.request_id(), b.request_id());
+  d.check("client", a.client(), b.client());
+  d.check("node", a.node(), b.node());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("ok", a.ok(), b.ok());
+  d.check("message", a.message(), b.message());
+}
+constexpr int kReplyFields = 6;
+
+}  // namespace pkm_test

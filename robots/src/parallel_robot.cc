@@ -1,0 +1,530 @@
+#include "pkm/robots/parallel_robot.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+namespace pkm::robots {
+namespace {
+
+constexpr double kSingularTransmission = 1e-9;  // |u·a'|/(|u||a'|) below this: serial singularity
+constexpr double kNewtonResidual = 1e-12;       // rad or m
+constexpr double kNewtonStep = 1e-13;           // m or rad: converged on a least-squares fit
+constexpr int kNewtonIterations = 50;
+
+bool all_finite(const auto& v) noexcept { return v.allFinite(); }
+
+std::string describe(const auto& v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "(";
+  for (int i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
+  s << ")";
+  return s.str();
+}
+
+bool is_translation(Axis a) { return a != Axis::kAlpha; }
+int axis_component(Axis a) { return static_cast<int>(a); }  // x→0, y→1, z→2
+
+}  // namespace
+
+std::string_view to_string(GeometryStatus status) noexcept {
+  switch (status) {
+    case GeometryStatus::kOk: return "ok";
+    case GeometryStatus::kWrongSize: return "wrong vector size";
+    case GeometryStatus::kNotFinite: return "non-finite value";
+    case GeometryStatus::kUnreachable: return "unreachable";
+    case GeometryStatus::kSingular: return "singular";
+    case GeometryStatus::kNoConvergence: return "forward geometry did not converge";
+  }
+  return "unknown";
+}
+
+ParallelRobot::ParallelRobot(RobotDescription description) : description_(std::move(description)) {
+  const auto& d = description_;
+  auto fail = [&](const std::string& what) { throw RobotError(d.name + ": " + what); };
+  n_ = static_cast<int>(d.chains.size());
+  m_ = static_cast<int>(d.axes.size());
+  if (n_ < 1 || n_ > kMaxActuators) fail("needs 1.." + std::to_string(kMaxActuators) + " chains, has " + std::to_string(n_));
+  if (m_ < 1 || m_ > kMaxDof || m_ > n_) fail("needs 1..min(n, 4) pose axes, has " + std::to_string(m_));
+  for (int j = 0; j < m_; ++j) {
+    int& slot = axis_index_[static_cast<int>(d.axes[j])];
+    if (slot >= 0) fail("pose axis listed twice");
+    slot = j;
+  }
+  if ((d.platform != PlatformKind::kTranslating) != (axis_index(Axis::kAlpha) >= 0))
+    fail("platform kind and presence of the α axis disagree");
+  if (d.home.size() != m_) fail("home pose has " + std::to_string(d.home.size()) + " entries, expected " + std::to_string(m_));
+  const int p = static_cast<int>(d.parameter_names.size());
+  if (p < 1 || p > kMaxParameters || d.nominal_parameters.size() != p)
+    fail("parameter names and nominal values disagree in size");
+  auto check_index = [&](int idx, bool optional, const std::string& what) {
+    if ((idx < 0 && !optional) || idx >= p) fail(what + " index " + std::to_string(idx) + " outside Φ (size " + std::to_string(p) + ")");
+  };
+  check_index(d.platform_mass_parameter, false, "platform mass parameter");
+  check_index(d.platform_inertia_parameter, axis_index(Axis::kAlpha) < 0, "platform inertia parameter");
+  for (int i = 0; i < n_; ++i) {
+    const auto& c = d.chains[i];
+    const std::string chain = "chain " + std::to_string(i + 1) + ": ";
+    if (std::abs(c.u.norm() - 1.0) > 1e-12) fail(chain + "u must be a unit vector");
+    if (c.kind == ActuatorKind::kRotary) {
+      if (std::abs(c.w.norm() - 1.0) > 1e-12 || std::abs(c.u.dot(c.w)) > 1e-12) fail(chain + "w must be a unit vector ⊥ u");
+      if (!(c.arm_length_m > 0)) fail(chain + "arm length must be > 0");
+    }
+    if (!(c.link_length_m > 0)) fail(chain + "link length must be > 0");
+    if (c.branch != 1 && c.branch != -1) fail(chain + "branch must be ±1");
+    if (!(c.effort_limit > 0)) fail(chain + "effort limit must be > 0");
+    if (!(c.joint_min < c.joint_max)) fail(chain + "joint range must satisfy min < max");
+    check_index(c.inertia_parameter, false, chain + "inertia parameter");
+    check_index(c.gravity_parameter, true, chain + "gravity parameter");
+  }
+  JointVector q;
+  if (const auto s = try_inverse_geometry(d.home, q); s != GeometryStatus::kOk)
+    fail("home pose " + describe(d.home) + " is " + std::string(to_string(s)));
+}
+
+JointVector ParallelRobot::effort_limits() const {
+  JointVector l(n_);
+  for (int i = 0; i < n_; ++i) l[i] = description_.chains[i].effort_limit;
+  return l;
+}
+
+PoseVector ParallelRobot::pose_from_offset(const Xyza& offset) const {
+  PoseVector X = home_pose();
+  for (int a = 0; a < 4; ++a) {
+    if (axis_index_[a] >= 0) {
+      X[axis_index_[a]] += offset[a];
+    } else if (offset[a] != 0.0) {
+      throw RobotError(name() + ": offset " + describe(offset) + " moves along axis " +
+                       "xyzα"[a] + std::string(" which this robot does not have"));
+    }
+  }
+  return X;
+}
+
+Eigen::Vector3d ParallelRobot::platform_position(const PoseVector& X) const noexcept {
+  Eigen::Vector3d P = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 3; ++a)
+    if (axis_index_[a] >= 0) P[a] = X[axis_index_[a]];
+  return P;
+}
+
+void ParallelRobot::attachment(int i, const PoseVector& X, const PoseVector* X_dot,
+                               Eigen::Vector3d& b, PointJacobian& J_b,
+                               PointJacobian& J_b_dot) const noexcept {
+  const auto& c = description_.chains[i];
+  J_b.setZero(3, m_);
+  J_b_dot.setZero(3, m_);
+  for (int a = 0; a < 3; ++a)
+    if (axis_index_[a] >= 0) J_b(a, axis_index_[a]) = 1.0;
+  b = platform_position(X);
+  const int ia = axis_index(Axis::kAlpha);
+  switch (description_.platform) {
+    case PlatformKind::kTranslating:
+      b += c.attachment_m;
+      break;
+    case PlatformKind::kRigidRotating: {
+      const double ca = std::cos(X[ia]), sa = std::sin(X[ia]);
+      const Eigen::Vector3d& r = c.attachment_m;
+      b += Eigen::Vector3d(ca * r.x() - sa * r.y(), sa * r.x() + ca * r.y(), r.z());
+      J_b.col(ia) << -sa * r.x() - ca * r.y(), ca * r.x() - sa * r.y(), 0.0;  // ∂(Rz c)/∂α
+      if (X_dot) {
+        const double w = (*X_dot)[ia];
+        J_b_dot.col(ia) << w * (-ca * r.x() + sa * r.y()), w * (-sa * r.x() - ca * r.y()), 0.0;
+      }
+      break;
+    }
+    case PlatformKind::kArticulatedPlate:
+      // Sub-plate slide s_i ρ α along y (robot_description.h); linear in X, so J̇_b = 0.
+      b += c.attachment_m;
+      b.y() += c.plate_slide * description_.plate_ratio_m * X[ia];
+      J_b(1, ia) = c.plate_slide * description_.plate_ratio_m;
+      break;
+  }
+}
+
+void ParallelRobot::proximal(int i, double q, Eigen::Vector3d& a, Eigen::Vector3d& a_d,
+                             Eigen::Vector3d& a_dd) const noexcept {
+  const auto& c = description_.chains[i];
+  if (c.kind == ActuatorKind::kRotary) {
+    const double r = c.arm_length_m, cq = std::cos(q), sq = std::sin(q);
+    a = c.origin_m + r * (cq * c.u + sq * c.w);
+    a_d = r * (-sq * c.u + cq * c.w);
+    a_dd = -r * (cq * c.u + sq * c.w);
+  } else {
+    a = c.origin_m + q * c.u;
+    a_d = c.u;
+    a_dd.setZero();
+  }
+}
+
+GeometryStatus ParallelRobot::solve_chain(int i, const PoseVector& X, double& q,
+                                          double& closure_margin) const noexcept {
+  const auto& c = description_.chains[i];
+  Eigen::Vector3d b;
+  PointJacobian J_b, J_b_dot;
+  attachment(i, X, nullptr, b, J_b, J_b_dot);
+  const Eigen::Vector3d d = b - c.origin_m;
+  const double L = c.link_length_m;
+  if (c.kind == ActuatorKind::kRotary) {
+    // |d − r(cos q u + sin q w)|² = L²  ⇔  E cos q + F sin q = K
+    const double r = c.arm_length_m;
+    const double E = 2.0 * r * d.dot(c.u), F = 2.0 * r * d.dot(c.w);
+    const double K = d.squaredNorm() + r * r - L * L;
+    const double rho = std::hypot(E, F);
+    if (rho < 1e-12) return GeometryStatus::kSingular;  // b on the rotation axis
+    const double cosine = K / rho;
+    if (std::abs(cosine) > 1.0) return GeometryStatus::kUnreachable;
+    closure_margin = 1.0 - std::abs(cosine);
+    q = std::atan2(F, E) + c.branch * std::acos(cosine);
+    // Keep q in (−π, π] so the same pose always gives the same joint value.
+    q = std::remainder(q, 2.0 * M_PI);
+  } else {
+    // |d − q e|² = L²  ⇔  q² − 2 (d·e) q + |d|² − L² = 0
+    const double de = d.dot(c.u);
+    const double disc = de * de - d.squaredNorm() + L * L;
+    if (disc < 0.0) return GeometryStatus::kUnreachable;
+    closure_margin = std::sqrt(disc) / L;
+    q = de + c.branch * std::sqrt(disc);
+  }
+  if (q < c.joint_min || q > c.joint_max) return GeometryStatus::kUnreachable;
+  return GeometryStatus::kOk;
+}
+
+GeometryStatus ParallelRobot::try_inverse_geometry(const PoseVector& X,
+                                                   JointVector& q) const noexcept {
+  if (!size_ok(X)) return GeometryStatus::kWrongSize;
+  if (!all_finite(X)) return GeometryStatus::kNotFinite;
+  q.resize(n_);
+  double margin = 0;
+  for (int i = 0; i < n_; ++i)
+    if (const auto s = solve_chain(i, X, q[i], margin); s != GeometryStatus::kOk) return s;
+  return GeometryStatus::kOk;
+}
+
+JointVector ParallelRobot::inverse_geometry(const PoseVector& X) const {
+  JointVector q;
+  if (!size_ok(X))
+    throw RobotError(name() + ": pose " + describe(X) + " has " + std::to_string(X.size()) +
+                     " entries, expected " + std::to_string(m_));
+  if (!all_finite(X)) throw RobotError(name() + ": pose " + describe(X) + " is not finite");
+  for (int i = 0; i < n_; ++i) {
+    double qi = 0, margin = 0;
+    if (const auto s = solve_chain(i, X, qi, margin); s != GeometryStatus::kOk)
+      throw RobotError(name() + ": pose " + describe(X) + " is " + std::string(to_string(s)) +
+                       " for chain " + std::to_string(i + 1));
+  }
+  (void)try_inverse_geometry(X, q);
+  return q;
+}
+
+GeometryStatus ParallelRobot::try_inverse_jacobian(const PoseVector& X,
+                                                   InverseJacobian& Jm) const noexcept {
+  if (!size_ok(X)) return GeometryStatus::kWrongSize;
+  if (!all_finite(X)) return GeometryStatus::kNotFinite;
+  Jm.resize(n_, m_);
+  for (int i = 0; i < n_; ++i) {
+    double q = 0, margin = 0;
+    if (const auto s = solve_chain(i, X, q, margin); s != GeometryStatus::kOk) return s;
+    Eigen::Vector3d b, a, a_d, a_dd;
+    PointJacobian J_b, J_b_dot;
+    attachment(i, X, nullptr, b, J_b, J_b_dot);
+    proximal(i, q, a, a_d, a_dd);
+    const Eigen::Vector3d u = b - a;
+    // Differentiating |b − a|² = L²: uᵀ(J_b Ẋ − a' q̇) = 0  ⇒  q̇_i = (uᵀ J_b / u·a') Ẋ
+    const double den = u.dot(a_d);
+    if (std::abs(den) < kSingularTransmission * u.norm() * a_d.norm()) return GeometryStatus::kSingular;
+    Jm.row(i) = (u.transpose() * J_b) / den;
+  }
+  return GeometryStatus::kOk;
+}
+
+GeometryStatus ParallelRobot::try_inverse_jacobian_rate(const PoseVector& X,
+                                                        const PoseVector& X_dot,
+                                                        InverseJacobian& Jm_dot) const noexcept {
+  if (!size_ok(X) || !size_ok(X_dot)) return GeometryStatus::kWrongSize;
+  if (!all_finite(X) || !all_finite(X_dot)) return GeometryStatus::kNotFinite;
+  Jm_dot.resize(n_, m_);
+  for (int i = 0; i < n_; ++i) {
+    double q = 0, margin = 0;
+    if (const auto s = solve_chain(i, X, q, margin); s != GeometryStatus::kOk) return s;
+    Eigen::Vector3d b, a, a_d, a_dd;
+    PointJacobian J_b, J_b_dot;
+    attachment(i, X, &X_dot, b, J_b, J_b_dot);
+    proximal(i, q, a, a_d, a_dd);
+    const Eigen::Vector3d u = b - a;
+    const double den = u.dot(a_d);
+    if (std::abs(den) < kSingularTransmission * u.norm() * a_d.norm()) return GeometryStatus::kSingular;
+    const Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxDof> row =
+        (u.transpose() * J_b) / den;
+    const double q_dot = row.dot(X_dot);
+    const Eigen::Vector3d u_dot = J_b * X_dot - a_d * q_dot;
+    // d/dt [uᵀJ_b / (u·a')] by the quotient rule, with d/dt a' = a'' q̇.
+    const double den_dot = u_dot.dot(a_d) + u.dot(a_dd) * q_dot;
+    Jm_dot.row(i) = (u_dot.transpose() * J_b + u.transpose() * J_b_dot - row * den_dot) / den;
+  }
+  return GeometryStatus::kOk;
+}
+
+InverseJacobian ParallelRobot::inverse_jacobian(const PoseVector& X) const {
+  InverseJacobian Jm;
+  if (const auto s = try_inverse_jacobian(X, Jm); s != GeometryStatus::kOk)
+    throw RobotError(name() + ": Jm at pose " + describe(X) + ": " + std::string(to_string(s)));
+  return Jm;
+}
+
+InverseJacobian ParallelRobot::inverse_jacobian_rate(const PoseVector& X,
+                                                     const PoseVector& X_dot) const {
+  InverseJacobian J;
+  if (const auto s = try_inverse_jacobian_rate(X, X_dot, J); s != GeometryStatus::kOk)
+    throw RobotError(name() + ": J̇m at pose " + describe(X) + ", rate " + describe(X_dot) + ": " +
+                     std::string(to_string(s)));
+  return J;
+}
+
+namespace {
+// Jm⁺ = (JmᵀJm)⁻¹Jmᵀ; fails (singular) when Jm loses column rank.
+GeometryStatus pseudo_inverse(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
+  const PoseMatrix JtJ = Jm.transpose() * Jm;
+  const Eigen::LLT<PoseMatrix> llt(JtJ);
+  if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
+  // Reject numerically rank-deficient Jm: smallest pivot relative to the largest diagonal.
+  const auto diag = llt.matrixLLT().diagonal();
+  if (diag.minCoeff() < 1e-7 * std::sqrt(JtJ.diagonal().maxCoeff())) return GeometryStatus::kSingular;
+  pinv = llt.solve(Jm.transpose());
+  return GeometryStatus::kOk;
+}
+}  // namespace
+
+GeometryStatus ParallelRobot::try_kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot,
+                                                       Kinematics& k) const noexcept {
+  if (auto s = try_inverse_geometry(X, k.q); s != GeometryStatus::kOk) return s;
+  if (auto s = try_inverse_jacobian_rate(X, X_dot, k.Jm_dot); s != GeometryStatus::kOk) return s;
+  if (auto s = try_inverse_jacobian(X, k.Jm); s != GeometryStatus::kOk) return s;
+  if (auto s = pseudo_inverse(k.Jm, k.Jm_pinv); s != GeometryStatus::kOk) return s;
+  k.X = X;
+  k.X_dot = X_dot;
+  k.q_dot = k.Jm * X_dot;
+  return GeometryStatus::kOk;
+}
+
+Kinematics ParallelRobot::kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot) const {
+  Kinematics k;
+  if (const auto s = try_kinematics_from_pose(X, X_dot, k); s != GeometryStatus::kOk)
+    throw RobotError(name() + ": kinematics at pose " + describe(X) + ", rate " + describe(X_dot) +
+                     ": " + std::string(to_string(s)));
+  return k;
+}
+
+GeometryStatus ParallelRobot::try_forward_geometry(const JointVector& q, const PoseVector& guess,
+                                                   PoseVector& X) const noexcept {
+  if (q.size() != n_ || !size_ok(guess)) return GeometryStatus::kWrongSize;
+  if (!all_finite(q) || !all_finite(guess)) return GeometryStatus::kNotFinite;
+  X = guess;
+  JointVector q_X;
+  if (try_inverse_geometry(X, q_X) != GeometryStatus::kOk) {
+    X = home_pose();  // an unusable guess: restart from home
+    if (auto s = try_inverse_geometry(X, q_X); s != GeometryStatus::kOk) return s;
+  }
+  InverseJacobian Jm;
+  ForwardJacobian pinv;
+  for (int it = 0; it < kNewtonIterations; ++it) {
+    JointVector residual = q - q_X;
+    for (int i = 0; i < n_; ++i)  // rotary joints: compare angles modulo 2π
+      if (description_.chains[i].kind == ActuatorKind::kRotary)
+        residual[i] = std::remainder(residual[i], 2.0 * M_PI);
+    const double norm = residual.cwiseAbs().maxCoeff();
+    if (norm < kNewtonResidual) return GeometryStatus::kOk;
+    if (auto s = try_inverse_jacobian(X, Jm); s != GeometryStatus::kOk) return s;
+    if (auto s = pseudo_inverse(Jm, pinv); s != GeometryStatus::kOk) return s;
+    const PoseVector step = pinv * residual;  // Gauss–Newton (least squares when n > m)
+    // Backtrack while the step leaves the workspace or does not reduce the residual.
+    double scale = 1.0;
+    PoseVector X_next;
+    JointVector q_next;
+    bool accepted = false;
+    for (int halving = 0; halving < 20 && !accepted; ++halving, scale *= 0.5) {
+      X_next = X + scale * step;
+      if (try_inverse_geometry(X_next, q_next) != GeometryStatus::kOk) continue;
+      JointVector r_next = q - q_next;
+      for (int i = 0; i < n_; ++i)
+        if (description_.chains[i].kind == ActuatorKind::kRotary)
+          r_next[i] = std::remainder(r_next[i], 2.0 * M_PI);
+      accepted = r_next.norm() <= residual.norm() * (1.0 + 1e-12) || scale < 1e-3;
+    }
+    if (!accepted) return GeometryStatus::kNoConvergence;
+    X = X_next;
+    q_X = q_next;
+    // A redundant robot's measured q need not be consistent: converged once the step vanishes.
+    if (step.cwiseAbs().maxCoeff() * scale < kNewtonStep) return GeometryStatus::kOk;
+  }
+  return GeometryStatus::kNoConvergence;
+}
+
+PoseVector ParallelRobot::forward_geometry(const JointVector& q, const PoseVector& guess) const {
+  PoseVector X;
+  if (q.size() != n_)
+    throw RobotError(name() + ": joint vector " + describe(q) + " has " +
+                     std::to_string(q.size()) + " entries, expected " + std::to_string(n_));
+  if (const auto s = try_forward_geometry(q, guess, X); s != GeometryStatus::kOk)
+    throw RobotError(name() + ": forward geometry of q = " + describe(q) + ": " +
+                     std::string(to_string(s)));
+  return X;
+}
+
+GeometryStatus ParallelRobot::try_kinematics_from_joints(const JointVector& q,
+                                                         const JointVector& q_dot,
+                                                         const PoseVector& guess,
+                                                         Kinematics& k) const noexcept {
+  if (q_dot.size() != n_) return GeometryStatus::kWrongSize;
+  if (!all_finite(q_dot)) return GeometryStatus::kNotFinite;
+  PoseVector X;
+  if (auto s = try_forward_geometry(q, guess, X); s != GeometryStatus::kOk) return s;
+  InverseJacobian Jm;
+  if (auto s = try_inverse_jacobian(X, Jm); s != GeometryStatus::kOk) return s;
+  ForwardJacobian pinv;
+  if (auto s = pseudo_inverse(Jm, pinv); s != GeometryStatus::kOk) return s;
+  const PoseVector X_dot = pinv * q_dot;
+  if (auto s = try_kinematics_from_pose(X, X_dot, k); s != GeometryStatus::kOk) return s;
+  k.q = q;  // keep the measurement itself (it may differ from IK(X) by noise)
+  k.q_dot = q_dot;
+  return GeometryStatus::kOk;
+}
+
+ParallelRobot::Conditioning ParallelRobot::conditioning(const PoseVector& X) const {
+  Conditioning c;
+  InverseJacobian Jm = inverse_jacobian(X);
+  const int ia = axis_index(Axis::kAlpha);
+  if (ia >= 0) Jm.col(ia) /= description_.characteristic_length_m;
+  const Eigen::JacobiSVD<InverseJacobian> svd(Jm);
+  const auto& s = svd.singularValues();
+  c.condition_number = s[0] / s[s.size() - 1];
+  c.min_transmission = 1.0;
+  c.min_closure_margin = 1.0;
+  for (int i = 0; i < n_; ++i) {
+    double q = 0, margin = 0;
+    (void)solve_chain(i, X, q, margin);
+    Eigen::Vector3d b, a, a_d, a_dd;
+    PointJacobian J_b, J_b_dot;
+    attachment(i, X, nullptr, b, J_b, J_b_dot);
+    proximal(i, q, a, a_d, a_dd);
+    const Eigen::Vector3d u = b - a;
+    c.min_transmission = std::min(c.min_transmission, std::abs(u.dot(a_d)) / (u.norm() * a_d.norm()));
+    c.min_closure_margin = std::min(c.min_closure_margin, margin);
+  }
+  return c;
+}
+
+void ParallelRobot::chain_terms(const Kinematics& k, int i, ChainTerms& out) const noexcept {
+  const auto& c = description_.chains[i];
+  Eigen::Vector3d b, a, a_d, a_dd;
+  PointJacobian J_b, J_b_dot;
+  attachment(i, k.X, &k.X_dot, b, J_b, J_b_dot);
+  const double q = k.q[i];
+  proximal(i, q, a, a_d, a_dd);
+  const double q_dot = k.Jm.row(i).dot(k.X_dot);
+  out.link = b - a;
+  out.link_jacobian = J_b - a_d * k.Jm.row(i);
+  // ü = J_b Ẍ + J̇_b Ẋ − a' q̈ − a'' q̇², with q̈ = Jm Ẍ + J̇m Ẋ
+  out.link_bias = J_b_dot * k.X_dot - a_d * k.Jm_dot.row(i).dot(k.X_dot) - a_dd * (q_dot * q_dot);
+  if (c.kind == ActuatorKind::kRotary) {
+    out.unit_tangent = a_d / c.arm_length_m;
+    out.proximal_offset = (a - c.origin_m) / c.arm_length_m;
+  } else {
+    out.unit_tangent = c.u;
+    out.proximal_offset = q * c.u;
+  }
+}
+
+// ---- joint-space model ----------------------------------------------------------------------
+
+namespace {
+// Φ → the lumped quantities of the two-point-mass model: Ia_i, γ_i and diag(Mp).
+void lump(const RobotDescription& d, int n, int m, const ParameterVector& phi,
+                 JointVector& inertia, JointVector& gravity, PoseVector& platform) noexcept {
+  inertia.resize(n);
+  gravity.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& c = d.chains[i];
+    inertia[i] = phi[c.inertia_parameter];
+    gravity[i] = c.gravity_parameter >= 0 ? phi[c.gravity_parameter] : 0.0;
+  }
+  platform.resize(m);
+  for (int j = 0; j < m; ++j)
+    platform[j] = is_translation(d.axes[j]) ? phi[d.platform_mass_parameter]
+                                            : phi[d.platform_inertia_parameter];
+}
+}  // namespace
+
+void ParallelRobot::joint_space_model(const Kinematics& k, const ParameterVector& phi,
+                                      JointMatrix& M, JointMatrix& C,
+                                      JointVector& G) const noexcept {
+  JointVector Ia, gamma;
+  PoseVector mp;
+  lump(description_, n_, m_, phi, Ia, gamma, mp);
+  const ForwardJacobian& A = k.Jm_pinv;
+  const ForwardJacobian MpA = mp.asDiagonal() * A;
+  M.noalias() = A.transpose() * MpA;  // Jm⁺ᵀ Mp Jm⁺
+  M.diagonal() += Ia;
+  // C = −Jm⁺ᵀ Mp Jm⁺ J̇m Jm⁺ (spec §3.3 with the corrected factor)
+  const PoseMatrix MpAJd = MpA * k.Jm_dot;  // m×m
+  C.noalias() = -(A.transpose() * (MpAJd * A));
+  PoseVector gp(m_);
+  for (int j = 0; j < m_; ++j)
+    gp[j] = is_translation(description_.axes[j])
+                ? -mp[j] * description_.gravity_mps2[axis_component(description_.axes[j])]
+                : 0.0;
+  G.noalias() = A.transpose() * gp;
+  ChainTerms t;
+  for (int i = 0; i < n_; ++i) {
+    if (gamma[i] == 0.0) continue;
+    chain_terms(k, i, t);
+    G[i] -= gamma[i] * description_.gravity_mps2.dot(t.unit_tangent);  // ∂V_i/∂q_i
+  }
+}
+
+void ParallelRobot::inverse_dynamics(const Kinematics& k, const JointVector& q_ddot,
+                                     const ParameterVector& phi, JointVector& effort) const noexcept {
+  Regressor Y;
+  regressor(k, q_ddot, Y);
+  effort.noalias() = Y * phi;
+}
+
+void ParallelRobot::regressor(const Kinematics& k, const JointVector& q_ddot,
+                              Regressor& Y) const noexcept {
+  const auto& d = description_;
+  Y.setZero(n_, num_parameters());
+  const ForwardJacobian& A = k.Jm_pinv;
+  // Platform acceleration implied by q̈: Ẍ = Jm⁺ (q̈ − J̇m Ẋ)
+  const PoseVector X_ddot = A * (q_ddot - k.Jm_dot * k.X_dot);
+  PoseVector f_mass(m_), f_inertia(m_);
+  for (int j = 0; j < m_; ++j) {
+    const bool translation = is_translation(d.axes[j]);
+    f_mass[j] = translation ? X_ddot[j] - d.gravity_mps2[axis_component(d.axes[j])] : 0.0;
+    f_inertia[j] = translation ? 0.0 : X_ddot[j];
+  }
+  Y.col(d.platform_mass_parameter).noalias() += A.transpose() * f_mass;
+  if (d.platform_inertia_parameter >= 0)
+    Y.col(d.platform_inertia_parameter).noalias() += A.transpose() * f_inertia;
+  ChainTerms t;
+  for (int i = 0; i < n_; ++i) {
+    const auto& c = d.chains[i];
+    Y(i, c.inertia_parameter) += q_ddot[i];
+    if (c.gravity_parameter >= 0) {
+      chain_terms(k, i, t);
+      Y(i, c.gravity_parameter) -= d.gravity_mps2.dot(t.unit_tangent);
+    }
+  }
+}
+
+void ParallelRobot::internal_force_projector(const Kinematics& k, JointMatrix& R) const noexcept {
+  if (!is_redundant()) {
+    R.setIdentity(n_, n_);
+    return;
+  }
+  R.noalias() = k.Jm_pinv.transpose() * k.Jm.transpose();  // [4.47]
+}
+
+}  // namespace pkm::robots
