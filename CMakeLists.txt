@@ -41,7 +41,20 @@ add_subdirectory(common)
 add_subdirectory(idl)
 add_subdirectory(robots)
 add_subdirectory(trajectory)
+add_subdirectory(references)
 add_subdirectory(apps/pkmctl)
 if(PKM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Installed package: find_package(pkm_cell) gives pkm::pkm_robots, pkm::pkm_trajectory, …
+include(CMakePackageConfigHelpers)
+install(EXPORT pkm_cellTargets NAMESPACE pkm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pkm_cell)
+configure_package_config_file(cmake/pkm_cellConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pkm_cell)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pkm_cell)

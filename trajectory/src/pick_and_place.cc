@@ -131,7 +131,7 @@ CartesianSample PickAndPlace::sample(double time_s) const noexcept {
   return out;  // α stays 0: the Delta has no rotation
 }
 
-std::vector<Xyza> PickAndPlace::key_points() const {
+std::vector<Xyza> PickAndPlace::stop_points() const {
   std::vector<Xyza> points;
   points.reserve(kStopCount);
   for (const Eigen::Vector2d& stop : params_.stops_xy_m)
@@ -148,4 +148,17 @@ std::vector<Xyza> PickAndPlace::apex_points() const {
   return points;
 }
 
+}  // namespace pkm::trajectory
+
+namespace pkm::trajectory {
+std::vector<Xyza> PickAndPlace::key_points() const {
+  // stop 0, apex 0, stop 1, apex 1, … : the order the platform visits them.
+  const std::vector<Xyza> stops = stop_points(), apexes = apex_points();
+  std::vector<Xyza> points;
+  for (std::size_t k = 0; k < stops.size(); ++k) {
+    points.push_back(stops[k]);
+    points.push_back(apexes[k]);
+  }
+  return points;
+}
 }  // namespace pkm::trajectory

@@ -86,3 +86,12 @@ CartesianSample QuinticSequence::sample(double time_s) const noexcept {
 }
 
 }  // namespace pkm::trajectory
+
+namespace pkm::trajectory {
+std::vector<Xyza> QuinticSequence::key_points() const {
+  std::vector<Xyza> points;
+  points.reserve(waypoints_.size());
+  for (const auto& w : waypoints_) points.push_back(w.offset);
+  return points;
+}
+}  // namespace pkm::trajectory

@@ -452,7 +452,7 @@ TEST_F(PickAndPlaceTest, DefaultsMatchTheSpec) {
   EXPECT_EQ(params.move_time_s, 0.25);
   EXPECT_EQ(params.dwell_time_s, 0.05);
   EXPECT_NEAR(cycle.duration_s(), 4 * (0.25 + 0.05), 1e-15);
-  const std::vector<Xyza> stops = cycle.key_points();
+  const std::vector<Xyza> stops = cycle.stop_points();
   ASSERT_EQ(stops.size(), 4u);
   EXPECT_TRUE(near(stops[0], Xyza(-0.05, -0.05, 0, 0), 0.0));
   EXPECT_TRUE(near(stops[1], Xyza(0.05, -0.05, 0, 0), 0.0));
@@ -477,7 +477,7 @@ TEST_F(PickAndPlaceTest, StartsAndEndsAtPick1AtRest) {
 }
 
 TEST_F(PickAndPlaceTest, RestsAtEachStopDuringItsDwell) {
-  const std::vector<Xyza> stops = cycle.key_points();
+  const std::vector<Xyza> stops = cycle.stop_points();
   for (std::size_t k = 0; k < 4; ++k) {
     const double stop_start = k * (params.dwell_time_s + params.move_time_s);
     for (double fraction : {0.0, 0.5, 0.99}) {
@@ -625,6 +625,7 @@ class Circle final : public Trajectory {
     return s;
   }
   std::string_view name() const override { return "circle"; }
+  std::vector<Xyza> key_points() const override { return {}; }
 };
 
 TEST(RepeatedTest, RejectsABaseThatIsNotClosedAtRest) {

@@ -61,9 +61,11 @@ class PickAndPlace final : public Trajectory {
 
   /// The 4 stops (pick 1, place 1, pick 2, place 2) as Xyza offsets (z = 0, α = 0), for
   /// feasibility checks by index. Allocates.
-  std::vector<Xyza> key_points() const;
+  std::vector<Xyza> stop_points() const;
+  /// Stops and apexes in visiting order: stop 0, apex 0, stop 1, …
+  std::vector<Xyza> key_points() const override;
 
-  /// The apex of move k (stop k → stop k+1 mod 4): chord midpoint at z = h. With key_points()
+  /// The apex of move k (stop k → stop k+1 mod 4): chord midpoint at z = h. With stop_points()
   /// these bound the whole motion (it stays in the box they span). Allocates.
   std::vector<Xyza> apex_points() const;
 

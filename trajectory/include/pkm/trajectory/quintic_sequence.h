@@ -49,6 +49,7 @@ class QuinticSequence final : public Trajectory {
 
   /// The way-points as given (for feasibility checks by index).
   const std::vector<Waypoint>& waypoints() const { return waypoints_; }
+  std::vector<Xyza> key_points() const override;
 
   /// Time at which way-point `index` is reached [s]. Precondition: index < waypoints().size()
   /// (checked only by the vector's own debug assertions).

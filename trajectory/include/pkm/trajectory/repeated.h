@@ -38,6 +38,7 @@ class Repeated final : public Trajectory {
 
   std::size_t repetitions() const { return repetitions_; }
   const Trajectory& base() const { return *base_; }
+  std::vector<Xyza> key_points() const override { return base_->key_points(); }
 
  private:
   std::unique_ptr<Trajectory> base_;

@@ -5,6 +5,7 @@
 // α [rad]) as OFFSETS from a robot home pose. The robot adds its home pose and keeps the axes it
 // has (Dual-V: x, y, α; Delta: x, y, z); a trajectory knows nothing about robots.
 #include <string_view>
+#include <vector>
 
 #include "pkm/types.h"
 
@@ -39,6 +40,10 @@ class Trajectory {
   /// A short name for logs and the command line (e.g. "D.3"). The view stays valid for the
   /// lifetime of the object.
   virtual std::string_view name() const = 0;
+
+  /// The points the trajectory is built from (way-points, pick/place stops and arc apexes), in
+  /// order, so a feasibility check can report an infeasible one by index before any motion.
+  virtual std::vector<Xyza> key_points() const = 0;
 
  protected:
   // Copying through the base would slice; concrete classes keep their copy operations.
