@@ -36,6 +36,7 @@ target_compile_options(pkm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
   -Wno-array-bounds -Wno-maybe-uninitialized)
 
 include(GNUInstallDirs)
+include(cmake/PkmLibrary.cmake)
 
 add_subdirectory(common)
 add_subdirectory(idl)

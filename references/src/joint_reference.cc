@@ -82,7 +82,8 @@ FeasibilityReport check_feasibility(const robots::ParallelRobot& robot,
     try {
       X = robot.pose_from_offset(points[i]);
     } catch (const robots::RobotError& e) {
-      r.failure = "key point " + std::to_string(i) + " " + describe_point(points[i]) + ": " + e.what();
+      r.failure =
+          "key point " + std::to_string(i) + " " + describe_point(points[i]) + ": " + e.what();
       return r;
     }
     if (!judge(X, "key point " + std::to_string(i) + " " + describe_point(points[i]))) return r;
@@ -94,7 +95,8 @@ FeasibilityReport check_feasibility(const robots::ParallelRobot& robot,
   JointVector effort;
   for (int i = 0; i <= steps; ++i) {
     const auto sample = trajectory.sample(i * dt);
-    const std::string where = "t = " + std::to_string(sample.time_s) + " s " + describe_point(sample.position);
+    const std::string where =
+        "t = " + std::to_string(sample.time_s) + " s " + describe_point(sample.position);
     if (auto s = joint_reference(robot, sample, ref, k); s != GeometryStatus::kOk) {
       r.failure = where + ": " + std::string(robots::to_string(s));
       return r;

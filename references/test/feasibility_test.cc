@@ -28,25 +28,26 @@ TEST_P(TrajectoryFeasibility, ReachableWellConditionedWithinEffortLimits) {
   FeasibilityLimits limits;  // κ ≤ 20, transmission ≥ 0.2, effort ≤ 100 % of the limit
   const FeasibilityReport r =
       check_feasibility(robot, *trajectory, phi, robot.description().control_rate_hz, limits);
-  std::printf("[figure] %s %s payload %.3f kg: samples %d, worst κ %.2f, min transmission %.3f, "
-              "min closure margin %.3f, peak effort %.1f %% of limit\n",
-              c.robot, c.trajectory, c.payload_kg, r.samples, r.worst_condition_number,
-              r.min_transmission, r.min_closure_margin, 100.0 * r.peak_effort_ratio);
+  std::printf(
+      "[figure] %s %s payload %.3f kg: samples %d, worst κ %.2f, min transmission %.3f, "
+      "min closure margin %.3f, peak effort %.1f %% of limit\n",
+      c.robot, c.trajectory, c.payload_kg, r.samples, r.worst_condition_number, r.min_transmission,
+      r.min_closure_margin, 100.0 * r.peak_effort_ratio);
   EXPECT_TRUE(r.feasible) << r.failure;
   EXPECT_GT(r.samples, 1000);
   EXPECT_LT(r.peak_effort_ratio, 1.0);
   EXPECT_GT(r.peak_effort_ratio, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    ThesisTrajectories, TrajectoryFeasibility, ::testing::ValuesIn(thesis_trajectories()),
-    [](const auto& param_info) {
-      std::string name = std::string(param_info.param.robot) + "_" + param_info.param.trajectory +
-                         (param_info.param.payload_kg > 0 ? "_payload" : "");
-      for (char& ch : name)
-        if (ch == '.') ch = '_';
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(ThesisTrajectories, TrajectoryFeasibility,
+                         ::testing::ValuesIn(thesis_trajectories()), [](const auto& param_info) {
+                           std::string name = std::string(param_info.param.robot) + "_" +
+                                              param_info.param.trajectory +
+                                              (param_info.param.payload_kg > 0 ? "_payload" : "");
+                           for (char& ch : name)
+                             if (ch == '.') ch = '_';
+                           return name;
+                         });
 
 TEST(Feasibility, InfeasibleWayPointIsNamedByIndexBeforeAnyMotion) {
   const robots::ParallelRobot robot = robots::make_robot("delta");
@@ -84,8 +85,10 @@ TEST(JointReference, RatesMatchFiniteDifferencesOfPositions) {
     double worst = 0;
     for (double t = 0.13; t < trajectory->duration_s() - 0.1; t += 0.1) {
       ASSERT_EQ(joint_reference(robot, trajectory->sample(t), r, k), robots::GeometryStatus::kOk);
-      ASSERT_EQ(joint_reference(robot, trajectory->sample(t + h), rp, k), robots::GeometryStatus::kOk);
-      ASSERT_EQ(joint_reference(robot, trajectory->sample(t - h), rm, k), robots::GeometryStatus::kOk);
+      ASSERT_EQ(joint_reference(robot, trajectory->sample(t + h), rp, k),
+                robots::GeometryStatus::kOk);
+      ASSERT_EQ(joint_reference(robot, trajectory->sample(t - h), rm, k),
+                robots::GeometryStatus::kOk);
       const JointVector v_fd = (rp.q - rm.q) / (2 * h), a_fd = (rp.q_dot - rm.q_dot) / (2 * h);
       worst = std::max(worst, (v_fd - r.q_dot).norm() / std::max(1e-3, r.q_dot.norm()));
       worst = std::max(worst, (a_fd - r.q_ddot).norm() / std::max(1e-2, r.q_ddot.norm()));

@@ -8,7 +8,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Eigen::Vector3d radial(double angle_rad) { return {std::cos(angle_rad), std::sin(angle_rad), 0.0}; }
+Eigen::Vector3d radial(double angle_rad) {
+  return {std::cos(angle_rad), std::sin(angle_rad), 0.0};
+}
 
 ParameterVector params(std::initializer_list<double> values) {
   ParameterVector p(static_cast<Eigen::Index>(values.size()));
@@ -173,7 +175,8 @@ RobotDescription dual_v_description() {
   d.control_rate_hz = 10000.0;
   d.characteristic_length_m = half_platform;
   d.geometry_note =
-      "base pivots at x = −0.27, −0.03, 0.03, 0.27 m (y = 0); chains 1–2 join C1 = P + R(α)(−0.11, 0), "
+      "base pivots at x = −0.27, −0.03, 0.03, 0.27 m (y = 0); chains 1–2 join C1 = P + R(α)(−0.11, "
+      "0), "
       "chains 3–4 join C2 = P + R(α)(0.11, 0); elbows outward; home (0, 0.34 m, 0); platform "
       "inertia read as 0.22e-2 kg·m²; counter-mass inertia 0.02685 kg·m² per crank";
   return d;
@@ -188,12 +191,15 @@ RobotDescription arrow_description() {
   constexpr double m_platform = 10.2, I_platform = 0.414;
   const double m_arm_s = lin_s * L_simple, m_arm_p = lin_p * L_par;  // parallelogram: both bars
   const double Ia_s = m_cart_s + 0.5 * m_arm_s, Ia_p = m_cart_p + 0.5 * m_arm_p;
-  struct Layout { double rail_y, rail_z, cx, cy; int group; bool parallelogram; };
+  struct Layout {
+    double rail_y, rail_z, cx, cy;
+    int group;
+    bool parallelogram;
+  };
   constexpr double a = 0.12, w = 0.10, a_p = 0.08;
-  const Layout layout[6] = {
-      {+0.45, 0.0, -a, +w, 1, false}, {-0.45, 0.0, -a, -w, 1, false},
-      {0.0, -0.25, -a_p, 0.0, 1, true}, {0.0, -0.25, +a_p, 0.0, 2, true},
-      {-0.45, 0.0, +a, -w, 2, false}, {+0.45, 0.0, +a, +w, 2, false}};
+  const Layout layout[6] = {{+0.45, 0.0, -a, +w, 1, false},   {-0.45, 0.0, -a, -w, 1, false},
+                            {0.0, -0.25, -a_p, 0.0, 1, true}, {0.0, -0.25, +a_p, 0.0, 2, true},
+                            {-0.45, 0.0, +a, -w, 2, false},   {+0.45, 0.0, +a, +w, 2, false}};
   double I_tp = I_platform;
   for (const auto& l : layout)
     I_tp += 0.5 * (l.parallelogram ? m_arm_p : m_arm_s) * (l.cx * l.cx + l.cy * l.cy);
@@ -236,7 +242,9 @@ RobotDescription arrow_description() {
   return d;
 }
 
-std::vector<std::string_view> robot_names() { return {"delta", "veloce", "dual_v", "arrow"}; }
+std::vector<std::string_view> robot_names() {
+  return {"delta", "veloce", "dual_v", "arrow"};
+}
 
 RobotDescription robot_description(std::string_view name) {
   if (name == "delta") return delta_description();
@@ -248,6 +256,8 @@ RobotDescription robot_description(std::string_view name) {
   throw RobotError("unknown robot '" + std::string(name) + "'; valid robots: " + valid);
 }
 
-ParallelRobot make_robot(std::string_view name) { return ParallelRobot(robot_description(name)); }
+ParallelRobot make_robot(std::string_view name) {
+  return ParallelRobot(robot_description(name));
+}
 
 }  // namespace pkm::robots

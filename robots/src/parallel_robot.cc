@@ -14,7 +14,9 @@ constexpr double kNewtonResidual = 1e-12;       // rad or m
 constexpr double kNewtonStep = 1e-13;           // m or rad: converged on a least-squares fit
 constexpr int kNewtonIterations = 50;
 
-bool all_finite(const auto& v) noexcept { return v.allFinite(); }
+bool all_finite(const auto& v) noexcept {
+  return v.allFinite();
+}
 
 std::string describe(const auto& v) {
   std::ostringstream s;
@@ -25,19 +27,29 @@ std::string describe(const auto& v) {
   return s.str();
 }
 
-bool is_translation(Axis a) { return a != Axis::kAlpha; }
-int axis_component(Axis a) { return static_cast<int>(a); }  // x→0, y→1, z→2
+bool is_translation(Axis a) {
+  return a != Axis::kAlpha;
+}
+int axis_component(Axis a) {
+  return static_cast<int>(a);
+}  // x→0, y→1, z→2
 
 }  // namespace
 
 std::string_view to_string(GeometryStatus status) noexcept {
   switch (status) {
-    case GeometryStatus::kOk: return "ok";
-    case GeometryStatus::kWrongSize: return "wrong vector size";
-    case GeometryStatus::kNotFinite: return "non-finite value";
-    case GeometryStatus::kUnreachable: return "unreachable";
-    case GeometryStatus::kSingular: return "singular";
-    case GeometryStatus::kNoConvergence: return "forward geometry did not converge";
+    case GeometryStatus::kOk:
+      return "ok";
+    case GeometryStatus::kWrongSize:
+      return "wrong vector size";
+    case GeometryStatus::kNotFinite:
+      return "non-finite value";
+    case GeometryStatus::kUnreachable:
+      return "unreachable";
+    case GeometryStatus::kSingular:
+      return "singular";
+    case GeometryStatus::kNoConvergence:
+      return "forward geometry did not converge";
   }
   return "unknown";
 }
@@ -47,8 +59,10 @@ ParallelRobot::ParallelRobot(RobotDescription description) : description_(std::m
   auto fail = [&](const std::string& what) { throw RobotError(d.name + ": " + what); };
   n_ = static_cast<int>(d.chains.size());
   m_ = static_cast<int>(d.axes.size());
-  if (n_ < 1 || n_ > kMaxActuators) fail("needs 1.." + std::to_string(kMaxActuators) + " chains, has " + std::to_string(n_));
-  if (m_ < 1 || m_ > kMaxDof || m_ > n_) fail("needs 1..min(n, 4) pose axes, has " + std::to_string(m_));
+  if (n_ < 1 || n_ > kMaxActuators)
+    fail("needs 1.." + std::to_string(kMaxActuators) + " chains, has " + std::to_string(n_));
+  if (m_ < 1 || m_ > kMaxDof || m_ > n_)
+    fail("needs 1..min(n, 4) pose axes, has " + std::to_string(m_));
   for (int j = 0; j < m_; ++j) {
     int& slot = axis_index_[static_cast<int>(d.axes[j])];
     if (slot >= 0) fail("pose axis listed twice");
@@ -56,21 +70,26 @@ ParallelRobot::ParallelRobot(RobotDescription description) : description_(std::m
   }
   if ((d.platform != PlatformKind::kTranslating) != (axis_index(Axis::kAlpha) >= 0))
     fail("platform kind and presence of the α axis disagree");
-  if (d.home.size() != m_) fail("home pose has " + std::to_string(d.home.size()) + " entries, expected " + std::to_string(m_));
+  if (d.home.size() != m_)
+    fail("home pose has " + std::to_string(d.home.size()) + " entries, expected " +
+         std::to_string(m_));
   const int p = static_cast<int>(d.parameter_names.size());
   if (p < 1 || p > kMaxParameters || d.nominal_parameters.size() != p)
     fail("parameter names and nominal values disagree in size");
   auto check_index = [&](int idx, bool optional, const std::string& what) {
-    if ((idx < 0 && !optional) || idx >= p) fail(what + " index " + std::to_string(idx) + " outside Φ (size " + std::to_string(p) + ")");
+    if ((idx < 0 && !optional) || idx >= p)
+      fail(what + " index " + std::to_string(idx) + " outside Φ (size " + std::to_string(p) + ")");
   };
   check_index(d.platform_mass_parameter, false, "platform mass parameter");
-  check_index(d.platform_inertia_parameter, axis_index(Axis::kAlpha) < 0, "platform inertia parameter");
+  check_index(d.platform_inertia_parameter, axis_index(Axis::kAlpha) < 0,
+              "platform inertia parameter");
   for (int i = 0; i < n_; ++i) {
     const auto& c = d.chains[i];
     const std::string chain = "chain " + std::to_string(i + 1) + ": ";
     if (std::abs(c.u.norm() - 1.0) > 1e-12) fail(chain + "u must be a unit vector");
     if (c.kind == ActuatorKind::kRotary) {
-      if (std::abs(c.w.norm() - 1.0) > 1e-12 || std::abs(c.u.dot(c.w)) > 1e-12) fail(chain + "w must be a unit vector ⊥ u");
+      if (std::abs(c.w.norm() - 1.0) > 1e-12 || std::abs(c.u.dot(c.w)) > 1e-12)
+        fail(chain + "w must be a unit vector ⊥ u");
       if (!(c.arm_length_m > 0)) fail(chain + "arm length must be > 0");
     }
     if (!(c.link_length_m > 0)) fail(chain + "link length must be > 0");
@@ -97,8 +116,8 @@ PoseVector ParallelRobot::pose_from_offset(const Xyza& offset) const {
     if (axis_index_[a] >= 0) {
       X[axis_index_[a]] += offset[a];
     } else if (offset[a] != 0.0) {
-      throw RobotError(name() + ": offset " + describe(offset) + " moves along axis " +
-                       "xyzα"[a] + std::string(" which this robot does not have"));
+      throw RobotError(name() + ": offset " + describe(offset) + " moves along axis " + "xyzα"[a] +
+                       std::string(" which this robot does not have"));
     }
   }
   return X;
@@ -220,23 +239,52 @@ JointVector ParallelRobot::inverse_geometry(const PoseVector& X) const {
   return q;
 }
 
+namespace {
+// Jm⁺ = (JmᵀJm)⁻¹Jmᵀ; fails (singular) when Jm loses column rank.
+GeometryStatus pseudo_inverse(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
+  const PoseMatrix JtJ = Jm.transpose() * Jm;
+  const Eigen::LLT<PoseMatrix> llt(JtJ);
+  if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
+  // Reject numerically rank-deficient Jm: smallest pivot relative to the largest diagonal.
+  const auto diag = llt.matrixLLT().diagonal();
+  if (diag.minCoeff() < 1e-7 * std::sqrt(JtJ.diagonal().maxCoeff()))
+    return GeometryStatus::kSingular;
+  pinv = llt.solve(Jm.transpose());
+  return GeometryStatus::kOk;
+}
+}  // namespace
+
+GeometryStatus ParallelRobot::close_chain(int i, const PoseVector& X, const PoseVector* X_dot,
+                                          ChainClosure& c) const noexcept {
+  if (auto s = solve_chain(i, X, c.q, c.closure_margin); s != GeometryStatus::kOk) return s;
+  attachment(i, X, X_dot, c.b, c.J_b, c.J_b_dot);
+  proximal(i, c.q, c.a, c.a_d, c.a_dd);
+  c.u = c.b - c.a;
+  // Differentiating |b − a|² = L²: uᵀ(J_b Ẋ − a' q̇) = 0  ⇒  q̇_i = (uᵀ J_b / u·a') Ẋ
+  c.den = c.u.dot(c.a_d);
+  c.transmission = std::abs(c.den) / (c.u.norm() * c.a_d.norm());
+  if (c.transmission < kSingularTransmission) return GeometryStatus::kSingular;
+  c.Jm_row = (c.u.transpose() * c.J_b) / c.den;
+  if (X_dot) {
+    const double q_dot = c.Jm_row.dot(*X_dot);
+    const Eigen::Vector3d u_dot = c.J_b * *X_dot - c.a_d * q_dot;
+    // d/dt [uᵀJ_b / (u·a')] by the quotient rule, with d/dt a' = a'' q̇.
+    const double den_dot = u_dot.dot(c.a_d) + c.u.dot(c.a_dd) * q_dot;
+    c.Jm_dot_row =
+        (u_dot.transpose() * c.J_b + c.u.transpose() * c.J_b_dot - c.Jm_row * den_dot) / c.den;
+  }
+  return GeometryStatus::kOk;
+}
+
 GeometryStatus ParallelRobot::try_inverse_jacobian(const PoseVector& X,
                                                    InverseJacobian& Jm) const noexcept {
   if (!size_ok(X)) return GeometryStatus::kWrongSize;
   if (!all_finite(X)) return GeometryStatus::kNotFinite;
   Jm.resize(n_, m_);
+  ChainClosure c;
   for (int i = 0; i < n_; ++i) {
-    double q = 0, margin = 0;
-    if (const auto s = solve_chain(i, X, q, margin); s != GeometryStatus::kOk) return s;
-    Eigen::Vector3d b, a, a_d, a_dd;
-    PointJacobian J_b, J_b_dot;
-    attachment(i, X, nullptr, b, J_b, J_b_dot);
-    proximal(i, q, a, a_d, a_dd);
-    const Eigen::Vector3d u = b - a;
-    // Differentiating |b − a|² = L²: uᵀ(J_b Ẋ − a' q̇) = 0  ⇒  q̇_i = (uᵀ J_b / u·a') Ẋ
-    const double den = u.dot(a_d);
-    if (std::abs(den) < kSingularTransmission * u.norm() * a_d.norm()) return GeometryStatus::kSingular;
-    Jm.row(i) = (u.transpose() * J_b) / den;
+    if (auto s = close_chain(i, X, nullptr, c); s != GeometryStatus::kOk) return s;
+    Jm.row(i) = c.Jm_row;
   }
   return GeometryStatus::kOk;
 }
@@ -247,23 +295,10 @@ GeometryStatus ParallelRobot::try_inverse_jacobian_rate(const PoseVector& X,
   if (!size_ok(X) || !size_ok(X_dot)) return GeometryStatus::kWrongSize;
   if (!all_finite(X) || !all_finite(X_dot)) return GeometryStatus::kNotFinite;
   Jm_dot.resize(n_, m_);
+  ChainClosure c;
   for (int i = 0; i < n_; ++i) {
-    double q = 0, margin = 0;
-    if (const auto s = solve_chain(i, X, q, margin); s != GeometryStatus::kOk) return s;
-    Eigen::Vector3d b, a, a_d, a_dd;
-    PointJacobian J_b, J_b_dot;
-    attachment(i, X, &X_dot, b, J_b, J_b_dot);
-    proximal(i, q, a, a_d, a_dd);
-    const Eigen::Vector3d u = b - a;
-    const double den = u.dot(a_d);
-    if (std::abs(den) < kSingularTransmission * u.norm() * a_d.norm()) return GeometryStatus::kSingular;
-    const Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxDof> row =
-        (u.transpose() * J_b) / den;
-    const double q_dot = row.dot(X_dot);
-    const Eigen::Vector3d u_dot = J_b * X_dot - a_d * q_dot;
-    // d/dt [uᵀJ_b / (u·a')] by the quotient rule, with d/dt a' = a'' q̇.
-    const double den_dot = u_dot.dot(a_d) + u.dot(a_dd) * q_dot;
-    Jm_dot.row(i) = (u_dot.transpose() * J_b + u.transpose() * J_b_dot - row * den_dot) / den;
+    if (auto s = close_chain(i, X, &X_dot, c); s != GeometryStatus::kOk) return s;
+    Jm_dot.row(i) = c.Jm_dot_row;
   }
   return GeometryStatus::kOk;
 }
@@ -284,25 +319,20 @@ InverseJacobian ParallelRobot::inverse_jacobian_rate(const PoseVector& X,
   return J;
 }
 
-namespace {
-// Jm⁺ = (JmᵀJm)⁻¹Jmᵀ; fails (singular) when Jm loses column rank.
-GeometryStatus pseudo_inverse(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
-  const PoseMatrix JtJ = Jm.transpose() * Jm;
-  const Eigen::LLT<PoseMatrix> llt(JtJ);
-  if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
-  // Reject numerically rank-deficient Jm: smallest pivot relative to the largest diagonal.
-  const auto diag = llt.matrixLLT().diagonal();
-  if (diag.minCoeff() < 1e-7 * std::sqrt(JtJ.diagonal().maxCoeff())) return GeometryStatus::kSingular;
-  pinv = llt.solve(Jm.transpose());
-  return GeometryStatus::kOk;
-}
-}  // namespace
-
 GeometryStatus ParallelRobot::try_kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot,
                                                        Kinematics& k) const noexcept {
-  if (auto s = try_inverse_geometry(X, k.q); s != GeometryStatus::kOk) return s;
-  if (auto s = try_inverse_jacobian_rate(X, X_dot, k.Jm_dot); s != GeometryStatus::kOk) return s;
-  if (auto s = try_inverse_jacobian(X, k.Jm); s != GeometryStatus::kOk) return s;
+  if (!size_ok(X) || !size_ok(X_dot)) return GeometryStatus::kWrongSize;
+  if (!all_finite(X) || !all_finite(X_dot)) return GeometryStatus::kNotFinite;
+  k.q.resize(n_);
+  k.Jm.resize(n_, m_);
+  k.Jm_dot.resize(n_, m_);
+  ChainClosure c;
+  for (int i = 0; i < n_; ++i) {  // one closure per chain gives q_i, its Jm row and J̇m row
+    if (auto s = close_chain(i, X, &X_dot, c); s != GeometryStatus::kOk) return s;
+    k.q[i] = c.q;
+    k.Jm.row(i) = c.Jm_row;
+    k.Jm_dot.row(i) = c.Jm_dot_row;
+  }
   if (auto s = pseudo_inverse(k.Jm, k.Jm_pinv); s != GeometryStatus::kOk) return s;
   k.X = X;
   k.X_dot = X_dot;
@@ -366,8 +396,8 @@ GeometryStatus ParallelRobot::try_forward_geometry(const JointVector& q, const P
 PoseVector ParallelRobot::forward_geometry(const JointVector& q, const PoseVector& guess) const {
   PoseVector X;
   if (q.size() != n_)
-    throw RobotError(name() + ": joint vector " + describe(q) + " has " +
-                     std::to_string(q.size()) + " entries, expected " + std::to_string(n_));
+    throw RobotError(name() + ": joint vector " + describe(q) + " has " + std::to_string(q.size()) +
+                     " entries, expected " + std::to_string(n_));
   if (const auto s = try_forward_geometry(q, guess, X); s != GeometryStatus::kOk)
     throw RobotError(name() + ": forward geometry of q = " + describe(q) + ": " +
                      std::string(to_string(s)));
@@ -403,16 +433,11 @@ ParallelRobot::Conditioning ParallelRobot::conditioning(const PoseVector& X) con
   c.condition_number = s[0] / s[s.size() - 1];
   c.min_transmission = 1.0;
   c.min_closure_margin = 1.0;
+  ChainClosure chain;
   for (int i = 0; i < n_; ++i) {
-    double q = 0, margin = 0;
-    (void)solve_chain(i, X, q, margin);
-    Eigen::Vector3d b, a, a_d, a_dd;
-    PointJacobian J_b, J_b_dot;
-    attachment(i, X, nullptr, b, J_b, J_b_dot);
-    proximal(i, q, a, a_d, a_dd);
-    const Eigen::Vector3d u = b - a;
-    c.min_transmission = std::min(c.min_transmission, std::abs(u.dot(a_d)) / (u.norm() * a_d.norm()));
-    c.min_closure_margin = std::min(c.min_closure_margin, margin);
+    (void)close_chain(i, X, nullptr, chain);  // X is reachable: inverse_jacobian succeeded
+    c.min_transmission = std::min(c.min_transmission, chain.transmission);
+    c.min_closure_margin = std::min(c.min_closure_margin, chain.closure_margin);
   }
   return c;
 }
@@ -442,8 +467,8 @@ void ParallelRobot::chain_terms(const Kinematics& k, int i, ChainTerms& out) con
 
 namespace {
 // Φ → the lumped quantities of the two-point-mass model: Ia_i, γ_i and diag(Mp).
-void lump(const RobotDescription& d, int n, int m, const ParameterVector& phi,
-                 JointVector& inertia, JointVector& gravity, PoseVector& platform) noexcept {
+void lump(const RobotDescription& d, int n, int m, const ParameterVector& phi, JointVector& inertia,
+          JointVector& gravity, PoseVector& platform) noexcept {
   inertia.resize(n);
   gravity.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -486,7 +511,8 @@ void ParallelRobot::joint_space_model(const Kinematics& k, const ParameterVector
 }
 
 void ParallelRobot::inverse_dynamics(const Kinematics& k, const JointVector& q_ddot,
-                                     const ParameterVector& phi, JointVector& effort) const noexcept {
+                                     const ParameterVector& phi,
+                                     JointVector& effort) const noexcept {
   Regressor Y;
   regressor(k, q_ddot, Y);
   effort.noalias() = Y * phi;

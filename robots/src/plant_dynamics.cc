@@ -35,8 +35,8 @@ void PlantDynamics::set_payload(double mass_kg, double inertia_kgm2) noexcept {
 void PlantDynamics::friction(const JointVector& q_dot, JointVector& out) const noexcept {
   out = realism_.viscous_friction.cwiseProduct(q_dot);
   for (int i = 0; i < q_dot.size(); ++i)
-    out[i] += realism_.coulomb_friction[i] *
-              std::tanh(q_dot[i] / realism_.coulomb_smoothing_velocity);
+    out[i] +=
+        realism_.coulomb_friction[i] * std::tanh(q_dot[i] / realism_.coulomb_smoothing_velocity);
 }
 
 void PlantDynamics::task_space_terms(const Kinematics& k, PoseMatrix& M_X,

@@ -2,14 +2,14 @@
 // on ≥ 200 random poses inside each robot's verified workspace box.
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <string>
 
+#include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
-#include <gtest/gtest.h>
 
 #include "pkm/robots/catalogue.h"
 #include "pkm/robots/plant_dynamics.h"
@@ -30,11 +30,21 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace pkm::robots {
 namespace {
@@ -58,7 +68,8 @@ class RobotModelTest : public ::testing::TestWithParam<std::string_view> {
     PoseVector v(robot_.num_dof());
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int j = 0; j < v.size(); ++j)
-      v[j] = u(rng_) * (robot_.description().axes[j] == Axis::kAlpha ? rotation_radps : translation_mps);
+      v[j] = u(rng_) *
+             (robot_.description().axes[j] == Axis::kAlpha ? rotation_radps : translation_mps);
     return v;
   }
   JointVector random_joint_vector(double scale) {
@@ -81,7 +92,8 @@ TEST_P(RobotModelTest, ForwardGeometryInvertsInverseGeometry) {
     worst = std::max(worst, (X_back - X).cwiseAbs().maxCoeff());
   }
   RecordProperty("worst_fk_ik_error", sci(worst));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_fk_ik_error", sci(worst).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_fk_ik_error",
+              sci(worst).c_str());
   EXPECT_LE(worst, 1e-9);
 }
 
@@ -101,7 +113,8 @@ TEST_P(RobotModelTest, InverseJacobianMatchesFiniteDifferencesOfInverseGeometry)
     worst = std::max(worst, (Jm - fd).norm() / Jm.norm());
   }
   RecordProperty("worst_relative_jm_error", sci(worst));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_relative_jm_error", sci(worst).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_relative_jm_error",
+              sci(worst).c_str());
   EXPECT_LE(worst, 1e-6);
 }
 
@@ -112,11 +125,13 @@ TEST_P(RobotModelTest, InverseJacobianRateMatchesFiniteDifferencesAlongVelocity)
     const PoseVector X = random_pose();
     const PoseVector V = random_rate(1.0, 3.0);
     const InverseJacobian Jm_dot = robot_.inverse_jacobian_rate(X, V);
-    const InverseJacobian fd = (robot_.inverse_jacobian(X + h * V) - robot_.inverse_jacobian(X - h * V)) / (2 * h);
+    const InverseJacobian fd =
+        (robot_.inverse_jacobian(X + h * V) - robot_.inverse_jacobian(X - h * V)) / (2 * h);
     worst = std::max(worst, (Jm_dot - fd).norm() / std::max(fd.norm(), 1e-3));
   }
   RecordProperty("worst_relative_jm_dot_error", sci(worst));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_relative_jm_dot_error", sci(worst).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(),
+              "worst_relative_jm_dot_error", sci(worst).c_str());
   EXPECT_LE(worst, 1e-6);
 }
 
@@ -141,7 +156,8 @@ TEST_P(RobotModelTest, RegressorTimesParametersEqualsModel) {
                       (id - model).cwiseAbs().maxCoeff() / std::max(1.0, model.norm())});
   }
   RecordProperty("worst_regressor_error", sci(worst));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_regressor_error", sci(worst).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_regressor_error",
+              sci(worst).c_str());
   EXPECT_LE(worst, 1e-9);
 }
 
@@ -168,7 +184,8 @@ TEST_P(RobotModelTest, InverseJacobianHasFullColumnRankAndIsWellConditioned) {
     worst_kappa = std::max(worst_kappa, robot_.conditioning(X).condition_number);
   }
   RecordProperty("worst_condition_number", sci(worst_kappa));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_condition_number", sci(worst_kappa).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_condition_number",
+              sci(worst_kappa).c_str());
   EXPECT_LE(worst_kappa, 20.0);
 }
 
@@ -253,7 +270,8 @@ TEST_P(RobotModelTest, FrictionlessPlantConservesEnergy) {
     worst = std::max(worst, std::abs(energy(state) - E0) / T0);
   }
   RecordProperty("worst_relative_energy_drift", sci(worst));
-  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(), "worst_relative_energy_drift", sci(worst).c_str());
+  std::printf("[figure] %s %s = %s\n", std::string(GetParam()).c_str(),
+              "worst_relative_energy_drift", sci(worst).c_str());
   EXPECT_LE(worst, 1e-6);
 }
 
@@ -334,7 +352,8 @@ TEST_P(RobotModelTest, RealTimePathDoesNotAllocate) {
   Regressor Y;
   const std::size_t before = g_allocations;
   for (int i = 0; i < 100; ++i) {
-    ASSERT_EQ(robot_.try_kinematics_from_joints(q, q_dot, robot_.home_pose(), k), GeometryStatus::kOk);
+    ASSERT_EQ(robot_.try_kinematics_from_joints(q, q_dot, robot_.home_pose(), k),
+              GeometryStatus::kOk);
     robot_.joint_space_model(k, phi, M, C, G);
     robot_.regressor(k, q_dot, Y);
     robot_.internal_force_projector(k, R);

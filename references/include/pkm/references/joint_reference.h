@@ -36,7 +36,7 @@ struct FeasibilityReport {
   double worst_condition_number = 0.0;
   double min_transmission = 1.0;
   double min_closure_margin = 1.0;
-  JointVector peak_effort;   ///< max over samples of |Γ_i| (N·m or N)
+  JointVector peak_effort;         ///< max over samples of |Γ_i| (N·m or N)
   double peak_effort_ratio = 0.0;  ///< max_i peak_effort_i / limit_i
 };
 

@@ -19,23 +19,23 @@
 namespace pkm::robots {
 
 /// Result of a geometric computation on the real-time path.
-enum class [[nodiscard]] GeometryStatus {
-  kOk,
-  kWrongSize,     ///< a vector has the wrong number of entries for this robot
-  kNotFinite,     ///< NaN or Inf in the input
-  kUnreachable,   ///< a chain cannot close: |b − a(q)| = L has no solution
-  kSingular,      ///< serial (u·a' ≈ 0) or parallel (Jm loses rank) singularity
-  kNoConvergence, ///< forward geometry: Newton did not converge
+enum class [[nodiscard]] GeometryStatus{
+    kOk,
+    kWrongSize,      ///< a vector has the wrong number of entries for this robot
+    kNotFinite,      ///< NaN or Inf in the input
+    kUnreachable,    ///< a chain cannot close: |b − a(q)| = L has no solution
+    kSingular,       ///< serial (u·a' ≈ 0) or parallel (Jm loses rank) singularity
+    kNoConvergence,  ///< forward geometry: Newton did not converge
 };
 std::string_view to_string(GeometryStatus status) noexcept;
 
 /// Everything kinematic about one instant, evaluated once and shared by the model functions.
 struct Kinematics {
-  PoseVector X, X_dot;       ///< pose and its rate (m, rad; m/s, rad/s)
-  JointVector q, q_dot;      ///< actuated joints (rad or m) and rates
-  InverseJacobian Jm;        ///< q̇ = Jm Ẋ [5.5]
-  InverseJacobian Jm_dot;    ///< q̈ = Jm Ẍ + J̇m Ẋ [5.6]
-  ForwardJacobian Jm_pinv;   ///< Jm⁺ = (JmᵀJm)⁻¹Jmᵀ (= Jm⁻¹ when n = m)
+  PoseVector X, X_dot;      ///< pose and its rate (m, rad; m/s, rad/s)
+  JointVector q, q_dot;     ///< actuated joints (rad or m) and rates
+  InverseJacobian Jm;       ///< q̇ = Jm Ẋ [5.5]
+  InverseJacobian Jm_dot;   ///< q̈ = Jm Ẍ + J̇m Ẋ [5.6]
+  ForwardJacobian Jm_pinv;  ///< Jm⁺ = (JmᵀJm)⁻¹Jmᵀ (= Jm⁻¹ when n = m)
 };
 
 /// The thrown error of the set-up API: names the robot and the offending value.
@@ -80,7 +80,9 @@ class ParallelRobot {
   GeometryStatus try_forward_geometry(const JointVector& q, const PoseVector& guess,
                                       PoseVector& X) const noexcept;
   PoseVector forward_geometry(const JointVector& q, const PoseVector& guess) const;
-  PoseVector forward_geometry(const JointVector& q) const { return forward_geometry(q, home_pose()); }
+  PoseVector forward_geometry(const JointVector& q) const {
+    return forward_geometry(q, home_pose());
+  }
 
   /// RT. Jm(X) (n×m) and J̇m(X, Ẋ).
   GeometryStatus try_inverse_jacobian(const PoseVector& X, InverseJacobian& Jm) const noexcept;
@@ -100,8 +102,8 @@ class ParallelRobot {
 
   /// Conditioning figures at a pose (set-up/analysis, not RT).
   struct Conditioning {
-    double condition_number = 0;  ///< κ(Jm·diag(1,…,1/ℓ)), rotations scaled by ℓ
-    double min_transmission = 0;  ///< min over chains of |u·a'|/(|u||a'|) (1 best, 0 singular)
+    double condition_number = 0;    ///< κ(Jm·diag(1,…,1/ℓ)), rotations scaled by ℓ
+    double min_transmission = 0;    ///< min over chains of |u·a'|/(|u||a'|) (1 best, 0 singular)
     double min_closure_margin = 0;  ///< min over chains of 1 − |cos| of the IK closure angle
   };
   Conditioning conditioning(const PoseVector& X) const;
@@ -127,10 +129,10 @@ class ParallelRobot {
   // --- pieces the simulated plant needs (same geometry, no hypotheses) -----------------------
   /// RT. Per-chain quantities at the current kinematics.
   struct ChainTerms {
-    Eigen::Vector3d link;           ///< u = b − a (m)
-    PointJacobian link_jacobian;     ///< ∂u/∂X
-    Eigen::Vector3d link_bias;      ///< J̇_u Ẋ, so ü = J_u Ẍ + J̇_u Ẋ
-    Eigen::Vector3d unit_tangent;   ///< ∂a/∂q normalised: rotary a'/r, linear the rail direction
+    Eigen::Vector3d link;          ///< u = b − a (m)
+    PointJacobian link_jacobian;   ///< ∂u/∂X
+    Eigen::Vector3d link_bias;     ///< J̇_u Ẋ, so ü = J_u Ẍ + J̇_u Ẋ
+    Eigen::Vector3d unit_tangent;  ///< ∂a/∂q normalised: rotary a'/r, linear the rail direction
     Eigen::Vector3d proximal_offset;  ///< rotary (a − origin)/r, linear q·e (for potential energy)
   };
   void chain_terms(const Kinematics& k, int chain, ChainTerms& out) const noexcept;
@@ -142,6 +144,15 @@ class ParallelRobot {
   /// √disc / L (linear): 0 at the edge of the chain's reach.
   GeometryStatus solve_chain(int i, const PoseVector& X, double& q,
                              double& closure_margin) const noexcept;
+  /// One chain closed at X: IK, the points, and its rows of Jm (and of J̇m when X_dot is given).
+  struct ChainClosure {
+    double q = 0, closure_margin = 0, den = 0, transmission = 0;
+    Eigen::Vector3d b, a, a_d, a_dd, u;
+    PointJacobian J_b, J_b_dot;
+    Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxDof> Jm_row, Jm_dot_row;
+  };
+  GeometryStatus close_chain(int i, const PoseVector& X, const PoseVector* X_dot,
+                             ChainClosure& c) const noexcept;
   /// b_i(X), ∂b_i/∂X and d/dt(∂b_i/∂X) (the last only when X_dot is given).
   void attachment(int i, const PoseVector& X, const PoseVector* X_dot, Eigen::Vector3d& b,
                   PointJacobian& J_b, PointJacobian& J_b_dot) const noexcept;

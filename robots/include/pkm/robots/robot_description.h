@@ -81,13 +81,13 @@ struct RobotDescription {
   std::string name;
   std::vector<Axis> axes;  ///< the pose coordinates, in order (m = axes.size())
   PlatformKind platform = PlatformKind::kTranslating;
-  double plate_ratio_m = 0.0;  ///< articulated plate: ρ, relative slide per radian of α
-  PoseVector home;             ///< the pose trajectories are offsets from (size m)
+  double plate_ratio_m = 0.0;            ///< articulated plate: ρ, relative slide per radian of α
+  PoseVector home;                       ///< the pose trajectories are offsets from (size m)
   std::vector<ChainDescription> chains;  ///< n chains
   std::vector<std::string> parameter_names;  ///< names of Φ, with units
-  ParameterVector nominal_parameters;       ///< Φ of the real robot (thesis values)
-  int platform_mass_parameter = -1;     ///< Φ index of the platform's translational mass
-  int platform_inertia_parameter = -1;  ///< Φ index of its inertia about α (−1 if no α)
+  ParameterVector nominal_parameters;        ///< Φ of the real robot (thesis values)
+  int platform_mass_parameter = -1;          ///< Φ index of the platform's translational mass
+  int platform_inertia_parameter = -1;       ///< Φ index of its inertia about α (−1 if no α)
   Eigen::Vector3d gravity_mps2{0.0, 0.0, -9.81};  ///< zero for Dual-V (horizontal plane)
   /// Offsets from home (x, y, z, α; axes the robot lacks are 0) bounding the box in which we
   /// verified reachability and conditioning: it contains every spec §5 trajectory with margin.

@@ -8,8 +8,8 @@
 
 #include <Eigen/Core>
 
-#include "pkm/types.h"
 #include "pkm/trajectory/trajectory.h"
+#include "pkm/types.h"
 
 namespace pkm::trajectory {
 

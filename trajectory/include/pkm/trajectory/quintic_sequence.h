@@ -5,8 +5,8 @@
 #include <string_view>
 #include <vector>
 
-#include "pkm/types.h"
 #include "pkm/trajectory/trajectory.h"
+#include "pkm/types.h"
 
 namespace pkm::trajectory {
 

@@ -1,0 +1,22 @@
+# pkm_add_library(<name> SOURCES <files…> [PUBLIC_DEPS <targets…>] [TEST <test.cc…>])
+# One way to declare a project library: include/ as its public headers (installed), warnings on,
+# exported in pkm_cellTargets, and an optional GoogleTest executable <name>_test.
+function(pkm_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;TEST" ${ARGN})
+  add_library(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # BUILD_INTERFACE: pkm_warnings is a build-only flag set and must not enter the install export.
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
+  install(TARGETS ${name} EXPORT pkm_cellTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(PKM_BUILD_TESTS AND ARG_TEST)
+    string(REGEX REPLACE "^pkm_" "" short ${name})
+    add_executable(${short}_test ${ARG_TEST})
+    target_link_libraries(${short}_test PRIVATE ${name} GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+    gtest_discover_tests(${short}_test)
+  endif()
+endfunction()
