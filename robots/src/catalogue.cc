@@ -158,6 +158,8 @@ RobotDescription dual_v_description() {
     c.link_length_m = coupler;
     c.attachment_m = {i < 2 ? -half_platform : half_platform, 0.0, 0.0};
     c.branch = branches[i];
+    c.joint_min = -M_PI / 2;  // cranks 2 and 4 work near π: keep their range continuous there
+    c.joint_max = 3 * M_PI / 2;
     c.effort_limit = 127.0;
     c.inertia_parameter = 2;
     c.link_mass_kg = m_coupler;

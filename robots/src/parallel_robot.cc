@@ -198,8 +198,9 @@ GeometryStatus ParallelRobot::solve_chain(int i, const PoseVector& X, double& q,
     if (std::abs(cosine) > 1.0) return GeometryStatus::kUnreachable;
     closure_margin = 1.0 - std::abs(cosine);
     q = std::atan2(F, E) + c.branch * std::acos(cosine);
-    // Keep q in (−π, π] so the same pose always gives the same joint value.
-    q = std::remainder(q, 2.0 * M_PI);
+    // One representative per pose: q in [joint_min, joint_min + 2π), so a chain whose range
+    // straddles ±π (Dual-V's outer cranks) never jumps by 2π along a motion.
+    q = c.joint_min + std::fmod(std::fmod(q - c.joint_min, 2.0 * M_PI) + 2.0 * M_PI, 2.0 * M_PI);
   } else {
     // |d − q e|² = L²  ⇔  q² − 2 (d·e) q + |d|² − L² = 0
     const double de = d.dot(c.u);

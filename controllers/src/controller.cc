@@ -1,0 +1,60 @@
+#include "pkm/controllers/controller.h"
+
+#include <cmath>
+
+#include "pkm/controllers/parameter_estimate.h"
+
+namespace pkm::controllers {
+namespace {
+bool sized_and_finite(const JointVector* v, int n) {
+  return v && v->size() == n && v->allFinite();
+}
+bool kinematics_ok(const robots::Kinematics* k, int n) {
+  return k && k->q.size() == n && k->Jm.rows() == n && k->X.allFinite() && k->X_dot.allFinite() &&
+         k->Jm.allFinite() && k->Jm_dot.allFinite();
+}
+}  // namespace
+
+Controller::Controller(const robots::ParallelRobot& model, const ParameterReader& reader)
+    : model_(model), n_(model.num_actuators()) {
+  project_ = reader.scalar("project_internal_forces", model.is_redundant() ? 1.0 : 0.0) != 0.0;
+  handover_time_s_ = reader.scalar("handover_time_s", 0.05);
+  if (!(handover_time_s_ > 0))
+    throw ParameterError("law " + reader.law() + ": 'handover_time_s' must be > 0");
+  handover_effort_ = JointVector::Zero(n_);
+  handover_offset_ = JointVector::Zero(n_);
+}
+
+StepResult Controller::step(const ControlInput& in, double dt, JointVector& effort) noexcept {
+  effort.setZero(n_);
+  const auto* ref = in.reference;
+  if (!sized_and_finite(in.q, n_) || !sized_and_finite(in.q_dot, n_) || !ref ||
+      !sized_and_finite(&ref->q, n_) || !sized_and_finite(&ref->q_dot, n_) ||
+      !sized_and_finite(&ref->q_ddot, n_) || !kinematics_ok(in.measured, n_) ||
+      !kinematics_ok(in.desired, n_) || !(dt > 0) || !std::isfinite(in.time_s))
+    return StepResult::kInvalidInput;
+  compute(in, dt, effort);
+  if (project_) project_internal_forces(model_, *in.measured, effort);
+  if (handover_pending_) {  // the first effort after a hand-over is the applied one, exactly
+    handover_offset_ = handover_effort_ - effort;
+    handover_pending_ = false;
+  } else {
+    handover_offset_ *= std::exp(-dt / handover_time_s_);
+  }
+  effort += handover_offset_;
+  return StepResult::kOk;
+}
+
+void Controller::hand_over(const JointVector& applied_effort) noexcept {
+  if (applied_effort.size() != n_ || !applied_effort.allFinite()) return;
+  handover_effort_ = applied_effort;
+  handover_pending_ = true;
+}
+
+void Controller::reset() noexcept {
+  handover_pending_ = false;
+  handover_offset_.setZero();
+  reset_state();
+}
+
+}  // namespace pkm::controllers

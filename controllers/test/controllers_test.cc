@@ -1,0 +1,132 @@
+// Unit tests of the laws' contracts (the closed-loop behaviour is tested in sim/test).
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "pkm/controllers/parameter_estimate.h"
+#include "pkm/controllers/registry.h"
+#include "pkm/robots/catalogue.h"
+#include "pkm/trajectory/builtin.h"
+
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+std::size_t g_allocations = 0;
+}
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace pkm::controllers {
+namespace {
+
+ParameterSet generic_gains(std::string_view law) {
+  if (law.rfind("l1", 0) == 0)
+    return {{"lambda", {50.0}},    {"am", {-10.0}},       {"z", {100.0}},
+            {"xi", {1e4}},         {"theta_max", {50.0}}, {"sigma_max", {30.0}},
+            {"filter_wn", {12.0}}, {"filter_zeta", {0.9}}};
+  if (law == "nonlinear_gain_dcal")
+    return {{"lambda", {10.0}}, {"kp", {50.0}},      {"kv", {2.0}},      {"alpha_p", {1.2}},
+            {"alpha_v", {1.1}}, {"delta_p", {1e-3}}, {"delta_v", {1e-2}}};
+  if (law == "dcal") return {{"lambda", {10.0}}, {"kp", {50.0}}, {"kv", {2.0}}};
+  if (law.find("rise") != std::string_view::npos)
+    return {{"alpha1", {40.0}}, {"ks", {2.0}}, {"alpha2", {10.0}}, {"beta", {0.1}}};
+  return {{"kp", {50.0}}, {"kd", {2.0}}};
+}
+
+struct Fixture {
+  explicit Fixture(std::string_view robot_name) : robot(robots::make_robot(robot_name)) {
+    const auto traj =
+        trajectory::make_builtin(robot_name == "delta" ? "delta_pick_and_place" : "D.4");
+    (void)references::joint_reference(robot, traj->sample(0.37), ref, desired);
+    q = ref.q + JointVector::Constant(robot.num_actuators(), 1e-3);
+    q_dot = ref.q_dot;
+    (void)robot.try_kinematics_from_joints(q, q_dot, ref.X, measured);
+  }
+  ControlInput input(double t) { return {t, &q, &q_dot, &measured, &ref, &desired}; }
+  robots::ParallelRobot robot;
+  references::JointReference ref;
+  robots::Kinematics desired, measured;
+  JointVector q, q_dot;
+};
+
+TEST(Laws, EveryLawStepsWithoutAllocatingAndRejectsNaN) {
+  for (const char* robot : {"delta", "arrow"}) {
+    Fixture f(robot);
+    for (auto law : law_names()) {
+      auto c = make_controller(law, f.robot, generic_gains(law));
+      JointVector effort;
+      const std::size_t before = g_allocations;
+      for (int i = 0; i < 200; ++i)
+        ASSERT_EQ(c->step(f.input(i * 1e-3), 1e-3, effort), StepResult::kOk) << law;
+      EXPECT_EQ(g_allocations, before) << law << " on " << robot;
+      EXPECT_TRUE(effort.allFinite()) << law;
+      JointVector bad = f.q;
+      bad[0] = std::nan("");
+      ControlInput in = f.input(1.0);
+      in.q = &bad;
+      EXPECT_EQ(c->step(in, 1e-3, effort), StepResult::kInvalidInput) << law;
+      EXPECT_EQ(effort.norm(), 0.0) << law;
+    }
+  }
+}
+
+TEST(Laws, HandOverIsBumpless) {
+  Fixture f("arrow");
+  for (auto law : law_names()) {
+    auto c = make_controller(law, f.robot, generic_gains(law));
+    JointVector effort, applied = JointVector::LinSpaced(6, -100.0, 150.0);
+    c->hand_over(applied);
+    ASSERT_EQ(c->step(f.input(0.0), 2e-4, effort), StepResult::kOk);
+    EXPECT_LE((effort - applied).norm(), 1e-9) << law;  // the first effort is the applied one
+    JointVector next;
+    ASSERT_EQ(c->step(f.input(2e-4), 2e-4, next), StepResult::kOk);
+    EXPECT_LE((next - effort).norm(), 0.05 * applied.norm() + 1.0) << law;  // no jump after it
+  }
+}
+
+TEST(Laws, ProjectedEffortsHaveNoInternalForce) {
+  Fixture f("arrow");
+  JointMatrix R;
+  f.robot.internal_force_projector(f.measured, R);
+  for (auto law : law_names()) {
+    auto c = make_controller(law, f.robot, generic_gains(law));
+    JointVector effort;
+    ASSERT_EQ(c->step(f.input(0.0), 2e-4, effort), StepResult::kOk);
+    EXPECT_LE((effort - R * effort).norm(), 1e-9 * std::max(1.0, effort.norm())) << law;
+  }
+}
+
+TEST(ParameterEstimate, ProjectionKeepsEstimatesInsideBounds) {
+  const auto robot = robots::make_robot("dual_v");
+  const ParameterSet set{{"adaptation_gain", {100.0}}, {"estimate_bound", {2.0, 0.1}}};
+  const ParameterReader reader("test", set);
+  ParameterEstimate est(robot, reader);
+  ParameterVector psi = ParameterVector::Constant(3, 1e3);
+  for (int i = 0; i < 1000; ++i) est.update(psi, 1e-3);
+  EXPECT_DOUBLE_EQ(est.value()[0], 2.0);
+  EXPECT_DOUBLE_EQ(est.value()[1], 0.1);
+  EXPECT_DOUBLE_EQ(est.value()[2], robot.nominal_parameters()[2]);  // not adapted: nominal
+  for (int i = 0; i < 1000; ++i) est.update(-psi, 1e-3);
+  EXPECT_DOUBLE_EQ(est.value()[0], -2.0);
+}
+
+}  // namespace
+}  // namespace pkm::controllers

@@ -1,0 +1,166 @@
+// Every law keeps every robot stable on its thesis trajectory, closed loop against the simulated
+// plant with realism the controllers' model lacks (link inertia, friction, plate-mass error).
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "pkm/controllers/registry.h"
+#include "pkm/robots/catalogue.h"
+#include "pkm/sim/closed_loop.h"
+#include "pkm/trajectory/builtin.h"
+#include "pkm/trajectory/repeated.h"
+
+namespace pkm::sim {
+namespace {
+
+using controllers::ParameterSet;
+
+const char* thesis_trajectory(std::string_view robot) {
+  if (robot == "delta") return "delta_pick_and_place";
+  if (robot == "dual_v") return "D.1";
+  if (robot == "veloce") return "D.3";
+  return "D.4";
+}
+
+// Per-robot gains for the test (scenario files carry the tuned ones). Chosen by joint-space
+// bandwidth: kp ≈ I ω², kd ≈ 2 ζ ω I with the robot's lumped actuator inertia.
+ParameterSet gains(std::string_view robot, std::string_view law) {
+  const bool delta = robot == "delta", veloce = robot == "veloce", dual = robot == "dual_v";
+  const double I = delta ? 0.02 : veloce ? 0.06 : dual ? 0.1 : 30.0;  // kg·m² or kg
+  const double w = 2 * M_PI * (veloce ? 25.0 : 15.0);
+  const double kp = I * w * w, kd = 2 * 0.9 * w * I;
+  // Adaptation gains per estimated entry (plate mass, then plate inertia where the robot turns):
+  // the inertia column of Yd is large (α̈ up to ~75 rad/s² on D.3), so its gain is much smaller,
+  // as in the thesis's K = 7.5·diag(1, 0.1).
+  const std::vector<double> k_adapt = delta    ? std::vector<double>{0.5}
+                                      : veloce ? std::vector<double>{0.5, 1e-3}
+                                               : std::vector<double>{0.5, 0.05};
+  if (law == "computed_torque") return {{"kp", {w * w}}, {"kd", {2 * 0.9 * w}}};
+  if (law.rfind("pd", 0) == 0 || law == "augmented_pd") return {{"kp", {kp}}, {"kd", {kd}}};
+  if (law == "dcal")
+    return {{"lambda", {w / 2}}, {"kp", {kp / 2}}, {"kv", {kd}}, {"adaptation_gain", k_adapt}};
+  if (law == "nonlinear_gain_dcal")
+    return {{"lambda", {w / 2}}, {"kp", {kp / 2}},
+            {"kv", {kd}},        {"alpha_p", {1.2}},
+            {"alpha_v", {1.1}},  {"delta_p", {1e-3}},
+            {"delta_v", {1e-2}}, {"adaptation_gain", k_adapt}};
+  if (law.rfind("rise", 0) == 0 || law == "adaptive_rise") {
+    ParameterSet p{
+        {"alpha1", {w}}, {"ks", {kd - 1.0}}, {"alpha2", {w / 4}}, {"beta", {0.01 * kp * 1e-2}}};
+    if (law == "adaptive_rise") p.set("adaptation_gain", k_adapt);
+    return p;
+  }
+  return {};
+}
+
+struct Case {
+  std::string robot, law;
+};
+
+class LawsKeepEveryRobotStable : public ::testing::TestWithParam<Case> {};
+
+TEST_P(LawsKeepEveryRobotStable, OnItsThesisTrajectory) {
+  const auto& c = GetParam();
+  const auto model = robots::make_robot(c.robot);
+  ParameterVector truth = model.nominal_parameters();
+  truth[model.description().platform_mass_parameter] *= 1.2;  // the model underestimates the plate
+  robots::PlantRealism realism;
+  realism.link_inertia = true;
+  realism.viscous_friction =
+      JointVector::Constant(model.num_actuators(), c.robot == "arrow" ? 20.0 : 0.02);
+  robots::PlantDynamics plant(model, truth, realism);
+  auto controller = controllers::make_controller(c.law, model, gains(c.robot, c.law));
+  auto traj = trajectory::make_builtin(thesis_trajectory(c.robot));
+  ClosedLoop loop(std::move(plant), std::move(controller), std::move(traj),
+                  model.description().control_rate_hz);
+  const RunResult r = loop.run();
+  std::printf(
+      "[figure] %s %s: RMSE_T %.3f mm, RMSE_R %.3f deg, RMSE_J %.4f, saturated %.2f %%, "
+      "max |Γ| %.2f\n",
+      c.robot.c_str(), c.law.c_str(), r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint,
+      100 * r.saturated_fraction, r.max_abs_effort.maxCoeff());
+  ASSERT_FALSE(r.plant_fault) << r.fault;
+  EXPECT_LT(r.saturated_fraction, 0.01);
+  EXPECT_LT(r.rmse_translation_mm, 5.0);  // bounded: well below the motion amplitude (≥ 50 mm)
+  EXPECT_LT(r.rmse_rotation_deg, 2.0);
+}
+
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  for (auto robot : robots::robot_names())
+    for (auto law : {"pd", "pd_gravity", "pd_feedforward", "augmented_pd", "computed_torque",
+                     "dcal", "nonlinear_gain_dcal", "rise", "rise_nominal_ff", "adaptive_rise"})
+      cases.push_back({std::string(robot), law});
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllRobotsAllLaws, LawsKeepEveryRobotStable,
+                         ::testing::ValuesIn(all_cases()), [](const auto& info_) {
+                           return info_.param.robot + "_" + info_.param.law;
+                         });
+
+// On the exact plant the only error left is the zero-order hold of Γ over a sample, O(dt):
+// ten times the rate must give about a tenth of the error.
+TEST(ComputedTorque, ExactPlantTracksToNumericalPrecision) {
+  auto run = [](double rate_hz) {
+    const auto model = robots::make_robot("delta");
+    robots::PlantDynamics plant(model, model.nominal_parameters(), robots::PlantRealism{});
+    auto controller =
+        controllers::make_controller("computed_torque", model, {{"kp", {400.0}}, {"kd", {40.0}}});
+    SensorActuatorRealism ideal;
+    ideal.saturate = false;
+    ClosedLoop loop(std::move(plant), std::move(controller),
+                    trajectory::make_builtin("delta_pick_and_place"), rate_hz, ideal);
+    return loop.run().rmse_translation_mm;
+  };
+  const double at_1k = run(1000.0), at_10k = run(10000.0);
+  std::printf(
+      "[figure] computed torque, exact Delta plant: RMSE_T %.3e mm at 1 kHz, %.3e mm at "
+      "10 kHz\n",
+      at_1k, at_10k);
+  EXPECT_LT(at_10k, at_1k / 7.0);  // first order in dt
+  EXPECT_LT(at_10k, 0.02);
+}
+
+TEST(Rise, StartsFromZeroEffort) {
+  const auto model = robots::make_robot("delta");
+  auto rise = controllers::make_controller("rise", model, gains("delta", "rise"));
+  references::JointReference ref;
+  robots::Kinematics kd, km;
+  (void)references::joint_reference(
+      model, trajectory::make_builtin("delta_pick_and_place")->sample(0.3), ref, kd);
+  JointVector q = ref.q + JointVector::Constant(3, 0.01), q_dot = JointVector::Zero(3);
+  ASSERT_EQ(model.try_kinematics_from_joints(q, q_dot, ref.X, km), robots::GeometryStatus::kOk);
+  JointVector effort;
+  ASSERT_EQ(rise->step({0.0, &q, &q_dot, &km, &ref, &kd}, 1e-3, effort),
+            controllers::StepResult::kOk);
+  EXPECT_LT(effort.norm(), 1e-12);  // Γ(t0) = 0 despite a 10 mrad error
+  ASSERT_EQ(rise->step({1e-3, &q, &q_dot, &km, &ref, &kd}, 1e-3, effort),
+            controllers::StepResult::kOk);
+  EXPECT_GT(effort.norm(), 0.0);  // …and the integral acts from the next sample
+}
+
+TEST(Registry, UnknownLawAndParameterAreReported) {
+  const auto model = robots::make_robot("delta");
+  try {
+    (void)controllers::make_controller("pid", model, {});
+    FAIL();
+  } catch (const controllers::ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("dcal"), std::string::npos) << e.what();
+  }
+  try {
+    (void)controllers::make_controller("pd", model, {{"kp", {1.0}}, {"kd", {1.0}}, {"kpp", {2.0}}});
+    FAIL();
+  } catch (const controllers::ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("kpp"), std::string::npos) << e.what();
+  }
+  try {
+    (void)controllers::make_controller("pd", model, {{"kp", {1.0, 2.0}}, {"kd", {1.0}}});
+    FAIL();
+  } catch (const controllers::ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("'kp' expects 1 or 3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace pkm::sim
