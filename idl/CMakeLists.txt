@@ -26,3 +26,18 @@ install(FILES ${PKM_MSGS_IDL} DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/idl)
 if(PKM_BUILD_TESTS)
   add_subdirectory(test)
 endif()
+
+# Configuration schemas (protobuf): scenario files today, graph files later. One library.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/proto_gen/pkm/config)
+add_library(pkm_config_proto scenario.proto)
+protobuf_generate(TARGET pkm_config_proto LANGUAGE cpp
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/proto_gen/pkm/config
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(pkm_config_proto PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/proto_gen>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pkm_config_proto PUBLIC protobuf::libprotobuf)
+set_target_properties(pkm_config_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+install(TARGETS pkm_config_proto EXPORT pkm_cellTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -5,6 +5,7 @@
 namespace pkm::controllers {
 
 const std::vector<double>& ParameterReader::lookup(const std::string& name) const {
+  known_.insert(name);
   const auto it = set_.values().find(name);
   if (it == set_.values().end())
     throw ParameterError("law " + law_ + ": missing parameter '" + name + "'");
@@ -24,6 +25,7 @@ double ParameterReader::scalar(const std::string& name) const {
 }
 
 double ParameterReader::scalar(const std::string& name, double fallback) const {
+  known_.insert(name);
   return set_.has(name) ? scalar(name) : fallback;
 }
 
@@ -40,6 +42,7 @@ JointVector ParameterReader::per_joint(const std::string& name, int n) const {
 }
 
 JointVector ParameterReader::per_joint(const std::string& name, int n, double fallback) const {
+  known_.insert(name);
   return set_.has(name) ? per_joint(name, n) : JointVector::Constant(n, fallback);
 }
 
@@ -54,6 +57,7 @@ Eigen::VectorXd ParameterReader::vector(const std::string& name, int size) const
 
 Eigen::VectorXd ParameterReader::vector(const std::string& name, int size,
                                         const Eigen::VectorXd& fallback) const {
+  known_.insert(name);
   return set_.has(name) ? vector(name, size) : fallback;
 }
 
@@ -63,9 +67,9 @@ void ParameterReader::finish() const {
     if (!read_.count(name)) unknown += (unknown.empty() ? "'" : ", '") + name + "'";
   if (unknown.empty()) return;
   std::string accepted;
-  for (const auto& n : read_) accepted += (accepted.empty() ? "" : ", ") + n;
+  for (const auto& n : known_) accepted += (accepted.empty() ? "" : ", ") + n;
   throw ParameterError("law " + law_ + ": unknown parameter " + unknown +
-                       (accepted.empty() ? "" : " (read: " + accepted + ")"));
+                       (accepted.empty() ? "" : "; this law takes: " + accepted));
 }
 
 }  // namespace pkm::controllers

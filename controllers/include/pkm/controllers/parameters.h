@@ -56,7 +56,8 @@ class ParameterReader {
   const std::vector<double>& lookup(const std::string& name) const;
   std::string law_;
   const ParameterSet& set_;
-  mutable std::set<std::string> read_;
+  mutable std::set<std::string> read_;   // given and read
+  mutable std::set<std::string> known_;  // every name this law asked for, given or not
 };
 
 }  // namespace pkm::controllers

@@ -1,0 +1,9 @@
+#pragma once
+// pkmctl subcommands; each returns the process exit code (0 ok, 1 failure, 2 usage error).
+#include <string_view>
+#include <vector>
+
+namespace pkmctl {
+int robots_command(bool json);
+int sim_command(const std::vector<std::string_view>& args);
+}  // namespace pkmctl

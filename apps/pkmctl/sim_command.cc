@@ -1,0 +1,109 @@
+// pkmctl sim: runs a scenario (or one law on one robot) through the in-process closed loop.
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "commands.h"
+#include "pkm/controllers/registry.h"
+#include "pkm/robots/catalogue.h"
+#include "pkm/scenarios/scenario.h"
+#include "pkm/scenarios/text_proto.h"
+#include "pkm/trajectory/builtin.h"
+
+namespace pkmctl {
+namespace {
+
+using namespace pkm;
+
+std::string thesis_trajectory(std::string_view robot) {
+  if (robot == "delta") return "delta_pick_and_place";
+  if (robot == "dual_v") return "D.1";
+  if (robot == "veloce") return "D.3";
+  return "D.4";
+}
+
+int list() {
+  std::printf("scenarios:\n");
+  for (const auto& f : scenarios::shipped_scenarios()) {
+    try {
+      const auto s = scenarios::Scenario::load(f);
+      std::printf("  %-44s experiment %d, %s: %s\n", f.string().c_str(), s.spec().experiment(),
+                  s.spec().robot().c_str(), s.spec().description().c_str());
+    } catch (const std::exception& e) {
+      std::printf("  %-44s INVALID: %s\n", f.string().c_str(), e.what());
+    }
+  }
+  std::printf("robots:");
+  for (auto r : robots::robot_names()) std::printf(" %s", std::string(r).c_str());
+  std::printf("\ntrajectories:");
+  for (auto t : trajectory::builtin_names()) std::printf(" %s", std::string(t).c_str());
+  std::printf("\nlaws:");
+  for (auto l : controllers::law_names()) std::printf(" %s", std::string(l).c_str());
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace
+
+int sim_command(const std::vector<std::string_view>& args) {
+  bool json = false;
+  std::string file, csv_dir, robot, law, traj, duration;
+  std::vector<std::string> params;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string a(args[i]);
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw scenarios::ConfigError("option " + a + " needs a value");
+      return std::string(args[++i]);
+    };
+    if (a == "--list") return list();
+    if (a == "--json")
+      json = true;
+    else if (a == "--csv")
+      csv_dir = value();
+    else if (a == "--robot")
+      robot = value();
+    else if (a == "--law")
+      law = value();
+    else if (a == "--trajectory")
+      traj = value();
+    else if (a == "--duration")
+      duration = value();
+    else if (a == "--param")
+      params.push_back(value());
+    else if (!a.empty() && a[0] != '-' && file.empty())
+      file = a;
+    else
+      throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+  }
+  scenarios::Scenario scenario = [&] {
+    if (!file.empty()) return scenarios::Scenario::load(file);
+    if (robot.empty() || law.empty())
+      throw scenarios::ConfigError(
+          "expected a scenario FILE, or --robot R --law L (see pkmctl help)");
+    // Compose the scenario as text so it goes through the one loader and its checks.
+    std::ostringstream text;
+    text << "name: \"" << robot << "_" << law << "\"\nrobot: \"" << robot << "\"\n"
+         << "trajectory { builtin: \"" << (traj.empty() ? thesis_trajectory(robot) : traj) << "\" "
+         << (duration.empty() ? "" : "duration_s: " + duration) << " }\n"
+         << "controller { law: \"" << law << "\"\n";
+    for (const auto& p : params) {
+      const auto eq = p.find('=');
+      if (eq == std::string::npos)
+        throw scenarios::ConfigError("--param expects NAME=V[,V…], got '" + p + "'");
+      text << "  parameter { name: \"" << p.substr(0, eq) << "\" value: [" << p.substr(eq + 1)
+           << "] }\n";
+    }
+    text << "}\n";
+    return scenarios::Scenario::parse("<command line>", text.str());
+  }();
+  const auto result = scenario.run(csv_dir);
+  if (json)
+    std::printf("%s\n", scenarios::to_json(result).c_str());
+  else
+    std::fputs(scenarios::to_table(result).c_str(), stdout);
+  for (const auto& c : result.controllers)
+    if (c.run.plant_fault) return 1;
+  return 0;
+}
+
+}  // namespace pkmctl

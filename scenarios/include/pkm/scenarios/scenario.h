@@ -1,0 +1,67 @@
+#pragma once
+// A thesis experiment as a file: loaded and validated up front (every name, size and value,
+// reported at its file:line:column), then run in-process through sim::ClosedLoop.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pkm/config/scenario.pb.h"
+#include "pkm/sim/closed_loop.h"
+
+namespace pkm::scenarios {
+
+class TextProtoFile;
+
+struct EstimateReport {
+  std::string name;  ///< diagnostic name, e.g. "phi_hat[plate_mass_kg]"
+  double final_value = 0;
+  bool has_true_value = false;
+  double true_value = 0;  ///< the plant's Φ entry of that name (with payload)
+};
+
+struct ControllerResult {
+  std::string label, law;
+  sim::RunResult run;
+  std::vector<EstimateReport> estimates;
+};
+
+struct ScenarioResult {
+  std::string name, robot, trajectory;
+  int experiment = 0;
+  double rate_hz = 0, duration_s = 0;
+  std::vector<ControllerResult> controllers;
+  /// For a pair: (baseline − proposed) / baseline × 100 of RMSE_T, RMSE_R, RMSE_J.
+  bool has_improvement = false;
+  double improvement_translation_pct = 0, improvement_rotation_pct = 0, improvement_joint_pct = 0;
+};
+
+class Scenario {
+ public:
+  /// Parses and validates `path`; throws ConfigError "file:line:column: what was expected".
+  static Scenario load(const std::filesystem::path& path);
+  /// The same from text (e.g. a scenario composed on the command line), named `origin` in errors.
+  static Scenario parse(const std::string& origin, const std::string& text);
+
+  const pkm::config::Scenario& spec() const { return spec_; }
+  const std::filesystem::path& path() const { return path_; }
+
+  /// Runs every controller of the scenario (deterministic). With `csv_dir`, writes one CSV time
+  /// series per controller (<name>_<label>.csv).
+  ScenarioResult run(const std::filesystem::path& csv_dir = {}) const;
+
+ private:
+  Scenario() = default;
+  static Scenario validate(Scenario s, const TextProtoFile& file);
+  pkm::config::Scenario spec_;
+  std::filesystem::path path_;
+};
+
+/// The scenario files shipped with the project (scenarios/files/*.pbtxt), sorted.
+std::vector<std::filesystem::path> shipped_scenarios();
+
+/// One JSON object with every figure of the result (for scripts and regression checks).
+std::string to_json(const ScenarioResult& result);
+/// The human-readable RMSE table.
+std::string to_table(const ScenarioResult& result);
+
+}  // namespace pkm::scenarios

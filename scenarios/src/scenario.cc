@@ -1,0 +1,362 @@
+#include "pkm/scenarios/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "pkm/controllers/registry.h"
+#include "pkm/references/joint_reference.h"
+#include "pkm/robots/catalogue.h"
+#include "pkm/scenarios/text_proto.h"
+#include "pkm/trajectory/builtin.h"
+#include "pkm/trajectory/repeated.h"
+
+#ifndef PKM_SCENARIO_DIR
+#define PKM_SCENARIO_DIR "scenarios/files"
+#endif
+
+namespace pkm::scenarios {
+namespace {
+
+using Path = std::vector<std::pair<std::string, int>>;
+
+std::string join(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (auto n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+controllers::ParameterSet parameter_set(const pkm::config::ControllerSpec& spec) {
+  controllers::ParameterSet set;
+  for (const auto& p : spec.parameter()) set.set(p.name(), {p.value().begin(), p.value().end()});
+  return set;
+}
+
+JointVector per_actuator(const google::protobuf::RepeatedField<double>& values, int n) {
+  if (values.empty()) return JointVector::Zero(n);
+  if (values.size() == 1) return JointVector::Constant(n, values[0]);
+  JointVector v(n);
+  for (int i = 0; i < n; ++i) v[i] = values[i];
+  return v;
+}
+
+ParameterVector plant_parameters(const robots::ParallelRobot& robot,
+                                 const pkm::config::PlantSpec& plant) {
+  ParameterVector phi = robot.nominal_parameters();
+  const auto& names = robot.description().parameter_names;
+  for (const auto& e : plant.model_error()) {
+    const auto it = std::find(names.begin(), names.end(), e.parameter());
+    phi[it - names.begin()] *= e.scale();
+  }
+  return phi;
+}
+
+std::unique_ptr<trajectory::Trajectory> make_trajectory(const pkm::config::TrajectorySpec& spec) {
+  auto base = trajectory::make_builtin(spec.builtin());
+  if (spec.duration_s() > base->duration_s())
+    return std::make_unique<trajectory::Repeated>(std::move(base), spec.duration_s());
+  return base;
+}
+
+}  // namespace
+
+Scenario Scenario::load(const std::filesystem::path& path) {
+  Scenario s;
+  s.path_ = path;
+  const TextProtoFile file(path, s.spec_);
+  return validate(std::move(s), file);
+}
+
+Scenario Scenario::parse(const std::string& origin, const std::string& text) {
+  Scenario s;
+  s.path_ = origin;
+  const TextProtoFile file(origin, text, s.spec_);
+  return validate(std::move(s), file);
+}
+
+Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
+  const auto& spec = s.spec_;
+  // Robot.
+  const auto robots_list = robots::robot_names();
+  if (std::find(robots_list.begin(), robots_list.end(), spec.robot()) == robots_list.end())
+    file.fail({}, "robot", -1,
+              "unknown robot '" + spec.robot() + "'; expected one of: " + join(robots_list));
+  const robots::ParallelRobot robot = robots::make_robot(spec.robot());
+  const int n = robot.num_actuators();
+  if (spec.rate_hz() < 0 || !std::isfinite(spec.rate_hz()))
+    file.fail({}, "rate_hz", -1, "expected a control rate > 0 Hz (or none for the robot's own)");
+  // Trajectory.
+  const auto trajectories = trajectory::builtin_names();
+  if (std::find(trajectories.begin(), trajectories.end(), spec.trajectory().builtin()) ==
+      trajectories.end())
+    file.fail({{"trajectory", -1}}, "builtin", -1,
+              "unknown trajectory '" + spec.trajectory().builtin() +
+                  "'; expected one of: " + join(trajectories));
+  if (!(spec.trajectory().duration_s() >= 0))
+    file.fail({{"trajectory", -1}}, "duration_s", -1, "expected a duration ≥ 0 s");
+  // Plant.
+  const auto& plant = spec.plant();
+  for (const char* field : {"viscous_friction", "coulomb_friction"}) {
+    const auto& v = std::string(field) == "viscous_friction" ? plant.viscous_friction()
+                                                             : plant.coulomb_friction();
+    if (!v.empty() && v.size() != 1 && v.size() != n)
+      file.fail({{"plant", -1}}, field, 0,
+                "expected 1 or " + std::to_string(n) + " values (one per actuator of " +
+                    spec.robot() + "), got " + std::to_string(v.size()));
+    for (int i = 0; i < v.size(); ++i)
+      if (!(v[i] >= 0)) file.fail({{"plant", -1}}, field, i, "expected a friction coefficient ≥ 0");
+  }
+  const auto& names = robot.description().parameter_names;
+  for (int i = 0; i < plant.model_error_size(); ++i) {
+    const auto& e = plant.model_error(i);
+    if (std::find(names.begin(), names.end(), e.parameter()) == names.end()) {
+      std::vector<std::string_view> valid(names.begin(), names.end());
+      file.fail({{"plant", -1}, {"model_error", i}}, "parameter", -1,
+                "unknown parameter '" + e.parameter() + "' of " + spec.robot() +
+                    "; expected one of: " + join(valid));
+    }
+    if (!(e.scale() > 0))
+      file.fail({{"plant", -1}, {"model_error", i}}, "scale", -1, "expected a scale > 0");
+  }
+  if (!(plant.payload_mass_kg() >= 0))
+    file.fail({{"plant", -1}}, "payload_mass_kg", -1, "expected a mass ≥ 0 kg");
+  double last_event = 0;
+  for (int i = 0; i < plant.payload_event_size(); ++i) {
+    const auto& e = plant.payload_event(i);
+    if (!(e.time_s() >= last_event) || !(e.mass_kg() >= 0))
+      file.fail({{"plant", -1}, {"payload_event", i}}, "time_s", -1,
+                "expected events in time order with masses ≥ 0 kg");
+    last_event = e.time_s();
+  }
+  const auto& sensors = plant.sensors();
+  if (sensors.encoder_counts_per_turn() < 0 || sensors.encoder_counts_per_mm() < 0 ||
+      sensors.position_noise_std() < 0 || sensors.velocity_filter_hz() < 0)
+    file.fail({{"plant", -1}}, "sensors", -1, "expected sensor figures ≥ 0");
+  // Controllers: constructed once here so every parameter error surfaces before any run.
+  if (spec.controller_size() < 1 || spec.controller_size() > 2)
+    file.fail({}, "controller", 0,
+              "expected one controller, or a pair (baseline first, proposed second)");
+  const auto laws = controllers::law_names();
+  for (int i = 0; i < spec.controller_size(); ++i) {
+    const auto& c = spec.controller(i);
+    if (std::find(laws.begin(), laws.end(), c.law()) == laws.end())
+      file.fail({{"controller", i}}, "law", -1,
+                "unknown law '" + c.law() + "'; expected one of: " + join(laws));
+    try {
+      (void)controllers::make_controller(c.law(), robot, parameter_set(c));
+    } catch (const controllers::ParameterError& e) {
+      file.fail({{"controller", i}}, "parameter", 0, e.what());
+    }
+  }
+  // The trajectory must be feasible on the robot with the payload, before any motion.
+  // One pass is enough: repetitions revisit the same samples.
+  const auto one_pass = trajectory::make_builtin(spec.trajectory().builtin());
+  const auto phi = references::parameters_with_payload(
+      robot, plant_parameters(robot, plant), plant.payload_mass_kg(), plant.payload_inertia_kgm2());
+  const double rate = spec.rate_hz() > 0 ? spec.rate_hz() : robot.description().control_rate_hz;
+  const auto report = references::check_feasibility(robot, *one_pass, phi, rate);
+  if (!report.feasible)
+    file.fail({{"trajectory", -1}}, "builtin", -1,
+              "trajectory infeasible on " + spec.robot() + ": " + report.failure);
+  return s;
+}
+
+ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
+  const auto& spec = spec_;
+  const robots::ParallelRobot model = robots::make_robot(spec.robot());
+  const auto& plant_spec = spec.plant();
+  const int n = model.num_actuators();
+  ScenarioResult result;
+  result.name = spec.name();
+  result.robot = spec.robot();
+  result.trajectory = spec.trajectory().builtin();
+  result.experiment = spec.experiment();
+  result.rate_hz = spec.rate_hz() > 0 ? spec.rate_hz() : model.description().control_rate_hz;
+  const ParameterVector truth = plant_parameters(model, plant_spec);
+  for (int c = 0; c < spec.controller_size(); ++c) {
+    const auto& cs = spec.controller(c);
+    robots::PlantRealism realism;
+    realism.link_inertia = plant_spec.link_inertia();
+    realism.viscous_friction = per_actuator(plant_spec.viscous_friction(), n);
+    realism.coulomb_friction = per_actuator(plant_spec.coulomb_friction(), n);
+    if (plant_spec.coulomb_smoothing_velocity() > 0)
+      realism.coulomb_smoothing_velocity = plant_spec.coulomb_smoothing_velocity();
+    realism.payload_mass_kg = plant_spec.payload_mass_kg();
+    realism.payload_inertia_kgm2 = plant_spec.payload_inertia_kgm2();
+    sim::SensorActuatorRealism sensors;
+    const bool rotary = model.description().chains[0].kind == robots::ActuatorKind::kRotary;
+    const auto& ss = plant_spec.sensors();
+    sensors.encoder_counts_per_unit =
+        rotary ? ss.encoder_counts_per_turn() / (2 * M_PI) : ss.encoder_counts_per_mm() * 1e3;
+    sensors.position_noise_std = ss.position_noise_std();
+    sensors.velocity_filter_hz = ss.velocity_filter_hz();
+    sensors.seed = ss.seed() ? ss.seed() : 1;
+    sensors.saturate = plant_spec.drives().has_saturate() ? plant_spec.drives().saturate() : true;
+    sensors.one_sample_delay = plant_spec.drives().one_sample_delay();
+    std::vector<sim::PayloadEvent> events;
+    for (const auto& e : plant_spec.payload_event())
+      events.push_back({e.time_s(), e.mass_kg(), e.inertia_kgm2()});
+    auto trajectory = make_trajectory(spec.trajectory());
+    result.duration_s = trajectory->duration_s();
+    sim::ClosedLoop loop(robots::PlantDynamics(model, truth, realism),
+                         controllers::make_controller(cs.law(), model, parameter_set(cs)),
+                         std::move(trajectory), result.rate_hz, sensors, events);
+    ControllerResult cr;
+    cr.label = cs.label().empty() ? cs.law() : cs.label();
+    cr.law = cs.law();
+    std::ofstream csv;
+    if (!csv_dir.empty()) {
+      std::filesystem::create_directories(csv_dir);
+      csv.open(csv_dir / (spec.name() + "_" + cr.label + ".csv"));
+      csv << "t_s";
+      for (int j = 0; j < model.num_dof(); ++j) csv << ",Xd" << j << ",X" << j;
+      for (int i = 0; i < n; ++i) csv << ",qd" << i << ",q" << i << ",effort" << i;
+      csv << "\n";
+      csv.precision(12);
+    }
+    cr.run = loop.run(
+        csv_dir.empty() ? std::function<void(const sim::Sample&)>{} : [&](const sim::Sample& s) {
+          csv << s.time_s;
+          for (int j = 0; j < s.X_true.size(); ++j)
+            csv << ',' << s.X_desired[j] << ',' << s.X_true[j];
+          for (int i = 0; i < s.q_true.size(); ++i)
+            csv << ',' << s.q_desired[i] << ',' << s.q_true[i] << ',' << s.effort[i];
+          csv << '\n';
+        });
+    // Estimates against the plant's truth (payload included: what the estimate should reach).
+    double mass = plant_spec.payload_mass_kg(), inertia = plant_spec.payload_inertia_kgm2();
+    if (!events.empty()) mass = events.back().mass_kg, inertia = events.back().inertia_kgm2;
+    const ParameterVector truth_now =
+        references::parameters_with_payload(model, truth, mass, inertia);
+    const auto& names = model.description().parameter_names;
+    for (const auto& d : cr.run.final_diagnostics) {
+      if (d.name.rfind("phi_hat[", 0) != 0 && d.name.rfind("theta_hat", 0) != 0 &&
+          d.name.rfind("sigma_hat", 0) != 0)
+        continue;
+      EstimateReport e{d.name, d.value, false, 0.0};
+      for (std::size_t p = 0; p < names.size(); ++p)
+        if (d.name == "phi_hat[" + names[p] + "]")
+          e.has_true_value = true, e.true_value = truth_now[p];
+      cr.estimates.push_back(e);
+    }
+    result.controllers.push_back(std::move(cr));
+  }
+  if (result.controllers.size() == 2) {
+    const auto& a = result.controllers[0].run;
+    const auto& b = result.controllers[1].run;
+    auto pct = [](double base, double prop) {
+      return base > 0 ? 100.0 * (base - prop) / base : 0.0;
+    };
+    result.has_improvement = true;
+    result.improvement_translation_pct = pct(a.rmse_translation_mm, b.rmse_translation_mm);
+    result.improvement_rotation_pct = pct(a.rmse_rotation_deg, b.rmse_rotation_deg);
+    result.improvement_joint_pct = pct(a.rmse_joint, b.rmse_joint);
+  }
+  return result;
+}
+
+std::vector<std::filesystem::path> shipped_scenarios() {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(PKM_SCENARIO_DIR, ec))
+    if (entry.path().extension() == ".pbtxt") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+namespace {
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string to_json(const ScenarioResult& r) {
+  std::ostringstream o;
+  o << "{\"scenario\": " << quoted(r.name) << ", \"experiment\": " << r.experiment
+    << ", \"robot\": " << quoted(r.robot) << ", \"trajectory\": " << quoted(r.trajectory)
+    << ", \"rate_hz\": " << number(r.rate_hz) << ", \"duration_s\": " << number(r.duration_s)
+    << ", \"controllers\": [";
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const auto& c = r.controllers[i];
+    o << (i ? ", " : "") << "{\"label\": " << quoted(c.label) << ", \"law\": " << quoted(c.law)
+      << ", \"samples\": " << c.run.samples
+      << ", \"rmse_translation_mm\": " << number(c.run.rmse_translation_mm)
+      << ", \"rmse_rotation_deg\": " << number(c.run.rmse_rotation_deg)
+      << ", \"rmse_joint\": " << number(c.run.rmse_joint) << ", \"max_abs_effort\": [";
+    for (int k = 0; k < c.run.max_abs_effort.size(); ++k)
+      o << (k ? ", " : "") << number(c.run.max_abs_effort[k]);
+    o << "], \"rms_internal_force\": " << number(c.run.rms_internal_force)
+      << ", \"saturated_fraction\": " << number(c.run.saturated_fraction)
+      << ", \"plant_fault\": " << (c.run.plant_fault ? "true" : "false")
+      << ", \"fault\": " << quoted(c.run.fault) << ", \"estimates\": [";
+    for (std::size_t k = 0; k < c.estimates.size(); ++k) {
+      const auto& e = c.estimates[k];
+      o << (k ? ", " : "") << "{\"name\": " << quoted(e.name)
+        << ", \"final\": " << number(e.final_value)
+        << ", \"true\": " << (e.has_true_value ? number(e.true_value) : "null") << "}";
+    }
+    o << "]}";
+  }
+  o << "]";
+  if (r.has_improvement)
+    o << ", \"improvement_pct\": {\"translation\": " << number(r.improvement_translation_pct)
+      << ", \"rotation\": " << number(r.improvement_rotation_pct)
+      << ", \"joint\": " << number(r.improvement_joint_pct) << "}";
+  o << "}";
+  return o.str();
+}
+
+std::string to_table(const ScenarioResult& r) {
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "%s (experiment %d): %s on %s, %.1f s at %g Hz\n",
+                r.name.c_str(), r.experiment, r.trajectory.c_str(), r.robot.c_str(), r.duration_s,
+                r.rate_hz);
+  o << line;
+  std::snprintf(line, sizeof line, "  %-16s %12s %12s %12s %12s %10s  %s\n", "controller",
+                "RMSE_T [mm]", "RMSE_R [deg]", "RMSE_J", "RMS Γint", "saturated",
+                "max |Γ| per actuator");
+  o << line;
+  for (const auto& c : r.controllers) {
+    std::string efforts;
+    for (int k = 0; k < c.run.max_abs_effort.size(); ++k)
+      efforts += (k ? " " : "") + number(std::round(c.run.max_abs_effort[k] * 100) / 100);
+    std::snprintf(line, sizeof line, "  %-16s %12.4f %12.4f %12.4f %12.3f %9.2f%%  %s%s\n",
+                  c.label.c_str(), c.run.rmse_translation_mm, c.run.rmse_rotation_deg,
+                  c.run.rmse_joint, c.run.rms_internal_force, 100 * c.run.saturated_fraction,
+                  efforts.c_str(), c.run.plant_fault ? ("  FAULT: " + c.run.fault).c_str() : "");
+    o << line;
+  }
+  if (r.has_improvement) {
+    std::snprintf(line, sizeof line, "  %-16s %11.1f%% %11.1f%% %11.1f%%\n", "improvement",
+                  r.improvement_translation_pct, r.improvement_rotation_pct,
+                  r.improvement_joint_pct);
+    o << line;
+  }
+  for (const auto& c : r.controllers)
+    for (const auto& e : c.estimates) {
+      if (e.has_true_value)
+        std::snprintf(line, sizeof line, "  %s %s = %.5g (plant %.5g)\n", c.label.c_str(),
+                      e.name.c_str(), e.final_value, e.true_value);
+      else
+        std::snprintf(line, sizeof line, "  %s %s = %.5g\n", c.label.c_str(), e.name.c_str(),
+                      e.final_value);
+      o << line;
+    }
+  return o.str();
+}
+
+}  // namespace pkm::scenarios
