@@ -10,6 +10,8 @@
 #include "pkm/trajectory/builtin.h"
 #include "pkm/trajectory/repeated.h"
 
+#include <cmath>
+
 namespace pkm::sim {
 namespace {
 
@@ -160,6 +162,63 @@ TEST(Registry, UnknownLawAndParameterAreReported) {
   } catch (const controllers::ParameterError& e) {
     EXPECT_NE(std::string(e.what()).find("'kp' expects 1 or 3"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace pkm::sim
+
+namespace pkm::sim {
+namespace {
+
+// On a plant that differs from the model only by the estimated parameters (an unknown payload),
+// a persistently exciting trajectory drives the estimates to the plant's values.
+RunResult run_adaptive(const std::string& robot, const std::string& traj, const std::string& law,
+                       const ParameterSet& params, double payload_kg, double payload_inertia,
+                       double duration_s) {
+  const auto model = robots::make_robot(robot);
+  robots::PlantRealism realism;
+  realism.payload_mass_kg = payload_kg;
+  realism.payload_inertia_kgm2 = payload_inertia;
+  robots::PlantDynamics plant(model, model.nominal_parameters(), realism);
+  auto trajectory = std::make_unique<trajectory::Repeated>(trajectory::make_builtin(traj), duration_s);
+  ClosedLoop loop(std::move(plant), controllers::make_controller(law, model, params), std::move(trajectory),
+                  model.description().control_rate_hz);
+  return loop.run();
+}
+
+double estimate(const RunResult& r, const std::string& name) {
+  for (const auto& d : r.final_diagnostics)
+    if (d.name == name) return d.value;
+  ADD_FAILURE() << "no diagnostic " << name;
+  return 0;
+}
+
+TEST(AdaptiveEstimates, AdaptiveRiseFindsTheDeltaPlateMassWithPayload) {
+  const auto r = run_adaptive("delta", "delta_pick_and_place", "adaptive_rise",
+                              {{"alpha1", {600.0}}, {"ks", {0.43}}, {"alpha2", {0.66}}, {"beta", {2.0}},
+                               {"adaptation_gain", {0.1}}, {"estimate_bound", {2.0}}},
+                              0.12, 0.0, 20.0);
+  const double truth = robots::make_robot("delta").nominal_parameters()[0] + 0.12;
+  const double est = estimate(r, "phi_hat[plate_mass_kg]");
+  std::printf("[figure] adaptive RISE, Delta +120 g: plate mass estimate %.4f kg, plant %.4f kg (%.1f %%)\n",
+              est, truth, 100 * (est - truth) / truth);
+  EXPECT_NEAR(est, truth, 0.15 * truth);
+  EXPECT_LE(std::abs(est), 2.0);  // inside its projection bound
+}
+
+TEST(AdaptiveEstimates, DcalFindsTheDualVPlatformMassAndInertia) {
+  const auto r = run_adaptive("dual_v", "D.1", "dcal",
+                              {{"kp", {3500.0}}, {"kv", {25.0}}, {"lambda", {10.0}},
+                               // mass gain 10× Table 6.1's: its regressor column is small
+                               // on D.1 (N·m per kg), so 7.5 needs minutes to converge
+                               {"adaptation_gain", {75.0, 0.75}}},
+                              0.5, 6.25e-4, 20.0);
+  const auto phi = robots::make_robot("dual_v").nominal_parameters();
+  const double m = estimate(r, "phi_hat[platform_mass_kg]"), I = estimate(r, "phi_hat[platform_inertia_kgm2]");
+  std::printf("[figure] DCAL, Dual-V +0.5 kg: mass %.4f kg (plant %.4f), inertia %.5f kg·m² (plant %.5f)\n",
+              m, phi[0] + 0.5, I, phi[1] + 6.25e-4);
+  EXPECT_NEAR(m, phi[0] + 0.5, 0.1 * (phi[0] + 0.5));
+  EXPECT_NEAR(I, phi[1] + 6.25e-4, 0.25 * (phi[1] + 6.25e-4));
 }
 
 }  // namespace
