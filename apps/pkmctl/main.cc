@@ -17,6 +17,8 @@ constexpr const char* kUsage =
     "  sim --robot R --law L [--trajectory T] [--duration S] [--param NAME=V[,V…]]… [--json]\n"
     "                                  one law on one robot, on the robot's thesis trajectory\n"
     "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
+    "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
+    "                                  experiments table in Markdown (the README's)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";

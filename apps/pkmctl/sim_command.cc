@@ -46,7 +46,8 @@ int list() {
 }  // namespace
 
 int sim_command(const std::vector<std::string_view>& args) {
-  bool json = false;
+  bool json = false, markdown = false;
+  std::vector<std::string> files;
   std::string file, csv_dir, robot, law, traj, duration;
   std::vector<std::string> params;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -58,6 +59,8 @@ int sim_command(const std::vector<std::string_view>& args) {
     if (a == "--list") return list();
     if (a == "--json")
       json = true;
+    else if (a == "--markdown")
+      markdown = true;
     else if (a == "--csv")
       csv_dir = value();
     else if (a == "--robot")
@@ -70,11 +73,24 @@ int sim_command(const std::vector<std::string_view>& args) {
       duration = value();
     else if (a == "--param")
       params.push_back(value());
-    else if (!a.empty() && a[0] != '-' && file.empty())
-      file = a;
+    else if (!a.empty() && a[0] != '-')
+      files.push_back(a);
     else
       throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
   }
+  if (markdown) {  // the experiments table: every file given, or every shipped scenario
+    if (files.empty())
+      for (const auto& f : scenarios::shipped_scenarios()) files.push_back(f.string());
+    std::fputs(scenarios::markdown_header().c_str(), stdout);
+    for (const auto& f : files) {
+      const auto s = scenarios::Scenario::load(f);
+      std::fputs(scenarios::to_markdown_row(s.run(), s.spec().description()).c_str(), stdout);
+      std::fflush(stdout);
+    }
+    return 0;
+  }
+  if (files.size() > 1) throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
+  if (!files.empty()) file = files[0];
   scenarios::Scenario scenario = [&] {
     if (!file.empty()) return scenarios::Scenario::load(file);
     if (robot.empty() || law.empty())

@@ -359,4 +359,32 @@ std::string to_table(const ScenarioResult& r) {
   return o.str();
 }
 
+std::string markdown_header() {
+  return "| # | robot, condition | baseline → proposed | RMSE_T [mm] | RMSE_R [deg] | RMSE_J | "
+         "improvement T / R / J |\n|---|---|---|---|---|---|---|\n";
+}
+
+std::string to_markdown_row(const ScenarioResult& r, const std::string& description) {
+  auto pair = [&](auto field, int digits) {
+    std::string out;
+    char buf[64];
+    for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%.*f", digits, field(r.controllers[i].run));
+      out += (i ? " → " : "") + std::string(buf);
+    }
+    return out;
+  };
+  std::string names;
+  for (std::size_t i = 0; i < r.controllers.size(); ++i)
+    names += (i ? " → " : "") + r.controllers[i].label;
+  char improvement[96] = "—";
+  if (r.has_improvement)
+    std::snprintf(improvement, sizeof improvement, "%+.1f %% / %+.1f %% / %+.1f %%", r.improvement_translation_pct,
+                  r.improvement_rotation_pct, r.improvement_joint_pct);
+  return "| " + std::to_string(r.experiment) + " | " + description + " | " + names + " | " +
+         pair([](const sim::RunResult& x) { return x.rmse_translation_mm; }, 4) + " | " +
+         pair([](const sim::RunResult& x) { return x.rmse_rotation_deg; }, 4) + " | " +
+         pair([](const sim::RunResult& x) { return x.rmse_joint; }, 4) + " | " + improvement + " |\n";
+}
+
 }  // namespace pkm::scenarios
