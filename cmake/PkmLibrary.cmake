@@ -1,6 +1,7 @@
-# pkm_add_library(<name> SOURCES <files…> [PUBLIC_DEPS <targets…>] [TEST <test.cc…>])
+# pkm_add_library(<name> SOURCES <files…> [PUBLIC_DEPS <targets…>] [TEST <x_test.cc…>])
 # One way to declare a project library: include/ as its public headers (installed), warnings on,
-# exported in pkm_cellTargets, and an optional GoogleTest executable <name>_test.
+# exported in pkm_cellTargets, and one GoogleTest executable per test file (named after it),
+# linked with pkm_testing (allocation counter).
 function(pkm_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;TEST" ${ARGN})
   add_library(${name} ${ARG_SOURCES})
@@ -13,10 +14,13 @@ function(pkm_add_library name)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  if(PKM_BUILD_TESTS AND ARG_TEST)
-    string(REGEX REPLACE "^pkm_" "" short ${name})
-    add_executable(${short}_test ${ARG_TEST})
-    target_link_libraries(${short}_test PRIVATE ${name} GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
-    gtest_discover_tests(${short}_test)
+  if(PKM_BUILD_TESTS)
+    foreach(test_source ${ARG_TEST})
+      get_filename_component(test_name ${test_source} NAME_WE)
+      add_executable(${test_name} ${test_source})
+      target_link_libraries(${test_name} PRIVATE ${name} pkm_testing GTest::gtest_main
+                            $<BUILD_INTERFACE:pkm_warnings>)
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 30)
+    endforeach()
   endif()
 endfunction()

@@ -7,3 +7,7 @@ target_include_directories(pkm_types INTERFACE
 target_link_libraries(pkm_types INTERFACE Eigen3::Eigen)
 install(TARGETS pkm_types EXPORT pkm_cellTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+if(PKM_BUILD_TESTS)
+  add_subdirectory(testing)
+endif()

@@ -8,7 +8,7 @@ target_compile_definitions(pkm_scenarios PRIVATE
   PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files")
 install(DIRECTORY files/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/scenarios)
 if(PKM_BUILD_TESTS)
-  target_compile_definitions(scenarios_test PRIVATE
+  target_compile_definitions(scenario_test PRIVATE
     PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files"
     PKM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
 endif()

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "laws.h"
+#include "pkm/controllers/l1.h"
 
 namespace pkm::controllers {
 namespace {
@@ -25,6 +26,9 @@ constexpr std::array kLaws = {
     Entry{"rise", &make_rise},
     Entry{"rise_nominal_ff", &make_rise_nominal_ff},
     Entry{"adaptive_rise", &make_adaptive_rise},
+    Entry{"l1", &make_l1},
+    Entry{"l1_nominal_ff", &make_l1_nominal_ff},
+    Entry{"l1_adaptive_ff", &make_l1_adaptive_ff},
 };
 
 }  // namespace
@@ -35,8 +39,7 @@ std::vector<std::string_view> law_names() {
   return names;
 }
 
-std::unique_ptr<Controller> make_controller(std::string_view law,
-                                            const robots::ParallelRobot& model,
+std::unique_ptr<Controller> make_controller(std::string_view law, const robots::ParallelRobot& model,
                                             const ParameterSet& parameters) {
   for (const auto& e : kLaws) {
     if (e.name != law) continue;

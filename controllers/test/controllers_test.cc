@@ -7,32 +7,8 @@
 #include "pkm/controllers/parameter_estimate.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/robots/catalogue.h"
+#include "pkm/testing/allocation_counter.h"
 #include "pkm/trajectory/builtin.h"
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::size_t g_allocations = 0;
-}
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace pkm::controllers {
 namespace {
@@ -73,10 +49,10 @@ TEST(Laws, EveryLawStepsWithoutAllocatingAndRejectsNaN) {
     for (auto law : law_names()) {
       auto c = make_controller(law, f.robot, generic_gains(law));
       JointVector effort;
-      const std::size_t before = g_allocations;
+      const testing::AllocationScope allocations;
       for (int i = 0; i < 200; ++i)
         ASSERT_EQ(c->step(f.input(i * 1e-3), 1e-3, effort), StepResult::kOk) << law;
-      EXPECT_EQ(g_allocations, before) << law << " on " << robot;
+      EXPECT_EQ(allocations.allocations(), 0u) << law << " on " << robot;
       EXPECT_TRUE(effort.allFinite()) << law;
       JointVector bad = f.q;
       bad[0] = std::nan("");

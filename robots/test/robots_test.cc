@@ -13,38 +13,15 @@
 
 #include "pkm/robots/catalogue.h"
 #include "pkm/robots/plant_dynamics.h"
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free pairs below are matched
+#include "pkm/testing/allocation_counter.h"
 
 namespace {
-std::size_t g_allocations = 0;
 std::string sci(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3e", v);
   return buf;
 }
 }  // namespace
-// Counts every heap allocation of the process, so a test can assert the real-time path makes none.
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace pkm::robots {
 namespace {
@@ -350,7 +327,7 @@ TEST_P(RobotModelTest, RealTimePathDoesNotAllocate) {
   JointMatrix M, C, R;
   JointVector G, effort = JointVector::Zero(robot_.num_actuators());
   Regressor Y;
-  const std::size_t before = g_allocations;
+  const testing::AllocationScope allocations;
   for (int i = 0; i < 100; ++i) {
     ASSERT_EQ(robot_.try_kinematics_from_joints(q, q_dot, robot_.home_pose(), k),
               GeometryStatus::kOk);
@@ -359,7 +336,7 @@ TEST_P(RobotModelTest, RealTimePathDoesNotAllocate) {
     robot_.internal_force_projector(k, R);
     ASSERT_EQ(plant.step(state, effort, 1e-4), GeometryStatus::kOk);
   }
-  EXPECT_EQ(g_allocations, before);
+  EXPECT_EQ(allocations.allocations(), 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllRobots, RobotModelTest, ::testing::ValuesIn(robot_names()),

@@ -15,71 +15,13 @@
 
 #include <gtest/gtest.h>
 
+#include "pkm/testing/allocation_counter.h"
 #include "pkm/trajectory/builtin.h"
 #include "pkm/trajectory/pick_and_place.h"
 #include "pkm/trajectory/quintic_sequence.h"
 #include "pkm/trajectory/quintic_timing.h"
 #include "pkm/trajectory/repeated.h"
 #include "pkm/trajectory/trajectory.h"
-
-// ---------------------------------------------------------------------------------------------
-// A counting global operator new, so the real-time test can prove sample() never allocates.
-// Every replaceable form is replaced so that nothing slips past the count.
-// ---------------------------------------------------------------------------------------------
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_allocate(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
-  throw std::bad_alloc();
-}
-
-void* counted_allocate_aligned(std::size_t size, std::align_val_t alignment) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto align = static_cast<std::size_t>(alignment);
-  const std::size_t rounded = std::max(align, (size + align - 1) / align * align);
-  if (void* memory = std::aligned_alloc(align, rounded)) return memory;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return counted_allocate(size);
-}
-void* operator new[](std::size_t size) {
-  return counted_allocate(size);
-}
-void* operator new(std::size_t size, std::align_val_t alignment) {
-  return counted_allocate_aligned(size, alignment);
-}
-void* operator new[](std::size_t size, std::align_val_t alignment) {
-  return counted_allocate_aligned(size, alignment);
-}
-void operator delete(void* memory) noexcept {
-  std::free(memory);
-}
-void operator delete[](void* memory) noexcept {
-  std::free(memory);
-}
-void operator delete(void* memory, std::size_t) noexcept {
-  std::free(memory);
-}
-void operator delete[](void* memory, std::size_t) noexcept {
-  std::free(memory);
-}
-void operator delete(void* memory, std::align_val_t) noexcept {
-  std::free(memory);
-}
-void operator delete[](void* memory, std::align_val_t) noexcept {
-  std::free(memory);
-}
-void operator delete(void* memory, std::size_t, std::align_val_t) noexcept {
-  std::free(memory);
-}
-void operator delete[](void* memory, std::size_t, std::align_val_t) noexcept {
-  std::free(memory);
-}
 
 namespace pkm::trajectory {
 namespace {
@@ -758,10 +700,10 @@ TEST(InvalidInputTest, BadPickAndPlaceParameters) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(RealTimeTest, AllocationCounterWorks) {
-  const long before = g_allocations.load();
+  const std::size_t before = pkm::testing::allocation_count();
   void* memory = ::operator new(64);
   ::operator delete(memory);
-  EXPECT_EQ(g_allocations.load(), before + 1);
+  EXPECT_EQ(pkm::testing::allocation_count(), before + 1);
 }
 
 TEST(RealTimeTest, SampleDoesNotAllocate) {
@@ -774,12 +716,12 @@ TEST(RealTimeTest, SampleDoesNotAllocate) {
     const Trajectory& reference = *trajectory;
     const double span = reference.duration_s() + 2.0;  // also before the start and after the end
     double checksum = 0.0;
-    const long before = g_allocations.load();
+    const std::size_t before = pkm::testing::allocation_count();
     for (int i = 0; i < 10000; ++i) {
       const CartesianSample s = reference.sample(-1.0 + span * i / 9999.0);
       checksum += s.position.sum() + s.velocity.sum() + s.acceleration.sum();
     }
-    const long after = g_allocations.load();
+    const std::size_t after = pkm::testing::allocation_count();
     EXPECT_EQ(after, before) << reference.name();
     EXPECT_TRUE(std::isfinite(checksum)) << reference.name();
   }
