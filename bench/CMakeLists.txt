@@ -1,1 +1,11 @@
-# benchmarks arrive with the controllers
+# Google Benchmark programs (not tests: nothing here is registered with CTest). Built with the
+# tree's build type (RelWithDebInfo by default: -O2 -g, so perf/callgrind see symbols).
+#   law_step_bench  Controller::step() of every law on every robot, plus the host-side FK and
+#                   joint-reference work and an inverse-geometry baseline.
+#   sim_bench       closed-loop simulator throughput (control steps/s) per robot.
+# See bench/README.md for how to run them and the targets.
+foreach(bench law_step_bench sim_bench)
+  add_executable(${bench} ${bench}.cc)
+  target_link_libraries(${bench} PRIVATE pkm_sim benchmark::benchmark
+    $<BUILD_INTERFACE:pkm_warnings>)
+endforeach()
