@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
+# The real-time path is small dense linear algebra: -O3 lets Eigen unroll and vectorise it, and
+# -fno-math-errno lets sqrt inline (nothing here reads errno). Measured by bench/sim_bench.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
+
 option(PKM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PKM_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
 
@@ -33,7 +38,9 @@ add_library(pkm_warnings INTERFACE)
 target_compile_options(pkm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
   # GCC 12 reports false array-bounds / maybe-uninitialized positives inside Eigen's SSE code for
   # bounded-dynamic matrices (storage inline, size checked at run time).
-  -Wno-array-bounds -Wno-maybe-uninitialized)
+  -Wno-array-bounds -Wno-maybe-uninitialized
+  # GCC 12 at -O3: a false -Wrestrict inside std::string (GCC bug 105651).
+  -Wno-restrict)
 
 include(GNUInstallDirs)
 include(cmake/PkmLibrary.cmake)

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 namespace pkm::robots {
@@ -99,6 +100,9 @@ ParallelRobot::ParallelRobot(RobotDescription description) : description_(std::m
     check_index(c.inertia_parameter, false, chain + "inertia parameter");
     check_index(c.gravity_parameter, true, chain + "gravity parameter");
   }
+  translation_jacobian_.setZero(3, m_);
+  for (int a = 0; a < 3; ++a)
+    if (axis_index_[a] >= 0) translation_jacobian_(a, axis_index_[a]) = 1.0;
   JointVector q;
   if (const auto s = try_inverse_geometry(d.home, q); s != GeometryStatus::kOk)
     fail("home pose " + describe(d.home) + " is " + std::string(to_string(s)));
@@ -134,10 +138,8 @@ void ParallelRobot::attachment(int i, const PoseVector& X, const PoseVector* X_d
                                Eigen::Vector3d& b, PointJacobian& J_b,
                                PointJacobian& J_b_dot) const noexcept {
   const auto& c = description_.chains[i];
-  J_b.setZero(3, m_);
-  J_b_dot.setZero(3, m_);
-  for (int a = 0; a < 3; ++a)
-    if (axis_index_[a] >= 0) J_b(a, axis_index_[a]) = 1.0;
+  J_b = translation_jacobian_;  // the constant part: ∂P/∂X
+  if (X_dot) J_b_dot.setZero(3, m_);
   b = platform_position(X);
   const int ia = axis_index(Axis::kAlpha);
   switch (description_.platform) {
@@ -164,11 +166,11 @@ void ParallelRobot::attachment(int i, const PoseVector& X, const PoseVector* X_d
   }
 }
 
-void ParallelRobot::proximal(int i, double q, Eigen::Vector3d& a, Eigen::Vector3d& a_d,
-                             Eigen::Vector3d& a_dd) const noexcept {
+void ParallelRobot::proximal(int i, double q, double cq, double sq, Eigen::Vector3d& a,
+                             Eigen::Vector3d& a_d, Eigen::Vector3d& a_dd) const noexcept {
   const auto& c = description_.chains[i];
   if (c.kind == ActuatorKind::kRotary) {
-    const double r = c.arm_length_m, cq = std::cos(q), sq = std::sin(q);
+    const double r = c.arm_length_m;
     a = c.origin_m + r * (cq * c.u + sq * c.w);
     a_d = r * (-sq * c.u + cq * c.w);
     a_dd = -r * (cq * c.u + sq * c.w);
@@ -179,12 +181,30 @@ void ParallelRobot::proximal(int i, double q, Eigen::Vector3d& a, Eigen::Vector3
   }
 }
 
-GeometryStatus ParallelRobot::solve_chain(int i, const PoseVector& X, double& q,
-                                          double& closure_margin) const noexcept {
+Eigen::Vector3d ParallelRobot::attachment_point(int i, const PoseVector& X) const noexcept {
   const auto& c = description_.chains[i];
-  Eigen::Vector3d b;
-  PointJacobian J_b, J_b_dot;
-  attachment(i, X, nullptr, b, J_b, J_b_dot);
+  Eigen::Vector3d b = platform_position(X);
+  switch (description_.platform) {
+    case PlatformKind::kTranslating:
+      return b + c.attachment_m;
+    case PlatformKind::kRigidRotating: {
+      const double alpha = X[axis_index(Axis::kAlpha)];
+      const double ca = std::cos(alpha), sa = std::sin(alpha);
+      const Eigen::Vector3d& r = c.attachment_m;
+      return b + Eigen::Vector3d(ca * r.x() - sa * r.y(), sa * r.x() + ca * r.y(), r.z());
+    }
+    case PlatformKind::kArticulatedPlate:
+      b += c.attachment_m;
+      b.y() += c.plate_slide * description_.plate_ratio_m * X[axis_index(Axis::kAlpha)];
+      return b;
+  }
+  return b;
+}
+
+GeometryStatus ParallelRobot::solve_chain(int i, const Eigen::Vector3d& b, double& q,
+                                          double& closure_margin, double* cos_q,
+                                          double* sin_q) const noexcept {
+  const auto& c = description_.chains[i];
   const Eigen::Vector3d d = b - c.origin_m;
   const double L = c.link_length_m;
   if (c.kind == ActuatorKind::kRotary) {
@@ -192,15 +212,20 @@ GeometryStatus ParallelRobot::solve_chain(int i, const PoseVector& X, double& q,
     const double r = c.arm_length_m;
     const double E = 2.0 * r * d.dot(c.u), F = 2.0 * r * d.dot(c.w);
     const double K = d.squaredNorm() + r * r - L * L;
-    const double rho = std::hypot(E, F);
+    const double rho = std::sqrt(E * E + F * F);        // no overflow risk at these scales
     if (rho < 1e-12) return GeometryStatus::kSingular;  // b on the rotation axis
     const double cosine = K / rho;
     if (std::abs(cosine) > 1.0) return GeometryStatus::kUnreachable;
     closure_margin = 1.0 - std::abs(cosine);
     q = std::atan2(F, E) + c.branch * std::acos(cosine);
+    if (cos_q) {  // q = φ ± θ with cos φ = E/ρ, sin φ = F/ρ, cos θ = K/ρ: no sincos needed
+      const double sin_theta = c.branch * std::sqrt(std::max(0.0, 1.0 - cosine * cosine));
+      *cos_q = (E * cosine - F * sin_theta) / rho;
+      *sin_q = (F * cosine + E * sin_theta) / rho;
+    }
     // One representative per pose: q in [joint_min, joint_min + 2π), so a chain whose range
     // straddles ±π (Dual-V's outer cranks) never jumps by 2π along a motion.
-    q = c.joint_min + std::fmod(std::fmod(q - c.joint_min, 2.0 * M_PI) + 2.0 * M_PI, 2.0 * M_PI);
+    q -= 2.0 * M_PI * std::floor((q - c.joint_min) / (2.0 * M_PI));
   } else {
     // |d − q e|² = L²  ⇔  q² − 2 (d·e) q + |d|² − L² = 0
     const double de = d.dot(c.u);
@@ -220,7 +245,9 @@ GeometryStatus ParallelRobot::try_inverse_geometry(const PoseVector& X,
   q.resize(n_);
   double margin = 0;
   for (int i = 0; i < n_; ++i)
-    if (const auto s = solve_chain(i, X, q[i], margin); s != GeometryStatus::kOk) return s;
+    if (const auto s = solve_chain(i, attachment_point(i, X), q[i], margin);
+        s != GeometryStatus::kOk)
+      return s;
   return GeometryStatus::kOk;
 }
 
@@ -232,7 +259,7 @@ JointVector ParallelRobot::inverse_geometry(const PoseVector& X) const {
   if (!all_finite(X)) throw RobotError(name() + ": pose " + describe(X) + " is not finite");
   for (int i = 0; i < n_; ++i) {
     double qi = 0, margin = 0;
-    if (const auto s = solve_chain(i, X, qi, margin); s != GeometryStatus::kOk)
+    if (const auto s = solve_chain(i, attachment_point(i, X), qi, margin); s != GeometryStatus::kOk)
       throw RobotError(name() + ": pose " + describe(X) + " is " + std::string(to_string(s)) +
                        " for chain " + std::to_string(i + 1));
   }
@@ -241,25 +268,43 @@ JointVector ParallelRobot::inverse_geometry(const PoseVector& X) const {
 }
 
 namespace {
-// Jm⁺ = (JmᵀJm)⁻¹Jmᵀ; fails (singular) when Jm loses column rank.
-GeometryStatus pseudo_inverse(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
-  const PoseMatrix JtJ = Jm.transpose() * Jm;
-  const Eigen::LLT<PoseMatrix> llt(JtJ);
+// Jm⁺ = (JmᵀJm)⁻¹Jmᵀ; fails (singular) when Jm loses column rank. Dispatched on m so the m×m
+// factorisation runs on fixed-size (unrolled) Eigen types.
+template <int M>
+GeometryStatus pseudo_inverse_fixed(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
+  const Eigen::Matrix<double, M, M> JtJ = Jm.transpose() * Jm;
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(JtJ);
   if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
   // Reject numerically rank-deficient Jm: smallest pivot relative to the largest diagonal.
-  const auto diag = llt.matrixLLT().diagonal();
-  if (diag.minCoeff() < 1e-7 * std::sqrt(JtJ.diagonal().maxCoeff()))
+  if (llt.matrixLLT().diagonal().minCoeff() < 1e-7 * std::sqrt(JtJ.diagonal().maxCoeff()))
     return GeometryStatus::kSingular;
-  pinv = llt.solve(Jm.transpose());
+  // (JᵀJ)⁻¹ in closed form (Eigen's cofactor inverse for M ≤ 4; κ(JᵀJ) ≤ 1e4 in the
+  // workspace), then a coefficient-based product: no blocked solver paths on the RT path.
+  const Eigen::Matrix<double, M, M> inverse = JtJ.inverse();
+  pinv.noalias() = inverse.lazyProduct(Jm.transpose());
   return GeometryStatus::kOk;
+}
+GeometryStatus pseudo_inverse(const InverseJacobian& Jm, ForwardJacobian& pinv) noexcept {
+  switch (Jm.cols()) {
+    case 1:
+      return pseudo_inverse_fixed<1>(Jm, pinv);
+    case 2:
+      return pseudo_inverse_fixed<2>(Jm, pinv);
+    case 3:
+      return pseudo_inverse_fixed<3>(Jm, pinv);
+    default:
+      return pseudo_inverse_fixed<4>(Jm, pinv);
+  }
 }
 }  // namespace
 
 GeometryStatus ParallelRobot::close_chain(int i, const PoseVector& X, const PoseVector* X_dot,
                                           ChainClosure& c) const noexcept {
-  if (auto s = solve_chain(i, X, c.q, c.closure_margin); s != GeometryStatus::kOk) return s;
   attachment(i, X, X_dot, c.b, c.J_b, c.J_b_dot);
-  proximal(i, c.q, c.a, c.a_d, c.a_dd);
+  double cos_q = 0, sin_q = 0;
+  if (auto s = solve_chain(i, c.b, c.q, c.closure_margin, &cos_q, &sin_q); s != GeometryStatus::kOk)
+    return s;
+  proximal(i, c.q, cos_q, sin_q, c.a, c.a_d, c.a_dd);
   c.u = c.b - c.a;
   // Differentiating |b − a|² = L²: uᵀ(J_b Ẋ − a' q̇) = 0  ⇒  q̇_i = (uᵀ J_b / u·a') Ẋ
   c.den = c.u.dot(c.a_d);
@@ -321,10 +366,12 @@ InverseJacobian ParallelRobot::inverse_jacobian_rate(const PoseVector& X,
 }
 
 GeometryStatus ParallelRobot::try_kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot,
-                                                       Kinematics& k) const noexcept {
+                                                       Kinematics& k, ChainTermsArray* terms,
+                                                       bool with_pseudo_inverse) const noexcept {
   if (!size_ok(X) || !size_ok(X_dot)) return GeometryStatus::kWrongSize;
   if (!all_finite(X) || !all_finite(X_dot)) return GeometryStatus::kNotFinite;
   k.q.resize(n_);
+  k.q_dot.resize(n_);
   k.Jm.resize(n_, m_);
   k.Jm_dot.resize(n_, m_);
   ChainClosure c;
@@ -333,12 +380,30 @@ GeometryStatus ParallelRobot::try_kinematics_from_pose(const PoseVector& X, cons
     k.q[i] = c.q;
     k.Jm.row(i) = c.Jm_row;
     k.Jm_dot.row(i) = c.Jm_dot_row;
+    k.q_dot[i] = c.Jm_row.dot(X_dot);
+    if (terms) fill_chain_terms(i, c, X_dot, k.q_dot[i], (*terms)[i]);
   }
-  if (auto s = pseudo_inverse(k.Jm, k.Jm_pinv); s != GeometryStatus::kOk) return s;
+  if (with_pseudo_inverse)
+    if (auto s = pseudo_inverse(k.Jm, k.Jm_pinv); s != GeometryStatus::kOk) return s;
   k.X = X;
   k.X_dot = X_dot;
-  k.q_dot = k.Jm * X_dot;
   return GeometryStatus::kOk;
+}
+
+void ParallelRobot::fill_chain_terms(int i, const ChainClosure& c, const PoseVector& X_dot,
+                                     double q_dot, ChainTerms& out) const noexcept {
+  const auto& d = description_.chains[i];
+  out.link = c.u;
+  out.link_jacobian = c.J_b - c.a_d * c.Jm_row;
+  // ü = J_b Ẍ + J̇_b Ẋ − a' q̈ − a'' q̇², with q̈ = Jm Ẍ + J̇m Ẋ
+  out.link_bias = c.J_b_dot * X_dot - c.a_d * c.Jm_dot_row.dot(X_dot) - c.a_dd * (q_dot * q_dot);
+  if (d.kind == ActuatorKind::kRotary) {
+    out.unit_tangent = c.a_d / d.arm_length_m;
+    out.proximal_offset = (c.a - d.origin_m) / d.arm_length_m;
+  } else {
+    out.unit_tangent = d.u;
+    out.proximal_offset = c.q * d.u;
+  }
 }
 
 Kinematics ParallelRobot::kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot) const {
@@ -349,49 +414,70 @@ Kinematics ParallelRobot::kinematics_from_pose(const PoseVector& X, const PoseVe
   return k;
 }
 
-GeometryStatus ParallelRobot::try_forward_geometry(const JointVector& q, const PoseVector& guess,
-                                                   PoseVector& X) const noexcept {
+GeometryStatus ParallelRobot::closure_pass(const PoseVector& X, JointVector& q,
+                                           InverseJacobian& Jm) const noexcept {
+  q.resize(n_);
+  Jm.resize(n_, m_);
+  ChainClosure c;
+  for (int i = 0; i < n_; ++i) {
+    if (auto s = close_chain(i, X, nullptr, c); s != GeometryStatus::kOk) return s;
+    q[i] = c.q;
+    Jm.row(i) = c.Jm_row;
+  }
+  return GeometryStatus::kOk;
+}
+
+GeometryStatus ParallelRobot::newton_forward_geometry(const JointVector& q, const PoseVector& guess,
+                                                      PoseVector& X,
+                                                      ForwardJacobian& pinv) const noexcept {
   if (q.size() != n_ || !size_ok(guess)) return GeometryStatus::kWrongSize;
   if (!all_finite(q) || !all_finite(guess)) return GeometryStatus::kNotFinite;
-  X = guess;
-  JointVector q_X;
-  if (try_inverse_geometry(X, q_X) != GeometryStatus::kOk) {
-    X = home_pose();  // an unusable guess: restart from home
-    if (auto s = try_inverse_geometry(X, q_X); s != GeometryStatus::kOk) return s;
-  }
-  InverseJacobian Jm;
-  ForwardJacobian pinv;
-  for (int it = 0; it < kNewtonIterations; ++it) {
-    JointVector residual = q - q_X;
+  auto residual_of = [&](const JointVector& q_X) {
+    JointVector r = q - q_X;
     for (int i = 0; i < n_; ++i)  // rotary joints: compare angles modulo 2π
       if (description_.chains[i].kind == ActuatorKind::kRotary)
-        residual[i] = std::remainder(residual[i], 2.0 * M_PI);
-    const double norm = residual.cwiseAbs().maxCoeff();
-    if (norm < kNewtonResidual) return GeometryStatus::kOk;
-    if (auto s = try_inverse_jacobian(X, Jm); s != GeometryStatus::kOk) return s;
+        r[i] = std::remainder(r[i], 2.0 * M_PI);
+    return r;
+  };
+  X = guess;
+  JointVector q_X;
+  InverseJacobian Jm;
+  if (closure_pass(X, q_X, Jm) != GeometryStatus::kOk) {
+    X = home_pose();  // an unusable guess: restart from home
+    if (auto s = closure_pass(X, q_X, Jm); s != GeometryStatus::kOk) return s;
+  }
+  JointVector residual = residual_of(q_X);
+  for (int it = 0; it < kNewtonIterations; ++it) {
+    // One closure pass per iterate gives both IK(X) and Jm(X).
     if (auto s = pseudo_inverse(Jm, pinv); s != GeometryStatus::kOk) return s;
+    if (residual.cwiseAbs().maxCoeff() < kNewtonResidual) return GeometryStatus::kOk;
     const PoseVector step = pinv * residual;  // Gauss–Newton (least squares when n > m)
     // Backtrack while the step leaves the workspace or does not reduce the residual.
     double scale = 1.0;
     PoseVector X_next;
-    JointVector q_next;
+    JointVector q_next, r_next;
+    InverseJacobian Jm_next;
     bool accepted = false;
     for (int halving = 0; halving < 20 && !accepted; ++halving, scale *= 0.5) {
       X_next = X + scale * step;
-      if (try_inverse_geometry(X_next, q_next) != GeometryStatus::kOk) continue;
-      JointVector r_next = q - q_next;
-      for (int i = 0; i < n_; ++i)
-        if (description_.chains[i].kind == ActuatorKind::kRotary)
-          r_next[i] = std::remainder(r_next[i], 2.0 * M_PI);
+      if (closure_pass(X_next, q_next, Jm_next) != GeometryStatus::kOk) continue;
+      r_next = residual_of(q_next);
       accepted = r_next.norm() <= residual.norm() * (1.0 + 1e-12) || scale < 1e-3;
     }
     if (!accepted) return GeometryStatus::kNoConvergence;
     X = X_next;
-    q_X = q_next;
+    Jm = Jm_next;
+    residual = r_next;
     // A redundant robot's measured q need not be consistent: converged once the step vanishes.
-    if (step.cwiseAbs().maxCoeff() * scale < kNewtonStep) return GeometryStatus::kOk;
+    if (step.cwiseAbs().maxCoeff() * scale < kNewtonStep) return pseudo_inverse(Jm, pinv);
   }
   return GeometryStatus::kNoConvergence;
+}
+
+GeometryStatus ParallelRobot::try_forward_geometry(const JointVector& q, const PoseVector& guess,
+                                                   PoseVector& X) const noexcept {
+  ForwardJacobian pinv;
+  return newton_forward_geometry(q, guess, X, pinv);
 }
 
 PoseVector ParallelRobot::forward_geometry(const JointVector& q, const PoseVector& guess) const {
@@ -412,13 +498,12 @@ GeometryStatus ParallelRobot::try_kinematics_from_joints(const JointVector& q,
   if (q_dot.size() != n_) return GeometryStatus::kWrongSize;
   if (!all_finite(q_dot)) return GeometryStatus::kNotFinite;
   PoseVector X;
-  if (auto s = try_forward_geometry(q, guess, X); s != GeometryStatus::kOk) return s;
-  InverseJacobian Jm;
-  if (auto s = try_inverse_jacobian(X, Jm); s != GeometryStatus::kOk) return s;
-  ForwardJacobian pinv;
-  if (auto s = pseudo_inverse(Jm, pinv); s != GeometryStatus::kOk) return s;
+  ForwardJacobian pinv;  // Jm⁺ at the converged X, from the last Newton iterate
+  if (auto s = newton_forward_geometry(q, guess, X, pinv); s != GeometryStatus::kOk) return s;
   const PoseVector X_dot = pinv * q_dot;
-  if (auto s = try_kinematics_from_pose(X, X_dot, k); s != GeometryStatus::kOk) return s;
+  if (auto s = try_kinematics_from_pose(X, X_dot, k, nullptr, false); s != GeometryStatus::kOk)
+    return s;
+  k.Jm_pinv = pinv;
   k.q = q;  // keep the measurement itself (it may differ from IK(X) by noise)
   k.q_dot = q_dot;
   return GeometryStatus::kOk;
@@ -443,25 +528,19 @@ ParallelRobot::Conditioning ParallelRobot::conditioning(const PoseVector& X) con
   return c;
 }
 
-void ParallelRobot::chain_terms(const Kinematics& k, int i, ChainTerms& out) const noexcept {
+Eigen::Vector3d ParallelRobot::unit_tangent(int i, double q) const noexcept {
   const auto& c = description_.chains[i];
-  Eigen::Vector3d b, a, a_d, a_dd;
-  PointJacobian J_b, J_b_dot;
-  attachment(i, k.X, &k.X_dot, b, J_b, J_b_dot);
-  const double q = k.q[i];
-  proximal(i, q, a, a_d, a_dd);
-  const double q_dot = k.Jm.row(i).dot(k.X_dot);
-  out.link = b - a;
-  out.link_jacobian = J_b - a_d * k.Jm.row(i);
-  // ü = J_b Ẍ + J̇_b Ẋ − a' q̈ − a'' q̇², with q̈ = Jm Ẍ + J̇m Ẋ
-  out.link_bias = J_b_dot * k.X_dot - a_d * k.Jm_dot.row(i).dot(k.X_dot) - a_dd * (q_dot * q_dot);
-  if (c.kind == ActuatorKind::kRotary) {
-    out.unit_tangent = a_d / c.arm_length_m;
-    out.proximal_offset = (a - c.origin_m) / c.arm_length_m;
-  } else {
-    out.unit_tangent = c.u;
-    out.proximal_offset = q * c.u;
-  }
+  if (c.kind == ActuatorKind::kLinear) return c.u;
+  return -std::sin(q) * c.u + std::cos(q) * c.w;  // a'(q) / r
+}
+
+void ParallelRobot::chain_terms(const Kinematics& k, int i, ChainTerms& out) const noexcept {
+  ChainClosure c;
+  if (close_chain(i, k.X, &k.X_dot, c) != GeometryStatus::kOk) return;  // k came from a valid pose
+  c.q = k.q[i];  // the measured joint, when k came from joints (equal to IK(X) otherwise)
+  proximal(i, c.q, std::cos(c.q), std::sin(c.q), c.a, c.a_d, c.a_dd);
+  c.u = c.b - c.a;
+  fill_chain_terms(i, c, k.X_dot, k.Jm.row(i).dot(k.X_dot), out);
 }
 
 // ---- joint-space model ----------------------------------------------------------------------
@@ -503,12 +582,9 @@ void ParallelRobot::joint_space_model(const Kinematics& k, const ParameterVector
                 ? -mp[j] * description_.gravity_mps2[axis_component(description_.axes[j])]
                 : 0.0;
   G.noalias() = A.transpose() * gp;
-  ChainTerms t;
-  for (int i = 0; i < n_; ++i) {
-    if (gamma[i] == 0.0) continue;
-    chain_terms(k, i, t);
-    G[i] -= gamma[i] * description_.gravity_mps2.dot(t.unit_tangent);  // ∂V_i/∂q_i
-  }
+  for (int i = 0; i < n_; ++i)
+    if (gamma[i] != 0.0)  // ∂V_i/∂q_i
+      G[i] -= gamma[i] * description_.gravity_mps2.dot(unit_tangent(i, k.q[i]));
 }
 
 void ParallelRobot::inverse_dynamics(const Kinematics& k, const JointVector& q_ddot,
@@ -535,14 +611,11 @@ void ParallelRobot::regressor(const Kinematics& k, const JointVector& q_ddot,
   Y.col(d.platform_mass_parameter).noalias() += A.transpose() * f_mass;
   if (d.platform_inertia_parameter >= 0)
     Y.col(d.platform_inertia_parameter).noalias() += A.transpose() * f_inertia;
-  ChainTerms t;
   for (int i = 0; i < n_; ++i) {
     const auto& c = d.chains[i];
     Y(i, c.inertia_parameter) += q_ddot[i];
-    if (c.gravity_parameter >= 0) {
-      chain_terms(k, i, t);
-      Y(i, c.gravity_parameter) -= d.gravity_mps2.dot(t.unit_tangent);
-    }
+    if (c.gravity_parameter >= 0)
+      Y(i, c.gravity_parameter) -= d.gravity_mps2.dot(unit_tangent(i, k.q[i]));
   }
 }
 

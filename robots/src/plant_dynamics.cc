@@ -39,20 +39,20 @@ void PlantDynamics::friction(const JointVector& q_dot, JointVector& out) const n
         realism_.coulomb_friction[i] * std::tanh(q_dot[i] / realism_.coulomb_smoothing_velocity);
 }
 
-void PlantDynamics::task_space_terms(const Kinematics& k, PoseMatrix& M_X,
+void PlantDynamics::task_space_terms(const PlantEvaluation& at, PoseMatrix& M_X,
                                      PoseVector& bias) const noexcept {
+  const Kinematics& k = at.k;
   const auto& d = robot_.description();
   const int n = robot_.num_actuators(), m = robot_.num_dof();
   const Eigen::Vector3d& g = d.gravity_mps2;
   const double platform_mass = parameters_[d.platform_mass_parameter] + realism_.payload_mass_kg;
   // Actuator side: Jmᵀ Ia Jm and Jmᵀ Ia J̇m Ẋ.
   JointVector Ia(n), gravity_effort(n);
-  ParallelRobot::ChainTerms t;
   for (int i = 0; i < n; ++i) {
     const auto& c = d.chains[i];
+    const auto& t = at.terms[i];
     Ia[i] = parameters_[c.inertia_parameter];
     const double gamma = c.gravity_parameter >= 0 ? parameters_[c.gravity_parameter] : 0.0;
-    robot_.chain_terms(k, i, t);
     gravity_effort[i] = -gamma * g.dot(t.unit_tangent);  // ∂V_i/∂q_i
     if (realism_.link_inertia && c.link_mass_kg > 0) {
       const double L = c.link_length_m;
@@ -76,56 +76,95 @@ void PlantDynamics::task_space_terms(const Kinematics& k, PoseMatrix& M_X,
   }
 }
 
-GeometryStatus PlantDynamics::acceleration(const PlantState& state, const JointVector& effort,
-                                           PoseVector& X_ddot, Kinematics* k_out) const noexcept {
-  Kinematics local;
-  Kinematics& k = k_out ? *k_out : local;
-  if (effort.size() != robot_.num_actuators()) return GeometryStatus::kWrongSize;
-  if (!effort.allFinite()) return GeometryStatus::kNotFinite;
-  if (auto s = robot_.try_kinematics_from_pose(state.X, state.X_dot, k); s != GeometryStatus::kOk)
-    return s;
-  const int m = robot_.num_dof();
-  PoseMatrix M_X = PoseMatrix::Zero(m, m);
-  PoseVector bias = PoseVector::Zero(m);
-  task_space_terms(k, M_X, bias);
-  JointVector net;
-  friction(k.q_dot, net);
-  net = effort - net;
-  const Eigen::LLT<PoseMatrix> llt(M_X);
-  if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
-  X_ddot = llt.solve(k.Jm.transpose() * net - bias);
-  return GeometryStatus::kOk;
+GeometryStatus PlantDynamics::evaluate(const PlantState& state, PlantEvaluation& out,
+                                       bool with_pseudo_inverse) const noexcept {
+  return robot_.try_kinematics_from_pose(state.X, state.X_dot, out.k, &out.terms,
+                                         with_pseudo_inverse);
 }
 
-GeometryStatus PlantDynamics::step(PlantState& state, const JointVector& effort,
-                                   double dt) const noexcept {
+GeometryStatus PlantDynamics::acceleration(const PlantEvaluation& at, const JointVector& effort,
+                                           PoseVector& X_ddot) const noexcept {
+  const int m = robot_.num_dof();
+  if (effort.size() != robot_.num_actuators()) return GeometryStatus::kWrongSize;
+  if (!effort.allFinite()) return GeometryStatus::kNotFinite;
+  PoseMatrix M_X = PoseMatrix::Zero(m, m);
+  PoseVector bias = PoseVector::Zero(m);
+  task_space_terms(at, M_X, bias);
+  JointVector net;
+  friction(at.k.q_dot, net);
+  net = effort - net;
+  const PoseVector rhs = at.k.Jm.transpose() * net - bias;
+  // M_X is SPD; factorise on a fixed-size type (m ≤ 4: unrolled by Eigen).
+  auto solve = [&](auto tag) {
+    using Mat = decltype(tag);
+    const Mat fixed_M = M_X;
+    const Eigen::LLT<Mat> llt(fixed_M);
+    if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
+    X_ddot = llt.solve(Eigen::Matrix<double, Mat::RowsAtCompileTime, 1>(rhs));
+    return GeometryStatus::kOk;
+  };
+  switch (m) {
+    case 3:
+      return solve(Eigen::Matrix3d());
+    case 4:
+      return solve(Eigen::Matrix4d());
+    default: {
+      const Eigen::LLT<PoseMatrix> llt(M_X);
+      if (llt.info() != Eigen::Success) return GeometryStatus::kSingular;
+      X_ddot = llt.solve(rhs);
+      return GeometryStatus::kOk;
+    }
+  }
+}
+
+GeometryStatus PlantDynamics::acceleration(const PlantState& state, const JointVector& effort,
+                                           PoseVector& X_ddot, Kinematics* k_out) const noexcept {
+  PlantEvaluation at;
+  if (effort.size() != robot_.num_actuators()) return GeometryStatus::kWrongSize;
+  if (!effort.allFinite()) return GeometryStatus::kNotFinite;
+  if (auto s = evaluate(state, at, k_out != nullptr); s != GeometryStatus::kOk) return s;
+  if (k_out) *k_out = at.k;
+  return acceleration(at, effort, X_ddot);
+}
+
+GeometryStatus PlantDynamics::step(PlantState& state, const JointVector& effort, double dt,
+                                   const PlantEvaluation* at_state) const noexcept {
+  if (effort.size() != robot_.num_actuators()) return GeometryStatus::kWrongSize;
+  if (!effort.allFinite()) return GeometryStatus::kNotFinite;
   PoseVector a1, a2, a3, a4;
-  PlantState s = state;
-  if (auto r = acceleration(s, effort, a1); r != GeometryStatus::kOk) return r;
+  PlantEvaluation at;
+  if (!at_state) {
+    if (auto r = evaluate(state, at); r != GeometryStatus::kOk) return r;
+    at_state = &at;
+  }
+  if (auto r = acceleration(*at_state, effort, a1); r != GeometryStatus::kOk) return r;
+  PlantState s;
+  auto stage = [&](const PoseVector& X, const PoseVector& V, PoseVector& a) {
+    s.X = X;
+    s.X_dot = V;
+    if (auto r = evaluate(s, at); r != GeometryStatus::kOk) return r;
+    return acceleration(at, effort, a);
+  };
   const PoseVector v1 = state.X_dot;
-  s.X = state.X + 0.5 * dt * v1;
-  s.X_dot = state.X_dot + 0.5 * dt * a1;
-  const PoseVector v2 = s.X_dot;
-  if (auto r = acceleration(s, effort, a2); r != GeometryStatus::kOk) return r;
-  s.X = state.X + 0.5 * dt * v2;
-  s.X_dot = state.X_dot + 0.5 * dt * a2;
-  const PoseVector v3 = s.X_dot;
-  if (auto r = acceleration(s, effort, a3); r != GeometryStatus::kOk) return r;
-  s.X = state.X + dt * v3;
-  s.X_dot = state.X_dot + dt * a3;
-  const PoseVector v4 = s.X_dot;
-  if (auto r = acceleration(s, effort, a4); r != GeometryStatus::kOk) return r;
+  const PoseVector v2 = state.X_dot + 0.5 * dt * a1;
+  if (auto r = stage(state.X + 0.5 * dt * v1, v2, a2); r != GeometryStatus::kOk) return r;
+  const PoseVector v3 = state.X_dot + 0.5 * dt * a2;
+  if (auto r = stage(state.X + 0.5 * dt * v2, v3, a3); r != GeometryStatus::kOk) return r;
+  const PoseVector v4 = state.X_dot + dt * a3;
+  if (auto r = stage(state.X + dt * v3, v4, a4); r != GeometryStatus::kOk) return r;
   state.X += dt / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4);
   state.X_dot += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
   return GeometryStatus::kOk;
 }
 
 double PlantDynamics::kinetic_energy(const PlantState& state) const {
-  const Kinematics k = robot_.kinematics_from_pose(state.X, state.X_dot);
+  PlantEvaluation at;
+  if (evaluate(state, at) != GeometryStatus::kOk)
+    throw RobotError(robot_.name() + ": kinetic energy at an invalid state");
   const int m = robot_.num_dof();
   PoseMatrix M_X = PoseMatrix::Zero(m, m);
   PoseVector bias = PoseVector::Zero(m);
-  task_space_terms(k, M_X, bias);
+  task_space_terms(at, M_X, bias);
   return 0.5 * state.X_dot.dot(M_X * state.X_dot);
 }
 

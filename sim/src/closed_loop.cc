@@ -34,9 +34,12 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   std::normal_distribution<double> noise(0.0, 1.0);
 
   references::JointReference ref, ref_plant;
-  robots::Kinematics k_desired, k_measured, k_true, k_plant_desired;
+  robots::Kinematics k_desired, k_measured, k_plant_desired;
+  robots::PlantEvaluation at_state;  // the plant at the current state: measured, then RK4 stage 1
+  const robots::Kinematics& k_true = at_state.k;
+  const bool same_geometry = robots::same_geometry(robot.description(), model.description());
   auto start = trajectory_->sample(0.0);
-  if (auto s = references::joint_reference(robot, start, ref, k_true);
+  if (auto s = references::joint_reference(robot, start, ref, k_plant_desired);
       s != robots::GeometryStatus::kOk)
     throw std::runtime_error("ClosedLoop: start pose is " + std::string(robots::to_string(s)));
   robots::PlantState state{ref.X, PoseVector::Zero(m)};
@@ -45,7 +48,7 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   JointVector q_meas_prev = ref.q, q_dot_filtered = JointVector::Zero(n);
   JointVector effort = JointVector::Zero(n), applied = JointVector::Zero(n),
               pending = JointVector::Zero(n);
-  PoseVector X_guess = state.X;
+  PoseVector X_guess = state.X, X_dot_prev = PoseVector::Zero(m);
   const double alpha = realism_.velocity_filter_hz > 0
                            ? 1.0 - std::exp(-2.0 * M_PI * realism_.velocity_filter_hz * dt)
                            : 1.0;
@@ -63,8 +66,7 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
       ++next_event;
     }
     // --- measure -------------------------------------------------------------------------
-    if (robot.try_kinematics_from_pose(state.X, state.X_dot, k_true) !=
-        robots::GeometryStatus::kOk) {
+    if (plant_.evaluate(state, at_state, robot.is_redundant()) != robots::GeometryStatus::kOk) {
       result.plant_fault = true;
       result.fault = "plant state left the workspace at t = " + std::to_string(t) + " s";
       break;
@@ -93,7 +95,11 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
           "forward geometry of the measured joints failed at t = " + std::to_string(t) + " s";
       break;
     }
-    X_guess = k_measured.X;
+    // Warm start for the next sample's FK: second-order (Adams–Bashforth) extrapolation, so
+    // Newton usually converges in one step.
+    X_guess = k_measured.X + dt * (k == 0 ? k_measured.X_dot
+                                          : PoseVector(1.5 * k_measured.X_dot - 0.5 * X_dot_prev));
+    X_dot_prev = k_measured.X_dot;
     controllers::ControlInput in{t, &q_meas, &q_dot_meas, &k_measured, &ref, &k_desired};
     if (controller_->step(in, dt, effort) != controllers::StepResult::kOk) effort.setZero(n);
     // --- actuate -----------------------------------------------------------------------------
@@ -113,7 +119,10 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
       applied = command;
     }
     // --- metrics (true plant vs desired, both in the plant's frame) -------------------------
-    (void)references::joint_reference(robot, sample, ref_plant, k_plant_desired);
+    if (same_geometry)
+      ref_plant = ref;
+    else
+      (void)references::joint_reference(robot, sample, ref_plant, k_plant_desired);
     const PoseVector eX = ref_plant.X - state.X;
     for (int j = 0; j < m; ++j) {
       if (robot.description().axes[j] == robots::Axis::kAlpha)
@@ -136,7 +145,7 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
     if (on_sample) on_sample(Sample{t, ref_plant.X, state.X, ref_plant.q, k_true.q, applied});
     // --- integrate ---------------------------------------------------------------------------
     if (k == steps) break;
-    if (auto s = plant_.step(state, applied, dt); s != robots::GeometryStatus::kOk) {
+    if (auto s = plant_.step(state, applied, dt, &at_state); s != robots::GeometryStatus::kOk) {
       result.plant_fault = true;
       result.fault = "plant integration: " + std::string(robots::to_string(s)) +
                      " at t = " + std::to_string(t) + " s";

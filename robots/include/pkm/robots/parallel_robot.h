@@ -92,8 +92,13 @@ class ParallelRobot {
   InverseJacobian inverse_jacobian_rate(const PoseVector& X, const PoseVector& X_dot) const;
 
   /// RT. Kinematics at a known pose and rate (desired trajectory, simulated plant).
+  struct ChainTerms;
+  using ChainTermsArray = std::array<ChainTerms, kMaxActuators>;
+  /// `terms` (optional) receives each chain's ChainTerms from the same pass (the plant needs
+  /// them); `with_pseudo_inverse` = false leaves k.Jm_pinv untouched (saves a factorisation).
   GeometryStatus try_kinematics_from_pose(const PoseVector& X, const PoseVector& X_dot,
-                                          Kinematics& k) const noexcept;
+                                          Kinematics& k, ChainTermsArray* terms = nullptr,
+                                          bool with_pseudo_inverse = true) const noexcept;
   /// RT. Kinematics from measured joints: X by forward geometry from `guess`, Ẋ = Jm⁺ q̇ (the
   /// least-squares rate when a redundant robot's measured q̇ is slightly inconsistent).
   GeometryStatus try_kinematics_from_joints(const JointVector& q, const JointVector& q_dot,
@@ -136,14 +141,18 @@ class ParallelRobot {
     Eigen::Vector3d proximal_offset;  ///< rotary (a − origin)/r, linear q·e (for potential energy)
   };
   void chain_terms(const Kinematics& k, int chain, ChainTerms& out) const noexcept;
+  /// RT. ∂a_i/∂q normalised (rotary a'/r, linear the rail direction) at joint value q.
+  Eigen::Vector3d unit_tangent(int chain, double q) const noexcept;
   /// RT. Platform position (x, y, z) with the axes the robot lacks at 0.
   Eigen::Vector3d platform_position(const PoseVector& X) const noexcept;
 
  private:
   /// Closed-form IK of chain i; `closure_margin` gets 1 − |cos| of the closure angle (rotary) or
   /// √disc / L (linear): 0 at the edge of the chain's reach.
-  GeometryStatus solve_chain(int i, const PoseVector& X, double& q,
-                             double& closure_margin) const noexcept;
+  GeometryStatus solve_chain(int i, const Eigen::Vector3d& b, double& q, double& closure_margin,
+                             double* cos_q = nullptr, double* sin_q = nullptr) const noexcept;
+  /// b_i(X) alone (no Jacobians).
+  Eigen::Vector3d attachment_point(int i, const PoseVector& X) const noexcept;
   /// One chain closed at X: IK, the points, and its rows of Jm (and of J̇m when X_dot is given).
   struct ChainClosure {
     double q = 0, closure_margin = 0, den = 0, transmission = 0;
@@ -153,11 +162,19 @@ class ParallelRobot {
   };
   GeometryStatus close_chain(int i, const PoseVector& X, const PoseVector* X_dot,
                              ChainClosure& c) const noexcept;
+  void fill_chain_terms(int i, const ChainClosure& c, const PoseVector& X_dot, double q_dot,
+                        ChainTerms& out) const noexcept;
+  /// IK and Jm at X in one pass over the chains.
+  GeometryStatus closure_pass(const PoseVector& X, JointVector& q,
+                              InverseJacobian& Jm) const noexcept;
+  /// Gauss–Newton FK; also returns Jm⁺ at the converged pose.
+  GeometryStatus newton_forward_geometry(const JointVector& q, const PoseVector& guess,
+                                         PoseVector& X, ForwardJacobian& pinv) const noexcept;
   /// b_i(X), ∂b_i/∂X and d/dt(∂b_i/∂X) (the last only when X_dot is given).
   void attachment(int i, const PoseVector& X, const PoseVector* X_dot, Eigen::Vector3d& b,
                   PointJacobian& J_b, PointJacobian& J_b_dot) const noexcept;
-  /// a_i(q) and its first two derivatives with respect to q.
-  void proximal(int i, double q, Eigen::Vector3d& a, Eigen::Vector3d& a_d,
+  /// a_i(q) and its first two derivatives with respect to q (cq, sq = cos q, sin q: rotary only).
+  void proximal(int i, double q, double cq, double sq, Eigen::Vector3d& a, Eigen::Vector3d& a_d,
                 Eigen::Vector3d& a_dd) const noexcept;
   bool size_ok(const PoseVector& X) const noexcept { return X.size() == m_; }
 
@@ -165,6 +182,7 @@ class ParallelRobot {
   int n_ = 0;
   int m_ = 0;
   std::array<int, 4> axis_index_{-1, -1, -1, -1};
+  PointJacobian translation_jacobian_;  // ∂P/∂X (3×m), constant
 };
 
 }  // namespace pkm::robots

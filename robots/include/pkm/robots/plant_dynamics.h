@@ -33,6 +33,12 @@ struct PlantState {
   PoseVector X_dot;  ///< rate (m/s, rad/s)
 };
 
+/// Everything the dynamics need at one state, from one pass over the chains.
+struct PlantEvaluation {
+  Kinematics k;  ///< q = IK(X), q̇ = Jm Ẋ, Jm, J̇m (Jm⁺ only if asked for)
+  ParallelRobot::ChainTermsArray terms;
+};
+
 class PlantDynamics {
  public:
   /// `robot` carries the plant's (exact) geometry, `parameters` its true Φ. Throws RobotError if
@@ -49,9 +55,18 @@ class PlantDynamics {
   /// RT. Ẍ for effort Γ at `state`; fills `k` (q = IK(X), q̇ = Jm Ẋ, Jm, J̇m) if given.
   GeometryStatus acceleration(const PlantState& state, const JointVector& effort,
                               PoseVector& X_ddot, Kinematics* k = nullptr) const noexcept;
+  /// RT. The kinematics and chain terms at `state` (what a sensor reads, and RK4's first stage);
+  /// Jm⁺ only on request (the dynamics do not need it).
+  GeometryStatus evaluate(const PlantState& state, PlantEvaluation& out,
+                          bool with_pseudo_inverse = false) const noexcept;
+  /// RT. Ẍ from an evaluation.
+  GeometryStatus acceleration(const PlantEvaluation& at, const JointVector& effort,
+                              PoseVector& X_ddot) const noexcept;
   /// RT. One classical RK4 step of length dt with Γ held constant (zero-order hold, as a drive
-  /// does). On failure the state is left unchanged.
-  GeometryStatus step(PlantState& state, const JointVector& effort, double dt) const noexcept;
+  /// does). `at_state`, if given, must be evaluate(state) (saves the first stage's pass).
+  /// On failure the state is left unchanged.
+  GeometryStatus step(PlantState& state, const JointVector& effort, double dt,
+                      const PlantEvaluation* at_state = nullptr) const noexcept;
 
   /// RT. Joint friction effort at joint rates q̇ (opposes the motion).
   void friction(const JointVector& q_dot, JointVector& out) const noexcept;
@@ -62,7 +77,8 @@ class PlantDynamics {
 
  private:
   /// M_X and the bias h = Σ w J̇ Ẋ + ∂V/∂X at a kinematic state.
-  void task_space_terms(const Kinematics& k, PoseMatrix& M_X, PoseVector& bias) const noexcept;
+  void task_space_terms(const PlantEvaluation& at, PoseMatrix& M_X,
+                        PoseVector& bias) const noexcept;
 
   ParallelRobot robot_;
   ParameterVector parameters_;

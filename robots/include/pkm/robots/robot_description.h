@@ -100,4 +100,8 @@ struct RobotDescription {
   std::string geometry_note;  ///< what we chose where the thesis is silent (for the README)
 };
 
+/// True when two descriptions give the same kinematics (chains, platform, axes, home): the
+/// simulator then reuses the controller's desired kinematics for the plant's metrics.
+bool same_geometry(const RobotDescription& a, const RobotDescription& b);
+
 }  // namespace pkm::robots
