@@ -46,6 +46,29 @@ ParameterSet gains(std::string_view robot, std::string_view law) {
             {"kv", {kd}},        {"alpha_p", {1.2}},
             {"alpha_v", {1.1}},  {"delta_p", {1e-3}},
             {"delta_v", {1e-2}}, {"adaptation_gain", k_adapt}};
+  if (law.rfind("l1", 0) == 0) {
+    // L1's PD part Am r = Am ė + Am Λ e: |Am| = kd, Λ = kp / kd; Tables 7.1 / 7.4 on VELOCE and
+    // ARROW (Am = −1000 on ARROW, see exp9's tuning note).
+    const bool arrow = robot == "arrow";
+    const double am = veloce ? -6.0 : arrow ? -1000.0 : -kd;
+    const double lambda = veloce ? 650.0 : arrow ? 725.0 : kp / kd;
+    ParameterSet p{{"lambda", {lambda}},
+                   {"am", {am}},
+                   {"z", {veloce ? 600.0 : arrow ? 5765.0 : 100.0 * kd}},
+                   {"xi", {veloce || arrow ? 1e6 : 1e3}},
+                   {"theta_max", {arrow ? 35.0 : 50.0}},
+                   {"sigma_max", {arrow ? 35.0 : 30.0}},
+                   {"filter_wn", {12.0}},
+                   {"filter_zeta", {arrow ? 0.7 : 0.9}}};
+    if (law == "l1_adaptive_ff") {
+      // Θ̂˙ = −K Yd^T r with r = ė + Λ e: scale the DCAL gains (which see ė + (ω/2) e) by the
+      // ratio of the error weights so both laws adapt at a comparable rate.
+      std::vector<double> k = k_adapt;
+      for (double& v : k) v *= (w / 2) / lambda;
+      p.set("adaptation_gain", k);
+    }
+    return p;
+  }
   if (law.rfind("rise", 0) == 0 || law == "adaptive_rise") {
     ParameterSet p{
         {"alpha1", {w}}, {"ks", {kd - 1.0}}, {"alpha2", {w / 4}}, {"beta", {0.01 * kp * 1e-2}}};
@@ -91,7 +114,7 @@ std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (auto robot : robots::robot_names())
     for (auto law : {"pd", "pd_gravity", "pd_feedforward", "augmented_pd", "computed_torque",
-                     "dcal", "nonlinear_gain_dcal", "rise", "rise_nominal_ff", "adaptive_rise"})
+                     "dcal", "nonlinear_gain_dcal", "rise", "rise_nominal_ff", "adaptive_rise", "l1", "l1_nominal_ff", "l1_adaptive_ff"})
       cases.push_back({std::string(robot), law});
   return cases;
 }
