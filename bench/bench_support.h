@@ -35,8 +35,8 @@ class Arguments {
 /// One benchmark's figure for the summary: the median over repetitions when the run has them,
 /// else the single run's value.
 struct Figure {
-  double real_ns = 0.0;  ///< wall-clock time per iteration (ns)
-  double cpu_ns = 0.0;   ///< CPU time per iteration (ns)
+  double real_ns = 0.0;                    ///< wall-clock time per iteration (ns)
+  double cpu_ns = 0.0;                     ///< CPU time per iteration (ns)
   std::map<std::string, double> counters;  ///< user counters (items_per_second …)
   bool from_median = false;
   bool error = false;

@@ -2,6 +2,6 @@
 # Pure: Eigen only; step() allocates nothing.
 pkm_add_library(pkm_controllers
   SOURCES src/parameters.cc src/parameter_estimate.cc src/controller.cc src/baselines.cc
-          src/dcal.cc src/rise.cc src/l1.cc src/registry.cc
+          src/dcal.cc src/rise.cc src/l1.cc src/registry.cc src/starting_gains.cc
   PUBLIC_DEPS pkm_references
   TEST test/controllers_test.cc test/l1_test.cc)

@@ -1,3 +1,24 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc)
 target_link_libraries(pkmctl PRIVATE pkm_scenarios $<BUILD_INTERFACE:pkm_warnings>)
 install(TARGETS pkmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(PKM_BUILD_TESTS)
+  # The command line, end to end (each checks output that could be wrong).
+  set(data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
+  add_test(NAME pkmctl.sim_json COMMAND pkmctl sim ${data}/small_delta.pbtxt --json)
+  set_tests_properties(pkmctl.sim_json PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"label\": \"ARISE\".*\"improvement_pct\": \\{\"translation\": [0-9]")
+  add_test(NAME pkmctl.sim_malformed_file COMMAND pkmctl sim ${data}/syntax_error.pbtxt)
+  set_tests_properties(pkmctl.sim_malformed_file PROPERTIES WILL_FAIL ON)
+  add_test(NAME pkmctl.sim_malformed_file_location COMMAND pkmctl sim ${data}/syntax_error.pbtxt)
+  set_tests_properties(pkmctl.sim_malformed_file_location PROPERTIES
+    PASS_REGULAR_EXPRESSION "syntax_error.pbtxt:6:[0-9]+: ")
+  add_test(NAME pkmctl.sim_unknown_law COMMAND pkmctl sim --robot delta --law pid)
+  set_tests_properties(pkmctl.sim_unknown_law PROPERTIES
+    PASS_REGULAR_EXPRESSION "unknown law 'pid'; expected one of: pd, .*adaptive_rise, l1")
+  add_test(NAME pkmctl.sim_list COMMAND pkmctl sim --list)
+  set_tests_properties(pkmctl.sim_list PROPERTIES
+    PASS_REGULAR_EXPRESSION "exp9_arrow_l1_vs_l1_adaptive_ff.*laws: pd ")
+  add_test(NAME pkmctl.robots_json COMMAND pkmctl robots --json)
+  set_tests_properties(pkmctl.robots_json PROPERTIES PASS_REGULAR_EXPRESSION "\"all_feasible\": true")
+endif()

@@ -5,6 +5,8 @@
 
 #include "commands.h"
 #include "pkm/controllers/registry.h"
+#include "pkm/controllers/starting_gains.h"
+#include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/scenarios/scenario.h"
 #include "pkm/scenarios/text_proto.h"
@@ -14,13 +16,6 @@ namespace pkmctl {
 namespace {
 
 using namespace pkm;
-
-std::string thesis_trajectory(std::string_view robot) {
-  if (robot == "delta") return "delta_pick_and_place";
-  if (robot == "dual_v") return "D.1";
-  if (robot == "veloce") return "D.3";
-  return "D.4";
-}
 
 int list() {
   std::printf("scenarios:\n");
@@ -89,7 +84,8 @@ int sim_command(const std::vector<std::string_view>& args) {
     }
     return 0;
   }
-  if (files.size() > 1) throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
+  if (files.size() > 1)
+    throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
   if (!files.empty()) file = files[0];
   scenarios::Scenario scenario = [&] {
     if (!file.empty()) return scenarios::Scenario::load(file);
@@ -99,9 +95,17 @@ int sim_command(const std::vector<std::string_view>& args) {
     // Compose the scenario as text so it goes through the one loader and its checks.
     std::ostringstream text;
     text << "name: \"" << robot << "_" << law << "\"\nrobot: \"" << robot << "\"\n"
-         << "trajectory { builtin: \"" << (traj.empty() ? thesis_trajectory(robot) : traj) << "\" "
+         << "trajectory { builtin: \""
+         << (traj.empty() ? std::string(references::thesis_trajectory_for(robot)) : traj) << "\" "
          << (duration.empty() ? "" : "duration_s: " + duration) << " }\n"
          << "controller { law: \"" << law << "\"\n";
+    const controllers::ParameterSet starting = controllers::starting_gains(robot, law);
+    if (params.empty())  // no gains given: the tested starting gains of this law on this robot
+      for (const auto& [name, values] : starting.values()) {
+        std::string joined;
+        for (double v : values) joined += (joined.empty() ? "" : ",") + std::to_string(v);
+        params.push_back(name + "=" + joined);
+      }
     for (const auto& p : params) {
       const auto eq = p.find('=');
       if (eq == std::string::npos)

@@ -126,4 +126,10 @@ std::vector<ThesisTrajectory> thesis_trajectories() {
   };
 }
 
+const char* thesis_trajectory_for(std::string_view robot) {
+  for (const auto& t : thesis_trajectories())
+    if (t.robot == robot) return t.trajectory;
+  return "D.4";
+}
+
 }  // namespace pkm::references

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "pkm/controllers/registry.h"
+#include "pkm/controllers/starting_gains.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/sim/closed_loop.h"
 #include "pkm/trajectory/builtin.h"
@@ -16,67 +17,6 @@ namespace pkm::sim {
 namespace {
 
 using controllers::ParameterSet;
-
-const char* thesis_trajectory(std::string_view robot) {
-  if (robot == "delta") return "delta_pick_and_place";
-  if (robot == "dual_v") return "D.1";
-  if (robot == "veloce") return "D.3";
-  return "D.4";
-}
-
-// Per-robot gains for the test (scenario files carry the tuned ones). Chosen by joint-space
-// bandwidth: kp ≈ I ω², kd ≈ 2 ζ ω I with the robot's lumped actuator inertia.
-ParameterSet gains(std::string_view robot, std::string_view law) {
-  const bool delta = robot == "delta", veloce = robot == "veloce", dual = robot == "dual_v";
-  const double I = delta ? 0.02 : veloce ? 0.06 : dual ? 0.1 : 30.0;  // kg·m² or kg
-  const double w = 2 * M_PI * (veloce ? 25.0 : 15.0);
-  const double kp = I * w * w, kd = 2 * 0.9 * w * I;
-  // Adaptation gains per estimated entry (plate mass, then plate inertia where the robot turns):
-  // the inertia column of Yd is large (α̈ up to ~75 rad/s² on D.3), so its gain is much smaller,
-  // as in the thesis's K = 7.5·diag(1, 0.1).
-  const std::vector<double> k_adapt = delta    ? std::vector<double>{0.5}
-                                      : veloce ? std::vector<double>{0.5, 1e-3}
-                                               : std::vector<double>{0.5, 0.05};
-  if (law == "computed_torque") return {{"kp", {w * w}}, {"kd", {2 * 0.9 * w}}};
-  if (law.rfind("pd", 0) == 0 || law == "augmented_pd") return {{"kp", {kp}}, {"kd", {kd}}};
-  if (law == "dcal")
-    return {{"lambda", {w / 2}}, {"kp", {kp / 2}}, {"kv", {kd}}, {"adaptation_gain", k_adapt}};
-  if (law == "nonlinear_gain_dcal")
-    return {{"lambda", {w / 2}}, {"kp", {kp / 2}},
-            {"kv", {kd}},        {"alpha_p", {1.2}},
-            {"alpha_v", {1.1}},  {"delta_p", {1e-3}},
-            {"delta_v", {1e-2}}, {"adaptation_gain", k_adapt}};
-  if (law.rfind("l1", 0) == 0) {
-    // L1's PD part Am r = Am ė + Am Λ e: |Am| = kd, Λ = kp / kd; Tables 7.1 / 7.4 on VELOCE and
-    // ARROW (Am = −1000 on ARROW, see exp9's tuning note).
-    const bool arrow = robot == "arrow";
-    const double am = veloce ? -6.0 : arrow ? -1000.0 : -kd;
-    const double lambda = veloce ? 650.0 : arrow ? 725.0 : kp / kd;
-    ParameterSet p{{"lambda", {lambda}},
-                   {"am", {am}},
-                   {"z", {veloce ? 600.0 : arrow ? 5765.0 : 100.0 * kd}},
-                   {"xi", {veloce || arrow ? 1e6 : 1e3}},
-                   {"theta_max", {arrow ? 35.0 : 50.0}},
-                   {"sigma_max", {arrow ? 35.0 : 30.0}},
-                   {"filter_wn", {12.0}},
-                   {"filter_zeta", {arrow ? 0.7 : 0.9}}};
-    if (law == "l1_adaptive_ff") {
-      // Θ̂˙ = −K Yd^T r with r = ė + Λ e: scale the DCAL gains (which see ė + (ω/2) e) by the
-      // ratio of the error weights so both laws adapt at a comparable rate.
-      std::vector<double> k = k_adapt;
-      for (double& v : k) v *= (w / 2) / lambda;
-      p.set("adaptation_gain", k);
-    }
-    return p;
-  }
-  if (law.rfind("rise", 0) == 0 || law == "adaptive_rise") {
-    ParameterSet p{
-        {"alpha1", {w}}, {"ks", {kd - 1.0}}, {"alpha2", {w / 4}}, {"beta", {0.01 * kp * 1e-2}}};
-    if (law == "adaptive_rise") p.set("adaptation_gain", k_adapt);
-    return p;
-  }
-  return {};
-}
 
 struct Case {
   std::string robot, law;
@@ -94,8 +34,9 @@ TEST_P(LawsKeepEveryRobotStable, OnItsThesisTrajectory) {
   realism.viscous_friction =
       JointVector::Constant(model.num_actuators(), c.robot == "arrow" ? 20.0 : 0.02);
   robots::PlantDynamics plant(model, truth, realism);
-  auto controller = controllers::make_controller(c.law, model, gains(c.robot, c.law));
-  auto traj = trajectory::make_builtin(thesis_trajectory(c.robot));
+  auto controller =
+      controllers::make_controller(c.law, model, controllers::starting_gains(c.robot, c.law));
+  auto traj = trajectory::make_builtin(references::thesis_trajectory_for(c.robot));
   ClosedLoop loop(std::move(plant), std::move(controller), std::move(traj),
                   model.description().control_rate_hz);
   const RunResult r = loop.run();
@@ -114,7 +55,8 @@ std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (auto robot : robots::robot_names())
     for (auto law : {"pd", "pd_gravity", "pd_feedforward", "augmented_pd", "computed_torque",
-                     "dcal", "nonlinear_gain_dcal", "rise", "rise_nominal_ff", "adaptive_rise", "l1", "l1_nominal_ff", "l1_adaptive_ff"})
+                     "dcal", "nonlinear_gain_dcal", "rise", "rise_nominal_ff", "adaptive_rise",
+                     "l1", "l1_nominal_ff", "l1_adaptive_ff"})
       cases.push_back({std::string(robot), law});
   return cases;
 }
@@ -149,7 +91,8 @@ TEST(ComputedTorque, ExactPlantTracksToNumericalPrecision) {
 
 TEST(Rise, StartsFromZeroEffort) {
   const auto model = robots::make_robot("delta");
-  auto rise = controllers::make_controller("rise", model, gains("delta", "rise"));
+  auto rise =
+      controllers::make_controller("rise", model, controllers::starting_gains("delta", "rise"));
   references::JointReference ref;
   robots::Kinematics kd, km;
   (void)references::joint_reference(
@@ -203,9 +146,10 @@ RunResult run_adaptive(const std::string& robot, const std::string& traj, const 
   realism.payload_mass_kg = payload_kg;
   realism.payload_inertia_kgm2 = payload_inertia;
   robots::PlantDynamics plant(model, model.nominal_parameters(), realism);
-  auto trajectory = std::make_unique<trajectory::Repeated>(trajectory::make_builtin(traj), duration_s);
-  ClosedLoop loop(std::move(plant), controllers::make_controller(law, model, params), std::move(trajectory),
-                  model.description().control_rate_hz);
+  auto trajectory =
+      std::make_unique<trajectory::Repeated>(trajectory::make_builtin(traj), duration_s);
+  ClosedLoop loop(std::move(plant), controllers::make_controller(law, model, params),
+                  std::move(trajectory), model.description().control_rate_hz);
   return loop.run();
 }
 
@@ -218,28 +162,38 @@ double estimate(const RunResult& r, const std::string& name) {
 
 TEST(AdaptiveEstimates, AdaptiveRiseFindsTheDeltaPlateMassWithPayload) {
   const auto r = run_adaptive("delta", "delta_pick_and_place", "adaptive_rise",
-                              {{"alpha1", {600.0}}, {"ks", {0.43}}, {"alpha2", {0.66}}, {"beta", {2.0}},
-                               {"adaptation_gain", {0.1}}, {"estimate_bound", {2.0}}},
+                              {{"alpha1", {600.0}},
+                               {"ks", {0.43}},
+                               {"alpha2", {0.66}},
+                               {"beta", {2.0}},
+                               {"adaptation_gain", {0.1}},
+                               {"estimate_bound", {2.0}}},
                               0.12, 0.0, 20.0);
   const double truth = robots::make_robot("delta").nominal_parameters()[0] + 0.12;
   const double est = estimate(r, "phi_hat[plate_mass_kg]");
-  std::printf("[figure] adaptive RISE, Delta +120 g: plate mass estimate %.4f kg, plant %.4f kg (%.1f %%)\n",
-              est, truth, 100 * (est - truth) / truth);
+  std::printf(
+      "[figure] adaptive RISE, Delta +120 g: plate mass estimate %.4f kg, plant %.4f kg (%.1f "
+      "%%)\n",
+      est, truth, 100 * (est - truth) / truth);
   EXPECT_NEAR(est, truth, 0.15 * truth);
   EXPECT_LE(std::abs(est), 2.0);  // inside its projection bound
 }
 
 TEST(AdaptiveEstimates, DcalFindsTheDualVPlatformMassAndInertia) {
   const auto r = run_adaptive("dual_v", "D.1", "dcal",
-                              {{"kp", {3500.0}}, {"kv", {25.0}}, {"lambda", {10.0}},
+                              {{"kp", {3500.0}},
+                               {"kv", {25.0}},
+                               {"lambda", {10.0}},
                                // mass gain 10× Table 6.1's: its regressor column is small
                                // on D.1 (N·m per kg), so 7.5 needs minutes to converge
                                {"adaptation_gain", {75.0, 0.75}}},
                               0.5, 6.25e-4, 20.0);
   const auto phi = robots::make_robot("dual_v").nominal_parameters();
-  const double m = estimate(r, "phi_hat[platform_mass_kg]"), I = estimate(r, "phi_hat[platform_inertia_kgm2]");
-  std::printf("[figure] DCAL, Dual-V +0.5 kg: mass %.4f kg (plant %.4f), inertia %.5f kg·m² (plant %.5f)\n",
-              m, phi[0] + 0.5, I, phi[1] + 6.25e-4);
+  const double m = estimate(r, "phi_hat[platform_mass_kg]"),
+               I = estimate(r, "phi_hat[platform_inertia_kgm2]");
+  std::printf(
+      "[figure] DCAL, Dual-V +0.5 kg: mass %.4f kg (plant %.4f), inertia %.5f kg·m² (plant %.5f)\n",
+      m, phi[0] + 0.5, I, phi[1] + 6.25e-4);
   EXPECT_NEAR(m, phi[0] + 0.5, 0.1 * (phi[0] + 0.5));
   EXPECT_NEAR(I, phi[1] + 6.25e-4, 0.25 * (phi[1] + 6.25e-4));
 }

@@ -3,6 +3,7 @@
 // any motion: every key point (by index) and every sample at the control rate must be reachable,
 // well conditioned and need efforts within the actuator limits.
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pkm/robots/parallel_robot.h"
@@ -63,5 +64,7 @@ struct ThesisTrajectory {
 /// (experiments 2, 4: the thesis does not quantify it; we use 0.5 kg, a 5 cm-radius disc),
 /// VELOCE D.3 and ARROW D.4 nominal (experiments 7–9).
 std::vector<ThesisTrajectory> thesis_trajectories();
+/// The trajectory the thesis ran on `robot` (the first of thesis_trajectories() for it).
+const char* thesis_trajectory_for(std::string_view robot);
 
 }  // namespace pkm::references
