@@ -21,6 +21,9 @@ using controllers::ParameterSet;
 struct Case {
   std::string robot, law;
 };
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.robot << " " << c.law;
+}
 
 class LawsKeepEveryRobotStable : public ::testing::TestWithParam<Case> {};
 

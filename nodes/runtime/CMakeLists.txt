@@ -1,0 +1,23 @@
+# pkm_runtime: the one DDS layer every process uses (Fast DDS backend; node code sees no vendor
+# type): participants from a named profile, the QoS table, typed writers/readers, the wait-set
+# loop with status events, signal-driven shutdown.
+pkm_add_library(pkm_runtime
+  SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/node_loop.cc src/message_traits.cc
+  PUBLIC_DEPS pkm_msgs)
+target_compile_definitions(pkm_runtime PRIVATE
+  PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
+find_package(Threads REQUIRED)
+target_link_libraries(pkm_runtime PUBLIC Threads::Threads)
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/dds)
+
+if(PKM_BUILD_TESTS)
+  # A real second process for the tests: publishes or subscribes JointState on loopback.
+  add_executable(runtime_probe test/runtime_probe.cc)
+  target_link_libraries(runtime_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
+  add_executable(runtime_test test/runtime_test.cc)
+  target_link_libraries(runtime_test PRIVATE pkm_runtime GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
+  add_dependencies(runtime_test runtime_probe)
+  gtest_discover_tests(runtime_test DISCOVERY_TIMEOUT 30)
+endif()

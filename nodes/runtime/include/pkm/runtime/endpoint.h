@@ -1,0 +1,68 @@
+#pragma once
+// Typed writers and readers. Msg is a generated pkm::msg type; message_traits.h maps it to its
+// generated type support. write()/take() are real-time friendly for the fixed-size types (no
+// allocation after the first sample; Fast DDS serialises into preallocated payload pools).
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/participant.h"
+
+namespace pkm::runtime {
+
+namespace detail {
+/// The vendor side of one writer or reader (runtime/src/endpoint.cc).
+class EndpointCore {
+ public:
+  enum class Role { kWriter, kReader };
+  EndpointCore(Participant& participant, Role role, std::string_view topic, TopicKind kind,
+               std::unique_ptr<TypeSupportHandle> type);
+  ~EndpointCore();
+  EndpointCore(const EndpointCore&) = delete;
+  EndpointCore& operator=(const EndpointCore&) = delete;
+
+  bool write(const void* sample) noexcept;
+  /// Takes the next unread valid sample into `sample`; false when there is none.
+  bool take(void* sample) noexcept;
+  /// Appends the status changes since the last call.
+  void poll_events(std::vector<EndpointEvent>& out);
+  const std::string& topic() const { return topic_; }
+  int matched() const { return matched_; }
+  void* status_condition() noexcept;  // the vendor StatusCondition, for NodeLoop
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string topic_;
+  int matched_ = 0;
+};
+}  // namespace detail
+
+template <class Msg>
+class Writer {
+ public:
+  Writer(Participant& p, std::string_view topic, TopicKind kind)
+      : core_(p, detail::EndpointCore::Role::kWriter, topic, kind, make_type_support<Msg>()) {}
+  /// RT-friendly. False if DDS refused the sample (e.g. no resources).
+  bool write(const Msg& sample) noexcept { return core_.write(&sample); }
+  detail::EndpointCore& core() { return core_; }
+
+ private:
+  detail::EndpointCore core_;
+};
+
+template <class Msg>
+class Reader {
+ public:
+  Reader(Participant& p, std::string_view topic, TopicKind kind)
+      : core_(p, detail::EndpointCore::Role::kReader, topic, kind, make_type_support<Msg>()) {}
+  /// RT-friendly. Takes the next sample; false when none is waiting.
+  bool take(Msg& sample) noexcept { return core_.take(&sample); }
+  detail::EndpointCore& core() { return core_; }
+
+ private:
+  detail::EndpointCore core_;
+};
+
+}  // namespace pkm::runtime

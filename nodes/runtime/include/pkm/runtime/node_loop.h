@@ -1,0 +1,51 @@
+#pragma once
+// The wait-set based loop every node runs: wakes on data, on status changes of its endpoints,
+// on a timeout, or on stop (SIGINT/SIGTERM or request_stop()).
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "pkm/runtime/endpoint.h"
+
+namespace pkm::runtime {
+
+class NodeLoop {
+ public:
+  NodeLoop();
+  ~NodeLoop();
+  NodeLoop(const NodeLoop&) = delete;
+  NodeLoop& operator=(const NodeLoop&) = delete;
+
+  /// Watches an endpoint's data and status changes (call before the loop starts).
+  void watch(detail::EndpointCore& endpoint);
+  template <class E>
+  void watch(E& endpoint) {
+    watch(endpoint.core());
+  }
+
+  /// Blocks until something happened or `timeout` passed; returns false once stopped.
+  bool wait(std::chrono::nanoseconds timeout);
+  /// The status changes of every watched endpoint since the last call.
+  const std::vector<EndpointEvent>& drain_events();
+
+  /// Thread-safe; also what SIGINT/SIGTERM do once handle_shutdown_signals() ran.
+  void request_stop() noexcept;
+  bool stopped() const noexcept { return stopped_.load(); }
+
+  /// Blocks SIGINT/SIGTERM in this thread (call it first in main(), before any other thread
+  /// exists, so every thread inherits the mask) and starts a thread that turns them into
+  /// request_stop() — no work in a signal handler.
+  void handle_shutdown_signals();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<detail::EndpointCore*> endpoints_;
+  std::vector<EndpointEvent> events_;
+  std::atomic<bool> stopped_{false};
+  std::thread signal_thread_;
+};
+
+}  // namespace pkm::runtime

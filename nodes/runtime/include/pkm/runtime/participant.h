@@ -1,0 +1,78 @@
+#pragma once
+// The one DDS layer every process uses (Fast DDS backend). A Participant is created from a named
+// profile of an explicitly loaded XML file (the loopback profile by default), owns the
+// publisher/subscriber, and makes typed writers and readers whose QoS comes from qos.h. Status
+// changes (deadline missed, liveliness, incompatible QoS, matching) are surfaced as events that
+// the node loop drains; node code never sees a vendor type.
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pkm/runtime/qos.h"
+
+namespace pkm::runtime {
+
+class RuntimeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ParticipantConfig {
+  std::string node_name;  ///< for events and logs
+  std::string
+      profile_file;  ///< Fast DDS XML; empty: $PKM_DDS_PROFILE, else the installed loopback profile
+  std::string profile_name = "pkm_loopback";
+  int domain_id = 0;
+  std::string topic_prefix;  ///< e.g. "cell1/delta/": every topic name is prefixed
+  double period_s = 1e-3;    ///< the loop period the QoS deadlines are derived from
+};
+
+/// A status change of one endpoint, as the node loop reports it.
+struct EndpointEvent {
+  enum class Kind {
+    kMatched,            ///< a remote endpoint matched (count in `total`)
+    kUnmatched,          ///< a matched remote endpoint went away
+    kDeadlineMissed,     ///< offered or requested DEADLINE missed
+    kLivelinessLost,     ///< (writer) we failed to assert liveliness
+    kLivelinessChanged,  ///< (reader) a writer became alive / not alive
+    kIncompatibleQos,    ///< a remote endpoint on this topic has incompatible QoS
+    kSampleLost,         ///< (reader) samples lost
+  };
+  Kind kind;
+  std::string topic;
+  int total = 0;   ///< the status's total count (or alive count for liveliness)
+  int change = 0;  ///< since the last report
+  std::string detail;
+};
+std::string_view to_string(EndpointEvent::Kind kind) noexcept;
+
+namespace detail {
+class EndpointCore;
+struct TypeFactory;
+}  // namespace detail
+
+class Participant {
+ public:
+  /// Loads the profile file, creates the participant, publisher and subscriber; throws
+  /// RuntimeError naming the step that failed (file, profile, participant …).
+  explicit Participant(ParticipantConfig config);
+  ~Participant();
+  Participant(const Participant&) = delete;  // owns DDS entities
+  Participant& operator=(const Participant&) = delete;
+
+  const ParticipantConfig& config() const { return config_; }
+  /// The full DDS topic name for `name` (prefix + name; '/' are legal in DDS topic names).
+  std::string topic_name(std::string_view name) const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  ParticipantConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pkm::runtime

@@ -1,0 +1,35 @@
+#pragma once
+// The one table of QoS profiles, per topic kind. Writers and readers of a topic both take their
+// QoS from here, so a DEADLINE offered ≤ requested always matches (dds-notes.md: a mismatch is
+// silent in DDS — we surface it as an event instead). Vendor-free.
+#include <string_view>
+
+namespace pkm::runtime {
+
+enum class TopicKind {
+  kState,     ///< plant → all: best-effort, keep-last 1, deadline ≈ 2 periods
+  kSetpoint,  ///< trajectory → controllers: reliable, keep-all, transient-local (streamed ahead)
+  kEffort,    ///< controller → supervisor: reliable, keep-last 1, deadline ≈ 2 periods
+  kCommand,   ///< supervisor → plant: reliable, keep-last 1, deadline ≈ 2 periods
+  kStatus,    ///< node status: reliable, transient-local, keep-last 1 per node (keyed)
+  kEvent,     ///< trips and stops: reliable, transient-local, deep history
+  kRequest,   ///< pkmctl → nodes: reliable, keep-all
+  kReply,     ///< nodes → pkmctl: reliable, keep-all
+};
+std::string_view to_string(TopicKind kind) noexcept;
+
+enum class Reliability { kBestEffort, kReliable };
+enum class Durability { kVolatile, kTransientLocal };
+
+struct TopicQos {
+  Reliability reliability = Reliability::kReliable;
+  Durability durability = Durability::kVolatile;
+  int history_depth = 1;            ///< keep-last depth; 0 = keep-all
+  double deadline_s = 0.0;          ///< 0 = no deadline
+  double liveliness_lease_s = 0.0;  ///< automatic liveliness lease; 0 = infinite
+};
+
+/// The QoS of `kind` in a loop running with sample period `period_s`.
+TopicQos qos_for(TopicKind kind, double period_s);
+
+}  // namespace pkm::runtime

@@ -1,0 +1,93 @@
+// A second process for the runtime tests: publishes or subscribes JointState samples through
+// pkm::runtime on the loopback profile, and reports what it saw on stdout.
+//   runtime_probe publish|subscribe --domain D --prefix P --count N [--kind state|setpoint]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "pkm/runtime/node_loop.h"
+
+using namespace pkm::runtime;
+using namespace std::chrono_literals;
+
+int main(int argc, char** argv) {
+  if (argc < 2) return 2;
+  const std::string mode = argv[1];
+  int domain = 0, count = 100;
+  std::string prefix = "probe/", kind_name = "setpoint";
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--domain")
+      domain = std::atoi(argv[i + 1]);
+    else if (a == "--prefix")
+      prefix = argv[i + 1];
+    else if (a == "--count")
+      count = std::atoi(argv[i + 1]);
+    else if (a == "--kind")
+      kind_name = argv[i + 1];
+  }
+  const TopicKind kind = kind_name == "state" ? TopicKind::kState : TopicKind::kSetpoint;
+  NodeLoop loop;
+  loop.handle_shutdown_signals();
+  Participant participant({mode, "", "pkm_loopback", domain, prefix, 1e-3});
+  std::vector<std::string> seen_events;
+  auto note_events = [&] {
+    for (const auto& e : loop.drain_events())
+      std::printf("event %s %s total %d\n", std::string(to_string(e.kind)).c_str(),
+                  e.detail.c_str(), e.total);
+  };
+  if (mode == "publish") {
+    Writer<pkm::msg::JointState> writer(participant, "state", kind);
+    loop.watch(writer);
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (writer.core().matched() == 0 && std::chrono::steady_clock::now() < deadline &&
+           !loop.stopped()) {
+      loop.wait(100ms);
+      note_events();
+    }
+    if (writer.core().matched() == 0) {
+      std::printf("no subscriber\n");
+      note_events();
+      return 3;
+    }
+    pkm::msg::JointState s;
+    for (int k = 0; k < count; ++k) {
+      s.seq(static_cast<uint64_t>(k));
+      s.actuator_count(3);
+      s.q()[0] = 1e-3 * k;
+      s.q()[2] = -2.5;
+      if (!writer.write(s)) std::printf("write failed at %d\n", k);
+      std::this_thread::sleep_for(1ms);
+    }
+    loop.wait(500ms);  // let reliable samples drain before the participant goes away
+    note_events();
+    std::printf("published %d\n", count);
+    return 0;
+  }
+  Reader<pkm::msg::JointState> reader(participant, "state", kind);
+  loop.watch(reader);
+  int received = 0;
+  long long last = -1;
+  bool in_order = true, values_ok = true;
+  const auto give_up = std::chrono::steady_clock::now() + 20s;
+  pkm::msg::JointState s;
+  while (received < count && std::chrono::steady_clock::now() < give_up && loop.wait(200ms)) {
+    while (reader.take(s)) {
+      const long long seq = static_cast<long long>(s.seq());
+      in_order = in_order && seq > last;
+      values_ok =
+          values_ok && s.q()[0] == 1e-3 * seq && s.q()[2] == -2.5 && s.actuator_count() == 3;
+      last = seq;
+      ++received;
+    }
+    note_events();
+  }
+  std::printf("received %d last %lld in_order %d values_ok %d\n", received, last, in_order,
+              values_ok);
+  std::fflush(stdout);
+  return received > 0 ? 0 : 1;
+}

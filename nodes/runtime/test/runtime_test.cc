@@ -1,0 +1,107 @@
+// pkm::runtime between real processes on loopback: samples arrive typed, complete and in order;
+// a QoS mismatch between two nodes is reported as an event on both sides, not silently ignored.
+#include <unistd.h>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+// Each test on its own domain, so concurrent test processes never meet.
+int test_domain(int offset) {
+  return 100 + (static_cast<int>(getpid()) * 7 + offset) % 100;
+}
+
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  pclose(pipe);
+  return out;
+}
+
+std::string probe(const std::string& args) {
+  return std::string(PKM_RUNTIME_PROBE) + " " + args;
+}
+
+TEST(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
+  const std::string common =
+      " --domain " + std::to_string(test_domain(1)) + " --prefix t1/ --count 200";
+  std::string subscriber_output;
+  std::thread sub(
+      [&] { subscriber_output = run(probe("subscribe" + common + " --kind setpoint")); });
+  const std::string publisher_output = run(probe("publish" + common + " --kind setpoint"));
+  sub.join();
+  EXPECT_NE(publisher_output.find("published 200"), std::string::npos) << publisher_output;
+  EXPECT_NE(subscriber_output.find("received 200 last 199 in_order 1 values_ok 1"),
+            std::string::npos)
+      << subscriber_output;
+  EXPECT_NE(subscriber_output.find("event matched"), std::string::npos) << subscriber_output;
+}
+
+TEST(Runtime, QosMismatchIsReportedOnBothSides) {
+  // The writer offers the setpoint QoS (no DEADLINE, no liveliness lease), the reader requests
+  // the state QoS (DEADLINE 2 ms, lease 50 ms): DDS would silently never deliver; the runtime
+  // reports it, naming the last offending policy.
+  const std::string common =
+      " --domain " + std::to_string(test_domain(2)) + " --prefix t2/ --count 20";
+  std::string subscriber_output;
+  std::thread sub([&] {
+    subscriber_output = run("timeout 3 " + probe("subscribe" + common + " --kind state"));
+  });
+  const std::string publisher_output =
+      run("timeout 3 " + probe("publish" + common + " --kind setpoint"));
+  sub.join();
+  const std::regex incompatible("event incompatible QoS (DEADLINE|LIVELINESS)");
+  EXPECT_TRUE(std::regex_search(subscriber_output, incompatible)) << subscriber_output;
+  EXPECT_TRUE(std::regex_search(publisher_output, incompatible)) << publisher_output;
+  EXPECT_NE(subscriber_output.find("received 0"), std::string::npos) << subscriber_output;
+  EXPECT_NE(publisher_output.find("no subscriber"), std::string::npos) << publisher_output;
+}
+
+// Every interface but loopback, watched while two nodes discover each other and exchange data:
+// any UDP packet there means a profile fell back to defaults (dds-notes.md).
+TEST(Runtime, StaysOnLoopback) {
+  const std::string interfaces =
+      run("ip -o link show | awk -F': ' '{print $2}' | cut -d@ -f1 | grep -v '^lo$'");
+  ASSERT_EQ(run("command -v tcpdump").empty(), false)
+      << "tcpdump is required (scripts/setup installs it)";
+  std::vector<std::string> names;
+  for (std::size_t a = 0, b; a < interfaces.size(); a = b + 1) {
+    b = interfaces.find('\n', a);
+    if (b == std::string::npos) b = interfaces.size();
+    if (b > a) names.push_back(interfaces.substr(a, b - a));
+  }
+  ASSERT_FALSE(names.empty()) << "no non-loopback interface to watch";
+  const std::string dir = ::testing::TempDir();
+  std::vector<std::thread> captures;
+  std::vector<std::string> outputs(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i)
+    captures.emplace_back([&, i] {
+      // -c 1: the first packet ends the capture; otherwise the timeout does.
+      outputs[i] = run("timeout 8 tcpdump -n -i " + names[i] + " -c 1 udp 2>/dev/null");
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // tcpdump is listening
+  const std::string common =
+      " --domain " + std::to_string(test_domain(3)) + " --prefix t3/ --count 300";
+  std::string subscriber_output;
+  std::thread sub(
+      [&] { subscriber_output = run(probe("subscribe" + common + " --kind setpoint")); });
+  const std::string publisher_output = run(probe("publish" + common + " --kind setpoint"));
+  sub.join();
+  for (auto& t : captures) t.join();
+  EXPECT_NE(subscriber_output.find("received 300"), std::string::npos) << subscriber_output;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    EXPECT_EQ(outputs[i].find("UDP"), std::string::npos)
+        << "DDS traffic on " << names[i] << ": " << outputs[i];
+}
+
+}  // namespace
