@@ -144,8 +144,8 @@ void print_summary(const MedianCollector& collector, const std::vector<std::stri
   for (const auto& [name, f] : collector.figures()) any_median |= f.from_median;
   std::fprintf(out, "\nsim_bench summary (%s)\n",
                any_median ? "medians over repetitions" : "single run");
-  std::fprintf(out, "%-8s %-15s %14s %10s %12s %12s  %s\n", "robot", "law", "steps/s",
-               "ns/step", "x realtime", "target", "verdict");
+  std::fprintf(out, "%-8s %-15s %14s %10s %12s %12s  %s\n", "robot", "law", "steps/s", "ns/step",
+               "x realtime", "target", "verdict");
   for (const auto& robot : robots)
     for (const auto& law : kLaws) {
       // UseRealTime() appends "/real_time" to the registered name.
@@ -190,8 +190,8 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<bench::PlantCase>> plants;
   for (const auto& robot : robot_names) {
     for (const auto& law : bench::kLaws)
-      benchmark::RegisterBenchmark(("sim/" + robot + "/" + law).c_str(),
-                                   bench::bench_closed_loop, robot, law)
+      benchmark::RegisterBenchmark(("sim/" + robot + "/" + law).c_str(), bench::bench_closed_loop,
+                                   robot, law)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     plants.push_back(std::make_unique<bench::PlantCase>(robot));

@@ -39,7 +39,8 @@ std::vector<std::string_view> law_names() {
   return names;
 }
 
-std::unique_ptr<Controller> make_controller(std::string_view law, const robots::ParallelRobot& model,
+std::unique_ptr<Controller> make_controller(std::string_view law,
+                                            const robots::ParallelRobot& model,
                                             const ParameterSet& parameters) {
   for (const auto& e : kLaws) {
     if (e.name != law) continue;

@@ -379,12 +379,14 @@ std::string to_markdown_row(const ScenarioResult& r, const std::string& descript
     names += (i ? " → " : "") + r.controllers[i].label;
   char improvement[96] = "—";
   if (r.has_improvement)
-    std::snprintf(improvement, sizeof improvement, "%+.1f %% / %+.1f %% / %+.1f %%", r.improvement_translation_pct,
-                  r.improvement_rotation_pct, r.improvement_joint_pct);
+    std::snprintf(improvement, sizeof improvement, "%+.1f %% / %+.1f %% / %+.1f %%",
+                  r.improvement_translation_pct, r.improvement_rotation_pct,
+                  r.improvement_joint_pct);
   return "| " + std::to_string(r.experiment) + " | " + description + " | " + names + " | " +
          pair([](const sim::RunResult& x) { return x.rmse_translation_mm; }, 4) + " | " +
          pair([](const sim::RunResult& x) { return x.rmse_rotation_deg; }, 4) + " | " +
-         pair([](const sim::RunResult& x) { return x.rmse_joint; }, 4) + " | " + improvement + " |\n";
+         pair([](const sim::RunResult& x) { return x.rmse_joint; }, 4) + " | " + improvement +
+         " |\n";
 }
 
 }  // namespace pkm::scenarios

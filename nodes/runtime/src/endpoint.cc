@@ -140,6 +140,15 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
     if (total != last) out.push_back({kind, topic_, total, total - last, std::move(detail)});
     last = total;
   };
+  auto report_matched = [&](int current) {
+    if (current != matched_)
+      out.push_back({current > matched_ ? K::kMatched : K::kUnmatched,
+                     topic_,
+                     current,
+                     current - matched_,
+                     {}});
+    matched_ = current;
+  };
   if (s.writer) {
     OfferedDeadlineMissedStatus d;
     s.writer->get_offered_deadline_missed_status(d);
@@ -152,13 +161,7 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
     report(K::kIncompatibleQos, q.total_count, s.incompatible, policy_name(q.last_policy_id));
     PublicationMatchedStatus m;
     s.writer->get_publication_matched_status(m);
-    if (m.current_count != matched_)
-      out.push_back({m.current_count > matched_ ? K::kMatched : K::kUnmatched,
-                     topic_,
-                     m.current_count,
-                     m.current_count - matched_,
-                     {}});
-    matched_ = m.current_count;
+    report_matched(m.current_count);
   } else {
     RequestedDeadlineMissedStatus d;
     s.reader->get_requested_deadline_missed_status(d);
@@ -178,13 +181,7 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
     report(K::kSampleLost, sl.total_count, s.lost);
     SubscriptionMatchedStatus m;
     s.reader->get_subscription_matched_status(m);
-    if (m.current_count != matched_)
-      out.push_back({m.current_count > matched_ ? K::kMatched : K::kUnmatched,
-                     topic_,
-                     m.current_count,
-                     m.current_count - matched_,
-                     {}});
-    matched_ = m.current_count;
+    report_matched(m.current_count);
   }
 }
 
