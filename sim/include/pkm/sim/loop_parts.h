@@ -1,0 +1,133 @@
+#pragma once
+// The two halves of a control loop and its scoring, written once: ClosedLoop runs them in one
+// process; the distributed cell runs PlantSide in plant_server and ControllerSide in the
+// controller node, so both give the same numbers.
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "pkm/controllers/controller.h"
+#include "pkm/references/joint_reference.h"
+#include "pkm/robots/plant_dynamics.h"
+#include "pkm/trajectory/trajectory.h"
+
+namespace pkm::sim {
+
+/// What real drives and sensors do that the ideal plant does not. All off by default.
+struct SensorActuatorRealism {
+  double encoder_counts_per_unit = 0.0;  ///< counts per rad (rotary) or per m (linear); 0 = ideal
+  double position_noise_std = 0.0;       ///< added to the quantised position (rad or m)
+  /// Velocity from the backward difference of the measured position, low-passed with this
+  /// cut-off (Hz); 0 = the true joint rate is measured.
+  double velocity_filter_hz = 0.0;
+  bool saturate = true;           ///< clip efforts at the actuator limits
+  bool one_sample_delay = false;  ///< the effort computed at k is applied during k+1
+  std::uint64_t seed = 1;
+};
+
+struct PayloadEvent {
+  double time_s = 0.0;
+  double mass_kg = 0.0;
+  double inertia_kgm2 = 0.0;
+};
+
+/// The plant side: true dynamics, sensors and drives (what plant_server hosts). Deterministic.
+class PlantSide {
+ public:
+  PlantSide(robots::PlantDynamics plant, SensorActuatorRealism realism,
+            std::vector<PayloadEvent> payload_events, const PoseVector& start_pose, double dt);
+
+  /// RT. Sample at time t: applies the payload events that are due, evaluates the plant and
+  /// fills the measured joints. Not kOk: the plant left its workspace.
+  robots::GeometryStatus measure(double t, JointVector& q, JointVector& q_dot) noexcept;
+  /// RT. The drives: `command` is saturated (if configured; `clipped` says whether it was) and
+  /// delayed one sample (if configured); `applied` is what the motors get this sample.
+  void actuate(const JointVector& command, JointVector& applied, bool& clipped) noexcept;
+  /// RT. Integrates the plant over dt with `applied` held (zero-order hold).
+  robots::GeometryStatus integrate(const JointVector& applied) noexcept;
+
+  const robots::PlantState& state() const { return state_; }
+  /// The true kinematics at the last measure() (q = IK(X), Jm …).
+  const robots::Kinematics& truth() const { return at_state_.k; }
+  const robots::PlantDynamics& plant() const { return plant_; }
+
+ private:
+  robots::PlantDynamics plant_;
+  SensorActuatorRealism realism_;
+  std::vector<PayloadEvent> events_;
+  std::size_t next_event_ = 0;
+  double dt_;
+  robots::PlantState state_;
+  robots::PlantEvaluation at_state_;  // measured, then reused as RK4's first stage
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+  bool first_ = true;
+  double filter_alpha_ = 1.0;
+  JointVector q_previous_, q_dot_filtered_, pending_, limits_;
+};
+
+/// The controller side: FK of the measured joints (warm-started the same way every time), the
+/// desired kinematics from the setpoint, and the law (what the controller node hosts).
+class ControllerSide {
+ public:
+  ControllerSide(std::unique_ptr<controllers::Controller> law, double dt);
+
+  /// RT. The effort for one sample. Not kOk: FK of the measured joints failed (effort zero).
+  robots::GeometryStatus step(double t, const JointVector& q, const JointVector& q_dot,
+                              const trajectory::CartesianSample& setpoint,
+                              JointVector& effort) noexcept;
+
+  controllers::Controller& law() { return *law_; }
+  const references::JointReference& reference() const { return reference_; }
+
+ private:
+  std::unique_ptr<controllers::Controller> law_;
+  double dt_;
+  bool first_ = true;
+  PoseVector X_guess_, X_dot_previous_;
+  references::JointReference reference_;
+  robots::Kinematics desired_, measured_;
+};
+
+struct Sample {
+  double time_s;
+  PoseVector X_desired, X_true;
+  JointVector q_desired, q_true, effort;
+};
+
+struct RunResult {
+  int samples = 0;
+  double rmse_translation_mm = 0;  ///< [5.7] over the robot's translation axes
+  double rmse_rotation_deg = 0;    ///< [5.8] over α (0 when the robot has none)
+  double rmse_joint = 0;           ///< [5.9] deg for rotary, mm for linear joints
+  JointVector max_abs_effort;      ///< per actuator (N·m or N)
+  double saturated_fraction = 0;   ///< share of samples with at least one effort clipped
+  double rms_internal_force = 0;   ///< RMS of ‖(I − R)Γ‖ (redundant robots)
+  std::vector<controllers::Diagnostic> final_diagnostics;
+  bool plant_fault = false;  ///< the plant left its workspace/singular: run stopped
+  std::string fault;
+};
+
+/// The thesis's criteria [5.7–5.9] against the plant's truth, accumulated sample by sample.
+class TrackingMetrics {
+ public:
+  explicit TrackingMetrics(const robots::ParallelRobot& plant_robot);
+  /// RT. One sample: the setpoint, the plant state and truth at it, the applied effort.
+  /// `reference` may pass the desired joints already computed for this setpoint on a robot of
+  /// the same geometry (robots::same_geometry), saving the plant-side IK.
+  void add(const trajectory::CartesianSample& setpoint, const robots::PlantState& state,
+           const robots::Kinematics& truth, const JointVector& applied, bool clipped,
+           const references::JointReference* reference = nullptr,
+           Sample* sample = nullptr) noexcept;
+  RunResult result() const;
+
+ private:
+  const robots::ParallelRobot& robot_;
+  references::JointReference reference_;
+  robots::Kinematics desired_;
+  double sum_t_ = 0, sum_r_ = 0, sum_j_ = 0, sum_internal_ = 0;
+  int samples_ = 0, saturated_ = 0;
+  JointVector max_abs_effort_;
+};
+
+}  // namespace pkm::sim
