@@ -53,7 +53,7 @@ ParameterVector plant_parameters(const robots::ParallelRobot& robot,
   return phi;
 }
 
-std::unique_ptr<trajectory::Trajectory> make_trajectory(const pkm::config::TrajectorySpec& spec) {
+std::unique_ptr<trajectory::Trajectory> build_trajectory(const pkm::config::TrajectorySpec& spec) {
   auto base = trajectory::make_builtin(spec.builtin());
   if (spec.duration_s() > base->duration_s())
     return std::make_unique<trajectory::Repeated>(std::move(base), spec.duration_s());
@@ -163,46 +163,77 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   return s;
 }
 
+robots::PlantDynamics Scenario::make_plant() const {
+  const robots::ParallelRobot model = robots::make_robot(spec_.robot());
+  const auto& plant_spec = spec_.plant();
+  const int n = model.num_actuators();
+  robots::PlantRealism realism;
+  realism.link_inertia = plant_spec.link_inertia();
+  realism.viscous_friction = per_actuator(plant_spec.viscous_friction(), n);
+  realism.coulomb_friction = per_actuator(plant_spec.coulomb_friction(), n);
+  if (plant_spec.coulomb_smoothing_velocity() > 0)
+    realism.coulomb_smoothing_velocity = plant_spec.coulomb_smoothing_velocity();
+  realism.payload_mass_kg = plant_spec.payload_mass_kg();
+  realism.payload_inertia_kgm2 = plant_spec.payload_inertia_kgm2();
+  return robots::PlantDynamics(model, plant_parameters(model, plant_spec), realism);
+}
+
+sim::SensorActuatorRealism Scenario::sensors_and_drives() const {
+  const auto& plant_spec = spec_.plant();
+  const robots::ParallelRobot model = robots::make_robot(spec_.robot());
+  sim::SensorActuatorRealism sensors;
+  const bool rotary = model.description().chains[0].kind == robots::ActuatorKind::kRotary;
+  const auto& ss = plant_spec.sensors();
+  sensors.encoder_counts_per_unit =
+      rotary ? ss.encoder_counts_per_turn() / (2 * M_PI) : ss.encoder_counts_per_mm() * 1e3;
+  sensors.position_noise_std = ss.position_noise_std();
+  sensors.velocity_filter_hz = ss.velocity_filter_hz();
+  sensors.seed = ss.seed() ? ss.seed() : 1;
+  sensors.saturate = plant_spec.drives().has_saturate() ? plant_spec.drives().saturate() : true;
+  sensors.one_sample_delay = plant_spec.drives().one_sample_delay();
+  return sensors;
+}
+
+std::vector<sim::PayloadEvent> Scenario::payload_events() const {
+  std::vector<sim::PayloadEvent> events;
+  for (const auto& e : spec_.plant().payload_event())
+    events.push_back({e.time_s(), e.mass_kg(), e.inertia_kgm2()});
+  return events;
+}
+
+std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
+  const auto& cs = spec_.controller(index);
+  return controllers::make_controller(cs.law(), robots::make_robot(spec_.robot()), parameter_set(cs));
+}
+
+std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
+  return build_trajectory(spec_.trajectory());
+}
+
+double Scenario::rate_hz() const {
+  return spec_.rate_hz() > 0 ? spec_.rate_hz()
+                             : robots::robot_description(spec_.robot()).control_rate_hz;
+}
+
 ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
   const auto& spec = spec_;
   const robots::ParallelRobot model = robots::make_robot(spec.robot());
   const auto& plant_spec = spec.plant();
   const int n = model.num_actuators();
+  const ParameterVector truth = plant_parameters(model, plant_spec);
   ScenarioResult result;
   result.name = spec.name();
   result.robot = spec.robot();
   result.trajectory = spec.trajectory().builtin();
   result.experiment = spec.experiment();
   result.rate_hz = spec.rate_hz() > 0 ? spec.rate_hz() : model.description().control_rate_hz;
-  const ParameterVector truth = plant_parameters(model, plant_spec);
   for (int c = 0; c < spec.controller_size(); ++c) {
     const auto& cs = spec.controller(c);
-    robots::PlantRealism realism;
-    realism.link_inertia = plant_spec.link_inertia();
-    realism.viscous_friction = per_actuator(plant_spec.viscous_friction(), n);
-    realism.coulomb_friction = per_actuator(plant_spec.coulomb_friction(), n);
-    if (plant_spec.coulomb_smoothing_velocity() > 0)
-      realism.coulomb_smoothing_velocity = plant_spec.coulomb_smoothing_velocity();
-    realism.payload_mass_kg = plant_spec.payload_mass_kg();
-    realism.payload_inertia_kgm2 = plant_spec.payload_inertia_kgm2();
-    sim::SensorActuatorRealism sensors;
-    const bool rotary = model.description().chains[0].kind == robots::ActuatorKind::kRotary;
-    const auto& ss = plant_spec.sensors();
-    sensors.encoder_counts_per_unit =
-        rotary ? ss.encoder_counts_per_turn() / (2 * M_PI) : ss.encoder_counts_per_mm() * 1e3;
-    sensors.position_noise_std = ss.position_noise_std();
-    sensors.velocity_filter_hz = ss.velocity_filter_hz();
-    sensors.seed = ss.seed() ? ss.seed() : 1;
-    sensors.saturate = plant_spec.drives().has_saturate() ? plant_spec.drives().saturate() : true;
-    sensors.one_sample_delay = plant_spec.drives().one_sample_delay();
-    std::vector<sim::PayloadEvent> events;
-    for (const auto& e : plant_spec.payload_event())
-      events.push_back({e.time_s(), e.mass_kg(), e.inertia_kgm2()});
-    auto trajectory = make_trajectory(spec.trajectory());
+    auto trajectory = make_trajectory();
     result.duration_s = trajectory->duration_s();
-    sim::ClosedLoop loop(robots::PlantDynamics(model, truth, realism),
-                         controllers::make_controller(cs.law(), model, parameter_set(cs)),
-                         std::move(trajectory), result.rate_hz, sensors, events);
+    std::vector<sim::PayloadEvent> events = payload_events();
+    sim::ClosedLoop loop(make_plant(), make_law(c), std::move(trajectory), result.rate_hz,
+                         sensors_and_drives(), events);
     ControllerResult cr;
     cr.label = cs.label().empty() ? cs.law() : cs.label();
     cr.law = cs.law();

@@ -45,6 +45,14 @@ class Scenario {
   const pkm::config::Scenario& spec() const { return spec_; }
   const std::filesystem::path& path() const { return path_; }
 
+  // The parts of the loop, built from the file (what the cell's processes each take from it).
+  robots::PlantDynamics make_plant() const;  ///< the true plant (model errors, realism, payload)
+  sim::SensorActuatorRealism sensors_and_drives() const;
+  std::vector<sim::PayloadEvent> payload_events() const;
+  std::unique_ptr<controllers::Controller> make_law(int index) const;  ///< controller `index`
+  std::unique_ptr<trajectory::Trajectory> make_trajectory() const;     ///< repeated to duration
+  double rate_hz() const;  ///< the file's rate, or the robot's thesis rate
+
   /// Runs every controller of the scenario (deterministic). With `csv_dir`, writes one CSV time
   /// series per controller (<name>_<label>.csv).
   ScenarioResult run(const std::filesystem::path& csv_dir = {}) const;
