@@ -245,7 +245,7 @@ ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
       for (int j = 0; j < model.num_dof(); ++j) csv << ",Xd" << j << ",X" << j;
       for (int i = 0; i < n; ++i) csv << ",qd" << i << ",q" << i << ",effort" << i;
       csv << "\n";
-      csv.precision(12);
+      csv.precision(17);
     }
     cr.run = loop.run(
         csv_dir.empty() ? std::function<void(const sim::Sample&)>{} : [&](const sim::Sample& s) {

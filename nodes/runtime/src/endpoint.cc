@@ -8,6 +8,8 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <algorithm>
+
 #include "participant_impl.h"
 
 namespace pkm::runtime::detail {
@@ -22,12 +24,24 @@ void apply(const TopicQos& t, Qos& q) {
                                                                  : BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = t.durability == Durability::kTransientLocal ? TRANSIENT_LOCAL_DURABILITY_QOS
                                                                     : VOLATILE_DURABILITY_QOS;
+  // Fast DDS's default resource limits cap an instance at 400 samples, which silently stalls a
+  // deep history: size them to the history.
+  const int samples = t.history_depth > 0 ? std::max(t.history_depth, 1) : 5000;
   if (t.history_depth > 0) {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = t.history_depth;
   } else {
     q.history().kind = KEEP_ALL_HISTORY_QOS;
   }
+  // Zero-copy data sharing (on by default for plain types on one host) is off: a late-joining
+  // transient-local reader of the setpoint stream sometimes got nothing with it (Fast DDS 2.9),
+  // and the shared-memory transport keeps same-host traffic cheap anyway.
+  q.data_sharing().off();
+  constexpr int kInstances = 16;  // keyed topics: controllers, nodes
+  q.resource_limits().max_instances = kInstances;
+  q.resource_limits().max_samples = samples * kInstances;
+  q.resource_limits().max_samples_per_instance = samples;
+  q.resource_limits().allocated_samples = std::min(samples, 100);
   if (t.deadline_s > 0) q.deadline().period = Duration_t(t.deadline_s);
   if (t.liveliness_lease_s > 0) {
     q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;

@@ -34,8 +34,11 @@ TopicQos qos_for(TopicKind kind, double period_s) {
   switch (kind) {
     case TopicKind::kState:
       return {Reliability::kBestEffort, Durability::kVolatile, 1, deadline, lease};
-    case TopicKind::kSetpoint:  // streamed ahead: a controller that joins late gets the backlog
-      return {Reliability::kReliable, Durability::kTransientLocal, 0, 0.0, 0.0};
+    case TopicKind::kSetpoint:
+      // Streamed ahead (at most kSetpointWindow samples ahead of the plant): a controller that
+      // joins late gets the backlog; the depth is twice the window so nothing a reader still
+      // needs is ever overwritten.
+      return {Reliability::kReliable, Durability::kTransientLocal, 2 * kSetpointWindow, 0.0, 0.0};
     case TopicKind::kEffort:
     case TopicKind::kCommand:
       return {Reliability::kReliable, Durability::kVolatile, 1, deadline, lease};

@@ -8,7 +8,7 @@ namespace pkm::runtime {
 
 enum class TopicKind {
   kState,     ///< plant → all: best-effort, keep-last 1, deadline ≈ 2 periods
-  kSetpoint,  ///< trajectory → controllers: reliable, keep-all, transient-local (streamed ahead)
+  kSetpoint,  ///< trajectory → controllers: reliable, transient-local, deep (streamed ahead)
   kEffort,    ///< controller → supervisor: reliable, keep-last 1, deadline ≈ 2 periods
   kCommand,   ///< supervisor → plant: reliable, keep-last 1, deadline ≈ 2 periods
   kStatus,    ///< node status: reliable, transient-local, keep-last 1 per node (keyed)
@@ -17,6 +17,9 @@ enum class TopicKind {
   kReply,     ///< nodes → pkmctl: reliable, keep-all
 };
 std::string_view to_string(TopicKind kind) noexcept;
+
+/// How far ahead of the plant the trajectory may stream setpoints (samples).
+inline constexpr int kSetpointWindow = 4096;
 
 enum class Reliability { kBestEffort, kReliable };
 enum class Durability { kVolatile, kTransientLocal };

@@ -1,0 +1,95 @@
+// controller: hosts one law of the scenario; answers every state sample with an effort keyed by
+// its id, using the setpoint of the same index (buffered; waiting for it is an underrun).
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "cell_node.h"
+#include "pkm/sim/loop_parts.h"
+
+using namespace pkm;
+using namespace std::chrono_literals;
+
+int main(int argc, char** argv) {
+  runtime::NodeLoop loop;
+  loop.handle_shutdown_signals();
+  const auto o = cell::parse_options(argc, argv, "controller", "[--controller INDEX] [--id ID]");
+  auto log = cell::make_logger(o.node);
+  const auto scenario = scenarios::Scenario::load(o.scenario);
+  const int samples = cell::sample_count(scenario);
+  const double dt = 1.0 / scenario.rate_hz();
+  sim::ControllerSide side(scenario.make_law(o.controller), dt);
+  const int n = side.law().num_actuators();
+  runtime::Participant participant(
+      {o.node, "", "pkm_loopback", o.domain, o.prefix, cell::qos_period(o, dt)});
+  runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
+  runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
+  runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
+  loop.watch(setpoints);
+  loop.watch(states);
+  loop.watch(efforts);
+  std::vector<trajectory::CartesianSample> buffer(samples);  // by index, filled as they arrive
+  std::vector<bool> have(samples, false);
+  long long last_seq = -1, underruns = 0;
+  bool pending = false;
+  msg::JointState state, incoming;
+  msg::Setpoint sp;
+  msg::Effort effort;
+  effort.controller_id(o.controller_id);
+  JointVector q(n), q_dot(n), tau(n);
+  log->info("cycle 0: law {} as '{}'", side.law().law(), o.controller_id);
+  while (!loop.stopped() && last_seq < samples - 1) {
+    loop.wait(5ms);
+    while (setpoints.take(sp))
+      if (sp.index() < static_cast<std::uint64_t>(samples)) {
+        auto& c = buffer[sp.index()];
+        c.time_s = sp.time_s();
+        for (int a = 0; a < 4; ++a) {
+          c.position[a] = sp.xd()[a];
+          c.velocity[a] = sp.xd_dot()[a];
+          c.acceleration[a] = sp.xd_ddot()[a];
+        }
+        have[sp.index()] = true;
+      }
+    bool repeated = false;
+    while (states.take(incoming)) {
+      if (static_cast<long long>(incoming.seq()) > last_seq) {  // a new sample: compute once
+        state = incoming;
+        pending = true;
+      } else if (static_cast<long long>(incoming.seq()) == last_seq) {
+        repeated = true;  // the plant re-sent the state: our effort may have been lost
+      }
+    }
+    if (repeated && !pending) efforts.write(effort);  // answer again, without recomputing
+    if (pending && state.seq() < static_cast<std::uint64_t>(samples)) {
+      const auto k = static_cast<long long>(state.seq());
+      if (!have[k]) {
+        if (underruns++ % 1000 == 0)  // the setpoint is late: an event, not a crash
+          log->warn("cycle {}: setpoint {} not here yet (underrun)", k, k);
+      } else {
+        for (int i = 0; i < n; ++i) {
+          q[i] = state.q()[i];
+          q_dot[i] = state.qdot()[i];
+        }
+        const auto start = cell::now_ns();
+        if (side.step(k * dt, q, q_dot, buffer[k], tau) != robots::GeometryStatus::kOk)
+          log->error("cycle {}: forward geometry of the measured joints failed", k);
+        effort.seq(state.seq());
+        effort.state_stamp_ns(state.stamp_ns());
+        effort.compute_ns(cell::now_ns() - start);
+        effort.stamp_ns(cell::now_ns());
+        effort.actuator_count(static_cast<std::uint16_t>(n));
+        effort.ready(true);
+        for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
+        efforts.write(effort);
+        last_seq = k;
+        pending = false;
+      }
+    }
+    for (const auto& e : loop.drain_events())
+      log->info("cycle {}: {} on {} ({})", last_seq, runtime::to_string(e.kind), e.topic, e.detail);
+  }
+  std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
+  log->info("cycle {}: done, setpoint underruns {}", last_seq, underruns);
+  return 0;
+}

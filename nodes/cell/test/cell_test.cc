@@ -1,0 +1,113 @@
+// The distributed cell against the in-process simulator: the same scenario run through the four
+// loop processes (trajectory, controller, supervisor, plant_server) in lockstep gives the same
+// per-sample efforts (within 1e-12) and the same RMSE as sim::ClosedLoop. Start order random.
+#include <unistd.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pkm/scenarios/scenario.h"
+
+namespace {
+
+const std::string kBin = PKM_CELL_BIN_DIR;
+const std::string kData = PKM_TEST_DATA_DIR;
+
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return out;
+  char buf[1024];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  pclose(pipe);
+  return out;
+}
+
+std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_process, int n) {
+  std::vector<std::vector<double>> rows;
+  std::ifstream in(path);
+  std::string line;
+  if (in_process) std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    std::vector<double> effort;
+    if (in_process) {  // t, (Xd, X)×m, (qd, q, effort)×n: efforts are every third from the end
+      for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
+    } else {  // k, effort×n
+      effort.assign(v.begin() + 1, v.end());
+    }
+    rows.push_back(effort);
+  }
+  return rows;
+}
+
+void expect_same_as_in_process(const std::string& scenario_file, int n, int domain) {
+  const std::string scenario = kData + "/" + scenario_file;
+  const std::string dir =
+      ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
+  std::filesystem::create_directories(dir);
+  // In-process reference: controller 0 of the scenario.
+  const auto s = pkm::scenarios::Scenario::load(scenario);
+  const auto reference = s.run(dir + "/in_process");
+  const std::string ip_csv =
+      dir + "/in_process/" + s.spec().name() + "_" + reference.controllers[0].label + ".csv";
+  // The cell, started in a random order.
+  const std::string common =
+      " --scenario " + scenario + " --domain " + std::to_string(domain) + " --prefix t/";
+  std::vector<std::string> nodes = {"trajectory", "controller --id c0", "supervisor --id c0",
+                                    "plant_server --record " + dir + "/record.csv"};
+  std::mt19937 rng(std::random_device{}());
+  std::shuffle(nodes.begin(), nodes.end(), rng);
+  std::string order;
+  std::vector<std::thread> threads;
+  std::string plant_output;
+  for (const auto& node : nodes) {
+    order += node.substr(0, node.find(' ')) + " ";
+    const std::string command = "timeout 60 " + kBin + "/" + node + common + " 2>" + dir + "/" +
+                                node.substr(0, node.find(' ')) + ".log";
+    const bool is_plant = node.rfind("plant_server", 0) == 0;
+    threads.emplace_back([&, command, is_plant] {
+      const std::string out = run(command);
+      if (is_plant) plant_output = out;
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (auto& t : threads) t.join();
+  SCOPED_TRACE("start order: " + order + "(logs in " + dir + ")");
+  ASSERT_NE(plant_output.find("\"fault\": false"), std::string::npos) << plant_output;
+  const auto ours = read_efforts(dir + "/record.csv", false, n);
+  const auto theirs = read_efforts(ip_csv, true, n);
+  ASSERT_EQ(ours.size(), theirs.size());
+  ASSERT_EQ(static_cast<int>(ours.size()), reference.controllers[0].run.samples);
+  double worst = 0;
+  for (std::size_t k = 0; k < ours.size(); ++k)
+    for (int i = 0; i < n; ++i) worst = std::max(worst, std::abs(ours[k][i] - theirs[k][i]));
+  std::printf("[figure] %s: %zu samples, worst effort difference %.3e\n", scenario_file.c_str(),
+              ours.size(), worst);
+  EXPECT_LE(worst, 1e-12);
+  char rmse[64];
+  std::snprintf(rmse, sizeof rmse, "\"rmse_translation_mm\": %.17g",
+                reference.controllers[0].run.rmse_translation_mm);
+  EXPECT_NE(plant_output.find(rmse), std::string::npos) << plant_output << " vs " << rmse;
+}
+
+TEST(DistributedCell, DeltaLockstepEqualsInProcess) {
+  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20);
+}
+
+TEST(DistributedCell, DualVLockstepEqualsInProcess) {
+  expect_same_as_in_process("small_dual_v.pbtxt", 4, 180 + getpid() % 20);
+}
+
+}  // namespace
