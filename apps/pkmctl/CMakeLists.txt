@@ -1,5 +1,6 @@
-add_executable(pkmctl main.cc robots_command.cc sim_command.cc)
-target_link_libraries(pkmctl PRIVATE pkm_scenarios $<BUILD_INTERFACE:pkm_warnings>)
+add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc)
+target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
+add_dependencies(pkmctl plant_server trajectory controller supervisor)
 install(TARGETS pkmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(PKM_BUILD_TESTS)
@@ -21,4 +22,14 @@ if(PKM_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "exp9_arrow_l1_vs_l1_adaptive_ff.*laws: pd ")
   add_test(NAME pkmctl.robots_json COMMAND pkmctl robots --json)
   set_tests_properties(pkmctl.robots_json PROPERTIES PASS_REGULAR_EXPRESSION "\"all_feasible\": true")
+endif()
+
+if(PKM_BUILD_TESTS)
+  add_executable(launch_test test/launch_test.cc)
+  target_link_libraries(launch_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
+    PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data"
+    PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files")
+  add_dependencies(launch_test pkmctl)
+  gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 endif()

@@ -6,4 +6,5 @@
 namespace pkmctl {
 int robots_command(bool json);
 int sim_command(const std::vector<std::string_view>& args);
+int launch_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

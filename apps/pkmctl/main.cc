@@ -19,6 +19,9 @@ constexpr const char* kUsage =
     "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
     "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
     "                                  experiments table in Markdown (the README's)\n"
+    "  launch FILE [--domain D] [--prefix P] [--controller I] [--json]\n"
+    "                                  run the scenario as the distributed cell (trajectory,\n"
+    "                                  controller, supervisor, plant_server processes; lockstep)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (args[0] == "sim") return pkmctl::sim_command({args.begin() + 1, args.end()});
+    if (args[0] == "launch") return pkmctl::launch_command({args.begin() + 1, args.end()});
     if (args[0] == "robots") {
       if (args.size() > 2 || (args.size() == 2 && args[1] != "--json")) {
         std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");

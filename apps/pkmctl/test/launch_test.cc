@@ -1,0 +1,78 @@
+// pkmctl launch end to end: a whole lockstep run, a second launch on the same domain/prefix
+// refused, and Ctrl-C stopping every node within 2 s with the exit codes reported.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+const std::string kPkmctl = PKMCTL;
+const std::string kData = PKM_TEST_DATA_DIR;
+const std::string kScenarios = PKM_SCENARIO_DIR;
+
+std::string run(const std::string& command, int* status = nullptr) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[1024];
+  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
+  const int s = pipe ? pclose(pipe) : -1;
+  if (status) *status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return out;
+}
+
+int domain(int offset) {
+  return 120 + (static_cast<int>(getpid()) * 3 + offset) % 40;
+}
+
+TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
+  int status = -1;
+  const std::string out = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " + kData +
+                                  "/small_delta.pbtxt --json --domain " + std::to_string(domain(0)),
+                              &status);
+  EXPECT_EQ(status, 0) << out;
+  for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
+    EXPECT_NE(out.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0}"), std::string::npos)
+        << out;
+  EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+}
+
+TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
+  const std::string d = std::to_string(domain(1));
+  const pid_t first = fork();
+  if (first == 0) {
+    const std::string cmd = "cd " + ::testing::TempDir() + " && exec " + kPkmctl + " launch " +
+                            kScenarios +
+                            "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt --json --domain " + d +
+                            " > " + ::testing::TempDir() + "/first_launch.json 2>/dev/null";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  int status = -1;
+  const std::string second =
+      run(kPkmctl + " launch " + kData + "/small_delta.pbtxt --domain " + d, &status);
+  EXPECT_EQ(status, 2) << second;
+  EXPECT_NE(second.find("already running on domain " + d), std::string::npos) << second;
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(first, SIGINT);
+  int first_status = 0;
+  waitpid(first, &first_status, 0);
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[figure] launch stopped %.3f s after SIGINT\n", stop_s);
+  EXPECT_LT(stop_s, 2.0);
+  EXPECT_EQ(WEXITSTATUS(first_status), 1);  // interrupted is not a success
+  const std::string report = run("cat " + ::testing::TempDir() + "/first_launch.json");
+  EXPECT_NE(report.find("\"interrupted\": true"), std::string::npos) << report;
+  EXPECT_NE(report.find("{\"node\": \"plant_server\", \"exit\": "), std::string::npos) << report;
+  EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
+}
+
+}  // namespace
