@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
         loop.wait(2ms);
         while (commands.take(cmd))
           if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) answered = true;
+        take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
         log_events(k);
       }
     }
