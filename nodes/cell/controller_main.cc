@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   std::vector<trajectory::CartesianSample> buffer(samples);  // by index, filled as they arrive
   std::vector<bool> have(samples, false);
   long long last_seq = -1, underruns = 0;
+  const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), o.prefix);
+  bool wrong_robot_reported = false;
   bool pending = false;
   msg::JointState state, incoming;
   msg::Setpoint sp;
@@ -53,6 +55,18 @@ int main(int argc, char** argv) {
       }
     bool repeated = false;
     while (states.take(incoming)) {
+      if (incoming.robot_id() != robot || incoming.actuator_count() != n) {
+        // A plant of another robot on our topics: never answer it (a wrong-robot effort could
+        // drive the wrong machine), and say so once.
+        if (!wrong_robot_reported)
+          log->error(
+              "cycle {}: refusing state from another robot (id {:x}, {} actuators); this "
+              "controller is for {} (id {:x}, {} actuators)",
+              incoming.seq(), incoming.robot_id(), incoming.actuator_count(),
+              scenario.spec().robot(), robot, n);
+        wrong_robot_reported = true;
+        continue;
+      }
       if (static_cast<long long>(incoming.seq()) > last_seq) {  // a new sample: compute once
         state = incoming;
         pending = true;

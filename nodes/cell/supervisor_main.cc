@@ -43,7 +43,13 @@ int main(int argc, char** argv) {
         ++stale;
         continue;
       }
-      bool finite = effort.actuator_count() == n;
+      if (effort.actuator_count() != n) {  // a controller of another robot: never forwarded
+        ++rejected;
+        log->error("cycle {}: effort from '{}' has {} actuators, this robot has {}: rejected", k,
+                   o.controller_id, effort.actuator_count(), n);
+        continue;
+      }
+      bool finite = true;
       for (int i = 0; i < n && finite; ++i) finite = std::isfinite(effort.tau()[i]);
       command.seq(effort.seq());
       command.state_stamp_ns(effort.state_stamp_ns());

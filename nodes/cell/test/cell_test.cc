@@ -110,4 +110,31 @@ TEST(DistributedCell, DualVLockstepEqualsInProcess) {
   expect_same_as_in_process("small_dual_v.pbtxt", 4, 180 + getpid() % 20);
 }
 
+// A controller configured for ARROW joins a Delta cell: it must refuse the Delta's states (and
+// say so), never answering them; the plant, unanswered, applies no effort.
+TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
+  const std::string dir = ::testing::TempDir() + "/cell_wrong_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string d = " --domain " + std::to_string(140 + getpid() % 20) + " --prefix w/";
+  const std::string delta = " --scenario " + kData + "/small_delta.pbtxt" + d;
+  const std::string arrow =
+      " --scenario " + kData + "/../../files/exp9_arrow_l1_vs_l1_adaptive_ff.pbtxt" + d;
+  std::vector<std::thread> nodes;
+  std::string plant_output;
+  nodes.emplace_back([&] { run("timeout 6 " + kBin + "/trajectory" + delta + " 2>/dev/null"); });
+  nodes.emplace_back(
+      [&] { run("timeout 6 " + kBin + "/supervisor --id c0" + delta + " 2>/dev/null"); });
+  nodes.emplace_back([&] {
+    run("timeout 6 " + kBin + "/controller --id c0" + arrow + " 2>" + dir + "/controller.log");
+  });
+  nodes.emplace_back(
+      [&] { plant_output = run("timeout 6 " + kBin + "/plant_server" + delta + " 2>/dev/null"); });
+  for (auto& t : nodes) t.join();
+  const std::string log = run("cat " + dir + "/controller.log");
+  EXPECT_NE(log.find("refusing state from another robot"), std::string::npos) << log;
+  EXPECT_NE(log.find("this controller is for arrow"), std::string::npos) << log;
+  EXPECT_NE(plant_output.find("\"samples\": 0"), std::string::npos)
+      << plant_output;  // nothing applied
+}
+
 }  // namespace
