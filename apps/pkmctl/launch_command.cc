@@ -165,7 +165,10 @@ int launch_command(const std::vector<std::string_view>& args) {
       {"trajectory", {}},
       {"controller", {"--controller", std::to_string(controller), "--id", id}},
       {"supervisor", {"--id", id}},
-      {"plant_server", {"--record", (run_dir / "applied_efforts.csv").string()}}};
+      {"logger", {"--record", (run_dir / "run.mcap").string()}},
+      // controller, trajectory, logger and pkmctl read the state: start when all are there
+      {"plant_server",
+       {"--record", (run_dir / "applied_efforts.csv").string(), "--state-readers", "4"}}};
 
   // pkmctl's own participant watches the state topic for progress.
   pkm::runtime::NodeLoop loop;

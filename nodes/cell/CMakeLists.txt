@@ -3,18 +3,19 @@ add_library(pkm_cell_node STATIC cell_node.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
-foreach(node plant_server trajectory controller supervisor)
+foreach(node plant_server trajectory controller supervisor logger)
   add_executable(${node} ${node}_main.cc)
-  target_link_libraries(${node} PRIVATE pkm_cell_node $<BUILD_INTERFACE:pkm_warnings>)
+  target_link_libraries(${node} PRIVATE pkm_cell_node pkm_recording $<BUILD_INTERFACE:pkm_warnings>)
   install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 
 if(PKM_BUILD_TESTS)
   add_executable(cell_test test/cell_test.cc)
-  target_link_libraries(cell_test PRIVATE pkm_scenarios GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_link_libraries(cell_test PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
+                        $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(cell_test PRIVATE
     PKM_CELL_BIN_DIR="${CMAKE_CURRENT_BINARY_DIR}"
     PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
-  add_dependencies(cell_test plant_server trajectory controller supervisor)
+  add_dependencies(cell_test plant_server trajectory controller supervisor logger)
   gtest_discover_tests(cell_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 endif()

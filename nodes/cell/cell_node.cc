@@ -40,6 +40,8 @@ NodeOptions parse_options(int argc, char** argv, const char* node, const char* u
       o.mode = v;
     else if (a == "--record")
       o.record = v;
+    else if (a == "--state-readers")
+      o.state_readers = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "%s: unknown option %s (see --help)\n", node, a.c_str());
       std::exit(2);

@@ -16,8 +16,8 @@ using namespace std::chrono_literals;
 int main(int argc, char** argv) {
   runtime::NodeLoop loop;
   loop.handle_shutdown_signals();
-  const auto o =
-      cell::parse_options(argc, argv, "plant_server", "[--mode lockstep] [--record CSV]");
+  const auto o = cell::parse_options(argc, argv, "plant_server",
+                                     "[--mode lockstep] [--record CSV] [--state-readers N]");
   auto log = cell::make_logger(o.node);
   const auto scenario = scenarios::Scenario::load(o.scenario);
   const int samples = cell::sample_count(scenario);
@@ -69,8 +69,11 @@ int main(int argc, char** argv) {
     for (const auto& e : loop.drain_events())
       log->info("cycle {}: {} on {} ({})", cycle, runtime::to_string(e.kind), e.topic, e.detail);
   };
-  // No effort is applied until the supervisor is there (its command reader matched ours).
-  while (!loop.stopped() && commands.core().matched() == 0) {
+  // No effort is applied until the supervisor is there (its command reader matched ours), and
+  // the run starts once every expected reader of the state (controller, trajectory, logger …)
+  // is matched, so nothing misses cycle 0.
+  while (!loop.stopped() &&
+         (commands.core().matched() == 0 || states.core().matched() < o.state_readers)) {
     loop.wait(50ms);
     log_events(0);
   }

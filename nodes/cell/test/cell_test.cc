@@ -1,6 +1,8 @@
 // The distributed cell against the in-process simulator: the same scenario run through the four
 // loop processes (trajectory, controller, supervisor, plant_server) in lockstep gives the same
 // per-sample efforts (within 1e-12) and the same RMSE as sim::ClosedLoop. Start order random.
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
@@ -14,6 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <pkm/msg/pkm_msgs.h>
+
+#include "pkm/recording/mcap.h"
+#include "pkm/runtime/message_traits.h"
 #include "pkm/scenarios/scenario.h"
 
 namespace {
@@ -52,6 +58,42 @@ std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_p
   return rows;
 }
 
+// The recording's structure: magic, schemas (omgidl) and channels (cdr) for the four loop topics,
+// and every message decodes with its generated type.
+void check_recording(const std::string& path, bool complete, int min_states) {
+  using namespace pkm;
+  const auto c = recording::read_mcap(path);
+  ASSERT_TRUE(c.leading_magic) << path;
+  EXPECT_EQ(c.error, "");
+  EXPECT_EQ(c.complete, complete);
+  ASSERT_EQ(c.channels.size(), 4u);
+  for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
+  int states = 0, failures = 0;
+  for (const auto& m : c.messages) {
+    const auto& topic = c.channels.at(m.channel_id).topic;
+    bool ok = false;
+    if (topic.ends_with("state")) {
+      msg::JointState x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
+      ++states;
+    } else if (topic.ends_with("setpoint")) {
+      msg::Setpoint x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.pose_count() == 4;
+    } else if (topic.ends_with("effort")) {
+      msg::Effort x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
+    } else if (topic.ends_with("command")) {
+      msg::Command x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
+    }
+    failures += !ok;
+  }
+  std::printf("[figure] %s: %zu messages (%d states), %d undecodable, complete %d\n", path.c_str(),
+              c.messages.size(), states, failures, c.complete);
+  EXPECT_EQ(failures, 0);
+  EXPECT_GE(states, min_states);
+}
+
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain) {
   const std::string scenario = kData + "/" + scenario_file;
   const std::string dir =
@@ -65,8 +107,10 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   // The cell, started in a random order.
   const std::string common =
       " --scenario " + scenario + " --domain " + std::to_string(domain) + " --prefix t/";
-  std::vector<std::string> nodes = {"trajectory", "controller --id c0", "supervisor --id c0",
-                                    "plant_server --record " + dir + "/record.csv"};
+  std::vector<std::string> nodes = {
+      "trajectory", "controller --id c0", "supervisor --id c0",
+      "plant_server --state-readers 3 --record " + dir + "/record.csv",
+      "logger --record " + dir + "/run.mcap"};
   std::mt19937 rng(std::random_device{}());
   std::shuffle(nodes.begin(), nodes.end(), rng);
   std::string order;
@@ -100,6 +144,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::snprintf(rmse, sizeof rmse, "\"rmse_translation_mm\": %.17g",
                 reference.controllers[0].run.rmse_translation_mm);
   EXPECT_NE(plant_output.find(rmse), std::string::npos) << plant_output << " vs " << rmse;
+  check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
 }
 
 TEST(DistributedCell, DeltaLockstepEqualsInProcess) {
@@ -108,6 +153,31 @@ TEST(DistributedCell, DeltaLockstepEqualsInProcess) {
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
   expect_same_as_in_process("small_dual_v.pbtxt", 4, 180 + getpid() % 20);
+}
+
+// kill -9 of the logger mid-run leaves a file whose complete records all decode.
+TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
+  const std::string dir = ::testing::TempDir() + "/cell_kill_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string common = " --scenario " + kData +
+                             "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt" + " --domain " +
+                             std::to_string(120 + getpid() % 20) + " --prefix k/";
+  std::vector<std::thread> nodes;
+  for (const char* node :
+       {"trajectory", "controller --id c0", "supervisor --id c0", "plant_server"})
+    nodes.emplace_back(
+        [=] { run("timeout 8 " + kBin + "/" + node + common + " >/dev/null 2>&1"); });
+  const std::string logger = kBin + "/logger --record " + dir + "/killed.mcap" + common;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + logger + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  for (auto& t : nodes) t.join();
+  check_recording(dir + "/killed.mcap", /*complete=*/false, 100);
 }
 
 // A controller configured for ARROW joins a Delta cell: it must refuse the Delta's states (and

@@ -80,7 +80,8 @@ struct EndpointCore::Impl {
 };
 
 EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view topic,
-                           TopicKind kind, std::unique_ptr<TypeSupportHandle> type)
+                           TopicKind kind, std::unique_ptr<TypeSupportHandle> type,
+                           int history_depth)
     : impl_(std::make_unique<Impl>()), topic_(participant.topic_name(topic)) {
   auto& p = participant.impl();
   impl_->role = role;
@@ -100,7 +101,8 @@ EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view
   } else if (t->get_type_name() != type_name) {
     throw RuntimeError(who + "already used with type " + t->get_type_name() + ", not " + type_name);
   }
-  const TopicQos q = qos_for(kind, p.period_s);
+  TopicQos q = qos_for(kind, p.period_s);
+  if (role == Role::kReader && history_depth > 0) q.history_depth = history_depth;
   const StatusMask interesting =
       role == Role::kWriter
           ? StatusMask::offered_deadline_missed()

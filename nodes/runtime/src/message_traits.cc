@@ -1,9 +1,12 @@
 #include "pkm/runtime/message_traits.h"
 
+#include <algorithm>
+
 #include <pkm/msg/pkm_msgsPubSubTypes.h>
 
 namespace pkm::runtime {
 namespace {
+
 template <class PubSub>
 struct Handle final : TypeSupportHandle {
   PubSub* type = new PubSub();
@@ -17,12 +20,48 @@ struct Handle final : TypeSupportHandle {
   }
   const char* type_name() const override { return type->getName(); }
 };
+
+template <class PubSub, class Msg>
+bool serialize_with(const Msg& sample, std::vector<std::uint8_t>& out) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      type.getSerializedSizeProvider(const_cast<Msg*>(&sample))());
+  if (!type.serialize(const_cast<Msg*>(&sample), &payload)) return false;
+  out.assign(payload.data, payload.data + payload.length);
+  return true;
+}
+
+template <class PubSub, class Msg>
+bool deserialize_with(const std::uint8_t* data, std::size_t size, Msg& out) {
+  PubSub type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
+  std::copy(data, data + size, payload.data);
+  payload.length = static_cast<std::uint32_t>(size);
+  try {
+    return type.deserialize(&payload, &out);
+  } catch (...) {  // Fast CDR throws on a short buffer
+    return false;
+  }
+}
+
 }  // namespace
 
-#define PKM_TYPE_SUPPORT(Msg)                                        \
-  template <>                                                        \
-  std::unique_ptr<TypeSupportHandle> make_type_support<msg::Msg>() { \
-    return std::make_unique<Handle<msg::Msg##PubSubType>>();         \
+#define PKM_TYPE_SUPPORT(Msg)                                                             \
+  template <>                                                                             \
+  std::unique_ptr<TypeSupportHandle> make_type_support<msg::Msg>() {                      \
+    return std::make_unique<Handle<msg::Msg##PubSubType>>();                              \
+  }                                                                                       \
+  template <>                                                                             \
+  std::string type_name<msg::Msg>() {                                                     \
+    return msg::Msg##PubSubType().getName();                                              \
+  }                                                                                       \
+  template <>                                                                             \
+  bool serialize<msg::Msg>(const msg::Msg& sample, std::vector<std::uint8_t>& out) {      \
+    return serialize_with<msg::Msg##PubSubType>(sample, out);                             \
+  }                                                                                       \
+  template <>                                                                             \
+  bool deserialize<msg::Msg>(const std::uint8_t* data, std::size_t size, msg::Msg& out) { \
+    return deserialize_with<msg::Msg##PubSubType>(data, size, out);                       \
   }
 PKM_TYPE_SUPPORT(JointState)
 PKM_TYPE_SUPPORT(Setpoint)

@@ -16,8 +16,10 @@ namespace detail {
 class EndpointCore {
  public:
   enum class Role { kWriter, kReader };
+  /// `history_depth` > 0 overrides the table's history depth (readers only: a recorder keeps a
+  /// deep queue; history is not part of QoS matching, so it stays compatible).
   EndpointCore(Participant& participant, Role role, std::string_view topic, TopicKind kind,
-               std::unique_ptr<TypeSupportHandle> type);
+               std::unique_ptr<TypeSupportHandle> type, int history_depth = 0);
   ~EndpointCore();
   EndpointCore(const EndpointCore&) = delete;
   EndpointCore& operator=(const EndpointCore&) = delete;
@@ -55,8 +57,9 @@ class Writer {
 template <class Msg>
 class Reader {
  public:
-  Reader(Participant& p, std::string_view topic, TopicKind kind)
-      : core_(p, detail::EndpointCore::Role::kReader, topic, kind, make_type_support<Msg>()) {}
+  Reader(Participant& p, std::string_view topic, TopicKind kind, int history_depth = 0)
+      : core_(p, detail::EndpointCore::Role::kReader, topic, kind, make_type_support<Msg>(),
+              history_depth) {}
   /// RT-friendly. Takes the next sample; false when none is waiting.
   bool take(Msg& sample) noexcept { return core_.take(&sample); }
   detail::EndpointCore& core() { return core_; }

@@ -1,7 +1,10 @@
 #pragma once
 // Maps each generated message type to its generated type support (fastddsgen's PubSubType),
 // behind an opaque handle so that endpoint.h stays free of vendor headers.
+#include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace pkm::msg {
 class JointState;
@@ -42,5 +45,33 @@ template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
+
+/// The registered type name, e.g. "pkm::msg::JointState".
+template <class Msg>
+std::string type_name();
+/// The CDR bytes of `sample` exactly as DDS puts them on the wire (encapsulation included).
+template <class Msg>
+bool serialize(const Msg& sample, std::vector<std::uint8_t>& out);
+/// The inverse: false when the bytes do not decode as Msg.
+template <class Msg>
+bool deserialize(const std::uint8_t* data, std::size_t size, Msg& out);
+
+// Defined in message_traits.cc for every message type.
+#define PKM_DECLARE_MESSAGE(Msg)                                         \
+  template <>                                                            \
+  std::string type_name<msg::Msg>();                                     \
+  template <>                                                            \
+  bool serialize<msg::Msg>(const msg::Msg&, std::vector<std::uint8_t>&); \
+  template <>                                                            \
+  bool deserialize<msg::Msg>(const std::uint8_t*, std::size_t, msg::Msg&);
+PKM_DECLARE_MESSAGE(JointState)
+PKM_DECLARE_MESSAGE(Setpoint)
+PKM_DECLARE_MESSAGE(Effort)
+PKM_DECLARE_MESSAGE(Command)
+PKM_DECLARE_MESSAGE(NodeStatus)
+PKM_DECLARE_MESSAGE(Event)
+PKM_DECLARE_MESSAGE(Request)
+PKM_DECLARE_MESSAGE(Reply)
+#undef PKM_DECLARE_MESSAGE
 
 }  // namespace pkm::runtime

@@ -1,0 +1,7 @@
+# pkm_recording: MCAP files (writer, reader for checks and reports) and the embedded IDL text.
+file(READ ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl PKM_IDL_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl)
+configure_file(src/idl_text.cc.in ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cc @ONLY)
+pkm_add_library(pkm_recording
+  SOURCES src/mcap.cc ${CMAKE_CURRENT_BINARY_DIR}/idl_text.cc
+  TEST test/mcap_test.cc)
