@@ -42,6 +42,8 @@ NodeOptions parse_options(int argc, char** argv, const char* node, const char* u
       o.record = v;
     else if (a == "--state-readers")
       o.state_readers = std::atoi(v.c_str());
+    else if (a == "--hold-cycles")
+      o.hold_cycles = std::atoi(v.c_str());
     else {
       std::fprintf(stderr, "%s: unknown option %s (see --help)\n", node, a.c_str());
       std::exit(2);
@@ -51,8 +53,8 @@ NodeOptions parse_options(int argc, char** argv, const char* node, const char* u
     std::fprintf(stderr, "%s: --scenario FILE is required (see --help)\n", node);
     std::exit(2);
   }
-  if (o.mode != "lockstep") {
-    std::fprintf(stderr, "%s: mode '%s' is not available yet (only lockstep)\n", node,
+  if (o.mode != "lockstep" && o.mode != "realtime") {
+    std::fprintf(stderr, "%s: --mode must be lockstep or realtime, not '%s'\n", node,
                  o.mode.c_str());
     std::exit(2);
   }

@@ -22,7 +22,8 @@ struct NodeOptions {
   std::string controller_id = "c0";
   std::string mode = "lockstep";  ///< lockstep | realtime
   std::string record;             ///< plant: CSV of every applied effort; logger: the MCAP file
-  int state_readers = 2;          ///< plant: readers of the state to wait for before cycle 0
+  int hold_cycles = 10;   ///< plant, realtime: cycles a missing command is held, then torque off
+  int state_readers = 2;  ///< plant: readers of the state to wait for before cycle 0
 };
 
 /// Parses the common options; --help prints `usage` and exits 0, a bad option exits 2 naming it.

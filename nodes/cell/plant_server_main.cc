@@ -85,9 +85,17 @@ int main(int argc, char** argv) {
   st.actuator_count(static_cast<std::uint16_t>(n));
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
   bool fault = false;
+  const bool realtime = o.mode == "realtime";
+  long long missed_total = 0, missed_streak = 0;
+  const auto run_start = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point cycle_start = run_start;
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
     const double t = k * dt;
+    if (realtime) {  // absolute-time periodic loop: cycle k starts at start + k·dt
+      cycle_start = run_start + std::chrono::nanoseconds(static_cast<long long>(k * dt * 1e9));
+      std::this_thread::sleep_until(cycle_start);
+    }
     if (side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
       log->critical("cycle {}: plant state left the workspace, torque off", k);
       fault = true;
@@ -100,20 +108,52 @@ int main(int argc, char** argv) {
       st.qdot()[i] = q_dot[i];
     }
     bool answered = false;
-    while (!answered && !loop.stopped()) {
+    if (!realtime) {
+      // Lockstep: re-send the (best-effort) state until its command arrives.
+      while (!answered && !loop.stopped()) {
+        st.stamp_ns(cell::now_ns());
+        states.write(st);
+        const auto resend = std::chrono::steady_clock::now() + 20ms;
+        while (!answered && std::chrono::steady_clock::now() < resend && !loop.stopped()) {
+          loop.wait(2ms);
+          while (commands.take(cmd))
+            if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) answered = true;
+          take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
+          log_events(k);
+        }
+      }
+      if (!answered) break;
+      for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
+    } else {
+      // Realtime: the command for state k must arrive within this cycle (90 % of the period).
       st.stamp_ns(cell::now_ns());
       states.write(st);
-      const auto resend = std::chrono::steady_clock::now() + 20ms;
-      while (!answered && std::chrono::steady_clock::now() < resend && !loop.stopped()) {
-        loop.wait(2ms);
+      const auto budget_end =
+          cycle_start + std::chrono::nanoseconds(static_cast<long>(0.9 * dt * 1e9));
+      while (!answered && !loop.stopped()) {
         while (commands.take(cmd))
           if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) answered = true;
-        take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
-        log_events(k);
+        take_setpoints();
+        if (answered || std::chrono::steady_clock::now() >= budget_end) break;
+        loop.wait(budget_end - std::chrono::steady_clock::now());
       }
+      if (answered) {
+        for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
+        if (missed_streak > o.hold_cycles)
+          log->warn("cycle {}: commands are back after {} missed cycles: torque on", k,
+                    missed_streak);
+        missed_streak = 0;
+      } else {
+        ++missed_total;
+        ++missed_streak;  // hold the last command for a bounded number of cycles, then torque off
+        if (missed_streak == o.hold_cycles + 1) {
+          log->error("cycle {}: no command for {} cycles: torque off (drive-side watchdog)", k,
+                     missed_streak);
+        }
+        if (missed_streak > o.hold_cycles) tau.setZero();
+      }
+      log_events(k);
     }
-    if (!answered) break;
-    for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
     while (!have[k] && !loop.stopped()) {  // the metrics need setpoint k
       take_setpoints();
       if (!have[k]) loop.wait(2ms);
@@ -122,7 +162,7 @@ int main(int argc, char** argv) {
     side.actuate(tau, applied, clipped);
     metrics.add(buffer[k], side.state(), side.truth(), applied, clipped);
     if (record.is_open()) {
-      record << k;
+      record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1);
       for (int i = 0; i < n; ++i) record << ',' << applied[i];
       record << '\n';
     }
@@ -142,9 +182,9 @@ int main(int argc, char** argv) {
   const auto r = metrics.result();
   std::printf(
       "{\"samples\": %d, \"rmse_translation_mm\": %.17g, \"rmse_rotation_deg\": %.17g, "
-      "\"rmse_joint\": %.17g, \"fault\": %s}\n",
-      r.samples, r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint,
+      "\"rmse_joint\": %.17g, \"missed_commands\": %lld, \"fault\": %s}\n",
+      r.samples, r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint, missed_total,
       fault ? "true" : "false");
-  log->info("cycle {}: done", k);
+  log->info("cycle {}: done, {} missed commands", k, missed_total);
   return fault || k < samples ? 1 : 0;
 }
