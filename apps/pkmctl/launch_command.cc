@@ -103,6 +103,7 @@ int launch_command(const std::vector<std::string_view>& args) {
   std::string file, prefix = "cell/";
   int domain = 0, controller = 0;
   bool json = false;
+  std::string mode = "lockstep";
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -117,6 +118,8 @@ int launch_command(const std::vector<std::string_view>& args) {
       controller = std::stoi(value());
     else if (a == "--json")
       json = true;
+    else if (a == "--mode")
+      mode = value();
     else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
@@ -153,9 +156,12 @@ int launch_command(const std::vector<std::string_view>& args) {
   const fs::path run_dir =
       fs::path("runs") / (scenario.spec().name() + "-" + std::to_string(stamp));
   fs::create_directories(run_dir);
+  if (mode != "lockstep" && mode != "realtime")
+    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + mode + "'");
   const std::vector<std::string> common = {"--scenario", fs::absolute(file).string(),
                                            "--domain",   std::to_string(domain),
-                                           "--prefix",   prefix};
+                                           "--prefix",   prefix,
+                                           "--mode",     mode};
   const std::string id = "c" + std::to_string(controller);
   struct Spec {
     std::string name;
@@ -237,8 +243,8 @@ int launch_command(const std::vector<std::string_view>& args) {
                   children[i].status);
     std::printf("], \"plant\": %s}\n", summary.empty() ? "null" : summary.c_str());
   } else {
-    std::printf("cell %s (%s, lockstep, controller %s): %s\n", scenario.spec().name().c_str(),
-                scenario.spec().robot().c_str(), id.c_str(),
+    std::printf("cell %s (%s, %s, controller %s): %s\n", scenario.spec().name().c_str(),
+                scenario.spec().robot().c_str(), mode.c_str(), id.c_str(),
                 interrupted ? "interrupted" : "finished");
     for (const auto& c : children) std::printf("  %-12s exit %d\n", c.name.c_str(), c.status);
     std::printf("  plant: %s\n  logs: %s\n", summary.c_str(), run_dir.c_str());

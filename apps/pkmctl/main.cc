@@ -19,9 +19,9 @@ constexpr const char* kUsage =
     "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
     "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
     "                                  experiments table in Markdown (the README's)\n"
-    "  launch FILE [--domain D] [--prefix P] [--controller I] [--json]\n"
+    "  launch FILE [--mode lockstep|realtime] [--domain D] [--prefix P] [--controller I] [--json]\n"
     "                                  run the scenario as the distributed cell (trajectory,\n"
-    "                                  controller, supervisor, plant_server processes; lockstep)\n"
+    "                                  controller, supervisor, plant_server, logger processes)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";
