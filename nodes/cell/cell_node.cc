@@ -83,6 +83,21 @@ double qos_period(const NodeOptions& o, double dt) {
   return o.mode == "lockstep" ? 1.0 : dt;
 }
 
+void SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
+  msg::Setpoint sp;
+  while (reader.take(sp)) {
+    if (sp.index() >= static_cast<std::uint64_t>(samples_)) continue;
+    auto& c = samples_at_[sp.index()];
+    c.time_s = sp.time_s();
+    for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
+      c.position[a] = sp.xd()[a];
+      c.velocity[a] = sp.xd_dot()[a];
+      c.acceleration[a] = sp.xd_ddot()[a];
+    }
+    have_[sp.index()] = true;
+  }
+}
+
 int sample_count(const scenarios::Scenario& s) {
   const auto trajectory = s.make_trajectory();
   return static_cast<int>(std::floor(trajectory->duration_s() * s.rate_hz() + 1e-9)) + 1;

@@ -4,6 +4,9 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
 
 #include <spdlog/spdlog.h>
 
@@ -41,6 +44,22 @@ std::int64_t now_ns();
 /// The period the QoS deadlines are derived from: the control period in realtime mode; in
 /// lockstep (as fast as the graph goes, no clock) only a stall of seconds is a missed deadline.
 double qos_period(const NodeOptions& o, double dt);
+
+/// The setpoints of a run by index, as they arrive from the trajectory node (preallocated).
+class SetpointBuffer {
+ public:
+  explicit SetpointBuffer(int samples) : samples_(samples), have_(samples, false) {}
+  /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered).
+  void take_all(runtime::Reader<msg::Setpoint>& reader);
+  bool has(long long k) const { return k >= 0 && k < samples_ && have_[k]; }
+  const trajectory::CartesianSample& at(long long k) const { return samples_at_[k]; }
+
+ private:
+  int samples_;
+  std::vector<bool> have_;
+  std::vector<trajectory::CartesianSample> samples_at_ =
+      std::vector<trajectory::CartesianSample>(samples_);
+};
 
 /// Number of samples of the scenario's run: duration × rate + 1.
 int sample_count(const scenarios::Scenario& s);

@@ -28,31 +28,19 @@ int main(int argc, char** argv) {
   loop.watch(setpoints);
   loop.watch(states);
   loop.watch(efforts);
-  std::vector<trajectory::CartesianSample> buffer(samples);  // by index, filled as they arrive
-  std::vector<bool> have(samples, false);
+  cell::SetpointBuffer buffer(samples);
   long long last_seq = -1, underruns = 0;
   const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), o.prefix);
   bool wrong_robot_reported = false;
   bool pending = false;
   msg::JointState state, incoming;
-  msg::Setpoint sp;
   msg::Effort effort;
   effort.controller_id(o.controller_id);
   JointVector q(n), q_dot(n), tau(n);
   log->info("cycle 0: law {} as '{}'", side.law().law(), o.controller_id);
   while (!loop.stopped() && last_seq < samples - 1) {
     loop.wait(5ms);
-    while (setpoints.take(sp))
-      if (sp.index() < static_cast<std::uint64_t>(samples)) {
-        auto& c = buffer[sp.index()];
-        c.time_s = sp.time_s();
-        for (int a = 0; a < 4; ++a) {
-          c.position[a] = sp.xd()[a];
-          c.velocity[a] = sp.xd_dot()[a];
-          c.acceleration[a] = sp.xd_ddot()[a];
-        }
-        have[sp.index()] = true;
-      }
+    buffer.take_all(setpoints);
     bool repeated = false;
     while (states.take(incoming)) {
       if (incoming.robot_id() != robot || incoming.actuator_count() != n) {
@@ -77,7 +65,7 @@ int main(int argc, char** argv) {
     if (repeated && !pending) efforts.write(effort);  // answer again, without recomputing
     if (pending && state.seq() < static_cast<std::uint64_t>(samples)) {
       const auto k = static_cast<long long>(state.seq());
-      if (!have[k]) {
+      if (!buffer.has(k)) {
         if (underruns++ % 1000 == 0)  // the setpoint is late: an event, not a crash
           log->warn("cycle {}: setpoint {} not here yet (underrun)", k, k);
       } else {
@@ -86,7 +74,7 @@ int main(int argc, char** argv) {
           q_dot[i] = state.qdot()[i];
         }
         const auto start = cell::now_ns();
-        if (side.step(k * dt, q, q_dot, buffer[k], tau) != robots::GeometryStatus::kOk)
+        if (side.step(k * dt, q, q_dot, buffer.at(k), tau) != robots::GeometryStatus::kOk)
           log->error("cycle {}: forward geometry of the measured joints failed", k);
         effort.seq(state.seq());
         effort.state_stamp_ns(state.stamp_ns());

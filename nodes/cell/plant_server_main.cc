@@ -49,22 +49,8 @@ int main(int argc, char** argv) {
     record.precision(17);
   }
   const std::uint64_t id = cell::robot_id(scenario.spec().robot(), o.prefix);
-  std::vector<trajectory::CartesianSample> buffer(samples);
-  std::vector<bool> have(samples, false);
-  auto take_setpoints = [&] {
-    msg::Setpoint sp;
-    while (setpoints.take(sp))
-      if (sp.index() < static_cast<std::uint64_t>(samples)) {
-        auto& c = buffer[sp.index()];
-        c.time_s = sp.time_s();
-        for (int a = 0; a < 4; ++a) {
-          c.position[a] = sp.xd()[a];
-          c.velocity[a] = sp.xd_dot()[a];
-          c.acceleration[a] = sp.xd_ddot()[a];
-        }
-        have[sp.index()] = true;
-      }
-  };
+  cell::SetpointBuffer buffer(samples);
+  auto take_setpoints = [&] { buffer.take_all(setpoints); };
   auto log_events = [&](long long cycle) {
     for (const auto& e : loop.drain_events())
       log->info("cycle {}: {} on {} ({})", cycle, runtime::to_string(e.kind), e.topic, e.detail);
@@ -154,13 +140,13 @@ int main(int argc, char** argv) {
       }
       log_events(k);
     }
-    while (!have[k] && !loop.stopped()) {  // the metrics need setpoint k
+    while (!buffer.has(k) && !loop.stopped()) {  // the metrics need setpoint k
       take_setpoints();
-      if (!have[k]) loop.wait(2ms);
+      if (!buffer.has(k)) loop.wait(2ms);
     }
     bool clipped = false;
     side.actuate(tau, applied, clipped);
-    metrics.add(buffer[k], side.state(), side.truth(), applied, clipped);
+    metrics.add(buffer.at(k), side.state(), side.truth(), applied, clipped);
     if (record.is_open()) {
       record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1);
       for (int i = 0; i < n; ++i) record << ',' << applied[i];
