@@ -203,7 +203,8 @@ std::vector<sim::PayloadEvent> Scenario::payload_events() const {
 
 std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
   const auto& cs = spec_.controller(index);
-  return controllers::make_controller(cs.law(), robots::make_robot(spec_.robot()), parameter_set(cs));
+  return controllers::make_controller(cs.law(), robots::make_robot(spec_.robot()),
+                                      parameter_set(cs));
 }
 
 std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
