@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
       st.qdot()[i] = q_dot[i];
     }
     bool answered = false;
+    std::int64_t latency_ns = -1;
     if (!realtime) {
       // Lockstep: re-send the (best-effort) state until its command arrives.
       while (!answered && !loop.stopped()) {
@@ -103,7 +104,10 @@ int main(int argc, char** argv) {
         while (!answered && std::chrono::steady_clock::now() < resend && !loop.stopped()) {
           loop.wait(2ms);
           while (commands.take(cmd))
-            if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) answered = true;
+            if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) {
+              answered = true;
+              latency_ns = cell::now_ns() - st.stamp_ns();  // end to end: state k → command k
+            }
           take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
           log_events(k);
         }
@@ -118,7 +122,10 @@ int main(int argc, char** argv) {
           cycle_start + std::chrono::nanoseconds(static_cast<long>(0.9 * dt * 1e9));
       while (!answered && !loop.stopped()) {
         while (commands.take(cmd))
-          if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) answered = true;
+          if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) {
+            answered = true;
+            latency_ns = cell::now_ns() - st.stamp_ns();
+          }
         take_setpoints();
         if (answered || std::chrono::steady_clock::now() >= budget_end) break;
         loop.wait(budget_end - std::chrono::steady_clock::now());
@@ -148,7 +155,8 @@ int main(int argc, char** argv) {
     side.actuate(tau, applied, clipped);
     metrics.add(buffer.at(k), side.state(), side.truth(), applied, clipped);
     if (record.is_open()) {
-      record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1);
+      record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1) << ','
+             << (answered ? latency_ns : -1);
       for (int i = 0; i < n; ++i) record << ',' << applied[i];
       record << '\n';
     }

@@ -50,8 +50,8 @@ std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_p
     std::vector<double> effort;
     if (in_process) {  // t, (Xd, X)×m, (qd, q, effort)×n: efforts are every third from the end
       for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
-    } else {  // k, fresh, effort×n
-      effort.assign(v.begin() + 2, v.end());
+    } else {  // k, fresh, latency_ns, effort×n
+      effort.assign(v.begin() + 3, v.end());
     }
     rows.push_back(effort);
   }
@@ -235,7 +235,7 @@ TEST(DistributedCell, DISABLED_RealtimePlantRemovesTorqueWhenTheControllerDies) 
   std::size_t first_zero = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size(); ++k) {
     const bool zero =
-        std::all_of(rows[k].begin() + 2, rows[k].end(), [](double x) { return x == 0.0; });
+        std::all_of(rows[k].begin() + 3, rows[k].end(), [](double x) { return x == 0.0; });
     if (zero && first_zero == rows.size()) first_zero = k;
     if (first_zero != rows.size()) {
       ASSERT_TRUE(zero) << "torque back on at cycle " << k;
