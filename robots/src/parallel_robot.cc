@@ -534,15 +534,6 @@ Eigen::Vector3d ParallelRobot::unit_tangent(int i, double q) const noexcept {
   return -std::sin(q) * c.u + std::cos(q) * c.w;  // a'(q) / r
 }
 
-void ParallelRobot::chain_terms(const Kinematics& k, int i, ChainTerms& out) const noexcept {
-  ChainClosure c;
-  if (close_chain(i, k.X, &k.X_dot, c) != GeometryStatus::kOk) return;  // k came from a valid pose
-  c.q = k.q[i];  // the measured joint, when k came from joints (equal to IK(X) otherwise)
-  proximal(i, c.q, std::cos(c.q), std::sin(c.q), c.a, c.a_d, c.a_dd);
-  c.u = c.b - c.a;
-  fill_chain_terms(i, c, k.X_dot, k.Jm.row(i).dot(k.X_dot), out);
-}
-
 // ---- joint-space model ----------------------------------------------------------------------
 
 namespace {

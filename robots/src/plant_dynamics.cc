@@ -170,16 +170,16 @@ double PlantDynamics::kinetic_energy(const PlantState& state) const {
 
 double PlantDynamics::potential_energy(const PlantState& state) const {
   const auto& d = robot_.description();
-  const Kinematics k = robot_.kinematics_from_pose(state.X, state.X_dot);
+  PlantEvaluation at;  // one closure pass gives every chain's proximal point
+  if (evaluate(state, at) != GeometryStatus::kOk)
+    throw RobotError(robot_.name() + ": potential energy at an invalid state");
   const Eigen::Vector3d& g = d.gravity_mps2;
   double V = -(parameters_[d.platform_mass_parameter] + realism_.payload_mass_kg) *
              g.dot(robot_.platform_position(state.X));
-  ParallelRobot::ChainTerms t;
   for (int i = 0; i < robot_.num_actuators(); ++i) {
     const auto& c = d.chains[i];
-    if (c.gravity_parameter < 0) continue;
-    robot_.chain_terms(k, i, t);
-    V -= parameters_[c.gravity_parameter] * g.dot(t.proximal_offset);
+    if (c.gravity_parameter >= 0)
+      V -= parameters_[c.gravity_parameter] * g.dot(at.terms[i].proximal_offset);
   }
   return V;
 }

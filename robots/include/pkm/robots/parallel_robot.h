@@ -140,7 +140,6 @@ class ParallelRobot {
     Eigen::Vector3d unit_tangent;  ///< ∂a/∂q normalised: rotary a'/r, linear the rail direction
     Eigen::Vector3d proximal_offset;  ///< rotary (a − origin)/r, linear q·e (for potential energy)
   };
-  void chain_terms(const Kinematics& k, int chain, ChainTerms& out) const noexcept;
   /// RT. ∂a_i/∂q normalised (rotary a'/r, linear the rail direction) at joint value q.
   Eigen::Vector3d unit_tangent(int chain, double q) const noexcept;
   /// RT. Platform position (x, y, z) with the axes the robot lacks at 0.
