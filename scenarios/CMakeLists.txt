@@ -1,14 +1,16 @@
 # pkm_scenarios: the configuration loader (protobuf text, file:line:column errors) and the
 # thesis experiments as scenario files run through the in-process closed loop.
 pkm_add_library(pkm_scenarios
-  SOURCES src/text_proto.cc src/scenario.cc
+  SOURCES src/text_proto.cc src/scenario.cc src/graph.cc
   PUBLIC_DEPS pkm_sim pkm_config_proto
-  TEST test/scenario_test.cc)
+  TEST test/scenario_test.cc test/graph_test.cc)
 target_compile_definitions(pkm_scenarios PRIVATE
   PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files")
 install(DIRECTORY files/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/scenarios)
 if(PKM_BUILD_TESTS)
-  target_compile_definitions(scenario_test PRIVATE
-    PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files"
-    PKM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  foreach(t scenario_test graph_test)
+    target_compile_definitions(${t} PRIVATE
+      PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files"
+      PKM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  endforeach()
 endif()

@@ -7,4 +7,7 @@ namespace pkmctl {
 int robots_command(bool json);
 int sim_command(const std::vector<std::string_view>& args);
 int launch_command(const std::vector<std::string_view>& args);
+int status_command(const std::vector<std::string_view>& args);
+int stop_command(const std::vector<std::string_view>& args);
+int reset_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

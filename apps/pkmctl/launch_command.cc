@@ -1,17 +1,21 @@
-// pkmctl launch: starts this host's nodes of the cell (today: trajectory, controller,
-// supervisor, plant_server from one scenario file, in lockstep), shows progress from the state
-// topic, stops them at the end or on Ctrl-C, and reports every node's exit code.
+// pkmctl launch: starts this host's nodes of a graph file (or of the default cell of a scenario),
+// shows progress from the state and status topics, stops them at the end or on Ctrl-C, and
+// reports per node its exit code, cycles, deadline misses and events, the RMSE and latency.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -21,7 +25,7 @@
 
 #include "commands.h"
 #include "pkm/runtime/node_loop.h"
-#include "pkm/scenarios/scenario.h"
+#include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
@@ -97,13 +101,81 @@ void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
   }
 }
 
+const char* state_name(pkm::msg::NodeState s) {
+  switch (s) {
+    case pkm::msg::NODE_STARTING:
+      return "starting";
+    case pkm::msg::NODE_READY:
+      return "ready";
+    case pkm::msg::NODE_RUNNING:
+      return "running";
+    case pkm::msg::NODE_STANDBY:
+      return "standby";
+    case pkm::msg::NODE_HOLDING:
+      return "holding";
+    case pkm::msg::NODE_STOPPING:
+      return "stopping";
+    case pkm::msg::NODE_STOPPED:
+      return "stopped";
+    case pkm::msg::NODE_FAULT:
+      return "fault";
+  }
+  return "unknown";
+}
+
+// End-to-end latency (plant: state k published → command k received) from the plant's record.
+struct Latency {
+  std::size_t count = 0;
+  double median = 0, p99 = 0, p999 = 0, max = 0;  // µs
+  std::string json() const {
+    if (!count) return "null";
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "{\"count\": %zu, \"median\": %.1f, \"p99\": %.1f, \"p99_9\": %.1f, "
+                  "\"max\": %.1f}",
+                  count, median, p99, p999, max);
+    return b;
+  }
+  std::string text() const {
+    if (!count) return "(no record)";
+    char b[200];
+    std::snprintf(b, sizeof b, "median %.0f µs, p99 %.0f µs, p99.9 %.0f µs, max %.0f µs (%zu)",
+                  median, p99, p999, max, count);
+    return b;
+  }
+};
+
+Latency latency_percentiles(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::vector<double> us;
+  for (std::string line; std::getline(in, line);) {
+    const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const double ns = std::atof(line.substr(b + 1, c - b - 1).c_str());
+    if (ns >= 0) us.push_back(ns / 1e3);
+  }
+  Latency l;
+  if (us.empty()) return l;
+  std::sort(us.begin(), us.end());
+  auto at = [&](double q) {
+    return us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))];
+  };
+  l.count = us.size();
+  l.median = at(0.5);
+  l.p99 = at(0.99);
+  l.p999 = at(0.999);
+  l.max = us.back();
+  return l;
+}
+
 }  // namespace
 
 int launch_command(const std::vector<std::string_view>& args) {
-  std::string file, prefix = "cell/";
-  int domain = 0, controller = 0;
+  std::string file, scenario_file, host;
+  std::optional<std::string> prefix, mode;
+  std::optional<int> domain;
+  int controller = 0;
   bool json = false;
-  std::string mode = "lockstep";
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -114,8 +186,12 @@ int launch_command(const std::vector<std::string_view>& args) {
       domain = std::stoi(value());
     else if (a == "--prefix")
       prefix = value();
+    else if (a == "--scenario")
+      scenario_file = value();
     else if (a == "--controller")
       controller = std::stoi(value());
+    else if (a == "--host")
+      host = value();
     else if (a == "--json")
       json = true;
     else if (a == "--mode")
@@ -125,16 +201,21 @@ int launch_command(const std::vector<std::string_view>& args) {
     else
       throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
   }
-  if (file.empty()) throw pkm::scenarios::ConfigError("expected a scenario FILE (see pkmctl help)");
-  const auto scenario = pkm::scenarios::Scenario::load(file);  // fail fast, with file:line:column
-  if (controller < 0 || controller >= scenario.spec().controller_size())
+  if (file.empty() == scenario_file.empty())
     throw pkm::scenarios::ConfigError(
-        "--controller " + std::to_string(controller) + ": the scenario has " +
-        std::to_string(scenario.spec().controller_size()) + " controller(s)");
+        "expected a GRAPH file, or --scenario FILE for the default cell (see pkmctl help)");
+  // Fail fast, with file:line:column, before any process starts.
+  const auto graph = file.empty() ? pkm::scenarios::Graph::for_scenario(scenario_file, controller)
+                                  : pkm::scenarios::Graph::load(file);
+  const auto& scenario = graph.scenario();
+  const int dds_domain = domain.value_or(graph.domain());
+  const std::string dds_prefix = prefix.value_or(graph.prefix());
+  if (mode && *mode != "lockstep" && *mode != "realtime")
+    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *mode + "'");
   // One cell per domain and prefix on this host: two plants must never fight over the topics.
   const fs::path lock_path =
-      fs::temp_directory_path() / ("pkm-cell-" + std::to_string(domain) + "-" +
-                                   std::to_string(std::hash<std::string>{}(prefix)) + ".lock");
+      fs::temp_directory_path() / ("pkm-cell-" + std::to_string(dds_domain) + "-" +
+                                   std::to_string(std::hash<std::string>{}(dds_prefix)) + ".lock");
   const int lock = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
   if (lock < 0 || flock(lock, LOCK_EX | LOCK_NB) != 0) {
     std::ifstream holder(lock_path);
@@ -144,7 +225,7 @@ int launch_command(const std::vector<std::string_view>& args) {
         stderr,
         "pkmctl launch: a cell is already running on domain %d with prefix '%s' (pkmctl pid %s); "
         "stop it or choose another --domain/--prefix\n",
-        domain, prefix.c_str(), pid.c_str());
+        dds_domain, dds_prefix.c_str(), pid.c_str());
     return 2;
   }
   (void)ftruncate(lock, 0);
@@ -153,62 +234,111 @@ int launch_command(const std::vector<std::string_view>& args) {
 
   const fs::path dir = node_dir();
   const auto stamp = std::chrono::system_clock::now().time_since_epoch() / 1ms;
-  const fs::path run_dir =
-      fs::path("runs") / (scenario.spec().name() + "-" + std::to_string(stamp));
+  const fs::path run_dir = fs::path("runs") / (graph.name() + "-" + std::to_string(stamp));
   fs::create_directories(run_dir);
-  if (mode != "lockstep" && mode != "realtime")
-    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + mode + "'");
-  const std::vector<std::string> common = {"--scenario", fs::absolute(file).string(),
-                                           "--domain",   std::to_string(domain),
-                                           "--prefix",   prefix,
-                                           "--mode",     mode};
-  const std::string id = "c" + std::to_string(controller);
+  // The effective graph (defaults filled, overrides applied) is what every node reads, and it
+  // stays in the run folder next to the recording.
+  const fs::path graph_path = fs::absolute(run_dir / "graph.pbtxt");
+  {
+    std::optional<pkm::config::LoopMode> loop_mode;
+    if (mode) loop_mode = *mode == "realtime" ? pkm::config::REALTIME : pkm::config::LOCKSTEP;
+    std::ofstream(graph_path) << graph.effective_text(dds_domain, dds_prefix, loop_mode);
+  }
+  const auto effective = pkm::scenarios::Graph::load(graph_path);
+  const bool realtime = effective.realtime();
+  // This host's nodes: those without a host, or naming this one.
+  char hostname[256] = {};
+  gethostname(hostname, sizeof hostname - 1);
+  if (host.empty()) host = hostname;
   struct Spec {
-    std::string name;
+    std::string name, program;
     std::vector<std::string> extra;
   };
-  const std::vector<Spec> specs = {
-      {"trajectory", {}},
-      {"controller", {"--controller", std::to_string(controller), "--id", id}},
-      {"supervisor", {"--id", id}},
-      {"logger", {"--record", (run_dir / "run.mcap").string()}},
-      // controller, trajectory, logger and pkmctl read the state: start when all are there
-      {"plant_server",
-       {"--record", (run_dir / "applied_efforts.csv").string(), "--state-readers", "4"}}};
-
+  std::vector<Spec> specs;
+  const pkm::scenarios::GraphNode* plant = nullptr;
+  for (const auto& n : effective.nodes()) {
+    if (!(n.host.empty() || n.host == host)) continue;
+    Spec s{n.name, std::string(pkm::scenarios::to_string(n.kind)), {}};
+    if (n.kind == pkm::config::LOGGER && effective.spec().logger().path().empty())
+      s.extra = {"--record", (run_dir / "run.mcap").string()};
+    if (n.kind == pkm::config::PLANT_SERVER) {
+      plant = &n;
+      // every controller, the trajectory, supervisor, logger and pkmctl read the state
+      const auto readers = effective.nodes_of(pkm::config::CONTROLLER).size() + 4;
+      s.extra = {"--record", (run_dir / "applied_efforts.csv").string(), "--state-readers",
+                 std::to_string(readers)};
+    }
+    specs.push_back(s);
+  }
+  // The plant last, so the others are there when it starts (any order works).
+  std::stable_partition(specs.begin(), specs.end(),
+                        [](const Spec& s) { return s.program != "plant_server"; });
+  const std::string id = effective.active_controller();
   // pkmctl's own participant watches the state topic for progress.
   pkm::runtime::NodeLoop loop;
   loop.handle_shutdown_signals();
   std::vector<Child> children;
   for (const auto& s : specs) {
-    std::vector<std::string> a = common;
+    std::vector<std::string> a = {"--graph", graph_path.string(), "--node", s.name};
     a.insert(a.end(), s.extra.begin(), s.extra.end());
-    children.push_back(
-        {s.name, spawn(dir / s.name, a, run_dir / (s.name + ".out"), run_dir / (s.name + ".log"))});
+    children.push_back({s.name, spawn(dir / s.program, a, run_dir / (s.name + ".out"),
+                                      run_dir / (s.name + ".log"))});
   }
-  pkm::runtime::Participant participant({"pkmctl", "", "pkm_loopback", domain, prefix, 1.0});
+  pkm::runtime::Participant participant(
+      {"pkmctl", effective.profile_file(), effective.profile_name(), dds_domain, dds_prefix, 1.0});
   pkm::runtime::Reader<pkm::msg::JointState> states(participant, "state",
                                                     pkm::runtime::TopicKind::kState);
+  pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
+                                                      pkm::runtime::TopicKind::kStatus);
+  pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",
+                                               pkm::runtime::TopicKind::kEvent);
   loop.watch(states);
+  loop.watch(statuses);
+  loop.watch(events);
   const double rate = scenario.rate_hz();
+  const int samples =
+      static_cast<int>(std::floor(scenario.make_trajectory()->duration_s() * rate + 1e-9)) + 1;
   const auto start = std::chrono::steady_clock::now();
   long long cycle = -1;
   pkm::msg::JointState st;
+  std::map<std::string, pkm::msg::NodeStatus> status;  // latest per node
+  std::vector<pkm::msg::Event> event_log;
   bool interrupted = false;
   auto last_print = start;
   const bool tty = isatty(2);
+  auto take = [&] {
+    while (states.take(st)) cycle = std::max<long long>(cycle, static_cast<long long>(st.seq()));
+    pkm::msg::NodeStatus ns;
+    while (statuses.take(ns)) status[ns.node().c_str()] = ns;
+    pkm::msg::Event ev;
+    while (events.take(ev)) {
+      event_log.push_back(ev);
+      if (!json)
+        std::fprintf(stderr, "%sevent: %s, cycle %llu: %s\n", tty ? "\r" : "", ev.node().c_str(),
+                     static_cast<unsigned long long>(ev.cycle()), ev.text().c_str());
+    }
+  };
+  auto misses = [&] {
+    unsigned long long total = 0;
+    for (const auto& [name, s] : status) total += s.deadline_misses();
+    return total;
+  };
+  auto plant_child = std::find_if(children.begin(), children.end(),
+                                  [&](const Child& c) { return plant && c.name == plant->name; });
   while (true) {
     loop.wait(100ms);
-    while (states.take(st)) cycle = std::max<long long>(cycle, static_cast<long long>(st.seq()));
+    take();
     (void)loop.drain_events();
     reap(children);
     const auto now = std::chrono::steady_clock::now();
     // Progress: rewritten in place on a terminal, a line every 2 s into a log.
     if (!json && now - last_print > (tty ? 500ms : 2000ms)) {
       const double s = std::chrono::duration<double>(now - start).count();
-      std::fprintf(stderr, "%s%s: cycle %lld, %.0f cycles/s, %.1f s simulated in %.1f s%s",
-                   tty ? "\r" : "", scenario.spec().name().c_str(), cycle,
-                   cycle / std::max(s, 1e-9), cycle / rate, s, tty ? "   " : "\n");
+      std::fprintf(stderr,
+                   "%s%s: cycle %lld of %d, %.0f cycles/s, %.1f s simulated in %.1f s, %llu "
+                   "deadline misses%s",
+                   tty ? "\r" : "", graph.name().c_str(), cycle, samples, cycle / std::max(s, 1e-9),
+                   cycle / rate, s, misses(), tty ? "   " : "\n");
       last_print = now;
     }
     if (loop.stopped()) {  // Ctrl-C / SIGTERM: stop every node within 2 s
@@ -216,38 +346,84 @@ int launch_command(const std::vector<std::string_view>& args) {
       stop_all(children, 1500ms);
       break;
     }
-    if (children.back().done) {  // the plant finished (or failed): the others end with it
+    // The plant finished (or failed), or, with the plant on another host, the run is over.
+    const bool over = plant_child != children.end() ? plant_child->done
+                                                    : (cycle >= samples || all_done(children));
+    if (over) {  // the others end with it
       const auto until = std::chrono::steady_clock::now() + 3s;
       while (!all_done(children) && std::chrono::steady_clock::now() < until) {
         std::this_thread::sleep_for(20ms);
         reap(children);
+        take();
       }
       stop_all(children, 1s);
       break;
     }
   }
+  const auto drain_until = std::chrono::steady_clock::now() + 200ms;  // the final statuses
+  while (std::chrono::steady_clock::now() < drain_until) {
+    loop.wait(20ms);
+    take();
+  }
   if (!json && tty) std::fprintf(stderr, "\n");
-  std::ifstream plant_out(run_dir / "plant_server.out");
-  std::string summary((std::istreambuf_iterator<char>(plant_out)),
-                      std::istreambuf_iterator<char>());
-  while (!summary.empty() && (summary.back() == '\n' || summary.back() == ' ')) summary.pop_back();
+  std::string summary = "null";
+  if (plant_child != children.end()) {
+    std::ifstream plant_out(run_dir / (plant_child->name + ".out"));
+    std::string text((std::istreambuf_iterator<char>(plant_out)), std::istreambuf_iterator<char>());
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    if (!text.empty()) summary = text;
+  }
+  const auto latency = latency_percentiles(run_dir / "applied_efforts.csv");
   bool ok = !interrupted;
   for (const auto& c : children) ok = ok && c.status == 0;
+  auto node_status = [&](const std::string& name) -> const pkm::msg::NodeStatus* {
+    const auto it = status.find(name);
+    return it == status.end() ? nullptr : &it->second;
+  };
   if (json) {
     std::printf(
-        "{\"scenario\": \"%s\", \"run_dir\": \"%s\", \"interrupted\": %s, \"ok\": %s, \"nodes\": [",
-        scenario.spec().name().c_str(), run_dir.c_str(), interrupted ? "true" : "false",
-        ok ? "true" : "false");
-    for (std::size_t i = 0; i < children.size(); ++i)
-      std::printf("%s{\"node\": \"%s\", \"exit\": %d}", i ? ", " : "", children[i].name.c_str(),
-                  children[i].status);
-    std::printf("], \"plant\": %s}\n", summary.empty() ? "null" : summary.c_str());
+        "{\"graph\": \"%s\", \"scenario\": \"%s\", \"mode\": \"%s\", \"run_dir\": \"%s\", "
+        "\"interrupted\": %s, \"ok\": %s, \"nodes\": [",
+        graph.name().c_str(), scenario.spec().name().c_str(), realtime ? "realtime" : "lockstep",
+        run_dir.c_str(), interrupted ? "true" : "false", ok ? "true" : "false");
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      const auto* s = node_status(children[i].name);
+      std::printf(
+          "%s{\"node\": \"%s\", \"exit\": %d, \"state\": \"%s\", \"cycles\": %llu, "
+          "\"deadline_misses\": %llu, \"events\": %llu}",
+          i ? ", " : "", children[i].name.c_str(), children[i].status,
+          s ? state_name(s->state()) : "unknown", s ? (unsigned long long)s->cycle() : 0ull,
+          s ? (unsigned long long)s->deadline_misses() : 0ull,
+          s ? (unsigned long long)s->events() : 0ull);
+    }
+    std::printf("], \"events\": [");
+    for (std::size_t i = 0; i < event_log.size(); ++i)
+      std::printf(
+          "%s{\"node\": \"%s\", \"cycle\": %llu, \"reason\": %d, \"stop\": %d, "
+          "\"text\": \"%s\"}",
+          i ? ", " : "", event_log[i].node().c_str(),
+          static_cast<unsigned long long>(event_log[i].cycle()),
+          static_cast<int>(event_log[i].reason()), static_cast<int>(event_log[i].stop()),
+          event_log[i].text().c_str());
+    std::printf("], \"latency_us\": %s, \"plant\": %s}\n", latency.json().c_str(), summary.c_str());
   } else {
-    std::printf("cell %s (%s, %s, controller %s): %s\n", scenario.spec().name().c_str(),
-                scenario.spec().robot().c_str(), mode.c_str(), id.c_str(),
+    std::printf("cell %s (%s, %s, active controller %s): %s\n", graph.name().c_str(),
+                scenario.spec().robot().c_str(), realtime ? "realtime" : "lockstep", id.c_str(),
                 interrupted ? "interrupted" : "finished");
-    for (const auto& c : children) std::printf("  %-12s exit %d\n", c.name.c_str(), c.status);
-    std::printf("  plant: %s\n  logs: %s\n", summary.c_str(), run_dir.c_str());
+    std::printf("  %-14s %5s  %-9s %8s %9s %7s\n", "node", "exit", "state", "cycles", "deadline",
+                "events");
+    for (const auto& c : children) {
+      const auto* s = node_status(c.name);
+      std::printf("  %-14s %5d  %-9s %8llu %9llu %7llu\n", c.name.c_str(), c.status,
+                  s ? state_name(s->state()) : "unknown", s ? (unsigned long long)s->cycle() : 0ull,
+                  s ? (unsigned long long)s->deadline_misses() : 0ull,
+                  s ? (unsigned long long)s->events() : 0ull);
+    }
+    for (const auto& e : event_log)
+      std::printf("  event: %s, cycle %llu: %s\n", e.node().c_str(),
+                  static_cast<unsigned long long>(e.cycle()), e.text().c_str());
+    std::printf("  plant: %s\n  state→command latency: %s\n  logs: %s\n", summary.c_str(),
+                latency.text().c_str(), run_dir.c_str());
   }
   close(lock);
   return ok ? 0 : 1;

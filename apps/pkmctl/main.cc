@@ -19,9 +19,18 @@ constexpr const char* kUsage =
     "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
     "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
     "                                  experiments table in Markdown (the README's)\n"
-    "  launch FILE [--mode lockstep|realtime] [--domain D] [--prefix P] [--controller I] [--json]\n"
-    "                                  run the scenario as the distributed cell (trajectory,\n"
-    "                                  controller, supervisor, plant_server, logger processes)\n"
+    "  launch GRAPH [--mode lockstep|realtime] [--domain D] [--prefix P] [--host H] [--json]\n"
+    "                                  start this host's nodes of a graph file (trajectory,\n"
+    "                                  controllers, supervisor, plant_server, logger), show\n"
+    "                                  progress, stop them at the end or on Ctrl-C, summarise\n"
+    "  launch --scenario FILE [--controller I] [options as above]\n"
+    "                                  the default cell of a scenario file\n"
+    "  status [--graph G | --domain D --prefix P] [--json]\n"
+    "                                  every node's state, cycle, deadline misses and events\n"
+    "  stop [--category 0|1|2] [--graph G | --domain D --prefix P]\n"
+    "                                  ask the supervisor for a stop (default category 1)\n"
+    "  reset [--graph G | --domain D --prefix P]\n"
+    "                                  leave a fault (refused while its cause persists)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";
@@ -35,7 +44,11 @@ int main(int argc, char** argv) {
   }
   try {
     if (args[0] == "sim") return pkmctl::sim_command({args.begin() + 1, args.end()});
-    if (args[0] == "launch") return pkmctl::launch_command({args.begin() + 1, args.end()});
+    const std::vector<std::string_view> rest(args.begin() + 1, args.end());
+    if (args[0] == "launch") return pkmctl::launch_command(rest);
+    if (args[0] == "status") return pkmctl::status_command(rest);
+    if (args[0] == "stop") return pkmctl::stop_command(rest);
+    if (args[0] == "reset") return pkmctl::reset_command(rest);
     if (args[0] == "robots") {
       if (args.size() > 2 || (args.size() == 2 && args[1] != "--json")) {
         std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");

@@ -8,6 +8,8 @@ foreach(node plant_server trajectory controller supervisor logger)
   target_link_libraries(${node} PRIVATE pkm_cell_node pkm_recording $<BUILD_INTERFACE:pkm_warnings>)
   install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+target_sources(supervisor PRIVATE supervisor_config.cc)
+target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_stop)
 
 if(PKM_BUILD_TESTS)
   add_executable(cell_test test/cell_test.cc)

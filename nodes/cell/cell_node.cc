@@ -9,62 +9,56 @@
 
 namespace pkm::cell {
 
-NodeOptions parse_options(int argc, char** argv, const char* node, const char* usage) {
+NodeOptions parse_options(int argc, char** argv, const char* program, const char* usage) {
   NodeOptions o;
-  o.node = node;
+  auto usage_line = [&] {
+    return std::string("usage: ") + program +
+           " --graph GRAPH --node NAME [--domain D] [--prefix P] " + usage;
+  };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::printf("usage: %s --scenario FILE [--domain D] [--prefix P] [--node NAME] %s\n", node,
-                  usage);
+      std::printf("%s\n", usage_line().c_str());
       std::exit(0);
     }
     if (i + 1 >= argc) {
-      std::fprintf(stderr, "%s: option %s needs a value (see --help)\n", node, a.c_str());
+      std::fprintf(stderr, "%s: option %s needs a value (see --help)\n", program, a.c_str());
       std::exit(2);
     }
     const std::string v = argv[++i];
-    if (a == "--scenario")
-      o.scenario = v;
-    else if (a == "--domain")
-      o.domain = std::atoi(v.c_str());
-    else if (a == "--prefix")
-      o.prefix = v;
+    auto integer = [&]() {
+      char* end = nullptr;
+      const long x = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end) {
+        std::fprintf(stderr, "%s: %s expects an integer, not '%s'\n", program, a.c_str(),
+                     v.c_str());
+        std::exit(2);
+      }
+      return static_cast<int>(x);
+    };
+    if (a == "--graph")
+      o.graph = v;
     else if (a == "--node")
       o.node = v;
-    else if (a == "--controller")
-      o.controller = std::atoi(v.c_str());
-    else if (a == "--id")
-      o.controller_id = v;
-    else if (a == "--mode")
-      o.mode = v;
+    else if (a == "--domain")
+      o.domain = integer();
+    else if (a == "--prefix")
+      o.prefix = v;
     else if (a == "--record")
       o.record = v;
     else if (a == "--state-readers")
-      o.state_readers = std::atoi(v.c_str());
-    else if (a == "--hold-cycles")
-      o.hold_cycles = std::atoi(v.c_str());
+      o.state_readers = integer();
     else {
-      std::fprintf(stderr, "%s: unknown option %s (see --help)\n", node, a.c_str());
+      std::fprintf(stderr, "%s: unknown option %s (%s)\n", program, a.c_str(),
+                   usage_line().c_str());
       std::exit(2);
     }
   }
-  if (o.scenario.empty()) {
-    std::fprintf(stderr, "%s: --scenario FILE is required (see --help)\n", node);
-    std::exit(2);
-  }
-  if (o.mode != "lockstep" && o.mode != "realtime") {
-    std::fprintf(stderr, "%s: --mode must be lockstep or realtime, not '%s'\n", node,
-                 o.mode.c_str());
+  if (o.graph.empty()) {
+    std::fprintf(stderr, "%s: --graph GRAPH is required (%s)\n", program, usage_line().c_str());
     std::exit(2);
   }
   return o;
-}
-
-std::shared_ptr<spdlog::logger> make_logger(const std::string& node) {
-  auto logger = spdlog::stderr_color_mt(node);
-  logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
-  return logger;
 }
 
 std::uint64_t robot_id(const std::string& robot, const std::string& prefix) {
@@ -79,8 +73,149 @@ std::int64_t now_ns() {
       .count();
 }
 
-double qos_period(const NodeOptions& o, double dt) {
-  return o.mode == "lockstep" ? 1.0 : dt;
+Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
+           const char* extra_usage) {
+  loop_.handle_shutdown_signals();
+  options_ = parse_options(argc, argv, program, extra_usage);
+  try {
+    graph_ = std::make_unique<scenarios::Graph>(scenarios::Graph::load(options_.graph));
+    if (options_.node.empty()) {  // the one node of this kind, if there is only one
+      const auto of_kind = graph_->nodes_of(kind);
+      if (of_kind.size() != 1)
+        throw scenarios::ConfigError(options_.graph + ": the graph has " +
+                                     std::to_string(of_kind.size()) + " " + program +
+                                     " nodes: say which with --node NAME");
+      options_.node = of_kind.front().name;
+    }
+    spec_ = graph_->node(options_.node);
+    if (spec_.kind != kind)
+      throw scenarios::ConfigError(options_.graph + ": node '" + spec_.name + "' is a " +
+                                   std::string(scenarios::to_string(spec_.kind)) + ", not a " +
+                                   program);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    std::exit(2);
+  }
+  log_ = spdlog::stderr_color_mt(spec_.name);
+  log_->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+  prefix_ = options_.prefix.value_or(graph_->prefix());
+  dt_ = 1.0 / scenario().rate_hz();
+  samples_ = sample_count(scenario());
+  robot_id_ = cell::robot_id(scenario().spec().robot(), prefix_);
+  // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
+  // missed deadline there.
+  const double period = realtime() ? dt_ : 1.0;
+  participant_ = std::make_unique<runtime::Participant>(
+      runtime::ParticipantConfig{spec_.name, graph_->profile_file(), graph_->profile_name(),
+                                 options_.domain.value_or(graph_->domain()), prefix_, period});
+  status_writer_ = std::make_unique<runtime::Writer<msg::NodeStatus>>(*participant_, "status",
+                                                                      runtime::TopicKind::kStatus);
+  event_writer_ = std::make_unique<runtime::Writer<msg::Event>>(*participant_, "events",
+                                                                runtime::TopicKind::kEvent);
+  requests_ = std::make_unique<runtime::Reader<msg::Request>>(*participant_, "request",
+                                                              runtime::TopicKind::kRequest);
+  replies_ = std::make_unique<runtime::Writer<msg::Reply>>(*participant_, "reply",
+                                                           runtime::TopicKind::kReply);
+  loop_.watch(*requests_);
+  status_.node(spec_.name);
+  status_.schema_version(msg::MSG_SCHEMA_VERSION);
+  set_state(msg::NODE_STARTING, std::string(program));
+}
+
+Node::~Node() {
+  if (participant_) {
+    // The final status (cycles, deadline misses, events) outlives the process: transient-local.
+    publish_status();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void Node::publish_status() {
+  status_.stamp_ns(now_ns());
+  status_.cycle(cycle_);
+  status_.last_seq(last_seq_ < 0 ? 0 : static_cast<std::uint64_t>(last_seq_));
+  status_.deadline_misses(deadline_misses_);
+  status_.events(events_);
+  status_writer_->write(status_);
+  last_status_ns_ = status_.stamp_ns();
+}
+
+void Node::set_state(msg::NodeState state, const std::string& detail) {
+  status_.state(state);
+  if (!detail.empty()) status_.detail(detail.substr(0, 255));
+  publish_status();
+}
+
+void Node::raise(msg::EventReason reason, msg::StopCategory stop, const std::string& text,
+                 std::uint64_t seq, int actuator, double value, double limit) {
+  msg::Event e;
+  e.node(spec_.name);
+  e.stamp_ns(now_ns());
+  e.cycle(cycle_);
+  e.seq(seq);
+  e.reason(reason);
+  e.stop(stop);
+  e.actuator(static_cast<std::int16_t>(actuator));
+  e.value(value);
+  e.limit(limit);
+  e.text(text.substr(0, 127));
+  event_writer_->write(e);
+  ++events_;
+  if (stop == msg::STOP_NONE)
+    log_->warn("cycle {}: event: {}", cycle_, text);
+  else
+    log_->error("cycle {}: event (stop category {}): {}", cycle_, static_cast<int>(stop) - 1, text);
+}
+
+Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request) {
+  Health h;
+  for (const auto& e : loop_.drain_events()) {
+    using K = runtime::EndpointEvent::Kind;
+    if (e.kind == K::kDeadlineMissed) {
+      h.deadline_missed += e.change;
+      deadline_misses_ += static_cast<std::uint64_t>(std::max(e.change, 0));
+      // Every miss would flood the log at 1 kHz: the first and then every 100th.
+      if (deadline_misses_ == 1 || deadline_misses_ % 100 == 0)
+        log_->warn("cycle {}: deadline missed on {} ({} so far)", cycle_, e.topic, e.total);
+      continue;
+    }
+    if (e.kind == K::kLivelinessChanged && e.change < 0) h.liveliness_lost -= e.change;
+    if (e.kind == K::kUnmatched) h.unmatched -= e.change;
+    if (e.kind == K::kIncompatibleQos)
+      log_->error("cycle {}: incompatible QoS on {} ({}): that endpoint is ignored", cycle_,
+                  e.topic, e.detail);
+    else
+      log_->info("cycle {}: {} on {} ({}{})", cycle_, runtime::to_string(e.kind), e.topic, e.total,
+                 e.detail.empty() ? "" : ", " + e.detail);
+  }
+  msg::Request r;
+  while (requests_->take(r)) {
+    const std::string target = r.target().c_str();
+    if (target != "*" && target != spec_.name) continue;
+    if (r.verb() == msg::VERB_STATUS) {
+      publish_status();
+      reply(r, true, status_.detail().c_str());
+    } else if (on_request) {
+      on_request(r);
+    } else if (target == spec_.name) {
+      reply(r, false, "this node takes no such request");
+    }
+  }
+  if (now_ns() - last_status_ns_ > 200'000'000) publish_status();
+  return h;
+}
+
+void Node::reply(const msg::Request& request, bool ok, const std::string& message) {
+  msg::Reply y;
+  y.request_id(request.request_id());
+  y.client(request.client());
+  y.node(spec_.name);
+  y.stamp_ns(now_ns());
+  y.ok(ok);
+  y.message(message.substr(0, 255));
+  replies_->write(y);
+  log_->info("cycle {}: request {} from {}: {} ({})", cycle_, static_cast<int>(request.verb()),
+             request.client().c_str(), ok ? "done" : "refused", message);
 }
 
 void SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {

@@ -1,8 +1,15 @@
 #pragma once
-// What every process of the cell shares: one way to parse its command line, load the scenario,
-// start DDS and log. A process is a thin shell around sim::PlantSide / ControllerSide.
+// The one way to start a node of the cell. Every process is
+//   <node> --graph GRAPH --node NAME [--domain D] [--prefix P] [--record PATH]
+// and builds a cell::Node first: it blocks the shutdown signals, loads and validates the graph
+// (and its scenario), checks that NAME is a node of the right kind, makes the node's logger and
+// DDS participant, and offers what every node shares — its status, its events, the operator's
+// requests and the runtime's status changes (deadline missed, liveliness) as logged events.
+// The processes are thin shells around sim::PlantSide / ControllerSide and supervisor/.
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,28 +19,24 @@
 
 #include "pkm/robots/catalogue.h"
 #include "pkm/runtime/node_loop.h"
-#include "pkm/scenarios/scenario.h"
+#include "pkm/scenarios/graph.h"
+#include "pkm/scenarios/text_proto.h"
 
 namespace pkm::cell {
 
+/// Command-line options common to every node; --domain/--prefix override the graph's (tests run
+/// the same graph on private domains), --record overrides where a node records.
 struct NodeOptions {
-  std::string node;              ///< node name (logs, events)
-  std::string scenario;          ///< scenario file (robot, plant, trajectory, controllers)
-  int domain = 0;                ///< DDS domain
-  std::string prefix = "cell/";  ///< topic prefix, e.g. "cell1/delta/"
-  int controller = 0;            ///< controller index in the scenario (controller node)
-  std::string controller_id = "c0";
-  std::string mode = "lockstep";  ///< lockstep | realtime
-  std::string record;             ///< plant: CSV of every applied effort; logger: the MCAP file
-  int hold_cycles = 10;   ///< plant, realtime: cycles a missing command is held, then torque off
-  int state_readers = 2;  ///< plant: readers of the state to wait for before cycle 0
+  std::string graph;
+  std::string node;
+  std::optional<int> domain;
+  std::optional<std::string> prefix;
+  std::string record;     ///< plant: CSV of every applied effort; logger: the MCAP file
+  int state_readers = 0;  ///< plant: readers of the state to wait for (0: from the graph)
 };
 
-/// Parses the common options; --help prints `usage` and exits 0, a bad option exits 2 naming it.
-NodeOptions parse_options(int argc, char** argv, const char* node, const char* usage);
-
-/// The logger of this node: every line says which node (cycle numbers go in the messages).
-std::shared_ptr<spdlog::logger> make_logger(const std::string& node);
+/// Parses the options; --help prints `usage` and exits 0, a bad option exits 2 naming it.
+NodeOptions parse_options(int argc, char** argv, const char* program, const char* usage);
 
 /// 64-bit FNV-1a of the robot and prefix: a node of another robot is detected, not obeyed.
 std::uint64_t robot_id(const std::string& robot, const std::string& prefix);
@@ -41,9 +44,83 @@ std::uint64_t robot_id(const std::string& robot, const std::string& prefix);
 /// Nanoseconds on the monotonic clock (the hop timestamps).
 std::int64_t now_ns();
 
-/// The period the QoS deadlines are derived from: the control period in realtime mode; in
-/// lockstep (as fast as the graph goes, no clock) only a stall of seconds is a missed deadline.
-double qos_period(const NodeOptions& o, double dt);
+class Node {
+ public:
+  /// Starts the node `program` of kind `kind` from the command line; exits 2 with a clear
+  /// message on a bad option, graph file (file:line:column) or node name.
+  Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
+       const char* extra_usage = "");
+  ~Node();
+
+  const NodeOptions& options() const { return options_; }
+  const scenarios::Graph& graph() const { return *graph_; }
+  const scenarios::GraphNode& spec() const { return spec_; }
+  const scenarios::Scenario& scenario() const { return graph_->scenario(); }
+  const std::string& name() const { return spec_.name; }
+  spdlog::logger& log() { return *log_; }
+  runtime::NodeLoop& loop() { return loop_; }
+  runtime::Participant& participant() { return *participant_; }
+
+  double dt() const { return dt_; }
+  int samples() const { return samples_; }  ///< duration × rate + 1
+  bool realtime() const { return graph_->realtime(); }
+  const std::string& prefix() const { return prefix_; }
+  std::uint64_t robot_id() const { return robot_id_; }
+
+  /// Publishes the node's status now (state changes are published at once; the rest every
+  /// 200 ms from poll()).
+  void set_state(msg::NodeState state, const std::string& detail = {});
+  msg::NodeState state() const { return status_.state(); }
+  /// Records the cycle and the last state seq handled (for status and log lines).
+  void set_cycle(std::uint64_t cycle, long long last_seq) {
+    cycle_ = cycle;
+    last_seq_ = last_seq;
+  }
+  std::uint64_t cycle() const { return cycle_; }
+  /// Counts a cycle whose deadline this node missed (also reported in its status).
+  void count_deadline_miss() { ++deadline_misses_; }
+  std::uint64_t deadline_misses() const { return deadline_misses_; }
+
+  /// Publishes an event (and logs it): the node, its cycle, the seq concerned, why, the stop it
+  /// leads to, the actuator and the offending value and limit.
+  void raise(msg::EventReason reason, msg::StopCategory stop, const std::string& text,
+             std::uint64_t seq = 0, int actuator = -1, double value = std::nan(""),
+             double limit = std::nan(""));
+  std::uint64_t events_raised() const { return events_; }
+
+  /// Handles what every loop iteration must: the runtime's status changes (logged; a missed
+  /// DEADLINE or lost liveliness on a watched reader is counted and returned), the periodic
+  /// status, and the operator's requests addressed to this node, handed to `on_request`
+  /// (which answers with reply()). VERB_STATUS is answered here.
+  struct Health {
+    int deadline_missed = 0;  ///< DEADLINE misses reported by the runtime since last poll
+    int liveliness_lost = 0;  ///< writers that stopped being alive since last poll
+    int unmatched = 0;        ///< remote endpoints gone since last poll
+  };
+  Health poll(const std::function<void(const msg::Request&)>& on_request = {});
+  void reply(const msg::Request& request, bool ok, const std::string& message);
+
+ private:
+  void publish_status();
+  runtime::NodeLoop loop_;  // first: blocks the shutdown signals before any thread exists
+  NodeOptions options_;
+  std::unique_ptr<scenarios::Graph> graph_;
+  scenarios::GraphNode spec_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<runtime::Participant> participant_;
+  std::unique_ptr<runtime::Writer<msg::NodeStatus>> status_writer_;
+  std::unique_ptr<runtime::Writer<msg::Event>> event_writer_;
+  std::unique_ptr<runtime::Reader<msg::Request>> requests_;
+  std::unique_ptr<runtime::Writer<msg::Reply>> replies_;
+  msg::NodeStatus status_;
+  std::string prefix_;
+  double dt_ = 0;
+  int samples_ = 0;
+  std::uint64_t robot_id_ = 0;
+  std::uint64_t cycle_ = 0, deadline_misses_ = 0, events_ = 0;
+  long long last_seq_ = -1;
+  std::int64_t last_status_ns_ = 0;
+};
 
 /// The setpoints of a run by index, as they arrive from the trajectory node (preallocated).
 class SetpointBuffer {

@@ -11,17 +11,16 @@ using namespace pkm;
 using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
-  runtime::NodeLoop loop;
-  loop.handle_shutdown_signals();
-  const auto o = cell::parse_options(argc, argv, "controller", "[--controller INDEX] [--id ID]");
-  auto log = cell::make_logger(o.node);
-  const auto scenario = scenarios::Scenario::load(o.scenario);
-  const int samples = cell::sample_count(scenario);
-  const double dt = 1.0 / scenario.rate_hz();
-  sim::ControllerSide side(scenario.make_law(o.controller), dt);
+  cell::Node node(argc, argv, config::CONTROLLER, "controller");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const auto& scenario = node.scenario();
+  const int samples = node.samples();
+  const double dt = node.dt();
+  const std::string id = node.spec().controller_id;
+  sim::ControllerSide side(scenario.make_law(node.spec().controller), dt);
   const int n = side.law().num_actuators();
-  runtime::Participant participant(
-      {o.node, "", "pkm_loopback", o.domain, o.prefix, cell::qos_period(o, dt)});
+  auto& participant = node.participant();
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
@@ -30,14 +29,15 @@ int main(int argc, char** argv) {
   loop.watch(efforts);
   cell::SetpointBuffer buffer(samples);
   long long last_seq = -1, underruns = 0;
-  const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), o.prefix);
+  const std::uint64_t robot = node.robot_id();
   bool wrong_robot_reported = false;
   bool pending = false;
   msg::JointState state, incoming;
   msg::Effort effort;
-  effort.controller_id(o.controller_id);
+  effort.controller_id(id);
   JointVector q(n), q_dot(n), tau(n);
-  log->info("cycle 0: law {} as '{}'", side.law().law(), o.controller_id);
+  log.info("cycle 0: law {} as '{}'", side.law().law(), id);
+  node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
   while (!loop.stopped() && last_seq < samples - 1) {
     loop.wait(5ms);
     buffer.take_all(setpoints);
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         // A plant of another robot on our topics: never answer it (a wrong-robot effort could
         // drive the wrong machine), and say so once.
         if (!wrong_robot_reported)
-          log->error(
+          log.error(
               "cycle {}: refusing state from another robot (id {:x}, {} actuators); this "
               "controller is for {} (id {:x}, {} actuators)",
               incoming.seq(), incoming.robot_id(), incoming.actuator_count(),
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       const auto k = static_cast<long long>(state.seq());
       if (!buffer.has(k)) {
         if (underruns++ % 1000 == 0)  // the setpoint is late: an event, not a crash
-          log->warn("cycle {}: setpoint {} not here yet (underrun)", k, k);
+          log.warn("cycle {}: setpoint {} not here yet (underrun)", k, k);
       } else {
         for (int i = 0; i < n; ++i) {
           q[i] = state.q()[i];
@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
         }
         const auto start = cell::now_ns();
         if (side.step(k * dt, q, q_dot, buffer.at(k), tau) != robots::GeometryStatus::kOk)
-          log->error("cycle {}: forward geometry of the measured joints failed", k);
+          log.error("cycle {}: forward geometry of the measured joints failed", k);
         effort.seq(state.seq());
         effort.state_stamp_ns(state.stamp_ns());
         effort.compute_ns(cell::now_ns() - start);
@@ -88,10 +88,11 @@ int main(int argc, char** argv) {
         pending = false;
       }
     }
-    for (const auto& e : loop.drain_events())
-      log->info("cycle {}: {} on {} ({})", last_seq, runtime::to_string(e.kind), e.topic, e.detail);
+    node.set_cycle(static_cast<std::uint64_t>(last_seq + 1), last_seq);
+    (void)node.poll();
   }
   std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
-  log->info("cycle {}: done, setpoint underruns {}", last_seq, underruns);
+  node.set_state(msg::NODE_STOPPED, "setpoint underruns " + std::to_string(underruns));
+  log.info("cycle {}: done, setpoint underruns {}", last_seq, underruns);
   return 0;
 }

@@ -1,6 +1,7 @@
-// logger: records every loop topic to an MCAP file — message encoding "cdr" (the bytes DDS
-// carries), the IDL text as "omgidl" schema — flushed every 50 ms so that a killed logger leaves
-// a file whose complete records all decode. Counts sequence gaps of the state stream.
+// logger: records every topic of the cell (loop, status, events, requests, replies) to an MCAP file
+// — message encoding "cdr" (the bytes DDS carries), the IDL text as "omgidl" schema — flushed every
+// 50 ms so that a killed logger leaves a file whose complete records all decode. Counts sequence
+// gaps of the state stream.
 #include <cstdio>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -28,20 +29,15 @@ struct Channel {
 }  // namespace
 
 int main(int argc, char** argv) {
-  runtime::NodeLoop loop;
-  loop.handle_shutdown_signals();
-  const auto o = cell::parse_options(argc, argv, "logger", "--record FILE.mcap");
-  auto log = cell::make_logger(o.node);
-  if (o.record.empty()) {
-    std::fprintf(stderr, "logger: --record FILE.mcap is required\n");
-    return 2;
-  }
-  const auto scenario = scenarios::Scenario::load(o.scenario);
-  const int samples = cell::sample_count(scenario);
-  const double dt = 1.0 / scenario.rate_hz();
-  runtime::Participant participant(
-      {o.node, "", "pkm_loopback", o.domain, o.prefix, cell::qos_period(o, dt)});
-  recording::McapWriter writer(o.record, "pkm-cell", "pkm-cell logger");
+  cell::Node node(argc, argv, config::LOGGER, "logger", "[--record FILE.mcap]");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const int samples = node.samples();
+  auto& participant = node.participant();
+  std::string path = node.options().record;
+  if (path.empty()) path = node.graph().spec().logger().path();
+  if (path.empty()) path = "run.mcap";
+  recording::McapWriter writer(path, "pkm-cell", "pkm-cell logger");
   auto schema = [&](const std::string& name) {
     return writer.add_schema(name, "omgidl", recording::message_idl());
   };
@@ -53,7 +49,20 @@ int main(int argc, char** argv) {
                               schema(runtime::type_name<msg::Effort>()));
   Channel<msg::Command> command(participant, "command", runtime::TopicKind::kCommand, writer,
                                 schema(runtime::type_name<msg::Command>()));
+  // The operator's and the nodes' side of the run: every trip, stop and request is on record.
+  Channel<msg::NodeStatus> status(participant, "status", runtime::TopicKind::kStatus, writer,
+                                  schema(runtime::type_name<msg::NodeStatus>()));
+  Channel<msg::Event> events(participant, "events", runtime::TopicKind::kEvent, writer,
+                             schema(runtime::type_name<msg::Event>()));
+  Channel<msg::Request> requests(participant, "request", runtime::TopicKind::kRequest, writer,
+                                 schema(runtime::type_name<msg::Request>()));
+  Channel<msg::Reply> replies(participant, "reply", runtime::TopicKind::kReply, writer,
+                              schema(runtime::type_name<msg::Reply>()));
   writer.flush();
+  loop.watch(status.reader);
+  loop.watch(events.reader);
+  loop.watch(requests.reader);
+  loop.watch(replies.reader);
   loop.watch(state.reader);
   loop.watch(setpoint.reader);
   loop.watch(effort.reader);
@@ -75,10 +84,11 @@ int main(int argc, char** argv) {
   msg::Setpoint sp;
   msg::Effort ef;
   msg::Command cm;
-  auto last_flush = std::chrono::steady_clock::now();
-  log->info("cycle 0: recording to {}", o.record);
-  while (!loop.stopped() && last_state < samples) {
-    loop.wait(20ms);
+  msg::NodeStatus ns;
+  msg::Event ev;
+  msg::Request rq;
+  msg::Reply rp;
+  auto take_states = [&] {
     while (state.reader.take(st)) {
       const auto seq = static_cast<long long>(st.seq());
       if (seq > last_state + 1 && last_state >= 0) gaps += seq - last_state - 1;
@@ -87,18 +97,43 @@ int main(int argc, char** argv) {
         writer.write_message(state.id, state.sequence++, static_cast<std::uint64_t>(cell::now_ns()),
                              static_cast<std::uint64_t>(st.stamp_ns()), bytes.data(), bytes.size());
     }
+  };
+  auto last_flush = std::chrono::steady_clock::now();
+  log.info("cycle 0: recording to {}", path);
+  node.set_state(msg::NODE_RUNNING, path);
+  while (!loop.stopped() && last_state < samples) {
+    loop.wait(20ms);
+    take_states();
     record(setpoint, sp, [](const msg::Setpoint&) { return std::int64_t{0}; });
     record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
-    (void)loop.drain_events();
+    record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });
+    record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
+    record(requests, rq, [](const msg::Request&) { return std::int64_t{0}; });
+    record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });
+    node.set_cycle(static_cast<std::uint64_t>(last_state + 1), last_state);
+    (void)node.poll();
     if (std::chrono::steady_clock::now() - last_flush > 50ms) {
       writer.flush();
       last_flush = std::chrono::steady_clock::now();
     }
   }
+  node.set_state(msg::NODE_STOPPED, std::to_string(writer.messages()) + " messages");
+  // The nodes' final status and events arrive after the last state: take them too.
+  const auto until = std::chrono::steady_clock::now() + 300ms;
+  while (std::chrono::steady_clock::now() < until && !loop.stopped()) {
+    loop.wait(20ms);
+    take_states();
+    record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });
+    record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
+    record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
+    record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
+    record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });
+    (void)node.poll();
+  }
   writer.finish();
   std::printf("{\"messages\": %llu, \"state_gaps\": %lld}\n",
               static_cast<unsigned long long>(writer.messages()), gaps);
-  log->info("cycle {}: done, {} messages, {} state gaps", last_state, writer.messages(), gaps);
+  log.info("cycle {}: done, {} messages, {} state gaps", last_state, writer.messages(), gaps);
   return 0;
 }

@@ -14,14 +14,20 @@ using namespace pkm;
 using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
-  runtime::NodeLoop loop;
-  loop.handle_shutdown_signals();
-  const auto o = cell::parse_options(argc, argv, "plant_server",
-                                     "[--mode lockstep] [--record CSV] [--state-readers N]");
-  auto log = cell::make_logger(o.node);
-  const auto scenario = scenarios::Scenario::load(o.scenario);
-  const int samples = cell::sample_count(scenario);
-  const double dt = 1.0 / scenario.rate_hz();
+  cell::Node node(argc, argv, config::PLANT_SERVER, "plant_server",
+                  "[--record CSV] [--state-readers N]");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const auto& scenario = node.scenario();
+  const auto& o = node.options();
+  const int samples = node.samples();
+  const double dt = node.dt();
+  const int hold_cycles = node.graph().hold_cycles();
+  // Who reads the state: every controller, the trajectory, the supervisor, the logger, and
+  // pkmctl when it launched us (it says so with --state-readers).
+  const int state_readers =
+      o.state_readers > 0 ? o.state_readers
+                          : static_cast<int>(node.graph().nodes_of(config::CONTROLLER).size()) + 3;
   const auto trajectory = scenario.make_trajectory();
   auto plant = scenario.make_plant();
   const int n = plant.robot().num_actuators();
@@ -29,41 +35,58 @@ int main(int argc, char** argv) {
   robots::Kinematics k_start;
   if (references::joint_reference(plant.robot(), trajectory->sample(0.0), start, k_start) !=
       robots::GeometryStatus::kOk) {
-    log->critical("cycle 0: the trajectory's start pose is unreachable");
+    log.critical("cycle 0: the trajectory's start pose is unreachable");
     return 1;
   }
   sim::PlantSide side(std::move(plant), scenario.sensors_and_drives(), scenario.payload_events(),
                       start.X, dt);
   sim::TrackingMetrics metrics(side.plant().robot());
-  runtime::Participant participant(
-      {o.node, "", "pkm_loopback", o.domain, o.prefix, cell::qos_period(o, dt)});
+  auto& participant = node.participant();
   runtime::Writer<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Reader<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   loop.watch(states);
   loop.watch(commands);
+  runtime::Reader<msg::NodeStatus> statuses(participant, "status", runtime::TopicKind::kStatus);
   loop.watch(setpoints);
+  loop.watch(statuses);
   std::ofstream record;
   if (!o.record.empty()) {
     record.open(o.record);
     record.precision(17);
   }
-  const std::uint64_t id = cell::robot_id(scenario.spec().robot(), o.prefix);
+  const std::uint64_t id = node.robot_id();
   cell::SetpointBuffer buffer(samples);
   auto take_setpoints = [&] { buffer.take_all(setpoints); };
-  auto log_events = [&](long long cycle) {
-    for (const auto& e : loop.drain_events())
-      log->info("cycle {}: {} on {} ({})", cycle, runtime::to_string(e.kind), e.topic, e.detail);
+  // The supervisor's state, from its status; its liveliness is the command stream's.
+  const std::string supervisor = node.graph().nodes_of(config::SUPERVISOR).front().name;
+  msg::NodeState supervisor_state = msg::NODE_STARTING;
+  auto take_statuses = [&] {
+    msg::NodeStatus s;
+    while (statuses.take(s))
+      if (supervisor == s.node().c_str()) supervisor_state = s.state();
   };
-  // No effort is applied until the supervisor is there (its command reader matched ours), and
-  // the run starts once every expected reader of the state (controller, trajectory, logger …)
-  // is matched, so nothing misses cycle 0.
+  auto poll = [&](long long cycle) {
+    node.set_cycle(static_cast<std::uint64_t>(std::max(cycle, 0ll)), cycle);
+    return node.poll();
+  };
+  // No effort is applied until the supervisor says it is ready, and the run starts once every
+  // expected reader of the state (controllers, trajectory, logger …) is matched, so nothing
+  // misses cycle 0.
+  node.set_state(msg::NODE_READY, "waiting for the supervisor and " +
+                                      std::to_string(state_readers) + " state readers");
   while (!loop.stopped() &&
-         (commands.core().matched() == 0 || states.core().matched() < o.state_readers)) {
+         ((supervisor_state != msg::NODE_READY && supervisor_state != msg::NODE_RUNNING) ||
+          commands.core().matched() == 0 || states.core().matched() < state_readers)) {
     loop.wait(50ms);
-    log_events(0);
+    take_statuses();
+    take_setpoints();
+    (void)poll(0);
   }
-  log->info("cycle 0: supervisor present, running {} samples in lockstep", samples);
+  const bool realtime = node.realtime();
+  log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
+           realtime ? "realtime" : "lockstep");
+  node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
   JointVector q, q_dot, tau(n), applied;
   msg::JointState st;
   msg::Command cmd;
@@ -71,8 +94,10 @@ int main(int argc, char** argv) {
   st.actuator_count(static_cast<std::uint16_t>(n));
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
   bool fault = false;
-  const bool realtime = o.mode == "realtime";
   long long missed_total = 0, missed_streak = 0;
+  bool supervisor_lost = false, brakes_on = false;
+  const int m = side.plant().robot().num_dof();
+  st.pose_count(static_cast<std::uint16_t>(m));
   const auto run_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point cycle_start = run_start;
   int k = 0;
@@ -83,7 +108,9 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(cycle_start);
     }
     if (side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
-      log->critical("cycle {}: plant state left the workspace, torque off", k);
+      node.raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0,
+                 "the simulated platform left its workspace: run stopped",
+                 static_cast<std::uint64_t>(k));
       fault = true;
       break;
     }
@@ -93,6 +120,8 @@ int main(int argc, char** argv) {
       st.q()[i] = q[i];
       st.qdot()[i] = q_dot[i];
     }
+    // The simulator knows the pose exactly (a drive bridge would run the forward geometry).
+    for (int i = 0; i < m; ++i) st.x()[i] = side.state().X[i];
     bool answered = false;
     std::int64_t latency_ns = -1;
     if (!realtime) {
@@ -109,7 +138,8 @@ int main(int argc, char** argv) {
               latency_ns = cell::now_ns() - st.stamp_ns();  // end to end: state k → command k
             }
           take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
-          log_events(k);
+          take_statuses();
+          (void)poll(k);
         }
       }
       if (!answered) break;
@@ -130,22 +160,35 @@ int main(int argc, char** argv) {
         if (answered || std::chrono::steady_clock::now() >= budget_end) break;
         loop.wait(budget_end - std::chrono::steady_clock::now());
       }
+      take_statuses();
+      const auto health = poll(k);
+      if (health.liveliness_lost > 0 && !supervisor_lost) {
+        // The supervisor's process is gone (its command writer lost liveliness): whatever it
+        // last said, the drives remove torque now.
+        supervisor_lost = true;
+        node.raise(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0,
+                   "supervisor lost (liveliness of its commands): torque off",
+                   static_cast<std::uint64_t>(k));
+      }
       if (answered) {
         for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
-        if (missed_streak > o.hold_cycles)
-          log->warn("cycle {}: commands are back after {} missed cycles: torque on", k,
-                    missed_streak);
+        if (missed_streak > hold_cycles || supervisor_lost)
+          log.warn("cycle {}: commands are back after {} missed cycles: torque on", k,
+                   missed_streak);
         missed_streak = 0;
+        supervisor_lost = false;
       } else {
         ++missed_total;
+        node.count_deadline_miss();
         ++missed_streak;  // hold the last command for a bounded number of cycles, then torque off
-        if (missed_streak == o.hold_cycles + 1) {
-          log->error("cycle {}: no command for {} cycles: torque off (drive-side watchdog)", k,
-                     missed_streak);
-        }
-        if (missed_streak > o.hold_cycles) tau.setZero();
+        if (missed_streak == hold_cycles + 1)
+          node.raise(msg::REASON_COMMAND_TIMEOUT, msg::STOP_CAT0,
+                     "no command for " + std::to_string(missed_streak) +
+                         " cycles: torque off (drive-side watchdog)",
+                     static_cast<std::uint64_t>(k), -1, static_cast<double>(missed_streak),
+                     static_cast<double>(hold_cycles));
+        if (missed_streak > hold_cycles || supervisor_lost) tau.setZero();
       }
-      log_events(k);
     }
     while (!buffer.has(k) && !loop.stopped()) {  // the metrics need setpoint k
       take_setpoints();
@@ -157,12 +200,25 @@ int main(int argc, char** argv) {
     if (record.is_open()) {
       record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1) << ','
              << (answered ? latency_ns : -1);
-      for (int i = 0; i < n; ++i) record << ',' << applied[i];
+      record << ',' << (answered ? static_cast<int>(cmd.mode()) : -1);
+      for (int i = 0; i < n; ++i) record << ',' << tau[i];      // as commanded (or held)
+      for (int i = 0; i < n; ++i) record << ',' << applied[i];  // after the drives
       record << '\n';
+      if (k % 50 == 0) record.flush();  // a killed plant keeps what it recorded
     }
     take_setpoints();
-    if (k + 1 < samples && side.integrate(applied) != robots::GeometryStatus::kOk) {
-      log->critical("cycle {}: plant integration failed, torque off", k);
+    // Torque off (a command, the drive watchdog or a lost supervisor) engages the brakes.
+    const bool brakes = (answered && cmd.mode() != msg::MODE_RUN) ||
+                        (realtime && (missed_streak > hold_cycles || supervisor_lost)) ||
+                        (!answered && brakes_on);
+    brakes_on = brakes;
+    st.flags(msg::STATE_FLAG_SIMULATED |
+             (brakes ? msg::STATE_FLAG_BRAKES_ON : msg::STATE_FLAG_TORQUE_ON) |
+             (realtime && !answered ? msg::STATE_FLAG_COMMAND_HELD : 0u));
+    if (brakes) {
+      side.hold_brakes();
+    } else if (k + 1 < samples && side.integrate(applied) != robots::GeometryStatus::kOk) {
+      log.critical("cycle {}: plant integration failed, torque off", k);
       fault = true;
       break;
     }
@@ -179,6 +235,9 @@ int main(int argc, char** argv) {
       "\"rmse_joint\": %.17g, \"missed_commands\": %lld, \"fault\": %s}\n",
       r.samples, r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint, missed_total,
       fault ? "true" : "false");
-  log->info("cycle {}: done, {} missed commands", k, missed_total);
+  node.set_cycle(static_cast<std::uint64_t>(k), k - 1);
+  node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
+                 std::to_string(missed_total) + " missed commands");
+  log.info("cycle {}: done, {} missed commands", k, missed_total);
   return fault || k < samples ? 1 : 0;
 }

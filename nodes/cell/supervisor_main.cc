@@ -1,76 +1,427 @@
-// supervisor: forwards the active controller's effort to the plant after the checks that exist
-// so far: the robot's effort limits (saturate), NaN/Inf rejection (torque off) and seq freshness.
+// supervisor: the only path from a controller to the drives. Every cycle it checks the measured
+// state and the active controller's effort against the graph's limits (supervisor/limits) and
+// sends the plant one command per state: the checked effort, a controlled stop's effort
+// (supervisor/stop, IEC 60204-1 categories 1 and 2) or torque off (category 0). Its state
+// machine: ready → running → stopping → holding (category 2) | stopped (categories 0, 1);
+// a trip latches a fault that only a reset request clears, refused while the cause persists.
+// Watchdog: the active controller's efforts carry a DDS DEADLINE (effort_deadline_cycles
+// periods) and LIVELINESS; either lost → the configured stop.
+#include <array>
 #include <cmath>
+#include <optional>
 
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
+#include "supervisor_config.h"
 
 using namespace pkm;
 using namespace std::chrono_literals;
 
+namespace {
+
+enum class Mode { kReady, kRunning, kStopping, kHolding, kStopped };
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::kReady:
+      return "ready";
+    case Mode::kRunning:
+      return "running";
+    case Mode::kStopping:
+      return "stopping";
+    case Mode::kHolding:
+      return "holding";
+    case Mode::kStopped:
+      return "stopped";
+  }
+  return "?";
+}
+
+std::string format_verdict(const supervisor::Verdict& v) {
+  char b[160];
+  std::snprintf(b, sizeof b, "%s%s%d: value %.6g, limit %.6g",
+                std::string(supervisor::to_string(v.check)).c_str(), v.actuator >= 0 ? " at " : "",
+                v.actuator, v.value, v.limit);
+  return b;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  runtime::NodeLoop loop;
-  loop.handle_shutdown_signals();
-  const auto o = cell::parse_options(argc, argv, "supervisor", "[--id ACTIVE_CONTROLLER_ID]");
-  auto log = cell::make_logger(o.node);
-  const auto scenario = scenarios::Scenario::load(o.scenario);
-  const auto robot = robots::make_robot(scenario.spec().robot());
-  const JointVector limits = robot.effort_limits();
-  const int n = robot.num_actuators(), samples = cell::sample_count(scenario);
-  const double dt = 1.0 / scenario.rate_hz();
-  runtime::Participant participant(
-      {o.node, "", "pkm_loopback", o.domain, o.prefix, cell::qos_period(o, dt)});
-  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
+  cell::Node node(argc, argv, config::SUPERVISOR, "supervisor");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const auto& graph = node.graph();
+  const auto& spec = graph.spec().supervisor();
+  const auto robot = robots::make_robot(node.scenario().spec().robot());
+  const int n = robot.num_actuators(), samples = node.samples();
+  const double dt = node.dt();
+  std::string active = graph.active_controller();
+  auto& participant = node.participant();
+
+  std::optional<supervisor::LimitChecker> checker;
+  std::optional<supervisor::ControlledStop> stop1, stop2;
+  try {
+    checker.emplace(robot, cell::make_limits(spec, robot), dt);
+    stop1.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 1));
+    stop2.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 2));
+  } catch (const std::exception& e) {
+    log.critical("cycle 0: {}: bad supervisor configuration: {}", graph.path().string(), e.what());
+    return 2;
+  }
+  const cell::Reactions reactions(spec);
+
+  // The watchdog: a DEADLINE of effort_deadline_cycles periods requested on the efforts (the
+  // controllers offer 2 periods: compatible). Lockstep has no clock: the table's 1 s stall rule.
+  const int deadline_cycles = graph.effort_deadline_cycles();
+  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort, 0,
+                                       node.realtime() ? deadline_cycles * dt : 0.0);
+  runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
   loop.watch(efforts);
+  loop.watch(states);
   loop.watch(commands);
-  const std::uint64_t id = cell::robot_id(scenario.spec().robot(), o.prefix);
-  long long last_seq = -1, rejected = 0, stale = 0;
+
+  Mode mode = Mode::kReady;
+  bool fault = false;
+  std::string fault_cause;  // check name of the latched fault
+  supervisor::ControlledStop* stopping = nullptr;
+  msg::JointState state, incoming;
+  bool have_state = false;
+  long long answered = -1;  // seq of the last state a command was sent for
+  std::int64_t last_active_effort_ns = 0;
+  long long rejected = 0, saturated = 0, shadows = 0;
   msg::Effort effort;
+  std::optional<msg::Effort> pending;      // the active controller's effort for the current state
+  std::optional<msg::Effort> early;        // … or for a state not yet received
+  std::array<long long, 16> rejections{};  // per check, verdicts that stop nothing
   msg::Command command;
-  log->info("cycle 0: active controller '{}'", o.controller_id);
-  while (!loop.stopped() && last_seq < samples - 1) {
-    loop.wait(5ms);
-    while (efforts.take(effort)) {
-      if (std::string(effort.controller_id().c_str()) != o.controller_id) continue;  // a shadow
-      const auto k = static_cast<long long>(effort.seq());
-      if (k == last_seq) {  // the controller answered again: our command may have been lost
-        commands.write(command);
-        continue;
-      }
-      if (k < last_seq) {  // stale or out of order: never applied
-        ++stale;
-        continue;
-      }
-      if (effort.actuator_count() != n) {  // a controller of another robot: never forwarded
-        ++rejected;
-        log->error("cycle {}: effort from '{}' has {} actuators, this robot has {}: rejected", k,
-                   o.controller_id, effort.actuator_count(), n);
-        continue;
-      }
-      bool finite = true;
-      for (int i = 0; i < n && finite; ++i) finite = std::isfinite(effort.tau()[i]);
-      command.seq(effort.seq());
-      command.state_stamp_ns(effort.state_stamp_ns());
-      command.robot_id(id);
-      command.actuator_count(static_cast<std::uint16_t>(n));
-      command.mode(finite ? msg::MODE_RUN : msg::MODE_TORQUE_OFF);
-      for (int i = 0; i < n; ++i)  // the same clamp as the drives: saturate at the limit
-        command.tau()[i] = finite ? std::clamp(effort.tau()[i], -limits[i], limits[i]) : 0.0;
-      if (!finite) {
-        ++rejected;
-        log->error("cycle {}: non-finite effort from '{}' rejected, torque off", k,
-                   o.controller_id);
-      }
-      command.supervisor_stamp_ns(cell::now_ns());
-      commands.write(command);
-      last_seq = k;
+  command.robot_id(node.robot_id());
+  command.actuator_count(static_cast<std::uint16_t>(n));
+  JointVector q(n), q_dot(n), tau(n), out(n), applied = JointVector::Zero(n);
+  PoseVector X(robot.num_dof());
+  robots::Kinematics k_measured;
+
+  auto publish_mode = [&](const std::string& why) {
+    const msg::NodeState s = mode == Mode::kReady      ? msg::NODE_READY
+                             : mode == Mode::kRunning  ? msg::NODE_RUNNING
+                             : mode == Mode::kStopping ? msg::NODE_STOPPING
+                             : mode == Mode::kHolding  ? msg::NODE_HOLDING
+                             : fault                   ? msg::NODE_FAULT
+                                                       : msg::NODE_STOPPED;
+    node.set_state(s, "active=" + active + (fault ? " fault=" + fault_cause : "") +
+                          (why.empty() ? "" : " (" + why + ")"));
+  };
+  auto send = [&](msg::CommandMode m, const JointVector& t) {
+    command.seq(state.seq());
+    command.state_stamp_ns(state.stamp_ns());
+    command.mode(m);
+    for (int i = 0; i < n; ++i) command.tau()[i] = m == msg::MODE_RUN ? t[i] : 0.0;
+    command.supervisor_stamp_ns(cell::now_ns());
+    commands.write(command);
+    answered = static_cast<long long>(state.seq());
+    applied = m == msg::MODE_RUN ? t : JointVector::Zero(n);
+    (void)checker->set_last_output(applied);
+  };
+  auto load_state = [&] {
+    for (int i = 0; i < n; ++i) {
+      q[i] = state.q()[i];
+      q_dot[i] = state.qdot()[i];
     }
-    for (const auto& e : loop.drain_events())
-      log->info("cycle {}: {} on {} ({})", last_seq, runtime::to_string(e.kind), e.topic, e.detail);
+    for (int i = 0; i < X.size(); ++i) X[i] = state.x()[i];
+  };
+  // Enters a stop of category `stop` (operator request or trip).
+  auto enter_stop = [&](msg::StopCategory stop, const std::string& why) {
+    if (stop == msg::STOP_CAT0 || !have_state) {
+      mode = Mode::kStopped;
+      stopping = nullptr;
+    } else {
+      supervisor::ControlledStop* s = stop == msg::STOP_CAT2 ? &*stop2 : &*stop1;
+      load_state();
+      PoseVector X_dot = PoseVector::Zero(X.size());
+      if (robot.try_kinematics_from_joints(q, q_dot, X, k_measured) == robots::GeometryStatus::kOk)
+        X_dot = k_measured.X_dot;
+      const auto status = s->start(state.seq() * dt, q, q_dot, X, X_dot, applied);
+      if (status != supervisor::StopStatus::kOk &&
+          status != supervisor::StopStatus::kReferenceFault) {
+        node.raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0,
+                   "controlled stop could not start: torque off", state.seq());
+        mode = Mode::kStopped;
+        stopping = nullptr;
+      } else {
+        if (stopping && stopping != s) stopping->reset();
+        stopping = s;
+        mode = Mode::kStopping;
+        log.info("cycle {}: category {} stop: predicted {:.3f} s, {:.1f} mm", state.seq(),
+                 s->category(), s->predicted_stopping_time_s(),
+                 1e3 * s->predicted_stopping_distance_m());
+      }
+    }
+    publish_mode(why);
+  };
+  // A tripped check: its event, and the stop its reaction says.
+  auto trip = [&](const supervisor::Verdict& v, msg::StopCategory stop) {
+    if (stop == msg::STOP_NONE) {
+      // Rejected and recorded; at 1 kHz a late effort may come every few cycles: an event for
+      // the first and every 100th, all counted.
+      const long long count = ++rejections[static_cast<int>(v.check)];
+      if (count == 1 || count % 100 == 0)
+        node.raise(cell::event_reason(v.check), stop,
+                   format_verdict(v) + " (rejected, " + std::to_string(count) + " so far)",
+                   state.seq(), v.actuator, v.value, v.limit);
+      return;
+    }
+    node.raise(cell::event_reason(v.check), stop, format_verdict(v), state.seq(), v.actuator,
+               v.value, v.limit);
+    if (mode == Mode::kStopped) return;
+    if (!fault) {
+      fault = true;
+      fault_cause = std::string(supervisor::to_string(v.check));
+    }
+    // A stop already under way continues, unless this trip asks for a harder one.
+    if (mode == Mode::kStopping || mode == Mode::kHolding) {
+      if (stop != msg::STOP_CAT0) return;
+    }
+    enter_stop(stop, fault_cause);
+  };
+  auto controller_lost = [&](const std::string& why) {
+    if (mode != Mode::kRunning) return;
+    node.raise(msg::REASON_LIVELINESS_LOST, reactions.controller_lost(),
+               "controller '" + active + "' lost: " + why, state.seq());
+    if (reactions.controller_lost() == msg::STOP_NONE) return;
+    fault = true;
+    fault_cause = std::string(cell::kControllerLost);
+    enter_stop(reactions.controller_lost(), fault_cause);
+  };
+  // Why a reset must be refused now (empty: it may go ahead).
+  auto reset_refusal = [&]() -> std::string {
+    if (mode == Mode::kRunning || mode == Mode::kReady) return "nothing to reset";
+    if (mode == Mode::kStopping) return "a stop is under way";
+    if (have_state) {
+      load_state();
+      supervisor::LimitChecker probe(robot, checker->limits(), dt);
+      const auto& r = probe.check_state(state.seq(), q, q_dot, X);
+      if (r.tripped) return "cause persists: " + format_verdict(r.verdicts[r.first_trip]);
+    }
+    if (efforts.core().matched() == 0) return "cause persists: no controller publishes efforts";
+    if (node.realtime() && cell::now_ns() - last_active_effort_ns > deadline_cycles * dt * 1e9)
+      return "cause persists: no recent effort from '" + active + "'";
+    return {};
+  };
+  auto on_request = [&](const msg::Request& r) {
+    const std::string arg = r.argument().c_str();
+    switch (r.verb()) {
+      case msg::VERB_STOP: {
+        const int c = arg.empty() ? 1 : std::atoi(arg.c_str());
+        if (arg.size() > 1 || c < 0 || c > 2) {
+          node.reply(r, false, "stop category must be 0, 1 or 2, not '" + arg + "'");
+          return;
+        }
+        const msg::StopCategory stop = c == 0   ? msg::STOP_CAT0
+                                       : c == 1 ? msg::STOP_CAT1
+                                                : msg::STOP_CAT2;
+        node.raise(msg::REASON_OPERATOR_STOP, stop,
+                   "operator stop, category " + std::to_string(c) + " (" + r.client().c_str() + ")",
+                   state.seq());
+        if (mode == Mode::kStopped) {
+          node.reply(r, true, "already stopped");
+          return;
+        }
+        enter_stop(stop, "operator stop");
+        node.reply(r, true,
+                   std::string("category ") + std::to_string(c) + " stop: " + mode_name(mode));
+        return;
+      }
+      case msg::VERB_RESET: {
+        const std::string refusal = reset_refusal();
+        if (!refusal.empty()) {
+          node.reply(r, false, refusal);
+          return;
+        }
+        if (stopping) stopping->reset();
+        stopping = nullptr;
+        checker->reset();
+        fault = false;
+        fault_cause.clear();
+        mode = Mode::kRunning;
+        node.raise(msg::REASON_NONE, msg::STOP_NONE,
+                   std::string("reset by ") + r.client().c_str() + ": running", state.seq());
+        publish_mode("reset");
+        node.reply(r, true, "running");
+        return;
+      }
+      case msg::VERB_SWAP: {
+        bool known = false;
+        for (const auto& c : graph.nodes_of(config::CONTROLLER)) known |= c.controller_id == arg;
+        if (!known) {
+          node.reply(r, false, "no controller '" + arg + "' in the graph");
+          return;
+        }
+        node.raise(msg::REASON_SWAP, msg::STOP_NONE, "active controller " + active + " -> " + arg,
+                   state.seq());
+        active = arg;
+        pending.reset();
+        publish_mode("swap");
+        node.reply(r, true, "active=" + active);
+        return;
+      }
+      default:
+        node.reply(r, false, "the supervisor takes stop, reset, swap and status");
+    }
+  };
+
+  // Ready once the plant reads our commands and the active controller publishes.
+  log.info("cycle 0: active controller '{}', effort deadline {} cycles", active, deadline_cycles);
+  while (!loop.stopped() && (commands.core().matched() == 0 || efforts.core().matched() == 0)) {
+    loop.wait(20ms);
+    while (states.take(incoming)) {
+    }
+    while (efforts.take(effort)) {
+    }
+    (void)node.poll(on_request);
   }
-  std::this_thread::sleep_for(200ms);
-  log->info("cycle {}: done, rejected {}, stale {}", last_seq, rejected, stale);
+  publish_mode("");
+
+  while (!loop.stopped() && !(have_state && static_cast<long long>(state.seq()) >= samples)) {
+    loop.wait(5ms);
+    bool new_state = false, repeated_state = false;
+    while (states.take(incoming)) {
+      if (incoming.robot_id() != node.robot_id()) continue;  // another cell's plant
+      if (!have_state || incoming.seq() > state.seq()) {
+        state = incoming;
+        have_state = true;
+        new_state = true;
+        pending.reset();
+        if (early && early->seq() == state.seq()) pending = early;
+        if (early && early->seq() <= state.seq()) early.reset();
+      } else if (incoming.seq() == state.seq()) {
+        repeated_state = true;  // lockstep: the plant re-sent it, our command may be lost
+      }
+    }
+    while (efforts.take(effort)) {
+      if (active != effort.controller_id().c_str()) {
+        ++shadows;  // a shadow controller: recorded by the logger, never forwarded
+        continue;
+      }
+      last_active_effort_ns = cell::now_ns();
+      if (!effort.ready()) continue;
+      if (have_state && effort.seq() == state.seq()) {
+        if (answered != static_cast<long long>(state.seq())) pending = effort;
+      } else if (!have_state || effort.seq() > state.seq()) {
+        early = effort;  // the controller was faster than our copy of the state
+      } else if (!have_state || effort.seq() < state.seq()) {
+        // Late or out of order: the checker classifies it (recorded, never applied).
+        for (int i = 0; i < n; ++i) tau[i] = effort.tau()[i];
+        const auto& r = checker->check_effort(effort.seq(), tau, out);
+        if (r.tripped && r.first_trip >= 0) {
+          ++rejected;
+          const auto& v = r.verdicts[r.first_trip];
+          trip(v, reactions.of(v.check));
+        }
+      }
+    }
+    node.set_cycle(have_state ? state.seq() : 0, have_state ? state.seq() : -1);
+    const auto health = node.poll(on_request);
+    if (mode == Mode::kRunning && (health.deadline_missed > 0 || health.liveliness_lost > 0)) {
+      // The trigger is DDS's; the active controller is confirmed (a shadow may have died).
+      const double silent_cycles = (cell::now_ns() - last_active_effort_ns) / (dt * 1e9);
+      if (health.liveliness_lost > 0 || silent_cycles >= deadline_cycles)
+        controller_lost(health.liveliness_lost > 0
+                            ? "liveliness lost"
+                            : "no effort for " + std::to_string(static_cast<int>(silent_cycles)) +
+                                  " cycles (deadline " + std::to_string(deadline_cycles) + ")");
+    }
+    if (!have_state) continue;
+    if (repeated_state && answered == static_cast<long long>(state.seq())) {
+      commands.write(command);  // lockstep recovery: the same command again, not recomputed
+      continue;
+    }
+    if (new_state) {
+      load_state();
+      const auto& r = checker->check_state(state.seq(), q, q_dot, X);
+      if (r.tripped && !r.rejected && r.first_trip >= 0) {
+        const auto& v = r.verdicts[r.first_trip];
+        trip(v, reactions.of(v.check));
+      }
+      if (mode == Mode::kReady) {
+        mode = Mode::kRunning;
+        publish_mode("");
+      }
+    }
+    if (answered == static_cast<long long>(state.seq())) continue;
+    switch (mode) {
+      case Mode::kReady:
+        break;
+      case Mode::kRunning: {
+        if (!pending) break;  // waiting for the active controller
+        for (int i = 0; i < n; ++i) tau[i] = pending->tau()[i];
+        const auto& r = checker->check_effort(pending->seq(), tau, out);
+        pending.reset();
+        if (r.tripped) {
+          ++rejected;
+          if (r.first_trip >= 0) {
+            const auto& v = r.verdicts[r.first_trip];
+            trip(v, reactions.of(v.check));
+          }
+          if (mode == Mode::kRunning) break;  // rejected, no stop: the plant holds its last
+        } else {
+          if (r.count > 0 && saturated++ % 1000 == 0)  // saturation: recorded, not a trip
+            node.raise(cell::event_reason(r.verdicts[0].check), msg::STOP_NONE,
+                       format_verdict(r.verdicts[0]) + " (saturated)", state.seq(),
+                       r.verdicts[0].actuator, r.verdicts[0].value, r.verdicts[0].limit);
+          send(msg::MODE_RUN, out);
+          break;
+        }
+        [[fallthrough]];  // tripped into a stop: this cycle's command comes from the stop
+      }
+      case Mode::kStopping:
+      case Mode::kHolding: {
+        if (mode == Mode::kStopped) {
+          send(msg::MODE_TORQUE_OFF, out);
+          break;
+        }
+        load_state();
+        const auto status = stopping->step(state.seq() * dt, q, q_dot, out);
+        if (status != supervisor::StopStatus::kOk || stopping->overdue(state.seq() * dt)) {
+          node.raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0,
+                     "controlled stop failed: torque off", state.seq());
+          mode = Mode::kStopped;
+          stopping = nullptr;
+          publish_mode("controlled stop failed");
+          send(msg::MODE_TORQUE_OFF, out);
+          break;
+        }
+        send(msg::MODE_RUN, out);
+        if (mode == Mode::kStopping && stopping->phase() == supervisor::StopPhase::kHolding) {
+          mode = Mode::kHolding;
+          node.raise(msg::REASON_NONE, msg::STOP_CAT2,
+                     "standstill after " + std::to_string(stopping->actual_stopping_time_s()) +
+                         " s, " + std::to_string(1e3 * stopping->actual_stopping_distance_m()) +
+                         " mm: holding",
+                     state.seq());
+          publish_mode("holding");
+        } else if (stopping->phase() == supervisor::StopPhase::kDone) {
+          node.raise(msg::REASON_NONE, msg::STOP_CAT1,
+                     "standstill after " + std::to_string(stopping->actual_stopping_time_s()) +
+                         " s, " + std::to_string(1e3 * stopping->actual_stopping_distance_m()) +
+                         " mm: torque off",
+                     state.seq());
+          mode = Mode::kStopped;
+          stopping = nullptr;
+          publish_mode("standstill");
+        }
+        break;
+      }
+      case Mode::kStopped:
+        send(msg::MODE_TORQUE_OFF, out);
+        break;
+    }
+  }
+  std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
+  if (mode == Mode::kRunning) mode = Mode::kStopped;
+  publish_mode("end of run");
+  log.info("cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}", state.seq(),
+           mode_name(mode), rejected, saturated, shadows);
   return 0;
 }

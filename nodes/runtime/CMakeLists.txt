@@ -3,6 +3,7 @@
 # loop with status events, signal-driven shutdown.
 pkm_add_library(pkm_runtime
   SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/node_loop.cc src/message_traits.cc
+    src/realtime.cc
   PUBLIC_DEPS pkm_msgs)
 target_compile_definitions(pkm_runtime PRIVATE
   PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
@@ -20,4 +21,10 @@ if(PKM_BUILD_TESTS)
   target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
   add_dependencies(runtime_test runtime_probe)
   gtest_discover_tests(runtime_test DISCOVERY_TIMEOUT 30)
+  # Round-trip latency by wake-up variant, next to ddsperf (a benchmark, not a test; see
+  # bench/README.md): latency_probe suite
+  add_executable(latency_probe test/latency_probe.cc)
+  target_link_libraries(latency_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
+  target_compile_definitions(latency_probe PRIVATE
+    PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
 endif()

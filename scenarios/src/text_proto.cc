@@ -1,5 +1,6 @@
 #include "pkm/scenarios/text_proto.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -10,18 +11,40 @@ namespace {
 
 class Collector final : public google::protobuf::io::ErrorCollector {
  public:
-  explicit Collector(std::string file) : file_(std::move(file)) {}
+  Collector(std::string file, const std::string& text) : file_(std::move(file)), text_(text) {}
   void AddError(int line, google::protobuf::io::ColumnNumber column,
                 const std::string& message) override {
-    if (first_.empty())  // the parser's lines and columns are 0-based
-      first_ = file_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-               message;
+    if (!first_.empty()) return;
+    locate_value(message, line, column);
+    // The parser's lines and columns are 0-based.
+    first_ =
+        file_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
   }
   void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
   const std::string& first() const { return first_; }
 
  private:
+  // The parser reports a bad value (`mode: SOMETIMES`) at the token after it, often the next
+  // line: point at the value itself, its last occurrence before the reported position.
+  void locate_value(const std::string& message, int& line, int& column) const {
+    const auto open = message.find("value of \"");
+    if (open == std::string::npos) return;
+    const auto start = open + 10, close = message.find('"', start);
+    if (close == std::string::npos) return;
+    const std::string value = message.substr(start, close - start);
+    std::size_t offset = 0;
+    for (int l = 0; l < line && offset != std::string::npos; ++l)
+      offset = text_.find('\n', offset) == std::string::npos ? std::string::npos
+                                                             : text_.find('\n', offset) + 1;
+    if (offset == std::string::npos) return;
+    const auto at = text_.rfind(value, offset + column);
+    if (at == std::string::npos) return;
+    line = static_cast<int>(std::count(text_.begin(), text_.begin() + at, '\n'));
+    column = static_cast<int>(
+        at - (text_.rfind('\n', at) == std::string::npos ? 0 : text_.rfind('\n', at) + 1));
+  }
   std::string file_;
+  const std::string& text_;
   std::string first_;
 };
 
@@ -43,7 +66,7 @@ TextProtoFile::TextProtoFile(const std::filesystem::path& path, google::protobuf
 TextProtoFile::TextProtoFile(std::string origin, const std::string& text,
                              google::protobuf::Message& message)
     : path_(std::move(origin)), root_(&message) {
-  Collector errors(path_.string());
+  Collector errors(path_.string(), text);
   google::protobuf::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
   parser.WriteLocationsTo(&tree_);

@@ -33,13 +33,17 @@ int domain(int offset) {
 
 TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
   int status = -1;
-  const std::string out = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " + kData +
-                                  "/small_delta.pbtxt --json --domain " + std::to_string(domain(0)),
-                              &status);
+  const std::string out =
+      run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch --scenario " + kData +
+              "/small_delta.pbtxt --json --domain " + std::to_string(domain(0)),
+          &status);
   EXPECT_EQ(status, 0) << out;
-  for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
-    EXPECT_NE(out.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0}"), std::string::npos)
+  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+    EXPECT_NE(
+        out.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0, \"state\": \"stopped\""),
+        std::string::npos)
         << out;
+  EXPECT_NE(out.find("\"latency_us\": {\"count\": 2401"), std::string::npos) << out;
   EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
 }
 
@@ -47,8 +51,8 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   const std::string d = std::to_string(domain(1));
   const pid_t first = fork();
   if (first == 0) {
-    const std::string cmd = "cd " + ::testing::TempDir() + " && exec " + kPkmctl + " launch " +
-                            kScenarios +
+    const std::string cmd = "cd " + ::testing::TempDir() + " && exec " + kPkmctl +
+                            " launch --scenario " + kScenarios +
                             "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt --json --domain " + d +
                             " > " + ::testing::TempDir() + "/first_launch.json 2>/dev/null";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
@@ -57,7 +61,7 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   int status = -1;
   const std::string second =
-      run(kPkmctl + " launch " + kData + "/small_delta.pbtxt --domain " + d, &status);
+      run(kPkmctl + " launch --scenario " + kData + "/small_delta.pbtxt --domain " + d, &status);
   EXPECT_EQ(status, 2) << second;
   EXPECT_NE(second.find("already running on domain " + d), std::string::npos) << second;
   const auto t0 = std::chrono::steady_clock::now();

@@ -37,6 +37,17 @@ std::string run(const std::string& command) {
   return out;
 }
 
+// A graph file for `scenario` with the default nodes (trajectory, controller, supervisor,
+// logger, plant_server) on a private domain and prefix, plus `extra` graph text.
+std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
+                        const std::string& prefix, const std::string& extra = {}) {
+  const std::string path = dir + "/graph.pbtxt";
+  std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
+                      << "dds { domain: " << domain << " prefix: \"" << prefix << "\" }\n"
+                      << extra << "\n";
+  return path;
+}
+
 std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_process, int n) {
   std::vector<std::vector<double>> rows;
   std::ifstream in(path);
@@ -50,8 +61,8 @@ std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_p
     std::vector<double> effort;
     if (in_process) {  // t, (Xd, X)×m, (qd, q, effort)×n: efforts are every third from the end
       for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
-    } else {  // k, fresh, latency_ns, effort×n
-      effort.assign(v.begin() + 3, v.end());
+    } else {  // k, fresh, latency_ns, mode, commanded×n, applied×n
+      effort.assign(v.end() - n, v.end());
     }
     rows.push_back(effort);
   }
@@ -66,9 +77,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  ASSERT_EQ(c.channels.size(), 4u);
+  ASSERT_EQ(c.channels.size(), 8u);  // the loop topics, status, events, request, reply
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
-  int states = 0, failures = 0;
+  int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {
     const auto& topic = c.channels.at(m.channel_id).topic;
     bool ok = false;
@@ -85,12 +96,27 @@ void check_recording(const std::string& path, bool complete, int min_states) {
     } else if (topic.ends_with("command")) {
       msg::Command x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
+    } else if (topic.ends_with("status")) {
+      msg::NodeStatus x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.node().size() > 0 &&
+           x.schema_version() == msg::MSG_SCHEMA_VERSION;
+      ++statuses;
+    } else if (topic.ends_with("events")) {
+      msg::Event x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.node().size() > 0;
+    } else if (topic.ends_with("request")) {
+      msg::Request x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x);
+    } else if (topic.ends_with("reply")) {
+      msg::Reply x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x);
     }
     failures += !ok;
   }
   std::printf("[figure] %s: %zu messages (%d states), %d undecodable, complete %d\n", path.c_str(),
               c.messages.size(), states, failures, c.complete);
   EXPECT_EQ(failures, 0);
+  EXPECT_GT(statuses, 0);  // the nodes' status is on record too
   // The state is best-effort by design (a late sample is worthless to the loop): a recorder on a
   // loaded 2-core host may drop a few; the logger counts the gaps. Require nearly all.
   EXPECT_GE(states, 0.95 * min_states);
@@ -107,12 +133,10 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   const std::string ip_csv =
       dir + "/in_process/" + s.spec().name() + "_" + reference.controllers[0].label + ".csv";
   // The cell, started in a random order.
-  const std::string common =
-      " --scenario " + scenario + " --domain " + std::to_string(domain) + " --prefix t/";
-  std::vector<std::string> nodes = {
-      "trajectory", "controller --id c0", "supervisor --id c0",
-      "plant_server --state-readers 3 --record " + dir + "/record.csv",
-      "logger --record " + dir + "/run.mcap"};
+  const std::string common = " --graph " + write_graph(dir, scenario, domain, "t/");
+  std::vector<std::string> nodes = {"trajectory", "controller", "supervisor",
+                                    "plant_server --record " + dir + "/record.csv",
+                                    "logger --record " + dir + "/run.mcap"};
   std::mt19937 rng(std::random_device{}());
   std::shuffle(nodes.begin(), nodes.end(), rng);
   std::string order;
@@ -161,12 +185,11 @@ TEST(DistributedCell, DualVLockstepEqualsInProcess) {
 TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   const std::string dir = ::testing::TempDir() + "/cell_kill_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  const std::string common = " --scenario " + kData +
-                             "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt" + " --domain " +
-                             std::to_string(120 + getpid() % 20) + " --prefix k/";
+  const std::string common =
+      " --graph " + write_graph(dir, kData + "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt",
+                                120 + getpid() % 20, "k/");
   std::vector<std::thread> nodes;
-  for (const char* node :
-       {"trajectory", "controller --id c0", "supervisor --id c0", "plant_server"})
+  for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
     nodes.emplace_back(
         [=] { run("timeout 8 " + kBin + "/" + node + common + " >/dev/null 2>&1"); });
   const std::string logger = kBin + "/logger --record " + dir + "/killed.mcap" + common;
@@ -191,27 +214,28 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
 TEST(DistributedCell, DISABLED_RealtimePlantRemovesTorqueWhenTheControllerDies) {
   const std::string dir = ::testing::TempDir() + "/cell_rt_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  const std::string common =
-      " --scenario " + kData + "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt" +
-      " --mode realtime --domain " + std::to_string(100 + getpid() % 20) + " --prefix rt/";
   constexpr int kHold =
       50;  // this 2-core machine misses single cycles; a dead controller misses all
+  const std::string common =
+      " --graph " +
+      write_graph(dir, kData + "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt",
+                  100 + getpid() % 20, "rt/",
+                  "mode: REALTIME plant { hold_cycles: " + std::to_string(kHold) + " }");
   std::vector<std::thread> nodes;
-  for (const char* node : {"trajectory", "supervisor --id c0"})
+  for (const char* node : {"trajectory", "supervisor"})
     nodes.emplace_back([=] {
       run("timeout 30 " + kBin + "/" + node + common + " 2>" + dir + "/" +
           std::string(node).substr(0, 10) + ".log");
     });
   std::string plant_output;
   nodes.emplace_back([&] {
-    plant_output =
-        run("timeout 30 " + kBin + "/plant_server --hold-cycles " + std::to_string(kHold) +
-            " --record " + dir + "/rt.csv" + common + " 2>" + dir + "/plant.log");
+    plant_output = run("timeout 30 " + kBin + "/plant_server --state-readers 3 --record " + dir +
+                       "/rt.csv" + common + " 2>" + dir + "/plant.log");
   });
   const pid_t controller = fork();
   if (controller == 0) {
-    execl("/bin/sh", "sh", "-c",
-          ("exec " + kBin + "/controller --id c0" + common + " 2>/dev/null").c_str(), nullptr);
+    execl("/bin/sh", "sh", "-c", ("exec " + kBin + "/controller" + common + " 2>/dev/null").c_str(),
+          nullptr);
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(3000));  // ~2 s into the run
@@ -237,7 +261,7 @@ TEST(DistributedCell, DISABLED_RealtimePlantRemovesTorqueWhenTheControllerDies) 
   std::size_t first_zero = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size(); ++k) {
     const bool zero =
-        std::all_of(rows[k].begin() + 3, rows[k].end(), [](double x) { return x == 0.0; });
+        std::all_of(rows[k].end() - 3, rows[k].end(), [](double x) { return x == 0.0; });
     if (zero && first_zero == rows.size()) first_zero = k;
     if (first_zero != rows.size()) {
       ASSERT_TRUE(zero) << "torque back on at cycle " << k;
@@ -258,20 +282,24 @@ TEST(DistributedCell, DISABLED_RealtimePlantRemovesTorqueWhenTheControllerDies) 
 TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
   const std::string dir = ::testing::TempDir() + "/cell_wrong_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  const std::string d = " --domain " + std::to_string(140 + getpid() % 20) + " --prefix w/";
-  const std::string delta = " --scenario " + kData + "/small_delta.pbtxt" + d;
+  const int domain = 140 + getpid() % 20;
+  std::filesystem::create_directories(dir + "/arrow");
+  const std::string delta =
+      " --graph " + write_graph(dir, kData + "/small_delta.pbtxt", domain, "w/");
   const std::string arrow =
-      " --scenario " + kData + "/../../files/exp9_arrow_l1_vs_l1_adaptive_ff.pbtxt" + d;
+      " --graph " + write_graph(dir + "/arrow",
+                                kData + "/../../files/exp9_arrow_l1_vs_l1_adaptive_ff.pbtxt",
+                                domain, "w/");
   std::vector<std::thread> nodes;
   std::string plant_output;
   nodes.emplace_back([&] { run("timeout 6 " + kBin + "/trajectory" + delta + " 2>/dev/null"); });
+  nodes.emplace_back([&] { run("timeout 6 " + kBin + "/supervisor" + delta + " 2>/dev/null"); });
   nodes.emplace_back(
-      [&] { run("timeout 6 " + kBin + "/supervisor --id c0" + delta + " 2>/dev/null"); });
+      [&] { run("timeout 6 " + kBin + "/controller" + arrow + " 2>" + dir + "/controller.log"); });
   nodes.emplace_back([&] {
-    run("timeout 6 " + kBin + "/controller --id c0" + arrow + " 2>" + dir + "/controller.log");
+    plant_output =
+        run("timeout 6 " + kBin + "/plant_server --state-readers 3" + delta + " 2>/dev/null");
   });
-  nodes.emplace_back(
-      [&] { plant_output = run("timeout 6 " + kBin + "/plant_server" + delta + " 2>/dev/null"); });
   for (auto& t : nodes) t.join();
   const std::string log = run("cat " + dir + "/controller.log");
   EXPECT_NE(log.find("refusing state from another robot"), std::string::npos) << log;

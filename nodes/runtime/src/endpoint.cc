@@ -81,7 +81,7 @@ struct EndpointCore::Impl {
 
 EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view topic,
                            TopicKind kind, std::unique_ptr<TypeSupportHandle> type,
-                           int history_depth)
+                           int history_depth, double deadline_s)
     : impl_(std::make_unique<Impl>()), topic_(participant.topic_name(topic)) {
   auto& p = participant.impl();
   impl_->role = role;
@@ -103,6 +103,7 @@ EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view
   }
   TopicQos q = qos_for(kind, p.period_s);
   if (role == Role::kReader && history_depth > 0) q.history_depth = history_depth;
+  if (role == Role::kReader && deadline_s > 0) q.deadline_s = deadline_s;
   const StatusMask interesting =
       role == Role::kWriter
           ? StatusMask::offered_deadline_missed()

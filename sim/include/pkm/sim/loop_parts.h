@@ -45,6 +45,9 @@ class PlantSide {
   void actuate(const JointVector& command, JointVector& applied, bool& clipped) noexcept;
   /// RT. Integrates the plant over dt with `applied` held (zero-order hold).
   robots::GeometryStatus integrate(const JointVector& applied) noexcept;
+  /// RT. The holding brakes instead of integration: the platform is held where it is, at rest
+  /// (an ideal brake; what the drives do on torque off: safe torque off engages the brakes).
+  void hold_brakes() noexcept { state_.X_dot.setZero(); }
 
   const robots::PlantState& state() const { return state_; }
   /// The true kinematics at the last measure() (q = IK(X), Jm …).

@@ -18,8 +18,11 @@ class EndpointCore {
   enum class Role { kWriter, kReader };
   /// `history_depth` > 0 overrides the table's history depth (readers only: a recorder keeps a
   /// deep queue; history is not part of QoS matching, so it stays compatible).
+  /// `deadline_s` > 0 overrides the table's DEADLINE (readers only: a watchdog may request a
+  /// longer period than the writer offers, which still matches).
   EndpointCore(Participant& participant, Role role, std::string_view topic, TopicKind kind,
-               std::unique_ptr<TypeSupportHandle> type, int history_depth = 0);
+               std::unique_ptr<TypeSupportHandle> type, int history_depth = 0,
+               double deadline_s = 0.0);
   ~EndpointCore();
   EndpointCore(const EndpointCore&) = delete;
   EndpointCore& operator=(const EndpointCore&) = delete;
@@ -57,9 +60,10 @@ class Writer {
 template <class Msg>
 class Reader {
  public:
-  Reader(Participant& p, std::string_view topic, TopicKind kind, int history_depth = 0)
+  Reader(Participant& p, std::string_view topic, TopicKind kind, int history_depth = 0,
+         double deadline_s = 0.0)
       : core_(p, detail::EndpointCore::Role::kReader, topic, kind, make_type_support<Msg>(),
-              history_depth) {}
+              history_depth, deadline_s) {}
   /// RT-friendly. Takes the next sample; false when none is waiting.
   bool take(Msg& sample) noexcept { return core_.take(&sample); }
   detail::EndpointCore& core() { return core_; }

@@ -1,0 +1,188 @@
+// pkmctl status | stop [--category 0|1|2] | reset: the operator's side of a running cell, over
+// the status topic and the request/reply topics (the supervisor carries stops and resets out).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "commands.h"
+#include "pkm/runtime/node_loop.h"
+#include "pkm/scenarios/graph.h"
+#include "pkm/scenarios/text_proto.h"
+
+namespace pkmctl {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Target {
+  int domain = 0;
+  std::string prefix = "cell/", profile_file, profile_name = "pkm_loopback";
+  std::string supervisor = "supervisor";
+  int category = 1;
+  bool json = false;
+};
+
+Target parse(const std::vector<std::string_view>& args, bool takes_category) {
+  Target t;
+  std::optional<int> domain;
+  std::optional<std::string> prefix;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string a(args[i]);
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      return std::string(args[++i]);
+    };
+    if (a == "--graph") {
+      const auto g = pkm::scenarios::Graph::load(value());
+      t.domain = g.domain();
+      t.prefix = g.prefix();
+      t.profile_file = g.profile_file();
+      t.profile_name = g.profile_name();
+      t.supervisor = g.nodes_of(pkm::config::SUPERVISOR).front().name;
+    } else if (a == "--domain") {
+      domain = std::stoi(value());
+    } else if (a == "--prefix") {
+      prefix = value();
+    } else if (a == "--json") {
+      t.json = true;
+    } else if (takes_category && a == "--category") {
+      const std::string v = value();
+      if (v != "0" && v != "1" && v != "2")
+        throw pkm::scenarios::ConfigError("--category must be 0, 1 or 2, not '" + v + "'");
+      t.category = std::stoi(v);
+    } else {
+      throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+    }
+  }
+  if (domain) t.domain = *domain;
+  if (prefix) t.prefix = *prefix;
+  return t;
+}
+
+const char* state_name(pkm::msg::NodeState s) {
+  static const char* names[] = {"starting", "ready",    "running", "standby",
+                                "holding",  "stopping", "stopped", "fault"};
+  const auto i = static_cast<unsigned>(s);
+  return i < 8 ? names[i] : "unknown";
+}
+
+// Sends one request to the supervisor and waits for its reply.
+int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argument,
+            const char* what) {
+  pkm::runtime::NodeLoop loop;
+  pkm::runtime::Participant participant(
+      {"pkmctl", t.profile_file, t.profile_name, t.domain, t.prefix, 1.0});
+  pkm::runtime::Writer<pkm::msg::Request> requests(participant, "request",
+                                                   pkm::runtime::TopicKind::kRequest);
+  pkm::runtime::Reader<pkm::msg::Reply> replies(participant, "reply",
+                                                pkm::runtime::TopicKind::kReply);
+  loop.watch(requests);
+  loop.watch(replies);
+  // Requests are volatile: wait until the supervisor reads them, else it would never see this.
+  const auto give_up = std::chrono::steady_clock::now() + 3s;
+  while (requests.core().matched() == 0 || replies.core().matched() == 0) {
+    if (std::chrono::steady_clock::now() > give_up) {
+      std::fprintf(stderr,
+                   "pkmctl %s: no cell answers on domain %d with prefix '%s' (is it running?)\n",
+                   what, t.domain, t.prefix.c_str());
+      return 1;
+    }
+    loop.wait(20ms);
+    (void)loop.drain_events();
+  }
+  pkm::msg::Request r;
+  const auto now_us =
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch() / 1us);
+  r.request_id((static_cast<std::uint64_t>(getpid()) << 32) | (now_us & 0xffffffffu));
+  r.client("pkmctl-" + std::to_string(getpid()));
+  r.target(t.supervisor);
+  r.verb(verb);
+  r.argument(argument);
+  requests.write(r);
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  pkm::msg::Reply y;
+  while (std::chrono::steady_clock::now() < until) {
+    loop.wait(20ms);
+    (void)loop.drain_events();
+    while (replies.take(y)) {
+      if (y.request_id() != r.request_id()) continue;
+      if (t.json)
+        std::printf("{\"node\": \"%s\", \"ok\": %s, \"message\": \"%s\"}\n", y.node().c_str(),
+                    y.ok() ? "true" : "false", y.message().c_str());
+      else
+        std::printf("%s: %s: %s\n", y.node().c_str(), y.ok() ? "done" : "refused",
+                    y.message().c_str());
+      return y.ok() ? 0 : 1;
+    }
+  }
+  std::fprintf(stderr, "pkmctl %s: the supervisor '%s' did not answer within 3 s\n", what,
+               t.supervisor.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int status_command(const std::vector<std::string_view>& args) {
+  const Target t = parse(args, false);
+  pkm::runtime::NodeLoop loop;
+  pkm::runtime::Participant participant(
+      {"pkmctl", t.profile_file, t.profile_name, t.domain, t.prefix, 1.0});
+  // Status is transient-local, keep-last 1 per node: a late reader gets every node's latest.
+  pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
+                                                      pkm::runtime::TopicKind::kStatus);
+  loop.watch(statuses);
+  std::map<std::string, pkm::msg::NodeStatus> latest;
+  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  pkm::msg::NodeStatus s;
+  while (std::chrono::steady_clock::now() < until) {
+    loop.wait(50ms);
+    (void)loop.drain_events();
+    while (statuses.take(s)) latest[s.node().c_str()] = s;
+  }
+  if (latest.empty()) {
+    std::fprintf(stderr, "pkmctl status: no node reports on domain %d with prefix '%s'\n", t.domain,
+                 t.prefix.c_str());
+    return 1;
+  }
+  if (t.json)
+    std::printf("{\"nodes\": [");
+  else
+    std::printf("%-16s %-9s %10s %10s %9s %7s  %s\n", "node", "state", "cycle", "last seq",
+                "deadline", "events", "detail");
+  bool first = true;
+  for (const auto& [name, x] : latest) {
+    if (t.json)
+      std::printf(
+          "%s{\"node\": \"%s\", \"state\": \"%s\", \"cycle\": %llu, \"last_seq\": %llu, "
+          "\"deadline_misses\": %llu, \"events\": %llu, \"detail\": \"%s\"}",
+          first ? "" : ", ", name.c_str(), state_name(x.state()), (unsigned long long)x.cycle(),
+          (unsigned long long)x.last_seq(), (unsigned long long)x.deadline_misses(),
+          (unsigned long long)x.events(), x.detail().c_str());
+    else
+      std::printf("%-16s %-9s %10llu %10llu %9llu %7llu  %s\n", name.c_str(), state_name(x.state()),
+                  (unsigned long long)x.cycle(), (unsigned long long)x.last_seq(),
+                  (unsigned long long)x.deadline_misses(), (unsigned long long)x.events(),
+                  x.detail().c_str());
+    first = false;
+  }
+  if (t.json) std::printf("]}\n");
+  return 0;
+}
+
+int stop_command(const std::vector<std::string_view>& args) {
+  const Target t = parse(args, true);
+  return request(t, pkm::msg::VERB_STOP, std::to_string(t.category), "stop");
+}
+
+int reset_command(const std::vector<std::string_view>& args) {
+  return request(parse(args, false), pkm::msg::VERB_RESET, "", "reset");
+}
+
+}  // namespace pkmctl

@@ -1,0 +1,35 @@
+#pragma once
+// Opt-in real-time scheduling for a node process (Linux). Fast DDS 2.9 has no thread settings in
+// its XML or QoS, but its threads (receive, event, SHM watchdog) inherit the scheduling policy and
+// CPU affinity of the thread that creates the participant. So call this first in main(), before
+// the Participant (and before NodeLoop::handle_shutdown_signals(), whose thread inherits too):
+//
+//   pkm::runtime::RealtimeOptions rt;           // SCHED_FIFO 80, every CPU
+//   if (auto err = pkm::runtime::apply_realtime_scheduling(rt); !err.empty())
+//     log->warn("running without real-time scheduling: {}", err);
+//
+// It also moves the threads that already exist in the process, and locks memory if asked.
+// Needs root or CAP_SYS_NICE (and RLIMIT_RTPRIO); failing is not fatal: the error is returned.
+#include <string>
+
+namespace pkm::runtime {
+
+struct RealtimeOptions {
+  int priority = 80;   ///< SCHED_FIFO priority 1..99; 0 = leave the policy alone (affinity only)
+  int cpu = -1;        ///< pin every thread to this CPU; -1 = leave the affinity alone
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+};
+
+/// Applies `options` to every thread of the process and, by inheritance, to every thread it
+/// creates later. Returns "" on success, else what failed (the process keeps running as it was
+/// for that step).
+std::string apply_realtime_scheduling(const RealtimeOptions& options);
+/// Shorthand: SCHED_FIFO `priority`, pinned to `cpu` (-1: not pinned).
+std::string apply_realtime_scheduling(int priority, int cpu = -1);
+
+/// Reads PKM_RT ("PRIORITY" or "PRIORITY:CPU", e.g. "80" or "80:1"; unset/empty/"0": nothing)
+/// and applies it. Returns "" when nothing was asked or it worked, else the error. Lets a
+/// launcher turn real-time scheduling on for every node without new command-line options.
+std::string apply_realtime_scheduling_from_env();
+
+}  // namespace pkm::runtime

@@ -1,0 +1,72 @@
+#pragma once
+// A graph file: one distributed cell (see idl/graph.proto). Loaded and validated up front with
+// file:line:column errors, like a scenario; the scenario it names is loaded with it.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pkm/config/graph.pb.h"
+#include "pkm/scenarios/scenario.h"
+
+namespace pkm::scenarios {
+
+/// A node of the graph with every default filled in.
+struct GraphNode {
+  std::string name;
+  pkm::config::NodeKind kind = pkm::config::NODE_KIND_UNSET;
+  std::string host;           ///< "" = the launching host
+  int controller = 0;         ///< CONTROLLER: index of the scenario's controller it hosts
+  std::string controller_id;  ///< CONTROLLER: id its efforts carry
+};
+
+std::string_view to_string(pkm::config::NodeKind kind);
+
+class Graph {
+ public:
+  /// Parses and validates `path` and the scenario it names; throws ConfigError
+  /// "file:line:column: what was expected".
+  static Graph load(const std::filesystem::path& path);
+  /// The default cell for a scenario file: one node of each kind on this host, the controller
+  /// hosting the scenario's controller `controller`.
+  static Graph for_scenario(const std::filesystem::path& scenario_file, int controller);
+
+  const pkm::config::Graph& spec() const { return spec_; }
+  const Scenario& scenario() const { return scenario_; }
+  const std::filesystem::path& path() const { return path_; }
+  std::string name() const;
+
+  const std::vector<GraphNode>& nodes() const { return nodes_; }
+  /// The node called `name`; throws ConfigError listing the graph's node names.
+  const GraphNode& node(std::string_view name) const;
+  /// The nodes of one kind, in file order.
+  std::vector<GraphNode> nodes_of(pkm::config::NodeKind kind) const;
+  /// controller_id the supervisor forwards.
+  const std::string& active_controller() const { return active_controller_; }
+
+  bool realtime() const { return spec_.mode() == pkm::config::REALTIME; }
+  int domain() const { return spec_.dds().domain(); }
+  std::string prefix() const;
+  std::string profile_name() const;
+  std::string profile_file() const;  ///< absolute, or "" for the default
+  int hold_cycles() const;
+  int effort_deadline_cycles() const;
+
+  /// The effective graph as text (defaults filled, paths absolute, `domain`, `prefix` and, if
+  /// given, the mode overridden): what pkmctl hands to every node and keeps in the run folder.
+  std::string effective_text(int domain, const std::string& prefix,
+                             std::optional<pkm::config::LoopMode> mode = {}) const;
+
+ private:
+  Graph(pkm::config::Graph spec, Scenario scenario, std::filesystem::path path);
+  static Graph validate(pkm::config::Graph spec, const std::filesystem::path& path,
+                        const class TextProtoFile* file);
+  pkm::config::Graph spec_;
+  Scenario scenario_;
+  std::filesystem::path path_;
+  std::vector<GraphNode> nodes_;
+  std::string active_controller_;
+};
+
+}  // namespace pkm::scenarios

@@ -1,0 +1,304 @@
+#include "pkm/scenarios/graph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <google/protobuf/text_format.h>
+
+#include "pkm/robots/catalogue.h"
+#include "pkm/scenarios/text_proto.h"
+
+namespace pkm::scenarios {
+namespace {
+
+namespace fs = std::filesystem;
+using pkm::config::NodeKind;
+using Path = std::vector<std::pair<std::string, int>>;
+
+// The checks a trip reaction may name: the supervisor's limit checks plus the watchdog.
+const std::vector<std::string_view> kCheckNames = {"effort_limit",
+                                                   "effort_rate",
+                                                   "joint_position",
+                                                   "joint_velocity",
+                                                   "workspace",
+                                                   "internal_force",
+                                                   "internal_force_component",
+                                                   "non_finite",
+                                                   "stale_seq",
+                                                   "out_of_order_seq",
+                                                   "wrong_size",
+                                                   "geometry",
+                                                   "controller_lost"};
+
+std::string join(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (auto n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+// One value for every actuator, or one per actuator, each passing `ok`.
+void check_per_actuator(const TextProtoFile* file, const Path& at, const std::string& field,
+                        const google::protobuf::RepeatedField<double>& values, int n,
+                        bool allow_empty, bool (*ok)(double), const char* expected) {
+  auto fail = [&](int index, const std::string& what) {
+    if (file) file->fail(at, field, index, what);
+    throw ConfigError(field + ": " + what);
+  };
+  if (values.empty() && allow_empty) return;
+  if (values.size() != 1 && values.size() != n)
+    fail(0, "expected 1 value or " + std::to_string(n) + " (one per actuator), got " +
+                std::to_string(values.size()));
+  for (int i = 0; i < values.size(); ++i)
+    if (!ok(values[i])) fail(i, expected);
+}
+
+}  // namespace
+
+std::string_view to_string(NodeKind kind) {
+  switch (kind) {
+    case pkm::config::PLANT_SERVER:
+      return "plant_server";
+    case pkm::config::TRAJECTORY:
+      return "trajectory";
+    case pkm::config::CONTROLLER:
+      return "controller";
+    case pkm::config::SUPERVISOR:
+      return "supervisor";
+    case pkm::config::LOGGER:
+      return "logger";
+    default:
+      return "unset";
+  }
+}
+
+Graph::Graph(pkm::config::Graph spec, Scenario scenario, fs::path path)
+    : spec_(std::move(spec)), scenario_(std::move(scenario)), path_(std::move(path)) {}
+
+Graph Graph::load(const fs::path& path) {
+  pkm::config::Graph spec;
+  const TextProtoFile file(path, spec);
+  return validate(std::move(spec), path, &file);
+}
+
+Graph Graph::for_scenario(const fs::path& scenario_file, int controller) {
+  pkm::config::Graph spec;
+  spec.set_scenario_file(fs::absolute(scenario_file).string());
+  const auto scenario = Scenario::load(scenario_file);
+  spec.set_name(scenario.spec().name());
+  if (controller < 0 || controller >= scenario.spec().controller_size())
+    throw ConfigError("controller " + std::to_string(controller) + ": the scenario has " +
+                      std::to_string(scenario.spec().controller_size()) + " controller(s)");
+  for (auto kind : {pkm::config::TRAJECTORY, pkm::config::CONTROLLER, pkm::config::SUPERVISOR,
+                    pkm::config::LOGGER, pkm::config::PLANT_SERVER}) {
+    auto* n = spec.add_node();
+    n->set_kind(kind);
+    n->set_name(std::string(to_string(kind)));
+    if (kind == pkm::config::CONTROLLER) n->set_controller(controller);
+  }
+  return validate(std::move(spec), scenario_file, nullptr);
+}
+
+Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextProtoFile* file) {
+  auto fail = [&](const Path& at, const std::string& field, int index, const std::string& what) {
+    if (file) file->fail(at, field, index, what);
+    throw ConfigError(path.string() + ": " + field + ": " + what);
+  };
+  if (spec.scenario_file().empty()) fail({}, "scenario_file", -1, "expected a scenario file");
+  fs::path scenario_path = spec.scenario_file();
+  if (scenario_path.is_relative()) scenario_path = path.parent_path() / scenario_path;
+  if (!fs::exists(scenario_path))
+    fail({}, "scenario_file", -1, "no such file: " + scenario_path.string());
+  Scenario scenario = Scenario::load(scenario_path);  // its own errors name its own file
+  spec.set_scenario_file(fs::absolute(scenario_path).lexically_normal().string());
+  if (spec.name().empty()) spec.set_name(scenario.spec().name());
+  const auto robot = robots::make_robot(scenario.spec().robot());
+  const int n = robot.num_actuators();
+
+  if (spec.dds().domain() < 0 || spec.dds().domain() > 232)
+    fail({{"dds", -1}}, "domain", -1, "expected a DDS domain id in [0, 232]");
+  if (!spec.dds().profile_file().empty()) {
+    fs::path p = spec.dds().profile_file();
+    if (p.is_relative()) p = path.parent_path() / p;
+    if (!fs::exists(p)) fail({{"dds", -1}}, "profile_file", -1, "no such file: " + p.string());
+    spec.mutable_dds()->set_profile_file(fs::absolute(p).lexically_normal().string());
+  }
+  if (spec.plant().hold_cycles() < 0)
+    fail({{"plant", -1}}, "hold_cycles", -1, "expected a cycle count ≥ 0");
+
+  // The nodes: defaults, then one name each, the kinds a cell needs.
+  if (spec.node().empty()) {
+    for (auto kind : {pkm::config::TRAJECTORY, pkm::config::CONTROLLER, pkm::config::SUPERVISOR,
+                      pkm::config::LOGGER, pkm::config::PLANT_SERVER}) {
+      auto* node = spec.add_node();
+      node->set_kind(kind);
+      node->set_name(std::string(to_string(kind)));
+    }
+  }
+  Graph g(spec, std::move(scenario), path);
+  std::set<std::string> names;
+  std::array<int, 6> count{};
+  for (int i = 0; i < spec.node_size(); ++i) {
+    const auto& s = spec.node(i);
+    const Path at = {{"node", i}};
+    if (s.kind() == pkm::config::NODE_KIND_UNSET)
+      fail(at, "kind", -1,
+           "expected a node kind: PLANT_SERVER, TRAJECTORY, CONTROLLER, SUPERVISOR or LOGGER");
+    GraphNode node{s.name(), s.kind(), s.host(), s.controller(), s.controller_id()};
+    if (node.name.empty()) node.name = std::string(to_string(s.kind()));
+    if (!names.insert(node.name).second)
+      fail(at, "name", -1, "node name '" + node.name + "' is used twice");
+    if (node.host == "localhost") node.host.clear();
+    if (s.kind() == pkm::config::CONTROLLER) {
+      const int controllers = g.scenario_.spec().controller_size();
+      if (s.controller() < 0 || s.controller() >= controllers)
+        fail(at, "controller", -1,
+             "expected a controller index in [0, " + std::to_string(controllers - 1) +
+                 "] of the scenario");
+      if (node.controller_id.empty()) node.controller_id = "c" + std::to_string(s.controller());
+      if (node.controller_id.size() > 32)
+        fail(at, "controller_id", -1, "expected at most 32 characters");
+    }
+    ++count[s.kind()];
+    g.nodes_.push_back(node);
+  }
+  for (auto kind : {pkm::config::PLANT_SERVER, pkm::config::TRAJECTORY, pkm::config::SUPERVISOR,
+                    pkm::config::LOGGER})
+    if (count[kind] != 1)
+      fail({}, "node", 0,
+           "expected exactly one " + std::string(to_string(kind)) + " node, got " +
+               std::to_string(count[kind]));
+  if (count[pkm::config::CONTROLLER] < 1) fail({}, "node", 0, "expected at least one controller");
+  std::set<std::string> ids;
+  for (const auto& node : g.nodes_)
+    if (node.kind == pkm::config::CONTROLLER && !ids.insert(node.controller_id).second)
+      fail({}, "node", 0, "controller_id '" + node.controller_id + "' is used twice");
+  g.active_controller_ = spec.active_controller();
+  if (g.active_controller_.empty()) {
+    g.active_controller_ = g.nodes_of(pkm::config::CONTROLLER).front().controller_id;
+  } else if (!ids.count(g.active_controller_)) {
+    std::vector<std::string_view> valid(ids.begin(), ids.end());
+    fail({}, "active_controller", -1,
+         "no controller node has id '" + g.active_controller_ +
+             "'; expected one of: " + join(valid));
+  }
+
+  // The supervisor's limits: sizes against the robot, signs.
+  const auto& sup = spec.supervisor();
+  const Path at = {{"supervisor", -1}};
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  auto finite = [](double v) { return std::isfinite(v); };
+  check_per_actuator(file, at, "effort_max", sup.effort_max(), n, true, +positive,
+                     "expected an effort limit > 0");
+  check_per_actuator(file, at, "effort_rate_max", sup.effort_rate_max(), n, true, +positive,
+                     "expected a rate limit > 0 per second");
+  check_per_actuator(file, at, "q_min", sup.q_min(), n, true, +finite, "expected a finite value");
+  check_per_actuator(file, at, "q_max", sup.q_max(), n, true, +finite, "expected a finite value");
+  if (sup.q_min().empty() != sup.q_max().empty())
+    fail(at, sup.q_min().empty() ? "q_max" : "q_min", 0, "expected both q_min and q_max");
+  for (int i = 0; i < n && !sup.q_min().empty(); ++i) {
+    const double lo = sup.q_min(sup.q_min_size() == 1 ? 0 : i);
+    const double hi = sup.q_max(sup.q_max_size() == 1 ? 0 : i);
+    if (!(lo < hi)) fail(at, "q_max", sup.q_max_size() == 1 ? 0 : i, "expected q_max > q_min");
+  }
+  check_per_actuator(file, at, "q_dot_max", sup.q_dot_max(), n, true, +positive,
+                     "expected a joint rate limit > 0");
+  if (sup.has_workspace()) {
+    const auto& w = sup.workspace();
+    const Path wat = {{"supervisor", -1}, {"workspace", -1}};
+    if (w.cylinder_radius() > 0) {
+      if (w.cylinder_center_xy_size() != 2)
+        fail(wat, "cylinder_center_xy", 0, "expected 2 values (x, y) in m");
+      if (!(w.z_min() < w.z_max())) fail(wat, "z_max", -1, "expected z_max > z_min");
+    } else {
+      if (w.box_min_size() != 3) fail(wat, "box_min", 0, "expected 3 values (x, y, z) in m");
+      if (w.box_max_size() != 3) fail(wat, "box_max", 0, "expected 3 values (x, y, z) in m");
+      for (int i = 0; i < 3; ++i)
+        if (!(w.box_min(i) < w.box_max(i))) fail(wat, "box_max", i, "expected box_max > box_min");
+    }
+  }
+  if (sup.internal_force_norm_max() < 0)
+    fail(at, "internal_force_norm_max", -1, "expected a bound ≥ 0 (0: off)");
+  if (sup.internal_force_component_max() < 0)
+    fail(at, "internal_force_component_max", -1, "expected a bound ≥ 0 (0: off)");
+  for (int i = 0; i < sup.reaction_size(); ++i)
+    if (std::find(kCheckNames.begin(), kCheckNames.end(), sup.reaction(i).check()) ==
+        kCheckNames.end())
+      fail(
+          {{"supervisor", -1}, {"reaction", i}}, "check", -1,
+          "unknown check '" + sup.reaction(i).check() + "'; expected one of: " + join(kCheckNames));
+  if (sup.effort_deadline_cycles() < 0)
+    fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
+  const auto& stop = sup.controlled_stop();
+  for (auto [field, value] : {std::pair{"max_deceleration", stop.max_deceleration()},
+                              {"max_jerk", stop.max_jerk()},
+                              {"max_angular_deceleration", stop.max_angular_deceleration()},
+                              {"max_angular_jerk", stop.max_angular_jerk()},
+                              {"standstill_speed", stop.standstill_speed()}})
+    if (value < 0)
+      fail({{"supervisor", -1}, {"controlled_stop", -1}}, field, -1,
+           "expected a value ≥ 0 (0: the default)");
+  g.spec_ = spec;
+  return g;
+}
+
+std::string Graph::name() const {
+  return spec_.name();
+}
+
+const GraphNode& Graph::node(std::string_view name) const {
+  for (const auto& n : nodes_)
+    if (n.name == name) return n;
+  std::vector<std::string_view> names;
+  for (const auto& n : nodes_) names.push_back(n.name);
+  throw ConfigError(path_.string() + ": no node '" + std::string(name) +
+                    "' in the graph; expected one of: " + join(names));
+}
+
+std::vector<GraphNode> Graph::nodes_of(NodeKind kind) const {
+  std::vector<GraphNode> out;
+  for (const auto& n : nodes_)
+    if (n.kind == kind) out.push_back(n);
+  return out;
+}
+
+std::string Graph::prefix() const {
+  return spec_.dds().prefix().empty() ? "cell/" : spec_.dds().prefix();
+}
+std::string Graph::profile_name() const {
+  return spec_.dds().profile().empty() ? "pkm_loopback" : spec_.dds().profile();
+}
+std::string Graph::profile_file() const {
+  return spec_.dds().profile_file();
+}
+int Graph::hold_cycles() const {
+  return spec_.plant().hold_cycles() > 0 ? spec_.plant().hold_cycles() : 10;
+}
+int Graph::effort_deadline_cycles() const {
+  return spec_.supervisor().effort_deadline_cycles() > 0
+             ? spec_.supervisor().effort_deadline_cycles()
+             : 5;
+}
+
+std::string Graph::effective_text(int domain, const std::string& prefix,
+                                  std::optional<pkm::config::LoopMode> mode) const {
+  pkm::config::Graph out = spec_;
+  if (mode) out.set_mode(*mode);
+  out.mutable_dds()->set_domain(domain);
+  out.mutable_dds()->set_prefix(prefix);
+  out.set_active_controller(active_controller_);
+  out.clear_node();
+  for (const auto& n : nodes_) {
+    auto* s = out.add_node();
+    s->set_name(n.name);
+    s->set_kind(n.kind);
+    s->set_host(n.host);
+    s->set_controller(n.controller);
+    s->set_controller_id(n.controller_id);
+  }
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(out, &text);
+  return "# Effective graph (defaults filled in) of " + path_.string() + "\n" + text;
+}
+
+}  // namespace pkm::scenarios

@@ -1,0 +1,87 @@
+// Graph files: defaults, node lookup, and every malformed input reported at file:line:column.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "pkm/scenarios/graph.h"
+#include "pkm/scenarios/text_proto.h"
+
+namespace {
+
+using pkm::scenarios::ConfigError;
+using pkm::scenarios::Graph;
+const std::string kData = PKM_TEST_DATA_DIR;
+
+std::string error_of(const std::string& file) {
+  try {
+    (void)Graph::load(kData + "/" + file);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Graph, LoadsTheNodesTheScenarioAndTheDefaults) {
+  const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
+  EXPECT_EQ(g.name(), "small_delta_cell");
+  EXPECT_EQ(g.scenario().spec().robot(), "delta");
+  ASSERT_EQ(g.nodes().size(), 5u);
+  EXPECT_EQ(g.node("ctrl.ct").controller_id, "ct");
+  EXPECT_EQ(g.active_controller(), "ct");  // the only controller
+  EXPECT_EQ(g.prefix(), "t/");
+  EXPECT_FALSE(g.realtime());
+  EXPECT_EQ(g.hold_cycles(), 10);
+  EXPECT_EQ(g.effort_deadline_cycles(), 5);
+  EXPECT_TRUE(std::filesystem::path(g.spec().scenario_file()).is_absolute());
+}
+
+TEST(Graph, TheDefaultCellOfAScenarioHasOneNodeOfEachKind) {
+  const auto g = Graph::for_scenario(kData + "/small_delta.pbtxt", 1);
+  ASSERT_EQ(g.nodes().size(), 5u);
+  EXPECT_EQ(g.active_controller(), "c1");
+  EXPECT_EQ(g.nodes_of(pkm::config::CONTROLLER).at(0).controller, 1);
+  EXPECT_THROW(Graph::for_scenario(kData + "/small_delta.pbtxt", 2), ConfigError);
+}
+
+TEST(Graph, TheEffectiveGraphLoadsBackTheSame) {
+  const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
+  const std::string path = ::testing::TempDir() + "/effective_graph.pbtxt";
+  {
+    std::ofstream out(path);
+    out << g.effective_text(17, "x/");
+  }
+  const auto back = Graph::load(path);
+  EXPECT_EQ(back.domain(), 17);
+  EXPECT_EQ(back.prefix(), "x/");
+  EXPECT_EQ(back.nodes().size(), g.nodes().size());
+  EXPECT_EQ(back.active_controller(), "ct");
+  EXPECT_EQ(back.spec().scenario_file(), g.spec().scenario_file());
+}
+
+TEST(Graph, AnUnknownNodeListsTheNodes) {
+  const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
+  try {
+    (void)g.node("ctrl.dcal");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected one of: trajectory, ctrl.ct, supervisor"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Graph, MalformedFilesSayWhereAndWhat) {
+  EXPECT_NE(error_of("bad_graph_syntax.pbtxt").find("bad_graph_syntax.pbtxt:2:"), std::string::npos)
+      << error_of("bad_graph_syntax.pbtxt");
+  const auto size = error_of("bad_graph_effort_size.pbtxt");
+  EXPECT_NE(size.find("bad_graph_effort_size.pbtxt:3:"), std::string::npos) << size;
+  EXPECT_NE(size.find("expected 1 value or 3 (one per actuator), got 2"), std::string::npos)
+      << size;
+  const auto check = error_of("bad_graph_check.pbtxt");
+  EXPECT_NE(check.find("bad_graph_check.pbtxt:3:"), std::string::npos) << check;
+  EXPECT_NE(check.find("unknown check 'torque_limit'; expected one of: effort_limit"),
+            std::string::npos)
+      << check;
+}
+
+}  // namespace
