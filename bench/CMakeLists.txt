@@ -9,3 +9,9 @@ foreach(bench law_step_bench sim_bench)
   target_link_libraries(${bench} PRIVATE pkm_sim benchmark::benchmark
     $<BUILD_INTERFACE:pkm_warnings>)
 endforeach()
+
+# supervisor_check_bench  the safety supervisor's LimitChecker::check_state + check_effort per
+#                         cycle on every robot, plus an inverse-geometry baseline.
+add_executable(supervisor_check_bench supervisor_check_bench.cc)
+target_link_libraries(supervisor_check_bench PRIVATE pkm_supervisor_limits benchmark::benchmark
+  $<BUILD_INTERFACE:pkm_warnings>)

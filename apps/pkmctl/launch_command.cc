@@ -149,6 +149,7 @@ Latency latency_percentiles(const fs::path& csv) {
   std::ifstream in(csv);
   std::vector<double> us;
   for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] < '0' || line[0] > '9') continue;  // the header
     const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
     if (a == std::string::npos || b == std::string::npos) continue;
     const double ns = std::atof(line.substr(b + 1, c - b - 1).c_str());

@@ -12,12 +12,16 @@ target_sources(supervisor PRIVATE supervisor_config.cc)
 target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_stop)
 
 if(PKM_BUILD_TESTS)
-  add_executable(cell_test test/cell_test.cc)
-  target_link_libraries(cell_test PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
-                        $<BUILD_INTERFACE:pkm_warnings>)
-  target_compile_definitions(cell_test PRIVATE
-    PKM_CELL_BIN_DIR="${CMAKE_CURRENT_BINARY_DIR}"
-    PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
-  add_dependencies(cell_test plant_server trajectory controller supervisor logger)
-  gtest_discover_tests(cell_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+  # Process-level tests: every node a real process on a private domain, loopback only.
+  foreach(t cell_test supervisor_test)
+    add_executable(${t} test/${t}.cc)
+    target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
+                          $<BUILD_INTERFACE:pkm_warnings>)
+    target_compile_definitions(${t} PRIVATE
+      PKM_CELL_BIN_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+      PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
+    add_dependencies(${t} plant_server trajectory controller supervisor logger)
+    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+  endforeach()
+  target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
 endif()

@@ -1,5 +1,6 @@
 // controller: hosts one law of the scenario; answers every state sample with an effort keyed by
 // its id, using the setpoint of the same index (buffered; waiting for it is an underrun).
+#include <cmath>
 #include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -27,6 +28,42 @@ int main(int argc, char** argv) {
   loop.watch(setpoints);
   loop.watch(states);
   loop.watch(efforts);
+  // Fault injection (graph: node.inject), to prove the supervisor.
+  const auto& fault = node.spec().inject;
+  const JointVector limits = side.law().model().effort_limits();
+  JointMatrix R;
+  auto inject = [&](long long k, sim::ControllerSide& s, msg::Effort& e) {
+    const long long cycles = fault.cycles() > 0 ? fault.cycles() : 1;
+    if (fault.kind() == config::FaultInjection::NONE || k < fault.at_cycle() ||
+        k >= fault.at_cycle() + cycles)
+      return false;
+    switch (fault.kind()) {
+      case config::FaultInjection::EFFORT_SCALE:
+        for (int i = 0; i < n; ++i)
+          e.tau()[i] = fault.value() * limits[i] * (e.tau()[i] < 0 ? -1.0 : 1.0);
+        break;
+      case config::FaultInjection::NAN_EFFORT:
+        e.tau()[0] = std::nan("");
+        break;
+      case config::FaultInjection::OLD_SEQ:
+        e.seq(e.seq() - static_cast<std::uint64_t>(std::max(1.0, fault.value())));
+        break;
+      case config::FaultInjection::INTERNAL_FORCE: {
+        // A pure internal force: (I − R)u moves nothing (JmᵀΓint = 0) but loads the mechanism.
+        s.law().model().internal_force_projector(s.measured(), R);
+        JointVector u = JointVector::Ones(n);
+        u(0) = -1.0;
+        const JointVector internal = u - R * u;
+        const double norm = internal.norm();
+        if (norm > 1e-9)
+          for (int i = 0; i < n; ++i) e.tau()[i] += fault.value() * internal[i] / norm;
+        break;
+      }
+      default:
+        return false;
+    }
+    return true;
+  };
   cell::SetpointBuffer buffer(samples);
   long long last_seq = -1, underruns = 0;
   const std::uint64_t robot = node.robot_id();
@@ -83,7 +120,14 @@ int main(int argc, char** argv) {
         effort.actuator_count(static_cast<std::uint16_t>(n));
         effort.ready(true);
         for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
-        efforts.write(effort);
+        msg::Effort sent = effort;  // what a re-send repeats: the true effort
+        if (inject(k, side, sent)) {
+          log.warn("cycle {}: fault injected ({})", k,
+                   config::FaultInjection::Kind_Name(fault.kind()));
+          efforts.write(sent);
+        } else {
+          efforts.write(effort);
+        }
         last_seq = k;
         pending = false;
       }

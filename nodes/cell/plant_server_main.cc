@@ -53,6 +53,13 @@ int main(int argc, char** argv) {
   std::ofstream record;
   if (!o.record.empty()) {
     record.open(o.record);
+    // One row per cycle: what arrived (fresh or held, its latency, its mode), what was
+    // commanded, what the drives applied, and the true pose after the cycle's sample.
+    record << "k,fresh,latency_ns,mode";
+    for (const char* col : {"commanded", "applied"})
+      for (int i = 0; i < n; ++i) record << ',' << col << i;
+    for (int i = 0; i < side.plant().robot().num_dof(); ++i) record << ",X" << i;
+    record << '\n';
     record.precision(17);
   }
   const std::uint64_t id = node.robot_id();
@@ -201,8 +208,9 @@ int main(int argc, char** argv) {
       record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1) << ','
              << (answered ? latency_ns : -1);
       record << ',' << (answered ? static_cast<int>(cmd.mode()) : -1);
-      for (int i = 0; i < n; ++i) record << ',' << tau[i];      // as commanded (or held)
-      for (int i = 0; i < n; ++i) record << ',' << applied[i];  // after the drives
+      for (int i = 0; i < n; ++i) record << ',' << tau[i];             // as commanded (or held)
+      for (int i = 0; i < n; ++i) record << ',' << applied[i];         // after the drives
+      for (int i = 0; i < m; ++i) record << ',' << side.state().X[i];  // the true pose
       record << '\n';
       if (k % 50 == 0) record.flush();  // a killed plant keeps what it recorded
     }

@@ -144,7 +144,10 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (s.kind() == pkm::config::NODE_KIND_UNSET)
       fail(at, "kind", -1,
            "expected a node kind: PLANT_SERVER, TRAJECTORY, CONTROLLER, SUPERVISOR or LOGGER");
-    GraphNode node{s.name(), s.kind(), s.host(), s.controller(), s.controller_id()};
+    GraphNode node{s.name(), s.kind(), s.host(), s.controller(), s.controller_id(), s.inject()};
+    if (s.has_inject() && s.kind() != pkm::config::CONTROLLER)
+      fail(at, "inject", -1, "only a controller node injects faults");
+    if (s.inject().cycles() < 0) fail({{"node", i}, {"inject", -1}}, "cycles", -1, "expected ≥ 0");
     if (node.name.empty()) node.name = std::string(to_string(s.kind()));
     if (!names.insert(node.name).second)
       fail(at, "name", -1, "node name '" + node.name + "' is used twice");
@@ -295,6 +298,7 @@ std::string Graph::effective_text(int domain, const std::string& prefix,
     s->set_host(n.host);
     s->set_controller(n.controller);
     s->set_controller_id(n.controller_id);
+    if (n.inject.kind() != pkm::config::FaultInjection::NONE) *s->mutable_inject() = n.inject;
   }
   std::string text;
   google::protobuf::TextFormat::PrintToString(out, &text);

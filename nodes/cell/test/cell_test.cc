@@ -18,41 +18,20 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "cell_harness.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/runtime/message_traits.h"
 #include "pkm/scenarios/scenario.h"
 
 namespace {
 
-const std::string kBin = PKM_CELL_BIN_DIR;
-const std::string kData = PKM_TEST_DATA_DIR;
-
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return out;
-  char buf[1024];
-  while (fgets(buf, sizeof buf, pipe)) out += buf;
-  pclose(pipe);
-  return out;
-}
-
-// A graph file for `scenario` with the default nodes (trajectory, controller, supervisor,
-// logger, plant_server) on a private domain and prefix, plus `extra` graph text.
-std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
-                        const std::string& prefix, const std::string& extra = {}) {
-  const std::string path = dir + "/graph.pbtxt";
-  std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
-                      << "dds { domain: " << domain << " prefix: \"" << prefix << "\" }\n"
-                      << extra << "\n";
-  return path;
-}
+using namespace pkm::cell::testing;
 
 std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_process, int n) {
   std::vector<std::vector<double>> rows;
   std::ifstream in(path);
   std::string line;
-  if (in_process) std::getline(in, line);  // header
+  std::getline(in, line);  // header
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::stringstream ss(line);
@@ -61,8 +40,8 @@ std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_p
     std::vector<double> effort;
     if (in_process) {  // t, (Xd, X)×m, (qd, q, effort)×n: efforts are every third from the end
       for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
-    } else {  // k, fresh, latency_ns, mode, commanded×n, applied×n
-      effort.assign(v.end() - n, v.end());
+    } else {  // k, fresh, latency_ns, mode, commanded×n, applied×n, X×m
+      effort.assign(v.begin() + 4 + n, v.begin() + 4 + 2 * n);
     }
     rows.push_back(effort);
   }
@@ -203,78 +182,6 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   waitpid(pid, nullptr, 0);
   for (auto& t : nodes) t.join();
   check_recording(dir + "/killed.mcap", /*complete=*/false, 100);
-}
-
-// Realtime at 1 kHz: the controller is killed (-9) mid-run; the plant's drive-side watchdog holds
-// the last command for --hold-cycles cycles, then applies zero effort until the end, and says so.
-// DISABLED: flaky on this 2-core machine — with five processes, natural runs of > 50 missed
-// commands occur at 1 kHz (≈ 9 % of cycles miss their 0.9 ms budget), so the watchdog sometimes
-// trips before the kill. The watchdog itself behaves as asserted when it runs (52 cycles for
-// hold 50 + decision + drive delay). Enable once the realtime loop's jitter is fixed.
-TEST(DistributedCell, DISABLED_RealtimePlantRemovesTorqueWhenTheControllerDies) {
-  const std::string dir = ::testing::TempDir() + "/cell_rt_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  constexpr int kHold =
-      50;  // this 2-core machine misses single cycles; a dead controller misses all
-  const std::string common =
-      " --graph " +
-      write_graph(dir, kData + "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt",
-                  100 + getpid() % 20, "rt/",
-                  "mode: REALTIME plant { hold_cycles: " + std::to_string(kHold) + " }");
-  std::vector<std::thread> nodes;
-  for (const char* node : {"trajectory", "supervisor"})
-    nodes.emplace_back([=] {
-      run("timeout 30 " + kBin + "/" + node + common + " 2>" + dir + "/" +
-          std::string(node).substr(0, 10) + ".log");
-    });
-  std::string plant_output;
-  nodes.emplace_back([&] {
-    plant_output = run("timeout 30 " + kBin + "/plant_server --state-readers 3 --record " + dir +
-                       "/rt.csv" + common + " 2>" + dir + "/plant.log");
-  });
-  const pid_t controller = fork();
-  if (controller == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + kBin + "/controller" + common + " 2>/dev/null").c_str(),
-          nullptr);
-    _exit(127);
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(3000));  // ~2 s into the run
-  kill(controller, SIGKILL);
-  waitpid(controller, nullptr, 0);
-  for (auto& t : nodes) t.join();
-  // From the last cycle with a fresh command: at most kHold held cycles, then zero effort.
-  std::ifstream in(dir + "/rt.csv");
-  std::vector<std::vector<double>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<double> v;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-    rows.push_back(v);
-  }
-  std::size_t last_fresh = 0;
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    if (rows[k][1] == 1.0) last_fresh = k;
-  // Torque off lets the platform fall (no brake model yet): the plant may stop with a workspace
-  // fault a few hundred cycles later. Enough cycles must follow the kill to see the watchdog.
-  ASSERT_GT(last_fresh, 500u) << "the controller died before the run got going\n" << plant_output;
-  ASSERT_GT(rows.size(), last_fresh + kHold + 20) << plant_output;
-  std::size_t first_zero = rows.size();
-  for (std::size_t k = last_fresh + 1; k < rows.size(); ++k) {
-    const bool zero =
-        std::all_of(rows[k].end() - 3, rows[k].end(), [](double x) { return x == 0.0; });
-    if (zero && first_zero == rows.size()) first_zero = k;
-    if (first_zero != rows.size()) {
-      ASSERT_TRUE(zero) << "torque back on at cycle " << k;
-    }
-  }
-  std::printf("[figure] controller killed after cycle %zu: torque off %zu cycles later\n",
-              last_fresh, first_zero - last_fresh);
-  // kHold held cycles, the cycle that decides torque off, and the drives' one-sample delay.
-  EXPECT_LE(first_zero - last_fresh, static_cast<std::size_t>(kHold + 2));
-  const std::string log = run("cat " + dir + "/plant.log");
-  EXPECT_NE(log.find("torque off (drive-side watchdog)"), std::string::npos);
-  EXPECT_NE(run("cat " + dir + "/supervisor.log").find("liveliness changed on rt/effort"),
-            std::string::npos);
 }
 
 // A controller configured for ARROW joins a Delta cell: it must refuse the Delta's states (and

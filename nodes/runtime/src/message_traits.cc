@@ -19,6 +19,12 @@ struct Handle final : TypeSupportHandle {
     return type;
   }
   const char* type_name() const override { return type->getName(); }
+  using Msg = typename PubSub::type;
+  void* new_sample() const override { return new Msg(); }
+  void delete_sample(void* sample) const noexcept override { delete static_cast<Msg*>(sample); }
+  void move_sample(void* dst, void* src) const noexcept override {
+    *static_cast<Msg*>(dst) = std::move(*static_cast<Msg*>(src));
+  }
 };
 
 template <class PubSub, class Msg>

@@ -3,24 +3,20 @@
 #include <pthread.h>
 #include <csignal>
 
-#include <fastdds/dds/core/condition/GuardCondition.hpp>
-#include <fastdds/dds/core/condition/StatusCondition.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include "loop_signal.h"
 
 namespace pkm::runtime {
 
-using namespace eprosima::fastdds::dds;
-
+// No DDS WaitSet: each watched endpoint's DDS listener notifies one futex word (loop_signal.h).
+// Fast DDS 2.9's WaitSet woke the node thread through a condition variable after the receive
+// thread had triggered a StatusCondition under its locks, and the woken thread then evaluated
+// every condition (more locks): measured by nodes/runtime/test/latency_probe, that path cost
+// several extra context switches per hop.
 struct NodeLoop::Impl {
-  WaitSet waitset;
-  GuardCondition wake;
-  ConditionSeq active;
+  std::shared_ptr<detail::LoopSignal> signal = std::make_shared<detail::LoopSignal>();
 };
 
-NodeLoop::NodeLoop() : impl_(std::make_unique<Impl>()) {
-  impl_->waitset.attach_condition(impl_->wake);
-  events_.reserve(64);
-}
+NodeLoop::NodeLoop() : impl_(std::make_unique<Impl>()) { events_.reserve(64); }
 
 NodeLoop::~NodeLoop() {
   request_stop();
@@ -28,24 +24,24 @@ NodeLoop::~NodeLoop() {
     pthread_kill(signal_thread_.native_handle(), SIGTERM);  // releases sigwait
     signal_thread_.join();
   }
-  for (auto* e : endpoints_)
-    impl_->waitset.detach_condition(*static_cast<StatusCondition*>(e->status_condition()));
-  impl_->waitset.detach_condition(impl_->wake);
+  // The endpoints may already be gone (they are usually declared after the loop): nothing of
+  // theirs is touched here; each keeps the signal alive for its listener.
 }
 
 void NodeLoop::watch(detail::EndpointCore& endpoint) {
   endpoints_.push_back(&endpoint);
-  impl_->waitset.attach_condition(*static_cast<StatusCondition*>(endpoint.status_condition()));
+  endpoint.attach(impl_->signal);
 }
 
 bool NodeLoop::wait(std::chrono::nanoseconds timeout) {
   if (stopped_) return false;
-  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-  const auto ns = timeout - s;
-  impl_->active.clear();
-  impl_->waitset.wait(impl_->active,
-                      eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
-                                                     static_cast<uint32_t>(ns.count())));
+  // Level-triggered for data, as the WaitSet was: a sample left untaken returns at once.
+  for (auto* e : endpoints_)
+    if (e->readable()) {
+      impl_->signal->consume();
+      return !stopped_;
+    }
+  impl_->signal->wait(timeout);
   return !stopped_;
 }
 
@@ -57,7 +53,7 @@ const std::vector<EndpointEvent>& NodeLoop::drain_events() {
 
 void NodeLoop::request_stop() noexcept {
   stopped_ = true;
-  impl_->wake.set_trigger_value(true);
+  impl_->signal->notify();
 }
 
 void NodeLoop::handle_shutdown_signals() {

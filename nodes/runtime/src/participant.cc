@@ -1,11 +1,14 @@
 #include "pkm/runtime/participant.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "participant_impl.h"
+#include "pkm/runtime/realtime.h"
 
 #ifndef PKM_DEFAULT_DDS_PROFILE
 #define PKM_DEFAULT_DDS_PROFILE "deploy/dds/fastdds_loopback.xml"
@@ -35,9 +38,30 @@ std::string_view to_string(EndpointEvent::Kind kind) noexcept {
   return "unknown";
 }
 
+namespace {
+// PKM_RT (realtime.h) for this node, unless PKM_RT_NODES (comma-separated node names) leaves it
+// out. Before the DDS participant exists, so that every Fast DDS thread inherits it.
+void realtime_from_env(const std::string& node) {
+  const char* rt = std::getenv("PKM_RT");
+  if (!rt || !*rt) return;
+  if (const char* nodes = std::getenv("PKM_RT_NODES"); nodes && *nodes) {
+    std::stringstream list(nodes);
+    std::string name;
+    bool listed = false;
+    while (std::getline(list, name, ',')) listed = listed || name == node;
+    if (!listed) return;
+  }
+  const std::string error = apply_realtime_scheduling_from_env();
+  if (!error.empty())
+    std::fprintf(stderr, "node %s: PKM_RT: %s (running without it)\n", node.c_str(),
+                 error.c_str());
+}
+}  // namespace
+
 Participant::Participant(ParticipantConfig config)
     : config_(std::move(config)), impl_(std::make_unique<Impl>()) {
   const std::string who = "node " + config_.node_name + ": ";
+  realtime_from_env(config_.node_name);
   if (config_.profile_file.empty()) {
     const char* env = std::getenv("PKM_DDS_PROFILE");
     config_.profile_file = env && *env ? env : PKM_DEFAULT_DDS_PROFILE;

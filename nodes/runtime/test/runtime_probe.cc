@@ -1,6 +1,7 @@
 // A second process for the runtime tests: publishes or subscribes JointState samples through
 // pkm::runtime on the loopback profile, and reports what it saw on stdout.
 //   runtime_probe publish|subscribe --domain D --prefix P --count N [--kind state|setpoint]
+//                 [--linger MS]   (subscribe: keep reporting events MS after the last sample)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,7 +18,7 @@ using namespace std::chrono_literals;
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
   const std::string mode = argv[1];
-  int domain = 0, count = 100;
+  int domain = 0, count = 100, linger_ms = 0;
   std::string prefix = "probe/", kind_name = "setpoint";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -29,6 +30,8 @@ int main(int argc, char** argv) {
       count = std::atoi(argv[i + 1]);
     else if (a == "--kind")
       kind_name = argv[i + 1];
+    else if (a == "--linger")
+      linger_ms = std::atoi(argv[i + 1]);
   }
   const TopicKind kind = kind_name == "state" ? TopicKind::kState : TopicKind::kSetpoint;
   NodeLoop loop;
@@ -84,6 +87,11 @@ int main(int argc, char** argv) {
       last = seq;
       ++received;
     }
+    note_events();
+  }
+  const auto linger_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(linger_ms);
+  while (std::chrono::steady_clock::now() < linger_until && loop.wait(10ms)) {
+    while (reader.take(s)) ++received;
     note_events();
   }
   std::printf("received %d last %lld in_order %d values_ok %d\n", received, last, in_order,

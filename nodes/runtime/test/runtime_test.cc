@@ -48,23 +48,65 @@ TEST(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
 }
 
 TEST(Runtime, QosMismatchIsReportedOnBothSides) {
-  // The writer offers the setpoint QoS (no DEADLINE, no liveliness lease), the reader requests
-  // the state QoS (DEADLINE 2 ms, lease 50 ms): DDS would silently never deliver; the runtime
-  // reports it, naming the last offending policy.
+  // The writer offers the state QoS (best-effort, volatile), the reader requests the setpoint
+  // QoS (reliable, transient-local): DDS would silently never deliver; the runtime reports it,
+  // naming the last offending policy.
   const std::string common =
       " --domain " + std::to_string(test_domain(2)) + " --prefix t2/ --count 20";
   std::string subscriber_output;
   std::thread sub([&] {
-    subscriber_output = run("timeout 3 " + probe("subscribe" + common + " --kind state"));
+    subscriber_output = run("timeout 3 " + probe("subscribe" + common + " --kind setpoint"));
   });
   const std::string publisher_output =
-      run("timeout 3 " + probe("publish" + common + " --kind setpoint"));
+      run("timeout 3 " + probe("publish" + common + " --kind state"));
+  sub.join();
+  const std::regex incompatible("event incompatible QoS (RELIABILITY|DURABILITY)");
+  EXPECT_TRUE(std::regex_search(subscriber_output, incompatible)) << subscriber_output;
+  EXPECT_TRUE(std::regex_search(publisher_output, incompatible)) << publisher_output;
+  EXPECT_NE(subscriber_output.find("received 0"), std::string::npos) << subscriber_output;
+  EXPECT_NE(publisher_output.find("no subscriber"), std::string::npos) << publisher_output;
+}
+
+TEST(Runtime, WithDdsTimersADeadlineMismatchIsReportedOnBothSides) {
+  // PKM_DDS_TIMERS=1: DEADLINE and liveliness are DDS policies again. The writer offers the
+  // setpoint QoS (no DEADLINE, no liveliness lease), the reader requests the state QoS
+  // (DEADLINE 2 ms, lease 50 ms): incompatible, reported on both sides.
+  const std::string common =
+      " --domain " + std::to_string(test_domain(4)) + " --prefix t4/ --count 20";
+  std::string subscriber_output;
+  std::thread sub([&] {
+    subscriber_output =
+        run("PKM_DDS_TIMERS=1 timeout 3 " + probe("subscribe" + common + " --kind state"));
+  });
+  const std::string publisher_output =
+      run("PKM_DDS_TIMERS=1 timeout 3 " + probe("publish" + common + " --kind setpoint"));
   sub.join();
   const std::regex incompatible("event incompatible QoS (DEADLINE|LIVELINESS)");
   EXPECT_TRUE(std::regex_search(subscriber_output, incompatible)) << subscriber_output;
   EXPECT_TRUE(std::regex_search(publisher_output, incompatible)) << publisher_output;
   EXPECT_NE(subscriber_output.find("received 0"), std::string::npos) << subscriber_output;
-  EXPECT_NE(publisher_output.find("no subscriber"), std::string::npos) << publisher_output;
+}
+
+TEST(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
+  // The state topic (DEADLINE 2 periods, lease 50 periods, checked by the runtime from sample
+  // times): while samples flow, no miss; once the writer stops (it lingers 500 ms before it
+  // exits), the reader reports missed deadlines and then its writer as not alive.
+  const std::string common = " --domain " + std::to_string(test_domain(5)) + " --prefix t5/";
+  std::string subscriber_output;
+  std::thread sub([&] {
+    subscriber_output =
+        run(probe("subscribe" + common + " --count 150 --kind state --linger 400"));
+  });
+  const std::string publisher_output = run(probe("publish" + common + " --count 200 --kind state"));
+  sub.join();
+  EXPECT_NE(publisher_output.find("published 200"), std::string::npos) << publisher_output;
+  EXPECT_TRUE(std::regex_search(subscriber_output, std::regex("event liveliness changed .* total 1")))
+      << subscriber_output;
+  EXPECT_NE(subscriber_output.find("event deadline missed"), std::string::npos)
+      << subscriber_output;
+  EXPECT_NE(subscriber_output.find("event liveliness changed 1 not alive total 0"),
+            std::string::npos)
+      << subscriber_output;
 }
 
 // Every interface but loopback, watched while two nodes discover each other and exchange data:

@@ -249,6 +249,7 @@ class Fuzzer {
   struct Stats {
     std::int64_t efforts = 0, passed = 0, modified = 0, trips = 0, rejected = 0;
     std::array<std::int64_t, 16> first_trip_by_check{};  // indexed by Check
+    std::int64_t output_verification_trips = 0;  // step 8 caught what the stages let through
     std::size_t allocations = 0;
   };
 
@@ -319,8 +320,10 @@ class Fuzzer {
         stats.modified += !r.tripped && r.modified;
         stats.trips += r.tripped && !r.rejected;
         stats.rejected += r.rejected;
-        if (r.first_trip >= 0)
+        if (r.first_trip >= 0) {
           ++stats.first_trip_by_check[static_cast<int>(r.verdicts[r.first_trip].check)];
+          stats.output_verification_trips += r.verdicts[r.first_trip].input == Input::kOutput;
+        }
         check_effort_result(limits, model, seq, tau, out, r);
         if (::testing::Test::HasFatalFailure()) return;
       }
@@ -452,7 +455,7 @@ TEST_P(LimitsFuzzTest, EveryOutputIsWithinAllLimitsOrATripWithZeros) {
     if (stats.first_trip_by_check[c] > 0)
       std::printf(" %s %" PRId64, std::string(to_string(static_cast<Check>(c))).c_str(),
                   stats.first_trip_by_check[c]);
-  std::printf("\n");
+  std::printf("; by the output verification: %" PRId64 "\n", stats.output_verification_trips);
   // Every branch of the promise must have been exercised for the property to mean anything.
   EXPECT_GT(stats.passed, stats.efforts / 20);
   EXPECT_GT(stats.modified, stats.efforts / 50);

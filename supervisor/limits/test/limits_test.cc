@@ -529,20 +529,6 @@ TEST_P(LimitCheckerTest, OutMayBeTheInput) {
   EXPECT_TRUE(tau == out);
 }
 
-TEST_P(LimitCheckerTest, InternalForceBoundsAreInertWithoutRedundancy) {
-  if (robot_.is_redundant()) GTEST_SKIP() << "see InternalForceTest";
-  Limits l = default_limits(robot_);
-  l.internal_force_norm_max = 1e-300;  // R = I [4.47]: no effort has an internal part
-  l.internal_force_component_max = 1e-300;
-  l.project_internal_forces = true;
-  LimitChecker c = make_after_state(l, 1);
-  JointVector out;
-  const CheckResult& r = c.check_effort(1, 0.9 * effort_max_, out);
-  EXPECT_EQ(r.count, 0);
-  EXPECT_EQ(r.internal_force_in, 0.0);
-  EXPECT_TRUE(out == 0.9 * effort_max_);
-}
-
 TEST_P(LimitCheckerTest, RealTimeCallsAllocateNothing) {
   Limits l = default_limits(robot_);
   l.effort_rate_max = 0.01 * effort_max_ / dt_;
@@ -763,6 +749,26 @@ TEST_P(InternalForceTest, ClampingThatCreatesInternalForceTrips) {
 }
 
 INSTANTIATE_TEST_SUITE_P(limits, InternalForceTest, ::testing::Values("dual_v", "arrow"),
+                         [](const auto& test) { return std::string(test.param); });
+
+// --- non-redundant robots: R = I ------------------------------------------------------------
+
+class NonRedundantTest : public LimitCheckerTest {};
+
+TEST_P(NonRedundantTest, InternalForceBoundsAreInert) {
+  Limits l = default_limits(robot_);
+  l.internal_force_norm_max = 1e-300;  // R = I [4.47]: no effort has an internal part
+  l.internal_force_component_max = 1e-300;
+  l.project_internal_forces = true;
+  LimitChecker c = make_after_state(l, 1);
+  JointVector out;
+  const CheckResult& r = c.check_effort(1, 0.9 * effort_max_, out);
+  EXPECT_EQ(r.count, 0);
+  EXPECT_EQ(r.internal_force_in, 0.0);
+  EXPECT_TRUE(out == 0.9 * effort_max_);
+}
+
+INSTANTIATE_TEST_SUITE_P(limits, NonRedundantTest, ::testing::Values("delta", "veloce"),
                          [](const auto& test) { return std::string(test.param); });
 
 // --- names and the fixed-capacity result -----------------------------------------------------

@@ -19,6 +19,7 @@ struct GraphNode {
   std::string host;           ///< "" = the launching host
   int controller = 0;         ///< CONTROLLER: index of the scenario's controller it hosts
   std::string controller_id;  ///< CONTROLLER: id its efforts carry
+  pkm::config::FaultInjection inject;  ///< CONTROLLER: a fault to inject (tests)
 };
 
 std::string_view to_string(pkm::config::NodeKind kind);

@@ -82,6 +82,8 @@ class ControllerSide {
 
   controllers::Controller& law() { return *law_; }
   const references::JointReference& reference() const { return reference_; }
+  /// The kinematics of the measured joints at the last step() (FK, Jm, Jm⁺).
+  const robots::Kinematics& measured() const { return measured_; }
 
  private:
   std::unique_ptr<controllers::Controller> law_;

@@ -2,6 +2,9 @@
 // Typed writers and readers. Msg is a generated pkm::msg type; message_traits.h maps it to its
 // generated type support. write()/take() are real-time friendly for the fixed-size types (no
 // allocation after the first sample; Fast DDS serialises into preallocated payload pools).
+// Readers of keep-last-1 topics (the loop topics) are taken by the DDS receive thread itself into
+// a small per-reader buffer as samples arrive, so take() in the node thread never waits on a DDS
+// lock (endpoint.cc).
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -12,6 +15,9 @@
 namespace pkm::runtime {
 
 namespace detail {
+/// How an endpoint wakes the NodeLoop that watches it (runtime/src/loop_signal.h).
+struct LoopSignal;
+
 /// The vendor side of one writer or reader (runtime/src/endpoint.cc).
 class EndpointCore {
  public:
@@ -30,11 +36,18 @@ class EndpointCore {
   bool write(const void* sample) noexcept;
   /// Takes the next unread valid sample into `sample`; false when there is none.
   bool take(void* sample) noexcept;
-  /// Appends the status changes since the last call.
+  /// Appends the status changes since the last call (DDS statuses are read only after DDS
+  /// signalled a change; deadline and liveliness of loop topics are checked here, see qos.h).
   void poll_events(std::vector<EndpointEvent>& out);
   const std::string& topic() const { return topic_; }
   int matched() const { return matched_; }
-  void* status_condition() noexcept;  // the vendor StatusCondition, for NodeLoop
+  void* status_condition() noexcept;  // the vendor StatusCondition (no longer used by NodeLoop)
+
+  /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on.
+  void attach(const std::shared_ptr<LoopSignal>& signal);
+  /// A reader with samples that take() would return (may be stale-true, never stale-false
+  /// while a sample waits).
+  bool readable() const noexcept;
 
  private:
   struct Impl;

@@ -24,6 +24,11 @@ struct TypeSupportHandle {
   virtual ~TypeSupportHandle() = default;
   virtual void* vendor_type() = 0;  ///< eprosima::fastdds::dds::TopicDataType*, released to DDS
   virtual const char* type_name() const = 0;
+  // Type-erased sample storage, for the runtime's own receive buffer (endpoint.cc).
+  virtual void* new_sample() const = 0;
+  virtual void delete_sample(void* sample) const noexcept = 0;
+  /// *dst = std::move(*src), both of this type (allocation-free for the bounded types).
+  virtual void move_sample(void* dst, void* src) const noexcept = 0;
 };
 
 template <class Msg>

@@ -1,6 +1,7 @@
 #pragma once
-// The wait-set based loop every node runs: wakes on data, on status changes of its endpoints,
-// on a timeout, or on stop (SIGINT/SIGTERM or request_stop()).
+// The loop every node runs: wakes on data, on status changes of its endpoints, on a timeout, or
+// on stop (SIGINT/SIGTERM or request_stop()). The endpoints' DDS listeners wake it through one
+// futex word (no DDS WaitSet: see node_loop.cc and bench/README.md, latency).
 #include <atomic>
 #include <chrono>
 #include <memory>

@@ -1,0 +1,122 @@
+#pragma once
+// What the cell's process-level tests share: run a command, write a graph file, start the
+// nodes of a graph (each a real process), and read the plant's per-cycle record.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace pkm::cell::testing {
+
+inline const std::string kBin = PKM_CELL_BIN_DIR;
+inline const std::string kData = PKM_TEST_DATA_DIR;
+inline const std::string kScenarios = std::string(PKM_TEST_DATA_DIR) + "/../../files";
+
+/// Runs `command` through the shell; its standard output.
+inline std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return out;
+  char buf[1024];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  pclose(pipe);
+  return out;
+}
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh folder for one test's files.
+inline std::string test_dir(const std::string& name) {
+  const std::string dir =
+      std::string(::testing::TempDir()) + "/" + name + "_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+/// A private DDS domain per test and process (tests of one binary run one at a time).
+inline int private_domain(int slot) {
+  return 10 + (static_cast<int>(getpid()) * 7 + slot) % 200;
+}
+
+/// A graph file for `scenario` on a private domain and prefix, plus `extra` graph text; with no
+/// `node` entries in `extra`, the default nodes (trajectory, controller, supervisor, logger,
+/// plant_server).
+inline std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
+                               const std::string& prefix, const std::string& extra = {}) {
+  const std::string path = dir + "/graph.pbtxt";
+  std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
+                      << "dds { domain: " << domain << " prefix: \"" << prefix << "\" }\n"
+                      << extra << "\n";
+  return path;
+}
+
+/// A node process started in the background (its stderr in `log`).
+struct Process {
+  pid_t pid = -1;
+  int status = -1;
+  Process(const std::string& command, const std::string& log) {
+    pid = fork();
+    if (pid == 0) {
+      setpgid(0, 0);
+      execl("/bin/sh", "sh", "-c", ("exec " + command + " >" + log + ".out 2>" + log).c_str(),
+            nullptr);
+      _exit(127);
+    }
+  }
+  int wait() {
+    if (pid > 0 && status < 0) {
+      int s = 0;
+      waitpid(pid, &s, 0);
+      status = WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s);
+    }
+    return status;
+  }
+  void signal(int sig) const { kill(pid, sig); }
+};
+
+/// One row of the plant's record (plant_server --record).
+struct Row {
+  long long k = 0;
+  bool fresh = true;
+  double latency_ns = -1;
+  int mode = -1;  ///< msg::CommandMode of the command, −1 if none arrived
+  std::vector<double> commanded, applied, X;
+};
+
+inline std::vector<Row> read_record(const std::string& path, int n, int m) {
+  std::vector<Row> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == 'k') continue;  // the header
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+    if (static_cast<int>(v.size()) != 4 + 2 * n + m) continue;  // a torn last line
+    Row r;
+    r.k = static_cast<long long>(v[0]);
+    r.fresh = v[1] != 0;
+    r.latency_ns = v[2];
+    r.mode = static_cast<int>(v[3]);
+    r.commanded.assign(v.begin() + 4, v.begin() + 4 + n);
+    r.applied.assign(v.begin() + 4 + n, v.begin() + 4 + 2 * n);
+    r.X.assign(v.begin() + 4 + 2 * n, v.end());
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace pkm::cell::testing

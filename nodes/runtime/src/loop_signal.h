@@ -1,0 +1,47 @@
+#pragma once
+// The NodeLoop's wake-up: one futex word. DDS listener callbacks (receive and event threads)
+// notify it; the node thread waits on it. A notify costs one atomic exchange and, only when the
+// node thread is asleep, one FUTEX_WAKE — no mutex, no condition variable, nothing for the node
+// thread to contend on when it wakes. Private to nodes/runtime (Linux).
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <climits>
+#include <cstdint>
+#include <ctime>
+
+namespace pkm::runtime::detail {
+
+struct LoopSignal {
+  std::atomic<std::uint32_t> word{0};  // 1: something happened since the last wait
+  std::atomic<int> sleepers{0};
+
+  void notify() noexcept {
+    if (word.exchange(1) == 0 && sleepers.load() > 0)
+      syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, INT_MAX,
+              nullptr, nullptr, 0);
+  }
+
+  /// True (and consumed) when notified since the last call.
+  bool consume() noexcept { return word.exchange(0) != 0; }
+
+  /// Sleeps until notified or `timeout` passed; consumes the notification.
+  void wait(std::chrono::nanoseconds timeout) noexcept {
+    if (consume()) return;
+    if (timeout.count() <= 0) return;
+    timespec ts{static_cast<time_t>(timeout.count() / 1000000000),
+                static_cast<long>(timeout.count() % 1000000000)};
+    sleepers.fetch_add(1);
+    // A notify between consume() and here either sees sleepers > 0 and wakes us, or set the
+    // word first, in which case FUTEX_WAIT returns at once (it only sleeps while word == 0).
+    syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, 0, &ts,
+            nullptr, 0);
+    sleepers.fetch_sub(1);
+    consume();
+  }
+};
+
+}  // namespace pkm::runtime::detail
