@@ -85,7 +85,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
                                                 pkm::runtime::TopicKind::kReply);
   loop.watch(requests);
   loop.watch(replies);
-  // Requests are volatile: wait until the supervisor reads them, else it would never see this.
+  // Requests are volatile: wait until some node reads them (then re-send until answered).
   const auto give_up = std::chrono::steady_clock::now() + 3s;
   while (requests.core().matched() == 0 || replies.core().matched() == 0) {
     if (std::chrono::steady_clock::now() > give_up) {
@@ -105,10 +105,16 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
   r.target(t.supervisor);
   r.verb(verb);
   r.argument(argument);
-  requests.write(r);
   const auto until = std::chrono::steady_clock::now() + 3s;
+  auto resend = std::chrono::steady_clock::now();
   pkm::msg::Reply y;
   while (std::chrono::steady_clock::now() < until) {
+    // Until answered: a request written while the supervisor's reader is still matching is
+    // lost (volatile topic); the supervisor answers a repeat without acting twice.
+    if (std::chrono::steady_clock::now() >= resend) {
+      requests.write(r);
+      resend += 250ms;
+    }
     loop.wait(20ms);
     (void)loop.drain_events();
     while (replies.take(y)) {

@@ -192,6 +192,13 @@ Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_reque
   while (requests_->take(r)) {
     const std::string target = r.target().c_str();
     if (target != "*" && target != spec_.name) continue;
+    // Clients re-send a request until it is answered (requests are volatile: one written as we
+    // match is lost): a repeat is answered again, never carried out twice.
+    if (auto it = replied_.find(r.client().c_str());
+        it != replied_.end() && it->second.request_id() == r.request_id()) {
+      replies_->write(it->second);
+      continue;
+    }
     if (r.verb() == msg::VERB_STATUS) {
       publish_status();
       reply(r, true, status_.detail().c_str());
@@ -214,6 +221,7 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
   y.ok(ok);
   y.message(message.substr(0, 255));
   replies_->write(y);
+  replied_[request.client().c_str()] = y;
   log_->info("cycle {}: request {} from {}: {} ({})", cycle_, static_cast<int>(request.verb()),
              request.client().c_str(), ok ? "done" : "refused", message);
 }

@@ -8,6 +8,7 @@
 // The processes are thin shells around sim::PlantSide / ControllerSide and supervisor/.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -120,6 +121,7 @@ class Node {
   std::uint64_t cycle_ = 0, deadline_misses_ = 0, events_ = 0;
   long long last_seq_ = -1;
   std::int64_t last_status_ns_ = 0;
+  std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 
 /// The setpoints of a run by index, as they arrive from the trajectory node (preallocated).

@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   std::optional<msg::Effort> pending;      // the active controller's effort for the current state
   std::optional<msg::Effort> early;        // … or for a state not yet received
   std::array<long long, 16> rejections{};  // per check, verdicts that stop nothing
+  std::array<long long, 16> trips{};       // per check, tripping verdicts
   msg::Command command;
   command.robot_id(node.robot_id());
   command.actuator_count(static_cast<std::uint16_t>(n));
@@ -172,6 +173,11 @@ int main(int argc, char** argv) {
                    state.seq(), v.actuator, v.value, v.limit);
       return;
     }
+    // Once stopping or stopped, a check that persists (the platform still outside its box) is
+    // not a new event every cycle: the first of each check is raised, the rest counted.
+    const bool stopped_already = mode != Mode::kRunning && mode != Mode::kReady;
+    const long long count = ++trips[static_cast<int>(v.check)];
+    if (stopped_already && count > 1 && stop != msg::STOP_CAT0) return;
     node.raise(cell::event_reason(v.check), stop, format_verdict(v), state.seq(), v.actuator,
                v.value, v.limit);
     if (mode == Mode::kStopped) return;
@@ -242,6 +248,7 @@ int main(int argc, char** argv) {
         if (stopping) stopping->reset();
         stopping = nullptr;
         checker->reset();
+        trips.fill(0);
         fault = false;
         fault_cause.clear();
         mode = Mode::kRunning;

@@ -315,3 +315,185 @@ TEST(Supervisor, InternalForceSpikeOnArrowTrips) {
 }
 
 }  // namespace
+
+namespace {
+
+// pkmctl as an operator would use it; its exit status in `status`.
+std::string pkmctl(const std::string& args, int* status = nullptr) {
+  std::string out;
+  FILE* pipe = popen((std::string(PKMCTL) + " " + args + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
+  const int s = pipe ? pclose(pipe) : -1;
+  if (status) *status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return out;
+}
+
+// Polls `pkmctl status` until the supervisor reports `state` (or `timeout_s` passes).
+bool wait_for_supervisor(const Cell& cell, const std::string& state, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+  while (std::chrono::steady_clock::now() < until) {
+    const std::string out = pkmctl("status --json --graph " + cell.graph);
+    if (out.find("\"node\": \"supervisor\", \"state\": \"" + state + "\"") != std::string::npos)
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
+                                          const std::string& text) {
+  for (const auto& e : events)
+    if (std::string(e.text().c_str()).find(text) != std::string::npos) return e;
+  return std::nullopt;
+}
+
+TEST(Supervisor, LeavingTheWorkspaceStopsAndAResetIsRefusedWhileOutside) {
+  Cell cell("sup_workspace", kData + "/small_delta_long.pbtxt",
+            "supervisor { workspace { box_min: [-0.3, -0.3, -0.6] box_max: [0.03, 0.3, -0.2] } "
+            "reaction { check: \"workspace\" stop: STOP_CAT1 } }",
+            "", 7);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "fault", 20)) << cell.logs();
+  int status = -1;
+  const std::string refused = pkmctl("reset --graph " + cell.graph, &status);
+  EXPECT_EQ(status, 1) << refused;
+  EXPECT_NE(refused.find("cause persists: workspace"), std::string::npos) << refused;
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  std::size_t outside = 0;
+  while (outside < rows.size() && rows[outside].X[0] <= 0.03) ++outside;
+  ASSERT_LT(outside, rows.size());
+  const auto e = find_event(events, msg::REASON_WORKSPACE_LIMIT);
+  ASSERT_TRUE(e) << describe(events);
+  EXPECT_EQ(e->seq(), outside);  // the first cycle outside the box
+  EXPECT_EQ(e->stop(), msg::STOP_CAT1);
+  EXPECT_NEAR(e->value(), rows[outside].X[0], 1e-12);
+  EXPECT_EQ(e->limit(), 0.03);
+  EXPECT_LT(first_torque_off(rows, outside), outside + 250) << describe(events);  // ≤ 0.5 s
+  expect_within(rows, limits_of(cell));
+}
+
+TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
+  Cell cell("sup_operator", kData + "/small_delta_long.pbtxt", "", "", 8);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  int status = -1;
+  const std::string stop = pkmctl("stop --category 2 --graph " + cell.graph, &status);
+  EXPECT_EQ(status, 0) << stop;
+  EXPECT_NE(stop.find("category 2 stop"), std::string::npos) << stop;
+  EXPECT_TRUE(wait_for_supervisor(cell, "holding", 10)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const std::string reset = pkmctl("reset --graph " + cell.graph, &status);
+  EXPECT_EQ(status, 0) << reset;
+  EXPECT_NE(reset.find("running"), std::string::npos) << reset;
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto held = find_event_text(events, ": holding");
+  const auto back = find_event_text(events, "reset by");
+  ASSERT_TRUE(held && back) << describe(events);
+  ASSERT_LT(held->seq(), back->seq());
+  double drift = 0;
+  for (auto k = held->seq(); k < back->seq(); ++k) {
+    double d = 0;
+    for (int a = 0; a < 3; ++a) d += std::pow(rows[k].X[a] - rows[held->seq()].X[a], 2);
+    drift = std::max(drift, std::sqrt(d));
+  }
+  std::printf("[figure] category 2: held %llu cycles, drift %.3f mm\n",
+              static_cast<unsigned long long>(back->seq() - held->seq()), 1e3 * drift);
+  EXPECT_GT(back->seq() - held->seq(), 50u);
+  EXPECT_LT(drift, 0.5e-3);
+  for (const auto& r : rows) ASSERT_EQ(r.mode, 0) << "cycle " << r.k;  // never torque off
+  expect_within(rows, limits_of(cell));
+}
+
+// The last state seq the controller answered, from the recording.
+long long last_effort_seq(const std::string& mcap) {
+  long long last = -1;
+  const auto c = pkm::recording::read_mcap(mcap);
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("effort")) continue;
+    msg::Effort e;
+    if (pkm::runtime::deserialize(m.data.data(), m.data.size(), e))
+      last = std::max(last, static_cast<long long>(e.seq()));
+  }
+  return last;
+}
+
+// Realtime at 500 Hz; the watchdogs' periods in cycles.
+constexpr int kDeadlineCycles = 25, kHoldCycles = 50;
+const std::string kRealtime =
+    "mode: REALTIME supervisor { effort_deadline_cycles: " + std::to_string(kDeadlineCycles) +
+    " } plant { hold_cycles: " + std::to_string(kHoldCycles) + " }";
+
+void expect_controller_loss_stops_the_robot(int signal, int slot) {
+  Cell cell("sup_rt_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", kRealtime, "",
+            slot);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  cell.controller->signal(signal);
+  cell.finish(30);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const long long last = last_effort_seq(cell.dir + "/run.mcap");
+  ASSERT_GT(last, 500) << describe(events);
+  const auto lost = find_event_text(events, "lost");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  std::printf("[figure] controller %s after cycle %lld: supervisor reacted at cycle %llu\n",
+              signal == SIGKILL ? "killed" : "frozen", last,
+              static_cast<unsigned long long>(lost->seq()));
+  EXPECT_GE(static_cast<long long>(lost->seq()), last);
+  EXPECT_LE(static_cast<long long>(lost->seq()), last + kDeadlineCycles + 10);
+  // A controlled stop from the supervisor, then torque off; the plant kept getting commands.
+  const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
+  ASSERT_LT(off, rows.size()) << describe(events);
+  EXPECT_LT(off, lost->seq() + 250);
+  expect_within(rows, limits_of(cell));
+}
+
+TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
+  expect_controller_loss_stops_the_robot(SIGKILL, 9);
+}
+
+TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
+  expect_controller_loss_stops_the_robot(SIGSTOP, 10);
+}
+
+TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
+  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt", kRealtime, "", 11);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
+  cell.finish(30);
+  const auto rows = cell.rows();
+  std::size_t last_fresh = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
+  ASSERT_GT(last_fresh, 500u) << cell.logs();
+  ASSERT_GT(rows.size(), last_fresh + kHoldCycles + 20) << cell.logs();
+  std::size_t zero_from = rows.size();
+  for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
+    if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
+                    [](double x) { return x == 0.0; }))
+      zero_from = k;
+  std::printf("[figure] supervisor killed after cycle %zu: torque off %zu cycles later\n",
+              last_fresh, zero_from - last_fresh);
+  // hold_cycles held, the deciding cycle and the drives' one-sample delay, at most
+  EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kHoldCycles + 2));
+  for (std::size_t k = zero_from; k < rows.size(); ++k)
+    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
+  const std::string plant_log = read_text(cell.dir + "/plant_server.log");
+  EXPECT_TRUE(plant_log.find("supervisor lost") != std::string::npos ||
+              plant_log.find("drive-side watchdog") != std::string::npos)
+      << plant_log;
+}
+
+}  // namespace

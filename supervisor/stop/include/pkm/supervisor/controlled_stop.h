@@ -108,10 +108,14 @@ inline constexpr int kMaxStandstillCycles = 1000;
 /// Configuration of a controlled stop (set-up; validated by ControlledStop's constructor).
 struct StopConfig {
   int category = 1;  ///< IEC 60204-1 stop category: 1 (then power off) or 2 (hold, power on)
-  double max_deceleration = 10.0;          ///< m/s², per translation axis
-  double max_jerk = 500.0;                 ///< m/s³
-  double max_angular_deceleration = 50.0;  ///< rad/s²
-  double max_angular_jerk = 2500.0;        ///< rad/s³
+  // Defaults sized so that the fastest thesis motion (the Delta's pick-and-place, 1.18 m/s)
+  // stops within ≈ 35 mm: the verified workspace boxes leave 20–50 mm around the trajectories,
+  // and at 10 m/s² the same stop took 81 mm (measured, supervisor_test). Well within what the
+  // actuators give at these speeds (the thesis trajectories use < 20 % of the effort limits).
+  double max_deceleration = 30.0;           ///< m/s², per translation axis
+  double max_jerk = 1500.0;                 ///< m/s³
+  double max_angular_deceleration = 100.0;  ///< rad/s²
+  double max_angular_jerk = 5000.0;         ///< rad/s³
   /// Standstill: the profile is at rest and, over the last `standstill_cycles` cycles (the
   /// window W = standstill_cycles·dt), the measured platform stayed inside a box whose diagonal
   /// is at most standstill_speed·W (and α inside standstill_angular_speed·W): its mean speed over
