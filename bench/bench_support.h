@@ -87,4 +87,64 @@ class MedianCollector : public benchmark::BenchmarkReporter {
   std::map<std::string, Figure> figures_;
 };
 
+/// The summary table of a per-call timing bench: one block per robot, each row a figure next
+/// to the robot's same-run baseline (ratio) and, where judged, its target (PASS/MISS).
+class TimeTable {
+ public:
+  /// Prints the header; `program` names the bench, `column` the label column.
+  TimeTable(const MedianCollector& collector, const char* program, const char* column)
+      : collector_(collector), out_(collector.summary_stream()) {
+    bool any_median = false;
+    for (const auto& [name, f] : collector.figures()) any_median |= f.from_median;
+    std::fprintf(out_,
+                 "\n%s summary: %s wall time per call (CPU time in brackets); x base = ratio to "
+                 "baseline/<robot>/inverse_geometry of the same run\n",
+                 program, any_median ? "median over repetitions of the" : "single-run");
+    std::fprintf(out_, "%-8s %-22s %10s %10s %8s %8s  %s\n", "robot", column, "ns", "(cpu ns)",
+                 "x base", "target", "verdict");
+  }
+  /// Starts a robot's block; `target_ns` ≤ 0: its rows are not judged.
+  void robot(const std::string& name, double target_ns) {
+    robot_ = name;
+    target_ns_ = target_ns;
+    base_ = collector_.find("baseline/" + name + "/inverse_geometry");
+    row("[baseline IK]", base_, false);
+  }
+  void row(const std::string& label, const Figure* f, bool judged) {
+    if (f == nullptr) return;
+    if (f->error) {
+      std::fprintf(out_, "%-8s %-22s ERROR: %s\n", robot_.c_str(), label.c_str(),
+                   f->error_message.c_str());
+      return;
+    }
+    char ratio[16] = "-", goal[16] = "-";
+    if (base_ != nullptr && base_->real_ns > 0)
+      std::snprintf(ratio, sizeof ratio, "%.2f", f->real_ns / base_->real_ns);
+    const char* verdict = "";
+    if (judged && target_ns_ > 0) {
+      std::snprintf(goal, sizeof goal, "%.0f", target_ns_);
+      const bool ok = f->real_ns <= target_ns_;
+      verdict = ok ? "PASS" : "MISS";
+      ++(ok ? pass_ : miss_);
+    }
+    std::fprintf(out_, "%-8s %-22s %10.1f %10.1f %8s %8s  %s\n", robot_.c_str(), label.c_str(),
+                 f->real_ns, f->cpu_ns, ratio, goal, verdict);
+  }
+  void row(const std::string& label, const std::string& figure_name, bool judged) {
+    row(label, collector_.find(figure_name), judged);
+  }
+  /// The closing line: what the targets were and how many rows met them.
+  void targets(const char* description) const {
+    std::fprintf(out_, "targets: %s: %d PASS, %d MISS\n", description, pass_, miss_);
+  }
+
+ private:
+  const MedianCollector& collector_;
+  std::FILE* out_;
+  std::string robot_;
+  double target_ns_ = 0;
+  const Figure* base_ = nullptr;
+  int pass_ = 0, miss_ = 0;
+};
+
 }  // namespace pkm::bench

@@ -190,47 +190,16 @@ void bench_step(benchmark::State& state, const RobotCase* c, std::string law) {
 void print_summary(const MedianCollector& collector, const std::vector<std::string>& robots,
                    const std::vector<std::string>& laws) {
   if (collector.figures().empty()) return;  // --benchmark_list_tests, or nothing matched
-  std::FILE* out = collector.summary_stream();
-  bool any_median = false;
-  for (const auto& [name, f] : collector.figures()) any_median |= f.from_median;
-  std::fprintf(out,
-               "\nlaw_step_bench summary: %s wall time per call (CPU time in brackets); "
-               "x base = ratio to baseline/<robot>/inverse_geometry of the same run\n",
-               any_median ? "median over repetitions of the" : "single-run");
-  std::fprintf(out, "%-8s %-22s %10s %10s %8s %8s  %s\n", "robot", "law", "ns", "(cpu ns)",
-               "x base", "target", "verdict");
-  int pass = 0, miss = 0;
+  TimeTable table(collector, "law_step_bench", "law");
   for (const auto& robot : robots) {
-    const Figure* base = collector.find("baseline/" + robot + "/inverse_geometry");
     const auto target = kStepTargetNs.find(robot);
-    auto row = [&](const std::string& label, const Figure* f, bool judged) {
-      if (f == nullptr) return;
-      char ratio[16] = "-", goal[16] = "-";
-      if (base != nullptr && base->real_ns > 0)
-        std::snprintf(ratio, sizeof ratio, "%.2f", f->real_ns / base->real_ns);
-      const char* verdict = "";
-      if (judged && target != kStepTargetNs.end()) {
-        std::snprintf(goal, sizeof goal, "%.0f", target->second);
-        const bool ok = f->real_ns <= target->second;
-        verdict = ok ? "PASS" : "MISS";
-        ++(ok ? pass : miss);
-      }
-      std::fprintf(out, "%-8s %-22s %10.1f %10.1f %8s %8s  %s\n", robot.c_str(), label.c_str(),
-                   f->real_ns, f->cpu_ns, ratio, goal, verdict);
-    };
-    row("[baseline IK]", base, false);
-    row("[host: traj sample]", collector.find("host/" + robot + "/trajectory_sample"), false);
-    row("[host: FK warm]", collector.find("host/" + robot + "/forward_kinematics"), false);
-    row("[host: joint_ref]", collector.find("host/" + robot + "/joint_reference"), false);
-    for (const auto& law : laws) row(law, collector.find("step/" + robot + "/" + law), true);
-    for (const auto& law : laws)
-      if (const auto it = collector.figures().find("step/" + robot + "/" + law);
-          it != collector.figures().end() && it->second.error)
-        std::fprintf(out, "%-8s %-22s ERROR: %s\n", robot.c_str(), law.c_str(),
-                     it->second.error_message.c_str());
+    table.robot(robot, target == kStepTargetNs.end() ? 0.0 : target->second);
+    table.row("[host: traj sample]", "host/" + robot + "/trajectory_sample", false);
+    table.row("[host: FK warm]", "host/" + robot + "/forward_kinematics", false);
+    table.row("[host: joint_ref]", "host/" + robot + "/joint_reference", false);
+    for (const auto& law : laws) table.row(law, "step/" + robot + "/" + law, true);
   }
-  std::fprintf(out, "targets: step <= 5000 ns on arrow, <= 2000 ns on delta: %d PASS, %d MISS\n",
-               pass, miss);
+  table.targets("step <= 5000 ns on arrow, <= 2000 ns on delta");
 }
 
 }  // namespace

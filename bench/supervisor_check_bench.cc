@@ -191,46 +191,16 @@ constexpr std::array<Setup, 3> kSetups = {Setup::kDefaultLimits, Setup::kAllChec
 
 void print_summary(const MedianCollector& collector, const std::vector<std::string>& robots) {
   if (collector.figures().empty()) return;  // --benchmark_list_tests, or nothing matched
-  std::FILE* out = collector.summary_stream();
-  bool any_median = false;
-  for (const auto& [name, f] : collector.figures()) any_median |= f.from_median;
-  std::fprintf(out,
-               "\nsupervisor_check_bench summary: %s wall time per call (CPU time in brackets); "
-               "x base = ratio to baseline/<robot>/inverse_geometry of the same run\n",
-               any_median ? "median over repetitions of the" : "single-run");
-  std::fprintf(out, "%-8s %-22s %10s %10s %8s %8s  %s\n", "robot", "cycle", "ns", "(cpu ns)",
-               "x base", "target", "verdict");
-  int pass = 0, miss = 0;
+  TimeTable table(collector, "supervisor_check_bench", "cycle");
   for (const auto& robot : robots) {
-    const Figure* base = collector.find("baseline/" + robot + "/inverse_geometry");
     const auto target = kCycleTargetNs.find(robot);
-    auto row = [&](const std::string& label, const Figure* f, bool judged) {
-      if (f == nullptr) return;
-      char ratio[16] = "-", goal[16] = "-";
-      if (base != nullptr && base->real_ns > 0)
-        std::snprintf(ratio, sizeof ratio, "%.2f", f->real_ns / base->real_ns);
-      const char* verdict = "";
-      if (judged && target != kCycleTargetNs.end()) {
-        std::snprintf(goal, sizeof goal, "%.0f", target->second);
-        const bool ok = f->real_ns <= target->second;
-        verdict = ok ? "PASS" : "MISS";
-        ++(ok ? pass : miss);
-      }
-      std::fprintf(out, "%-8s %-22s %10.1f %10.1f %8s %8s  %s\n", robot.c_str(), label.c_str(),
-                   f->real_ns, f->cpu_ns, ratio, goal, verdict);
-    };
-    row("[baseline IK]", base, false);
-    row("[part: check_state]", collector.find("part/" + robot + "/check_state"), false);
-    row("[part: check_effort]", collector.find("part/" + robot + "/check_effort"), false);
+    table.robot(robot, target == kCycleTargetNs.end() ? 0.0 : target->second);
+    table.row("[part: check_state]", "part/" + robot + "/check_state", false);
+    table.row("[part: check_effort]", "part/" + robot + "/check_effort", false);
     for (const Setup s : kSetups)
-      row(setup_name(s), collector.find("cycle/" + robot + "/" + setup_name(s)), true);
-    for (const auto& [name, f] : collector.figures())
-      if (f.error && name.find("/" + robot + "/") != std::string::npos)
-        std::fprintf(out, "%-8s %-22s ERROR: %s\n", robot.c_str(), name.c_str(),
-                     f.error_message.c_str());
+      table.row(setup_name(s), "cycle/" + robot + "/" + setup_name(s), true);
   }
-  std::fprintf(out, "targets: check_state + check_effort <= 3000 ns on arrow: %d PASS, %d MISS\n",
-               pass, miss);
+  table.targets("check_state + check_effort <= 3000 ns on arrow");
 }
 
 }  // namespace

@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < n; ++i) command.tau()[i] = m == msg::MODE_RUN ? t[i] : 0.0;
     command.supervisor_stamp_ns(cell::now_ns());
     commands.write(command);
+    if (answered != static_cast<long long>(state.seq())) answered_before = answered;
     answered = static_cast<long long>(state.seq());
     applied = m == msg::MODE_RUN ? t : JointVector::Zero(n);
     (void)checker->set_last_output(applied);
@@ -317,6 +318,8 @@ int main(int argc, char** argv) {
         if (answered != static_cast<long long>(state.seq())) pending = effort;
       } else if (!have_state || effort.seq() > state.seq()) {
         early = effort;  // the controller was faster than our copy of the state
+      } else if (static_cast<long long>(effort.seq()) == answered_before) {
+        ++duplicates;  // lockstep: a re-sent effort for the state just answered, already moved on
       } else if (!have_state || effort.seq() < state.seq()) {
         // Late or out of order: the checker classifies it (recorded, never applied).
         for (int i = 0; i < n; ++i) tau[i] = effort.tau()[i];
@@ -428,7 +431,7 @@ int main(int argc, char** argv) {
   std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
   if (mode == Mode::kRunning) mode = Mode::kStopped;
   publish_mode("end of run");
-  log.info("cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}", state.seq(),
-           mode_name(mode), rejected, saturated, shadows);
+  log.info("cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}",
+           state.seq(), mode_name(mode), rejected, saturated, shadows, duplicates);
   return 0;
 }
