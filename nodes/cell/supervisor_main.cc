@@ -90,6 +90,8 @@ int main(int argc, char** argv) {
   msg::JointState state, incoming;
   bool have_state = false;
   long long answered = -1;  // seq of the last state a command was sent for
+  long long answered_before = -1;  // … and of the one before (its efforts may still arrive)
+  long long duplicates = 0;
   std::int64_t last_active_effort_ns = 0;
   long long rejected = 0, saturated = 0, shadows = 0;
   msg::Effort effort;
