@@ -13,7 +13,7 @@ target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_st
 
 if(PKM_BUILD_TESTS)
   # Process-level tests: every node a real process on a private domain, loopback only.
-  foreach(t cell_test supervisor_test)
+  foreach(t cell_test supervisor_test supervisor_realtime_test)
     add_executable(${t} test/${t}.cc)
     target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
                           $<BUILD_INTERFACE:pkm_warnings>)
@@ -21,9 +21,15 @@ if(PKM_BUILD_TESTS)
       PKM_CELL_BIN_DIR="${CMAKE_CURRENT_BINARY_DIR}"
       PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
     add_dependencies(${t} plant_server trajectory controller supervisor logger)
-    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+    if(t STREQUAL supervisor_realtime_test)  # real deadlines: nothing else on the CPUs
+      gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+    else()
+      gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+    endif()
   endforeach()
   target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
-  target_compile_definitions(supervisor_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>")
-  add_dependencies(supervisor_test pkmctl)
+  foreach(t supervisor_test supervisor_realtime_test)
+    target_compile_definitions(${t} PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>")
+    add_dependencies(${t} pkmctl)
+  endforeach()
 endif()

@@ -1,0 +1,207 @@
+#pragma once
+// The supervisor's process-level tests: one cell (every node a real process, the controller
+// possibly injecting a fault), the logger's recorded events, the plant's record, pkmctl.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <gtest/gtest.h>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "cell_harness.h"
+#include "pkm/recording/mcap.h"
+#include "pkm/robots/catalogue.h"
+#include "pkm/runtime/message_traits.h"
+
+namespace pkm::cell::testing {
+
+namespace msg = pkm::msg;
+
+inline constexpr int kTorqueOff = 2;  // msg::MODE_TORQUE_OFF in the record's mode column
+
+inline std::vector<msg::Event> recorded_events(const std::string& mcap) {
+  std::vector<msg::Event> out;
+  const auto c = pkm::recording::read_mcap(mcap);
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("events")) continue;
+    msg::Event e;
+    if (pkm::runtime::deserialize(m.data.data(), m.data.size(), e)) out.push_back(e);
+  }
+  return out;
+}
+
+inline std::optional<msg::Event> find_event(const std::vector<msg::Event>& events,
+                                            msg::EventReason reason) {
+  for (const auto& e : events)
+    if (e.reason() == reason) return e;
+  return std::nullopt;
+}
+
+inline std::string describe(const std::vector<msg::Event>& events) {
+  std::string s;
+  for (const auto& e : events)
+    s += std::string(e.node().c_str()) + " cycle " + std::to_string(e.cycle()) + " seq " +
+         std::to_string(e.seq()) + ": " + e.text().c_str() + "\n";
+  return s;
+}
+
+// The nodes of one graph, each a real process; the controller node's `inject` text, if any.
+struct Cell {
+  std::string dir, graph, scenario;
+  pkm::robots::ParallelRobot robot;
+  int n, m;
+  double dt;
+  std::vector<Process> nodes;
+  std::optional<Process> controller;
+
+  Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
+       const std::string& inject = {}, int slot = 0)
+      : dir(test_dir(name)),
+        scenario(scenario_file),
+        robot(pkm::robots::make_robot(robot_of(scenario_file))),
+        n(robot.num_actuators()),
+        m(robot.num_dof()),
+        dt(0) {
+    const std::string nodes_text =
+        "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+        "node { name: \"controller\" kind: CONTROLLER " +
+        (inject.empty() ? std::string() : "inject { " + inject + " }") +
+        " }\n"
+        "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+        "node { name: \"logger\" kind: LOGGER }\n"
+        "node { name: \"plant_server\" kind: PLANT_SERVER }\n";
+    graph = write_graph(dir, scenario_file, private_domain(slot), name + "/", nodes_text + extra);
+  }
+  static std::string robot_of(const std::string& scenario_file) {
+    const std::string text = read_text(scenario_file);
+    const auto at = text.find("robot: \"") + 8;
+    return text.substr(at, text.find('"', at) - at);
+  }
+  std::string node(const std::string& program, const std::string& extra = {}) const {
+    return kBin + "/" + program + " --graph " + graph + " --node " + program + extra;
+  }
+  void start() {
+    controller.emplace(node("controller"), dir + "/controller.log");
+    for (const char* p : {"trajectory", "supervisor"})
+      nodes.emplace_back(node(p), dir + "/" + p + ".log");
+    nodes.emplace_back(node("logger", " --record " + dir + "/run.mcap"), dir + "/logger.log");
+    nodes.emplace_back(node("plant_server", " --record " + dir + "/plant.csv"),
+                       dir + "/plant_server.log");
+  }
+  /// Waits for the plant (at most `timeout_s`), then the others; kills whatever is left.
+  int finish(double timeout_s) {
+    auto& plant = nodes.back();
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+    int status = -1;
+    while (std::chrono::steady_clock::now() < until) {
+      int s = 0;
+      if (waitpid(plant.pid, &s, WNOHANG) == plant.pid) {
+        status = WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s);
+        plant.status = status;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the others end with it
+    for (auto* p : all()) {
+      p->signal(SIGCONT);
+      int s = 0;
+      if (waitpid(p->pid, &s, WNOHANG) != p->pid) {
+        kill(-p->pid, SIGKILL);
+        p->wait();
+      }
+    }
+    return status;
+  }
+  std::vector<Process*> all() {
+    std::vector<Process*> v;
+    for (auto& p : nodes) v.push_back(&p);
+    if (controller) v.push_back(&*controller);
+    return v;
+  }
+  std::vector<Row> rows() const { return read_record(dir + "/plant.csv", n, m); }
+  std::vector<msg::Event> events() const { return recorded_events(dir + "/run.mcap"); }
+  std::string logs() const {
+    return "supervisor:\n" + read_text(dir + "/supervisor.log") + "plant:\n" +
+           read_text(dir + "/plant_server.log");
+  }
+};
+
+// No commanded and no applied effort beyond `limit` at any cycle.
+inline void expect_within(const std::vector<Row>& rows, const pkm::JointVector& limit) {
+  double worst = 0;
+  for (const auto& r : rows)
+    for (int i = 0; i < limit.size(); ++i) {
+      worst = std::max(worst, std::abs(r.commanded[i]) / limit[i]);
+      worst = std::max(worst, std::abs(r.applied[i]) / limit[i]);
+      ASSERT_TRUE(std::isfinite(r.commanded[i])) << "cycle " << r.k;
+    }
+  std::printf("[figure] largest commanded/applied effort: %.3f of the limit\n", worst);
+  EXPECT_LE(worst, 1.0 + 1e-12);
+}
+
+// Platform speed from the record's poses (translation axes), m/s.
+inline double speed(const std::vector<Row>& rows, std::size_t k, double dt, int axes) {
+  double s = 0;
+  for (int a = 0; a < axes; ++a) s += std::pow((rows[k].X[a] - rows[k - 1].X[a]) / dt, 2);
+  return std::sqrt(s);
+}
+
+// The first cycle ≥ from with a torque-off command, or rows.size().
+inline std::size_t first_torque_off(const std::vector<Row>& rows, std::size_t from) {
+  for (std::size_t k = from; k < rows.size(); ++k)
+    if (rows[k].mode == kTorqueOff) return k;
+  return rows.size();
+}
+
+inline pkm::JointVector limits_of(const Cell& c) {
+  return c.robot.effort_limits();
+}
+
+// pkmctl as an operator would use it; its exit status in `status`.
+inline std::string pkmctl(const std::string& args, int* status = nullptr) {
+  std::string out;
+  FILE* pipe = popen((std::string(PKMCTL) + " " + args + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
+  const int s = pipe ? pclose(pipe) : -1;
+  if (status) *status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return out;
+}
+
+// Polls `pkmctl status` until the supervisor reports `state` (or `timeout_s` passes).
+inline bool wait_for_supervisor(const Cell& cell, const std::string& state, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+  while (std::chrono::steady_clock::now() < until) {
+    const std::string out = pkmctl("status --json --graph " + cell.graph);
+    if (out.find("\"node\": \"supervisor\", \"state\": \"" + state + "\"") != std::string::npos)
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
+                                                 const std::string& text) {
+  for (const auto& e : events)
+    if (std::string(e.text().c_str()).find(text) != std::string::npos) return e;
+  return std::nullopt;
+}
+
+inline long long last_effort_seq(const std::string& mcap) {
+  long long last = -1;
+  const auto c = pkm::recording::read_mcap(mcap);
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("effort")) continue;
+    msg::Effort e;
+    if (pkm::runtime::deserialize(m.data.data(), m.data.size(), e))
+      last = std::max(last, static_cast<long long>(e.seq()));
+  }
+  return last;
+}
+
+// Realtime at 500 Hz; the watchdogs' periods in cycles.
+}  // namespace pkm::cell::testing

@@ -1,0 +1,83 @@
+// The supervisor's and the plant's watchdogs in realtime mode, through the real processes: a
+// controller killed (-9) or frozen (SIGSTOP) mid-run leads the supervisor (DDS DEADLINE /
+// LIVELINESS on its efforts) into the configured controlled stop; a killed supervisor makes the
+// plant's drives remove torque within hold_cycles. Run serially (CTest RUN_SERIAL): the
+// deadlines are real time.
+#include "supervisor_harness.h"
+
+namespace {
+
+using namespace pkm::cell::testing;
+
+constexpr int kDeadlineCycles = 25, kHoldCycles = 50;
+const std::string kRealtime =
+    "mode: REALTIME supervisor { effort_deadline_cycles: " + std::to_string(kDeadlineCycles) +
+    " } plant { hold_cycles: " + std::to_string(kHoldCycles) + " }";
+
+void expect_controller_loss_stops_the_robot(int signal, int slot) {
+  Cell cell("sup_rt_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", kRealtime, "",
+            slot);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  cell.controller->signal(signal);
+  cell.finish(30);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const long long last = last_effort_seq(cell.dir + "/run.mcap");
+  ASSERT_GT(last, 500) << describe(events);
+  const auto lost = find_event_text(events, "lost");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  std::printf("[figure] controller %s after cycle %lld: supervisor reacted at cycle %llu\n",
+              signal == SIGKILL ? "killed" : "frozen", last,
+              static_cast<unsigned long long>(lost->seq()));
+  EXPECT_GE(static_cast<long long>(lost->seq()), last);
+  EXPECT_LE(static_cast<long long>(lost->seq()), last + kDeadlineCycles + 10);
+  // A controlled stop from the supervisor, then torque off; the plant kept getting commands.
+  const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
+  ASSERT_LT(off, rows.size()) << describe(events);
+  EXPECT_LT(off, lost->seq() + 250);
+  expect_within(rows, limits_of(cell));
+}
+
+TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
+  expect_controller_loss_stops_the_robot(SIGKILL, 9);
+}
+
+TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
+  expect_controller_loss_stops_the_robot(SIGSTOP, 10);
+}
+
+TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
+  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt", kRealtime, "", 11);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
+  cell.finish(30);
+  const auto rows = cell.rows();
+  std::size_t last_fresh = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
+  ASSERT_GT(last_fresh, 500u) << cell.logs();
+  ASSERT_GT(rows.size(), last_fresh + kHoldCycles + 20) << cell.logs();
+  std::size_t zero_from = rows.size();
+  for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
+    if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
+                    [](double x) { return x == 0.0; }))
+      zero_from = k;
+  std::printf("[figure] supervisor killed after cycle %zu: torque off %zu cycles later\n",
+              last_fresh, zero_from - last_fresh);
+  // hold_cycles held, the deciding cycle and the drives' one-sample delay, at most
+  EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kHoldCycles + 2));
+  for (std::size_t k = zero_from; k < rows.size(); ++k)
+    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
+  const std::string plant_log = read_text(cell.dir + "/plant_server.log");
+  EXPECT_TRUE(plant_log.find("supervisor lost") != std::string::npos ||
+              plant_log.find("drive-side watchdog") != std::string::npos)
+      << plant_log;
+}
+
+}  // namespace
