@@ -167,20 +167,24 @@ void Node::raise(msg::EventReason reason, msg::StopCategory stop, const std::str
     log_->error("cycle {}: event (stop category {}): {}", cycle_, static_cast<int>(stop) - 1, text);
 }
 
-Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request) {
+Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request,
+                        std::string_view watched_topic) {
   Health h;
+  const std::string watched =
+      watched_topic.empty() ? std::string() : participant_->topic_name(watched_topic);
   for (const auto& e : loop_.drain_events()) {
     using K = runtime::EndpointEvent::Kind;
+    const bool counted = watched.empty() || e.topic == watched;
     if (e.kind == K::kDeadlineMissed) {
-      h.deadline_missed += e.change;
+      if (counted) h.deadline_missed += e.change;
       deadline_misses_ += static_cast<std::uint64_t>(std::max(e.change, 0));
       // Every miss would flood the log at 1 kHz: the first and then every 100th.
       if (deadline_misses_ == 1 || deadline_misses_ % 100 == 0)
         log_->warn("cycle {}: deadline missed on {} ({} so far)", cycle_, e.topic, e.total);
       continue;
     }
-    if (e.kind == K::kLivelinessChanged && e.change < 0) h.liveliness_lost -= e.change;
-    if (e.kind == K::kUnmatched) h.unmatched -= e.change;
+    if (counted && e.kind == K::kLivelinessChanged && e.change < 0) h.liveliness_lost -= e.change;
+    if (counted && e.kind == K::kUnmatched) h.unmatched -= e.change;
     if (e.kind == K::kIncompatibleQos)
       log_->error("cycle {}: incompatible QoS on {} ({}): that endpoint is ignored", cycle_,
                   e.topic, e.detail);

@@ -98,7 +98,10 @@ class Node {
     int liveliness_lost = 0;  ///< writers that stopped being alive since last poll
     int unmatched = 0;        ///< remote endpoints gone since last poll
   };
-  Health poll(const std::function<void(const msg::Request&)>& on_request = {});
+  /// `watched_topic` (a topic name without the prefix, e.g. "effort"): the counts are about
+  /// that topic only; empty: about every endpoint.
+  Health poll(const std::function<void(const msg::Request&)>& on_request = {},
+              std::string_view watched_topic = {});
   void reply(const msg::Request& request, bool ok, const std::string& message);
 
  private:

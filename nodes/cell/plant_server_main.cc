@@ -105,12 +105,12 @@ int main(int argc, char** argv) {
   bool supervisor_lost = false, brakes_on = false;
   const int m = side.plant().robot().num_dof();
   st.pose_count(static_cast<std::uint16_t>(m));
-  const auto run_start = std::chrono::steady_clock::now();
+  auto run_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point cycle_start = run_start;
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
     const double t = k * dt;
-    if (realtime) {  // absolute-time periodic loop: cycle k starts at start + k·dt
+    if (realtime && k > 0) {  // absolute-time periodic loop: cycle k starts at start + k·dt
       cycle_start = run_start + std::chrono::nanoseconds(static_cast<long long>(k * dt * 1e9));
       std::this_thread::sleep_until(cycle_start);
     }
@@ -131,8 +131,10 @@ int main(int argc, char** argv) {
     for (int i = 0; i < m; ++i) st.x()[i] = side.state().X[i];
     bool answered = false;
     std::int64_t latency_ns = -1;
-    if (!realtime) {
-      // Lockstep: re-send the (best-effort) state until its command arrives.
+    if (!realtime || k == 0) {
+      // Lockstep: re-send the (best-effort) state until its command arrives. Realtime starts
+      // the same way — cycle 0 waits for its command, so the clock starts with every node
+      // answering, not with a controller still loading its setpoints.
       while (!answered && !loop.stopped()) {
         st.stamp_ns(cell::now_ns());
         states.write(st);
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
       }
       if (!answered) break;
       for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
+      if (realtime) run_start = std::chrono::steady_clock::now();  // cycle 1 one period on
     } else {
       // Realtime: the command for state k must arrive within this cycle (90 % of the period).
       st.stamp_ns(cell::now_ns());

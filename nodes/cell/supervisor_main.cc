@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   long long answered_before = -1;  // … and of the one before (its efforts may still arrive)
   long long duplicates = 0;
   std::int64_t last_active_effort_ns = 0;
+  bool seen_active_effort = false;
   long long rejected = 0, saturated = 0, shadows = 0;
   msg::Effort effort;
   std::optional<msg::Effort> pending;      // the active controller's effort for the current state
@@ -272,6 +273,7 @@ int main(int argc, char** argv) {
                    state.seq());
         active = arg;
         pending.reset();
+        seen_active_effort = false;
         publish_mode("swap");
         node.reply(r, true, "active=" + active);
         return;
@@ -315,6 +317,9 @@ int main(int argc, char** argv) {
         continue;
       }
       last_active_effort_ns = cell::now_ns();
+      // Cycle 0 is the plant's start handshake (it waits for command 0, then starts its clock):
+      // the watchdog runs from the first effort of the clocked run.
+      if (effort.seq() >= 1) seen_active_effort = true;
       if (!effort.ready()) continue;
       if (have_state && effort.seq() == state.seq()) {
         if (answered != static_cast<long long>(state.seq())) pending = effort;
@@ -334,8 +339,10 @@ int main(int argc, char** argv) {
       }
     }
     node.set_cycle(have_state ? state.seq() : 0, have_state ? state.seq() : -1);
-    const auto health = node.poll(on_request);
-    if (mode == Mode::kRunning && (health.deadline_missed > 0 || health.liveliness_lost > 0)) {
+    const auto health = node.poll(on_request, "effort");
+    // The watchdog runs once the active controller has answered (swap: once the new one has).
+    if (mode == Mode::kRunning && seen_active_effort &&
+        (health.deadline_missed > 0 || health.liveliness_lost > 0)) {
       // The trigger is DDS's; the active controller is confirmed (a shadow may have died).
       const double silent_cycles = (cell::now_ns() - last_active_effort_ns) / (dt * 1e9);
       if (health.liveliness_lost > 0 || silent_cycles >= deadline_cycles)
