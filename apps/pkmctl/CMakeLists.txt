@@ -21,6 +21,18 @@ if(PKM_BUILD_TESTS)
   add_test(NAME pkmctl.sim_list COMMAND pkmctl sim --list)
   set_tests_properties(pkmctl.sim_list PROPERTIES
     PASS_REGULAR_EXPRESSION "exp9_arrow_l1_vs_l1_adaptive_ff.*laws: pd ")
+  add_test(NAME pkmctl.launch_malformed_graph COMMAND pkmctl launch ${data}/bad_graph_syntax.pbtxt)
+  set_tests_properties(pkmctl.launch_malformed_graph PROPERTIES
+    PASS_REGULAR_EXPRESSION "bad_graph_syntax.pbtxt:2:7: Unknown enumeration value of \"SOMETIMES\"")
+  add_test(NAME pkmctl.launch_bad_check_name COMMAND pkmctl launch ${data}/bad_graph_check.pbtxt)
+  set_tests_properties(pkmctl.launch_bad_check_name PROPERTIES
+    PASS_REGULAR_EXPRESSION "bad_graph_check.pbtxt:3:[0-9]+: unknown check 'torque_limit'; expected one of: effort_limit")
+  add_test(NAME pkmctl.stop_bad_category COMMAND pkmctl stop --category 3 --domain 231)
+  set_tests_properties(pkmctl.stop_bad_category PROPERTIES
+    PASS_REGULAR_EXPRESSION "--category must be 0, 1 or 2, not '3'")
+  add_test(NAME pkmctl.status_no_cell COMMAND pkmctl status --domain 231 --prefix nobody/)
+  set_tests_properties(pkmctl.status_no_cell PROPERTIES
+    PASS_REGULAR_EXPRESSION "no node reports on domain 231 with prefix 'nobody/'")
   add_test(NAME pkmctl.robots_json COMMAND pkmctl robots --json)
   set_tests_properties(pkmctl.robots_json PROPERTIES PASS_REGULAR_EXPRESSION "\"all_feasible\": true")
 endif()

@@ -32,4 +32,16 @@ if(PKM_BUILD_TESTS)
     target_compile_definitions(${t} PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>")
     add_dependencies(${t} pkmctl)
   endforeach()
+  # A node started with the wrong name or kind says what the graph has.
+  set(graph ${PROJECT_SOURCE_DIR}/scenarios/test/data/small_delta_cell.pbtxt)
+  add_test(NAME cell.unknown_node_name COMMAND controller --graph ${graph} --node ctrl.dcal)
+  set_tests_properties(cell.unknown_node_name PROPERTIES
+    PASS_REGULAR_EXPRESSION "no node 'ctrl.dcal' in the graph; expected one of: trajectory, ctrl.ct, supervisor, logger, plant")
+  add_test(NAME cell.wrong_node_kind COMMAND supervisor --graph ${graph} --node plant)
+  set_tests_properties(cell.wrong_node_kind PROPERTIES
+    PASS_REGULAR_EXPRESSION "node 'plant' is a plant_server, not a supervisor")
+  add_test(NAME cell.malformed_graph COMMAND plant_server
+    --graph ${PROJECT_SOURCE_DIR}/scenarios/test/data/bad_graph_effort_size.pbtxt)
+  set_tests_properties(cell.malformed_graph PROPERTIES
+    PASS_REGULAR_EXPRESSION "bad_graph_effort_size.pbtxt:3:[0-9]+: expected 1 value or 3")
 endif()
