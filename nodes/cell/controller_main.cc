@@ -75,7 +75,8 @@ int main(int argc, char** argv) {
   JointVector q(n), q_dot(n), tau(n);
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
   node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
-  while (!loop.stopped() && last_seq < samples - 1) {
+  bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
+  while (!loop.stopped() && last_seq < samples - 1 && !plant_done) {
     loop.wait(5ms);
     buffer.take_all(setpoints);
     bool repeated = false;
@@ -90,6 +91,10 @@ int main(int argc, char** argv) {
               incoming.seq(), incoming.robot_id(), incoming.actuator_count(),
               scenario.spec().robot(), robot, n);
         wrong_robot_reported = true;
+        continue;
+      }
+      if (incoming.seq() >= static_cast<std::uint64_t>(samples)) {
+        plant_done = true;
         continue;
       }
       if (static_cast<long long>(incoming.seq()) > last_seq) {  // a new sample: compute once
