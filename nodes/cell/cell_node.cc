@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+
+#include <sched.h>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -73,6 +76,45 @@ std::int64_t now_ns() {
       .count();
 }
 
+namespace {
+// Realtime mode: the loop's processes run SCHED_FIFO, set before the DDS participant exists so
+// that its threads (receive, events) inherit it — on a shared 2-core host the loop otherwise
+// waits behind whatever else runs (measured: 40-cycle streaks of missed commands at 500 Hz).
+// The plant (the clock) highest, then the supervisor, the controllers and the trajectory; the
+// logger stays a normal process (it must never delay the loop). Needs CAP_SYS_NICE (or an
+// rtprio limit); without it the node says so and runs as it is.
+void use_realtime_scheduling_impl(pkm::config::NodeKind kind, spdlog::logger* log) {
+  int priority = 0;
+  switch (kind) {
+    case pkm::config::PLANT_SERVER:
+      priority = 80;
+      break;
+    case pkm::config::SUPERVISOR:
+      priority = 75;
+      break;
+    case pkm::config::CONTROLLER:
+      priority = 70;
+      break;
+    case pkm::config::TRAJECTORY:
+      priority = 60;
+      break;
+    default:
+      return;
+  }
+  sched_param p{};
+  p.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+    log->warn("cycle 0: no realtime scheduling (SCHED_FIFO {}): {}", priority,
+              std::strerror(errno));
+  else
+    log->info("cycle 0: SCHED_FIFO priority {}", priority);
+}
+}  // namespace
+
+void Node::use_realtime_scheduling(pkm::config::NodeKind kind) {
+  use_realtime_scheduling_impl(kind, log_.get());
+}
+
 Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
            const char* extra_usage) {
   loop_.handle_shutdown_signals();
@@ -102,6 +144,7 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   dt_ = 1.0 / scenario().rate_hz();
   samples_ = sample_count(scenario());
   robot_id_ = cell::robot_id(scenario().spec().robot(), prefix_);
+  if (realtime()) use_realtime_scheduling(kind);
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
   // missed deadline there.
   const double period = realtime() ? dt_ : 1.0;

@@ -171,8 +171,9 @@ int main(int argc, char** argv) {
         loop.wait(budget_end - std::chrono::steady_clock::now());
       }
       take_statuses();
-      const auto health = poll(k);
-      if (health.liveliness_lost > 0 && !supervisor_lost) {
+      node.set_cycle(static_cast<std::uint64_t>(k), k);
+      const auto health = node.poll({}, "command");  // the supervisor's commands
+      if (health.liveliness_lost > 0 && !supervisor_lost && !answered) {
         // The supervisor's process is gone (its command writer lost liveliness): whatever it
         // last said, the drives remove torque now.
         supervisor_lost = true;

@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   supervisor::ControlledStop* stopping = nullptr;
   msg::JointState state, incoming;
   bool have_state = false;
-  long long answered = -1;  // seq of the last state a command was sent for
+  long long answered = -1;         // seq of the last state a command was sent for
   long long answered_before = -1;  // … and of the one before (its efforts may still arrive)
   long long duplicates = 0;
   std::int64_t last_active_effort_ns = 0;
@@ -345,11 +345,13 @@ int main(int argc, char** argv) {
         (health.deadline_missed > 0 || health.liveliness_lost > 0)) {
       // The trigger is DDS's; the active controller is confirmed (a shadow may have died).
       const double silent_cycles = (cell::now_ns() - last_active_effort_ns) / (dt * 1e9);
-      if (health.liveliness_lost > 0 || silent_cycles >= deadline_cycles)
-        controller_lost(health.liveliness_lost > 0
-                            ? "liveliness lost"
-                            : "no effort for " + std::to_string(static_cast<int>(silent_cycles)) +
-                                  " cycles (deadline " + std::to_string(deadline_cycles) + ")");
+      // Either way, confirmed by this controller's own silence: a lease lapses on a starved
+      // host too, and the deadline counts every controller's instances.
+      if (silent_cycles >= deadline_cycles)
+        controller_lost(
+            (health.liveliness_lost > 0 ? "liveliness lost, no effort for " : "no effort for ") +
+            std::to_string(static_cast<int>(silent_cycles)) + " cycles (deadline " +
+            std::to_string(deadline_cycles) + ")");
     }
     if (!have_state) continue;
     if (repeated_state && answered == static_cast<long long>(state.seq())) {

@@ -9,10 +9,15 @@ namespace {
 
 using namespace pkm::cell::testing;
 
-constexpr int kDeadlineCycles = 25, kHoldCycles = 50;
+// On this 2-core CI host natural streaks of up to ~40 missed cycles occur (5 processes, their DDS
+// threads and whatever else runs): the watchdogs are set above them, the supervisor's below the
+// plant's (which is below the liveliness lease, 200 cycles) so that a lost controller gets the
+// controlled stop, not the drives' torque off.
+constexpr int kDeadlineCycles = 75, kHoldCycles = 150;
 const std::string kRealtime =
     "mode: REALTIME supervisor { effort_deadline_cycles: " + std::to_string(kDeadlineCycles) +
-    " } plant { hold_cycles: " + std::to_string(kHoldCycles) + " }";
+    " workspace { box_min: [-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
+    std::to_string(kHoldCycles) + " }";
 
 void expect_controller_loss_stops_the_robot(int signal, int slot) {
   Cell cell("sup_rt_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", kRealtime, "",

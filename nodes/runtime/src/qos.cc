@@ -27,10 +27,13 @@ std::string_view to_string(TopicKind kind) noexcept {
 }
 
 TopicQos qos_for(TopicKind kind, double period_s) {
-  // Loop topics: a missed deadline is two periods without a sample; liveliness (a dead writer)
-  // is declared after 50 periods, but never below 20 ms so scheduling jitter is not a death.
+  // Loop topics: a missed deadline is two periods without a sample (the fast watchdog; readers
+  // may request a longer one). Liveliness is the slow backup for a dead process: Fast DDS 2.9
+  // lets an AUTOMATIC lease lapse when the writer stops writing (measured: a supervisor waiting
+  // for a dead controller's efforts lost its own command liveliness after one lease), so the
+  // lease must outlast the DEADLINE-based reactions it backs up: 200 periods, at least 0.2 s.
   const double deadline = 2.0 * period_s;
-  const double lease = std::max(0.02, 50.0 * period_s);
+  const double lease = std::max(0.2, 200.0 * period_s);
   switch (kind) {
     case TopicKind::kState:
       return {Reliability::kBestEffort, Durability::kVolatile, 1, deadline, lease};
