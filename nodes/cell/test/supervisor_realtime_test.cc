@@ -86,3 +86,34 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace pkm::cell::testing;
+
+// The whole cell through `pkmctl launch` in realtime at 1 kHz for 10 s: it completes, every node
+// exits 0 and reports its cycles and deadline misses, and the summary has the latency figures.
+TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
+  const std::string dir = test_dir("rt_10s");
+  const std::string graph =
+      write_graph(dir, kData + "/delta_realtime_10s.pbtxt", private_domain(12), "rt10/",
+                  "mode: REALTIME supervisor { effort_deadline_cycles: 150 workspace { box_min: "
+                  "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
+  int status = -1;
+  const std::string out = pkmctl("launch " + graph + " --json", &status);
+  const std::string json = out.substr(out.find("{\"graph\""));
+  EXPECT_EQ(status, 0) << out;
+  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"}) {
+    const auto at = json.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0, ");
+    ASSERT_NE(at, std::string::npos) << node << "\n" << json;
+    const auto misses = json.find("\"deadline_misses\": ", at);
+    ASSERT_NE(misses, std::string::npos);
+    std::printf("[figure] %s: %s\n", node, json.substr(at, json.find('}', at) - at + 1).c_str());
+  }
+  // 10 s of whole pick-and-place passes (1.2 s each): 9 passes, 10.8 s, 10 801 samples.
+  EXPECT_NE(json.find("\"samples\": 10801"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"latency_us\": {\"count\": "), std::string::npos) << json;
+  std::printf("[figure] %s\n", json.substr(json.find("\"latency_us\"")).c_str());
+}
+
+}  // namespace
