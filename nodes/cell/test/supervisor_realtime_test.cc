@@ -56,7 +56,11 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
 }
 
 TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
-  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt", kRealtime, "", 11);
+  // The drives hold a command at most 50 cycles (0.1 s; longer, the moving Delta drifts out
+  // of reach on a held effort).
+  constexpr int kDriveHold = 50;
+  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt",
+            "mode: REALTIME plant { hold_cycles: " + std::to_string(kDriveHold) + " }", "", 11);
   cell.start();
   ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -67,7 +71,7 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
   ASSERT_GT(last_fresh, 500u) << cell.logs();
-  ASSERT_GT(rows.size(), last_fresh + kHoldCycles + 20) << cell.logs();
+  ASSERT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
   std::size_t zero_from = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
     if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
@@ -76,7 +80,7 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
   std::printf("[figure] supervisor killed after cycle %zu: torque off %zu cycles later\n",
               last_fresh, zero_from - last_fresh);
   // hold_cycles held, the deciding cycle and the drives' one-sample delay, at most
-  EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kHoldCycles + 2));
+  EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kDriveHold + 2));
   for (std::size_t k = zero_from; k < rows.size(); ++k)
     for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
   const std::string plant_log = read_text(cell.dir + "/plant_server.log");

@@ -99,7 +99,10 @@ TEST(Supervisor, AnEffortForAnOldStateIsRejectedAndRecorded) {
   const auto rows = cell.rows();
   ASSERT_EQ(rows.size(), 3001u);
   const auto events = cell.events();
-  const auto e = find_event(events, msg::REASON_STALE_SEQ);
+  // (lockstep may also see a late re-sent effort now and then: the injected one is at kAt)
+  std::optional<msg::Event> e;
+  for (const auto& x : events)
+    if (x.reason() == msg::REASON_STALE_SEQ && x.seq() == static_cast<unsigned>(kAt)) e = x;
   ASSERT_TRUE(e) << describe(events);
   EXPECT_EQ(e->value(), kAt - 3);  // the seq it claimed
   EXPECT_EQ(e->stop(), msg::STOP_NONE);
