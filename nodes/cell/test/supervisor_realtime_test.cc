@@ -60,7 +60,11 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
   // of reach on a held effort).
   constexpr int kDriveHold = 50;
   Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt",
-            "mode: REALTIME plant { hold_cycles: " + std::to_string(kDriveHold) + " }", "", 11);
+            "mode: REALTIME supervisor { effort_deadline_cycles: 75 workspace { box_min: [-0.5, "
+            "-0.5, -0.8] box_max: [0.5, "
+            "0.5, -0.1] } } plant { hold_cycles: " +
+                std::to_string(kDriveHold) + " }",
+            "", 11);
   cell.start();
   ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -72,6 +76,8 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
     if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
   ASSERT_GT(last_fresh, 500u) << cell.logs();
   ASSERT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
+  ASSERT_EQ(rows[last_fresh].mode, 0) << "the supervisor had stopped before it was killed\n"
+                                      << cell.logs();
   std::size_t zero_from = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
     if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
