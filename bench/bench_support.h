@@ -32,6 +32,18 @@ class Arguments {
   int argc_ = 0;
 };
 
+/// Google Benchmark initialised with `defaults` before the command line (which overrides them);
+/// false when an argument is not understood (the library has said which).
+inline bool initialize(Arguments& args) {
+  benchmark::Initialize(args.argc(), args.argv());
+  return !benchmark::ReportUnrecognizedArguments(*args.argc(), args.argv());
+}
+
+/// The per-call benches' defaults: medians over 5 repetitions of at least 0.2 s each.
+inline const std::vector<std::string> kPerCallDefaults = {"--benchmark_repetitions=5",
+                                                          "--benchmark_report_aggregates_only=true",
+                                                          "--benchmark_min_time=0.2"};
+
 /// One benchmark's figure for the summary: the median over repetitions when the run has them,
 /// else the single run's value.
 struct Figure {

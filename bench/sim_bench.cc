@@ -182,8 +182,7 @@ int main(int argc, char** argv) {
   using namespace pkm;
   bench::Arguments args(argc, argv,
                         {"--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"});
-  benchmark::Initialize(args.argc(), args.argv());
-  if (benchmark::ReportUnrecognizedArguments(*args.argc(), args.argv())) return 1;
+  if (!bench::initialize(args)) return 1;
 
   std::vector<std::string> robot_names;
   for (auto r : robots::robot_names()) robot_names.emplace_back(r);

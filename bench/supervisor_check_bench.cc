@@ -208,12 +208,8 @@ void print_summary(const MedianCollector& collector, const std::vector<std::stri
 
 int main(int argc, char** argv) {
   using namespace pkm;
-  // Defaults: medians over 5 repetitions. Anything on the command line overrides them.
-  bench::Arguments args(argc, argv,
-                        {"--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true",
-                         "--benchmark_min_time=0.2"});
-  benchmark::Initialize(args.argc(), args.argv());
-  if (benchmark::ReportUnrecognizedArguments(*args.argc(), args.argv())) return 1;
+  bench::Arguments args(argc, argv, bench::kPerCallDefaults);
+  if (!bench::initialize(args)) return 1;
 
   std::vector<std::string> robot_names;
   for (auto r : robots::robot_names()) robot_names.emplace_back(r);
