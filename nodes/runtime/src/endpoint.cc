@@ -237,12 +237,17 @@ struct EndpointCore::Impl {
   std::atomic<LoopSignal*> signal{nullptr};
   std::vector<std::shared_ptr<LoopSignal>> signals;  // keeps every attached signal alive
   std::atomic<bool> status_changed{true};            // read the DDS statuses at the next poll
-  std::atomic<bool> maybe_data{false};               // direct readers: data may be waiting
+  std::atomic<bool> maybe_data{true};                // direct readers: data may be waiting
   std::atomic<int> callbacks{0};                     // listener calls in progress
   std::atomic<bool> closing{false};
 
+  std::atomic<bool> wake_on_data{true};
+
   void notify() noexcept {
     if (LoopSignal* s = signal.load(std::memory_order_acquire)) s->notify();
+  }
+  void notify_data() noexcept {
+    if (wake_on_data.load(std::memory_order_relaxed)) notify();
   }
 
   // --- keep-last-1 readers: samples taken by the DDS thread -----------------------------------
@@ -262,7 +267,7 @@ struct EndpointCore::Impl {
   void on_data(DataReader* r) noexcept {
     if (!pretake) {
       maybe_data.store(true);
-      notify();
+      notify_data();
       return;
     }
     SampleInfo info;
@@ -300,7 +305,7 @@ struct EndpointCore::Impl {
       QuickLock l(lock);
       spare.push_back(s);
     }
-    if (any) notify();
+    if (any) notify_data();
   }
 
   void on_status() noexcept {
@@ -447,7 +452,10 @@ EndpointCore::~EndpointCore() {
   for (void* s : impl_->spare) impl_->type->delete_sample(s);
 }
 
-void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal) {
+bool EndpointCore::wakes_on_data() const noexcept { return impl_->wake_on_data.load(); }
+
+void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data) {
+  impl_->wake_on_data.store(wake_on_data);
   impl_->signals.push_back(signal);
   impl_->signal.store(signal.get(), std::memory_order_release);
   signal->notify();  // anything that arrived before the loop watched us
@@ -482,6 +490,11 @@ bool EndpointCore::take(void* sample) noexcept {
     s.spare.push_back(from);
     return true;
   }
+  // Nothing arrived since DDS last had nothing: do not ask it. A take from a reliable Fast DDS
+  // reader is not cheap (its lock; with this Debian build a gettid() per sample looked at; and a
+  // scan over every sample still held behind a sequence gap) and nodes call take() on every loop
+  // iteration. Cleared before asking, so a sample that arrives meanwhile sets it again.
+  if (!s.maybe_data.exchange(false)) return false;
   SampleInfo info;
   while (s.reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK)
     if (info.valid_data) {  // skip dispose/unregister notifications
@@ -490,9 +503,9 @@ bool EndpointCore::take(void* sample) noexcept {
         QuickLock l(s.lock);
         s.monitor.note(info.instance_handle, info.publication_handle, now);
       }
+      s.maybe_data.store(true);  // there may be more
       return true;
     }
-  s.maybe_data.store(false);
   return false;
 }
 

@@ -28,19 +28,18 @@ NodeLoop::~NodeLoop() {
   // theirs is touched here; each keeps the signal alive for its listener.
 }
 
-void NodeLoop::watch(detail::EndpointCore& endpoint) {
+void NodeLoop::watch(detail::EndpointCore& endpoint, Wake wake) {
   endpoints_.push_back(&endpoint);
-  endpoint.attach(impl_->signal);
+  endpoint.attach(impl_->signal, wake == Wake::kOnData);
 }
 
 bool NodeLoop::wait(std::chrono::nanoseconds timeout) {
   if (stopped_) return false;
-  // Level-triggered for data, as the WaitSet was: a sample left untaken returns at once.
-  for (auto* e : endpoints_)
-    if (e->readable()) {
-      impl_->signal->consume();
-      return !stopped_;
-    }
+  // Edge-triggered: returns at once only if something happened since the previous wait() began
+  // (a sample arrived, a status changed, stop). A sample left untaken does not make it return
+  // again — the WaitSet's level trigger did, and a node that drains a reader only once per
+  // cycle (the plant's statuses) then spun until its deadline: with SCHED_FIFO that spin starved
+  // the other threads on its CPU, its own DDS receive thread included. Nodes take everything.
   impl_->signal->wait(timeout);
   return !stopped_;
 }

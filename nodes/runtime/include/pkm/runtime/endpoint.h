@@ -44,7 +44,9 @@ class EndpointCore {
   void* status_condition() noexcept;  // the vendor StatusCondition (no longer used by NodeLoop)
 
   /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on.
-  void attach(const std::shared_ptr<LoopSignal>& signal);
+  /// With `wake_on_data` false only status changes notify (NodeLoop::Wake::kOnTimeout).
+  void attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data = true);
+  bool wakes_on_data() const noexcept;
   /// A reader with samples that take() would return (may be stale-true, never stale-false
   /// while a sample waits).
   bool readable() const noexcept;

@@ -19,14 +19,24 @@ class NodeLoop {
   NodeLoop(const NodeLoop&) = delete;
   NodeLoop& operator=(const NodeLoop&) = delete;
 
+  /// How an endpoint's data wakes the loop.
+  enum class Wake {
+    kOnData,     ///< every sample wakes wait() (the default)
+    kOnTimeout,  ///< samples never wake wait(); they are seen at the next wake-up for another
+                 ///< reason or when wait()'s timeout ends — for a recorder that takes in batches
+                 ///< (each wake-up of a process costs context switches on a shared host).
+                 ///< Status changes still wake the loop.
+  };
   /// Watches an endpoint's data and status changes (call before the loop starts).
-  void watch(detail::EndpointCore& endpoint);
+  void watch(detail::EndpointCore& endpoint, Wake wake = Wake::kOnData);
   template <class E>
-  void watch(E& endpoint) {
-    watch(endpoint.core());
+  void watch(E& endpoint, Wake wake = Wake::kOnData) {
+    watch(endpoint.core(), wake);
   }
 
-  /// Blocks until something happened or `timeout` passed; returns false once stopped.
+  /// Blocks until something happened since the previous wait() began (a sample arrived on a
+  /// kOnData endpoint, a status changed, stop) or `timeout` passed; returns false once stopped.
+  /// Edge-triggered: samples left untaken do not wake it again, so take every waiting sample.
   bool wait(std::chrono::nanoseconds timeout);
   /// The status changes of every watched endpoint since the last call.
   const std::vector<EndpointEvent>& drain_events();
