@@ -59,14 +59,13 @@ int main(int argc, char** argv) {
   Channel<msg::Reply> replies(participant, "reply", runtime::TopicKind::kReply, writer,
                               schema(runtime::type_name<msg::Reply>()));
   writer.flush();
-  loop.watch(status.reader);
-  loop.watch(events.reader);
-  loop.watch(requests.reader);
-  loop.watch(replies.reader);
-  loop.watch(state.reader);
-  loop.watch(setpoint.reader);
-  loop.watch(effort.reader);
-  loop.watch(command.reader);
+  // A recorder takes in batches: its samples never wake it (it wakes every 20 ms), so it does
+  // not add a context switch per sample to a loop sharing its CPUs; its queues are deep.
+  using Wake = runtime::NodeLoop::Wake;
+  for (auto* core : {&status.reader.core(), &events.reader.core(), &requests.reader.core(),
+                     &replies.reader.core(), &state.reader.core(), &setpoint.reader.core(),
+                     &effort.reader.core(), &command.reader.core()})
+    loop.watch(*core, Wake::kOnTimeout);
   std::vector<std::uint8_t> bytes;
   long long last_state = -1, gaps = 0;
   // publish time: the sender's stamp where the message has one, else the receive time.
