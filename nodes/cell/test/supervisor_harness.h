@@ -104,11 +104,20 @@ struct Cell {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the others end with it
+    // The others end with the plant (a frozen one once continued); a recorder may lag behind
+    // on a loaded host: up to 5 s before whatever is left is killed.
+    for (auto* p : all()) p->signal(SIGCONT);
+    const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     for (auto* p : all()) {
-      p->signal(SIGCONT);
-      int s = 0;
-      if (waitpid(p->pid, &s, WNOHANG) != p->pid) {
+      while (std::chrono::steady_clock::now() < grace) {
+        int s = 0;
+        if (p->status >= 0 || waitpid(p->pid, &s, WNOHANG) == p->pid) {
+          if (p->status < 0) p->status = WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (p->status < 0) {
         kill(-p->pid, SIGKILL);
         p->wait();
       }
@@ -189,18 +198,6 @@ inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& 
   for (const auto& e : events)
     if (std::string(e.text().c_str()).find(text) != std::string::npos) return e;
   return std::nullopt;
-}
-
-inline long long last_effort_seq(const std::string& mcap) {
-  long long last = -1;
-  const auto c = pkm::recording::read_mcap(mcap);
-  for (const auto& m : c.messages) {
-    if (!c.channels.at(m.channel_id).topic.ends_with("effort")) continue;
-    msg::Effort e;
-    if (pkm::runtime::deserialize(m.data.data(), m.data.size(), e))
-      last = std::max(last, static_cast<long long>(e.seq()));
-  }
-  return last;
 }
 
 // Realtime at 500 Hz; the watchdogs' periods in cycles.

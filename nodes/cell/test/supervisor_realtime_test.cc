@@ -29,10 +29,14 @@ void expect_controller_loss_stops_the_robot(int signal, int slot) {
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const long long last = last_effort_seq(cell.dir + "/run.mcap");
-  ASSERT_GT(last, 500) << describe(events);
   const auto lost = find_event_text(events, "lost");
   ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  // The controller's last answer: the plant's last fresh command before the reaction (the
+  // recording may miss a few efforts: a recorder is not in the loop).
+  long long last = -1;
+  for (const auto& r : rows)
+    if (r.fresh && r.mode == 0 && r.k < static_cast<long long>(lost->seq())) last = r.k;
+  ASSERT_GT(last, 500) << describe(events);
   EXPECT_STREQ(lost->node().c_str(), "supervisor");
   EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
   std::printf("[figure] controller %s after cycle %lld: supervisor reacted at cycle %llu\n",
