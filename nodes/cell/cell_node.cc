@@ -1,12 +1,11 @@
 #include "cell_node.h"
 
+#include "pkm/runtime/realtime.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-
-#include <sched.h>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -101,11 +100,8 @@ void use_realtime_scheduling_impl(pkm::config::NodeKind kind, spdlog::logger* lo
     default:
       return;
   }
-  sched_param p{};
-  p.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-    log->warn("cycle 0: no realtime scheduling (SCHED_FIFO {}): {}", priority,
-              std::strerror(errno));
+  if (const std::string error = runtime::apply_realtime_scheduling(priority); !error.empty())
+    log->warn("cycle 0: no realtime scheduling (SCHED_FIFO {}): {}", priority, error);
   else
     log->info("cycle 0: SCHED_FIFO priority {}", priority);
 }
