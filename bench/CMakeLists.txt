@@ -15,3 +15,8 @@ endforeach()
 add_executable(supervisor_check_bench supervisor_check_bench.cc)
 target_link_libraries(supervisor_check_bench PRIVATE pkm_supervisor_limits benchmark::benchmark
   $<BUILD_INTERFACE:pkm_warnings>)
+
+# periodic_loop_bench  the host's floor for a periodic loop: lateness of bare absolute-time
+#                      wake-ups (SCHED_FIFO), the baseline of the cell's deadline misses.
+add_executable(periodic_loop_bench periodic_loop_bench.cc)
+target_link_libraries(periodic_loop_bench PRIVATE $<BUILD_INTERFACE:pkm_warnings>)

@@ -6,7 +6,10 @@
 #     the context switches and CPU time of the whole cell per cycle (perf stat, start-up included);
 #  2. a plain DDS ping-pong round trip measured in the same run with Cyclone's ddsperf on the
 #     same loopback-only setup, as the baseline;
-#  3. lockstep cycles per second of the same scenario (the plant's loop, start-up excluded).
+#  3. lockstep cycles per second of the same scenario (the plant's loop, start-up excluded);
+#  4. the host's own floor, in the same run: a bare SCHED_FIFO 1 kHz loop (periodic_loop_bench,
+#     10 s) — how often and how long this machine stalls a periodic thread with nothing else
+#     running (a VM's descheduled vCPUs: tens of ms). The cell cannot miss fewer deadlines.
 # Usage: bench/cell_latency.sh [SCENARIO.pbtxt | GRAPH.pbtxt]
 # Environment:
 #   BUILD_DIR=build        the build tree to measure (relative to the repository or absolute)
@@ -112,6 +115,9 @@ for ((r = 1; r <= rounds; ++r)); do
     pp99=$(grep -E "^\[[0-9]+\].*mean" "$work/ping.txt" | tail -n +2 | sed -n 's/.* 99% \([0-9.]*\)us.*/\1/p' | median)
     echo "round $r  ddsperf ping-pong 1 kHz: median $pp µs, p99 $pp99 µs (median of per-second values)"
     pp_med+=("$pp")
+
+    floor=$("$b/bench/periodic_loop_bench" --seconds 10 2>&1 || echo "periodic_loop_bench failed")
+    echo "round $r  host floor: $floor"
 
     domain=$((domain + 1))
     out="$work/lock-$tag-$r"

@@ -102,9 +102,12 @@ int main(int argc, char** argv) {
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
   bool fault = false;
   long long missed_total = 0, missed_streak = 0;
+  long long clock_slips = 0;           // cycles started more than a period late
+  std::chrono::nanoseconds slipped{0};  // … and by how much, in all
   bool supervisor_lost = false, brakes_on = false;
   const int m = side.plant().robot().num_dof();
   st.pose_count(static_cast<std::uint16_t>(m));
+  const auto period = std::chrono::nanoseconds(static_cast<long long>(dt * 1e9));
   auto run_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point cycle_start = run_start;
   int k = 0;
@@ -112,6 +115,21 @@ int main(int argc, char** argv) {
     const double t = k * dt;
     if (realtime && k > 0) {  // absolute-time periodic loop: cycle k starts at start + k·dt
       cycle_start = run_start + std::chrono::nanoseconds(static_cast<long long>(k * dt * 1e9));
+      const auto now = std::chrono::steady_clock::now();
+      if (now - cycle_start > period) {
+        // More than a period late (the plant itself was not scheduled): the simulated clock
+        // slips instead of racing through the cycles it missed, each with no time left for its
+        // command — that would turn one stall of the host into a streak of missed commands and
+        // a lost controller. Simulated time is unaffected; a drive bridge could not do this.
+        ++clock_slips;
+        const auto late = std::chrono::duration_cast<std::chrono::nanoseconds>(now - cycle_start);
+        slipped += late;
+        if (clock_slips <= 20 || clock_slips % 100 == 0)
+          log.warn("cycle {}: {:.3f} ms late, the simulated clock slips ({} so far)", k,
+                   late.count() * 1e-6, clock_slips);
+        run_start += now - cycle_start;
+        cycle_start = now;
+      }
       std::this_thread::sleep_until(cycle_start);
     }
     if (side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
@@ -244,12 +262,15 @@ int main(int argc, char** argv) {
   const auto r = metrics.result();
   std::printf(
       "{\"samples\": %d, \"rmse_translation_mm\": %.17g, \"rmse_rotation_deg\": %.17g, "
-      "\"rmse_joint\": %.17g, \"missed_commands\": %lld, \"fault\": %s}\n",
+      "\"rmse_joint\": %.17g, \"missed_commands\": %lld, \"clock_slips\": %lld, "
+      "\"slipped_ms\": %.3f, \"fault\": %s}\n",
       r.samples, r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint, missed_total,
+      clock_slips, slipped.count() * 1e-6,
       fault ? "true" : "false");
   node.set_cycle(static_cast<std::uint64_t>(k), k - 1);
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
                  std::to_string(missed_total) + " missed commands");
-  log.info("cycle {}: done, {} missed commands", k, missed_total);
+  log.info("cycle {}: done, {} missed commands, the clock slipped {} times ({:.3f} ms)", k,
+           missed_total, clock_slips, slipped.count() * 1e-6);
   return fault || k < samples ? 1 : 0;
 }

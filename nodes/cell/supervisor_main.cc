@@ -5,7 +5,9 @@
 // machine: ready → running → stopping → holding (category 2) | stopped (categories 0, 1);
 // a trip latches a fault that only a reset request clears, refused while the cause persists.
 // Watchdog: the active controller's efforts carry a DDS DEADLINE (effort_deadline_cycles
-// periods) and LIVELINESS; either lost → the configured stop.
+// periods) and LIVELINESS; no effort for effort_deadline_cycles of the plant's cycles → the
+// configured stop.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -93,7 +95,9 @@ int main(int argc, char** argv) {
   long long answered_before = -1;  // … and of the one before (its efforts may still arrive)
   long long duplicates = 0;
   std::int64_t last_active_effort_ns = 0;
+  long long last_active_effort_seq = -1;  // the newest seq the active controller answered
   bool seen_active_effort = false;
+  bool dds_flagged = false;  // DEADLINE missed or LIVELINESS lost since its last effort
   long long rejected = 0, saturated = 0, shadows = 0;
   msg::Effort effort;
   std::optional<msg::Effort> pending;      // the active controller's effort for the current state
@@ -215,7 +219,8 @@ int main(int argc, char** argv) {
       if (r.tripped) return "cause persists: " + format_verdict(r.verdicts[r.first_trip]);
     }
     if (efforts.core().matched() == 0) return "cause persists: no controller publishes efforts";
-    if (node.realtime() && cell::now_ns() - last_active_effort_ns > deadline_cycles * dt * 1e9)
+    if (node.realtime() && have_state &&
+        static_cast<long long>(state.seq()) - last_active_effort_seq > deadline_cycles)
       return "cause persists: no recent effort from '" + active + "'";
     return {};
   };
@@ -317,6 +322,9 @@ int main(int argc, char** argv) {
         continue;
       }
       last_active_effort_ns = cell::now_ns();
+      last_active_effort_seq =
+          std::max(last_active_effort_seq, static_cast<long long>(effort.seq()));
+      dds_flagged = false;
       // Cycle 0 is the plant's start handshake (it waits for command 0, then starts its clock):
       // the watchdog runs from the first effort of the clocked run.
       if (effort.seq() >= 1) seen_active_effort = true;
@@ -341,17 +349,26 @@ int main(int argc, char** argv) {
     node.set_cycle(have_state ? state.seq() : 0, have_state ? state.seq() : -1);
     const auto health = node.poll(on_request, "effort");
     // The watchdog runs once the active controller has answered (swap: once the new one has).
-    if (mode == Mode::kRunning && seen_active_effort &&
-        (health.deadline_missed > 0 || health.liveliness_lost > 0)) {
-      // The trigger is DDS's; the active controller is confirmed (a shadow may have died).
-      const double silent_cycles = (cell::now_ns() - last_active_effort_ns) / (dt * 1e9);
-      // Either way, confirmed by this controller's own silence: a lease lapses on a starved
-      // host too, and the deadline counts every controller's instances.
-      if (silent_cycles >= deadline_cycles)
-        controller_lost(
-            (health.liveliness_lost > 0 ? "liveliness lost, no effort for " : "no effort for ") +
-            std::to_string(static_cast<int>(silent_cycles)) + " cycles (deadline " +
-            std::to_string(deadline_cycles) + ")");
+    // DDS raises it (DEADLINE of effort_deadline_cycles periods, LIVELINESS); realtime decides
+    // in the plant's cycles: the controller has not answered the last effort_deadline_cycles
+    // states. A stall of the whole host (the plant's clock included) is no controller loss, and
+    // a lease lapses on a starved host too. Lockstep has no clock: a lost liveliness confirmed by
+    // as long a silence.
+    dds_flagged = dds_flagged || health.deadline_missed > 0 || health.liveliness_lost > 0;
+    if (mode == Mode::kRunning && seen_active_effort && have_state) {
+      const std::string dds = health.liveliness_lost > 0 ? "liveliness lost, "
+                              : dds_flagged              ? "deadline missed, "
+                                                         : "";
+      if (node.realtime()) {
+        const long long silent = static_cast<long long>(state.seq()) - last_active_effort_seq;
+        if (silent >= deadline_cycles)
+          controller_lost(dds + "no effort for " + std::to_string(silent) + " cycles (deadline " +
+                          std::to_string(deadline_cycles) + ")");
+      } else if (dds_flagged &&
+                 cell::now_ns() - last_active_effort_ns >= deadline_cycles * dt * 1e9) {
+        controller_lost("liveliness lost, no effort for " +
+                        std::to_string(deadline_cycles * dt) + " s");
+      }
     }
     if (!have_state) continue;
     if (repeated_state && answered == static_cast<long long>(state.seq())) {

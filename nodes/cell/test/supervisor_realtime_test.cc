@@ -46,8 +46,8 @@ void expect_controller_loss_stops_the_robot(int signal, int slot) {
   EXPECT_LE(static_cast<long long>(lost->seq()), last + kDeadlineCycles + 10);
   // A controlled stop from the supervisor, then torque off; the plant kept getting commands.
   const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
-  ASSERT_LT(off, rows.size()) << describe(events);
-  EXPECT_LT(off, lost->seq() + 250);
+  ASSERT_LT(off, rows.size()) << describe(events) << cell.logs();
+  EXPECT_LT(off, lost->seq() + 250) << describe(events) << cell.logs();
   expect_within(rows, limits_of(cell));
 }
 

@@ -39,19 +39,26 @@ std::string_view to_string(EndpointEvent::Kind kind) noexcept {
 }
 
 namespace {
-// PKM_RT (realtime.h) for this node, unless PKM_RT_NODES (comma-separated node names) leaves it
-// out. Before the DDS participant exists, so that every Fast DDS thread inherits it.
+// PKM_RT (realtime.h) for this node. PKM_RT_NODES (comma-separated "NAME" or "NAME=PRIO[:CPU]")
+// restricts it to the nodes listed, each with PKM_RT's setting or its own. Before the DDS
+// participant exists, so that every Fast DDS thread inherits it.
 void realtime_from_env(const std::string& node) {
   const char* rt = std::getenv("PKM_RT");
   if (!rt || !*rt) return;
+  std::string setting = rt;
   if (const char* nodes = std::getenv("PKM_RT_NODES"); nodes && *nodes) {
     std::stringstream list(nodes);
-    std::string name;
+    std::string item;
     bool listed = false;
-    while (std::getline(list, name, ',')) listed = listed || name == node;
+    while (std::getline(list, item, ',')) {
+      const auto eq = item.find('=');
+      if (item.substr(0, eq) != node) continue;
+      listed = true;
+      if (eq != std::string::npos) setting = item.substr(eq + 1);
+    }
     if (!listed) return;
   }
-  const std::string error = apply_realtime_scheduling_from_env();
+  const std::string error = apply_realtime_scheduling_from_string(setting);
   if (!error.empty())
     std::fprintf(stderr, "node %s: PKM_RT: %s (running without it)\n", node.c_str(),
                  error.c_str());

@@ -61,17 +61,23 @@ std::string apply_realtime_scheduling(int priority, int cpu) {
   return apply_realtime_scheduling(o);
 }
 
-std::string apply_realtime_scheduling_from_env() {
-  const char* env = std::getenv("PKM_RT");
-  if (!env || !*env) return {};
+std::string apply_realtime_scheduling_from_string(const std::string& setting) {
+  if (setting.empty()) return {};
+  const char* text = setting.c_str();
   RealtimeOptions o;
   char* end = nullptr;
-  o.priority = static_cast<int>(std::strtol(env, &end, 10));
+  o.priority = static_cast<int>(std::strtol(text, &end, 10));
   if (end && *end == ':') o.cpu = static_cast<int>(std::strtol(end + 1, &end, 10));
-  if (end && *end) return std::string("PKM_RT='") + env + "': expected PRIORITY or PRIORITY:CPU";
-  if (o.priority < 0 || o.priority > 99) return std::string("PKM_RT='") + env + "': priority 0..99";
+  if (end == text || (end && *end))
+    return "'" + setting + "': expected PRIORITY or PRIORITY:CPU";
+  if (o.priority < 0 || o.priority > 99) return "'" + setting + "': priority 0..99";
   if (o.priority == 0 && o.cpu < 0) return {};
   return apply_realtime_scheduling(o);
+}
+
+std::string apply_realtime_scheduling_from_env() {
+  const char* env = std::getenv("PKM_RT");
+  return env ? apply_realtime_scheduling_from_string(env) : std::string();
 }
 
 }  // namespace pkm::runtime

@@ -2,7 +2,8 @@
 // reliable, the cell's state/command QoS) between two processes on the loopback profile, by
 // wake-up variant, next to Cyclone ddsperf in the same run. A benchmark, not a test.
 //
-//   latency_probe suite [--rounds R] [--count N] [--rate HZ] [--variants V,V,...] [--old BIN]
+//   latency_probe suite [--rounds R] [--count N] [--rate HZ] [--variants V,V,...]
+//                       [--old BIN [--old-profile XML]]
 //   latency_probe ping  --variant V --domain D [--count N] [--rate HZ]   (prints one result line)
 //   latency_probe pong  --variant V --domain D
 //
@@ -18,10 +19,11 @@
 //   ddsperf   Cyclone ddsperf ping/pong (loopback-only config), the floor.
 // Options: be (raw: command best-effort too), npa (raw: reliable without positive ACKs), nopig
 // (raw: no heartbeat piggy-backed on data), ds (raw: Fast DDS data sharing on), dl (raw: DEADLINE 2 ms), lv (raw: automatic liveliness, lease 50 ms), poll (raw: every
-// get_*_status of both endpoints each iteration, as poll_events() did), udp (UDP-only profile
-// pkm_loopback_udp instead of UDP+SHM), rt (SCHED_FIFO 80 for every thread of both processes),
+// get_*_status of both endpoints each iteration, as poll_events() did), shm (profile
+// pkm_loopback_shm, UDP + shared memory, instead of the default UDP-only pkm_loopback), rt (SCHED_FIFO 80 for every thread of both processes),
 // pin (ping on CPU 0, pong on CPU 1), pin1 (both on CPU 1). "old:" before a variant runs it with
-// the binary given by --old (e.g. a probe built against the previous runtime).
+// the binary given by --old (a probe built against the previous runtime) and, with
+// --old-profile, PKM_DDS_PROFILE=XML (that runtime's profile file).
 #include <fcntl.h>
 #include <linux/futex.h>
 #include <signal.h>
@@ -85,10 +87,10 @@ std::int64_t now_ns() {
 
 struct Variant {
   std::string mech;  // runtime | waitset | cv | inline | ddsperf
-  bool dl = false, lv = false, poll = false, udp = false, rt = false, nopoll = false;
+  bool dl = false, lv = false, poll = false, shm = false, rt = false, nopoll = false;
   bool be = false, npa = false, nopig = false, ds = false;
   int pin = 0;  // 0: none, 1: ping CPU0 / pong CPU1, 2: both on CPU 1
-  std::string profile() const { return udp ? "pkm_loopback_udp" : "pkm_loopback"; }
+  std::string profile() const { return shm ? "pkm_loopback_shm" : "pkm_loopback"; }
 };
 
 Variant parse_variant(const std::string& text) {
@@ -103,7 +105,7 @@ Variant parse_variant(const std::string& text) {
     } else if (tok == "dl") v.dl = true;
     else if (tok == "lv") v.lv = true;
     else if (tok == "poll") v.poll = true;
-    else if (tok == "udp") v.udp = true;
+    else if (tok == "shm") v.shm = true;
     else if (tok == "rt") v.rt = true;
     else if (tok == "nopoll") v.nopoll = true;
     else if (tok == "be") v.be = true;
@@ -577,9 +579,11 @@ std::string self_path() {
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "latency_probe";
 }
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& out) {
+pid_t spawn(const std::vector<std::string>& args, const std::string& out,
+            const std::string& profile = {}) {
   const pid_t pid = fork();
   if (pid != 0) return pid;
+  if (!profile.empty()) setenv("PKM_DDS_PROFILE", profile.c_str(), 1);
   const int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   dup2(fd, 1);
   dup2(fd, 2);
@@ -691,7 +695,7 @@ Result run_ddsperf(const Variant& v, int domain, int count, double rate, const s
 }
 
 int run_suite(int rounds, int count, double rate, const std::vector<std::string>& variants,
-              const std::string& old_bin) {
+              const std::string& old_bin, const std::string& old_profile) {
   const std::string self = self_path();
   char tmpl[] = "/tmp/latency_probe.XXXXXX";
   const std::string dir = mkdtemp(tmpl);
@@ -707,6 +711,7 @@ int run_suite(int rounds, int count, double rate, const std::vector<std::string>
       const std::string vname = old ? name.substr(4) : name;
       const Variant v = parse_variant(vname);
       const std::string bin = old ? old_bin : self;
+      const std::string profile = old ? old_profile : std::string();
       domain = 150 + (domain - 150 + 1) % 80;
       Result res;
       if (v.mech == "ddsperf") {
@@ -715,10 +720,10 @@ int run_suite(int rounds, int count, double rate, const std::vector<std::string>
         const std::string d = std::to_string(domain);
         const pid_t pong =
             spawn({bin, "pong", "--variant", vname, "--domain", d, "--count", std::to_string(count)},
-                  dir + "/pong.txt");
+                  dir + "/pong.txt", profile);
         const pid_t ping = spawn({bin, "ping", "--variant", vname, "--domain", d, "--count",
                                   std::to_string(count), "--rate", std::to_string(rate)},
-                                 dir + "/ping.txt");
+                                 dir + "/ping.txt", profile);
         int status = 0;
         waitpid(ping, &status, 0);
         const auto until = Clock::now() + 3s;
@@ -792,14 +797,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  std::string variant = "runtime", old_bin;
+  std::string variant = "runtime", old_bin, old_profile;
   int domain = 150, count = 3000, rounds = 3;
   double rate = 1000;
-  std::vector<std::string> variants = {"ddsperf",      "runtime",     "runtime+nopoll",
-                                       "waitset",      "waitset+poll", "waitset+dl+lv",
-                                       "cv",           "cv+dl+lv",    "inline",
-                                       "runtime+udp",  "runtime+rt",  "runtime+rt+pin",
-                                       "ddsperf+rt"};
+  // The default story: the old path rebuilt from raw Fast DDS (WaitSet, every status polled,
+  // DDS deadline and liveliness timers, UDP + SHM), each mechanism alone, the runtime.
+  std::vector<std::string> variants = {
+      "ddsperf", "waitset+poll+dl+lv+shm", "waitset+shm", "cv+shm", "pre+shm", "inline+shm",
+      "pre",     "inline",                 "runtime+shm", "runtime", "runtime+rt", "ddsperf+rt"};
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i], val = argv[i + 1];
     if (a == "--variant") variant = val;
@@ -808,6 +813,7 @@ int main(int argc, char** argv) {
     else if (a == "--rate") rate = std::atof(val.c_str());
     else if (a == "--rounds") rounds = std::atoi(val.c_str());
     else if (a == "--old") old_bin = val;
+    else if (a == "--old-profile") old_profile = val;
     else if (a == "--variants") {
       variants.clear();
       std::stringstream ss(val);
@@ -819,7 +825,7 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    if (mode == "suite") return run_suite(rounds, count, rate, variants, old_bin);
+    if (mode == "suite") return run_suite(rounds, count, rate, variants, old_bin, old_profile);
     if (mode == "ping") return run_ping(parse_variant(variant), domain, count, rate);
     if (mode == "pong") return run_pong(parse_variant(variant), domain, count);
   } catch (const std::exception& e) {

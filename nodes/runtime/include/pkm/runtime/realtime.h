@@ -27,9 +27,12 @@ std::string apply_realtime_scheduling(const RealtimeOptions& options);
 /// Shorthand: SCHED_FIFO `priority`, pinned to `cpu` (-1: not pinned).
 std::string apply_realtime_scheduling(int priority, int cpu = -1);
 
-/// Reads PKM_RT ("PRIORITY" or "PRIORITY:CPU", e.g. "80" or "80:1"; unset/empty/"0": nothing)
-/// and applies it. Returns "" when nothing was asked or it worked, else the error. Lets a
-/// launcher turn real-time scheduling on for every node without new command-line options.
+/// Applies "PRIORITY" or "PRIORITY:CPU" (e.g. "80", "80:1"; "" or "0": nothing). Returns "" when
+/// nothing was asked or it worked, else the error.
+std::string apply_realtime_scheduling_from_string(const std::string& setting);
+/// The same with $PKM_RT. Participant's constructor calls it for every node (restricted and per
+/// node by PKM_RT_NODES="plant_server,controller=70,…"), so a launcher can turn real-time
+/// scheduling on without new command-line options: PKM_RT=80 pkmctl launch …
 std::string apply_realtime_scheduling_from_env();
 
 }  // namespace pkm::runtime
