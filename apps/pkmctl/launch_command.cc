@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -264,10 +265,7 @@ int launch_command(const std::vector<std::string_view>& args) {
       s.extra = {"--record", (run_dir / "run.mcap").string()};
     if (n.kind == pkm::config::PLANT_SERVER) {
       plant = &n;
-      // every controller, the trajectory, supervisor, logger and pkmctl read the state
-      const auto readers = effective.nodes_of(pkm::config::CONTROLLER).size() + 4;
-      s.extra = {"--record", (run_dir / "applied_efforts.csv").string(), "--state-readers",
-                 std::to_string(readers)};
+      s.extra = {"--record", (run_dir / "applied_efforts.csv").string()};
     }
     specs.push_back(s);
   }
@@ -275,7 +273,8 @@ int launch_command(const std::vector<std::string_view>& args) {
   std::stable_partition(specs.begin(), specs.end(),
                         [](const Spec& s) { return s.program != "plant_server"; });
   const std::string id = effective.active_controller();
-  // pkmctl's own participant watches the state topic for progress.
+  // pkmctl's own participant watches the nodes' statuses (5 Hz) for progress, not the 1 kHz
+  // state: a reader of the state costs the plant a send and this host a wake-up every cycle.
   pkm::runtime::NodeLoop loop;
   loop.handle_shutdown_signals();
   std::vector<Child> children;
@@ -287,13 +286,10 @@ int launch_command(const std::vector<std::string_view>& args) {
   }
   pkm::runtime::Participant participant(
       {"pkmctl", effective.profile_file(), effective.profile_name(), dds_domain, dds_prefix, 1.0});
-  pkm::runtime::Reader<pkm::msg::JointState> states(participant, "state",
-                                                    pkm::runtime::TopicKind::kState);
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);
   pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",
                                                pkm::runtime::TopicKind::kEvent);
-  loop.watch(states);
   loop.watch(statuses);
   loop.watch(events);
   const double rate = scenario.rate_hz();
@@ -301,16 +297,21 @@ int launch_command(const std::vector<std::string_view>& args) {
       static_cast<int>(std::floor(scenario.make_trajectory()->duration_s() * rate + 1e-9)) + 1;
   const auto start = std::chrono::steady_clock::now();
   long long cycle = -1;
-  pkm::msg::JointState st;
   std::map<std::string, pkm::msg::NodeStatus> status;  // latest per node
+  std::set<std::string> plants;  // whose status cycle is the run's progress
+  for (const auto& n : effective.nodes_of(pkm::config::PLANT_SERVER)) plants.insert(n.name);
   std::vector<pkm::msg::Event> event_log;
   bool interrupted = false;
   auto last_print = start;
   const bool tty = isatty(2);
   auto take = [&] {
-    while (states.take(st)) cycle = std::max<long long>(cycle, static_cast<long long>(st.seq()));
     pkm::msg::NodeStatus ns;
-    while (statuses.take(ns)) status[ns.node().c_str()] = ns;
+    while (statuses.take(ns)) {
+      status[ns.node().c_str()] = ns;
+      if (plants.count(ns.node().c_str()) && ns.state() != pkm::msg::NODE_STARTING &&
+          ns.state() != pkm::msg::NODE_READY)
+        cycle = std::max<long long>(cycle, static_cast<long long>(ns.cycle()));
+    }
     pkm::msg::Event ev;
     while (events.take(ev)) {
       event_log.push_back(ev);

@@ -23,11 +23,11 @@ int main(int argc, char** argv) {
   const int samples = node.samples();
   const double dt = node.dt();
   const int hold_cycles = node.graph().hold_cycles();
-  // Who reads the state: every controller, the trajectory, the supervisor, the logger, and
-  // pkmctl when it launched us (it says so with --state-readers).
+  // Who reads the state: every controller, the supervisor and the logger (--state-readers: a
+  // different number).
   const int state_readers =
       o.state_readers > 0 ? o.state_readers
-                          : static_cast<int>(node.graph().nodes_of(config::CONTROLLER).size()) + 3;
+                          : static_cast<int>(node.graph().nodes_of(config::CONTROLLER).size()) + 2;
   const auto trajectory = scenario.make_trajectory();
   auto plant = scenario.make_plant();
   const int n = plant.robot().num_actuators();

@@ -1,5 +1,8 @@
 // trajectory: streams the scenario's setpoints (index, time, Cartesian sample, joint references)
-// ahead of the plant, at most a window ahead of the last state seen.
+// ahead of the plant, at most a window ahead of the plant's progress. The progress comes from the
+// plant's status (5 Hz), not from its state: a reader of the 1 kHz state costs every cycle a
+// send, a receive-thread wake-up and a context switch or two for nothing, and the window
+// (runtime::kSetpointWindow) is many status periods long.
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
@@ -18,14 +21,16 @@ int main(int argc, char** argv) {
   const double dt = node.dt();
   runtime::Writer<msg::Setpoint> setpoints(node.participant(), "setpoint",
                                            runtime::TopicKind::kSetpoint);
-  runtime::Reader<msg::JointState> states(node.participant(), "state", runtime::TopicKind::kState);
-  loop.watch(states);
-  long long last_state = -1;
+  runtime::Reader<msg::NodeStatus> statuses(node.participant(), "status",
+                                            runtime::TopicKind::kStatus);
+  loop.watch(statuses);
+  const std::string plant = node.graph().nodes_of(config::PLANT_SERVER).front().name;
+  long long last_state = -1;  // the last cycle the plant reported running
   int published = 0;
   references::JointReference ref;
   robots::Kinematics k;
   msg::Setpoint sp;
-  msg::JointState st;
+  msg::NodeStatus status;
   log.info("cycle 0: streaming {} samples of {} at {} Hz", samples, trajectory->name(),
            scenario.rate_hz());
   node.set_state(msg::NODE_RUNNING, std::string(trajectory->name()));
@@ -53,11 +58,18 @@ int main(int argc, char** argv) {
       ++published;
     }
     loop.wait(20ms);
-    while (states.take(st))
-      last_state = std::max<long long>(last_state, static_cast<long long>(st.seq()));
+    bool plant_ended = false;  // stopped or failed: no more cycles to stream for
+    while (statuses.take(status)) {
+      if (plant != status.node().c_str() || status.state() == msg::NODE_STARTING ||
+          status.state() == msg::NODE_READY)
+        continue;
+      last_state = std::max<long long>(last_state, static_cast<long long>(status.last_seq()));
+      plant_ended = plant_ended || status.state() == msg::NODE_STOPPED ||
+                    status.state() == msg::NODE_FAULT;
+    }
     node.set_cycle(static_cast<std::uint64_t>(published), last_state);
     (void)node.poll();
-    if (last_state >= samples - 1) break;  // the plant has run the whole trajectory
+    if (last_state >= samples - 1 || plant_ended) break;  // the plant's run is over
   }
   node.set_state(msg::NODE_STOPPED, "published " + std::to_string(published));
   log.info("cycle {}: done, {} setpoints published", last_state, published);

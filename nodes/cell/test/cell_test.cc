@@ -205,7 +205,7 @@ TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
       [&] { run("timeout 6 " + kBin + "/controller" + arrow + " 2>" + dir + "/controller.log"); });
   nodes.emplace_back([&] {
     plant_output =
-        run("timeout 6 " + kBin + "/plant_server --state-readers 3" + delta + " 2>/dev/null");
+        run("timeout 6 " + kBin + "/plant_server --state-readers 2" + delta + " 2>/dev/null");
   });
   for (auto& t : nodes) t.join();
   const std::string log = run("cat " + dir + "/controller.log");

@@ -19,36 +19,58 @@ const std::string kRealtime =
     " workspace { box_min: [-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
     std::to_string(kHoldCycles) + " }";
 
-void expect_controller_loss_stops_the_robot(int signal, int slot) {
-  Cell cell("sup_rt_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", kRealtime, "",
-            slot);
+// One run: the controller is signalled 2 s into the run. Returns false, asserting nothing, when
+// the run was disturbed before the signal — a watchdog fired while every node was alive (this VM
+// stalls whole vCPUs for up to ~100 ms: bench/periodic_loop_bench), which says nothing about the
+// reaction under test.
+bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
+  Cell cell("sup_rt_" + std::to_string(signal) + "_" + std::to_string(attempt),
+            kData + "/small_delta_rt.pbtxt", kRealtime, "", slot);
   cell.start();
-  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  EXPECT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  const auto rows_before = cell.rows().size();  // the plant's record so far (flushed every 50)
   cell.controller->signal(signal);
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto lost = find_event_text(events, "lost");
-  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  const auto lost = find_event_text(events, "' lost:");  // "controller 'c0' lost: …"
+  EXPECT_TRUE(lost) << describe(events) << cell.logs();
+  if (!lost) return true;
+  const bool plant_watchdog = find_event_text(events, "supervisor lost").has_value() ||
+                              find_event_text(events, "drive-side watchdog").has_value();
+  if (plant_watchdog || lost->seq() + 50 < rows_before) {
+    std::printf("[figure] attempt %d disturbed before the %s (host stall):\n%s", attempt,
+                signal == SIGKILL ? "kill" : "freeze", describe(events).c_str());
+    return false;
+  }
   // The controller's last answer: the plant's last fresh command before the reaction (the
   // recording may miss a few efforts: a recorder is not in the loop).
   long long last = -1;
   for (const auto& r : rows)
     if (r.fresh && r.mode == 0 && r.k < static_cast<long long>(lost->seq())) last = r.k;
-  ASSERT_GT(last, 500) << describe(events);
+  EXPECT_GT(last, 500) << describe(events);
   EXPECT_STREQ(lost->node().c_str(), "supervisor");
   EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
   std::printf("[figure] controller %s after cycle %lld: supervisor reacted at cycle %llu\n",
               signal == SIGKILL ? "killed" : "frozen", last,
               static_cast<unsigned long long>(lost->seq()));
+  // The watchdog counts the plant's cycles: exactly effort_deadline_cycles unanswered states.
   EXPECT_GE(static_cast<long long>(lost->seq()), last);
   EXPECT_LE(static_cast<long long>(lost->seq()), last + kDeadlineCycles + 10);
   // A controlled stop from the supervisor, then torque off; the plant kept getting commands.
   const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
-  ASSERT_LT(off, rows.size()) << describe(events) << cell.logs();
+  EXPECT_LT(off, rows.size()) << describe(events) << cell.logs();
   EXPECT_LT(off, lost->seq() + 250) << describe(events) << cell.logs();
   expect_within(rows, limits_of(cell));
+  return true;
+}
+
+// At most one more attempt, and only after a disturbance that is reported.
+void expect_controller_loss_stops_the_robot(int signal, int slot) {
+  if (controller_loss_stops_the_robot(signal, slot, 1)) return;
+  EXPECT_TRUE(controller_loss_stops_the_robot(signal, slot, 2))
+      << "two runs in a row disturbed by host stalls";
 }
 
 TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
@@ -59,18 +81,20 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
   expect_controller_loss_stops_the_robot(SIGSTOP, 10);
 }
 
-TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
+// One run: the supervisor is killed 2 s into the run; false (nothing asserted) when a watchdog
+// had fired before, with every node alive (a host stall, as above).
+bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
   // The drives hold a command at most 50 cycles (0.1 s; longer, the moving Delta drifts out
   // of reach on a held effort).
   constexpr int kDriveHold = 50;
-  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt",
+  Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
             "mode: REALTIME supervisor { effort_deadline_cycles: 75 workspace { box_min: [-0.5, "
             "-0.5, -0.8] box_max: [0.5, "
             "0.5, -0.1] } } plant { hold_cycles: " +
                 std::to_string(kDriveHold) + " }",
             "", 11);
   cell.start();
-  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  EXPECT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
   cell.finish(30);
@@ -78,10 +102,15 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
   std::size_t last_fresh = 0;
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
-  ASSERT_GT(last_fresh, 500u) << cell.logs();
-  ASSERT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
-  ASSERT_EQ(rows[last_fresh].mode, 0) << "the supervisor had stopped before it was killed\n"
-                                      << cell.logs();
+  EXPECT_GT(last_fresh, 500u) << cell.logs();
+  EXPECT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
+  if (last_fresh <= 500 || rows.size() <= last_fresh + kDriveHold + 20) return true;
+  if (rows[last_fresh].mode != 0) {
+    std::printf("[figure] attempt %d disturbed: the supervisor had stopped before it was killed\n"
+                "%s",
+                attempt, describe(cell.events()).c_str());
+    return false;
+  }
   std::size_t zero_from = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
     if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
@@ -92,11 +121,18 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
   // hold_cycles held, the deciding cycle and the drives' one-sample delay, at most
   EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kDriveHold + 2));
   for (std::size_t k = zero_from; k < rows.size(); ++k)
-    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
+    for (double x : rows[k].applied) EXPECT_EQ(x, 0.0) << "torque back at cycle " << k;
   const std::string plant_log = read_text(cell.dir + "/plant_server.log");
   EXPECT_TRUE(plant_log.find("supervisor lost") != std::string::npos ||
               plant_log.find("drive-side watchdog") != std::string::npos)
       << plant_log;
+  return true;
+}
+
+TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
+  if (killed_supervisor_makes_the_plant_remove_torque(1)) return;
+  EXPECT_TRUE(killed_supervisor_makes_the_plant_remove_torque(2))
+      << "two runs in a row disturbed by host stalls";
 }
 
 }  // namespace
