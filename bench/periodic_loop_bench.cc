@@ -27,10 +27,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
-    if (a == "--rate" && has_value) rate_hz = std::atof(argv[++i]);
-    else if (a == "--seconds" && has_value) seconds = std::atof(argv[++i]);
-    else if (a == "--priority" && has_value) priority = std::atoi(argv[++i]);
-    else if (a == "--spin") spin = true;
+    if (a == "--rate" && has_value)
+      rate_hz = std::atof(argv[++i]);
+    else if (a == "--seconds" && has_value)
+      seconds = std::atof(argv[++i]);
+    else if (a == "--priority" && has_value)
+      priority = std::atoi(argv[++i]);
+    else if (a == "--spin")
+      spin = true;
     else {
       std::fprintf(stderr, "periodic_loop_bench: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -40,8 +44,8 @@ int main(int argc, char** argv) {
     sched_param p{};
     p.sched_priority = priority;
     if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-      std::fprintf(stderr, "periodic_loop_bench: SCHED_FIFO %d: %s (default scheduler)\n",
-                   priority, std::strerror(errno));
+      std::fprintf(stderr, "periodic_loop_bench: SCHED_FIFO %d: %s (default scheduler)\n", priority,
+                   std::strerror(errno));
   }
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::nanoseconds(static_cast<long long>(1e9 / rate_hz));

@@ -10,4 +10,5 @@ int launch_command(const std::vector<std::string_view>& args);
 int status_command(const std::vector<std::string_view>& args);
 int stop_command(const std::vector<std::string_view>& args);
 int reset_command(const std::vector<std::string_view>& args);
+int swap_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

@@ -15,8 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <set>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -298,7 +298,7 @@ int launch_command(const std::vector<std::string_view>& args) {
   const auto start = std::chrono::steady_clock::now();
   long long cycle = -1;
   std::map<std::string, pkm::msg::NodeStatus> status;  // latest per node
-  std::set<std::string> plants;  // whose status cycle is the run's progress
+  std::set<std::string> plants;                        // whose status cycle is the run's progress
   for (const auto& n : effective.nodes_of(pkm::config::PLANT_SERVER)) plants.insert(n.name);
   std::vector<pkm::msg::Event> event_log;
   bool interrupted = false;

@@ -31,6 +31,9 @@ constexpr const char* kUsage =
     "                                  ask the supervisor for a stop (default category 1)\n"
     "  reset [--graph G | --domain D --prefix P]\n"
     "                                  leave a fault (refused while its cause persists)\n"
+    "  swap ID [--graph G | --domain D --prefix P]\n"
+    "                                  make controller_id ID the active controller while the\n"
+    "                                  robot moves (ID must run as a shadow: it gets the states)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";
@@ -49,6 +52,7 @@ int main(int argc, char** argv) {
     if (args[0] == "status") return pkmctl::status_command(rest);
     if (args[0] == "stop") return pkmctl::stop_command(rest);
     if (args[0] == "reset") return pkmctl::reset_command(rest);
+    if (args[0] == "swap") return pkmctl::swap_command(rest);
     if (args[0] == "robots") {
       if (args.size() > 2 || (args.size() == 2 && args[1] != "--json")) {
         std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");

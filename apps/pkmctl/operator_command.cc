@@ -1,5 +1,6 @@
-// pkmctl status | stop [--category 0|1|2] | reset: the operator's side of a running cell, over
-// the status topic and the request/reply topics (the supervisor carries stops and resets out).
+// pkmctl status | stop [--category 0|1|2] | reset | swap ID: the operator's side of a running
+// cell, over the status topic and the request/reply topics (the supervisor carries stops, resets
+// and controller swaps out).
 #include <unistd.h>
 
 #include <chrono>
@@ -189,6 +190,14 @@ int stop_command(const std::vector<std::string_view>& args) {
 
 int reset_command(const std::vector<std::string_view>& args) {
   return request(parse(args, false), pkm::msg::VERB_RESET, "", "reset");
+}
+
+int swap_command(const std::vector<std::string_view>& args) {
+  if (args.empty() || args[0].substr(0, 2) == "--")
+    throw pkm::scenarios::ConfigError(
+        "swap needs the controller_id to make active, e.g. pkmctl swap arise --graph G");
+  const std::string id(args[0]);
+  return request(parse({args.begin() + 1, args.end()}, false), pkm::msg::VERB_SWAP, id, "swap");
 }
 
 }  // namespace pkmctl

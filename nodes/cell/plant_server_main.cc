@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
   bool fault = false;
   long long missed_total = 0, missed_streak = 0;
-  long long clock_slips = 0;           // cycles started more than a period late
+  long long clock_slips = 0;            // cycles started more than a period late
   std::chrono::nanoseconds slipped{0};  // … and by how much, in all
   bool supervisor_lost = false, brakes_on = false;
   const int m = side.plant().robot().num_dof();
@@ -265,8 +265,7 @@ int main(int argc, char** argv) {
       "\"rmse_joint\": %.17g, \"missed_commands\": %lld, \"clock_slips\": %lld, "
       "\"slipped_ms\": %.3f, \"fault\": %s}\n",
       r.samples, r.rmse_translation_mm, r.rmse_rotation_deg, r.rmse_joint, missed_total,
-      clock_slips, slipped.count() * 1e-6,
-      fault ? "true" : "false");
+      clock_slips, slipped.count() * 1e-6, fault ? "true" : "false");
   node.set_cycle(static_cast<std::uint64_t>(k), k - 1);
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
                  std::to_string(missed_total) + " missed commands");

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <optional>
+#include <string_view>
 
 #include <pkm/msg/pkm_msgs.h>
 
@@ -60,6 +62,11 @@ int main(int argc, char** argv) {
   const int n = robot.num_actuators(), samples = node.samples();
   const double dt = node.dt();
   std::string active = graph.active_controller();
+  // Every controller's newest effort (shadows answer every state too), so that a swap can
+  // forward the new controller's answer to the current state at once. Filled here: the loop
+  // only overwrites entries.
+  std::map<std::string, msg::Effort, std::less<>> newest_effort;
+  for (const auto& c : graph.nodes_of(config::CONTROLLER)) newest_effort[c.controller_id];
   auto& participant = node.participant();
 
   std::optional<supervisor::LimitChecker> checker;
@@ -274,11 +281,30 @@ int main(int argc, char** argv) {
           node.reply(r, false, "no controller '" + arg + "' in the graph");
           return;
         }
+        if (arg == active) {
+          node.reply(r, true, "active=" + active + " already");
+          return;
+        }
+        const msg::Effort& newest = newest_effort[arg];
+        // Only to a controller that answers: it must be running as a shadow, on these states.
+        if (!newest.ready() ||
+            (have_state &&
+             newest.seq() + static_cast<std::uint64_t>(deadline_cycles) < state.seq())) {
+          node.reply(r, false, "controller '" + arg + "' sends no recent efforts (is it running?)");
+          return;
+        }
         node.raise(msg::REASON_SWAP, msg::STOP_NONE, "active controller " + active + " -> " + arg,
                    state.seq());
         active = arg;
         pending.reset();
-        seen_active_effort = false;
+        // The new controller's answer to the current state, if it is here already.
+        if (have_state && newest.seq() == state.seq() &&
+            answered != static_cast<long long>(state.seq()))
+          pending = newest;
+        // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
+        last_active_effort_seq = static_cast<long long>(newest.seq());
+        last_active_effort_ns = cell::now_ns();
+        seen_active_effort = true;
         publish_mode("swap");
         node.reply(r, true, "active=" + active);
         return;
@@ -317,6 +343,9 @@ int main(int argc, char** argv) {
       }
     }
     while (efforts.take(effort)) {
+      if (const auto it = newest_effort.find(std::string_view(effort.controller_id().c_str()));
+          it != newest_effort.end() && (!it->second.ready() || effort.seq() >= it->second.seq()))
+        it->second = effort;
       if (active != effort.controller_id().c_str()) {
         ++shadows;  // a shadow controller: recorded by the logger, never forwarded
         continue;
@@ -366,8 +395,8 @@ int main(int argc, char** argv) {
                           std::to_string(deadline_cycles) + ")");
       } else if (dds_flagged &&
                  cell::now_ns() - last_active_effort_ns >= deadline_cycles * dt * 1e9) {
-        controller_lost("liveliness lost, no effort for " +
-                        std::to_string(deadline_cycles * dt) + " s");
+        controller_lost("liveliness lost, no effort for " + std::to_string(deadline_cycles * dt) +
+                        " s");
       }
     }
     if (!have_state) continue;

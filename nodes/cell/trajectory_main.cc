@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
           status.state() == msg::NODE_READY)
         continue;
       last_state = std::max<long long>(last_state, static_cast<long long>(status.last_seq()));
-      plant_ended = plant_ended || status.state() == msg::NODE_STOPPED ||
-                    status.state() == msg::NODE_FAULT;
+      plant_ended =
+          plant_ended || status.state() == msg::NODE_STOPPED || status.state() == msg::NODE_FAULT;
     }
     node.set_cycle(static_cast<std::uint64_t>(published), last_state);
     (void)node.poll();

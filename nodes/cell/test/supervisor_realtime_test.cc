@@ -106,9 +106,10 @@ bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
   EXPECT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
   if (last_fresh <= 500 || rows.size() <= last_fresh + kDriveHold + 20) return true;
   if (rows[last_fresh].mode != 0) {
-    std::printf("[figure] attempt %d disturbed: the supervisor had stopped before it was killed\n"
-                "%s",
-                attempt, describe(cell.events()).c_str());
+    std::printf(
+        "[figure] attempt %d disturbed: the supervisor had stopped before it was killed\n"
+        "%s",
+        attempt, describe(cell.events()).c_str());
     return false;
   }
   std::size_t zero_from = rows.size();

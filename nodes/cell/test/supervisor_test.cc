@@ -3,6 +3,8 @@
 // each must produce the configured reaction within the configured number of cycles, the
 // recorded reason (the logger's MCAP), and — checked on the plant's own record — no commanded
 // or applied effort outside the limits at any cycle. Lockstep: deterministic.
+#include <map>
+
 #include "pkm/supervisor/controlled_stop.h"
 #include "supervisor_harness.h"
 
@@ -223,6 +225,94 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   expect_within(rows, limits_of(cell));
 }
 
-// The last state seq the controller answered, from the recording.
+// The efforts one controller sent, by seq, from the logger's recording.
+std::map<std::uint64_t, std::vector<double>> recorded_efforts(const std::string& mcap,
+                                                              const std::string& id, int n) {
+  std::map<std::uint64_t, std::vector<double>> out;
+  const auto c = pkm::recording::read_mcap(mcap);
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("effort")) continue;
+    msg::Effort e;
+    if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), e) ||
+        id != e.controller_id().c_str() || !e.ready())
+      continue;
+    out[e.seq()] = std::vector<double>(e.tau().begin(), e.tau().begin() + n);
+  }
+  return out;
+}
+
+// A hot swap while the robot moves: two controllers answer every state (the graph's active one
+// and a shadow of other gains); `pkmctl swap` makes the shadow active. From the swap on, the
+// plant is commanded exactly the new controller's efforts, before it exactly the old one's, and
+// the run completes with no trip.
+TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
+  const std::string dir = test_dir("sup_swap");
+  const auto robot = pkm::robots::make_robot("delta");
+  const int n = robot.num_actuators(), m = robot.num_dof();
+  const std::string graph = write_graph(
+      dir, kData + "/small_delta_swap.pbtxt", private_domain(20), "swap/",
+      "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+      "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
+      "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
+      "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+      "node { name: \"logger\" kind: LOGGER }\n"
+      "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+      "active_controller: \"stiff\"\n");
+  auto node = [&](const std::string& name, const std::string& program, const std::string& extra) {
+    return Process(kBin + "/" + program + " --graph " + graph + " --node " + name + extra,
+                   dir + "/" + name + ".log");
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(node("trajectory", "trajectory", ""));
+  nodes.push_back(node("ctrl.stiff", "controller", ""));
+  nodes.push_back(node("ctrl.soft", "controller", ""));
+  nodes.push_back(node("supervisor", "supervisor", ""));
+  nodes.push_back(node("logger", "logger", " --record " + dir + "/run.mcap"));
+  nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
+  // A swap to a controller that is not in the graph is refused, before anything moves.
+  int status = -1;
+  std::string out;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  do {  // once the supervisor answers
+    out = pkmctl("swap nobody --graph " + graph, &status);
+  } while (out.find("no controller 'nobody'") == std::string::npos &&
+           std::chrono::steady_clock::now() < until);
+  EXPECT_NE(status, 0) << out;
+  EXPECT_NE(out.find("no controller 'nobody' in the graph"), std::string::npos) << out;
+  // Mid-run (the lockstep run takes several seconds): the swap.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  out = pkmctl("swap soft --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("active=soft"), std::string::npos) << out;
+  for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+  const auto rows = read_record(dir + "/plant.csv", n, m);
+  const auto events = recorded_events(dir + "/run.mcap");
+  const auto swap = find_event(events, msg::REASON_SWAP);
+  ASSERT_TRUE(swap) << describe(events);
+  const long long at = static_cast<long long>(swap->seq());
+  std::printf("[figure] swapped stiff -> soft at cycle %lld of %zu\n", at, rows.size());
+  ASSERT_GT(at, 100) << "the swap came too early to show anything";
+  ASSERT_LT(at + 100, static_cast<long long>(rows.size())) << "the swap came too late";
+  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+  const auto stiff = recorded_efforts(dir + "/run.mcap", "stiff", n);
+  const auto soft = recorded_efforts(dir + "/run.mcap", "soft", n);
+  int checked_before = 0, checked_after = 0, differ = 0;
+  for (const auto& r : rows) {
+    if (r.k == at) continue;  // the swap's own cycle: either, depending on what came first
+    const auto& source = r.k < at ? stiff : soft;
+    const auto it = source.find(static_cast<std::uint64_t>(r.k));
+    if (it == source.end()) continue;  // the recorder may miss a sample; the plant does not
+    for (int i = 0; i < n; ++i)
+      ASSERT_EQ(r.commanded[i], it->second[i]) << "cycle " << r.k << " actuator " << i;
+    ++(r.k < at ? checked_before : checked_after);
+    if (r.k > at) {
+      const auto other = stiff.find(static_cast<std::uint64_t>(r.k));
+      if (other != stiff.end() && std::abs(other->second[0] - it->second[0]) > 1e-6) ++differ;
+    }
+  }
+  EXPECT_GT(checked_before, 90);
+  EXPECT_GT(checked_after, 90);
+  EXPECT_GT(differ, 10) << "the two controllers answered alike: the swap shows nothing";
+}
 
 }  // namespace
