@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
@@ -141,6 +142,18 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   samples_ = sample_count(scenario());
   robot_id_ = cell::robot_id(scenario().spec().robot(), prefix_);
   if (realtime()) use_realtime_scheduling(kind);
+  // The graph's CPU for this node, before the participant exists: its threads inherit it.
+  if (spec_.cpu >= 0) {
+    const int cpus = static_cast<int>(std::thread::hardware_concurrency());
+    if (spec_.cpu >= cpus)
+      log_->warn("cycle 0: the graph pins this node to CPU {}, this host has {}: not pinned",
+                 spec_.cpu, cpus);
+    else if (const std::string error = runtime::apply_realtime_scheduling(0, spec_.cpu);
+             !error.empty())
+      log_->warn("cycle 0: not pinned to CPU {}: {}", spec_.cpu, error);
+    else
+      log_->info("cycle 0: pinned to CPU {}", spec_.cpu);
+  }
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
   // missed deadline there.
   const double period = realtime() ? dt_ : 1.0;

@@ -144,7 +144,14 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (s.kind() == pkm::config::NODE_KIND_UNSET)
       fail(at, "kind", -1,
            "expected a node kind: PLANT_SERVER, TRAJECTORY, CONTROLLER, SUPERVISOR or LOGGER");
-    GraphNode node{s.name(), s.kind(), s.host(), s.controller(), s.controller_id(), s.inject()};
+    GraphNode node{s.name(),
+                   s.kind(),
+                   s.host(),
+                   s.controller(),
+                   s.controller_id(),
+                   s.inject(),
+                   s.has_cpu() ? s.cpu() : -1};
+    if (s.cpu() < -1) fail(at, "cpu", -1, "expected a CPU number ≥ 0 (or -1: not pinned)");
     if (s.has_inject() && s.kind() != pkm::config::CONTROLLER)
       fail(at, "inject", -1, "only a controller node injects faults");
     if (s.inject().cycles() < 0) fail({{"node", i}, {"inject", -1}}, "cycles", -1, "expected ≥ 0");
@@ -299,6 +306,7 @@ std::string Graph::effective_text(int domain, const std::string& prefix,
     s->set_controller(n.controller);
     s->set_controller_id(n.controller_id);
     if (n.inject.kind() != pkm::config::FaultInjection::NONE) *s->mutable_inject() = n.inject;
+    if (n.cpu >= 0) s->set_cpu(n.cpu);
   }
   std::string text;
   google::protobuf::TextFormat::PrintToString(out, &text);

@@ -82,6 +82,29 @@ TEST(Graph, MalformedFilesSayWhereAndWhat) {
   EXPECT_NE(check.find("unknown check 'torque_limit'; expected one of: effort_limit"),
             std::string::npos)
       << check;
+  const auto cpu = error_of("bad_graph_cpu.pbtxt");
+  EXPECT_NE(cpu.find("bad_graph_cpu.pbtxt:3:"), std::string::npos) << cpu;
+  EXPECT_NE(cpu.find("expected a CPU number ≥ 0 (or -1: not pinned)"), std::string::npos) << cpu;
+}
+
+TEST(Graph, ANodesCpuIsKeptAndUnsetMeansNotPinned) {
+  const std::string path = ::testing::TempDir() + "/graph_cpu.pbtxt";
+  std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                      << "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+                      << "node { name: \"ctrl\" kind: CONTROLLER cpu: 1 }\n"
+                      << "node { name: \"supervisor\" kind: SUPERVISOR cpu: 0 }\n"
+                      << "node { name: \"logger\" kind: LOGGER }\n"
+                      << "node { name: \"plant\" kind: PLANT_SERVER cpu: -1 }\n";
+  const auto g = Graph::load(path);
+  EXPECT_EQ(g.node("ctrl").cpu, 1);
+  EXPECT_EQ(g.node("supervisor").cpu, 0);  // CPU 0 is a CPU, not "unset"
+  EXPECT_EQ(g.node("logger").cpu, -1);
+  EXPECT_EQ(g.node("plant").cpu, -1);
+  std::ofstream(path + ".effective") << g.effective_text(3, "c/");
+  const auto back = Graph::load(path + ".effective");
+  EXPECT_EQ(back.node("ctrl").cpu, 1);
+  EXPECT_EQ(back.node("supervisor").cpu, 0);
+  EXPECT_EQ(back.node("logger").cpu, -1);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@ struct GraphNode {
   int controller = 0;         ///< CONTROLLER: index of the scenario's controller it hosts
   std::string controller_id;  ///< CONTROLLER: id its efforts carry
   pkm::config::FaultInjection inject;  ///< CONTROLLER: a fault to inject (tests)
+  int cpu = -1;                        ///< the CPU its threads are pinned to (-1: none)
 };
 
 std::string_view to_string(pkm::config::NodeKind kind);
