@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   const int samples = node.samples();
   const double dt = node.dt();
   const int hold_cycles = node.graph().hold_cycles();
+  const double lockstep_max_rate_hz = node.graph().spec().plant().lockstep_max_rate_hz();
   // Who reads the state: every controller, the supervisor and the logger (--state-readers: a
   // different number).
   const int state_readers =
@@ -131,6 +132,9 @@ int main(int argc, char** argv) {
         cycle_start = now;
       }
       std::this_thread::sleep_until(cycle_start);
+    } else if (!realtime && lockstep_max_rate_hz > 0 && k > 0) {  // a capped lockstep rate
+      std::this_thread::sleep_until(run_start + std::chrono::nanoseconds(static_cast<long long>(
+                                                    k / lockstep_max_rate_hz * 1e9)));
     }
     if (side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
       node.raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0,
@@ -171,7 +175,7 @@ int main(int argc, char** argv) {
       }
       if (!answered) break;
       for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
-      if (realtime) run_start = std::chrono::steady_clock::now();  // cycle 1 one period on
+      if (k == 0) run_start = std::chrono::steady_clock::now();  // cycle 1 one period on
     } else {
       // Realtime: the command for state k must arrive within this cycle (90 % of the period).
       st.stamp_ns(cell::now_ns());

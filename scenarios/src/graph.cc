@@ -123,6 +123,9 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (!fs::exists(p)) fail({{"dds", -1}}, "profile_file", -1, "no such file: " + p.string());
     spec.mutable_dds()->set_profile_file(fs::absolute(p).lexically_normal().string());
   }
+  if (spec.plant().lockstep_max_rate_hz() < 0 ||
+      !std::isfinite(spec.plant().lockstep_max_rate_hz()))
+    fail({{"plant", -1}}, "lockstep_max_rate_hz", -1, "expected a rate ≥ 0 (0: no cap)");
   if (spec.plant().hold_cycles() < 0)
     fail({{"plant", -1}}, "hold_cycles", -1, "expected a cycle count ≥ 0");
 
@@ -237,6 +240,8 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       fail(
           {{"supervisor", -1}, {"reaction", i}}, "check", -1,
           "unknown check '" + sup.reaction(i).check() + "'; expected one of: " + join(kCheckNames));
+  if (sup.swap_blend_s() < 0 || !std::isfinite(sup.swap_blend_s()))
+    fail(at, "swap_blend_s", -1, "expected a duration ≥ 0 s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
   const auto& stop = sup.controlled_stop();
@@ -284,6 +289,12 @@ std::string Graph::profile_file() const {
 int Graph::hold_cycles() const {
   return spec_.plant().hold_cycles() > 0 ? spec_.plant().hold_cycles() : 10;
 }
+int Graph::swap_blend_cycles() const {
+  const auto& sup = spec_.supervisor();
+  const double s = sup.has_swap_blend_s() ? sup.swap_blend_s() : 0.05;
+  return static_cast<int>(std::lround(s * scenario_.rate_hz()));
+}
+
 int Graph::effort_deadline_cycles() const {
   return spec_.supervisor().effort_deadline_cycles() > 0
              ? spec_.supervisor().effort_deadline_cycles()

@@ -32,6 +32,7 @@ TEST(Graph, LoadsTheNodesTheScenarioAndTheDefaults) {
   EXPECT_FALSE(g.realtime());
   EXPECT_EQ(g.hold_cycles(), 10);
   EXPECT_EQ(g.effort_deadline_cycles(), 5);
+  EXPECT_EQ(g.swap_blend_cycles(), 50);  // 0.05 s at the Delta's thesis rate, 1 kHz
   EXPECT_TRUE(std::filesystem::path(g.spec().scenario_file()).is_absolute());
 }
 
@@ -85,6 +86,9 @@ TEST(Graph, MalformedFilesSayWhereAndWhat) {
   const auto cpu = error_of("bad_graph_cpu.pbtxt");
   EXPECT_NE(cpu.find("bad_graph_cpu.pbtxt:3:"), std::string::npos) << cpu;
   EXPECT_NE(cpu.find("expected a CPU number ≥ 0 (or -1: not pinned)"), std::string::npos) << cpu;
+  const auto rate = error_of("bad_graph_rate.pbtxt");
+  EXPECT_NE(rate.find("bad_graph_rate.pbtxt:3:"), std::string::npos) << rate;
+  EXPECT_NE(rate.find("expected a rate ≥ 0 (0: no cap)"), std::string::npos) << rate;
 }
 
 TEST(Graph, ANodesCpuIsKeptAndUnsetMeansNotPinned) {

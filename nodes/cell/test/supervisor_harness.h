@@ -55,22 +55,27 @@ struct Cell {
   std::vector<Process> nodes;
   std::optional<Process> controller;
 
+  /// `loop_cpu` ≥ 0: the loop's nodes (controller, supervisor, plant_server) pinned to it.
   Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
-       const std::string& inject = {}, int slot = 0)
+       const std::string& inject = {}, int slot = 0, int loop_cpu = -1)
       : dir(test_dir(name)),
         scenario(scenario_file),
         robot(pkm::robots::make_robot(robot_of(scenario_file))),
         n(robot.num_actuators()),
         m(robot.num_dof()),
         dt(0) {
+    const std::string cpu = loop_cpu >= 0 ? " cpu: " + std::to_string(loop_cpu) : "";
     const std::string nodes_text =
         "node { name: \"trajectory\" kind: TRAJECTORY }\n"
         "node { name: \"controller\" kind: CONTROLLER " +
-        (inject.empty() ? std::string() : "inject { " + inject + " }") +
+        (inject.empty() ? std::string() : "inject { " + inject + " }") + cpu +
         " }\n"
-        "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+        "node { name: \"supervisor\" kind: SUPERVISOR" +
+        cpu +
+        " }\n"
         "node { name: \"logger\" kind: LOGGER }\n"
-        "node { name: \"plant_server\" kind: PLANT_SERVER }\n";
+        "node { name: \"plant_server\" kind: PLANT_SERVER" +
+        cpu + " }\n";
     graph = write_graph(dir, scenario_file, private_domain(slot), name + "/", nodes_text + extra);
   }
   static std::string robot_of(const std::string& scenario_file) {

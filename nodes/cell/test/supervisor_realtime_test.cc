@@ -14,6 +14,9 @@ using namespace pkm::cell::testing;
 // plant's (which is below the liveliness lease, 200 cycles) so that a lost controller gets the
 // controlled stop, not the drives' torque off.
 constexpr int kDeadlineCycles = 75, kHoldCycles = 150;
+// The loop's nodes on one CPU, as the main job runs them: a stalled vCPU then stalls the whole
+// loop, plant included (its clock slips), instead of one node while the others run on.
+constexpr int kLoopCpu = 1;
 const std::string kRealtime =
     "mode: REALTIME supervisor { effort_deadline_cycles: " + std::to_string(kDeadlineCycles) +
     " workspace { box_min: [-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
@@ -25,7 +28,7 @@ const std::string kRealtime =
 // reaction under test.
 bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
   Cell cell("sup_rt_" + std::to_string(signal) + "_" + std::to_string(attempt),
-            kData + "/small_delta_rt.pbtxt", kRealtime, "", slot);
+            kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
   cell.start();
   EXPECT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -92,7 +95,7 @@ bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
             "-0.5, -0.8] box_max: [0.5, "
             "0.5, -0.1] } } plant { hold_cycles: " +
                 std::to_string(kDriveHold) + " }",
-            "", 11);
+            "", 11, kLoopCpu);
   cell.start();
   EXPECT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));

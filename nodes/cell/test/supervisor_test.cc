@@ -12,7 +12,12 @@ namespace {
 
 using namespace pkm::cell::testing;
 
-constexpr int kAt = 838;  // the cycle faults are injected at: the Delta at full speed (1.18 m/s)
+constexpr int kAt = 838;
+// Lockstep runs an operator (pkmctl, ~0.5 s a request) acts on mid-run: capped, so that they
+// last longer than the requests whatever the host's speed (15 001 cycles: ≥ 6 s).
+const std::string kOperatorPace =
+    "plant { lockstep_max_rate_hz: 2500 }";  // the cycle faults are injected at: the Delta at full
+                                             // speed (1.18 m/s)
 
 TEST(Supervisor, EffortTwiceTheLimitTripsACategory1StopToStandstill) {
   Cell cell("sup_effort2x", kData + "/small_delta_rt.pbtxt",
@@ -166,7 +171,8 @@ TEST(Supervisor, InternalForceSpikeOnArrowTrips) {
 TEST(Supervisor, LeavingTheWorkspaceStopsAndAResetIsRefusedWhileOutside) {
   Cell cell("sup_workspace", kData + "/small_delta_long.pbtxt",
             "supervisor { workspace { box_min: [-0.3, -0.3, -0.6] box_max: [0.03, 0.3, -0.2] } "
-            "reaction { check: \"workspace\" stop: STOP_CAT1 } }",
+            "reaction { check: \"workspace\" stop: STOP_CAT1 } } " +
+                kOperatorPace,
             "", 7);
   cell.start();
   ASSERT_TRUE(wait_for_supervisor(cell, "fault", 20)) << cell.logs();
@@ -191,7 +197,7 @@ TEST(Supervisor, LeavingTheWorkspaceStopsAndAResetIsRefusedWhileOutside) {
 }
 
 TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
-  Cell cell("sup_operator", kData + "/small_delta_long.pbtxt", "", "", 8);
+  Cell cell("sup_operator", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 8);
   cell.start();
   ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -242,25 +248,31 @@ std::map<std::uint64_t, std::vector<double>> recorded_efforts(const std::string&
 }
 
 // A hot swap while the robot moves: two controllers answer every state (the graph's active one
-// and a shadow of other gains); `pkmctl swap` makes the shadow active. From the swap on, the
-// plant is commanded exactly the new controller's efforts, before it exactly the old one's, and
-// the run completes with no trip.
-TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
-  const std::string dir = test_dir("sup_swap");
+// and a shadow of other gains); `pkmctl swap` makes the shadow active mid-run (lockstep).
+struct SwapRun {
+  std::vector<Row> rows;
+  std::map<std::uint64_t, std::vector<double>> stiff, soft;  // each controller's efforts
+  long long at = -1;                                         // the swap's cycle
+};
+
+SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor) {
+  const std::string dir = test_dir(name);
   const auto robot = pkm::robots::make_robot("delta");
   const int n = robot.num_actuators(), m = robot.num_dof();
   const std::string graph = write_graph(
-      dir, kData + "/small_delta_swap.pbtxt", private_domain(20), "swap/",
+      dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
       "node { name: \"trajectory\" kind: TRAJECTORY }\n"
       "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
       "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
       "node { name: \"supervisor\" kind: SUPERVISOR }\n"
       "node { name: \"logger\" kind: LOGGER }\n"
       "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
-      "active_controller: \"stiff\"\n");
-  auto node = [&](const std::string& name, const std::string& program, const std::string& extra) {
-    return Process(kBin + "/" + program + " --graph " + graph + " --node " + name + extra,
-                   dir + "/" + name + ".log");
+      "active_controller: \"stiff\"\n" +
+          kOperatorPace + "\n" + supervisor);
+  auto node = [&](const std::string& node_name, const std::string& program,
+                  const std::string& extra) {
+    return Process(kBin + "/" + program + " --graph " + graph + " --node " + node_name + extra,
+                   dir + "/" + node_name + ".log");
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
@@ -285,34 +297,77 @@ TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("active=soft"), std::string::npos) << out;
   for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
-  const auto rows = read_record(dir + "/plant.csv", n, m);
+  SwapRun run;
+  run.rows = read_record(dir + "/plant.csv", n, m);
   const auto events = recorded_events(dir + "/run.mcap");
-  const auto swap = find_event(events, msg::REASON_SWAP);
-  ASSERT_TRUE(swap) << describe(events);
-  const long long at = static_cast<long long>(swap->seq());
-  std::printf("[figure] swapped stiff -> soft at cycle %lld of %zu\n", at, rows.size());
-  ASSERT_GT(at, 100) << "the swap came too early to show anything";
-  ASSERT_LT(at + 100, static_cast<long long>(rows.size())) << "the swap came too late";
   for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
-  const auto stiff = recorded_efforts(dir + "/run.mcap", "stiff", n);
-  const auto soft = recorded_efforts(dir + "/run.mcap", "soft", n);
+  const auto swap = find_event(events, msg::REASON_SWAP);
+  EXPECT_TRUE(swap) << describe(events);
+  if (!swap) return run;
+  run.at = static_cast<long long>(swap->seq());
+  run.stiff = recorded_efforts(dir + "/run.mcap", "stiff", n);
+  run.soft = recorded_efforts(dir + "/run.mcap", "soft", n);
+  std::printf("[figure] swapped stiff -> soft at cycle %lld of %zu\n", run.at, run.rows.size());
+  return run;
+}
+
+// With no blend: from the swap cycle on, the plant is commanded exactly the new controller's
+// efforts, before it exactly the old one's; no trip.
+TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
+  const auto run = run_swap("sup_swap", 20, "supervisor { swap_blend_s: 0 }");
+  ASSERT_GT(run.at, 100) << "the swap came too early to show anything";
+  ASSERT_LT(run.at + 100, static_cast<long long>(run.rows.size())) << "the swap came too late";
   int checked_before = 0, checked_after = 0, differ = 0;
-  for (const auto& r : rows) {
-    if (r.k == at) continue;  // the swap's own cycle: either, depending on what came first
-    const auto& source = r.k < at ? stiff : soft;
+  for (const auto& r : run.rows) {
+    if (r.k == run.at) continue;  // the swap's own cycle: either, depending on what came first
+    const auto& source = r.k < run.at ? run.stiff : run.soft;
     const auto it = source.find(static_cast<std::uint64_t>(r.k));
     if (it == source.end()) continue;  // the recorder may miss a sample; the plant does not
-    for (int i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < it->second.size(); ++i)
       ASSERT_EQ(r.commanded[i], it->second[i]) << "cycle " << r.k << " actuator " << i;
-    ++(r.k < at ? checked_before : checked_after);
-    if (r.k > at) {
-      const auto other = stiff.find(static_cast<std::uint64_t>(r.k));
-      if (other != stiff.end() && std::abs(other->second[0] - it->second[0]) > 1e-6) ++differ;
+    ++(r.k < run.at ? checked_before : checked_after);
+    if (r.k > run.at) {
+      const auto other = run.stiff.find(static_cast<std::uint64_t>(r.k));
+      if (other != run.stiff.end() && std::abs(other->second[0] - it->second[0]) > 1e-6) ++differ;
     }
   }
   EXPECT_GT(checked_before, 90);
   EXPECT_GT(checked_after, 90);
   EXPECT_GT(differ, 10) << "the two controllers answered alike: the swap shows nothing";
+}
+
+// Bumpless (the default blend, 0.05 s = 25 cycles at 500 Hz): for k in (S, S + 25) the command
+// is (1 − α)·Γ_stiff(k) + α·Γ_soft(k) with α = (k − S)/25, from S + 25 on Γ_soft(k) alone.
+TEST(Supervisor, HotSwapBlendsTheOldControllersEffortOutOverTheBlendTime) {
+  constexpr int kBlend = 25;
+  const auto run = run_swap("sup_swap_blend", 21, "");
+  ASSERT_GT(run.at, 100);
+  ASSERT_LT(run.at + 100, static_cast<long long>(run.rows.size()));
+  int blended = 0, after = 0;
+  double largest_step = 0, largest_gap = 0;  // |Γ(k) − Γ(k−1)| in the blend; |Γ_soft − Γ_stiff|
+  for (const auto& r : run.rows) {
+    if (r.k <= run.at || r.k >= run.at + 100) continue;
+    const auto s = run.stiff.find(static_cast<std::uint64_t>(r.k));
+    const auto f = run.soft.find(static_cast<std::uint64_t>(r.k));
+    if (s == run.stiff.end() || f == run.soft.end()) continue;
+    const double alpha = std::min(1.0, static_cast<double>(r.k - run.at) / kBlend);
+    for (std::size_t i = 0; i < f->second.size(); ++i) {
+      const double expected =
+          r.k < run.at + kBlend ? (1 - alpha) * s->second[i] + alpha * f->second[i] : f->second[i];
+      ASSERT_NEAR(r.commanded[i], expected, 1e-12 * (1 + std::abs(expected)))
+          << "cycle " << r.k << " (swap at " << run.at << ") actuator " << i;
+      if (r.k < run.at + kBlend) {
+        largest_step =
+            std::max(largest_step, std::abs(r.commanded[i] - run.rows[r.k - 1].commanded[i]));
+        largest_gap = std::max(largest_gap, std::abs(f->second[i] - s->second[i]));
+      }
+    }
+    ++(r.k < run.at + kBlend ? blended : after);
+  }
+  std::printf("[figure] blend: largest step %.4f N·m, the controllers' gap up to %.4f N·m\n",
+              largest_step, largest_gap);
+  EXPECT_GT(blended, kBlend / 2);
+  EXPECT_GT(after, 50);
 }
 
 }  // namespace
