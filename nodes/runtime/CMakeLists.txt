@@ -27,4 +27,21 @@ if(PKM_BUILD_TESTS)
   target_link_libraries(latency_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(latency_probe PRIVATE
     PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
+  # Its "cyclone" variant: the same exchange over Cyclone DDS with idlc's C types of our IDL.
+  find_package(CycloneDDS CONFIG QUIET)
+  if(CycloneDDS_FOUND)
+    find_program(PKM_IDLC idlc REQUIRED)
+    set(_cyclone_out ${CMAKE_CURRENT_BINARY_DIR}/cyclone/pkm_cyclone)
+    add_custom_command(
+      OUTPUT ${_cyclone_out}/pkm_msgs.c ${_cyclone_out}/pkm_msgs.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_cyclone_out}
+      COMMAND ${PKM_IDLC} -l c -o ${_cyclone_out} ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl
+      DEPENDS ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl
+      COMMENT "idlc: C types of pkm_msgs.idl for the Cyclone probe")
+    add_library(pkm_msgs_cyclone STATIC ${_cyclone_out}/pkm_msgs.c)
+    target_include_directories(pkm_msgs_cyclone PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
+    target_link_libraries(pkm_msgs_cyclone PUBLIC CycloneDDS::ddsc)
+    target_link_libraries(latency_probe PRIVATE pkm_msgs_cyclone)
+    target_compile_definitions(latency_probe PRIVATE PKM_PROBE_CYCLONE=1)
+  endif()
 endif()

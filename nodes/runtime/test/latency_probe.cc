@@ -17,12 +17,16 @@
 //             thread, which reads the buffer (no DDS lock taken by the main thread).
 //   inline    raw Fast DDS: the reply is written inside on_data_available (no thread hand-off).
 //   ddsperf   Cyclone ddsperf ping/pong (loopback-only config), the floor.
+//   cyclone   Cyclone DDS (C API) with our own state/command types (idlc), as ddsperf's config:
+//             what a Cyclone backend of the runtime would cost (built when CycloneDDS is found).
+//   cyclone_listener  the same, pong answering in Cyclone's receive thread (as ddsperf does).
 // Options: be (raw: command best-effort too), npa (raw: reliable without positive ACKs), nopig
-// (raw: no heartbeat piggy-backed on data), ds (raw: Fast DDS data sharing on), dl (raw: DEADLINE 2 ms), lv (raw: automatic liveliness, lease 50 ms), poll (raw: every
-// get_*_status of both endpoints each iteration, as poll_events() did), shm (profile
-// pkm_loopback_shm, UDP + shared memory, instead of the default UDP-only pkm_loopback), rt (SCHED_FIFO 80 for every thread of both processes),
-// pin (ping on CPU 0, pong on CPU 1), pin1 (both on CPU 1). "old:" before a variant runs it with
-// the binary given by --old (a probe built against the previous runtime) and, with
+// (raw: no heartbeat piggy-backed on data), ds (raw: Fast DDS data sharing on), dl (raw: DEADLINE 2
+// ms), lv (raw: automatic liveliness, lease 50 ms), poll (raw: every get_*_status of both endpoints
+// each iteration, as poll_events() did), shm (profile pkm_loopback_shm, UDP + shared memory,
+// instead of the default UDP-only pkm_loopback), rt (SCHED_FIFO 80 for every thread of both
+// processes), pin (ping on CPU 0, pong on CPU 1), pin1 (both on CPU 1). "old:" before a variant
+// runs it with the binary given by --old (a probe built against the previous runtime) and, with
 // --old-profile, PKM_DDS_PROFILE=XML (that runtime's profile file).
 #include <fcntl.h>
 #include <linux/futex.h>
@@ -41,14 +45,21 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <type_traits>
 #include <vector>
 
-#include <fastdds/dds/core/condition/WaitSet.hpp>
+#ifdef PKM_PROBE_CYCLONE
+#include <dds/dds.h>
+
+#include "pkm_cyclone/pkm_msgs.h"  // idlc -l c of idl/pkm_msgs.idl
+#endif
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -102,18 +113,30 @@ Variant parse_variant(const std::string& text) {
     if (first) {
       v.mech = tok;
       first = false;
-    } else if (tok == "dl") v.dl = true;
-    else if (tok == "lv") v.lv = true;
-    else if (tok == "poll") v.poll = true;
-    else if (tok == "shm") v.shm = true;
-    else if (tok == "rt") v.rt = true;
-    else if (tok == "nopoll") v.nopoll = true;
-    else if (tok == "be") v.be = true;
-    else if (tok == "npa") v.npa = true;
-    else if (tok == "nopig") v.nopig = true;
-    else if (tok == "ds") v.ds = true;
-    else if (tok == "pin") v.pin = 1;
-    else if (tok == "pin1") v.pin = 2;
+    } else if (tok == "dl")
+      v.dl = true;
+    else if (tok == "lv")
+      v.lv = true;
+    else if (tok == "poll")
+      v.poll = true;
+    else if (tok == "shm")
+      v.shm = true;
+    else if (tok == "rt")
+      v.rt = true;
+    else if (tok == "nopoll")
+      v.nopoll = true;
+    else if (tok == "be")
+      v.be = true;
+    else if (tok == "npa")
+      v.npa = true;
+    else if (tok == "nopig")
+      v.nopig = true;
+    else if (tok == "ds")
+      v.ds = true;
+    else if (tok == "pin")
+      v.pin = 1;
+    else if (tok == "pin1")
+      v.pin = 2;
     else {
       std::fprintf(stderr, "latency_probe: unknown option '%s' in variant '%s'\n", tok.c_str(),
                    text.c_str());
@@ -165,7 +188,8 @@ class Side {
 class RuntimeSide final : public Side {
  public:
   RuntimeSide(const Variant& v, int domain, bool ping)
-      : v_(v), ping_(ping),
+      : v_(v),
+        ping_(ping),
         participant_({ping ? "ping" : "pong", "", v.profile(), domain, "probe/", 1e-3}) {
     if (ping) {
       state_w_ = std::make_unique<pkm::runtime::Writer<pkm::msg::JointState>>(
@@ -244,10 +268,10 @@ class RawSide final : public Side, public fdds::DataReaderListener {
     fdds::TypeSupport cm(new pkm::msg::CommandPubSubType());
     st.register_type(participant_);
     cm.register_type(participant_);
-    auto* state_t = participant_->create_topic("probe/state", st.get_type_name(),
-                                               fdds::TOPIC_QOS_DEFAULT);
-    auto* command_t = participant_->create_topic("probe/command", cm.get_type_name(),
-                                                 fdds::TOPIC_QOS_DEFAULT);
+    auto* state_t =
+        participant_->create_topic("probe/state", st.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* command_t =
+        participant_->create_topic("probe/command", cm.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     fdds::Topic* out = ping ? state_t : command_t;
     fdds::Topic* in = ping ? command_t : state_t;
     // state best-effort, command reliable (unless "be")
@@ -258,9 +282,9 @@ class RawSide final : public Side, public fdds::DataReaderListener {
     fdds::DataReaderQos rq = sub_->get_default_datareader_qos();
     qos(rq, in_reliable);
     const bool listen = v.mech == "cv" || v.mech == "inline" || v.mech == "pre";
-    reader_ = sub_->create_datareader(in, rq, listen ? this : nullptr,
-                                      listen ? fdds::StatusMask::data_available()
-                                             : fdds::StatusMask::none());
+    reader_ = sub_->create_datareader(
+        in, rq, listen ? this : nullptr,
+        listen ? fdds::StatusMask::data_available() : fdds::StatusMask::none());
     if (!writer_ || !reader_) throw std::runtime_error("cannot create the endpoints");
     if (v.mech == "waitset") {
       reader_->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
@@ -294,9 +318,9 @@ class RawSide final : public Side, public fdds::DataReaderListener {
     if (v_.mech == "waitset") {
       fdds::ConditionSeq active;
       const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-      waitset_.wait(active, eprosima::fastrtps::Duration_t(
-                                static_cast<int32_t>(s.count()),
-                                static_cast<uint32_t>((timeout - s).count())));
+      waitset_.wait(active,
+                    eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()),
+                                                   static_cast<uint32_t>((timeout - s).count())));
     } else if (v_.mech == "cv") {
       wake_.wait(timeout);
     } else if (v_.mech == "pre") {  // the callback took the samples: no DDS lock here
@@ -335,7 +359,8 @@ class RawSide final : public Side, public fdds::DataReaderListener {
     std::uint64_t seq;
     while (take(seq)) {
       const auto t = now_ns();
-      if (!ping_ && seq != kStop && v_.mech == "inline") send(seq);  // answer from the receive thread
+      if (!ping_ && seq != kStop && v_.mech == "inline")
+        send(seq);  // answer from the receive thread
       std::lock_guard<std::mutex> lock(inline_mutex_);
       inline_seqs_.push_back(seq);
       inline_stamps_.push_back(t);
@@ -426,8 +451,126 @@ class RawSide final : public Side, public fdds::DataReaderListener {
   pkm::msg::Command cmd_, cmd_in_;
 };
 
+#ifdef PKM_PROBE_CYCLONE
+// The same exchange with Cyclone DDS 0.10 (C API) and idlc's C types of our own IDL, on the
+// loopback-only configuration ddsperf uses here; QoS as our table (best effort, keep last 1):
+// what a Cyclone backend of nodes/runtime would cost, before writing one.
+class CycloneSide final : public Side {
+ public:
+  // `in_listener`: pong answers in Cyclone's receive thread (the data-available listener), as
+  // ddsperf does; ping's listener stamps and hands over. Else a waitset in the main thread.
+  CycloneSide(int domain, bool ping, bool in_listener) : ping_(ping), in_listener_(in_listener) {
+    setenv("CYCLONEDDS_URI",
+           "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface "
+           "address=\"127.0.0.1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>"
+           "<Discovery><Peers><Peer Address=\"127.0.0.1\"/></Peers><ParticipantIndex>auto"
+           "</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex></Discovery>"
+           "</Domain></CycloneDDS>",
+           1);
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    if (participant_ < 0) throw std::runtime_error("dds_create_participant failed");
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    const dds_entity_t state =
+        dds_create_topic(participant_, &pkm_msg_JointState_desc, "probe_state", qos, nullptr);
+    const dds_entity_t command =
+        dds_create_topic(participant_, &pkm_msg_Command_desc, "probe_command", qos, nullptr);
+    writer_ = dds_create_writer(participant_, ping ? state : command, qos, nullptr);
+    dds_listener_t* listener = nullptr;
+    if (in_listener) {
+      listener = dds_create_listener(this);
+      dds_lset_data_available(listener, [](dds_entity_t reader, void* self) {
+        static_cast<CycloneSide*>(self)->on_data(reader);
+      });
+    }
+    reader_ = dds_create_reader(participant_, ping ? command : state, qos, listener);
+    if (listener) dds_delete_listener(listener);
+    dds_delete_qos(qos);
+    if (writer_ < 0 || reader_ < 0) throw std::runtime_error("Cyclone endpoints failed");
+    waitset_ = dds_create_waitset(participant_);
+    const dds_entity_t readable = dds_create_readcondition(reader_, DDS_ANY_STATE);
+    dds_waitset_attach(waitset_, readable, reader_);
+  }
+  ~CycloneSide() override { dds_delete(participant_); }
+  bool matched() override {
+    dds_publication_matched_status_t pub{};
+    dds_subscription_matched_status_t sub{};
+    dds_get_publication_matched_status(writer_, &pub);
+    dds_get_subscription_matched_status(reader_, &sub);
+    return pub.current_count > 0 && sub.current_count > 0;
+  }
+  bool send(std::uint64_t seq) override {
+    if (ping_) {
+      state_.seq = seq;
+      state_.stamp_ns = now_ns();
+      state_.actuator_count = 3;
+      return dds_write(writer_, &state_) == DDS_RETCODE_OK;
+    }
+    command_.seq = seq;
+    command_.supervisor_stamp_ns = now_ns();
+    command_.actuator_count = 3;
+    return dds_write(writer_, &command_) == DDS_RETCODE_OK;
+  }
+  void wait_take(std::chrono::nanoseconds timeout, std::vector<std::uint64_t>& seqs,
+                 std::vector<std::int64_t>& stamps) override {
+    if (in_listener_) {
+      wake_.wait(timeout);
+      std::lock_guard<std::mutex> lock(mutex_);
+      seqs.insert(seqs.end(), taken_.begin(), taken_.end());
+      stamps.insert(stamps.end(), taken_stamps_.begin(), taken_stamps_.end());
+      taken_.clear();
+      taken_stamps_.clear();
+      return;
+    }
+    dds_attach_t triggered;
+    dds_waitset_wait(waitset_, &triggered, 1, std::max<dds_duration_t>(0, timeout.count()));
+    void* sample = ping_ ? static_cast<void*>(&command_in_) : static_cast<void*>(&state_in_);
+    dds_sample_info_t info;
+    while (dds_take(reader_, &sample, &info, 1, 1) > 0) {
+      if (!info.valid_data) continue;
+      seqs.push_back(ping_ ? command_in_.seq : state_in_.seq);
+      stamps.push_back(now_ns());
+    }
+  }
+
+ private:
+  void on_data(dds_entity_t reader) {
+    pkm_msg_JointState st{};
+    pkm_msg_Command cmd{};
+    void* sample = ping_ ? static_cast<void*>(&cmd) : static_cast<void*>(&st);
+    dds_sample_info_t info;
+    while (dds_take(reader, &sample, &info, 1, 1) > 0) {
+      if (!info.valid_data) continue;
+      const std::uint64_t seq = ping_ ? cmd.seq : st.seq;
+      const std::int64_t stamp = now_ns();
+      if (!ping_ && seq != kStop) send(seq);  // answered here, in the receive thread
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        taken_.push_back(seq);
+        taken_stamps_.push_back(stamp);
+      }
+      wake_.notify();
+    }
+  }
+
+  bool ping_, in_listener_;
+  Wake wake_;
+  std::mutex mutex_;
+  std::vector<std::uint64_t> taken_;
+  std::vector<std::int64_t> taken_stamps_;
+  dds_entity_t participant_ = 0, writer_ = 0, reader_ = 0, waitset_ = 0;
+  pkm_msg_JointState state_{}, state_in_{};
+  pkm_msg_Command command_{}, command_in_{};
+};
+#endif
+
 std::unique_ptr<Side> make_side(const Variant& v, int domain, bool ping) {
   if (v.mech == "runtime") return std::make_unique<RuntimeSide>(v, domain, ping);
+#ifdef PKM_PROBE_CYCLONE
+  if (v.mech == "cyclone" || v.mech == "cyclone_listener")
+    return std::make_unique<CycloneSide>(domain, ping, v.mech == "cyclone_listener");
+#endif
   if (v.mech == "waitset" || v.mech == "cv" || v.mech == "inline" || v.mech == "pre")
     return std::make_unique<RawSide>(v, domain, ping);
   std::fprintf(stderr, "latency_probe: unknown mechanism '%s'\n", v.mech.c_str());
@@ -478,7 +621,9 @@ Usage usage_now() {
              static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
   return u;
 }
-int warmup_of(int count) { return std::max(50, count / 20); }
+int warmup_of(int count) {
+  return std::max(50, count / 20);
+}
 
 volatile sig_atomic_t g_stop = 0;
 
@@ -500,7 +645,8 @@ int run_pong(const Variant& v, int domain, int count) {
       if (s == kStop) {
         const Usage end = usage_now();
         if (replies > 0)
-          std::printf("USAGE cs %.2f cpu %.1f\n", (end.cs - start.cs) / static_cast<double>(replies),
+          std::printf("USAGE cs %.2f cpu %.1f\n",
+                      (end.cs - start.cs) / static_cast<double>(replies),
                       (end.cpu_us - start.cpu_us) / static_cast<double>(replies));
         std::fflush(stdout);
         return 0;
@@ -510,7 +656,8 @@ int run_pong(const Variant& v, int domain, int count) {
         replies = 0;
       }
       if (replies >= 0) ++replies;
-      if (v.mech != "inline") side->send(s);  // (pre: taken by the listener, answered here)
+      // (pre: taken by the listener, answered here; inline, cyclone_listener: answered there)
+      if (v.mech != "inline" && v.mech != "cyclone_listener") side->send(s);
       idle_until = Clock::now() + 20s;
     }
   }
@@ -649,8 +796,8 @@ Result run_ddsperf(const Variant& v, int domain, int count, double rate, const s
                                         std::to_string(secs + 3), "pong"}),
                            dir + "/ddsperf_pong.txt");
   std::this_thread::sleep_for(1s);
-  std::vector<std::string> ping_args = {"ddsperf", "-i", std::to_string(domain), "-D",
-                                        std::to_string(secs + 1), "ping"};
+  std::vector<std::string> ping_args = {
+      "ddsperf", "-i", std::to_string(domain), "-D", std::to_string(secs + 1), "ping"};
   if (rate > 0) ping_args.push_back(std::to_string(static_cast<int>(rate)) + "Hz");
   const pid_t ping = spawn(wrap(true, ping_args), dir + "/ddsperf_ping.txt");
   int status = 0;
@@ -674,9 +821,8 @@ Result run_ddsperf(const Variant& v, int domain, int count, double rate, const s
       med.push_back(m50);
       p99.push_back(m99);
       mx.push_back(mmax);
-      cnt.push_back(e != std::string::npos && std::sscanf(line.c_str() + e, " cnt %lf", &c) == 1
-                        ? c
-                        : 0);
+      cnt.push_back(
+          e != std::string::npos && std::sscanf(line.c_str() + e, " cnt %lf", &c) == 1 ? c : 0);
     }
   }
   Result r;
@@ -718,9 +864,9 @@ int run_suite(int rounds, int count, double rate, const std::vector<std::string>
         res = run_ddsperf(v, domain, count, rate, dir);
       } else {
         const std::string d = std::to_string(domain);
-        const pid_t pong =
-            spawn({bin, "pong", "--variant", vname, "--domain", d, "--count", std::to_string(count)},
-                  dir + "/pong.txt", profile);
+        const pid_t pong = spawn(
+            {bin, "pong", "--variant", vname, "--domain", d, "--count", std::to_string(count)},
+            dir + "/pong.txt", profile);
         const pid_t ping = spawn({bin, "ping", "--variant", vname, "--domain", d, "--count",
                                   std::to_string(count), "--rate", std::to_string(rate)},
                                  dir + "/ping.txt", profile);
@@ -733,16 +879,17 @@ int run_suite(int rounds, int count, double rate, const std::vector<std::string>
         res = parse_result(slurp(dir + "/ping.txt"));
         parse_usage(slurp(dir + "/ping.txt"), res.ping_cs, res.ping_cpu);
         parse_usage(slurp(dir + "/pong.txt"), res.pong_cs, res.pong_cpu);
-        if (!res.ok) std::fprintf(stderr, "%s: %s\n", name.c_str(), slurp(dir + "/ping.txt").c_str());
+        if (!res.ok)
+          std::fprintf(stderr, "%s: %s\n", name.c_str(), slurp(dir + "/ping.txt").c_str());
       }
       results[name].push_back(res);
       std::printf("  round %d  %-28s median %7.1f µs  p99 %7.1f µs  max %8.1f µs  %6.0f rt/s",
                   r + 1, name.c_str(), res.median, res.p99, res.max, res.rate);
       if (res.ping_cs >= 0 && res.pong_cs >= 0)
-        std::printf("  %4.1f cs %5.0f µs cpu", res.ping_cs + res.pong_cs, res.ping_cpu + res.pong_cpu);
-      std::printf("%s\n",
-                  res.ok ? (res.lost ? (" lost " + std::to_string(res.lost)).c_str() : "")
-                         : "  FAILED");
+        std::printf("  %4.1f cs %5.0f µs cpu", res.ping_cs + res.pong_cs,
+                    res.ping_cpu + res.pong_cpu);
+      std::printf("%s\n", res.ok ? (res.lost ? (" lost " + std::to_string(res.lost)).c_str() : "")
+                                 : "  FAILED");
       std::fflush(stdout);
     }
   }
@@ -756,9 +903,10 @@ int run_suite(int rounds, int count, double rate, const std::vector<std::string>
       if (!m.empty()) base = stats(m).median;
       break;
     }
-  std::printf("summary (median over %d rounds)%s; cs/rt, cpu/rt: context switches and CPU time\n"
-              "of both processes (all threads) per round trip\n", rounds,
-              base > 0 ? ", ratio = median / ddsperf median" : "");
+  std::printf(
+      "summary (median over %d rounds)%s; cs/rt, cpu/rt: context switches and CPU time\n"
+      "of both processes (all threads) per round trip\n",
+      rounds, base > 0 ? ", ratio = median / ddsperf median" : "");
   for (const auto& name : variants) {
     std::vector<double> m, p, x, rt, cs, cpu;
     for (const auto& r : results[name])
@@ -802,18 +950,28 @@ int main(int argc, char** argv) {
   double rate = 1000;
   // The default story: the old path rebuilt from raw Fast DDS (WaitSet, every status polled,
   // DDS deadline and liveliness timers, UDP + SHM), each mechanism alone, the runtime.
-  std::vector<std::string> variants = {
-      "ddsperf", "waitset+poll+dl+lv+shm", "waitset+shm", "cv+shm", "pre+shm", "inline+shm",
-      "pre",     "inline",                 "runtime+shm", "runtime", "runtime+rt", "ddsperf+rt"};
+  std::vector<std::string> variants = {"ddsperf",     "waitset+poll+dl+lv+shm",
+                                       "waitset+shm", "cv+shm",
+                                       "pre+shm",     "inline+shm",
+                                       "pre",         "inline",
+                                       "runtime+shm", "runtime",
+                                       "runtime+rt",  "ddsperf+rt"};
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i], val = argv[i + 1];
-    if (a == "--variant") variant = val;
-    else if (a == "--domain") domain = std::atoi(val.c_str());
-    else if (a == "--count") count = std::atoi(val.c_str());
-    else if (a == "--rate") rate = std::atof(val.c_str());
-    else if (a == "--rounds") rounds = std::atoi(val.c_str());
-    else if (a == "--old") old_bin = val;
-    else if (a == "--old-profile") old_profile = val;
+    if (a == "--variant")
+      variant = val;
+    else if (a == "--domain")
+      domain = std::atoi(val.c_str());
+    else if (a == "--count")
+      count = std::atoi(val.c_str());
+    else if (a == "--rate")
+      rate = std::atof(val.c_str());
+    else if (a == "--rounds")
+      rounds = std::atoi(val.c_str());
+    else if (a == "--old")
+      old_bin = val;
+    else if (a == "--old-profile")
+      old_profile = val;
     else if (a == "--variants") {
       variants.clear();
       std::stringstream ss(val);
