@@ -51,10 +51,18 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   const std::string d = std::to_string(domain(1));
   const pid_t first = fork();
   if (first == 0) {
-    const std::string cmd = "cd " + ::testing::TempDir() + " && exec " + kPkmctl +
-                            " launch --scenario " + kScenarios +
-                            "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt --json --domain " + d +
-                            " > " + ::testing::TempDir() + "/first_launch.json 2>/dev/null";
+    // exp6 (20 401 cycles) capped at 2 000 cycles/s: still running when Ctrl-C comes, however
+    // fast lockstep gets.
+    const std::string graph = ::testing::TempDir() + "/first_launch.pbtxt";
+    std::FILE* f = std::fopen(graph.c_str(), "w");
+    std::fprintf(f,
+                 "scenario_file: \"%s/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt\"\n"
+                 "plant { lockstep_max_rate_hz: 2000 }\n",
+                 kScenarios.c_str());
+    std::fclose(f);
+    const std::string cmd = "cd " + ::testing::TempDir() + " && exec " + kPkmctl + " launch " +
+                            graph + " --json --domain " + d + " > " + ::testing::TempDir() +
+                            "/first_launch.json 2>/dev/null";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
     _exit(127);
   }
