@@ -166,7 +166,9 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   std::filesystem::create_directories(dir);
   const std::string common =
       " --graph " + write_graph(dir, kData + "/../../files/exp5_delta_rise_vs_adaptive_rise.pbtxt",
-                                120 + getpid() % 20, "k/");
+                                120 + getpid() % 20, "k/",
+                                // ≥ 5 s: the kill at 2.5 s comes mid-run however fast lockstep is
+                                "plant { lockstep_max_rate_hz: 4000 }");
   std::vector<std::thread> nodes;
   for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
     nodes.emplace_back(
