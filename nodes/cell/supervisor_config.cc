@@ -1,5 +1,8 @@
 #include "supervisor_config.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace pkm::cell {
 namespace {
 
@@ -90,7 +93,8 @@ supervisor::Limits make_limits(const pkm::config::SupervisorSpec& spec,
   return l;
 }
 
-supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category) {
+supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category,
+                                        double dt) {
   supervisor::StopConfig c;
   c.category = category;
   if (spec.max_deceleration() > 0) c.max_deceleration = spec.max_deceleration();
@@ -100,6 +104,9 @@ supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& s
   if (spec.max_angular_jerk() > 0) c.max_angular_jerk = spec.max_angular_jerk();
   if (spec.standstill_speed() > 0) c.standstill_speed = spec.standstill_speed();
   if (spec.standstill_cycles() > 0) c.standstill_cycles = spec.standstill_cycles();
+  if (spec.standstill_window_s() > 0)  // the graph loader checked it fits the inline window
+    c.standstill_cycles =
+        std::max(2, static_cast<int>(std::lround(spec.standstill_window_s() / dt)));
   if (!spec.law().empty()) c.law = spec.law();
   return c;
 }

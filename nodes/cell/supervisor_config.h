@@ -35,7 +35,9 @@ class Reactions {
 
 supervisor::Limits make_limits(const pkm::config::SupervisorSpec& spec,
                                const robots::ParallelRobot& robot);
-supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category);
+/// `dt`: the control period (a standstill window given in seconds becomes cycles).
+supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category,
+                                        double dt);
 msg::EventReason event_reason(supervisor::Check check);
 
 }  // namespace pkm::cell

@@ -78,8 +78,8 @@ int main(int argc, char** argv) {
   std::optional<supervisor::ControlledStop> stop1, stop2;
   try {
     checker.emplace(robot, cell::make_limits(spec, robot), dt);
-    stop1.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 1));
-    stop2.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 2));
+    stop1.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 1, dt));
+    stop2.emplace(robot, dt, cell::make_stop_config(spec.controlled_stop(), 2, dt));
   } catch (const std::exception& e) {
     log.critical("cycle 0: {}: bad supervisor configuration: {}", graph.path().string(), e.what());
     return 2;

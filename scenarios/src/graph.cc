@@ -249,10 +249,22 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
                               {"max_jerk", stop.max_jerk()},
                               {"max_angular_deceleration", stop.max_angular_deceleration()},
                               {"max_angular_jerk", stop.max_angular_jerk()},
-                              {"standstill_speed", stop.standstill_speed()}})
-    if (value < 0)
+                              {"standstill_speed", stop.standstill_speed()},
+                              {"standstill_window_s", stop.standstill_window_s()}})
+    if (value < 0 || !std::isfinite(value))
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, field, -1,
            "expected a value ≥ 0 (0: the default)");
+  if (stop.standstill_window_s() > 0) {
+    // The stop keeps the window's poses inline (supervisor::kMaxStandstillCycles = 1000).
+    const double cycles = stop.standstill_window_s() * g.scenario_.rate_hz();
+    if (stop.standstill_cycles() > 0)
+      fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
+           "give standstill_cycles or standstill_window_s, not both");
+    if (cycles > 1000)
+      fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
+           "expected at most 1000 cycles (" + std::to_string(1000 / g.scenario_.rate_hz()) +
+               " s at " + std::to_string(static_cast<int>(g.scenario_.rate_hz())) + " Hz)");
+  }
   g.spec_ = spec;
   return g;
 }

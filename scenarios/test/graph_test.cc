@@ -91,6 +91,31 @@ TEST(Graph, MalformedFilesSayWhereAndWhat) {
   EXPECT_NE(rate.find("expected a rate ≥ 0 (0: no cap)"), std::string::npos) << rate;
 }
 
+// The controlled stop's standstill window in seconds: not with standstill_cycles too, and at
+// most the 1000 cycles the stop keeps inline (1 s at the Delta's 1 kHz).
+TEST(Graph, AStandstillWindowInSecondsIsCheckedAgainstTheRate) {
+  const std::string path = ::testing::TempDir() + "/graph_window.pbtxt";
+  auto error_with = [&](const std::string& stop) -> std::string {
+    std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                        << "supervisor {\n  controlled_stop { " << stop << " }\n}\n";
+    try {
+      (void)Graph::load(path);
+      return "";
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+  };
+  EXPECT_EQ(error_with("standstill_window_s: 0.2"), "");
+  const auto both = error_with("standstill_cycles: 40 standstill_window_s: 0.2");
+  EXPECT_NE(both.find("graph_window.pbtxt:3:"), std::string::npos) << both;
+  EXPECT_NE(both.find("give standstill_cycles or standstill_window_s, not both"), std::string::npos)
+      << both;
+  const auto too_long = error_with("standstill_window_s: 1.5");
+  EXPECT_NE(too_long.find("expected at most 1000 cycles (1.000000 s at 1000 Hz)"),
+            std::string::npos)
+      << too_long;
+}
+
 TEST(Graph, ANodesCpuIsKeptAndUnsetMeansNotPinned) {
   const std::string path = ::testing::TempDir() + "/graph_cpu.pbtxt";
   std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
