@@ -139,6 +139,42 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
       << "two runs in a row disturbed by host stalls";
 }
 
+// A stall of the plant's own process (SIGSTOP 300 ms, as a descheduled vCPU does to it): its
+// simulated clock slips over the gap instead of racing through 150 cycles with no time for
+// their commands, so no watchdog fires and the commands are back at once.
+TEST(Supervisor, RealtimeStalledPlantSlipsItsClockAndNoWatchdogFires) {
+  Cell cell("sup_rt_stall", kData + "/small_delta_rt.pbtxt", kRealtime, "", 13, kLoopCpu);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  auto& plant = cell.nodes.back();  // trajectory, supervisor, logger, plant_server
+  plant.signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  plant.signal(SIGCONT);
+  EXPECT_EQ(cell.finish(30), 0) << cell.logs();
+  const std::string summary = read_text(cell.dir + "/plant_server.log.out");
+  long long slips = -1;
+  double slipped_ms = -1;
+  const auto at = summary.find("\"clock_slips\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  std::sscanf(summary.c_str() + at, "\"clock_slips\": %lld, \"slipped_ms\": %lf", &slips,
+              &slipped_ms);
+  std::printf("[figure] plant stopped 300 ms: %lld clock slips, %.1f ms slipped in all\n", slips,
+              slipped_ms);
+  EXPECT_GE(slips, 1);
+  EXPECT_GE(slipped_ms, 250.0);
+  const auto events = cell.events();
+  for (const auto& e : events)
+    EXPECT_EQ(e.stop(), msg::STOP_NONE) << "a watchdog fired:\n" << describe(events);
+  long long streak = 0, longest = 0;
+  for (const auto& r : cell.rows()) {
+    streak = r.fresh ? 0 : streak + 1;
+    longest = std::max(longest, streak);
+  }
+  std::printf("[figure] longest run of missed commands: %lld cycles\n", longest);
+  EXPECT_LT(longest, kDeadlineCycles / 2);
+}
+
 }  // namespace
 
 namespace {
