@@ -18,11 +18,10 @@ bool kinematics_ok(const robots::Kinematics* k, int n) {
 Controller::Controller(const robots::ParallelRobot& model, const ParameterReader& reader)
     : model_(model), n_(model.num_actuators()) {
   project_ = reader.scalar("project_internal_forces", model.is_redundant() ? 1.0 : 0.0) != 0.0;
-  handover_time_s_ = reader.scalar("handover_time_s", 0.05);
-  if (!(handover_time_s_ > 0))
+  const double handover_time_s = reader.scalar("handover_time_s", 0.05);
+  if (!(handover_time_s > 0))
     throw ParameterError("law " + reader.law() + ": 'handover_time_s' must be > 0");
-  handover_effort_ = JointVector::Zero(n_);
-  handover_offset_ = JointVector::Zero(n_);
+  handover_ = HandOver(n_, handover_time_s);
 }
 
 StepResult Controller::step(const ControlInput& in, double dt, JointVector& effort) noexcept {
@@ -35,25 +34,16 @@ StepResult Controller::step(const ControlInput& in, double dt, JointVector& effo
     return StepResult::kInvalidInput;
   compute(in, dt, effort);
   if (project_) project_internal_forces(model_, *in.measured, effort);
-  if (handover_pending_) {  // the first effort after a hand-over is the applied one, exactly
-    handover_offset_ = handover_effort_ - effort;
-    handover_pending_ = false;
-  } else {
-    handover_offset_ *= std::exp(-dt / handover_time_s_);
-  }
-  effort += handover_offset_;
+  handover_.apply(dt, effort);
   return StepResult::kOk;
 }
 
 void Controller::hand_over(const JointVector& applied_effort) noexcept {
-  if (applied_effort.size() != n_ || !applied_effort.allFinite()) return;
-  handover_effort_ = applied_effort;
-  handover_pending_ = true;
+  handover_.start(applied_effort);
 }
 
 void Controller::reset() noexcept {
-  handover_pending_ = false;
-  handover_offset_.setZero();
+  handover_.reset();
   reset_state();
 }
 

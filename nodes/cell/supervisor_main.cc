@@ -16,6 +16,8 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "pkm/controllers/hand_over.h"
+
 #include "cell_node.h"
 #include "supervisor_config.h"
 
@@ -67,11 +69,10 @@ int main(int argc, char** argv) {
   // only overwrites entries.
   std::map<std::string, msg::Effort, std::less<>> newest_effort;
   for (const auto& c : graph.nodes_of(config::CONTROLLER)) newest_effort[c.controller_id];
-  // Bumpless swap: from cycle blend_start on, blend_cycles cycles of (1 − α)·Γ_old + α·Γ_new.
-  const int blend_cycles = graph.swap_blend_cycles();
-  std::string blend_from;
-  long long blend_start = -1;
-  std::int64_t blend_wait_since_ns = 0;  // lockstep: waiting for the old controller's answer
+  // Bumpless swap, as Controller::hand_over() does in process: the new controller's first
+  // forwarded effort is the one being applied, the difference then decays as exp(−t/τ).
+  controllers::HandOver swap_handover(n, graph.swap_handover_s());
+  long long handed_at = -1;  // seq of the last effort forwarded through it
   auto& participant = node.participant();
 
   std::optional<supervisor::LimitChecker> checker;
@@ -300,17 +301,13 @@ int main(int argc, char** argv) {
         }
         node.raise(msg::REASON_SWAP, msg::STOP_NONE, "active controller " + active + " -> " + arg,
                    state.seq());
-        const std::string previous = active;
         active = arg;
         pending.reset();
         // The new controller's answer to the current state, if it is here already.
         if (have_state && newest.seq() == state.seq() &&
             answered != static_cast<long long>(state.seq()))
           pending = newest;
-        if (blend_cycles > 0 && have_state) {
-          blend_from = previous;
-          blend_start = static_cast<long long>(state.seq());
-        }
+        swap_handover.start(applied);  // the last command sent
         // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
         last_active_effort_seq = static_cast<long long>(newest.seq());
         last_active_effort_ns = cell::now_ns();
@@ -437,25 +434,10 @@ int main(int argc, char** argv) {
         if (!pending) break;  // waiting for the active controller
         for (int i = 0; i < n; ++i) tau[i] = pending->tau()[i];
         const long long k = static_cast<long long>(state.seq());
-        if (blend_start >= 0 && k > blend_start && k < blend_start + blend_cycles) {
-          // [bumpless transfer] the old controller's answer to the same state, blended out.
-          const msg::Effort& old = newest_effort.find(blend_from)->second;
-          const bool here = old.ready() && static_cast<long long>(old.seq()) == k;
-          if (!here && !node.realtime()) {
-            // Lockstep: both answer every state; wait (bounded) for the old one's.
-            if (blend_wait_since_ns == 0) blend_wait_since_ns = cell::now_ns();
-            if (cell::now_ns() - blend_wait_since_ns < 100'000'000) break;
-          }
-          blend_wait_since_ns = 0;
-          // Realtime takes the old one's newest if it is at most a cycle off; else it is gone.
-          if (here || (old.ready() && static_cast<long long>(old.seq()) + 1 >= k)) {
-            const double alpha = static_cast<double>(k - blend_start) / blend_cycles;
-            for (int i = 0; i < n; ++i) tau[i] = (1 - alpha) * old.tau()[i] + alpha * tau[i];
-          } else {
-            log.warn("cycle {}: '{}' stopped answering: swap blend ended", k, blend_from);
-            blend_start = -1;
-          }
-        }
+        // [bumpless transfer] after a swap, dt since the previous forwarded effort (a missed
+        // cycle decays too); without one, the offset is zero and the effort passes unchanged.
+        swap_handover.apply(static_cast<double>(handed_at >= 0 ? k - handed_at : 1) * dt, tau);
+        handed_at = k;
         const auto& r = checker->check_effort(pending->seq(), tau, out);
         pending.reset();
         if (r.tripped) {

@@ -240,8 +240,8 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       fail(
           {{"supervisor", -1}, {"reaction", i}}, "check", -1,
           "unknown check '" + sup.reaction(i).check() + "'; expected one of: " + join(kCheckNames));
-  if (sup.swap_blend_s() < 0 || !std::isfinite(sup.swap_blend_s()))
-    fail(at, "swap_blend_s", -1, "expected a duration ≥ 0 s");
+  if (sup.swap_handover_s() < 0 || !std::isfinite(sup.swap_handover_s()))
+    fail(at, "swap_handover_s", -1, "expected a duration ≥ 0 s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
   const auto& stop = sup.controlled_stop();
@@ -301,10 +301,9 @@ std::string Graph::profile_file() const {
 int Graph::hold_cycles() const {
   return spec_.plant().hold_cycles() > 0 ? spec_.plant().hold_cycles() : 10;
 }
-int Graph::swap_blend_cycles() const {
+double Graph::swap_handover_s() const {
   const auto& sup = spec_.supervisor();
-  const double s = sup.has_swap_blend_s() ? sup.swap_blend_s() : 0.05;
-  return static_cast<int>(std::lround(s * scenario_.rate_hz()));
+  return sup.has_swap_handover_s() ? sup.swap_handover_s() : 0.05;
 }
 
 int Graph::effort_deadline_cycles() const {

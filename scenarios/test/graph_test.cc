@@ -32,7 +32,7 @@ TEST(Graph, LoadsTheNodesTheScenarioAndTheDefaults) {
   EXPECT_FALSE(g.realtime());
   EXPECT_EQ(g.hold_cycles(), 10);
   EXPECT_EQ(g.effort_deadline_cycles(), 5);
-  EXPECT_EQ(g.swap_blend_cycles(), 50);  // 0.05 s at the Delta's thesis rate, 1 kHz
+  EXPECT_EQ(g.swap_handover_s(), 0.05);
   EXPECT_TRUE(std::filesystem::path(g.spec().scenario_file()).is_absolute());
 }
 

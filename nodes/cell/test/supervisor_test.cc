@@ -227,7 +227,23 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
               static_cast<unsigned long long>(back->seq() - held->seq()), 1e3 * drift);
   EXPECT_GT(back->seq() - held->seq(), 50u);
   EXPECT_LT(drift, 0.5e-3);
-  for (const auto& r : rows) ASSERT_EQ(r.mode, 0) << "cycle " << r.k;  // never torque off
+  // Power on throughout the hold, up to the reset.
+  for (const auto& r : rows) {
+    if (r.k > static_cast<long long>(back->seq())) break;
+    ASSERT_EQ(r.mode, 0) << "cycle " << r.k;
+  }
+  // After the reset the controller resumes on a reference that moved on while the robot held
+  // (the trajectory is timed, not paused): that may trip a limit; if so, the stop is on record.
+  const std::size_t off = first_torque_off(rows, back->seq());
+  if (off < rows.size()) {
+    const bool recorded = std::any_of(events.begin(), events.end(), [&](const msg::Event& e) {
+      return e.seq() > back->seq() && e.seq() <= off && e.stop() != msg::STOP_NONE;
+    });
+    EXPECT_TRUE(recorded) << "torque off at cycle " << off << " with no stop on record\n"
+                          << describe(events);
+    std::printf("[figure] resumed %llu cycles after the hold began: stopped again at cycle %zu\n",
+                static_cast<unsigned long long>(back->seq() - held->seq()), off);
+  }
   expect_within(rows, limits_of(cell));
 }
 
@@ -311,10 +327,10 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   return run;
 }
 
-// With no blend: from the swap cycle on, the plant is commanded exactly the new controller's
-// efforts, before it exactly the old one's; no trip.
+// With no hand-over (swap_handover_s: 0): from the swap cycle on, the plant is commanded exactly
+// the new controller's efforts, before it exactly the old one's; no trip.
 TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
-  const auto run = run_swap("sup_swap", 20, "supervisor { swap_blend_s: 0 }");
+  const auto run = run_swap("sup_swap", 20, "supervisor { swap_handover_s: 0 }");
   ASSERT_GT(run.at, 100) << "the swap came too early to show anything";
   ASSERT_LT(run.at + 100, static_cast<long long>(run.rows.size())) << "the swap came too late";
   int checked_before = 0, checked_after = 0, differ = 0;
@@ -336,38 +352,45 @@ TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
   EXPECT_GT(differ, 10) << "the two controllers answered alike: the swap shows nothing";
 }
 
-// Bumpless (the default blend, 0.05 s = 25 cycles at 500 Hz): for k in (S, S + 25) the command
-// is (1 − α)·Γ_stiff(k) + α·Γ_soft(k) with α = (k − S)/25, from S + 25 on Γ_soft(k) alone.
-TEST(Supervisor, HotSwapBlendsTheOldControllersEffortOutOverTheBlendTime) {
-  constexpr int kBlend = 25;
-  const auto run = run_swap("sup_swap_blend", 21, "");
+// Bumpless (the default hand-over, τ = 0.05 s, as Controller::hand_over does in process): the
+// first command from the new controller, at k1, is the one applied before it exactly; from then
+// on command(k) − Γ_soft(k) = (command(k1 − 1) − Γ_soft(k1))·exp(−(k − k1)·dt/τ).
+TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
+  constexpr double kTau = 0.05, kDt = 1.0 / 500;
+  const auto run = run_swap("sup_swap_handover", 21, "");
   ASSERT_GT(run.at, 100);
-  ASSERT_LT(run.at + 100, static_cast<long long>(run.rows.size()));
-  int blended = 0, after = 0;
-  double largest_step = 0, largest_gap = 0;  // |Γ(k) − Γ(k−1)| in the blend; |Γ_soft − Γ_stiff|
-  for (const auto& r : run.rows) {
-    if (r.k <= run.at || r.k >= run.at + 100) continue;
-    const auto s = run.stiff.find(static_cast<std::uint64_t>(r.k));
-    const auto f = run.soft.find(static_cast<std::uint64_t>(r.k));
-    if (s == run.stiff.end() || f == run.soft.end()) continue;
-    const double alpha = std::min(1.0, static_cast<double>(r.k - run.at) / kBlend);
-    for (std::size_t i = 0; i < f->second.size(); ++i) {
-      const double expected =
-          r.k < run.at + kBlend ? (1 - alpha) * s->second[i] + alpha * f->second[i] : f->second[i];
-      ASSERT_NEAR(r.commanded[i], expected, 1e-12 * (1 + std::abs(expected)))
-          << "cycle " << r.k << " (swap at " << run.at << ") actuator " << i;
-      if (r.k < run.at + kBlend) {
-        largest_step =
-            std::max(largest_step, std::abs(r.commanded[i] - run.rows[r.k - 1].commanded[i]));
-        largest_gap = std::max(largest_gap, std::abs(f->second[i] - s->second[i]));
-      }
-    }
-    ++(r.k < run.at + kBlend ? blended : after);
+  ASSERT_LT(run.at + 200, static_cast<long long>(run.rows.size()));
+  const auto& rows = run.rows;
+  // k1: the first cycle from the swap on not commanded the old controller's effort.
+  long long k1 = -1;
+  for (long long k = run.at; k < run.at + 3 && k1 < 0; ++k) {
+    const auto s = run.stiff.find(static_cast<std::uint64_t>(k));
+    ASSERT_NE(s, run.stiff.end()) << "cycle " << k << " missing from the recording";
+    if (rows[k].commanded != s->second) k1 = k;
   }
-  std::printf("[figure] blend: largest step %.4f N·m, the controllers' gap up to %.4f N·m\n",
-              largest_step, largest_gap);
-  EXPECT_GT(blended, kBlend / 2);
-  EXPECT_GT(after, 50);
+  ASSERT_GE(k1, run.at) << "the old controller's efforts went on after the swap";
+  for (std::size_t i = 0; i < rows[k1].commanded.size(); ++i)
+    EXPECT_EQ(rows[k1].commanded[i], rows[k1 - 1].commanded[i]) << "not bumpless, actuator " << i;
+  const auto first = run.soft.find(static_cast<std::uint64_t>(k1));
+  ASSERT_NE(first, run.soft.end());
+  double gap = 0, checked = 0;
+  for (long long k = k1; k < k1 + 150; ++k) {
+    const auto f = run.soft.find(static_cast<std::uint64_t>(k));
+    if (f == run.soft.end()) continue;  // the recorder may miss a sample
+    const double decay = std::exp(-static_cast<double>(k - k1) * kDt / kTau);
+    for (std::size_t i = 0; i < f->second.size(); ++i) {
+      const double offset0 = rows[k1 - 1].commanded[i] - first->second[i];
+      gap = std::max(gap, std::abs(offset0));
+      EXPECT_NEAR(rows[k].commanded[i] - f->second[i], offset0 * decay, 1e-9)
+          << "cycle " << k << " (hand-over at " << k1 << ") actuator " << i;
+    }
+    ++checked;
+  }
+  std::printf(
+      "[figure] hand-over at cycle %lld: initial offset up to %.4f N·m, decayed as "
+      "exp(-t/%.2f s) over %g checked cycles\n",
+      k1, gap, kTau, checked);
+  EXPECT_GT(checked, 100);
 }
 
 }  // namespace

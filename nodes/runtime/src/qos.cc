@@ -44,11 +44,10 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       return {Reliability::kReliable, Durability::kTransientLocal, 2 * kSetpointWindow, 0.0, 0.0};
     case TopicKind::kEffort:
     case TopicKind::kCommand:
-      // Best effort, as the state: a repaired effort or command is a stale one (rejected by its
-      // seq), a loss is what the watchdogs and the hold are for, and lockstep recovers by
-      // itself (the plant re-sends the state, the others re-send their answer unchanged). The
-      // ACK/heartbeat traffic of reliability cost ~30 % of lockstep throughput (bench/README.md).
-      return {Reliability::kBestEffort, Durability::kVolatile, 1, deadline, lease};
+      // Reliable (latest sample): best effort made lockstep ~1.3× faster, but on this VM the
+      // logger then lost up to 40 % of the efforts when a vCPU stalled (its socket buffer
+      // overflows; nothing repairs it), and the recording is the run's record.
+      return {Reliability::kReliable, Durability::kVolatile, 1, deadline, lease};
     case TopicKind::kStatus:
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:

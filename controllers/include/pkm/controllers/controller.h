@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pkm/controllers/hand_over.h"
 #include "pkm/controllers/parameters.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/parallel_robot.h"
@@ -89,9 +90,7 @@ class Controller {
   robots::ParallelRobot model_;  // the controller's model: nominal geometry and parameters
   int n_ = 0;
   bool project_ = false;
-  double handover_time_s_ = 0.05;
-  bool handover_pending_ = false;
-  JointVector handover_effort_, handover_offset_;
+  HandOver handover_{0, 0.05};
   std::vector<Diagnostic> diagnostics_;
 };
 

@@ -54,8 +54,8 @@ class Graph {
   std::string profile_file() const;  ///< absolute, or "" for the default
   int hold_cycles() const;
   int effort_deadline_cycles() const;
-  /// supervisor.swap_blend_s in control cycles (default 0.05 s; 0: none).
-  int swap_blend_cycles() const;
+  /// supervisor.swap_handover_s: τ of a hot swap's hand-over (default 0.05 s; 0: none).
+  double swap_handover_s() const;
 
   /// The effective graph as text (defaults filled, paths absolute, `domain`, `prefix` and, if
   /// given, the mode overridden): what pkmctl hands to every node and keeps in the run folder.
