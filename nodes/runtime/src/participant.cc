@@ -60,8 +60,7 @@ void realtime_from_env(const std::string& node) {
   }
   const std::string error = apply_realtime_scheduling_from_string(setting);
   if (!error.empty())
-    std::fprintf(stderr, "node %s: PKM_RT: %s (running without it)\n", node.c_str(),
-                 error.c_str());
+    std::fprintf(stderr, "node %s: PKM_RT: %s (running without it)\n", node.c_str(), error.c_str());
 }
 }  // namespace
 

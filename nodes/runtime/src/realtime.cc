@@ -68,8 +68,7 @@ std::string apply_realtime_scheduling_from_string(const std::string& setting) {
   char* end = nullptr;
   o.priority = static_cast<int>(std::strtol(text, &end, 10));
   if (end && *end == ':') o.cpu = static_cast<int>(std::strtol(end + 1, &end, 10));
-  if (end == text || (end && *end))
-    return "'" + setting + "': expected PRIORITY or PRIORITY:CPU";
+  if (end == text || (end && *end)) return "'" + setting + "': expected PRIORITY or PRIORITY:CPU";
   if (o.priority < 0 || o.priority > 99) return "'" + setting + "': priority 0..99";
   if (o.priority == 0 && o.cpu < 0) return {};
   return apply_realtime_scheduling(o);

@@ -16,9 +16,9 @@ namespace pkm::scenarios {
 struct GraphNode {
   std::string name;
   pkm::config::NodeKind kind = pkm::config::NODE_KIND_UNSET;
-  std::string host;           ///< "" = the launching host
-  int controller = 0;         ///< CONTROLLER: index of the scenario's controller it hosts
-  std::string controller_id;  ///< CONTROLLER: id its efforts carry
+  std::string host;                    ///< "" = the launching host
+  int controller = 0;                  ///< CONTROLLER: index of the scenario's controller it hosts
+  std::string controller_id;           ///< CONTROLLER: id its efforts carry
   pkm::config::FaultInjection inject;  ///< CONTROLLER: a fault to inject (tests)
   int cpu = -1;                        ///< the CPU its threads are pinned to (-1: none)
 };

@@ -15,8 +15,8 @@
 namespace pkm::runtime {
 
 struct RealtimeOptions {
-  int priority = 80;   ///< SCHED_FIFO priority 1..99; 0 = leave the policy alone (affinity only)
-  int cpu = -1;        ///< pin every thread to this CPU; -1 = leave the affinity alone
+  int priority = 80;  ///< SCHED_FIFO priority 1..99; 0 = leave the policy alone (affinity only)
+  int cpu = -1;       ///< pin every thread to this CPU; -1 = leave the affinity alone
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
 };
 
