@@ -69,9 +69,10 @@ int main(int argc, char** argv) {
   // only overwrites entries.
   std::map<std::string, msg::Effort, std::less<>> newest_effort;
   for (const auto& c : graph.nodes_of(config::CONTROLLER)) newest_effort[c.controller_id];
-  // Bumpless swap, as Controller::hand_over() does in process: the new controller's first
-  // forwarded effort is the one being applied, the difference then decays as exp(−t/τ).
-  controllers::HandOver swap_handover(n, graph.swap_handover_s());
+  // Bumpless swap (and resume from a category-2 hold), as Controller::hand_over() does in
+  // process: the first forwarded effort is the one being applied, the difference to the
+  // controller's own then decays as exp(−t/τ).
+  controllers::HandOver handover(n, graph.swap_handover_s());
   long long handed_at = -1;  // seq of the last effort forwarded through it
   auto& participant = node.participant();
 
@@ -267,6 +268,9 @@ int main(int argc, char** argv) {
           node.reply(r, false, refusal);
           return;
         }
+        // From a hold (power on) the controller takes over bumplessly from the holding effort;
+        // from torque off it starts with its own (a hand-over from zero would let the robot sag).
+        if (mode == Mode::kHolding) handover.start(applied);
         if (stopping) stopping->reset();
         stopping = nullptr;
         checker->reset();
@@ -307,7 +311,7 @@ int main(int argc, char** argv) {
         if (have_state && newest.seq() == state.seq() &&
             answered != static_cast<long long>(state.seq()))
           pending = newest;
-        swap_handover.start(applied);  // the last command sent
+        handover.start(applied);  // the last command sent
         // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
         last_active_effort_seq = static_cast<long long>(newest.seq());
         last_active_effort_ns = cell::now_ns();
@@ -436,7 +440,7 @@ int main(int argc, char** argv) {
         const long long k = static_cast<long long>(state.seq());
         // [bumpless transfer] after a swap, dt since the previous forwarded effort (a missed
         // cycle decays too); without one, the offset is zero and the effort passes unchanged.
-        swap_handover.apply(static_cast<double>(handed_at >= 0 ? k - handed_at : 1) * dt, tau);
+        handover.apply(static_cast<double>(handed_at >= 0 ? k - handed_at : 1) * dt, tau);
         handed_at = k;
         const auto& r = checker->check_effort(pending->seq(), tau, out);
         pending.reset();

@@ -196,6 +196,50 @@ TEST(Supervisor, LeavingTheWorkspaceStopsAndAResetIsRefusedWhileOutside) {
   expect_within(rows, limits_of(cell));
 }
 
+std::map<std::uint64_t, std::vector<double>> recorded_efforts(const std::string& mcap,
+                                                              const std::string& id, int n);
+
+// A hand-over starting at cycle k1 (the supervisor's, as Controller::hand_over): command(k1) is
+// command(k1 − 1) (to rounding), then command(k) − Γ(k) = (command(k1 − 1) − Γ(k1))·exp(−(k −
+// k1)·dt/τ) for the new source's efforts Γ, over `cycles` cycles (those the recording has).
+struct HandOverCheck {
+  int mismatches = 0, checked = 0;
+  double initial_offset = 0;  // the largest |command(k1 − 1) − Γ(k1)|
+  std::string first;          // the first mismatch, described
+};
+HandOverCheck check_hand_over(const std::vector<Row>& rows,
+                              const std::map<std::uint64_t, std::vector<double>>& efforts,
+                              long long k1, double dt, double tau, int cycles) {
+  HandOverCheck c;
+  const auto first = efforts.find(static_cast<std::uint64_t>(k1));
+  if (k1 < 1 || k1 + cycles > static_cast<long long>(rows.size()) || first == efforts.end()) {
+    c.mismatches = 1;
+    return c;
+  }
+  // (Γ + (applied − Γ) is `applied` to rounding, as in Controller::hand_over.)
+  for (std::size_t i = 0; i < rows[k1].commanded.size(); ++i)
+    if (std::abs(rows[k1].commanded[i] - rows[k1 - 1].commanded[i]) >
+            1e-12 * (1 + std::abs(rows[k1 - 1].commanded[i])) &&
+        c.mismatches++ == 0)
+      c.first = "command(" + std::to_string(k1) + ") is not command(k1 - 1), actuator " +
+                std::to_string(i);
+  for (long long k = k1; k < k1 + cycles; ++k) {
+    const auto e = efforts.find(static_cast<std::uint64_t>(k));
+    if (e == efforts.end()) continue;  // the recorder may miss a sample
+    const double decay = std::exp(-static_cast<double>(k - k1) * dt / tau);
+    for (std::size_t i = 0; i < e->second.size(); ++i) {
+      const double offset0 = rows[k1 - 1].commanded[i] - first->second[i];
+      c.initial_offset = std::max(c.initial_offset, std::abs(offset0));
+      const double error = rows[k].commanded[i] - e->second[i] - offset0 * decay;
+      if (std::abs(error) > 1e-9 && c.mismatches++ == 0)
+        c.first = "cycle " + std::to_string(k) + " actuator " + std::to_string(i) + ": off by " +
+                  std::to_string(error) + " (command " + std::to_string(rows[k].commanded[i]) + ")";
+    }
+    ++c.checked;
+  }
+  return c;
+}
+
 TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   Cell cell("sup_operator", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 8);
   cell.start();
@@ -227,6 +271,19 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
               static_cast<unsigned long long>(back->seq() - held->seq()), 1e3 * drift);
   EXPECT_GT(back->seq() - held->seq(), 50u);
   EXPECT_LT(drift, 0.5e-3);
+  // Resumed bumplessly: the controller takes over from the holding effort (the supervisor's
+  // hand-over, τ = 0.05 s), at the reset's cycle or the next (if that one was answered already).
+  const auto controller = recorded_efforts(cell.dir + "/run.mcap", "c0", cell.n);
+  HandOverCheck resume;
+  for (long long k1 :
+       {static_cast<long long>(back->seq()), static_cast<long long>(back->seq()) + 1})
+    if (resume = check_hand_over(rows, controller, k1, 1.0 / 500, 0.05, 20); resume.mismatches == 0)
+      break;
+  EXPECT_EQ(resume.mismatches, 0) << "the resume at cycle " << back->seq()
+                                  << " is not bumpless: " << resume.first;
+  EXPECT_GT(resume.checked, 10);
+  std::printf("[figure] resume: holding effort handed over, initial offset %.3f N·m\n",
+              resume.initial_offset);
   // Power on throughout the hold, up to the reset.
   for (const auto& r : rows) {
     if (r.k > static_cast<long long>(back->seq())) break;
@@ -369,28 +426,13 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
     if (rows[k].commanded != s->second) k1 = k;
   }
   ASSERT_GE(k1, run.at) << "the old controller's efforts went on after the swap";
-  for (std::size_t i = 0; i < rows[k1].commanded.size(); ++i)
-    EXPECT_EQ(rows[k1].commanded[i], rows[k1 - 1].commanded[i]) << "not bumpless, actuator " << i;
-  const auto first = run.soft.find(static_cast<std::uint64_t>(k1));
-  ASSERT_NE(first, run.soft.end());
-  double gap = 0, checked = 0;
-  for (long long k = k1; k < k1 + 150; ++k) {
-    const auto f = run.soft.find(static_cast<std::uint64_t>(k));
-    if (f == run.soft.end()) continue;  // the recorder may miss a sample
-    const double decay = std::exp(-static_cast<double>(k - k1) * kDt / kTau);
-    for (std::size_t i = 0; i < f->second.size(); ++i) {
-      const double offset0 = rows[k1 - 1].commanded[i] - first->second[i];
-      gap = std::max(gap, std::abs(offset0));
-      EXPECT_NEAR(rows[k].commanded[i] - f->second[i], offset0 * decay, 1e-9)
-          << "cycle " << k << " (hand-over at " << k1 << ") actuator " << i;
-    }
-    ++checked;
-  }
+  const auto c = check_hand_over(rows, run.soft, k1, kDt, kTau, 150);
   std::printf(
       "[figure] hand-over at cycle %lld: initial offset up to %.4f N·m, decayed as "
-      "exp(-t/%.2f s) over %g checked cycles\n",
-      k1, gap, kTau, checked);
-  EXPECT_GT(checked, 100);
+      "exp(-t/%.2f s) over %d checked cycles\n",
+      k1, c.initial_offset, kTau, c.checked);
+  EXPECT_EQ(c.mismatches, 0) << "hand-over at cycle " << k1 << ": " << c.first;
+  EXPECT_GT(c.checked, 100);
 }
 
 }  // namespace
