@@ -77,39 +77,48 @@ std::int64_t now_ns() {
 }
 
 namespace {
-// Realtime mode: the loop's processes run SCHED_FIFO, set before the DDS participant exists so
-// that its threads (receive, events) inherit it — on a shared 2-core host the loop otherwise
-// waits behind whatever else runs (measured: 40-cycle streaks of missed commands at 500 Hz).
-// The plant (the clock) highest, then the supervisor, the controllers and the trajectory; the
-// logger stays a normal process (it must never delay the loop). Needs CAP_SYS_NICE (or an
-// rtprio limit); without it the node says so and runs as it is.
-void use_realtime_scheduling_impl(pkm::config::NodeKind kind, spdlog::logger* log) {
-  int priority = 0;
+// Realtime mode: the loop's processes run SCHED_FIFO — on a shared 2-core host the loop otherwise
+// waits behind whatever else runs (measured: 40-cycle streaks of missed commands at 500 Hz). The
+// plant (the clock) highest, then the supervisor, the controllers and the trajectory; the logger
+// stays a normal process (it must never delay the loop). 0: not real-time.
+int realtime_priority(pkm::config::NodeKind kind) {
   switch (kind) {
     case pkm::config::PLANT_SERVER:
-      priority = 80;
-      break;
+      return 80;
     case pkm::config::SUPERVISOR:
-      priority = 75;
-      break;
+      return 75;
     case pkm::config::CONTROLLER:
-      priority = 70;
-      break;
+      return 70;
     case pkm::config::TRAJECTORY:
-      priority = 60;
-      break;
+      return 60;
     default:
-      return;
+      return 0;
   }
-  if (const std::string error = runtime::apply_realtime_scheduling(priority); !error.empty())
-    log->warn("cycle 0: no realtime scheduling (SCHED_FIFO {}): {}", priority, error);
-  else
-    log->info("cycle 0: SCHED_FIFO priority {}", priority);
 }
 }  // namespace
 
-void Node::use_realtime_scheduling(pkm::config::NodeKind kind) {
-  use_realtime_scheduling_impl(kind, log_.get());
+// Before the DDS participant exists, so that its threads (receive, events) inherit it: the
+// realtime priority of the node's kind and the graph's CPU for it. Needs CAP_SYS_NICE (or an
+// rtprio limit) for the priority; without it the node says so and runs as it is.
+void Node::apply_scheduling(pkm::config::NodeKind kind) {
+  runtime::RealtimeOptions o;
+  o.priority = realtime() ? realtime_priority(kind) : 0;
+  o.cpu = spec_.cpu;
+  const int cpus = static_cast<int>(std::thread::hardware_concurrency());
+  if (o.cpu >= cpus) {
+    log_->warn("cycle 0: the graph pins this node to CPU {}, this host has {}: not pinned", o.cpu,
+               cpus);
+    o.cpu = -1;
+  }
+  if (o.priority == 0 && o.cpu < 0) return;
+  if (const std::string error = runtime::apply_realtime_scheduling(o); !error.empty())
+    log_->warn("cycle 0: scheduling not applied (priority {}, CPU {}): {}", o.priority, o.cpu,
+               error);
+  else
+    log_->info("cycle 0: {}, CPU {}",
+               o.priority > 0 ? "SCHED_FIFO priority " + std::to_string(o.priority)
+                              : std::string("default scheduler"),
+               o.cpu >= 0 ? std::to_string(o.cpu) : std::string("any"));
 }
 
 Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
@@ -141,19 +150,7 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   dt_ = 1.0 / scenario().rate_hz();
   samples_ = sample_count(scenario());
   robot_id_ = cell::robot_id(scenario().spec().robot(), prefix_);
-  if (realtime()) use_realtime_scheduling(kind);
-  // The graph's CPU for this node, before the participant exists: its threads inherit it.
-  if (spec_.cpu >= 0) {
-    const int cpus = static_cast<int>(std::thread::hardware_concurrency());
-    if (spec_.cpu >= cpus)
-      log_->warn("cycle 0: the graph pins this node to CPU {}, this host has {}: not pinned",
-                 spec_.cpu, cpus);
-    else if (const std::string error = runtime::apply_realtime_scheduling(0, spec_.cpu);
-             !error.empty())
-      log_->warn("cycle 0: not pinned to CPU {}: {}", spec_.cpu, error);
-    else
-      log_->info("cycle 0: pinned to CPU {}", spec_.cpu);
-  }
+  apply_scheduling(kind);
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
   // missed deadline there.
   const double period = realtime() ? dt_ : 1.0;

@@ -106,7 +106,7 @@ class Node {
 
  private:
   void publish_status();
-  void use_realtime_scheduling(pkm::config::NodeKind kind);
+  void apply_scheduling(pkm::config::NodeKind kind);
   runtime::NodeLoop loop_;  // first: blocks the shutdown signals before any thread exists
   NodeOptions options_;
   std::unique_ptr<scenarios::Graph> graph_;

@@ -23,7 +23,6 @@ int main(int argc, char** argv) {
   const int samples = node.samples();
   const double dt = node.dt();
   const int hold_cycles = node.graph().hold_cycles();
-  const double lockstep_max_rate_hz = node.graph().spec().plant().lockstep_max_rate_hz();
   // Who reads the state: every controller, the supervisor and the logger (--state-readers: a
   // different number).
   const int state_readers =
@@ -109,15 +108,19 @@ int main(int argc, char** argv) {
   const int m = side.plant().robot().num_dof();
   st.pose_count(static_cast<std::uint16_t>(m));
   const auto period = std::chrono::nanoseconds(static_cast<long long>(dt * 1e9));
+  // The loop's pace: realtime, the control period; lockstep, none or the graph's cap on its rate.
+  const double lockstep_max_rate_hz = node.graph().spec().plant().lockstep_max_rate_hz();
+  const double pace_s =
+      realtime ? dt : (lockstep_max_rate_hz > 0 ? 1.0 / lockstep_max_rate_hz : 0.0);
   auto run_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point cycle_start = run_start;
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
     const double t = k * dt;
-    if (realtime && k > 0) {  // absolute-time periodic loop: cycle k starts at start + k·dt
-      cycle_start = run_start + std::chrono::nanoseconds(static_cast<long long>(k * dt * 1e9));
+    if (pace_s > 0 && k > 0) {  // absolute-time periodic loop: cycle k starts at start + k·pace
+      cycle_start = run_start + std::chrono::nanoseconds(static_cast<long long>(k * pace_s * 1e9));
       const auto now = std::chrono::steady_clock::now();
-      if (now - cycle_start > period) {
+      if (realtime && now - cycle_start > period) {
         // More than a period late (the plant itself was not scheduled): the simulated clock
         // slips instead of racing through the cycles it missed, each with no time left for its
         // command — that would turn one stall of the host into a streak of missed commands and
@@ -128,13 +131,10 @@ int main(int argc, char** argv) {
         if (clock_slips <= 20 || clock_slips % 100 == 0)
           log.warn("cycle {}: {:.3f} ms late, the simulated clock slips ({} so far)", k,
                    late.count() * 1e-6, clock_slips);
-        run_start += now - cycle_start;
+        run_start += late;
         cycle_start = now;
       }
       std::this_thread::sleep_until(cycle_start);
-    } else if (!realtime && lockstep_max_rate_hz > 0 && k > 0) {  // a capped lockstep rate
-      std::this_thread::sleep_until(run_start + std::chrono::nanoseconds(static_cast<long long>(
-                                                    k / lockstep_max_rate_hz * 1e9)));
     }
     if (side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
       node.raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0,

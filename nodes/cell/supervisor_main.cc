@@ -396,13 +396,13 @@ int main(int argc, char** argv) {
     // as long a silence.
     dds_flagged = dds_flagged || health.deadline_missed > 0 || health.liveliness_lost > 0;
     if (mode == Mode::kRunning && seen_active_effort && have_state) {
-      const std::string dds = health.liveliness_lost > 0 ? "liveliness lost, "
-                              : dds_flagged              ? "deadline missed, "
-                                                         : "";
       if (node.realtime()) {
         const long long silent = static_cast<long long>(state.seq()) - last_active_effort_seq;
         if (silent >= deadline_cycles)
-          controller_lost(dds + "no effort for " + std::to_string(silent) + " cycles (deadline " +
+          controller_lost(std::string(health.liveliness_lost > 0 ? "liveliness lost, "
+                                      : dds_flagged              ? "deadline missed, "
+                                                                 : "") +
+                          "no effort for " + std::to_string(silent) + " cycles (deadline " +
                           std::to_string(deadline_cycles) + ")");
       } else if (dds_flagged &&
                  cell::now_ns() - last_active_effort_ns >= deadline_cycles * dt * 1e9) {

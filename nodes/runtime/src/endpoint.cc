@@ -72,7 +72,9 @@ class QuickLock {
     }
     m_.lock();
   }
-  ~QuickLock() { m_.unlock(); }
+  ~QuickLock() {
+    m_.unlock();
+  }
   QuickLock(const QuickLock&) = delete;
   QuickLock& operator=(const QuickLock&) = delete;
 
@@ -187,10 +189,9 @@ struct Monitor {
           break;
         }
       if (!src)
-        src = &*std::min_element(sources.begin(), sources.end(),
-                                 [](const Source& a, const Source& b) {
-                                   return a.last_ns < b.last_ns;
-                                 });
+        src = &*std::min_element(
+            sources.begin(), sources.end(),
+            [](const Source& a, const Source& b) { return a.last_ns < b.last_ns; });
       src->writer = writer;
       src->last_ns = now;
     }
@@ -284,9 +285,8 @@ struct EndpointCore::Impl {
       if (monitor.active()) monitor.note(info.instance_handle, info.publication_handle, now);
       // Keep last 1 per instance, as the DDS history would: a newer sample of an instance
       // replaces the waiting one (and goes to the back, as DDS orders by arrival).
-      auto same = std::find_if(pending.begin(), pending.end(), [&](const Entry& e) {
-        return e.instance == info.instance_handle;
-      });
+      auto same = std::find_if(pending.begin(), pending.end(),
+                               [&](const Entry& e) { return e.instance == info.instance_handle; });
       void* freed = nullptr;
       if (same != pending.end()) {
         freed = same->sample;
@@ -340,8 +340,7 @@ struct EndpointCore::Impl {
     void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus&) override {
       status();
     }
-    void on_requested_deadline_missed(DataReader*,
-                                      const RequestedDeadlineMissedStatus&) override {
+    void on_requested_deadline_missed(DataReader*, const RequestedDeadlineMissedStatus&) override {
       status();
     }
     void on_liveliness_changed(DataReader*, const LivelinessChangedStatus&) override { status(); }
@@ -357,9 +356,7 @@ struct EndpointCore::Impl {
   };
   struct WriterHook final : DataWriterListener {
     Impl* impl = nullptr;
-    void on_publication_matched(DataWriter*, const PublicationMatchedStatus&) override {
-      status();
-    }
+    void on_publication_matched(DataWriter*, const PublicationMatchedStatus&) override { status(); }
     void on_offered_deadline_missed(DataWriter*, const OfferedDeadlineMissedStatus&) override {
       status();
     }
@@ -431,7 +428,8 @@ EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view
       impl_->spare.reserve(kInstances + 2);
       for (int i = 0; i < kInstances + 2; ++i) impl_->spare.push_back(impl_->type->new_sample());
     }
-    const StatusMask mask = StatusMask::data_available() << StatusMask::requested_deadline_missed()
+    const StatusMask mask = StatusMask::data_available()
+                            << StatusMask::requested_deadline_missed()
                             << StatusMask::liveliness_changed()
                             << StatusMask::requested_incompatible_qos()
                             << StatusMask::subscription_matched() << StatusMask::sample_lost();
@@ -452,7 +450,9 @@ EndpointCore::~EndpointCore() {
   for (void* s : impl_->spare) impl_->type->delete_sample(s);
 }
 
-bool EndpointCore::wakes_on_data() const noexcept { return impl_->wake_on_data.load(); }
+bool EndpointCore::wakes_on_data() const noexcept {
+  return impl_->wake_on_data.load();
+}
 
 void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data) {
   impl_->wake_on_data.store(wake_on_data);

@@ -16,7 +16,9 @@ struct NodeLoop::Impl {
   std::shared_ptr<detail::LoopSignal> signal = std::make_shared<detail::LoopSignal>();
 };
 
-NodeLoop::NodeLoop() : impl_(std::make_unique<Impl>()) { events_.reserve(64); }
+NodeLoop::NodeLoop() : impl_(std::make_unique<Impl>()) {
+  events_.reserve(64);
+}
 
 NodeLoop::~NodeLoop() {
   request_stop();

@@ -113,26 +113,17 @@ Variant parse_variant(const std::string& text) {
     if (first) {
       v.mech = tok;
       first = false;
-    } else if (tok == "dl")
-      v.dl = true;
-    else if (tok == "lv")
-      v.lv = true;
-    else if (tok == "poll")
-      v.poll = true;
-    else if (tok == "shm")
-      v.shm = true;
-    else if (tok == "rt")
-      v.rt = true;
-    else if (tok == "nopoll")
-      v.nopoll = true;
-    else if (tok == "be")
-      v.be = true;
-    else if (tok == "npa")
-      v.npa = true;
-    else if (tok == "nopig")
-      v.nopig = true;
-    else if (tok == "ds")
-      v.ds = true;
+      continue;
+    }
+    static const std::pair<const char*, bool Variant::*> kFlags[] = {
+        {"dl", &Variant::dl},   {"lv", &Variant::lv},   {"poll", &Variant::poll},
+        {"shm", &Variant::shm}, {"rt", &Variant::rt},   {"nopoll", &Variant::nopoll},
+        {"be", &Variant::be},   {"npa", &Variant::npa}, {"nopig", &Variant::nopig},
+        {"ds", &Variant::ds}};
+    const auto flag = std::find_if(std::begin(kFlags), std::end(kFlags),
+                                   [&](const auto& f) { return tok == f.first; });
+    if (flag != std::end(kFlags))
+      v.*(flag->second) = true;
     else if (tok == "pin")
       v.pin = 1;
     else if (tok == "pin1")
