@@ -14,6 +14,7 @@ pkm_add_cyclone_idl(TARGET pkm_msgs_c IDL ${PKM_MSGS_IDL})
 # The IDL text itself, for consumers that embed it (MCAP `omgidl` schema in the logger).
 set_property(TARGET pkm_msgs PROPERTY PKM_IDL_FILES ${PKM_MSGS_IDL})
 
+install(TARGETS pkm_msgs_c EXPORT pkm_cellTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS pkm_msgs EXPORT pkm_cellTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -284,8 +284,9 @@ int launch_command(const std::vector<std::string_view>& args) {
     children.push_back({s.name, spawn(dir / s.program, a, run_dir / (s.name + ".out"),
                                       run_dir / (s.name + ".log"))});
   }
-  pkm::runtime::Participant participant(
-      {"pkmctl", effective.profile_file(), effective.profile_name(), dds_domain, dds_prefix, 1.0});
+  pkm::runtime::Participant participant({"pkmctl", effective.profile_file(),
+                                         effective.profile_name(), dds_domain, dds_prefix, 1.0,
+                                         pkm::runtime::parse_backend(effective.backend())});
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);
   pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",

@@ -24,7 +24,7 @@ using namespace std::chrono_literals;
 
 struct Target {
   int domain = 0;
-  std::string prefix = "cell/", profile_file, profile_name = "pkm_loopback";
+  std::string prefix = "cell/", profile_file, profile_name = "pkm_loopback", backend;
   std::string supervisor = "supervisor";
   int category = 1;
   bool json = false;
@@ -46,6 +46,7 @@ Target parse(const std::vector<std::string_view>& args, bool takes_category) {
       t.prefix = g.prefix();
       t.profile_file = g.profile_file();
       t.profile_name = g.profile_name();
+      t.backend = g.backend();
       t.supervisor = g.nodes_of(pkm::config::SUPERVISOR).front().name;
     } else if (a == "--domain") {
       domain = std::stoi(value());
@@ -78,8 +79,8 @@ const char* state_name(pkm::msg::NodeState s) {
 int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argument,
             const char* what) {
   pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant(
-      {"pkmctl", t.profile_file, t.profile_name, t.domain, t.prefix, 1.0});
+  pkm::runtime::Participant participant({"pkmctl", t.profile_file, t.profile_name, t.domain,
+                                         t.prefix, 1.0, pkm::runtime::parse_backend(t.backend)});
   pkm::runtime::Writer<pkm::msg::Request> requests(participant, "request",
                                                    pkm::runtime::TopicKind::kRequest);
   pkm::runtime::Reader<pkm::msg::Reply> replies(participant, "reply",
@@ -139,8 +140,8 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
 int status_command(const std::vector<std::string_view>& args) {
   const Target t = parse(args, false);
   pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant(
-      {"pkmctl", t.profile_file, t.profile_name, t.domain, t.prefix, 1.0});
+  pkm::runtime::Participant participant({"pkmctl", t.profile_file, t.profile_name, t.domain,
+                                         t.prefix, 1.0, pkm::runtime::parse_backend(t.backend)});
   // Status is transient-local, keep-last 1 per node: a late reader gets every node's latest.
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);

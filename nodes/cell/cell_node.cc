@@ -156,7 +156,8 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   const double period = realtime() ? dt_ : 1.0;
   participant_ = std::make_unique<runtime::Participant>(
       runtime::ParticipantConfig{spec_.name, graph_->profile_file(), graph_->profile_name(),
-                                 options_.domain.value_or(graph_->domain()), prefix_, period});
+                                 options_.domain.value_or(graph_->domain()), prefix_, period,
+                                 runtime::parse_backend(graph_->backend())});
   status_writer_ = std::make_unique<runtime::Writer<msg::NodeStatus>>(*participant_, "status",
                                                                       runtime::TopicKind::kStatus);
   event_writer_ = std::make_unique<runtime::Writer<msg::Event>>(*participant_, "events",

@@ -1,15 +1,19 @@
-# pkm_runtime: the one DDS layer every process uses (Fast DDS backend; node code sees no vendor
-# type): participants from a named profile, the QoS table, typed writers/readers, the wait-set
+# pkm_runtime: the one DDS layer every process uses (Fast DDS or Cyclone DDS backend; node code
+# sees no vendor type): participants from a named profile, the QoS table, typed writers/readers, the wait-set
 # loop with status events, signal-driven shutdown.
 pkm_add_library(pkm_runtime
-  SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/node_loop.cc src/message_traits.cc
-    src/realtime.cc
+  SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/fastdds_backend.cc
+    src/cyclone_backend.cc src/node_loop.cc src/message_traits.cc src/realtime.cc
   PUBLIC_DEPS pkm_msgs)
 target_compile_definitions(pkm_runtime PRIVATE
-  PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
+  PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml"
+  PKM_DEFAULT_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml")
 find_package(Threads REQUIRED)
-target_link_libraries(pkm_runtime PUBLIC Threads::Threads)
+# Cyclone DDS: the backend copies between idlc's C types of the same IDL (pkm_msgs_c) and the
+# pkm::msg classes (message_traits.cc).
+target_link_libraries(pkm_runtime PUBLIC Threads::Threads PRIVATE pkm_msgs_c)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml
+  ${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml
   DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/dds)
 
 if(PKM_BUILD_TESTS)
@@ -18,6 +22,7 @@ if(PKM_BUILD_TESTS)
   target_link_libraries(runtime_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
   add_executable(runtime_test test/runtime_test.cc)
   target_link_libraries(runtime_test PRIVATE pkm_runtime GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_include_directories(runtime_test PRIVATE ${PROJECT_SOURCE_DIR}/idl/test)
   target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
   add_dependencies(runtime_test runtime_probe)
   gtest_discover_tests(runtime_test DISCOVERY_TIMEOUT 30)
@@ -27,21 +32,7 @@ if(PKM_BUILD_TESTS)
   target_link_libraries(latency_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(latency_probe PRIVATE
     PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml")
-  # Its "cyclone" variant: the same exchange over Cyclone DDS with idlc's C types of our IDL.
-  find_package(CycloneDDS CONFIG QUIET)
-  if(CycloneDDS_FOUND)
-    find_program(PKM_IDLC idlc REQUIRED)
-    set(_cyclone_out ${CMAKE_CURRENT_BINARY_DIR}/cyclone/pkm_cyclone)
-    add_custom_command(
-      OUTPUT ${_cyclone_out}/pkm_msgs.c ${_cyclone_out}/pkm_msgs.h
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${_cyclone_out}
-      COMMAND ${PKM_IDLC} -l c -o ${_cyclone_out} ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl
-      DEPENDS ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl
-      COMMENT "idlc: C types of pkm_msgs.idl for the Cyclone probe")
-    add_library(pkm_msgs_cyclone STATIC ${_cyclone_out}/pkm_msgs.c)
-    target_include_directories(pkm_msgs_cyclone PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
-    target_link_libraries(pkm_msgs_cyclone PUBLIC CycloneDDS::ddsc)
-    target_link_libraries(latency_probe PRIVATE pkm_msgs_cyclone)
-    target_compile_definitions(latency_probe PRIVATE PKM_PROBE_CYCLONE=1)
-  endif()
+  # Its "cyclone" variants: the same exchange over Cyclone DDS with idlc's C types of our IDL.
+  target_link_libraries(latency_probe PRIVATE pkm_msgs_c)
+  target_compile_definitions(latency_probe PRIVATE PKM_PROBE_CYCLONE=1)
 endif()

@@ -298,6 +298,16 @@ std::string Graph::profile_name() const {
 std::string Graph::profile_file() const {
   return spec_.dds().profile_file();
 }
+std::string Graph::backend() const {
+  switch (spec_.dds().backend()) {
+    case config::FASTDDS:
+      return "fastdds";
+    case config::CYCLONE:
+      return "cyclone";
+    default:
+      return "";
+  }
+}
 int Graph::hold_cycles() const {
   return spec_.plant().hold_cycles() > 0 ? spec_.plant().hold_cycles() : 10;
 }

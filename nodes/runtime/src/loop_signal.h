@@ -37,8 +37,8 @@ struct LoopSignal {
     sleepers.fetch_add(1);
     // A notify between consume() and here either sees sleepers > 0 and wakes us, or set the
     // word first, in which case FUTEX_WAIT returns at once (it only sleeps while word == 0).
-    syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, 0, &ts,
-            nullptr, 0);
+    syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, 0, &ts, nullptr,
+            0);
     sleepers.fetch_sub(1);
     consume();
   }

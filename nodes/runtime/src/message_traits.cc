@@ -2,10 +2,90 @@
 
 #include <algorithm>
 
+#include <cstring>
+#include <type_traits>
+
 #include <pkm/msg/pkm_msgsPubSubTypes.h>
+
+#include "pkm_msgs.h"  // idlc: C types of idl/pkm_msgs.idl (pkm_msgs_c), pkm_msg_* globals
 
 namespace pkm::runtime {
 namespace {
+
+// --- pkm::msg (fastddsgen) <-> idlc's C structs, one member at a time -------------------------
+// Scalars, booleans and enums (the IDL's enums have the same enumerators in the same order).
+template <class D, class S>
+void copy_member(D& d, const S& s) {
+  d = static_cast<D>(s);
+}
+template <class T, std::size_t N>
+void copy_member(T (&d)[N], const std::array<T, N>& s) {
+  std::copy(s.begin(), s.end(), d);
+}
+template <class T, std::size_t N>
+void copy_member(std::array<T, N>& d, const T (&s)[N]) {
+  std::copy(s, s + N, d.begin());
+}
+template <std::size_t N>
+void copy_member(char (&d)[N + 1], const eprosima::fastrtps::fixed_string<N>& s) {
+  const std::size_t n = std::min<std::size_t>(s.size(), N);
+  std::memcpy(d, s.c_str(), n);
+  d[n] = '\0';
+}
+template <std::size_t N>
+void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1]) {
+  d = s;  // stops at the NUL; a C string is at most N chars
+}
+
+// The members of each struct, in IDL order (a member missing here would be zero on Cyclone:
+// the runtime test checks every type's round trip member by member).
+#define PKM_MEMBERS_JointState(M) \
+  M(seq)                          \
+  M(stamp_ns) M(sim_time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(q) M(qdot) M(x)
+#define PKM_MEMBERS_Setpoint(M)                                                                   \
+  M(index)                                                                                        \
+  M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) M(qd_ddot) M(xd) \
+      M(xd_dot) M(xd_ddot)
+#define PKM_MEMBERS_Effort(M)                                                                     \
+  M(controller_id)                                                                                \
+  M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(actuator_count) M(estimate_count) M(ready) \
+      M(tau) M(estimates)
+#define PKM_MEMBERS_Command(M)                                                               \
+  M(seq)                                                                                     \
+  M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) M(reserved) \
+      M(tau)
+#define PKM_MEMBERS_NodeStatus(M)                                                          \
+  M(node)                                                                                  \
+  M(state) M(schema_version) M(stamp_ns) M(cycle) M(last_seq) M(deadline_misses) M(events) \
+      M(detail)
+#define PKM_MEMBERS_Event(M) \
+  M(node) M(stamp_ns) M(cycle) M(seq) M(reason) M(stop) M(actuator) M(value) M(limit) M(text)
+#define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
+#define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
+
+template <class Msg>
+struct Cyclone;  // the C type and descriptor of Msg
+#define PKM_CYCLONE_TYPE(Msg)                                                           \
+  template <>                                                                           \
+  struct Cyclone<msg::Msg> {                                                            \
+    using C = pkm_msg_##Msg;                                                            \
+    static const dds_topic_descriptor_t* descriptor() { return &pkm_msg_##Msg##_desc; } \
+    static void to(const msg::Msg& m, C& c) { PKM_MEMBERS_##Msg(PKM_TO_C) }             \
+    static void from(const C& c, msg::Msg& m) { PKM_MEMBERS_##Msg(PKM_FROM_C) }         \
+  };
+#define PKM_TO_C(member) copy_member(c.member, m.member());
+#define PKM_FROM_C(member) copy_member(m.member(), c.member);
+PKM_CYCLONE_TYPE(JointState)
+PKM_CYCLONE_TYPE(Setpoint)
+PKM_CYCLONE_TYPE(Effort)
+PKM_CYCLONE_TYPE(Command)
+PKM_CYCLONE_TYPE(NodeStatus)
+PKM_CYCLONE_TYPE(Event)
+PKM_CYCLONE_TYPE(Request)
+PKM_CYCLONE_TYPE(Reply)
+#undef PKM_CYCLONE_TYPE
+#undef PKM_TO_C
+#undef PKM_FROM_C
 
 template <class PubSub>
 struct Handle final : TypeSupportHandle {
@@ -24,6 +104,15 @@ struct Handle final : TypeSupportHandle {
   void delete_sample(void* sample) const noexcept override { delete static_cast<Msg*>(sample); }
   void move_sample(void* dst, void* src) const noexcept override {
     *static_cast<Msg*>(dst) = std::move(*static_cast<Msg*>(src));
+  }
+  using C = typename Cyclone<Msg>::C;
+  static_assert(std::is_trivially_copyable_v<C>, "idlc's C type must be plain (no pointers)");
+  const void* cyclone_descriptor() const override { return Cyclone<Msg>::descriptor(); }
+  void to_cyclone(const void* msg, void* c_sample) const noexcept override {
+    Cyclone<Msg>::to(*static_cast<const Msg*>(msg), *static_cast<C*>(c_sample));
+  }
+  void from_cyclone(const void* c_sample, void* msg) const noexcept override {
+    Cyclone<Msg>::from(*static_cast<const C*>(c_sample), *static_cast<Msg*>(msg));
   }
 };
 

@@ -5,18 +5,17 @@
 #include <filesystem>
 #include <sstream>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-
-#include "participant_impl.h"
+#include "backend.h"
 #include "pkm/runtime/realtime.h"
 
 #ifndef PKM_DEFAULT_DDS_PROFILE
 #define PKM_DEFAULT_DDS_PROFILE "deploy/dds/fastdds_loopback.xml"
 #endif
+#ifndef PKM_DEFAULT_CYCLONE_CONFIG
+#define PKM_DEFAULT_CYCLONE_CONFIG "deploy/dds/cyclone_loopback.xml"
+#endif
 
 namespace pkm::runtime {
-
-using namespace eprosima::fastdds::dds;
 
 std::string_view to_string(EndpointEvent::Kind kind) noexcept {
   switch (kind) {
@@ -40,8 +39,7 @@ std::string_view to_string(EndpointEvent::Kind kind) noexcept {
 
 namespace {
 // PKM_RT (realtime.h) for this node. PKM_RT_NODES (comma-separated "NAME" or "NAME=PRIO[:CPU]")
-// restricts it to the nodes listed, each with PKM_RT's setting or its own. Before the DDS
-// participant exists, so that every Fast DDS thread inherits it.
+// restricts it to the nodes listed, each with PKM_RT's setting or its own.
 void realtime_from_env(const std::string& node) {
   const char* rt = std::getenv("PKM_RT");
   if (!rt || !*rt) return;
@@ -64,39 +62,53 @@ void realtime_from_env(const std::string& node) {
 }
 }  // namespace
 
-Participant::Participant(ParticipantConfig config)
-    : config_(std::move(config)), impl_(std::make_unique<Impl>()) {
-  const std::string who = "node " + config_.node_name + ": ";
-  realtime_from_env(config_.node_name);
-  if (config_.profile_file.empty()) {
-    const char* env = std::getenv("PKM_DDS_PROFILE");
-    config_.profile_file = env && *env ? env : PKM_DEFAULT_DDS_PROFILE;
+std::string_view to_string(DdsBackend backend) noexcept {
+  switch (backend) {
+    case DdsBackend::kDefault:
+      return "default";
+    case DdsBackend::kFastDds:
+      return "fastdds";
+    case DdsBackend::kCyclone:
+      return "cyclone";
   }
-  if (!std::filesystem::exists(config_.profile_file))
-    throw RuntimeError(who + "DDS profile file " + config_.profile_file + " does not exist");
-  auto* factory = DomainParticipantFactory::get_instance();
-  // Explicit loading (dds-notes.md): relying on FASTDDS_DEFAULT_PROFILES_FILE with default QoS
-  // still sent multicast discovery off-host in our check.
-  if (factory->load_XML_profiles_file(config_.profile_file) != ReturnCode_t::RETCODE_OK)
-    throw RuntimeError(who + "cannot load DDS profiles from " + config_.profile_file);
-  impl_->participant = factory->create_participant_with_profile(
-      static_cast<DomainId_t>(config_.domain_id), config_.profile_name);
-  if (!impl_->participant)
-    throw RuntimeError(who + "cannot create a participant from profile '" + config_.profile_name +
-                       "' of " + config_.profile_file);
-  impl_->publisher = impl_->participant->create_publisher(PUBLISHER_QOS_DEFAULT);
-  impl_->subscriber = impl_->participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
-  if (!impl_->publisher || !impl_->subscriber)
-    throw RuntimeError(who + "cannot create the publisher/subscriber");
-  impl_->period_s = config_.period_s;
+  return "unknown";
 }
 
-Participant::~Participant() {
-  if (impl_->participant) {
-    impl_->participant->delete_contained_entities();
-    DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
-  }
+DdsBackend parse_backend(std::string_view name) {
+  if (name.empty()) return DdsBackend::kDefault;
+  if (name == "fastdds") return DdsBackend::kFastDds;
+  if (name == "cyclone") return DdsBackend::kCyclone;
+  throw RuntimeError("unknown DDS backend '" + std::string(name) +
+                     "'; valid backends: fastdds, cyclone");
 }
+
+Participant::Participant(ParticipantConfig config) : config_(std::move(config)) {
+  const std::string who = "node " + config_.node_name + ": ";
+  // Before the DDS participant exists, so that every DDS thread inherits it.
+  realtime_from_env(config_.node_name);
+  if (config_.backend == DdsBackend::kDefault) {
+    const char* env = std::getenv("PKM_DDS_BACKEND");
+    try {
+      config_.backend = parse_backend(env ? env : "");
+    } catch (const RuntimeError& e) {
+      throw RuntimeError(who + "PKM_DDS_BACKEND: " + e.what());
+    }
+    if (config_.backend == DdsBackend::kDefault) config_.backend = DdsBackend::kFastDds;
+  }
+  const bool cyclone = config_.backend == DdsBackend::kCyclone;
+  if (config_.profile_file.empty()) {
+    const char* env = std::getenv(cyclone ? "PKM_CYCLONE_CONFIG" : "PKM_DDS_PROFILE");
+    config_.profile_file =
+        env && *env ? env : (cyclone ? PKM_DEFAULT_CYCLONE_CONFIG : PKM_DEFAULT_DDS_PROFILE);
+  }
+  if (!std::filesystem::exists(config_.profile_file))
+    throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +
+                       config_.profile_file + " does not exist");
+  impl_ = cyclone ? detail::make_cyclone_participant(config_)
+                  : detail::make_fastdds_participant(config_);
+}
+
+Participant::~Participant() = default;
 
 std::string Participant::topic_name(std::string_view name) const {
   return config_.topic_prefix + std::string(name);

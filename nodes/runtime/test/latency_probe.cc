@@ -56,7 +56,7 @@
 #ifdef PKM_PROBE_CYCLONE
 #include <dds/dds.h>
 
-#include "pkm_cyclone/pkm_msgs.h"  // idlc -l c of idl/pkm_msgs.idl
+#include "pkm_msgs.h"  // idlc: C types of idl/pkm_msgs.idl (pkm_msgs_c)
 #endif
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>

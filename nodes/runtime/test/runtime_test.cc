@@ -1,5 +1,6 @@
-// pkm::runtime between real processes on loopback: samples arrive typed, complete and in order;
-// a QoS mismatch between two nodes is reported as an event on both sides, not silently ignored.
+// pkm::runtime between real processes on loopback, on each backend (Fast DDS and Cyclone DDS):
+// samples arrive typed, complete and in order; a QoS mismatch between two nodes is reported as an
+// event on both sides, not silently ignored; nothing leaves loopback.
 #include <unistd.h>
 #include <chrono>
 #include <cstdio>
@@ -11,12 +12,25 @@
 
 #include <gtest/gtest.h>
 
+#include "msgs_samples.h"  // idl/test
+#include "pkm/runtime/message_traits.h"
+
 namespace {
 
-// Each test on its own domain, so concurrent test processes never meet.
-int test_domain(int offset) {
-  return 100 + (static_cast<int>(getpid()) * 7 + offset) % 100;
-}
+// Every process-level test runs once per backend (the probe takes it from PKM_DDS_BACKEND).
+class Runtime : public ::testing::TestWithParam<std::string> {
+ protected:
+  // Each test on its own domain, so concurrent test processes (and backends) never meet.
+  int test_domain(int offset) const {
+    const int backend = GetParam() == "cyclone" ? 50 : 0;
+    return 100 + (static_cast<int>(getpid()) * 7 + offset + backend) % 100;
+  }
+  std::string probe(const std::string& args) const {
+    return "PKM_DDS_BACKEND=" + GetParam() + " " + std::string(PKM_RUNTIME_PROBE) + " " + args;
+  }
+};
+INSTANTIATE_TEST_SUITE_P(Backends, Runtime, ::testing::Values("fastdds", "cyclone"),
+                         [](const auto& test) { return test.param; });
 
 std::string run(const std::string& command) {
   std::string out;
@@ -28,11 +42,41 @@ std::string run(const std::string& command) {
   return out;
 }
 
-std::string probe(const std::string& args) {
-  return std::string(PKM_RUNTIME_PROBE) + " " + args;
+// The Cyclone backend copies every message between the pkm::msg class and idlc's C struct. Every
+// member is set from a seed (idl/test/msgs_samples.h) and must come back equal; two seeds differ
+// in every member, so each comparison can fail (a member the copy forgot would come back zero).
+template <class Msg>
+Msg through_cyclone(const Msg& in) {
+  const auto type = pkm::runtime::make_type_support<Msg>();
+  alignas(16) unsigned char c_sample[4096] = {};
+  type->to_cyclone(&in, c_sample);
+  Msg out;
+  type->from_cyclone(c_sample, &out);
+  return out;
 }
 
-TEST(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
+template <class Msg>
+void expect_survives_cyclone_copy(Msg (*make)(int), const char* name) {
+  pkm_test::Diff same, different;
+  compare(make(1), through_cyclone(make(1)), same);
+  EXPECT_TRUE(same.differing.empty()) << name << ": " << same.names();
+  compare(make(1), make(2), different);
+  EXPECT_EQ(different.differing.size(), static_cast<std::size_t>(different.checked)) << name;
+}
+
+TEST(CycloneTypes, EveryMemberOfEveryMessageSurvivesTheCopy) {
+  using namespace pkm_test;
+  expect_survives_cyclone_copy(make_joint_state, "JointState");
+  expect_survives_cyclone_copy(make_setpoint, "Setpoint");
+  expect_survives_cyclone_copy(make_effort, "Effort");
+  expect_survives_cyclone_copy(make_command, "Command");
+  expect_survives_cyclone_copy(make_node_status, "NodeStatus");
+  expect_survives_cyclone_copy(make_event, "Event");
+  expect_survives_cyclone_copy(make_request, "Request");
+  expect_survives_cyclone_copy(make_reply, "Reply");
+}
+
+TEST_P(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
   const std::string common =
       " --domain " + std::to_string(test_domain(1)) + " --prefix t1/ --count 200";
   std::string subscriber_output;
@@ -47,7 +91,7 @@ TEST(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
   EXPECT_NE(subscriber_output.find("event matched"), std::string::npos) << subscriber_output;
 }
 
-TEST(Runtime, QosMismatchIsReportedOnBothSides) {
+TEST_P(Runtime, QosMismatchIsReportedOnBothSides) {
   // The writer offers the state QoS (best-effort, volatile), the reader requests the setpoint
   // QoS (reliable, transient-local): DDS would silently never deliver; the runtime reports it,
   // naming the last offending policy.
@@ -55,10 +99,10 @@ TEST(Runtime, QosMismatchIsReportedOnBothSides) {
       " --domain " + std::to_string(test_domain(2)) + " --prefix t2/ --count 20";
   std::string subscriber_output;
   std::thread sub([&] {
-    subscriber_output = run("timeout 3 " + probe("subscribe" + common + " --kind setpoint"));
+    subscriber_output = run("timeout 3 env " + probe("subscribe" + common + " --kind setpoint"));
   });
   const std::string publisher_output =
-      run("timeout 3 " + probe("publish" + common + " --kind state"));
+      run("timeout 3 env " + probe("publish" + common + " --kind state"));
   sub.join();
   const std::regex incompatible("event incompatible QoS (RELIABILITY|DURABILITY)");
   EXPECT_TRUE(std::regex_search(subscriber_output, incompatible)) << subscriber_output;
@@ -67,7 +111,7 @@ TEST(Runtime, QosMismatchIsReportedOnBothSides) {
   EXPECT_NE(publisher_output.find("no subscriber"), std::string::npos) << publisher_output;
 }
 
-TEST(Runtime, WithDdsTimersADeadlineMismatchIsReportedOnBothSides) {
+TEST_P(Runtime, WithDdsTimersADeadlineMismatchIsReportedOnBothSides) {
   // PKM_DDS_TIMERS=1: DEADLINE and liveliness are DDS policies again. The writer offers the
   // setpoint QoS (no DEADLINE, no liveliness lease), the reader requests the state QoS
   // (DEADLINE 2 ms, lease 50 ms): incompatible, reported on both sides.
@@ -76,10 +120,10 @@ TEST(Runtime, WithDdsTimersADeadlineMismatchIsReportedOnBothSides) {
   std::string subscriber_output;
   std::thread sub([&] {
     subscriber_output =
-        run("PKM_DDS_TIMERS=1 timeout 3 " + probe("subscribe" + common + " --kind state"));
+        run("timeout 3 env PKM_DDS_TIMERS=1 " + probe("subscribe" + common + " --kind state"));
   });
   const std::string publisher_output =
-      run("PKM_DDS_TIMERS=1 timeout 3 " + probe("publish" + common + " --kind setpoint"));
+      run("timeout 3 env PKM_DDS_TIMERS=1 " + probe("publish" + common + " --kind setpoint"));
   sub.join();
   const std::regex incompatible("event incompatible QoS (DEADLINE|LIVELINESS)");
   EXPECT_TRUE(std::regex_search(subscriber_output, incompatible)) << subscriber_output;
@@ -87,20 +131,20 @@ TEST(Runtime, WithDdsTimersADeadlineMismatchIsReportedOnBothSides) {
   EXPECT_NE(subscriber_output.find("received 0"), std::string::npos) << subscriber_output;
 }
 
-TEST(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
+TEST_P(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
   // The state topic (DEADLINE 2 periods, lease 50 periods, checked by the runtime from sample
   // times): while samples flow, no miss; once the writer stops (it lingers 500 ms before it
   // exits), the reader reports missed deadlines and then its writer as not alive.
   const std::string common = " --domain " + std::to_string(test_domain(5)) + " --prefix t5/";
   std::string subscriber_output;
   std::thread sub([&] {
-    subscriber_output =
-        run(probe("subscribe" + common + " --count 150 --kind state --linger 400"));
+    subscriber_output = run(probe("subscribe" + common + " --count 150 --kind state --linger 400"));
   });
   const std::string publisher_output = run(probe("publish" + common + " --count 200 --kind state"));
   sub.join();
   EXPECT_NE(publisher_output.find("published 200"), std::string::npos) << publisher_output;
-  EXPECT_TRUE(std::regex_search(subscriber_output, std::regex("event liveliness changed .* total 1")))
+  EXPECT_TRUE(
+      std::regex_search(subscriber_output, std::regex("event liveliness changed .* total 1")))
       << subscriber_output;
   EXPECT_NE(subscriber_output.find("event deadline missed"), std::string::npos)
       << subscriber_output;
@@ -111,7 +155,7 @@ TEST(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
 
 // Every interface but loopback, watched while two nodes discover each other and exchange data:
 // any UDP packet there means a profile fell back to defaults (dds-notes.md).
-TEST(Runtime, StaysOnLoopback) {
+TEST_P(Runtime, StaysOnLoopback) {
   const std::string interfaces =
       run("ip -o link show | awk -F': ' '{print $2}' | cut -d@ -f1 | grep -v '^lo$'");
   ASSERT_EQ(run("command -v tcpdump").empty(), false)

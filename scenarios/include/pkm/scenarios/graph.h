@@ -52,6 +52,7 @@ class Graph {
   std::string prefix() const;
   std::string profile_name() const;
   std::string profile_file() const;  ///< absolute, or "" for the default
+  std::string backend() const;       ///< "fastdds", "cyclone", or "" for the default
   int hold_cycles() const;
   int effort_deadline_cycles() const;
   /// supervisor.swap_handover_s: τ of a hot swap's hand-over (default 0.05 s; 0: none).

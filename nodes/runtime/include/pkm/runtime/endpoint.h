@@ -1,10 +1,8 @@
 #pragma once
 // Typed writers and readers. Msg is a generated pkm::msg type; message_traits.h maps it to its
 // generated type support. write()/take() are real-time friendly for the fixed-size types (no
-// allocation after the first sample; Fast DDS serialises into preallocated payload pools).
-// Readers of keep-last-1 topics (the loop topics) are taken by the DDS receive thread itself into
-// a small per-reader buffer as samples arrive, so take() in the node thread never waits on a DDS
-// lock (endpoint.cc).
+// allocation by our code after the first sample; see fastdds_backend.cc and cyclone_backend.cc
+// for how each backend gets a sample to the node thread).
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -18,7 +16,10 @@ namespace detail {
 /// How an endpoint wakes the NodeLoop that watches it (runtime/src/loop_signal.h).
 struct LoopSignal;
 
-/// The vendor side of one writer or reader (runtime/src/endpoint.cc).
+/// The backend's side of one endpoint (runtime/src/backend.h).
+class EndpointBackend;
+
+/// One writer or reader, whichever backend the participant has (runtime/src/endpoint.cc).
 class EndpointCore {
  public:
   enum class Role { kWriter, kReader };
@@ -40,8 +41,7 @@ class EndpointCore {
   /// signalled a change; deadline and liveliness of loop topics are checked here, see qos.h).
   void poll_events(std::vector<EndpointEvent>& out);
   const std::string& topic() const { return topic_; }
-  int matched() const { return matched_; }
-  void* status_condition() noexcept;  // the vendor StatusCondition (no longer used by NodeLoop)
+  int matched() const;
 
   /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on.
   /// With `wake_on_data` false only status changes notify (NodeLoop::Wake::kOnTimeout).
@@ -52,10 +52,8 @@ class EndpointCore {
   bool readable() const noexcept;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
   std::string topic_;
-  int matched_ = 0;
+  std::unique_ptr<EndpointBackend> impl_;
 };
 }  // namespace detail
 

@@ -1,6 +1,7 @@
 #pragma once
-// Maps each generated message type to its generated type support (fastddsgen's PubSubType),
-// behind an opaque handle so that endpoint.h stays free of vendor headers.
+// Maps each generated message type to its generated type supports (fastddsgen's PubSubType, and
+// idlc's C type for Cyclone), behind an opaque handle so that endpoint.h stays free of vendor
+// headers.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -24,6 +25,11 @@ struct TypeSupportHandle {
   virtual ~TypeSupportHandle() = default;
   virtual void* vendor_type() = 0;  ///< eprosima::fastdds::dds::TopicDataType*, released to DDS
   virtual const char* type_name() const = 0;
+  // Cyclone DDS: idlc's C type of the same IDL struct, and field-by-field copies between it and
+  // the pkm::msg class (no allocation: the C types have fixed arrays and char[N+1] strings).
+  virtual const void* cyclone_descriptor() const = 0;  ///< const dds_topic_descriptor_t*
+  virtual void to_cyclone(const void* msg, void* c_sample) const noexcept = 0;
+  virtual void from_cyclone(const void* c_sample, void* msg) const noexcept = 0;
   // Type-erased sample storage, for the runtime's own receive buffer (endpoint.cc).
   virtual void* new_sample() const = 0;
   virtual void delete_sample(void* sample) const noexcept = 0;

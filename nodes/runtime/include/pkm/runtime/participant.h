@@ -1,6 +1,6 @@
 #pragma once
-// The one DDS layer every process uses (Fast DDS backend). A Participant is created from a named
-// profile of an explicitly loaded XML file (the loopback profile by default), owns the
+// The one DDS layer every process uses (Fast DDS or Cyclone DDS backend). A Participant is created
+// from a named profile of an explicitly loaded XML file (the loopback profile by default), owns the
 // publisher/subscriber, and makes typed writers and readers whose QoS comes from qos.h. Status
 // changes (deadline missed, liveliness, incompatible QoS, matching) are surfaced as events that
 // the node loop drains; node code never sees a vendor type.
@@ -20,14 +20,27 @@ class RuntimeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Which DDS implementation a participant uses. Every participant of one graph uses the same
+/// (the two interoperate on the wire only as far as RTPS does; we do not rely on it).
+enum class DdsBackend {
+  kDefault,  ///< $PKM_DDS_BACKEND ("fastdds" or "cyclone"), else Fast DDS
+  kFastDds,  ///< Fast DDS 2.9 (C++ API)
+  kCyclone,  ///< Cyclone DDS 0.10 (C API)
+};
+std::string_view to_string(DdsBackend backend) noexcept;
+/// "fastdds", "cyclone", or "" (kDefault); anything else: RuntimeError naming the valid ones.
+DdsBackend parse_backend(std::string_view name);
+
 struct ParticipantConfig {
   std::string node_name;  ///< for events and logs
-  std::string
-      profile_file;  ///< Fast DDS XML; empty: $PKM_DDS_PROFILE, else the installed loopback profile
-  std::string profile_name = "pkm_loopback";
+  /// Fast DDS: the XML profiles file; Cyclone: its XML configuration. Empty: $PKM_DDS_PROFILE
+  /// (Fast DDS) or $PKM_CYCLONE_CONFIG (Cyclone), else the installed loopback one.
+  std::string profile_file;
+  std::string profile_name = "pkm_loopback";  ///< Fast DDS profile name (Cyclone: unused)
   int domain_id = 0;
   std::string topic_prefix;  ///< e.g. "cell1/delta/": every topic name is prefixed
   double period_s = 1e-3;    ///< the loop period the QoS deadlines are derived from
+  DdsBackend backend = DdsBackend::kDefault;
 };
 
 /// A status change of one endpoint, as the node loop reports it.
@@ -67,7 +80,7 @@ class Participant {
   /// The full DDS topic name for `name` (prefix + name; '/' are legal in DDS topic names).
   std::string topic_name(std::string_view name) const;
 
-  struct Impl;
+  struct Impl;  // the backend's (runtime/src/backend.h)
   Impl& impl() { return *impl_; }
 
  private:

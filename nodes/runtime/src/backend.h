@@ -1,0 +1,248 @@
+#pragma once
+// The seam between the runtime's vendor-free interface and a DDS implementation (Fast DDS 2.9 in
+// fastdds_backend.cc, Cyclone DDS 0.10 in cyclone_backend.cc). Private to nodes/runtime: a backend
+// makes endpoints; everything both share (the wake-up of the node loop, the runtime's own
+// DEADLINE/liveliness monitor, turning status totals into events) lives here once.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "loop_signal.h"
+#include "pkm/runtime/endpoint.h"
+#include "pkm/runtime/participant.h"
+
+namespace pkm::runtime::detail {
+
+/// What an endpoint is, as the backend gets it from EndpointCore.
+struct EndpointRequest {
+  EndpointCore::Role role = EndpointCore::Role::kReader;
+  std::string topic;  ///< the full DDS topic name
+  std::string who;    ///< "node N, topic T: ", the start of every error message
+  TopicQos qos;       ///< the table's, with the reader's overrides applied
+  std::unique_ptr<TypeSupportHandle> type;
+};
+
+/// True when deadline and liveliness of the loop topics are DDS policies (PKM_DDS_TIMERS=1)
+/// instead of the runtime's Monitor below (both backends: a DDS timer per sample is extra
+/// thread wake-ups per hop).
+bool dds_timers();
+std::int64_t mono_ns() noexcept;
+
+// A lock held for a few hundred nanoseconds by a DDS thread and the node thread: spin briefly
+// before sleeping, so a short overlap never costs a context switch.
+class QuickLock {
+ public:
+  explicit QuickLock(std::mutex& m) : m_(m) {
+    for (int i = 0; i < 100; ++i) {
+      if (m_.try_lock()) return;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+    m_.lock();
+  }
+  ~QuickLock() {
+    m_.unlock();
+  }
+  QuickLock(const QuickLock&) = delete;
+  QuickLock& operator=(const QuickLock&) = delete;
+
+ private:
+  std::mutex& m_;
+};
+
+inline constexpr int kInstances = 16;  // keyed topics: controllers, nodes
+
+// Sample times per instance (deadline) and per writer (liveliness), checked lazily: no timer.
+// Handle: the vendor's instance/writer handle (equality comparable, value-initialisable).
+template <class Handle>
+struct Monitor {
+  std::int64_t deadline_ns = 0;  // 0: not monitored
+  std::int64_t lease_ns = 0;     // 0: not monitored (readers only)
+  struct Instance {
+    Handle handle{};
+    std::int64_t last_ns = 0;  // 0: slot unused
+    std::int64_t counted = 0;  // misses already counted since last_ns
+  };
+  struct Source {
+    Handle writer{};
+    std::int64_t last_ns = 0;
+  };
+  std::array<Instance, kInstances> instances{};
+  std::array<Source, kInstances> sources{};
+  int deadline_total = 0;
+
+  bool active() const { return deadline_ns > 0 || lease_ns > 0; }
+
+  // Under the endpoint's lock.
+  void note(const Handle& instance, const Handle& writer, std::int64_t now) {
+    if (deadline_ns > 0) {
+      Instance* slot = nullptr;
+      for (auto& i : instances)
+        if (i.last_ns != 0 && i.handle == instance) {
+          slot = &i;
+          break;
+        }
+      if (!slot)
+        slot = &*std::min_element(instances.begin(), instances.end(),
+                                  [](const Instance& a, const Instance& b) {
+                                    return a.last_ns < b.last_ns;  // free (0) or oldest
+                                  });
+      slot->handle = instance;
+      slot->last_ns = now;
+      slot->counted = 0;
+    }
+    if (lease_ns > 0) {
+      Source* src = nullptr;
+      for (auto& w : sources)
+        if (w.last_ns != 0 && w.writer == writer) {
+          src = &w;
+          break;
+        }
+      if (!src)
+        src = &*std::min_element(
+            sources.begin(), sources.end(),
+            [](const Source& a, const Source& b) { return a.last_ns < b.last_ns; });
+      src->writer = writer;
+      src->last_ns = now;
+    }
+  }
+
+  // Under the endpoint's lock: DDS semantics, one miss per full period without a sample, per
+  // instance, from its first sample on.
+  int deadline_misses(std::int64_t now) {
+    for (auto& i : instances) {
+      if (i.last_ns == 0) continue;
+      const std::int64_t misses = (now - i.last_ns) / deadline_ns;
+      if (misses > i.counted) {
+        deadline_total += static_cast<int>(misses - i.counted);
+        i.counted = misses;
+      }
+    }
+    return deadline_total;
+  }
+
+  void liveliness(std::int64_t now, int& alive, int& not_alive) const {
+    alive = not_alive = 0;
+    for (const auto& w : sources) {
+      if (w.last_ns == 0) continue;
+      if (now - w.last_ns <= lease_ns)
+        ++alive;
+      else
+        ++not_alive;
+    }
+  }
+};
+
+/// One endpoint of a backend. The base holds what every backend does the same way: waking the
+/// NodeLoop that watches it, and turning status totals into EndpointEvents (only changes).
+class EndpointBackend {
+ public:
+  explicit EndpointBackend(std::string topic) : topic_(std::move(topic)) {}
+  virtual ~EndpointBackend() = default;
+  EndpointBackend(const EndpointBackend&) = delete;
+  EndpointBackend& operator=(const EndpointBackend&) = delete;
+
+  virtual bool write(const void* sample) noexcept = 0;
+  virtual bool take(void* sample) noexcept = 0;
+  virtual void poll_events(std::vector<EndpointEvent>& out) = 0;
+  /// A reader with samples that take() would return (may be stale-true, never stale-false).
+  virtual bool readable() const noexcept = 0;
+
+  int matched() const { return matched_; }
+  void attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data) {
+    wake_on_data_.store(wake_on_data);
+    signals_.push_back(signal);
+    signal_.store(signal.get(), std::memory_order_release);
+    signal->notify();  // anything that arrived before the loop watched us
+  }
+  bool wakes_on_data() const noexcept { return wake_on_data_.load(); }
+
+ protected:
+  void notify() noexcept {
+    if (LoopSignal* s = signal_.load(std::memory_order_acquire)) s->notify();
+  }
+  void notify_data() noexcept {
+    if (wake_on_data_.load(std::memory_order_relaxed)) notify();
+  }
+
+  // --- events: report a status total when it changed since the last report -----------------
+  using Kind = EndpointEvent::Kind;
+  void report(std::vector<EndpointEvent>& out, Kind kind, int total, int& last,
+              std::string detail = {}) {
+    if (total != last) out.push_back({kind, topic_, total, total - last, std::move(detail)});
+    last = total;
+  }
+  void report_matched(std::vector<EndpointEvent>& out, int current) {
+    if (current != matched_)
+      out.push_back({current > matched_ ? Kind::kMatched : Kind::kUnmatched,
+                     topic_,
+                     current,
+                     current - matched_,
+                     {}});
+    matched_ = current;
+  }
+  void report_alive(std::vector<EndpointEvent>& out, int alive, int not_alive) {
+    if (alive != alive_ || not_alive != not_alive_)
+      out.push_back({Kind::kLivelinessChanged, topic_, alive, alive - alive_,
+                     std::to_string(not_alive) + " not alive"});
+    alive_ = alive;
+    not_alive_ = not_alive;
+  }
+  /// The runtime's deadline and liveliness (no DDS timers), from the sample times.
+  template <class Handle>
+  void report_monitor(std::vector<EndpointEvent>& out, Monitor<Handle>& monitor, std::mutex& lock) {
+    if (!monitor.active()) return;
+    const std::int64_t now = mono_ns();
+    int misses = 0, alive = 0, not_alive = 0;
+    {
+      QuickLock l(lock);
+      if (monitor.deadline_ns > 0) misses = monitor.deadline_misses(now);
+      if (monitor.lease_ns > 0) monitor.liveliness(now, alive, not_alive);
+    }
+    if (monitor.deadline_ns > 0) report(out, Kind::kDeadlineMissed, misses, deadline_);
+    if (monitor.lease_ns > 0) report_alive(out, alive, not_alive);
+  }
+  /// Sets up `monitor` from the endpoint's QoS (unless DDS timers do it).
+  template <class Handle>
+  static void configure(Monitor<Handle>& monitor, const EndpointRequest& r) {
+    if (dds_timers()) return;
+    monitor.deadline_ns = static_cast<std::int64_t>(r.qos.deadline_s * 1e9);
+    if (r.role == EndpointCore::Role::kReader)
+      monitor.lease_ns = static_cast<std::int64_t>(r.qos.liveliness_lease_s * 1e9);
+  }
+
+  const std::string topic_;
+  // Last totals reported.
+  int deadline_ = 0, liveliness_ = 0, incompatible_ = 0, lost_ = 0;
+
+ private:
+  int matched_ = 0;
+  int alive_ = 0, not_alive_ = 0;
+  std::atomic<LoopSignal*> signal_{nullptr};
+  std::vector<std::shared_ptr<LoopSignal>> signals_;  // keeps every attached signal alive
+  std::atomic<bool> wake_on_data_{true};
+};
+
+}  // namespace pkm::runtime::detail
+
+namespace pkm::runtime {
+
+/// A backend's participant: makes the endpoints (throws RuntimeError with `request.who`).
+struct Participant::Impl {
+  virtual ~Impl() = default;
+  virtual std::unique_ptr<detail::EndpointBackend> make_endpoint(detail::EndpointRequest r) = 0;
+};
+
+namespace detail {
+/// config.profile_file and config.backend are resolved (no defaults left to apply).
+std::unique_ptr<Participant::Impl> make_fastdds_participant(const ParticipantConfig& config);
+std::unique_ptr<Participant::Impl> make_cyclone_participant(const ParticipantConfig& config);
+}  // namespace detail
+
+}  // namespace pkm::runtime

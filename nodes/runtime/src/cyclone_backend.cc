@@ -1,0 +1,351 @@
+// The Cyclone DDS 0.10 backend (C API; Debian 12 has no Cyclone C++ binding). Node code keeps
+// the pkm::msg classes: each endpoint copies between them and idlc's C type of the same IDL
+// struct (message_traits.cc), into a sample buffer it owns — no allocation by our code.
+// How a sample reaches the node thread:
+//  - Every endpoint has a Cyclone listener: data_available and the status callbacks set a flag and
+//    notify the LoopSignal of the NodeLoop that watches it (one futex word), as on Fast DDS.
+//  - take() asks Cyclone only when data arrived since it last had none (dds_take copies the
+//    sample into the endpoint's C buffer; a Cyclone take is one short lock of the reader cache).
+//  - DEADLINE and liveliness of the loop topics: the runtime's Monitor (backend.h), as on Fast
+//    DDS; PKM_DDS_TIMERS=1 sets the DDS policies instead.
+// The participant's configuration is an explicit Cyclone XML file (loopback only by default:
+// deploy/dds/cyclone_loopback.xml), given to dds_create_domain — never CYCLONEDDS_URI's.
+#include <dds/dds.h>
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "backend.h"
+
+namespace pkm::runtime::detail {
+namespace {
+
+// One Cyclone domain per domain id and process, created from our configuration before the first
+// participant on it and deleted with the last (dds_create_domain refuses a second one).
+class Domains {
+ public:
+  static Domains& instance() {
+    static Domains d;
+    return d;
+  }
+  dds_entity_t acquire(int id, const std::string& config_file, const std::string& who) {
+    std::lock_guard<std::mutex> l(m_);
+    auto& e = domains_[id];
+    if (e.users++ == 0) {
+      const std::string uri = "file://" + config_file;
+      e.handle = dds_create_domain(static_cast<dds_domainid_t>(id), uri.c_str());
+      if (e.handle < 0) {
+        e.users = 0;
+        throw RuntimeError(who + "cannot create Cyclone DDS domain " + std::to_string(id) +
+                           " from " + config_file + ": " + dds_strretcode(e.handle));
+      }
+      e.config = config_file;
+    } else if (e.config != config_file) {
+      --e.users;
+      throw RuntimeError(who + "Cyclone DDS domain " + std::to_string(id) +
+                         " already runs with configuration " + e.config + ", not " + config_file);
+    }
+    return e.handle;
+  }
+  void release(int id) {
+    std::lock_guard<std::mutex> l(m_);
+    auto it = domains_.find(id);
+    if (it == domains_.end()) return;
+    if (--it->second.users == 0) {
+      dds_delete(it->second.handle);
+      domains_.erase(it);
+    }
+  }
+
+ private:
+  struct Entry {
+    dds_entity_t handle = 0;
+    int users = 0;
+    std::string config;
+  };
+  std::mutex m_;
+  std::map<int, Entry> domains_;
+};
+
+std::string policy_name(std::uint32_t id) {
+  switch (static_cast<dds_qos_policy_id_t>(id)) {
+    case DDS_RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case DDS_DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case DDS_DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case DDS_LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case DDS_HISTORY_QOS_POLICY_ID:
+      return "HISTORY";
+    case DDS_OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID:
+      return "TYPE_CONSISTENCY";
+    default:
+      return "policy " + std::to_string(static_cast<int>(id));
+  }
+}
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+
+std::unique_ptr<dds_qos_t, QosDeleter> make_qos(const TopicQos& t) {
+  std::unique_ptr<dds_qos_t, QosDeleter> q(dds_create_qos());
+  dds_qset_reliability(q.get(),
+                       t.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
+                                                               : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(q.get(), t.durability == Durability::kTransientLocal
+                                   ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                   : DDS_DURABILITY_VOLATILE);
+  const dds_history_kind_t history =
+      t.history_depth > 0 ? DDS_HISTORY_KEEP_LAST : DDS_HISTORY_KEEP_ALL;
+  const int32_t depth = t.history_depth > 0 ? t.history_depth : DDS_LENGTH_UNLIMITED;
+  dds_qset_history(q.get(), history, depth);
+  // What a late-joining reader of a transient-local topic gets is the durability service's
+  // history in Cyclone (default: keep last 1), not the writer's: make it the same, or a
+  // controller joining after the trajectory started would get only the newest setpoint.
+  if (t.durability == Durability::kTransientLocal)
+    dds_qset_durability_service(q.get(), 0, history, depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  if (dds_timers()) {
+    if (t.deadline_s > 0)
+      dds_qset_deadline(q.get(), static_cast<dds_duration_t>(t.deadline_s * 1e9));
+    if (t.liveliness_lease_s > 0)
+      dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC,
+                          static_cast<dds_duration_t>(t.liveliness_lease_s * 1e9));
+  }
+  return q;
+}
+
+struct CycloneParticipant final : Participant::Impl {
+  int domain_id = 0;
+  dds_entity_t participant = 0;
+  struct TopicEntry {
+    dds_entity_t handle;
+    std::string type_name;
+  };
+  std::map<std::string, TopicEntry> topics;  // by full name
+
+  explicit CycloneParticipant(const ParticipantConfig& config) : domain_id(config.domain_id) {
+    const std::string who = "node " + config.node_name + ": ";
+    Domains::instance().acquire(domain_id, config.profile_file, who);
+    participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+    if (participant < 0) {
+      Domains::instance().release(domain_id);
+      throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
+                         std::to_string(domain_id) + ": " + dds_strretcode(participant));
+    }
+  }
+  ~CycloneParticipant() override {
+    dds_delete(participant);
+    Domains::instance().release(domain_id);
+  }
+
+  dds_entity_t topic(const std::string& name, const TypeSupportHandle& type,
+                     const std::string& who) {
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second.type_name != type.type_name())
+        throw RuntimeError(who + "already used with type " + it->second.type_name + ", not " +
+                           type.type_name());
+      return it->second.handle;
+    }
+    const auto* desc = static_cast<const dds_topic_descriptor_t*>(type.cyclone_descriptor());
+    const dds_entity_t t = dds_create_topic(participant, desc, name.c_str(), nullptr, nullptr);
+    if (t < 0)
+      throw RuntimeError(who + "cannot create the topic with type " + type.type_name() + ": " +
+                         dds_strretcode(t));
+    topics.emplace(name, TopicEntry{t, type.type_name()});
+    return t;
+  }
+
+  std::unique_ptr<EndpointBackend> make_endpoint(EndpointRequest r) override;
+};
+
+class CycloneEndpoint final : public EndpointBackend {
+ public:
+  CycloneEndpoint(CycloneParticipant& p, EndpointRequest r);
+  ~CycloneEndpoint() override;
+  bool write(const void* sample) noexcept override;
+  bool take(void* sample) noexcept override;
+  void poll_events(std::vector<EndpointEvent>& out) override;
+  bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
+
+ private:
+  dds_entity_t writer_ = 0;
+  dds_entity_t reader_ = 0;
+  std::unique_ptr<TypeSupportHandle> type_;
+  // idlc's C sample, converted from/to the pkm::msg sample (one endpoint is used by one thread).
+  std::unique_ptr<std::max_align_t[]> c_sample_;
+
+  std::atomic<bool> status_changed_{true};  // read the statuses at the next poll
+  std::atomic<bool> maybe_data_{true};      // data may be waiting
+
+  std::mutex lock_;  // monitor
+  Monitor<dds_instance_handle_t> monitor_;
+
+  void on_status() noexcept {
+    status_changed_.store(true);
+    notify();
+  }
+  static CycloneEndpoint* self(void* arg) { return static_cast<CycloneEndpoint*>(arg); }
+};
+
+std::unique_ptr<EndpointBackend> CycloneParticipant::make_endpoint(EndpointRequest r) {
+  return std::make_unique<CycloneEndpoint>(*this, std::move(r));
+}
+
+CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
+    : EndpointBackend(r.topic), type_(std::move(r.type)) {
+  const std::string& who = r.who;
+  const dds_entity_t topic = p.topic(topic_, *type_, who);
+  const auto* desc = static_cast<const dds_topic_descriptor_t*>(type_->cyclone_descriptor());
+  c_sample_.reset(new std::max_align_t[(desc->m_size + sizeof(std::max_align_t) - 1) /
+                                           sizeof(std::max_align_t) +
+                                       1]());
+  configure(monitor_, r);
+  const auto qos = make_qos(r.qos);
+  dds_listener_t* listener = dds_create_listener(this);
+  // Listener callbacks run on Cyclone's threads; dds_set_listener(NULL) in the destructor waits
+  // for a callback in progress, so none outlives the endpoint.
+  if (r.role == EndpointCore::Role::kWriter) {
+    dds_lset_publication_matched(listener, [](dds_entity_t, dds_publication_matched_status_t,
+                                              void* a) { self(a)->on_status(); });
+    dds_lset_offered_deadline_missed(
+        listener,
+        [](dds_entity_t, dds_offered_deadline_missed_status_t, void* a) { self(a)->on_status(); });
+    dds_lset_offered_incompatible_qos(
+        listener,
+        [](dds_entity_t, dds_offered_incompatible_qos_status_t, void* a) { self(a)->on_status(); });
+    dds_lset_liveliness_lost(listener, [](dds_entity_t, dds_liveliness_lost_status_t, void* a) {
+      self(a)->on_status();
+    });
+    writer_ = dds_create_writer(p.participant, topic, qos.get(), listener);
+    dds_delete_listener(listener);
+    if (writer_ < 0)
+      throw RuntimeError(who + "cannot create the writer: " + dds_strretcode(writer_));
+  } else {
+    dds_lset_data_available(listener, [](dds_entity_t, void* a) {
+      auto* e = self(a);
+      e->maybe_data_.store(true);
+      e->notify_data();
+    });
+    dds_lset_subscription_matched(listener, [](dds_entity_t, dds_subscription_matched_status_t,
+                                               void* a) { self(a)->on_status(); });
+    dds_lset_requested_deadline_missed(
+        listener, [](dds_entity_t, dds_requested_deadline_missed_status_t, void* a) {
+          self(a)->on_status();
+        });
+    dds_lset_liveliness_changed(listener, [](dds_entity_t, dds_liveliness_changed_status_t,
+                                             void* a) { self(a)->on_status(); });
+    dds_lset_requested_incompatible_qos(
+        listener, [](dds_entity_t, dds_requested_incompatible_qos_status_t, void* a) {
+          self(a)->on_status();
+        });
+    dds_lset_sample_lost(
+        listener, [](dds_entity_t, dds_sample_lost_status_t, void* a) { self(a)->on_status(); });
+    reader_ = dds_create_reader(p.participant, topic, qos.get(), listener);
+    dds_delete_listener(listener);
+    if (reader_ < 0)
+      throw RuntimeError(who + "cannot create the reader: " + dds_strretcode(reader_));
+  }
+}
+
+CycloneEndpoint::~CycloneEndpoint() {
+  const dds_entity_t e = writer_ > 0 ? writer_ : reader_;
+  if (e > 0) {
+    dds_set_listener(e, nullptr);  // waits for a listener call in progress
+    dds_delete(e);
+  }
+}
+
+bool CycloneEndpoint::write(const void* sample) noexcept {
+  if (writer_ <= 0) return false;
+  if (monitor_.deadline_ns > 0) {
+    const std::int64_t now = mono_ns();
+    QuickLock l(lock_);
+    monitor_.note(0, 0, now);
+  }
+  type_->to_cyclone(sample, c_sample_.get());
+  return dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
+}
+
+bool CycloneEndpoint::take(void* sample) noexcept {
+  if (reader_ <= 0) return false;
+  // Cleared before asking, so a sample that arrives meanwhile sets it again.
+  if (!maybe_data_.exchange(false)) return false;
+  void* buffers[1] = {c_sample_.get()};
+  dds_sample_info_t info;
+  while (dds_take(reader_, buffers, &info, 1, 1) > 0) {
+    if (!info.valid_data) continue;  // dispose/unregister notifications
+    if (monitor_.active()) {
+      const std::int64_t now = mono_ns();
+      QuickLock l(lock_);
+      monitor_.note(info.instance_handle, info.publication_handle, now);
+    }
+    type_->from_cyclone(c_sample_.get(), sample);
+    maybe_data_.store(true);  // there may be more
+    return true;
+  }
+  return false;
+}
+
+void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
+  report_monitor(out, monitor_, lock_);
+  if (!status_changed_.exchange(false)) return;
+  if (writer_ > 0) {
+    if (monitor_.deadline_ns == 0) {
+      dds_offered_deadline_missed_status_t d{};
+      dds_get_offered_deadline_missed_status(writer_, &d);
+      report(out, Kind::kDeadlineMissed, static_cast<int>(d.total_count), deadline_);
+    }
+    dds_liveliness_lost_status_t l{};
+    dds_get_liveliness_lost_status(writer_, &l);
+    report(out, Kind::kLivelinessLost, static_cast<int>(l.total_count), liveliness_);
+    dds_offered_incompatible_qos_status_t q{};
+    dds_get_offered_incompatible_qos_status(writer_, &q);
+    report(out, Kind::kIncompatibleQos, static_cast<int>(q.total_count), incompatible_,
+           policy_name(q.last_policy_id));
+    dds_publication_matched_status_t m{};
+    dds_get_publication_matched_status(writer_, &m);
+    report_matched(out, static_cast<int>(m.current_count));
+  } else {
+    if (monitor_.deadline_ns == 0) {
+      dds_requested_deadline_missed_status_t d{};
+      dds_get_requested_deadline_missed_status(reader_, &d);
+      report(out, Kind::kDeadlineMissed, static_cast<int>(d.total_count), deadline_);
+    }
+    if (monitor_.lease_ns == 0) {
+      dds_liveliness_changed_status_t l{};
+      dds_get_liveliness_changed_status(reader_, &l);
+      report_alive(out, static_cast<int>(l.alive_count), static_cast<int>(l.not_alive_count));
+    }
+    dds_requested_incompatible_qos_status_t q{};
+    dds_get_requested_incompatible_qos_status(reader_, &q);
+    report(out, Kind::kIncompatibleQos, static_cast<int>(q.total_count), incompatible_,
+           policy_name(q.last_policy_id));
+    dds_sample_lost_status_t sl{};
+    dds_get_sample_lost_status(reader_, &sl);
+    report(out, Kind::kSampleLost, static_cast<int>(sl.total_count), lost_);
+    dds_subscription_matched_status_t m{};
+    dds_get_subscription_matched_status(reader_, &m);
+    report_matched(out, static_cast<int>(m.current_count));
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Participant::Impl> make_cyclone_participant(const ParticipantConfig& config) {
+  return std::make_unique<CycloneParticipant>(config);
+}
+
+}  // namespace pkm::runtime::detail
