@@ -122,7 +122,8 @@ for ((r = 1; r <= rounds; ++r)); do
     domain=$((domain + 1))
     out="$work/lock-$tag-$r"
     run_dir=$(launch "$b" "$e" lockstep $domain "$out")
-    log="$out/$run_dir/plant_server.log"
+    # The plant's log, whatever the graph names the node (plant_server.log for a scenario).
+    log=$(grep -l "samples in lockstep" "$out/$run_dir"/*.log 2>/dev/null | head -1 || true)
     samples=$(grep -o '"samples": [0-9]*' "$out/launch.json" | grep -o '[0-9]*$' || echo 0)
     # The plant's loop: from "running … in lockstep" to "done" (less its 5 × 20 ms end notice).
     rate=$(awk -v n="$samples" '
@@ -150,5 +151,5 @@ for tag in "${tags[@]}"; do
     ratio = (pp > 0 && m != "miss") ? m / pp : 1e9
     printf "  %-16s e2e median %6s µs (%.1f × ping-pong: %s), p99 %6s µs (%s), missed %s, lockstep %s cycles/s (%s); cell %s cs, %s µs CPU per realtime cycle\n",
       tag, m, ratio, (ratio <= 2 ? "PASS" : "MISS"), p, (p != "miss" && p <= 250 ? "PASS" : "MISS"), mi, l,
-      (l + 0 >= 10000 ? "PASS" : "MISS"), c, u }'
+      (l != "nan" && l + 0 >= 10000 ? "PASS" : "MISS"), c, u }'
 done

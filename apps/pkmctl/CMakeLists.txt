@@ -45,4 +45,6 @@ if(PKM_BUILD_TESTS)
     PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files")
   add_dependencies(launch_test pkmctl)
   gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
+    PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone)
 endif()

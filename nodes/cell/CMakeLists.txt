@@ -21,11 +21,15 @@ if(PKM_BUILD_TESTS)
       PKM_CELL_BIN_DIR="${CMAKE_CURRENT_BINARY_DIR}"
       PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
     add_dependencies(${t} plant_server trajectory controller supervisor logger)
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/nodes/runtime/test)
+    # Every process-level test runs on both DDS backends: as is (Fast DDS) and as NAME/cyclone.
+    set(_serial OFF)
     if(t STREQUAL supervisor_realtime_test)  # real deadlines: nothing else on the CPUs
-      gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
-    else()
-      gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+      set(_serial ON)
     endif()
+    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial})
+    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
+      PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial} ENVIRONMENT PKM_DDS_BACKEND=cyclone)
   endforeach()
   target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
   foreach(t supervisor_test supervisor_realtime_test)

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
   loop.watch(setpoints);
-  loop.watch(states);
+  loop.watch(states, runtime::NodeLoop::Wake::kInline);  // the effort leaves from the DDS thread
   loop.watch(efforts);
   // Fault injection (graph: node.inject), to prove the supervisor.
   const auto& fault = node.spec().inject;
@@ -76,8 +76,10 @@ int main(int argc, char** argv) {
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
   node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
-  while (!loop.stopped() && last_seq < samples - 1 && !plant_done) {
-    loop.wait(5ms);
+  // The cycle: run by this thread after a wake-up (setpoints, requests, the 5 ms timeout) and,
+  // where the backend can (Cyclone), by the DDS thread that delivered a state — the effort leaves
+  // without waking this thread (NodeLoop::run).
+  loop.run(5ms, [&] {
     buffer.take_all(setpoints);
     bool repeated = false;
     while (states.take(incoming)) {
@@ -139,7 +141,8 @@ int main(int argc, char** argv) {
     }
     node.set_cycle(static_cast<std::uint64_t>(last_seq + 1), last_seq);
     (void)node.poll();
-  }
+    return last_seq < samples - 1 && !plant_done;
+  });
   std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
   node.set_state(msg::NODE_STOPPED, "setpoint underruns " + std::to_string(underruns));
   log.info("cycle {}: done, setpoint underruns {}", last_seq, underruns);

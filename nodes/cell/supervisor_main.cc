@@ -95,8 +95,8 @@ int main(int argc, char** argv) {
                                        node.realtime() ? deadline_cycles * dt : 0.0);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
-  loop.watch(efforts);
-  loop.watch(states);
+  loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
+  loop.watch(states, runtime::NodeLoop::Wake::kInline);
   loop.watch(commands);
 
   Mode mode = Mode::kReady;
@@ -337,8 +337,11 @@ int main(int argc, char** argv) {
   }
   publish_mode("");
 
-  while (!loop.stopped() && !(have_state && static_cast<long long>(state.seq()) >= samples)) {
-    loop.wait(5ms);
+  // The cycle: run by this thread after a wake-up (requests, the 5 ms timeout) and, where the
+  // backend can (Cyclone), by the DDS thread that delivered a state or an effort — the command
+  // leaves without waking this thread (NodeLoop::run).
+  loop.run(5ms, [&] {
+    if (have_state && static_cast<long long>(state.seq()) >= samples) return false;
     bool new_state = false, repeated_state = false;
     while (states.take(incoming)) {
       if (incoming.robot_id() != node.robot_id()) continue;  // another cell's plant
@@ -410,13 +413,13 @@ int main(int argc, char** argv) {
                         " s");
       }
     }
-    if (!have_state) continue;
+    if (!have_state) return true;
     // The plant's end-of-run notice (seq = samples, also after a fault of its own): no cycle to
     // command, nothing to check.
-    if (static_cast<long long>(state.seq()) >= samples) break;
+    if (static_cast<long long>(state.seq()) >= samples) return false;
     if (repeated_state && answered == static_cast<long long>(state.seq())) {
       commands.write(command);  // lockstep recovery: the same command again, not recomputed
-      continue;
+      return true;
     }
     if (new_state) {
       load_state();
@@ -430,7 +433,7 @@ int main(int argc, char** argv) {
         publish_mode("");
       }
     }
-    if (answered == static_cast<long long>(state.seq())) continue;
+    if (answered == static_cast<long long>(state.seq())) return true;
     switch (mode) {
       case Mode::kReady:
         break;
@@ -503,7 +506,8 @@ int main(int argc, char** argv) {
         send(msg::MODE_TORQUE_OFF, out);
         break;
     }
-  }
+    return true;
+  });
   std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
   if (mode == Mode::kRunning) mode = Mode::kStopped;
   publish_mode("end of run");

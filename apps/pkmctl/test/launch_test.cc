@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <thread>
 
@@ -27,8 +28,11 @@ std::string run(const std::string& command, int* status = nullptr) {
   return out;
 }
 
+// The /cyclone twin of a test (PKM_DDS_BACKEND=cyclone) may run at the same time: other domains.
 int domain(int offset) {
-  return 120 + (static_cast<int>(getpid()) * 3 + offset) % 40;
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  const int twin = backend && std::string(backend) == "cyclone" ? 60 : 0;
+  return 120 + twin + (static_cast<int>(getpid()) * 3 + offset) % 40;
 }
 
 TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,11 +56,15 @@ inline int private_domain(int slot) {
 /// A graph file for `scenario` on a private domain and prefix, plus `extra` graph text; with no
 /// `node` entries in `extra`, the default nodes (trajectory, controller, supervisor, logger,
 /// plant_server).
+/// The topic prefix also names the backend (PKM_DDS_BACKEND, the /cyclone twins of these
+/// tests): a test and its twin running at once on one domain never share a topic.
 inline std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
                                const std::string& prefix, const std::string& extra = {}) {
   const std::string path = dir + "/graph.pbtxt";
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  const std::string topics = prefix + (backend && *backend ? std::string(backend) + "/" : "");
   std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
-                      << "dds { domain: " << domain << " prefix: \"" << prefix << "\" }\n"
+                      << "dds { domain: " << domain << " prefix: \"" << topics << "\" }\n"
                       << extra << "\n";
   return path;
 }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -19,6 +20,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_harness.h"
+#include "loopback_watch.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/runtime/message_traits.h"
 #include "pkm/scenarios/scenario.h"
@@ -101,7 +103,10 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   EXPECT_GE(states, 0.95 * min_states);
 }
 
-void expect_same_as_in_process(const std::string& scenario_file, int n, int domain) {
+// With `watch_loopback`, every other interface is watched while the graph runs (its first 8 s:
+// discovery and most of the run): the whole graph stays on loopback.
+void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
+                               bool watch_loopback = false) {
   const std::string scenario = kData + "/" + scenario_file;
   const std::string dir =
       ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
@@ -113,6 +118,11 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
       dir + "/in_process/" + s.spec().name() + "_" + reference.controllers[0].label + ".csv";
   // The cell, started in a random order.
   const std::string common = " --graph " + write_graph(dir, scenario, domain, "t/");
+  std::unique_ptr<pkm::testing::LoopbackWatch> watch;
+  if (watch_loopback) {
+    watch = std::make_unique<pkm::testing::LoopbackWatch>(8);
+    ASSERT_TRUE(watch->ok()) << watch->why();
+  }
   std::vector<std::string> nodes = {"trajectory", "controller", "supervisor",
                                     "plant_server --record " + dir + "/record.csv",
                                     "logger --record " + dir + "/run.mcap"};
@@ -134,6 +144,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   }
   for (auto& t : threads) t.join();
   SCOPED_TRACE("start order: " + order + "(logs in " + dir + ")");
+  if (watch) {
+    EXPECT_EQ(watch->finish(), "") << "the graph left loopback";
+  }
   ASSERT_NE(plant_output.find("\"fault\": false"), std::string::npos) << plant_output;
   const auto ours = read_efforts(dir + "/record.csv", false, n);
   const auto theirs = read_efforts(ip_csv, true, n);
@@ -152,8 +165,8 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
 }
 
-TEST(DistributedCell, DeltaLockstepEqualsInProcess) {
-  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20);
+TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
+  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, /*watch_loopback=*/true);
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {

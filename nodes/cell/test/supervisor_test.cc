@@ -106,12 +106,15 @@ TEST(Supervisor, AnEffortForAnOldStateIsRejectedAndRecorded) {
   const auto rows = cell.rows();
   ASSERT_EQ(rows.size(), 3001u);
   const auto events = cell.events();
-  // (lockstep may also see a late re-sent effort now and then: the injected one is at kAt)
+  // (lockstep may also see a late re-sent effort now and then: the injected one claims kAt − 3.
+  // It answers state kAt; the supervisor judges it against the newest state it has taken: kAt,
+  // or kAt − 1 when the pass that took the effort had taken its states just before kAt came.)
   std::optional<msg::Event> e;
   for (const auto& x : events)
-    if (x.reason() == msg::REASON_STALE_SEQ && x.seq() == static_cast<unsigned>(kAt)) e = x;
+    if (x.reason() == msg::REASON_STALE_SEQ && x.value() == kAt - 3) e = x;
   ASSERT_TRUE(e) << describe(events);
-  EXPECT_EQ(e->value(), kAt - 3);  // the seq it claimed
+  EXPECT_GE(e->seq(), static_cast<unsigned>(kAt - 1));
+  EXPECT_LE(e->seq(), static_cast<unsigned>(kAt));
   EXPECT_EQ(e->stop(), msg::STOP_NONE);
   for (const auto& r : rows) ASSERT_EQ(r.mode, 0) << "cycle " << r.k;
 }

@@ -155,20 +155,33 @@ class EndpointBackend {
   virtual bool readable() const noexcept = 0;
 
   int matched() const { return matched_; }
-  void attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data) {
-    wake_on_data_.store(wake_on_data);
+  void attach(const std::shared_ptr<LoopSignal>& signal, EndpointCore::DataWake data) {
+    if (data == EndpointCore::DataWake::kInline && !runs_inline())
+      data = EndpointCore::DataWake::kNotify;
+    data_wake_.store(data);
     signals_.push_back(signal);
     signal_.store(signal.get(), std::memory_order_release);
     signal->notify();  // anything that arrived before the loop watched us
   }
-  bool wakes_on_data() const noexcept { return wake_on_data_.load(); }
 
  protected:
+  /// Whether this backend may run the node's cycle in its listener (NodeLoop::Wake::kInline).
+  virtual bool runs_inline() const noexcept { return false; }
   void notify() noexcept {
     if (LoopSignal* s = signal_.load(std::memory_order_acquire)) s->notify();
   }
+  /// In the listener, once the sample can be taken.
   void notify_data() noexcept {
-    if (wake_on_data_.load(std::memory_order_relaxed)) notify();
+    switch (data_wake_.load(std::memory_order_relaxed)) {
+      case EndpointCore::DataWake::kNotify:
+        notify();
+        break;
+      case EndpointCore::DataWake::kInline:
+        if (LoopSignal* s = signal_.load(std::memory_order_acquire)) s->deliver();
+        break;
+      case EndpointCore::DataWake::kNone:
+        break;
+    }
   }
 
   // --- events: report a status total when it changed since the last report -----------------
@@ -226,7 +239,7 @@ class EndpointBackend {
   int alive_ = 0, not_alive_ = 0;
   std::atomic<LoopSignal*> signal_{nullptr};
   std::vector<std::shared_ptr<LoopSignal>> signals_;  // keeps every attached signal alive
-  std::atomic<bool> wake_on_data_{true};
+  std::atomic<EndpointCore::DataWake> data_wake_{EndpointCore::DataWake::kNotify};
 };
 
 }  // namespace pkm::runtime::detail

@@ -180,6 +180,11 @@ class CycloneEndpoint final : public EndpointBackend {
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
 
+ protected:
+  // Cyclone calls listeners with no entity lock held (the reader's own take works in it), in the
+  // receive thread that delivered the sample: the node's cycle may run there.
+  bool runs_inline() const noexcept override { return true; }
+
  private:
   dds_entity_t writer_ = 0;
   dds_entity_t reader_ = 0;

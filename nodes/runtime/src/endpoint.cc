@@ -51,11 +51,8 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
 int EndpointCore::matched() const {
   return impl_->matched();
 }
-void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data) {
-  impl_->attach(signal, wake_on_data);
-}
-bool EndpointCore::wakes_on_data() const noexcept {
-  return impl_->wakes_on_data();
+void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, DataWake data) {
+  impl_->attach(signal, data);
 }
 bool EndpointCore::readable() const noexcept {
   return impl_->readable();

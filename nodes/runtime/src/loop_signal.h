@@ -12,6 +12,8 @@
 #include <climits>
 #include <cstdint>
 #include <ctime>
+#include <exception>
+#include <functional>
 
 namespace pkm::runtime::detail {
 
@@ -41,6 +43,49 @@ struct LoopSignal {
             0);
     sleepers.fetch_sub(1);
     consume();
+  }
+
+  // --- inline cycles (NodeLoop::run with Wake::kInline endpoints) ---------------------------
+  // Whoever calls dispatch() — the node thread after a wake-up, or a DDS thread that just
+  // delivered a sample to an inline endpoint — runs the node's cycle unless another thread is
+  // running it; that one then runs it once more. So the cycle never runs concurrently, every
+  // dispatch is followed by a complete cycle, and a DDS thread never waits (no lock).
+  const std::function<bool()>* cycle = nullptr;  // set before `active`
+  std::atomic<bool> active{false};               // NodeLoop::run() is running
+  std::atomic<bool> finished{false};             // the cycle returned false (or threw)
+  std::atomic<bool> busy{false};                 // a thread is in the cycle
+  std::atomic<bool> again{false};                // a dispatch since the runner last started a cycle
+  std::exception_ptr error;  // thrown by the cycle in a DDS thread; run() rethrows it
+
+  /// From a DDS thread: runs the cycle here when the loop runs, else wakes the node thread.
+  void deliver() noexcept {
+    if (active.load())
+      dispatch();
+    else
+      notify();
+  }
+
+  void dispatch() noexcept {
+    again.store(true);
+    for (;;) {
+      bool idle = false;
+      if (!busy.compare_exchange_strong(idle, true)) return;  // the runner will run it again
+      while (again.exchange(false)) {
+        if (!active.load() || finished.load()) continue;
+        try {
+          if (!(*cycle)()) {
+            finished.store(true);
+            notify();  // run() returns
+          }
+        } catch (...) {
+          error = std::current_exception();
+          finished.store(true);
+          notify();
+        }
+      }
+      busy.store(false);
+      if (!again.load()) return;  // else a dispatch came in after our last check: run it
+    }
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <csignal>
+#include <thread>
 
 #include "loop_signal.h"
 
@@ -32,7 +33,30 @@ NodeLoop::~NodeLoop() {
 
 void NodeLoop::watch(detail::EndpointCore& endpoint, Wake wake) {
   endpoints_.push_back(&endpoint);
-  endpoint.attach(impl_->signal, wake == Wake::kOnData);
+  using Mode = detail::EndpointCore::DataWake;
+  endpoint.attach(impl_->signal, wake == Wake::kOnTimeout ? Mode::kNone
+                                 : wake == Wake::kInline  ? Mode::kInline
+                                                          : Mode::kNotify);
+}
+
+void NodeLoop::run(std::chrono::nanoseconds timeout, const std::function<bool()>& cycle) {
+  auto& s = *impl_->signal;
+  s.cycle = &cycle;
+  s.finished.store(false);
+  s.error = nullptr;
+  s.active.store(true);
+  s.dispatch();  // the first cycle at once, as a wait() loop's first pass would after its wait
+  while (!stopped_ && !s.finished.load()) {
+    s.wait(timeout);
+    if (stopped_) break;
+    s.dispatch();
+  }
+  // No cycle may start once we return (the node tears down what it uses): close, then wait for
+  // one in progress in a DDS thread.
+  s.active.store(false);
+  while (s.busy.load()) std::this_thread::yield();
+  s.cycle = nullptr;
+  if (s.error) std::rethrow_exception(s.error);
 }
 
 bool NodeLoop::wait(std::chrono::nanoseconds timeout) {

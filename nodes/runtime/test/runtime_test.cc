@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "loopback_watch.h"
 #include "msgs_samples.h"  // idl/test
 #include "pkm/runtime/message_traits.h"
 
@@ -156,26 +157,8 @@ TEST_P(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
 // Every interface but loopback, watched while two nodes discover each other and exchange data:
 // any UDP packet there means a profile fell back to defaults (dds-notes.md).
 TEST_P(Runtime, StaysOnLoopback) {
-  const std::string interfaces =
-      run("ip -o link show | awk -F': ' '{print $2}' | cut -d@ -f1 | grep -v '^lo$'");
-  ASSERT_EQ(run("command -v tcpdump").empty(), false)
-      << "tcpdump is required (scripts/setup installs it)";
-  std::vector<std::string> names;
-  for (std::size_t a = 0, b; a < interfaces.size(); a = b + 1) {
-    b = interfaces.find('\n', a);
-    if (b == std::string::npos) b = interfaces.size();
-    if (b > a) names.push_back(interfaces.substr(a, b - a));
-  }
-  ASSERT_FALSE(names.empty()) << "no non-loopback interface to watch";
-  const std::string dir = ::testing::TempDir();
-  std::vector<std::thread> captures;
-  std::vector<std::string> outputs(names.size());
-  for (std::size_t i = 0; i < names.size(); ++i)
-    captures.emplace_back([&, i] {
-      // -c 1: the first packet ends the capture; otherwise the timeout does.
-      outputs[i] = run("timeout 8 tcpdump -n -i " + names[i] + " -c 1 udp 2>/dev/null");
-    });
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // tcpdump is listening
+  pkm::testing::LoopbackWatch watch(8);
+  ASSERT_TRUE(watch.ok()) << watch.why();
   const std::string common =
       " --domain " + std::to_string(test_domain(3)) + " --prefix t3/ --count 300";
   std::string subscriber_output;
@@ -183,11 +166,8 @@ TEST_P(Runtime, StaysOnLoopback) {
       [&] { subscriber_output = run(probe("subscribe" + common + " --kind setpoint")); });
   const std::string publisher_output = run(probe("publish" + common + " --kind setpoint"));
   sub.join();
-  for (auto& t : captures) t.join();
   EXPECT_NE(subscriber_output.find("received 300"), std::string::npos) << subscriber_output;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    EXPECT_EQ(outputs[i].find("UDP"), std::string::npos)
-        << "DDS traffic on " << names[i] << ": " << outputs[i];
+  EXPECT_EQ(watch.finish(), "");
 }
 
 }  // namespace

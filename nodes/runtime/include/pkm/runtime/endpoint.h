@@ -43,10 +43,11 @@ class EndpointCore {
   const std::string& topic() const { return topic_; }
   int matched() const;
 
-  /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on.
-  /// With `wake_on_data` false only status changes notify (NodeLoop::Wake::kOnTimeout).
-  void attach(const std::shared_ptr<LoopSignal>& signal, bool wake_on_data = true);
-  bool wakes_on_data() const noexcept;
+  /// What a sample does to the NodeLoop that watches the endpoint (NodeLoop::Wake).
+  enum class DataWake { kNotify, kNone, kInline };
+  /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on
+  /// (status changes always; data as `data` says).
+  void attach(const std::shared_ptr<LoopSignal>& signal, DataWake data = DataWake::kNotify);
   /// A reader with samples that take() would return (may be stale-true, never stale-false
   /// while a sample waits).
   bool readable() const noexcept;

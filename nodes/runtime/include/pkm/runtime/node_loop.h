@@ -1,9 +1,11 @@
 #pragma once
 // The loop every node runs: wakes on data, on status changes of its endpoints, on a timeout, or
-// on stop (SIGINT/SIGTERM or request_stop()). The endpoints' DDS listeners wake it through one
-// futex word (no DDS WaitSet: see node_loop.cc and bench/README.md, latency).
+// on stop (SIGINT/SIGTERM or request_stop()); or, with run(), runs the node's cycle in the DDS
+// thread that delivered a loop sample (Wake::kInline). The endpoints' DDS listeners wake it through
+// one futex word (no DDS WaitSet: see node_loop.cc and bench/README.md, latency).
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -26,6 +28,10 @@ class NodeLoop {
                  ///< reason or when wait()'s timeout ends — for a recorder that takes in batches
                  ///< (each wake-up of a process costs context switches on a shared host).
                  ///< Status changes still wake the loop.
+    kInline,     ///< during run(): a sample runs the cycle at once in the DDS thread that
+                 ///< delivered it (no wake-up of the node thread: the loop topics' hop cost on
+                 ///< a small host). Backends that cannot (Fast DDS: its listener holds the
+                 ///< reader's lock, and answering there was not faster) treat it as kOnData.
   };
   /// Watches an endpoint's data and status changes (call before the loop starts).
   void watch(detail::EndpointCore& endpoint, Wake wake = Wake::kOnData);
@@ -38,6 +44,13 @@ class NodeLoop {
   /// kOnData endpoint, a status changed, stop) or `timeout` passed; returns false once stopped.
   /// Edge-triggered: samples left untaken do not wake it again, so take every waiting sample.
   bool wait(std::chrono::nanoseconds timeout);
+  /// The loop in callback form: calls `cycle` after every wake-up wait() would have had (and,
+  /// for kInline endpoints, on every sample, in the thread that delivered it) until it returns
+  /// false or the loop stops. `cycle` never runs concurrently with itself; like the body of a
+  /// wait() loop it takes everything waiting. In a DDS thread it must not block; an exception
+  /// it throws ends the loop and is rethrown here.
+  void run(std::chrono::nanoseconds timeout, const std::function<bool()>& cycle);
+
   /// The status changes of every watched endpoint since the last call.
   const std::vector<EndpointEvent>& drain_events();
 
