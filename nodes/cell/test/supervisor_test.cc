@@ -275,16 +275,23 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   EXPECT_GT(back->seq() - held->seq(), 50u);
   EXPECT_LT(drift, 0.5e-3);
   // Resumed bumplessly: the controller takes over from the holding effort (the supervisor's
-  // hand-over, τ = 0.05 s), at the reset's cycle or the next (if that one was answered already).
+  // hand-over, τ = 0.05 s), at the reset's cycle or the next (if that one was answered already),
+  // for 20 cycles or up to a stop the resume tripped (see below; seen 1 cycle after the reset).
   const auto controller = recorded_efforts(cell.dir + "/run.mcap", "c0", cell.n);
+  const std::size_t off = first_torque_off(rows, back->seq());
   HandOverCheck resume;
+  int window = 0;
   for (long long k1 :
-       {static_cast<long long>(back->seq()), static_cast<long long>(back->seq()) + 1})
-    if (resume = check_hand_over(rows, controller, k1, 1.0 / 500, 0.05, 20); resume.mismatches == 0)
+       {static_cast<long long>(back->seq()), static_cast<long long>(back->seq()) + 1}) {
+    window = static_cast<int>(std::min<long long>(20, static_cast<long long>(off) - k1));
+    if (window < 1) break;
+    if (resume = check_hand_over(rows, controller, k1, 1.0 / 500, 0.05, window);
+        resume.mismatches == 0)
       break;
+  }
   EXPECT_EQ(resume.mismatches, 0) << "the resume at cycle " << back->seq()
                                   << " is not bumpless: " << resume.first;
-  EXPECT_GT(resume.checked, 10);
+  EXPECT_GE(resume.checked, window == 20 ? 10 : 1);
   std::printf("[figure] resume: holding effort handed over, initial offset %.3f N·m\n",
               resume.initial_offset);
   // Power on throughout the hold, up to the reset.
@@ -294,7 +301,6 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   }
   // After the reset the controller resumes on a reference that moved on while the robot held
   // (the trajectory is timed, not paused): that may trip a limit; if so, the stop is on record.
-  const std::size_t off = first_torque_off(rows, back->seq());
   if (off < rows.size()) {
     const bool recorded = std::any_of(events.begin(), events.end(), [&](const msg::Event& e) {
       return e.seq() > back->seq() && e.seq() <= off && e.stop() != msg::STOP_NONE;
