@@ -10,6 +10,17 @@
 
 namespace pkm::testing {
 
+/// Runs a shell command; its stdout and stderr.
+inline std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  pclose(pipe);
+  return out;
+}
+
 class LoopbackWatch {
  public:
   /// Starts one capture per non-loopback interface, for at most `seconds`; returns once they
@@ -58,15 +69,6 @@ class LoopbackWatch {
   }
 
  private:
-  static std::string run(const std::string& command) {
-    std::string out;
-    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-    if (!pipe) return out;
-    char buf[512];
-    while (fgets(buf, sizeof buf, pipe)) out += buf;
-    pclose(pipe);
-    return out;
-  }
   std::string why_;
   std::vector<std::string> names_, outputs_;
   std::vector<std::thread> captures_;

@@ -33,15 +33,7 @@ class Runtime : public ::testing::TestWithParam<std::string> {
 INSTANTIATE_TEST_SUITE_P(Backends, Runtime, ::testing::Values("fastdds", "cyclone"),
                          [](const auto& test) { return test.param; });
 
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, pipe)) out += buf;
-  pclose(pipe);
-  return out;
-}
+using pkm::testing::run;
 
 // The Cyclone backend copies every message between the pkm::msg class and idlc's C struct. Every
 // member is set from a seed (idl/test/msgs_samples.h) and must come back equal; two seeds differ
