@@ -1,7 +1,8 @@
 #pragma once
-// The one DDS layer every process uses (Fast DDS or Cyclone DDS backend). A Participant is created
-// from a named profile of an explicitly loaded XML file (the loopback profile by default), owns the
-// publisher/subscriber, and makes typed writers and readers whose QoS comes from qos.h. Status
+// The one DDS layer every process uses (Fast DDS or Cyclone DDS backend, runtime/src/backend.h).
+// A Participant is created from an explicitly loaded configuration (the loopback one by default:
+// a Fast DDS XML profile, or a Cyclone XML configuration) and makes typed writers and readers
+// whose QoS comes from qos.h. Status
 // changes (deadline missed, liveliness, incompatible QoS, matching) are surfaced as events that
 // the node loop drains; node code never sees a vendor type.
 #include <chrono>
@@ -69,8 +70,8 @@ struct TypeFactory;
 
 class Participant {
  public:
-  /// Loads the profile file, creates the participant, publisher and subscriber; throws
-  /// RuntimeError naming the step that failed (file, profile, participant …).
+  /// Loads the configuration and creates the backend's participant; throws RuntimeError naming
+  /// the step that failed (backend, file, profile, domain, participant …).
   explicit Participant(ParticipantConfig config);
   ~Participant();
   Participant(const Participant&) = delete;  // owns DDS entities

@@ -1,7 +1,8 @@
 #pragma once
 // Opt-in real-time scheduling for a node process (Linux). Fast DDS 2.9 has no thread settings in
 // its XML or QoS, but its threads (receive, event, SHM watchdog) inherit the scheduling policy and
-// CPU affinity of the thread that creates the participant. So call this first in main(), before
+// CPU affinity of the thread that creates the participant; so do Cyclone's (recv, recvUC, tev,
+// dq.*, gc: checked in /proc). So call this first in main(), before
 // the Participant (and before NodeLoop::handle_shutdown_signals(), whose thread inherits too):
 //
 //   pkm::runtime::RealtimeOptions rt;           // SCHED_FIFO 80, every CPU
