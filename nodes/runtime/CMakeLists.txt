@@ -26,6 +26,12 @@ if(PKM_BUILD_TESTS)
   target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
   add_dependencies(runtime_test runtime_probe)
   gtest_discover_tests(runtime_test DISCOVERY_TIMEOUT 30)
+  # The inline-cycle dispatch (a private header), without DDS.
+  add_executable(loop_signal_test test/loop_signal_test.cc)
+  target_link_libraries(loop_signal_test PRIVATE GTest::gtest_main Threads::Threads
+                        $<BUILD_INTERFACE:pkm_warnings>)
+  target_include_directories(loop_signal_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  gtest_discover_tests(loop_signal_test DISCOVERY_TIMEOUT 30)
   # Round-trip latency by wake-up variant, next to ddsperf (a benchmark, not a test; see
   # bench/README.md): latency_probe suite
   add_executable(latency_probe test/latency_probe.cc)
