@@ -13,6 +13,7 @@
 #include <dds/dds.h>
 
 #include <cstddef>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,7 +36,7 @@ class Domains {
     std::lock_guard<std::mutex> l(m_);
     auto& e = domains_[id];
     if (e.users++ == 0) {
-      const std::string uri = "file://" + config_file;
+      const std::string uri = "file://" + std::filesystem::absolute(config_file).string();
       e.handle = dds_create_domain(static_cast<dds_domainid_t>(id), uri.c_str());
       if (e.handle < 0) {
         e.users = 0;
