@@ -1,6 +1,6 @@
 #pragma once
 // Watches every network interface but loopback with tcpdump while a test runs DDS participants:
-// any UDP packet there means a configuration fell back to defaults (dds-notes.md). Shared by the
+// any RTPS packet there means a configuration fell back to defaults (dds-notes.md). Shared by the
 // runtime's two-process test and the whole-cell test. Needs tcpdump (scripts/setup installs it).
 #include <chrono>
 #include <cstdio>
@@ -44,9 +44,10 @@ class LoopbackWatch {
     outputs_.resize(names_.size());
     for (std::size_t i = 0; i < names_.size(); ++i)
       captures_.emplace_back([this, i, seconds] {
-        // -c 1: the first packet ends the capture; otherwise the timeout does.
+        // -c 1: the first packet ends the capture; otherwise the timeout does. Only RTPS (the
+        // "RTPS" magic opening the UDP payload): the host's own DNS or NTP is not ours.
         outputs_[i] = run("timeout " + std::to_string(seconds) + " tcpdump -n -i " + names_[i] +
-                          " -c 1 udp 2>/dev/null");
+                          " -c 1 'udp and udp[8:4] = 0x52545053' 2>/dev/null");
       });
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // tcpdump is listening
   }
@@ -57,13 +58,13 @@ class LoopbackWatch {
   bool ok() const { return why_.empty(); }
   const std::string& why() const { return why_; }
 
-  /// Waits for the captures to end; "" if no interface saw UDP, else what was seen where.
+  /// Waits for the captures to end; "" if no interface saw RTPS, else what was seen where.
   std::string finish() {
     for (auto& t : captures_) t.join();
     captures_.clear();
     std::string seen;
     for (std::size_t i = 0; i < outputs_.size(); ++i)
-      if (outputs_[i].find("UDP") != std::string::npos)
+      if (outputs_[i].find_first_not_of(" \t\r\n") != std::string::npos)  // a packet line
         seen += "DDS traffic on " + names_[i] + ": " + outputs_[i];
     return seen;
   }
