@@ -64,7 +64,7 @@ class LoopbackWatch {
     captures_.clear();
     std::string seen;
     for (std::size_t i = 0; i < outputs_.size(); ++i)
-      if (outputs_[i].find_first_not_of(" \t\r\n") != std::string::npos)  // a packet line
+      if (outputs_[i].find("UDP") != std::string::npos)  // a packet line (stderr is mixed in)
         seen += "DDS traffic on " + names_[i] + ": " + outputs_[i];
     return seen;
   }
