@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -155,10 +156,9 @@ class EndpointBackend {
   virtual bool readable() const noexcept = 0;
 
   int matched() const { return matched_; }
-  void attach(const std::shared_ptr<LoopSignal>& signal, EndpointCore::DataWake data) {
-    if (data == EndpointCore::DataWake::kInline && !runs_inline())
-      data = EndpointCore::DataWake::kNotify;
-    data_wake_.store(data);
+  void attach(const std::shared_ptr<LoopSignal>& signal, Wake wake) {
+    if (wake == Wake::kInline && !runs_inline()) wake = Wake::kOnData;
+    wake_.store(wake);
     signals_.push_back(signal);
     signal_.store(signal.get(), std::memory_order_release);
     signal->notify();  // anything that arrived before the loop watched us
@@ -172,14 +172,14 @@ class EndpointBackend {
   }
   /// In the listener, once the sample can be taken.
   void notify_data() noexcept {
-    switch (data_wake_.load(std::memory_order_relaxed)) {
-      case EndpointCore::DataWake::kNotify:
+    switch (wake_.load(std::memory_order_relaxed)) {
+      case Wake::kOnData:
         notify();
         break;
-      case EndpointCore::DataWake::kInline:
+      case Wake::kInline:
         if (LoopSignal* s = signal_.load(std::memory_order_acquire)) s->deliver();
         break;
-      case EndpointCore::DataWake::kNone:
+      case Wake::kOnTimeout:
         break;
     }
   }
@@ -207,14 +207,17 @@ class EndpointBackend {
     alive_ = alive;
     not_alive_ = not_alive;
   }
-  /// The runtime's deadline and liveliness (no DDS timers), from the sample times.
+  /// The runtime's deadline and liveliness (no DDS timers), from the sample times. `lock`
+  /// guards the monitor where a DDS thread notes samples too (Fast DDS's pre-take); nullptr
+  /// where only the thread using the endpoint touches it (Cyclone).
   template <class Handle>
-  void report_monitor(std::vector<EndpointEvent>& out, Monitor<Handle>& monitor, std::mutex& lock) {
+  void report_monitor(std::vector<EndpointEvent>& out, Monitor<Handle>& monitor, std::mutex* lock) {
     if (!monitor.active()) return;
     const std::int64_t now = mono_ns();
     int misses = 0, alive = 0, not_alive = 0;
     {
-      QuickLock l(lock);
+      std::optional<QuickLock> l;
+      if (lock) l.emplace(*lock);
       if (monitor.deadline_ns > 0) misses = monitor.deadline_misses(now);
       if (monitor.lease_ns > 0) monitor.liveliness(now, alive, not_alive);
     }
@@ -239,7 +242,7 @@ class EndpointBackend {
   int alive_ = 0, not_alive_ = 0;
   std::atomic<LoopSignal*> signal_{nullptr};
   std::vector<std::shared_ptr<LoopSignal>> signals_;  // keeps every attached signal alive
-  std::atomic<EndpointCore::DataWake> data_wake_{EndpointCore::DataWake::kNotify};
+  std::atomic<Wake> wake_{Wake::kOnData};
 };
 
 }  // namespace pkm::runtime::detail

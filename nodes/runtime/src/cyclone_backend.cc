@@ -196,7 +196,8 @@ class CycloneEndpoint final : public EndpointBackend {
   std::atomic<bool> status_changed_{true};  // read the statuses at the next poll
   std::atomic<bool> maybe_data_{true};      // data may be waiting
 
-  std::mutex lock_;  // monitor
+  // Touched only by the thread using the endpoint (listeners only set flags; a node's cycle
+  // never runs concurrently with itself): no lock.
   Monitor<dds_instance_handle_t> monitor_;
 
   void on_status() noexcept {
@@ -276,11 +277,7 @@ CycloneEndpoint::~CycloneEndpoint() {
 
 bool CycloneEndpoint::write(const void* sample) noexcept {
   if (writer_ <= 0) return false;
-  if (monitor_.deadline_ns > 0) {
-    const std::int64_t now = mono_ns();
-    QuickLock l(lock_);
-    monitor_.note(0, 0, now);
-  }
+  if (monitor_.deadline_ns > 0) monitor_.note(0, 0, mono_ns());
   type_->to_cyclone(sample, c_sample_.get());
   return dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
 }
@@ -293,11 +290,7 @@ bool CycloneEndpoint::take(void* sample) noexcept {
   dds_sample_info_t info;
   while (dds_take(reader_, buffers, &info, 1, 1) > 0) {
     if (!info.valid_data) continue;  // dispose/unregister notifications
-    if (monitor_.active()) {
-      const std::int64_t now = mono_ns();
-      QuickLock l(lock_);
-      monitor_.note(info.instance_handle, info.publication_handle, now);
-    }
+    if (monitor_.active()) monitor_.note(info.instance_handle, info.publication_handle, mono_ns());
     type_->from_cyclone(c_sample_.get(), sample);
     maybe_data_.store(true);  // there may be more
     return true;
@@ -306,7 +299,7 @@ bool CycloneEndpoint::take(void* sample) noexcept {
 }
 
 void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
-  report_monitor(out, monitor_, lock_);
+  report_monitor(out, monitor_, nullptr);
   if (!status_changed_.exchange(false)) return;
   if (writer_ > 0) {
     if (monitor_.deadline_ns == 0) {

@@ -51,8 +51,8 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
 int EndpointCore::matched() const {
   return impl_->matched();
 }
-void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, DataWake data) {
-  impl_->attach(signal, data);
+void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, Wake wake) {
+  impl_->attach(signal, wake);
 }
 bool EndpointCore::readable() const noexcept {
   return impl_->readable();

@@ -404,7 +404,7 @@ bool FastDdsEndpoint::take(void* sample) noexcept {
 }
 
 void FastDdsEndpoint::poll_events(std::vector<EndpointEvent>& out) {
-  report_monitor(out, monitor_, lock_);
+  report_monitor(out, monitor_, &lock_);
   // DDS statuses: only when DDS signalled a change (each get_*_status takes a DDS lock).
   if (!status_changed_.exchange(false)) return;
   if (writer_) {

@@ -39,29 +39,28 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 
 // The members of each struct, in IDL order (a member missing here would be zero on Cyclone:
 // the runtime test checks every type's round trip member by member).
+// (clang-format does not settle on one layout for these lists)
+// clang-format off
 #define PKM_MEMBERS_JointState(M) \
-  M(seq)                          \
-  M(stamp_ns) M(sim_time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(q) M(qdot) M(x)
-#define PKM_MEMBERS_Setpoint(M)                                                                   \
-  M(index)                                                                                        \
-  M(time_s)                                                                                       \
-  M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) M(qd_ddot) M(xd) M(xd_dot) \
-      M(xd_ddot)
-#define PKM_MEMBERS_Effort(M)                                                                     \
-  M(controller_id)                                                                                \
-  M(seq)                                                                                          \
-  M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(actuator_count) M(estimate_count) M(ready) M(tau) \
-      M(estimates)
+  M(seq) M(stamp_ns) M(sim_time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(q) \
+  M(qdot) M(x)
+#define PKM_MEMBERS_Setpoint(M) \
+  M(index) M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) \
+  M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot)
+#define PKM_MEMBERS_Effort(M) \
+  M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(actuator_count) \
+  M(estimate_count) M(ready) M(tau) M(estimates)
 #define PKM_MEMBERS_Command(M) \
-  M(seq)                       \
-  M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) M(reserved) M(tau)
+  M(seq) M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) \
+  M(reserved) M(tau)
 #define PKM_MEMBERS_NodeStatus(M) \
-  M(node)                         \
-  M(state) M(schema_version) M(stamp_ns) M(cycle) M(last_seq) M(deadline_misses) M(events) M(detail)
+  M(node) M(state) M(schema_version) M(stamp_ns) M(cycle) M(last_seq) M(deadline_misses) \
+  M(events) M(detail)
 #define PKM_MEMBERS_Event(M) \
   M(node) M(stamp_ns) M(cycle) M(seq) M(reason) M(stop) M(actuator) M(value) M(limit) M(text)
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
+// clang-format on
 
 template <class Msg>
 struct Cyclone;  // the C type and descriptor of Msg

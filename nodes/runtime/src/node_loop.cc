@@ -33,10 +33,7 @@ NodeLoop::~NodeLoop() {
 
 void NodeLoop::watch(detail::EndpointCore& endpoint, Wake wake) {
   endpoints_.push_back(&endpoint);
-  using Mode = detail::EndpointCore::DataWake;
-  endpoint.attach(impl_->signal, wake == Wake::kOnTimeout ? Mode::kNone
-                                 : wake == Wake::kInline  ? Mode::kInline
-                                                          : Mode::kNotify);
+  endpoint.attach(impl_->signal, wake);
 }
 
 void NodeLoop::run(std::chrono::nanoseconds timeout, const std::function<bool()>& cycle) {

@@ -62,18 +62,6 @@ void realtime_from_env(const std::string& node) {
 }
 }  // namespace
 
-std::string_view to_string(DdsBackend backend) noexcept {
-  switch (backend) {
-    case DdsBackend::kDefault:
-      return "default";
-    case DdsBackend::kFastDds:
-      return "fastdds";
-    case DdsBackend::kCyclone:
-      return "cyclone";
-  }
-  return "unknown";
-}
-
 DdsBackend parse_backend(std::string_view name) {
   if (name.empty()) return DdsBackend::kDefault;
   if (name == "fastdds") return DdsBackend::kFastDds;

@@ -12,6 +12,19 @@
 
 namespace pkm::runtime {
 
+/// How an endpoint's data wakes the NodeLoop that watches it (NodeLoop::Wake).
+enum class Wake {
+  kOnData,     ///< every sample wakes wait() (the default)
+  kOnTimeout,  ///< samples never wake wait(); they are seen at the next wake-up for another
+               ///< reason or when wait()'s timeout ends — for a recorder that takes in batches
+               ///< (each wake-up of a process costs context switches on a shared host).
+               ///< Status changes still wake the loop.
+  kInline,     ///< during run(): a sample runs the cycle at once in the DDS thread that
+               ///< delivered it (no wake-up of the node thread: the loop topics' hop cost on
+               ///< a small host). Backends that cannot (Fast DDS: its listener holds the
+               ///< reader's lock, and answering there was not faster) treat it as kOnData.
+};
+
 namespace detail {
 /// How an endpoint wakes the NodeLoop that watches it (runtime/src/loop_signal.h).
 struct LoopSignal;
@@ -43,11 +56,9 @@ class EndpointCore {
   const std::string& topic() const { return topic_; }
   int matched() const;
 
-  /// What a sample does to the NodeLoop that watches the endpoint (NodeLoop::Wake).
-  enum class DataWake { kNotify, kNone, kInline };
   /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on
-  /// (status changes always; data as `data` says).
-  void attach(const std::shared_ptr<LoopSignal>& signal, DataWake data = DataWake::kNotify);
+  /// (status changes always; data as `wake` says).
+  void attach(const std::shared_ptr<LoopSignal>& signal, Wake wake = Wake::kOnData);
   /// A reader with samples that take() would return (may be stale-true, never stale-false
   /// while a sample waits).
   bool readable() const noexcept;

@@ -21,18 +21,8 @@ class NodeLoop {
   NodeLoop(const NodeLoop&) = delete;
   NodeLoop& operator=(const NodeLoop&) = delete;
 
-  /// How an endpoint's data wakes the loop.
-  enum class Wake {
-    kOnData,     ///< every sample wakes wait() (the default)
-    kOnTimeout,  ///< samples never wake wait(); they are seen at the next wake-up for another
-                 ///< reason or when wait()'s timeout ends — for a recorder that takes in batches
-                 ///< (each wake-up of a process costs context switches on a shared host).
-                 ///< Status changes still wake the loop.
-    kInline,     ///< during run(): a sample runs the cycle at once in the DDS thread that
-                 ///< delivered it (no wake-up of the node thread: the loop topics' hop cost on
-                 ///< a small host). Backends that cannot (Fast DDS: its listener holds the
-                 ///< reader's lock, and answering there was not faster) treat it as kOnData.
-  };
+  using Wake = runtime::Wake;  // how an endpoint's data wakes the loop (endpoint.h)
+
   /// Watches an endpoint's data and status changes (call before the loop starts).
   void watch(detail::EndpointCore& endpoint, Wake wake = Wake::kOnData);
   template <class E>

@@ -28,7 +28,6 @@ enum class DdsBackend {
   kFastDds,  ///< Fast DDS 2.9 (C++ API)
   kCyclone,  ///< Cyclone DDS 0.10 (C API)
 };
-std::string_view to_string(DdsBackend backend) noexcept;
 /// "fastdds", "cyclone", or "" (kDefault); anything else: RuntimeError naming the valid ones.
 DdsBackend parse_backend(std::string_view name);
 
