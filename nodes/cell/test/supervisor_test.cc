@@ -375,7 +375,14 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_NE(out.find("no controller 'nobody' in the graph"), std::string::npos) << out;
   // Mid-run (the lockstep run takes several seconds): the swap.
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  out = pkmctl("swap soft --graph " + graph, &status);
+  // A shadow caught in a setpoint underrun at that moment is refused, rightly (seen on a loaded
+  // host: 43 underruns); the operator asks again, as here, up to three times.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    out = pkmctl("swap soft --graph " + graph, &status);
+    if (out.find("sends no recent efforts") == std::string::npos) break;
+    std::printf("[figure] swap refused (shadow lagging), asking again: %s", out.c_str());
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("active=soft"), std::string::npos) << out;
   for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
