@@ -377,8 +377,20 @@ int launch_command(const std::vector<std::string_view>& args) {
     if (!text.empty()) summary = text;
   }
   const auto latency = latency_percentiles(run_dir / "applied_efforts.csv");
-  bool ok = !interrupted;
+  // How the run ended: a stop (trip, watchdog, operator) that no reset cleared is the run's end,
+  // whatever the exit codes say (a supervisor that stopped the robot exits 0).
+  const pkm::msg::Event* final_stop = nullptr;
+  for (const auto& e : event_log) {
+    if (e.stop() != pkm::msg::STOP_NONE && !final_stop) final_stop = &e;
+    if (e.stop() == pkm::msg::STOP_NONE && e.reason() == pkm::msg::REASON_NONE &&
+        std::string_view(e.text().c_str()).starts_with("reset by "))
+      final_stop = nullptr;  // reset: running again
+  }
+  bool ok = !interrupted && !final_stop;
   for (const auto& c : children) ok = ok && c.status == 0;
+  auto stop_category = [](pkm::msg::StopCategory c) {
+    return c == pkm::msg::STOP_CAT0 ? 0 : c == pkm::msg::STOP_CAT1 ? 1 : 2;
+  };
   auto node_status = [&](const std::string& name) -> const pkm::msg::NodeStatus* {
     const auto it = status.find(name);
     return it == status.end() ? nullptr : &it->second;
@@ -408,11 +420,28 @@ int launch_command(const std::vector<std::string_view>& args) {
           static_cast<unsigned long long>(event_log[i].cycle()),
           static_cast<int>(event_log[i].reason()), static_cast<int>(event_log[i].stop()),
           event_log[i].text().c_str());
-    std::printf("], \"latency_us\": %s, \"plant\": %s}\n", latency.json().c_str(), summary.c_str());
+    std::printf("], \"stop\": ");
+    if (final_stop)
+      std::printf(
+          "{\"node\": \"%s\", \"cycle\": %llu, \"seq\": %llu, \"reason\": %d, "
+          "\"category\": %d, \"text\": \"%s\"}",
+          final_stop->node().c_str(), static_cast<unsigned long long>(final_stop->cycle()),
+          static_cast<unsigned long long>(final_stop->seq()),
+          static_cast<int>(final_stop->reason()), stop_category(final_stop->stop()),
+          final_stop->text().c_str());
+    else
+      std::printf("null");
+    std::printf(", \"latency_us\": %s, \"plant\": %s}\n", latency.json().c_str(), summary.c_str());
   } else {
     std::printf("cell %s (%s, %s, active controller %s): %s\n", graph.name().c_str(),
                 scenario.spec().robot().c_str(), realtime ? "realtime" : "lockstep", id.c_str(),
-                interrupted ? "interrupted" : "finished");
+                interrupted  ? "interrupted"
+                : final_stop ? "STOPPED"
+                             : "finished");
+    if (final_stop)
+      std::printf("  stopped: category %d by %s at cycle %llu: %s\n",
+                  stop_category(final_stop->stop()), final_stop->node().c_str(),
+                  static_cast<unsigned long long>(final_stop->seq()), final_stop->text().c_str());
     std::printf("  %-14s %5s  %-9s %8s %9s %7s\n", "node", "exit", "state", "cycles", "deadline",
                 "events");
     for (const auto& c : children) {

@@ -101,6 +101,19 @@ void compare_c(const pkm_msg_Event& c, const Event& cpp) {
   EQ(limit);
   EQ_STR(text);
 }
+void compare_c(const pkm_msg_Rejection& c, const Rejection& cpp) {
+  EQ(seq);
+  EQ(state_seq);
+  EQ(stamp_ns);
+  EQ(effort_stamp_ns);
+  EQ(value);
+  EQ(limit);
+  EQ(count);
+  EQ_ENUM(reason);
+  EQ(actuator);
+  EQ_STR(controller_id);
+  EQ_STR(check);
+}
 void compare_c(const pkm_msg_Request& c, const Request& cpp) {
   EQ(request_id);
   EQ_STR(client);
@@ -177,6 +190,7 @@ PKM_INTEROP_TEST(Effort, make_effort)
 PKM_INTEROP_TEST(Command, make_command)
 PKM_INTEROP_TEST(NodeStatus, make_node_status)
 PKM_INTEROP_TEST(Event, make_event)
+PKM_INTEROP_TEST(Rejection, make_rejection)
 PKM_INTEROP_TEST(Request, make_request)
 PKM_INTEROP_TEST(Reply, make_reply)
 
@@ -187,7 +201,7 @@ TEST(MsgsCycloneInterop, KeysAgree) {
   EXPECT_STREQ(pkm_msg_NodeStatus_desc.m_keys[0].m_name, "node");
   for (const dds_topic_descriptor_t* d :
        {&pkm_msg_JointState_desc, &pkm_msg_Setpoint_desc, &pkm_msg_Command_desc,
-        &pkm_msg_Event_desc, &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
+        &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
     EXPECT_EQ(d->m_nkeys, 0u) << d->m_typename;
   }
 }

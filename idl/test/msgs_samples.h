@@ -236,6 +236,36 @@ inline void compare(const Event& a, const Event& b, Diff& d) {
 }
 constexpr int kEventFields = 10;
 
+inline Rejection make_rejection(int s) {
+  Rejection m;
+  m.seq(u64(s, 1));
+  m.state_seq(u64(s, 2));
+  m.stamp_ns(i64(s, 3));
+  m.effort_stamp_ns(i64(s, 4));
+  m.value(dbl(s, 5));
+  m.limit(-dbl(s, 6));
+  m.count(u64(s, 7));
+  m.reason(pick<EventReason>(s, REASON_INTERNAL_ERROR));
+  m.actuator(static_cast<int16_t>(-s));
+  m.controller_id(str(s, "arise", 32));
+  m.check(str(s, "stale_seq", 32));
+  return m;
+}
+inline void compare(const Rejection& a, const Rejection& b, Diff& d) {
+  d.check("seq", a.seq(), b.seq());
+  d.check("state_seq", a.state_seq(), b.state_seq());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("effort_stamp_ns", a.effort_stamp_ns(), b.effort_stamp_ns());
+  d.check("value", a.value(), b.value());
+  d.check("limit", a.limit(), b.limit());
+  d.check("count", a.count(), b.count());
+  d.check("reason", a.reason(), b.reason());
+  d.check("actuator", a.actuator(), b.actuator());
+  d.check("controller_id", a.controller_id(), b.controller_id());
+  d.check("check", a.check(), b.check());
+}
+constexpr int kRejectionFields = 11;
+
 inline Request make_request(int s) {
   Request m;
   m.request_id(u64(s, 1));

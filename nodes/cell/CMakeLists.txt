@@ -9,7 +9,8 @@ foreach(node plant_server trajectory controller supervisor logger)
   install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 target_sources(supervisor PRIVATE supervisor_config.cc)
-target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_stop)
+target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_stop
+                      pkm_supervisor_core)
 
 if(PKM_BUILD_TESTS)
   # Process-level tests: every node a real process on a private domain, loopback only.

@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   JointMatrix R;
   auto inject = [&](long long k, sim::ControllerSide& s, msg::Effort& e) {
     const long long cycles = fault.cycles() > 0 ? fault.cycles() : 1;
+    const long long every = fault.every() > 0 ? fault.every() : 1;
     if (fault.kind() == config::FaultInjection::NONE || k < fault.at_cycle() ||
-        k >= fault.at_cycle() + cycles)
+        k >= fault.at_cycle() + cycles * every || (k - fault.at_cycle()) % every != 0)
       return false;
     switch (fault.kind()) {
       case config::FaultInjection::EFFORT_SCALE:
@@ -48,6 +49,8 @@ int main(int argc, char** argv) {
       case config::FaultInjection::OLD_SEQ:
         e.seq(e.seq() - static_cast<std::uint64_t>(std::max(1.0, fault.value())));
         break;
+      case config::FaultInjection::CORRUPT_STATE:
+        return false;  // applied to the measurement, before the law (below)
       case config::FaultInjection::INTERNAL_FORCE: {
         // A pure internal force: (I − R)u moves nothing (JmᵀΓint = 0) but loads the mechanism.
         s.law().model().internal_force_projector(s.measured(), R);
@@ -65,7 +68,12 @@ int main(int argc, char** argv) {
     return true;
   };
   cell::SetpointBuffer buffer(samples);
-  long long last_seq = -1, underruns = 0;
+  long long last_seq = -1, underruns = 0, injected = 0, geometry_failures = 0;
+  auto corrupts_state = [&](long long k) {
+    const long long cycles = fault.cycles() > 0 ? fault.cycles() : 1;
+    return fault.kind() == config::FaultInjection::CORRUPT_STATE && k >= fault.at_cycle() &&
+           k < fault.at_cycle() + cycles;
+  };
   const std::uint64_t robot = node.robot_id();
   bool wrong_robot_reported = false;
   bool pending = false;
@@ -117,20 +125,28 @@ int main(int argc, char** argv) {
           q[i] = state.q()[i];
           q_dot[i] = state.qdot()[i];
         }
+        if (corrupts_state(k)) q.setConstant(std::nan(""));
         const auto start = cell::now_ns();
-        if (side.step(k * dt, q, q_dot, buffer.at(k), tau) != robots::GeometryStatus::kOk)
-          log.error("cycle {}: forward geometry of the measured joints failed", k);
+        // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
+        // as a missing effort), never a "ready" zero (on the Delta: no gravity support).
+        const bool ok =
+            side.step(k * dt, q, q_dot, buffer.at(k), tau) == robots::GeometryStatus::kOk;
+        if (!ok && geometry_failures++ % 1000 == 0)
+          log.error(
+              "cycle {}: forward geometry of the measured joints failed: not ready ({} so far)", k,
+              geometry_failures);
         effort.seq(state.seq());
         effort.state_stamp_ns(state.stamp_ns());
         effort.compute_ns(cell::now_ns() - start);
         effort.stamp_ns(cell::now_ns());
         effort.actuator_count(static_cast<std::uint16_t>(n));
-        effort.ready(true);
+        effort.ready(ok);
         for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
         msg::Effort sent = effort;  // what a re-send repeats: the true effort
         if (inject(k, side, sent)) {
-          log.warn("cycle {}: fault injected ({})", k,
-                   config::FaultInjection::Kind_Name(fault.kind()));
+          if (injected++ < 10 || injected % 100 == 0)
+            log.warn("cycle {}: fault injected ({}, {} so far)", k,
+                     config::FaultInjection::Kind_Name(fault.kind()), injected);
           efforts.write(sent);
         } else {
           efforts.write(effort);
@@ -145,6 +161,7 @@ int main(int argc, char** argv) {
   });
   std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
   node.set_state(msg::NODE_STOPPED, "setpoint underruns " + std::to_string(underruns));
-  log.info("cycle {}: done, setpoint underruns {}", last_seq, underruns);
+  log.info("cycle {}: done, setpoint underruns {}, faults injected {}", last_seq, underruns,
+           injected);
   return 0;
 }

@@ -1,7 +1,7 @@
-// logger: records every topic of the cell (loop, status, events, requests, replies) to an MCAP file
-// — message encoding "cdr" (the bytes DDS carries), the IDL text as "omgidl" schema — flushed every
-// 50 ms so that a killed logger leaves a file whose complete records all decode. Counts sequence
-// gaps of the state stream.
+// logger: records every topic of the cell (loop, status, events, rejections, requests, replies) to
+// an MCAP file — message encoding "cdr" (the bytes DDS carries), the IDL text as "omgidl" schema —
+// flushed every 50 ms so that a killed logger leaves a file whose complete records all decode.
+// Counts sequence gaps of the state stream.
 #include <cstdio>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
                                   schema(runtime::type_name<msg::NodeStatus>()));
   Channel<msg::Event> events(participant, "events", runtime::TopicKind::kEvent, writer,
                              schema(runtime::type_name<msg::Event>()));
+  Channel<msg::Rejection> rejections(participant, "rejections", runtime::TopicKind::kRejection,
+                                     writer, schema(runtime::type_name<msg::Rejection>()));
   Channel<msg::Request> requests(participant, "request", runtime::TopicKind::kRequest, writer,
                                  schema(runtime::type_name<msg::Request>()));
   Channel<msg::Reply> replies(participant, "reply", runtime::TopicKind::kReply, writer,
@@ -62,9 +64,9 @@ int main(int argc, char** argv) {
   // A recorder takes in batches: its samples never wake it (it wakes every 20 ms), so it does
   // not add a context switch per sample to a loop sharing its CPUs; its queues are deep.
   using Wake = runtime::NodeLoop::Wake;
-  for (auto* core : {&status.reader.core(), &events.reader.core(), &requests.reader.core(),
-                     &replies.reader.core(), &state.reader.core(), &setpoint.reader.core(),
-                     &effort.reader.core(), &command.reader.core()})
+  for (auto* core : {&status.reader.core(), &events.reader.core(), &rejections.reader.core(),
+                     &requests.reader.core(), &replies.reader.core(), &state.reader.core(),
+                     &setpoint.reader.core(), &effort.reader.core(), &command.reader.core()})
     loop.watch(*core, Wake::kOnTimeout);
   std::vector<std::uint8_t> bytes;
   long long last_state = -1, gaps = 0;
@@ -85,6 +87,7 @@ int main(int argc, char** argv) {
   msg::Command cm;
   msg::NodeStatus ns;
   msg::Event ev;
+  msg::Rejection rj;
   msg::Request rq;
   msg::Reply rp;
   auto take_states = [&] {
@@ -108,6 +111,7 @@ int main(int argc, char** argv) {
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
     record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });
     record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
+    record(rejections, rj, [](const msg::Rejection& x) { return x.stamp_ns(); });
     record(requests, rq, [](const msg::Request&) { return std::int64_t{0}; });
     record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });
     node.set_cycle(static_cast<std::uint64_t>(last_state + 1), last_state);
@@ -125,6 +129,7 @@ int main(int argc, char** argv) {
     take_states();
     record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });
     record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
+    record(rejections, rj, [](const msg::Rejection& x) { return x.stamp_ns(); });
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
     record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
     record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });

@@ -17,6 +17,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "pkm/controllers/hand_over.h"
+#include "pkm/supervisor/rejection_summary.h"
 
 #include "cell_node.h"
 #include "supervisor_config.h"
@@ -91,10 +92,16 @@ int main(int argc, char** argv) {
   // The watchdog: a DEADLINE of effort_deadline_cycles periods requested on the efforts (the
   // controllers offer 2 periods: compatible). Lockstep has no clock: the table's 1 s stall rule.
   const int deadline_cycles = graph.effort_deadline_cycles();
-  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort, 0,
+  // Deep enough that efforts arriving together (a stalled pass, a re-send) are each judged, and
+  // each rejection recorded: a keep-last-1 reader would drop the older unseen.
+  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort, 64,
                                        node.realtime() ? deadline_cycles * dt : 0.0);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
+  // Every effort of the active controller not forwarded, one sample each (the logger records
+  // them); events only summarise them (RejectionSummary).
+  runtime::Writer<msg::Rejection> rejections_out(participant, "rejections",
+                                                 runtime::TopicKind::kRejection);
   loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
   loop.watch(states, runtime::NodeLoop::Wake::kInline);
   loop.watch(commands);
@@ -105,23 +112,26 @@ int main(int argc, char** argv) {
   supervisor::ControlledStop* stopping = nullptr;
   msg::JointState state, incoming;
   bool have_state = false;
-  long long answered = -1;         // seq of the last state a command was sent for
-  long long answered_before = -1;  // … and of the one before (its efforts may still arrive)
-  long long duplicates = 0;
+  long long answered = -1;  // seq of the last state a command was sent for
+  long long repeats = 0;    // re-sent answers to a state already answered (lockstep, cycle 0)
   std::int64_t last_active_effort_ns = 0;
   long long last_active_effort_seq = -1;  // the newest seq the active controller answered
   bool seen_active_effort = false;
   bool dds_flagged = false;  // DEADLINE missed or LIVELINESS lost since its last effort
-  long long rejected = 0, saturated = 0, shadows = 0;
+  long long rejected = 0, saturated = 0, shadows = 0, not_ready = 0, unforwarded = 0;
+  long long superseded = 0, state_not_seen = 0;
+  std::array<long long, 5> while_stopped{};  // per Mode: efforts not applied in that mode
   msg::Effort effort;
-  std::optional<msg::Effort> pending;      // the active controller's effort for the current state
-  std::optional<msg::Effort> early;        // … or for a state not yet received
-  std::array<long long, 16> rejections{};  // per check, verdicts that stop nothing
-  std::array<long long, 16> trips{};       // per check, tripping verdicts
+  msg::Rejection rejection;
+  // At most one event per check and 0.1 s of run time (in cycles: sums of dt drift).
+  supervisor::RejectionSummary summary(std::max(1L, std::lround(0.1 / dt)));
+  std::optional<msg::Effort> pending;  // the active controller's effort for the current state
+  std::optional<msg::Effort> early;    // … or for a state not yet received
+  std::array<long long, 16> trips{};   // per check, tripping verdicts
   msg::Command command;
   command.robot_id(node.robot_id());
   command.actuator_count(static_cast<std::uint16_t>(n));
-  JointVector q(n), q_dot(n), tau(n), out(n), applied = JointVector::Zero(n);
+  JointVector q(n), q_dot(n), tau(n), out(n), scratch(n), applied = JointVector::Zero(n);
   PoseVector X(robot.num_dof());
   robots::Kinematics k_measured;
 
@@ -142,7 +152,6 @@ int main(int argc, char** argv) {
     for (int i = 0; i < n; ++i) command.tau()[i] = m == msg::MODE_RUN ? t[i] : 0.0;
     command.supervisor_stamp_ns(cell::now_ns());
     commands.write(command);
-    if (answered != static_cast<long long>(state.seq())) answered_before = answered;
     answered = static_cast<long long>(state.seq());
     applied = m == msg::MODE_RUN ? t : JointVector::Zero(n);
     (void)checker->set_last_output(applied);
@@ -185,16 +194,7 @@ int main(int argc, char** argv) {
   };
   // A tripped check: its event, and the stop its reaction says.
   auto trip = [&](const supervisor::Verdict& v, msg::StopCategory stop) {
-    if (stop == msg::STOP_NONE) {
-      // Rejected and recorded; at 1 kHz a late effort may come every few cycles: an event for
-      // the first and every 100th, all counted.
-      const long long count = ++rejections[static_cast<int>(v.check)];
-      if (count == 1 || count % 100 == 0)
-        node.raise(cell::event_reason(v.check), stop,
-                   format_verdict(v) + " (rejected, " + std::to_string(count) + " so far)",
-                   state.seq(), v.actuator, v.value, v.limit);
-      return;
-    }
+    if (stop == msg::STOP_NONE) return;  // rejections: reject_effort()
     // Once stopping or stopped, a check that persists (the platform still outside its box) is
     // not a new event every cycle: the first of each check is raised, the rest counted.
     const bool stopped_already = mode != Mode::kRunning && mode != Mode::kReady;
@@ -212,6 +212,53 @@ int main(int argc, char** argv) {
       if (stop != msg::STOP_CAT0) return;
     }
     enter_stop(stop, fault_cause);
+  };
+  // One sample on `rejections` for an effort of the active controller that is not forwarded
+  // (allocation-free: fixed-size strings), so that the recording holds every one.
+  auto record_rejection = [&](const msg::Effort& e, std::string_view check, msg::EventReason reason,
+                              int actuator, double value, double limit, std::int64_t count) {
+    rejection.seq(e.seq());
+    rejection.state_seq(have_state ? state.seq() : 0);
+    rejection.stamp_ns(cell::now_ns());
+    rejection.effort_stamp_ns(e.stamp_ns());
+    rejection.value(value);
+    rejection.limit(limit);
+    rejection.count(static_cast<std::uint64_t>(count));
+    rejection.reason(reason);
+    rejection.actuator(static_cast<std::int16_t>(actuator));
+    rejection.controller_id(e.controller_id());
+    rejection.check(check.data());  // the checks' names are NUL-terminated literals
+    rejections_out.write(rejection);
+  };
+  // An effort that was not judged bad but is not applied: the supervisor is stopping or stopped,
+  // a second answer replaced it, or the state it answers never reached the supervisor. On
+  // record, no event (the events tell the stop; the others are transport artefacts).
+  auto not_forwarded = [&](const msg::Effort& e, std::string_view why, long long& count) {
+    ++unforwarded;
+    record_rejection(e, why, msg::REASON_NONE, -1, static_cast<double>(e.seq()), std::nan(""),
+                     ++count);
+  };
+  // A checked effort that is not forwarded: recorded; an event for the first of its check and
+  // then at most one per 100 ms of run time (with the count), or the stop its reaction says.
+  auto reject_effort = [&](const msg::Effort& e, const supervisor::CheckResult& r) {
+    ++rejected;
+    const supervisor::Verdict v =
+        r.first_trip >= 0 ? r.verdicts[r.first_trip] : supervisor::Verdict{};
+    const auto d = summary.add(v.check, have_state ? static_cast<std::int64_t>(state.seq()) : 0);
+    record_rejection(e, supervisor::to_string(v.check), cell::event_reason(v.check), v.actuator,
+                     v.value, v.limit, d.total);
+    const msg::StopCategory stop = reactions.of(v.check);
+    if (stop != msg::STOP_NONE) {
+      summary.mark_reported(v.check);  // the trip's event tells
+      trip(v, stop);
+    } else if (d.raise) {
+      node.raise(cell::event_reason(v.check), stop,
+                 format_verdict(v) + " (rejected; " +
+                     (d.unreported > 1 ? std::to_string(d.unreported) + " since the last event, "
+                                       : std::string()) +
+                     std::to_string(d.total) + " in all)",
+                 state.seq(), v.actuator, v.value, v.limit);
+    }
   };
   auto controller_lost = [&](const std::string& why) {
     if (mode != Mode::kRunning) return;
@@ -349,44 +396,69 @@ int main(int argc, char** argv) {
         state = incoming;
         have_state = true;
         new_state = true;
+        if (pending)
+          not_forwarded(*pending, "superseded", superseded);  // its state was never commanded
         pending.reset();
         if (early && early->seq() == state.seq()) pending = early;
+        if (early && early->seq() < state.seq())
+          not_forwarded(*early, "state_not_seen", state_not_seen);
         if (early && early->seq() <= state.seq()) early.reset();
       } else if (incoming.seq() == state.seq()) {
         repeated_state = true;  // lockstep: the plant re-sent it, our command may be lost
       }
     }
     while (efforts.take(effort)) {
+      // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery,
+      // the start handshake) with the effort it already sent for it.
+      bool resent = false;
       if (const auto it = newest_effort.find(std::string_view(effort.controller_id().c_str()));
-          it != newest_effort.end() && (!it->second.ready() || effort.seq() >= it->second.seq()))
-        it->second = effort;
+          it != newest_effort.end()) {
+        resent = it->second.ready() && effort.ready() && effort.seq() == it->second.seq();
+        if (!it->second.ready() || effort.seq() >= it->second.seq()) it->second = effort;
+      }
       if (active != effort.controller_id().c_str()) {
         ++shadows;  // a shadow controller: recorded by the logger, never forwarded
         continue;
       }
-      last_active_effort_ns = cell::now_ns();
-      last_active_effort_seq =
-          std::max(last_active_effort_seq, static_cast<long long>(effort.seq()));
-      dds_flagged = false;
-      // Cycle 0 is the plant's start handshake (it waits for command 0, then starts its clock):
-      // the watchdog runs from the first effort of the clocked run.
-      if (effort.seq() >= 1) seen_active_effort = true;
-      if (!effort.ready()) continue;
-      if (have_state && effort.seq() == state.seq()) {
-        if (answered != static_cast<long long>(state.seq())) pending = effort;
+      const auto claimed = static_cast<long long>(effort.seq());
+      if (effort.ready()) {
+        // The watchdog counts answers: a controller that only says "not ready" (its kinematics
+        // failed, …) is as lost as a silent one.
+        last_active_effort_ns = cell::now_ns();
+        last_active_effort_seq = std::max(last_active_effort_seq, claimed);
+        dds_flagged = false;
+        // Cycle 0 is the plant's start handshake (it waits for command 0, then starts its
+        // clock): the watchdog runs from the first effort of the clocked run.
+        if (effort.seq() >= 1) seen_active_effort = true;
+      }
+      if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, but on record
+        record_rejection(effort, "not_ready", msg::REASON_NONE, -1, static_cast<double>(claimed),
+                         std::nan(""), ++not_ready);
+      } else if (claimed <= answered && resent) {
+        // Nothing wrong: that state has its command. On record, as every effort not applied,
+        // but no event (a lockstep run re-sends now and then).
+        record_rejection(effort, "repeated_seq", msg::REASON_STALE_SEQ, -1,
+                         static_cast<double>(claimed), static_cast<double>(answered + 1),
+                         ++repeats);
+      } else if (have_state && effort.seq() == state.seq() && claimed != answered) {
+        if (pending)
+          not_forwarded(*pending, "superseded", superseded);  // a second answer replaces it
+        pending = effort;
       } else if (!have_state || effort.seq() > state.seq()) {
+        if (early) not_forwarded(*early, "superseded", superseded);
         early = effort;  // the controller was faster than our copy of the state
-      } else if (static_cast<long long>(effort.seq()) == answered_before) {
-        ++duplicates;  // lockstep: a re-sent effort for the state just answered, already moved on
-      } else if (!have_state || effort.seq() < state.seq()) {
+      } else if (claimed == answered) {
+        // A second, different answer to the state just answered: too late to apply.
+        supervisor::CheckResult r;
+        r.add({supervisor::Check::kStaleSeq, -1, static_cast<double>(claimed),
+               static_cast<double>(answered + 1), true, supervisor::Input::kSeq});
+        r.rejected = true;
+        reject_effort(effort, r);
+      } else {
         // Late or out of order: the checker classifies it (recorded, never applied).
         for (int i = 0; i < n; ++i) tau[i] = effort.tau()[i];
-        const auto& r = checker->check_effort(effort.seq(), tau, out);
-        if (r.tripped && r.first_trip >= 0) {
-          ++rejected;
-          const auto& v = r.verdicts[r.first_trip];
-          trip(v, reactions.of(v.check));
-        }
+        const auto& r = checker->check_effort(effort.seq(), tau, scratch);
+        if (r.tripped) reject_effort(effort, r);
       }
     }
     node.set_cycle(have_state ? state.seq() : 0, have_state ? state.seq() : -1);
@@ -446,15 +518,12 @@ int main(int argc, char** argv) {
         handover.apply(static_cast<double>(handed_at >= 0 ? k - handed_at : 1) * dt, tau);
         handed_at = k;
         const auto& r = checker->check_effort(pending->seq(), tau, out);
-        pending.reset();
         if (r.tripped) {
-          ++rejected;
-          if (r.first_trip >= 0) {
-            const auto& v = r.verdicts[r.first_trip];
-            trip(v, reactions.of(v.check));
-          }
+          reject_effort(*pending, r);
+          pending.reset();
           if (mode == Mode::kRunning) break;  // rejected, no stop: the plant holds its last
         } else {
+          pending.reset();
           if (r.count > 0 && saturated++ % 1000 == 0)  // saturation: recorded, not a trip
             node.raise(cell::event_reason(r.verdicts[0].check), msg::STOP_NONE,
                        format_verdict(r.verdicts[0]) + " (saturated)", state.seq(),
@@ -466,6 +535,10 @@ int main(int argc, char** argv) {
       }
       case Mode::kStopping:
       case Mode::kHolding: {
+        if (pending)
+          not_forwarded(*pending, mode_name(mode),
+                        while_stopped[static_cast<int>(mode)]);  // the stop commands, not it
+        pending.reset();
         if (mode == Mode::kStopped) {
           send(msg::MODE_TORQUE_OFF, out);
           break;
@@ -503,15 +576,34 @@ int main(int argc, char** argv) {
         break;
       }
       case Mode::kStopped:
+        if (pending)
+          not_forwarded(*pending, mode_name(mode), while_stopped[static_cast<int>(mode)]);
+        pending.reset();
         send(msg::MODE_TORQUE_OFF, out);
         break;
     }
     return true;
   });
+  // Rejections since each check's last event: one closing event each, so that the events
+  // account for every rejection (the `rejections` topic holds each one).
+  for (int i = 0; i < supervisor::RejectionSummary::kChecks; ++i) {
+    const auto check = supervisor::RejectionSummary::check_at(i);
+    if (const auto left = summary.unreported(check); left > 0) {
+      node.raise(cell::event_reason(check), msg::STOP_NONE,
+                 std::string(supervisor::to_string(check)) + ": " + std::to_string(left) +
+                     " rejected since the last event (" + std::to_string(summary.total(check)) +
+                     " in all)",
+                 state.seq());
+      summary.mark_reported(check);
+    }
+  }
   std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
   if (mode == Mode::kRunning) mode = Mode::kStopped;
   publish_mode("end of run");
-  log.info("cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}",
-           state.seq(), mode_name(mode), rejected, saturated, shadows, duplicates);
+  log.info(
+      "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
+      "{}, "
+      "not forwarded {}",
+      state.seq(), mode_name(mode), rejected, saturated, shadows, repeats, not_ready, unforwarded);
   return 0;
 }

@@ -31,6 +31,10 @@ const std::vector<std::string_view> kCheckNames = {"effort_limit",
                                                    "geometry",
                                                    "controller_lost"};
 
+// Checks whose reaction must be a stop: after them no effort is safe to keep applying.
+const std::vector<std::string_view> kAlwaysStop = {"non_finite", "wrong_size", "geometry",
+                                                   "workspace", "controller_lost"};
+
 std::string join(const std::vector<std::string_view>& names) {
   std::string out;
   for (auto n : names) out += (out.empty() ? "" : ", ") + std::string(n);
@@ -158,6 +162,7 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (s.has_inject() && s.kind() != pkm::config::CONTROLLER)
       fail(at, "inject", -1, "only a controller node injects faults");
     if (s.inject().cycles() < 0) fail({{"node", i}, {"inject", -1}}, "cycles", -1, "expected ≥ 0");
+    if (s.inject().every() < 0) fail({{"node", i}, {"inject", -1}}, "every", -1, "expected ≥ 0");
     if (node.name.empty()) node.name = std::string(to_string(s.kind()));
     if (!names.insert(node.name).second)
       fail(at, "name", -1, "node name '" + node.name + "' is used twice");
@@ -230,20 +235,50 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
         if (!(w.box_min(i) < w.box_max(i))) fail(wat, "box_max", i, "expected box_max > box_min");
     }
   }
-  if (sup.internal_force_norm_max() < 0)
-    fail(at, "internal_force_norm_max", -1, "expected a bound ≥ 0 (0: off)");
-  if (sup.internal_force_component_max() < 0)
-    fail(at, "internal_force_component_max", -1, "expected a bound ≥ 0 (0: off)");
-  for (int i = 0; i < sup.reaction_size(); ++i)
-    if (std::find(kCheckNames.begin(), kCheckNames.end(), sup.reaction(i).check()) ==
-        kCheckNames.end())
+  // Fail closed: a bound that is NaN or infinite would switch the check off silently.
+  if (!(sup.internal_force_norm_max() >= 0 && std::isfinite(sup.internal_force_norm_max())))
+    fail(at, "internal_force_norm_max", -1, "expected a finite bound ≥ 0 (0: off)");
+  if (!(sup.internal_force_component_max() >= 0 &&
+        std::isfinite(sup.internal_force_component_max())))
+    fail(at, "internal_force_component_max", -1, "expected a finite bound ≥ 0 (0: off)");
+  for (int i = 0; i < sup.reaction_size(); ++i) {
+    const auto& r = sup.reaction(i);
+    const Path rat = {{"supervisor", -1}, {"reaction", i}};
+    if (std::find(kCheckNames.begin(), kCheckNames.end(), r.check()) == kCheckNames.end())
+      fail(rat, "check", -1,
+           "unknown check '" + r.check() + "'; expected one of: " + join(kCheckNames));
+    if (!r.has_stop())
       fail(
-          {{"supervisor", -1}, {"reaction", i}}, "check", -1,
-          "unknown check '" + sup.reaction(i).check() + "'; expected one of: " + join(kCheckNames));
+          rat, "check", -1,
+          "expected a stop for '" + r.check() + "' (STOP_NONE, STOP_CAT0, STOP_CAT1 or STOP_CAT2)");
+    if (r.stop() == pkm::config::STOP_NONE &&
+        std::find(kAlwaysStop.begin(), kAlwaysStop.end(), r.check()) != kAlwaysStop.end())
+      fail(rat, "stop", -1,
+           "'" + r.check() +
+               "' must stop (STOP_CAT0, STOP_CAT1 or STOP_CAT2): there is no safe "
+               "effort to keep applying");
+  }
   if (sup.swap_handover_s() < 0 || !std::isfinite(sup.swap_handover_s()))
     fail(at, "swap_handover_s", -1, "expected a duration ≥ 0 s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
+  // The watchdogs, bounded and ordered: the drives hold a stale torque for at most 0.5 s, and
+  // the supervisor notices a lost controller (and stops as configured) before they give up.
+  {
+    // (the defaults as hold_cycles() and effort_deadline_cycles() give them: spec_ is not set yet)
+    const int hold = spec.plant().hold_cycles() > 0 ? spec.plant().hold_cycles() : 10;
+    const int deadline = sup.effort_deadline_cycles() > 0 ? sup.effort_deadline_cycles() : 5;
+    const int hold_max = std::max(2, static_cast<int>(0.5 * g.scenario_.rate_hz()));
+    if (hold > hold_max)
+      fail({{"plant", -1}}, "hold_cycles", -1,
+           "expected at most " + std::to_string(hold_max) + " cycles (0.5 s at " +
+               std::to_string(static_cast<int>(g.scenario_.rate_hz())) + " Hz)");
+    if (deadline >= hold)
+      fail(at, "effort_deadline_cycles", -1,
+           "expected fewer cycles than the plant's hold_cycles (" + std::to_string(hold) +
+               "): a lost controller must get the controlled stop before the drives' watchdog "
+               "removes torque");
+  }
   const auto& stop = sup.controlled_stop();
   for (auto [field, value] : {std::pair{"max_deceleration", stop.max_deceleration()},
                               {"max_jerk", stop.max_jerk()},

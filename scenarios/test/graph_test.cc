@@ -91,6 +91,74 @@ TEST(Graph, MalformedFilesSayWhereAndWhat) {
   EXPECT_NE(rate.find("expected a rate ≥ 0 (0: no cap)"), std::string::npos) << rate;
 }
 
+// A graph of small_delta_rt (500 Hz) with `text` added, loaded; the error, or "(no error)".
+std::string error_of_text(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".pbtxt";
+  std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta_rt.pbtxt\"\n"
+                      << text << "\n";
+  try {
+    (void)Graph::load(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Safety settings fail closed: what would switch a check or a stop off silently is an error at
+// file:line:column.
+TEST(Graph, AReactionWithoutAStopIsAnError) {
+  const auto e = error_of_text("no_stop", "supervisor {\n  reaction { check: \"workspace\" }\n}");
+  EXPECT_NE(e.find("no_stop.pbtxt:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a stop for 'workspace'"), std::string::npos) << e;
+}
+
+TEST(Graph, ChecksWithNoSafeEffortMustStop) {
+  for (const char* check :
+       {"non_finite", "workspace", "geometry", "wrong_size", "controller_lost"}) {
+    const auto e = error_of_text("must_stop", "supervisor {\n  reaction { check: \"" +
+                                                  std::string(check) + "\" stop: STOP_NONE }\n}");
+    EXPECT_NE(e.find("must_stop.pbtxt:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("'" + std::string(check) + "' must stop"), std::string::npos) << e;
+  }
+  // Where rejecting the sample is safe, no stop is a choice.
+  EXPECT_EQ(error_of_text("may_pass",
+                          "supervisor { reaction { check: \"stale_seq\" stop: "
+                          "STOP_NONE } }"),
+            "(no error)");
+}
+
+TEST(Graph, ANonFiniteInternalForceBoundIsAnError) {
+  for (const char* v : {"nan", "inf"}) {
+    const auto e = error_of_text(
+        "force_bound", "supervisor {\n  internal_force_norm_max: " + std::string(v) + "\n}");
+    EXPECT_NE(e.find("force_bound.pbtxt:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("expected a finite bound ≥ 0 (0: off)"), std::string::npos) << e;
+  }
+  const auto c =
+      error_of_text("force_component", "supervisor { internal_force_component_max: nan }");
+  EXPECT_NE(c.find("expected a finite bound ≥ 0"), std::string::npos) << c;
+}
+
+TEST(Graph, TheWatchdogsAreBoundedAndTheSupervisorsIsTheShorter) {
+  // Equal periods (the main graph had 100 and 100): the drives' torque off would win the race.
+  const auto equal = error_of_text(
+      "watchdogs", "supervisor {\n  effort_deadline_cycles: 100\n}\nplant { hold_cycles: 100 }");
+  EXPECT_NE(equal.find("watchdogs.pbtxt:3:"), std::string::npos) << equal;
+  EXPECT_NE(equal.find("expected fewer cycles than the plant's hold_cycles (100)"),
+            std::string::npos)
+      << equal;
+  // The defaults (5 against 10) are in order; a deadline alone above the default hold is not.
+  EXPECT_EQ(error_of_text("defaults", ""), "(no error)");
+  EXPECT_NE(error_of_text("deadline", "supervisor { effort_deadline_cycles: 10 }")
+                .find("hold_cycles (10)"),
+            std::string::npos);
+  // At 500 Hz the drives hold a stale torque at most 250 cycles (0.5 s).
+  const auto hold = error_of_text("hold", "plant {\n  hold_cycles: 251\n}");
+  EXPECT_NE(hold.find("hold.pbtxt:3:"), std::string::npos) << hold;
+  EXPECT_NE(hold.find("expected at most 250 cycles (0.5 s at 500 Hz)"), std::string::npos) << hold;
+  EXPECT_EQ(error_of_text("hold_ok", "plant { hold_cycles: 250 }"), "(no error)");
+}
+
 // The controlled stop's standstill window in seconds: not with standstill_cycles too, and at
 // most the 1000 cycles the stop keeps inline (1 s at the Delta's 1 kHz).
 TEST(Graph, AStandstillWindowInSecondsIsCheckedAgainstTheRate) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <thread>
 
@@ -49,6 +50,36 @@ TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
         << out;
   EXPECT_NE(out.find("\"latency_us\": {\"count\": 2401"), std::string::npos) << out;
   EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+}
+
+// A run that ended in a stop is not ok, whatever the exit codes: the summary names the stop.
+TEST(Launch, ARunThatEndedInAStopIsNotOk) {
+  const std::string graph = ::testing::TempDir() + "/stopped_cell.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                       << "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+                       << "node { name: \"controller\" kind: CONTROLLER inject { kind: NAN_EFFORT "
+                          "at_cycle: 500 } }\n"
+                       << "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+                       << "node { name: \"logger\" kind: LOGGER }\n"
+                       << "node { name: \"plant_server\" kind: PLANT_SERVER }\n";
+  int status = -1;
+  const std::string out = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " + graph +
+                                  " --json --domain " + std::to_string(domain(2)),
+                              &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("\"ok\": false"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"stop\": {\"node\": \"supervisor\""), std::string::npos) << out;
+  EXPECT_NE(out.find("\"seq\": 500, \"reason\": 6, \"category\": 0"), std::string::npos)
+      << out;  // REASON_NON_FINITE, category 0
+  // The same run in words.
+  const std::string text = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " +
+                                   graph + " --domain " + std::to_string(domain(3)),
+                               &status);
+  EXPECT_EQ(status, 1) << text;
+  EXPECT_NE(text.find(": STOPPED"), std::string::npos) << text;
+  EXPECT_NE(text.find("stopped: category 0 by supervisor at cycle 500: non_finite"),
+            std::string::npos)
+      << text;
 }
 
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {

@@ -58,7 +58,7 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  ASSERT_EQ(c.channels.size(), 8u);  // the loop topics, status, events, request, reply
+  ASSERT_EQ(c.channels.size(), 9u);  // the loop topics, status, events, rejections, request, reply
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
   int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {
@@ -85,6 +85,10 @@ void check_recording(const std::string& path, bool complete, int min_states) {
     } else if (topic.ends_with("events")) {
       msg::Event x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.node().size() > 0;
+    } else if (topic.ends_with("rejections")) {
+      msg::Rejection x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.controller_id().size() > 0 &&
+           x.check().size() > 0;
     } else if (topic.ends_with("request")) {
       msg::Request x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x);

@@ -20,15 +20,21 @@ namespace msg = pkm::msg;
 
 inline constexpr int kTorqueOff = 2;  // msg::MODE_TORQUE_OFF in the record's mode column
 
-inline std::vector<msg::Event> recorded_events(const std::string& mcap) {
-  std::vector<msg::Event> out;
+// Every message of the recording's topic `*/<topic>` that decodes as Msg, in recorded order.
+template <class Msg>
+std::vector<Msg> recorded(const std::string& mcap, const std::string& topic) {
+  std::vector<Msg> out;
   const auto c = pkm::recording::read_mcap(mcap);
   for (const auto& m : c.messages) {
-    if (!c.channels.at(m.channel_id).topic.ends_with("events")) continue;
-    msg::Event e;
+    if (!c.channels.at(m.channel_id).topic.ends_with("/" + topic)) continue;
+    Msg e;
     if (pkm::runtime::deserialize(m.data.data(), m.data.size(), e)) out.push_back(e);
   }
   return out;
+}
+
+inline std::vector<msg::Event> recorded_events(const std::string& mcap) {
+  return recorded<msg::Event>(mcap, "events");
 }
 
 inline std::optional<msg::Event> find_event(const std::vector<msg::Event>& events,
@@ -137,6 +143,12 @@ struct Cell {
   }
   std::vector<Row> rows() const { return read_record(dir + "/plant.csv", n, m); }
   std::vector<msg::Event> events() const { return recorded_events(dir + "/run.mcap"); }
+  /// Every effort the supervisor did not forward, as the logger recorded it.
+  std::vector<msg::Rejection> rejections() const {
+    return recorded<msg::Rejection>(dir + "/run.mcap", "rejections");
+  }
+  /// The text of node `name`'s log.
+  std::string log_of(const std::string& name) const { return read_text(dir + "/" + name + ".log"); }
   std::string logs() const {
     return "supervisor:\n" + read_text(dir + "/supervisor.log") + "plant:\n" +
            read_text(dir + "/plant_server.log");

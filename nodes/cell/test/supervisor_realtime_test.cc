@@ -69,6 +69,86 @@ bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
   return true;
 }
 
+// A thousand stale efforts (one state in two, from cycle 1000 on, answered with an effort claiming
+// a state 900 cycles old): every one is rejected and on record, the events summarise them (at
+// most one per 100 ms), nothing stops. Realtime may add a few naturally late efforts (an answer
+// that came after the next state): on record too, and told apart by how old they are.
+TEST(Supervisor, EveryOneOfAThousandStaleEffortsIsOnRecord) {
+  Cell cell("sup_rt_stale1000", kData + "/small_delta_rt.pbtxt", kRealtime,
+            "kind: OLD_SEQ at_cycle: 1000 every: 2 cycles: 1000 value: 900", 13, kLoopCpu);
+  cell.start();
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  // How many the controller sent (in realtime it may miss a state now and then: not injected).
+  const std::string log = cell.log_of("controller");
+  const auto at = log.find("faults injected ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const long long injected = std::stoll(log.substr(at + 16));
+  EXPECT_GE(injected, 950) << log;
+  EXPECT_LE(injected, 1000);
+  long long stale = 0, natural = 0, count = 0;
+  unsigned long long first_cycle = 0, last_cycle = 0;
+  for (const auto& x : cell.rejections()) {
+    if (std::string_view(x.check().c_str()) != "stale_seq") continue;
+    EXPECT_EQ(static_cast<long long>(x.count()), ++count) << "a rejection is missing before it";
+    if (count == 1) first_cycle = x.state_seq();
+    last_cycle = x.state_seq();
+    if (x.state_seq() >= x.seq() + 800) {
+      ++stale;
+      EXPECT_GE(x.seq(), 100u);
+      EXPECT_LE(x.seq(), 2098u);
+      EXPECT_EQ(x.seq() % 2, 0u);
+    } else {
+      ++natural;  // a late answer: seconds younger than an injected one
+    }
+  }
+  EXPECT_EQ(stale, injected);
+  const auto events = cell.events();
+  int stale_events = 0;
+  for (const auto& e : events) {
+    EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+    stale_events += e.reason() == msg::REASON_STALE_SEQ;
+  }
+  // One per 100 ms (50 cycles) at most over the cycles they span, and the closing one.
+  EXPECT_GE(stale_events, 2) << describe(events);
+  EXPECT_LE(stale_events, static_cast<int>((last_cycle - first_cycle) / 50 + 2))
+      << describe(events);
+  std::printf(
+      "[figure] %lld stale efforts injected, %lld on record (+%lld late answers), %d events\n",
+      injected, stale, natural, stale_events);
+}
+
+// A controller whose forward kinematics fails (its measurement corrupted from cycle 838 on) says
+// "not ready", never a ready zero effort: no zero command reaches the drives (on the Delta, no
+// gravity support), and the supervisor treats the silence as a lost controller.
+TEST(Supervisor, AControllerWithoutKinematicsIsNotReadyAndLost) {
+  constexpr int kFrom = 838;
+  Cell cell("sup_rt_fk", kData + "/small_delta_rt.pbtxt", kRealtime,
+            "kind: CORRUPT_STATE at_cycle: " + std::to_string(kFrom) + " cycles: 100000", 14,
+            kLoopCpu);
+  cell.start();
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto lost = find_event_text(events, "' lost:");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  EXPECT_GE(lost->seq(), static_cast<unsigned>(kFrom - 1 + kDeadlineCycles));  // 837 answered
+  EXPECT_LE(lost->seq(), static_cast<unsigned>(kFrom + kDeadlineCycles + 10));
+  // Until the stop, every command the drives got is a computed one (held, never zeroed).
+  for (const auto& r : rows) {
+    if (r.k < 1 || r.k >= static_cast<long long>(lost->seq())) continue;
+    bool all_zero = r.mode == 0;
+    for (int i = 0; i < cell.n; ++i) all_zero = all_zero && r.commanded[i] == 0.0;
+    ASSERT_FALSE(all_zero) << "a zero effort was commanded at cycle " << r.k;
+  }
+  int not_ready = 0;
+  for (const auto& x : cell.rejections())
+    not_ready += std::string_view(x.check().c_str()) == "not_ready" && x.seq() >= kFrom;
+  // On record: one per state the controller answered (in realtime it may miss a few states).
+  EXPECT_GE(not_ready, kDeadlineCycles / 2);
+  expect_within(rows, limits_of(cell));
+}
+
 // At most one more attempt, and only after a disturbance that is reported.
 void expect_controller_loss_stops_the_robot(int signal, int slot) {
   if (controller_loss_stops_the_robot(signal, slot, 1)) return;
@@ -91,7 +171,8 @@ bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
   // of reach on a held effort).
   constexpr int kDriveHold = 50;
   Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
-            "mode: REALTIME supervisor { effort_deadline_cycles: 75 workspace { box_min: [-0.5, "
+            // (the supervisor's watchdog below the drives', as the graph loader requires)
+            "mode: REALTIME supervisor { effort_deadline_cycles: 45 workspace { box_min: [-0.5, "
             "-0.5, -0.8] box_max: [0.5, "
             "0.5, -0.1] } } plant { hold_cycles: " +
                 std::to_string(kDriveHold) + " }",

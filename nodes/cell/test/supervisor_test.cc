@@ -117,6 +117,37 @@ TEST(Supervisor, AnEffortForAnOldStateIsRejectedAndRecorded) {
   EXPECT_LE(e->seq(), static_cast<unsigned>(kAt));
   EXPECT_EQ(e->stop(), msg::STOP_NONE);
   for (const auto& r : rows) ASSERT_EQ(r.mode, 0) << "cycle " << r.k;
+  // On record by itself: the one stale effort of the run is the injected one (the controller's
+  // re-sent answers to re-sent states are "repeated_seq", not stale).
+  int stale = 0;
+  for (const auto& x : cell.rejections()) {
+    if (std::string_view(x.check().c_str()) != "stale_seq") continue;
+    ++stale;
+    EXPECT_EQ(x.seq(), static_cast<unsigned>(kAt - 3));
+    EXPECT_STREQ(x.controller_id().c_str(), "c0");
+    EXPECT_EQ(x.reason(), msg::REASON_STALE_SEQ);
+  }
+  EXPECT_EQ(stale, 1);
+}
+
+// A stale effort early in the run (as the start-up handshake used to produce: an answer to a
+// re-sent state 0 judged at cycle 1) must not hide the next one: each rejection is recorded,
+// and each raises an event when they are more than 100 ms apart.
+TEST(Supervisor, AnEarlyStaleEffortHidesNoLaterRejection) {
+  Cell cell("sup_seq2", kData + "/small_delta_rt.pbtxt", "",
+            "kind: OLD_SEQ at_cycle: 3 every: " + std::to_string(kAt - 3) + " cycles: 2 value: 3",
+            12);
+  cell.start();
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  const auto events = cell.events();
+  std::vector<double> values;
+  for (const auto& x : events)
+    if (x.reason() == msg::REASON_STALE_SEQ) values.push_back(x.value());
+  EXPECT_EQ(values, (std::vector<double>{0, kAt - 3})) << describe(events);
+  std::vector<unsigned long long> claimed;
+  for (const auto& x : cell.rejections())
+    if (std::string_view(x.check().c_str()) == "stale_seq") claimed.push_back(x.seq());
+  EXPECT_EQ(claimed, (std::vector<unsigned long long>{0, kAt - 3}));
 }
 
 // ‖(I − R)Γ‖ of every commanded effort at its cycle's pose.

@@ -58,6 +58,9 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(events) M(detail)
 #define PKM_MEMBERS_Event(M) \
   M(node) M(stamp_ns) M(cycle) M(seq) M(reason) M(stop) M(actuator) M(value) M(limit) M(text)
+#define PKM_MEMBERS_Rejection(M) \
+  M(seq) M(state_seq) M(stamp_ns) M(effort_stamp_ns) M(value) M(limit) M(count) M(reason) \
+  M(actuator) M(controller_id) M(check)
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 // clang-format on
@@ -80,6 +83,7 @@ PKM_CYCLONE_TYPE(Effort)
 PKM_CYCLONE_TYPE(Command)
 PKM_CYCLONE_TYPE(NodeStatus)
 PKM_CYCLONE_TYPE(Event)
+PKM_CYCLONE_TYPE(Rejection)
 PKM_CYCLONE_TYPE(Request)
 PKM_CYCLONE_TYPE(Reply)
 #undef PKM_CYCLONE_TYPE
@@ -163,6 +167,7 @@ PKM_TYPE_SUPPORT(Effort)
 PKM_TYPE_SUPPORT(Command)
 PKM_TYPE_SUPPORT(NodeStatus)
 PKM_TYPE_SUPPORT(Event)
+PKM_TYPE_SUPPORT(Rejection)
 PKM_TYPE_SUPPORT(Request)
 PKM_TYPE_SUPPORT(Reply)
 #undef PKM_TYPE_SUPPORT

@@ -18,6 +18,8 @@ std::string_view to_string(TopicKind kind) noexcept {
       return "status";
     case TopicKind::kEvent:
       return "event";
+    case TopicKind::kRejection:
+      return "rejection";
     case TopicKind::kRequest:
       return "request";
     case TopicKind::kReply:
@@ -52,6 +54,11 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:
       return {Reliability::kReliable, Durability::kTransientLocal, 1000, 0.0, 0.0};
+    case TopicKind::kRejection:
+      // One sample per effort not forwarded, up to one per cycle: keep-last, so the supervisor's
+      // write never blocks on a slow logger, and deep enough (seconds at 10 kHz) that a logger
+      // taking every 20 ms never loses one.
+      return {Reliability::kReliable, Durability::kTransientLocal, 4 * kSetpointWindow, 0.0, 0.0};
     case TopicKind::kRequest:
     case TopicKind::kReply:
       return {Reliability::kReliable, Durability::kVolatile, 0, 0.0, 0.0};

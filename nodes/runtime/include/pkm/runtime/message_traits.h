@@ -14,6 +14,7 @@ class Effort;
 class Command;
 class NodeStatus;
 class Event;
+class Rejection;
 class Request;
 class Reply;
 }  // namespace pkm::msg
@@ -53,6 +54,8 @@ std::unique_ptr<TypeSupportHandle> make_type_support<msg::NodeStatus>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Event>();
 template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::Rejection>();
+template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
@@ -81,6 +84,7 @@ PKM_DECLARE_MESSAGE(Effort)
 PKM_DECLARE_MESSAGE(Command)
 PKM_DECLARE_MESSAGE(NodeStatus)
 PKM_DECLARE_MESSAGE(Event)
+PKM_DECLARE_MESSAGE(Rejection)
 PKM_DECLARE_MESSAGE(Request)
 PKM_DECLARE_MESSAGE(Reply)
 #undef PKM_DECLARE_MESSAGE

@@ -7,14 +7,15 @@
 namespace pkm::runtime {
 
 enum class TopicKind {
-  kState,     ///< plant → all: best-effort, keep-last 1, deadline ≈ 2 periods
-  kSetpoint,  ///< trajectory → controllers: reliable, transient-local, deep (streamed ahead)
-  kEffort,    ///< controller → supervisor: reliable, keep-last 1, deadline ≈ 2 periods
-  kCommand,   ///< supervisor → plant: reliable, keep-last 1, deadline ≈ 2 periods
-  kStatus,    ///< node status: reliable, transient-local, keep-last 1 per node (keyed)
-  kEvent,     ///< trips and stops: reliable, transient-local, deep history
-  kRequest,   ///< pkmctl → nodes: reliable, keep-all
-  kReply,     ///< nodes → pkmctl: reliable, keep-all
+  kState,      ///< plant → all: best-effort, keep-last 1, deadline ≈ 2 periods
+  kSetpoint,   ///< trajectory → controllers: reliable, transient-local, deep (streamed ahead)
+  kEffort,     ///< controller → supervisor: reliable, keep-last 1, deadline ≈ 2 periods
+  kCommand,    ///< supervisor → plant: reliable, keep-last 1, deadline ≈ 2 periods
+  kStatus,     ///< node status: reliable, transient-local, keep-last 1 per node (keyed)
+  kEvent,      ///< trips and stops: reliable, transient-local, deep history
+  kRejection,  ///< supervisor → logger, every effort not forwarded: reliable, deep keep-last
+  kRequest,    ///< pkmctl → nodes: reliable, keep-all
+  kReply,      ///< nodes → pkmctl: reliable, keep-all
 };
 std::string_view to_string(TopicKind kind) noexcept;
 
