@@ -57,14 +57,17 @@ std::unique_ptr<trajectory::Trajectory> run_trajectory(std::string_view robot) {
 void bench_closed_loop(benchmark::State& state, std::string robot, std::string law) {
   const auto model = robots::make_robot(robot);
   const double rate_hz = model.description().control_rate_hz;
-  auto trajectory = run_trajectory(robot);
-  const std::string trajectory_name(trajectory->name());
-  sim::ClosedLoop loop(make_plant(model),
-                       controllers::make_controller(law, model, gains(robot, law)),
-                       std::move(trajectory), rate_hz);
+  const std::string trajectory_name(run_trajectory(robot)->name());
   std::int64_t steps = 0;
   sim::RunResult result;
   for (auto _ : state) {
+    // A ClosedLoop runs once (it consumes its controller): a fresh one per iteration, built
+    // outside the timing.
+    state.PauseTiming();
+    sim::ClosedLoop loop(make_plant(model),
+                         controllers::make_controller(law, model, gains(robot, law)),
+                         run_trajectory(robot), rate_hz);
+    state.ResumeTiming();
     result = loop.run();
     steps += result.samples;
     if (result.plant_fault) {

@@ -62,6 +62,7 @@ void compare_c(const pkm_msg_Effort& c, const Effort& cpp) {
   EQ(state_stamp_ns);
   EQ(stamp_ns);
   EQ(compute_ns);
+  EQ(robot_id);
   EQ(actuator_count);
   EQ(estimate_count);
   EQ(ready);

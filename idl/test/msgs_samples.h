@@ -137,6 +137,7 @@ inline Effort make_effort(int s) {
   m.state_stamp_ns(i64(s, 3));
   m.stamp_ns(i64(s, 4));
   m.compute_ns(i64(s, 5));
+  m.robot_id(u64(s, 11));
   m.actuator_count(static_cast<uint16_t>(s + 4));
   m.estimate_count(static_cast<uint16_t>(s + 14));
   m.ready(s % 2 == 1);
@@ -150,13 +151,14 @@ inline void compare(const Effort& a, const Effort& b, Diff& d) {
   d.check("state_stamp_ns", a.state_stamp_ns(), b.state_stamp_ns());
   d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
   d.check("compute_ns", a.compute_ns(), b.compute_ns());
+  d.check("robot_id", a.robot_id(), b.robot_id());
   d.check("actuator_count", a.actuator_count(), b.actuator_count());
   d.check("estimate_count", a.estimate_count(), b.estimate_count());
   d.check("ready", a.ready(), b.ready());
   d.check("tau", a.tau(), b.tau());
   d.check("estimates", a.estimates(), b.estimates());
 }
-constexpr int kEffortFields = 10;
+constexpr int kEffortFields = 11;
 
 inline Command make_command(int s) {
   Command m;

@@ -49,6 +49,12 @@ int main(int argc, char** argv) {
       case config::FaultInjection::OLD_SEQ:
         e.seq(e.seq() - static_cast<std::uint64_t>(std::max(1.0, fault.value())));
         break;
+      case config::FaultInjection::WRONG_ROBOT:
+        if (fault.value() > 0)
+          e.actuator_count(static_cast<std::uint16_t>(fault.value()));
+        else
+          e.robot_id(e.robot_id() ^ 1);
+        break;
       case config::FaultInjection::CORRUPT_STATE:
         return false;  // applied to the measurement, before the law (below)
       case config::FaultInjection::INTERNAL_FORCE: {
@@ -80,6 +86,7 @@ int main(int argc, char** argv) {
   msg::JointState state, incoming;
   msg::Effort effort;
   effort.controller_id(id);
+  effort.robot_id(node.robot_id());
   JointVector q(n), q_dot(n), tau(n);
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
   node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);

@@ -96,7 +96,23 @@ int main(int argc, char** argv) {
   node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
   JointVector q, q_dot, tau(n), applied;
   msg::JointState st;
-  msg::Command cmd;
+  msg::Command cmd, incoming;
+  // Takes every waiting command and keeps the one that answers state k of this robot: a
+  // command that fails the filter is never the one applied, whatever arrives after it.
+  auto take_command_for = [&](int k) {
+    bool found = false;
+    while (commands.take(incoming))
+      if (incoming.seq() == static_cast<std::uint64_t>(k) && incoming.robot_id() == id &&
+          incoming.actuator_count() == n) {
+        cmd = incoming;
+        found = true;
+      }
+    return found;
+  };
+  // Only the supervisor commands the drives: with a second command writer on the topic (a
+  // second supervisor, another cell on this prefix, any process) no command can be trusted to
+  // be the supervisor's, so the drives stay torque-off while it is there.
+  bool foreign_writer = false;
   st.robot_id(id);
   st.actuator_count(static_cast<std::uint16_t>(n));
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
@@ -163,11 +179,10 @@ int main(int argc, char** argv) {
         const auto resend = std::chrono::steady_clock::now() + 20ms;
         while (!answered && std::chrono::steady_clock::now() < resend && !loop.stopped()) {
           loop.wait(2ms);
-          while (commands.take(cmd))
-            if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) {
-              answered = true;
-              latency_ns = cell::now_ns() - st.stamp_ns();  // end to end: state k → command k
-            }
+          if (take_command_for(k)) {
+            answered = true;
+            latency_ns = cell::now_ns() - st.stamp_ns();  // end to end: state k → command k
+          }
           take_setpoints();  // an untaken sample keeps the wait-set triggered: take everything
           take_statuses();
           (void)poll(k);
@@ -183,11 +198,10 @@ int main(int argc, char** argv) {
       const auto budget_end =
           cycle_start + std::chrono::nanoseconds(static_cast<long>(0.9 * dt * 1e9));
       while (!answered && !loop.stopped()) {
-        while (commands.take(cmd))
-          if (cmd.seq() == static_cast<std::uint64_t>(k) && cmd.robot_id() == id) {
-            answered = true;
-            latency_ns = cell::now_ns() - st.stamp_ns();
-          }
+        if (take_command_for(k)) {
+          answered = true;
+          latency_ns = cell::now_ns() - st.stamp_ns();
+        }
         take_setpoints();
         if (answered || std::chrono::steady_clock::now() >= budget_end) break;
         loop.wait(budget_end - std::chrono::steady_clock::now());
@@ -223,6 +237,15 @@ int main(int argc, char** argv) {
         if (missed_streak > hold_cycles || supervisor_lost) tau.setZero();
       }
     }
+    // Latched: torque stays off for the rest of the run, the other writer gone or not.
+    if (const int writers = commands.core().matched(); writers > 1 && !foreign_writer) {
+      foreign_writer = true;
+      node.raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0,
+                 std::to_string(writers) +
+                     " command writers matched (only the supervisor may command): torque off",
+                 static_cast<std::uint64_t>(k), -1, writers, 1);
+    }
+    if (foreign_writer) tau.setZero();
     while (!buffer.has(k) && !loop.stopped()) {  // the metrics need setpoint k
       take_setpoints();
       if (!buffer.has(k)) loop.wait(2ms);
@@ -242,7 +265,7 @@ int main(int argc, char** argv) {
     }
     take_setpoints();
     // Torque off (a command, the drive watchdog or a lost supervisor) engages the brakes.
-    const bool brakes = (answered && cmd.mode() != msg::MODE_RUN) ||
+    const bool brakes = foreign_writer || (answered && cmd.mode() != msg::MODE_RUN) ||
                         (realtime && (missed_streak > hold_cycles || supervisor_lost)) ||
                         (!answered && brakes_on);
     brakes_on = brakes;

@@ -40,7 +40,8 @@ Action action(pkm::config::LimitAction a) {
 
 Reactions::Reactions(const pkm::config::SupervisorSpec& spec) {
   by_check_.fill(msg::STOP_CAT1);
-  for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState})
+  for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState,
+                  Check::kWrongRobot})
     by_check_[static_cast<int>(c)] = msg::STOP_CAT0;
   for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kNone})
     by_check_[static_cast<int>(c)] = msg::STOP_NONE;
@@ -114,6 +115,7 @@ supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& s
 msg::EventReason event_reason(Check check) {
   switch (check) {
     case Check::kWrongSize:
+    case Check::kWrongRobot:
       return msg::REASON_WRONG_ROBOT;
     case Check::kNonFinite:
       return msg::REASON_NON_FINITE;

@@ -408,6 +408,18 @@ int main(int argc, char** argv) {
       }
     }
     while (efforts.take(effort)) {
+      // An effort for another robot, or of another size, is for no state of ours: never kept
+      // for a swap, and from the active controller a trip (default category 0).
+      const bool foreign = effort.robot_id() != node.robot_id() || effort.actuator_count() != n;
+      if (foreign) {
+        if (active == effort.controller_id().c_str()) {
+          supervisor::CheckResult r;
+          r.add({supervisor::Check::kWrongRobot, -1, static_cast<double>(effort.actuator_count()),
+                 static_cast<double>(n), true, supervisor::Input::kEffort});
+          reject_effort(effort, r);
+        }
+        continue;
+      }
       // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery,
       // the start handshake) with the effort it already sent for it.
       bool resent = false;

@@ -28,12 +28,13 @@ const std::vector<std::string_view> kCheckNames = {"effort_limit",
                                                    "stale_seq",
                                                    "out_of_order_seq",
                                                    "wrong_size",
+                                                   "wrong_robot",
                                                    "geometry",
                                                    "controller_lost"};
 
 // Checks whose reaction must be a stop: after them no effort is safe to keep applying.
-const std::vector<std::string_view> kAlwaysStop = {"non_finite", "wrong_size", "geometry",
-                                                   "workspace", "controller_lost"};
+const std::vector<std::string_view> kAlwaysStop = {"non_finite", "wrong_size", "wrong_robot",
+                                                   "geometry",   "workspace",  "controller_lost"};
 
 std::string join(const std::vector<std::string_view>& names) {
   std::string out;

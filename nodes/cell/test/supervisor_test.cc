@@ -81,6 +81,38 @@ TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
   expect_within(rows, limits_of(cell));
 }
 
+// An effort for another robot (robot id) or of another size (actuator count) is never applied:
+// a category-0 stop at that very cycle, and the rejection on record.
+void expect_foreign_effort_stops(const std::string& name, double value, int slot) {
+  Cell cell(name, kData + "/small_delta_rt.pbtxt", "",
+            "kind: WRONG_ROBOT at_cycle: " + std::to_string(kAt) +
+                " cycles: 1 value: " + std::to_string(value),
+            slot);
+  cell.start();
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  ASSERT_GT(rows.size(), kAt + 10u) << cell.logs();
+  const auto e = find_event(events, msg::REASON_WRONG_ROBOT);
+  ASSERT_TRUE(e) << describe(events);
+  EXPECT_EQ(e->stop(), msg::STOP_CAT0);
+  EXPECT_EQ(e->seq(), static_cast<unsigned>(kAt));
+  EXPECT_EQ(first_torque_off(rows, 0), static_cast<std::size_t>(kAt));
+  int recorded = 0;
+  for (const auto& x : cell.rejections())
+    recorded += std::string_view(x.check().c_str()) == "wrong_robot" && x.seq() == kAt;
+  EXPECT_EQ(recorded, 1);
+  expect_within(rows, limits_of(cell));
+}
+
+TEST(Supervisor, AnEffortForAnotherRobotIsNeverApplied) {
+  expect_foreign_effort_stops("sup_foreign_id", 0, 16);
+}
+
+TEST(Supervisor, AnEffortOfAnotherSizeIsNeverApplied) {
+  expect_foreign_effort_stops("sup_foreign_size", 6, 17);
+}
+
 TEST(Supervisor, AnEffortBeyondTheLimitIsSaturatedWhenConfiguredSo) {
   Cell cell("sup_saturate", kData + "/small_delta_rt.pbtxt", "",
             "kind: EFFORT_SCALE at_cycle: " + std::to_string(kAt) + " cycles: 20 value: 2", 3);
@@ -272,6 +304,30 @@ HandOverCheck check_hand_over(const std::vector<Row>& rows,
     ++c.checked;
   }
   return c;
+}
+
+// Only the supervisor commands the drives: a second command writer on the topic (here a second
+// supervisor process of the same graph, whose commands pass the plant's seq and robot filter)
+// and the drives go torque-off at once, latched for the rest of the run.
+TEST(Supervisor, ASecondCommandWriterTurnsTheTorqueOff) {
+  Cell cell("sup_two_writers", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 15);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Process intruder(cell.node("supervisor"), cell.dir + "/intruder.log");
+  cell.finish(60);
+  intruder.signal(SIGKILL);
+  intruder.wait();
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto e = find_event_text(events, "command writers matched");
+  ASSERT_TRUE(e) << describe(events) << cell.logs();
+  EXPECT_STREQ(e->node().c_str(), "plant_server");
+  EXPECT_EQ(e->stop(), msg::STOP_CAT0);
+  ASSERT_LT(e->seq() + 10, rows.size());
+  for (std::size_t k = e->seq(); k < rows.size(); ++k)
+    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque at cycle " << k;
+  expect_within(rows, limits_of(cell));
 }
 
 TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {

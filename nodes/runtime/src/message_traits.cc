@@ -48,8 +48,8 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(index) M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) \
   M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot)
 #define PKM_MEMBERS_Effort(M) \
-  M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(actuator_count) \
-  M(estimate_count) M(ready) M(tau) M(estimates)
+  M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(robot_id) \
+  M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates)
 #define PKM_MEMBERS_Command(M) \
   M(seq) M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) \
   M(reserved) M(tau)

@@ -141,6 +141,8 @@ std::string_view to_string(Check check) noexcept {
       return "geometry";
     case Check::kNoState:
       return "no_state";
+    case Check::kWrongRobot:
+      return "wrong_robot";
   }
   return "unknown";
 }

@@ -48,6 +48,9 @@ enum class Check : std::uint8_t {
   kInternalForceComponent,  ///< |((I − R)Γ)_i| > internal_force_component_max
   kGeometry,                ///< no kinematics at the measured pose (unreachable, singular)
   kNoState,                 ///< effort without kinematics: no valid state since reset()
+  /// An effort for another robot (its robot id or actuator count is not this robot's). Judged
+  /// by the supervisor from the message, before any check here.
+  kWrongRobot,
 };
 /// Short snake_case name ("effort_limit", "out_of_order_seq", …), for logs and recordings.
 std::string_view to_string(Check check) noexcept;
