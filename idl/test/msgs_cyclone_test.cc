@@ -76,7 +76,7 @@ void compare_c(const pkm_msg_Command& c, const Command& cpp) {
   EQ(robot_id);
   EQ_ENUM(mode);
   EQ(actuator_count);
-  EQ(reserved);
+  EQ(control);
   EQ_ARR(tau);
 }
 void compare_c(const pkm_msg_NodeStatus& c, const NodeStatus& cpp) {

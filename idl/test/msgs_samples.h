@@ -168,7 +168,7 @@ inline Command make_command(int s) {
   m.robot_id(u64(s, 4));
   m.mode(pick<CommandMode>(s, MODE_TORQUE_OFF));
   m.actuator_count(static_cast<uint16_t>(s + 4));
-  m.reserved(static_cast<uint16_t>(0xA5A0 + s));  // must be zero in use; any value round-trips
+  m.control(static_cast<uint16_t>(0xA5A0 + s));  // any value round-trips
   m.tau(arr<MAX_ACTUATORS>(s, 8));
   return m;
 }
@@ -179,7 +179,7 @@ inline void compare(const Command& a, const Command& b, Diff& d) {
   d.check("robot_id", a.robot_id(), b.robot_id());
   d.check("mode", a.mode(), b.mode());
   d.check("actuator_count", a.actuator_count(), b.actuator_count());
-  d.check("reserved", a.reserved(), b.reserved());
+  d.check("control", a.control(), b.control());
   d.check("tau", a.tau(), b.tau());
 }
 constexpr int kCommandFields = 8;

@@ -121,6 +121,10 @@ int main(int argc, char** argv) {
   long long clock_slips = 0;            // cycles started more than a period late
   std::chrono::nanoseconds slipped{0};  // … and by how much, in all
   bool supervisor_lost = false, brakes_on = false;
+  // The drives' own watchdog removed torque (no command for hold_cycles, or the supervisor's
+  // liveliness lost): latched, as a drive's fault state, until the supervisor sends a fault
+  // reset (COMMAND_CONTROL_FAULT_RESET); commands that merely come back change nothing.
+  bool drive_fault = false;
   const int m = side.plant().robot().num_dof();
   st.pose_count(static_cast<std::uint16_t>(m));
   const auto period = std::chrono::nanoseconds(static_cast<long long>(dt * 1e9));
@@ -219,11 +223,18 @@ int main(int argc, char** argv) {
       }
       if (answered) {
         for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
-        if (missed_streak > hold_cycles || supervisor_lost)
-          log.warn("cycle {}: commands are back after {} missed cycles: torque on", k,
-                   missed_streak);
+        if (drive_fault && missed_streak > 0)
+          log.warn(
+              "cycle {}: commands are back after {} missed cycles: torque stays off until a "
+              "fault reset",
+              k, missed_streak);
         missed_streak = 0;
         supervisor_lost = false;
+        if (drive_fault && (cmd.control() & msg::COMMAND_CONTROL_FAULT_RESET)) {
+          drive_fault = false;  // "switch on disabled": torque with the next command
+          tau.setZero();
+          log.info("cycle {}: fault reset by the supervisor: torque with its next command", k);
+        }
       } else {
         ++missed_total;
         node.count_deadline_miss();
@@ -234,8 +245,9 @@ int main(int argc, char** argv) {
                          " cycles: torque off (drive-side watchdog)",
                      static_cast<std::uint64_t>(k), -1, static_cast<double>(missed_streak),
                      static_cast<double>(hold_cycles));
-        if (missed_streak > hold_cycles || supervisor_lost) tau.setZero();
       }
+      if (missed_streak > hold_cycles || supervisor_lost) drive_fault = true;
+      if (drive_fault) tau.setZero();
     }
     // Latched: torque stays off for the rest of the run, the other writer gone or not.
     if (const int writers = commands.core().matched(); writers > 1 && !foreign_writer) {
@@ -265,13 +277,13 @@ int main(int argc, char** argv) {
     }
     take_setpoints();
     // Torque off (a command, the drive watchdog or a lost supervisor) engages the brakes.
-    const bool brakes = foreign_writer || (answered && cmd.mode() != msg::MODE_RUN) ||
-                        (realtime && (missed_streak > hold_cycles || supervisor_lost)) ||
-                        (!answered && brakes_on);
+    const bool brakes = foreign_writer || drive_fault ||
+                        (answered && cmd.mode() != msg::MODE_RUN) || (!answered && brakes_on);
     brakes_on = brakes;
     st.flags(msg::STATE_FLAG_SIMULATED |
              (brakes ? msg::STATE_FLAG_BRAKES_ON : msg::STATE_FLAG_TORQUE_ON) |
-             (realtime && !answered ? msg::STATE_FLAG_COMMAND_HELD : 0u));
+             (realtime && !answered ? msg::STATE_FLAG_COMMAND_HELD : 0u) |
+             (drive_fault ? msg::STATE_FLAG_DRIVE_FAULT : 0u));
     if (brakes) {
       side.hold_brakes();
     } else if (k + 1 < samples && side.integrate(applied) != robots::GeometryStatus::kOk) {

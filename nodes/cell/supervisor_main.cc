@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
   Mode mode = Mode::kReady;
   bool fault = false;
   std::string fault_cause;  // check name of the latched fault
+  std::string reset_by;     // a reset waiting for the drives' fault reset (who asked), or empty
   supervisor::ControlledStop* stopping = nullptr;
   msg::JointState state, incoming;
   bool have_state = false;
@@ -151,6 +152,9 @@ int main(int argc, char** argv) {
     command.mode(m);
     for (int i = 0; i < n; ++i) command.tau()[i] = m == msg::MODE_RUN ? t[i] : 0.0;
     command.supervisor_stamp_ns(cell::now_ns());
+    command.control(!reset_by.empty() && m == msg::MODE_TORQUE_OFF
+                        ? msg::COMMAND_CONTROL_FAULT_RESET
+                        : std::uint16_t{0});
     commands.write(command);
     answered = static_cast<long long>(state.seq());
     applied = m == msg::MODE_RUN ? t : JointVector::Zero(n);
@@ -248,6 +252,9 @@ int main(int argc, char** argv) {
     record_rejection(e, supervisor::to_string(v.check), cell::event_reason(v.check), v.actuator,
                      v.value, v.limit, d.total);
     const msg::StopCategory stop = reactions.of(v.check);
+    // A trip zeroes the checker's rate baseline (its `out`); rejected with no stop, the drives
+    // keep applying the last command sent, and the next effort's rate is judged against that.
+    if (stop == msg::STOP_NONE) (void)checker->set_last_output(applied);
     if (stop != msg::STOP_NONE) {
       summary.mark_reported(v.check);  // the trip's event tells
       trip(v, stop);
@@ -268,6 +275,23 @@ int main(int argc, char** argv) {
     fault = true;
     fault_cause = std::string(cell::kControllerLost);
     enter_stop(reactions.controller_lost(), fault_cause);
+  };
+  // The drives removed torque by themselves (their watchdog) and latched it.
+  auto drive_fault = [&] { return have_state && (state.flags() & msg::STATE_FLAG_DRIVE_FAULT); };
+  auto complete_reset = [&](std::string client) {  // a copy: reset_by is cleared here
+    // From a hold (power on) the controller takes over bumplessly from the holding effort;
+    // from torque off it starts with its own (a hand-over from zero would let the robot sag).
+    if (mode == Mode::kHolding) handover.start(applied);
+    if (stopping) stopping->reset();
+    stopping = nullptr;
+    checker->reset();
+    trips.fill(0);
+    fault = false;
+    fault_cause.clear();
+    reset_by.clear();
+    mode = Mode::kRunning;
+    node.raise(msg::REASON_NONE, msg::STOP_NONE, "reset by " + client + ": running", state.seq());
+    publish_mode("reset");
   };
   // Why a reset must be refused now (empty: it may go ahead).
   auto reset_refusal = [&]() -> std::string {
@@ -315,19 +339,14 @@ int main(int argc, char** argv) {
           node.reply(r, false, refusal);
           return;
         }
-        // From a hold (power on) the controller takes over bumplessly from the holding effort;
-        // from torque off it starts with its own (a hand-over from zero would let the robot sag).
-        if (mode == Mode::kHolding) handover.start(applied);
-        if (stopping) stopping->reset();
-        stopping = nullptr;
-        checker->reset();
-        trips.fill(0);
-        fault = false;
-        fault_cause.clear();
-        mode = Mode::kRunning;
-        node.raise(msg::REASON_NONE, msg::STOP_NONE,
-                   std::string("reset by ") + r.client().c_str() + ": running", state.seq());
-        publish_mode("reset");
+        if (drive_fault()) {
+          // The drives' latched fault first (CiA 402 fault reset): torque-off commands carry the
+          // reset until a state says the fault is gone; then the reset below, at that cycle.
+          reset_by = r.client().c_str();
+          node.reply(r, true, "resetting the drives' fault, then running");
+          return;
+        }
+        complete_reset(r.client().c_str());
         node.reply(r, true, "running");
         return;
       }
@@ -459,6 +478,9 @@ int main(int argc, char** argv) {
       } else if (!have_state || effort.seq() > state.seq()) {
         if (early) not_forwarded(*early, "superseded", superseded);
         early = effort;  // the controller was faster than our copy of the state
+      } else if (claimed == answered && mode != Mode::kRunning) {
+        // Stopping, holding or stopped: the stop answered that state without the controller.
+        not_forwarded(effort, mode_name(mode), while_stopped[static_cast<int>(mode)]);
       } else if (claimed == answered) {
         // A second, different answer to the state just answered: too late to apply.
         supervisor::CheckResult r;
@@ -504,6 +526,20 @@ int main(int argc, char** argv) {
     if (repeated_state && answered == static_cast<long long>(state.seq())) {
       commands.write(command);  // lockstep recovery: the same command again, not recomputed
       return true;
+    }
+    if (new_state && drive_fault()) {
+      // The supervisor learns of it from the state: stopped, latched, until a reset.
+      if (!fault || fault_cause != "drive_fault") {
+        node.raise(msg::REASON_COMMAND_TIMEOUT, msg::STOP_CAT0,
+                   "the drives removed torque (their watchdog): stopped until a reset",
+                   state.seq());
+        fault = true;
+        fault_cause = "drive_fault";
+        if (mode != Mode::kStopped) enter_stop(msg::STOP_CAT0, fault_cause);
+        publish_mode("drive fault");
+      }
+    } else if (new_state && !reset_by.empty()) {
+      complete_reset(reset_by);  // the drives left their fault: this cycle runs
     }
     if (new_state) {
       load_state();
@@ -563,6 +599,23 @@ int main(int argc, char** argv) {
           mode = Mode::kStopped;
           stopping = nullptr;
           publish_mode("controlled stop failed");
+          send(msg::MODE_TORQUE_OFF, out);
+          break;
+        }
+        // A stop's or hold's effort passes the same checks as a controller's (effort and rate
+        // limits, internal force, finite; saturated where the graph says so). One it cannot make
+        // within them is no safe stop: torque off (category 0).
+        for (int i = 0; i < n; ++i) tau[i] = out[i];
+        if (const auto& r = checker->check_effort(state.seq(), tau, out); r.tripped) {
+          const supervisor::Verdict v =
+              r.first_trip >= 0 ? r.verdicts[r.first_trip] : supervisor::Verdict{};
+          node.raise(cell::event_reason(v.check), msg::STOP_CAT0,
+                     "the " + std::string(mode_name(mode)) + " effort fails " + format_verdict(v) +
+                         ": torque off",
+                     state.seq(), v.actuator, v.value, v.limit);
+          mode = Mode::kStopped;
+          stopping = nullptr;
+          publish_mode("stop effort out of limits");
           send(msg::MODE_TORQUE_OFF, out);
           break;
         }

@@ -220,6 +220,69 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
       << "two runs in a row disturbed by host stalls";
 }
 
+// The drives' watchdog latches, as a drive's fault state does: a supervisor frozen past
+// hold_cycles (SIGSTOP 0.4 s, then SIGCONT) finds the drives torque-off, and they stay off though
+// its commands come back; the supervisor learns of it from the state and stops. Only a reset
+// brings torque back, after the supervisor's fault reset has cleared the drives' latch.
+TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
+  constexpr int kDriveHold = 50;
+  Cell cell("sup_rt_latch", kData + "/small_delta_rt.pbtxt",
+            "mode: REALTIME supervisor { effort_deadline_cycles: 45 workspace { box_min: [-0.5, "
+            "-0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
+                std::to_string(kDriveHold) + " }",
+            "", 18, kLoopCpu);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  auto& supervisor = cell.nodes[1];  // trajectory, supervisor, logger, plant_server
+  supervisor.signal(SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  supervisor.signal(SIGCONT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  int status = -1;
+  const std::string reset = pkmctl("reset --graph " + cell.graph, &status);
+  EXPECT_EQ(status, 0) << reset;
+  EXPECT_NE(reset.find("resetting the drives' fault"), std::string::npos) << reset;
+  cell.finish(30);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  auto latched = find_event_text(events, "drive-side watchdog");
+  if (!latched) latched = find_event_text(events, "supervisor lost");
+  const auto learned = find_event_text(events, "the drives removed torque");
+  const auto back = find_event_text(events, "reset by");
+  ASSERT_TRUE(latched && learned && back) << describe(events) << cell.logs();
+  EXPECT_STREQ(learned->node().c_str(), "supervisor");
+  EXPECT_NE(std::string(back->text().c_str()).find("reset by pkmctl"), std::string::npos)
+      << describe(events);
+  ASSERT_LT(latched->seq(), back->seq()) << describe(events);
+  ASSERT_LT(back->seq() + 10, rows.size());
+  // From the drives' torque off to the reset: no torque, although commands came back (the
+  // reset's own cycle runs: its command is the controller's).
+  int fresh = 0;
+  for (auto k = latched->seq() + 1; k < back->seq(); ++k) {
+    fresh += rows[k].fresh;
+    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
+  }
+  EXPECT_GT(fresh, 100) << "the supervisor's commands did not come back before the reset";
+  // While stopped, the controller's efforts are on record as such, not as bad efforts.
+  int stale = 0, stopped = 0;
+  for (const auto& x : cell.rejections()) {
+    stale += std::string_view(x.check().c_str()) == "stale_seq";
+    stopped += std::string_view(x.check().c_str()) == "stopped";
+  }
+  EXPECT_GT(stopped, 100);
+  EXPECT_LT(stale, 20);
+  // After it, torque again.
+  bool torque = false;
+  for (auto k = back->seq() + 1; k < rows.size() && !torque; ++k)
+    for (double x : rows[k].applied) torque = torque || x != 0.0;
+  EXPECT_TRUE(torque) << describe(events);
+  std::printf("[figure] drives off at cycle %llu, commands back, reset at cycle %llu\n",
+              static_cast<unsigned long long>(latched->seq()),
+              static_cast<unsigned long long>(back->seq()));
+  expect_within(rows, limits_of(cell));
+}
+
 // A stall of the plant's own process (SIGSTOP 300 ms, as a descheduled vCPU does to it): its
 // simulated clock slips over the gap instead of racing through 150 cycles with no time for
 // their commands, so no watchdog fires and the commands are back at once.

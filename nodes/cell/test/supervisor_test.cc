@@ -64,6 +64,35 @@ TEST(Supervisor, EffortTwiceTheLimitTripsACategory1StopToStandstill) {
   EXPECT_TRUE(find_event(events, msg::REASON_NONE)) << describe(events);  // "standstill"
 }
 
+// The controlled stop's efforts pass the graph's checks too: with effort_max 3.4 N·m (the run
+// peaks at 3.14 before the trip; the stop from full speed asks up to 3.76), the stop cannot be
+// made within the limits, so it escalates to torque off; no command ever exceeds 3.4 N·m.
+TEST(Supervisor, AStopEffortBeyondTheLimitsEscalatesToTorqueOff) {
+  constexpr double kMax = 3.4;
+  Cell cell("sup_stop_checked", kData + "/small_delta_rt.pbtxt",
+            "supervisor { effort_max: " + std::to_string(kMax) +
+                " effort_action: TRIP reaction { check: \"effort_limit\" stop: STOP_CAT1 } }",
+            "kind: EFFORT_SCALE at_cycle: " + std::to_string(kAt) + " cycles: 1 value: 2", 20);
+  cell.start();
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  ASSERT_GT(rows.size(), kAt + 200u) << cell.logs();
+  const auto trip = find_event(events, msg::REASON_EFFORT_LIMIT);
+  ASSERT_TRUE(trip) << describe(events);
+  EXPECT_EQ(trip->stop(), msg::STOP_CAT1);
+  const auto escalated = find_event_text(events, "stopping effort fails effort_limit");
+  ASSERT_TRUE(escalated) << describe(events);
+  EXPECT_EQ(escalated->stop(), msg::STOP_CAT0);
+  EXPECT_GT(escalated->seq(), trip->seq());
+  EXPECT_EQ(first_torque_off(rows, kAt), static_cast<std::size_t>(escalated->seq()));
+  double worst = 0;
+  for (const auto& r : rows)
+    for (double x : r.commanded) worst = std::max(worst, std::abs(x));
+  std::printf("[figure] largest command %.3f N·m against the graph's %.1f\n", worst, kMax);
+  EXPECT_LE(worst, kMax);
+}
+
 TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
   Cell cell("sup_nan", kData + "/small_delta_rt.pbtxt", "",
             "kind: NAN_EFFORT at_cycle: " + std::to_string(kAt) + " cycles: 1", 2);
@@ -111,6 +140,31 @@ TEST(Supervisor, AnEffortForAnotherRobotIsNeverApplied) {
 
 TEST(Supervisor, AnEffortOfAnotherSizeIsNeverApplied) {
   expect_foreign_effort_stops("sup_foreign_size", 6, 17);
+}
+
+// An effort rejected for its rate (no stop configured) leaves the drives on the last command,
+// and the next effort's rate is judged from that command, not from zero: the run goes on with
+// one rejection (judged from zero, every later effort of ~0.9 N·m would break the 0.4 N·m per
+// cycle limit and lockstep would stall on re-sent efforts).
+TEST(Supervisor, AfterARejectedEffortTheRateIsJudgedFromTheAppliedCommand) {
+  constexpr int kJump = 1500;  // |Γ| ≈ 0.9 N·m there, changing ≈ 0.04 N·m per cycle
+  Cell cell("sup_rate_baseline", kData + "/small_delta_rt.pbtxt",
+            "supervisor { effort_rate_max: 200 effort_rate_action: TRIP reaction { check: "
+            "\"effort_rate\" stop: STOP_NONE } }",
+            "kind: EFFORT_SCALE at_cycle: " + std::to_string(kJump) + " cycles: 1 value: 0.5", 19);
+  cell.start();
+  EXPECT_EQ(cell.finish(30), 0) << cell.logs();
+  const auto rows = cell.rows();
+  ASSERT_EQ(rows.size(), 3001u) << cell.logs();
+  int rate = 0;
+  for (const auto& x : cell.rejections()) {
+    if (std::string_view(x.check().c_str()) != "effort_rate") continue;
+    ++rate;
+    EXPECT_EQ(x.seq(), static_cast<unsigned>(kJump));
+  }
+  EXPECT_EQ(rate, 1);
+  for (const auto& r : rows) ASSERT_EQ(r.mode, 0) << "cycle " << r.k;
+  expect_within(rows, limits_of(cell));
 }
 
 TEST(Supervisor, AnEffortBeyondTheLimitIsSaturatedWhenConfiguredSo) {

@@ -52,7 +52,7 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates)
 #define PKM_MEMBERS_Command(M) \
   M(seq) M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) \
-  M(reserved) M(tau)
+  M(control) M(tau)
 #define PKM_MEMBERS_NodeStatus(M) \
   M(node) M(state) M(schema_version) M(stamp_ns) M(cycle) M(last_seq) M(deadline_misses) \
   M(events) M(detail)
