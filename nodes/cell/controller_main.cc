@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
       case config::FaultInjection::OLD_SEQ:
         e.seq(e.seq() - static_cast<std::uint64_t>(std::max(1.0, fault.value())));
         break;
+      case config::FaultInjection::FUTURE_SEQ:
+        e.seq(e.seq() + static_cast<std::uint64_t>(std::max(1.0, fault.value())));
+        break;
       case config::FaultInjection::WRONG_ROBOT:
         if (fault.value() > 0)
           e.actuator_count(static_cast<std::uint16_t>(fault.value()));

@@ -43,7 +43,7 @@ Reactions::Reactions(const pkm::config::SupervisorSpec& spec) {
   for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState,
                   Check::kWrongRobot})
     by_check_[static_cast<int>(c)] = msg::STOP_CAT0;
-  for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kNone})
+  for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kFutureSeq, Check::kNone})
     by_check_[static_cast<int>(c)] = msg::STOP_NONE;
   for (const auto& r : spec.reaction()) {
     if (r.check() == kControllerLost) {
@@ -122,6 +122,7 @@ msg::EventReason event_reason(Check check) {
     case Check::kStaleSeq:
       return msg::REASON_STALE_SEQ;
     case Check::kOutOfOrderSeq:
+    case Check::kFutureSeq:
       return msg::REASON_OUT_OF_ORDER_SEQ;
     case Check::kEffortLimit:
       return msg::REASON_EFFORT_LIMIT;

@@ -29,6 +29,9 @@ namespace {
 
 enum class Mode { kReady, kRunning, kStopping, kHolding, kStopped };
 
+// How many states an effort may claim beyond the supervisor's newest one (see `future`).
+constexpr long long kMaxLead = 3;
+
 const char* mode_name(Mode m) {
   switch (m) {
     case Mode::kReady:
@@ -88,6 +91,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const cell::Reactions reactions(spec);
+  // A category-2 hold drifting further than this from its standstill pose is no hold.
+  const double hold_drift_max_m = spec.controlled_stop().hold_drift_max_m() > 0
+                                      ? spec.controlled_stop().hold_drift_max_m()
+                                      : 0.002;
 
   // The watchdog: a DEADLINE of effort_deadline_cycles periods requested on the efforts (the
   // controllers offer 2 periods: compatible). Lockstep has no clock: the table's 1 s stall rule.
@@ -199,6 +206,8 @@ int main(int argc, char** argv) {
   // A tripped check: its event, and the stop its reaction says.
   auto trip = [&](const supervisor::Verdict& v, msg::StopCategory stop) {
     if (stop == msg::STOP_NONE) return;  // rejections: reject_effort()
+    // A hold is watched as closely as the motion: any trip during it is torque off.
+    if (mode == Mode::kHolding) stop = msg::STOP_CAT0;
     // Once stopping or stopped, a check that persists (the platform still outside its box) is
     // not a new event every cycle: the first of each check is raised, the rest counted.
     const bool stopped_already = mode != Mode::kRunning && mode != Mode::kReady;
@@ -313,8 +322,11 @@ int main(int argc, char** argv) {
     const std::string arg = r.argument().c_str();
     switch (r.verb()) {
       case msg::VERB_STOP: {
-        const int c = arg.empty() ? 1 : std::atoi(arg.c_str());
-        if (arg.size() > 1 || c < 0 || c > 2) {
+        // Exactly "0", "1" or "2" (empty: 1); anything else stops nothing.
+        const int c = arg.empty()                                         ? 1
+                      : arg.size() == 1 && arg[0] >= '0' && arg[0] <= '2' ? arg[0] - '0'
+                                                                          : -1;
+        if (c < 0) {
           node.reply(r, false, "stop category must be 0, 1 or 2, not '" + arg + "'");
           return;
         }
@@ -441,9 +453,15 @@ int main(int argc, char** argv) {
       }
       // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery,
       // the start handshake) with the effort it already sent for it.
+      const auto claimed = static_cast<long long>(effort.seq());
+      // From the future: further ahead than the plant can be (the supervisor takes its states
+      // before its efforts, so a genuine answer leads by a state or two). Rejected, recorded,
+      // and it never moves the watchdog nor makes a silent shadow look fresh for a swap.
+      const long long newest = have_state ? static_cast<long long>(state.seq()) : -1;
+      const bool future = claimed > newest + kMaxLead || claimed < 0;
       bool resent = false;
       if (const auto it = newest_effort.find(std::string_view(effort.controller_id().c_str()));
-          it != newest_effort.end()) {
+          it != newest_effort.end() && !future) {
         resent = it->second.ready() && effort.ready() && effort.seq() == it->second.seq();
         if (!it->second.ready() || effort.seq() >= it->second.seq()) it->second = effort;
       }
@@ -451,8 +469,7 @@ int main(int argc, char** argv) {
         ++shadows;  // a shadow controller: recorded by the logger, never forwarded
         continue;
       }
-      const auto claimed = static_cast<long long>(effort.seq());
-      if (effort.ready()) {
+      if (effort.ready() && !future) {
         // The watchdog counts answers: a controller that only says "not ready" (its kinematics
         // failed, …) is as lost as a silent one.
         last_active_effort_ns = cell::now_ns();
@@ -462,7 +479,13 @@ int main(int argc, char** argv) {
         // clock): the watchdog runs from the first effort of the clocked run.
         if (effort.seq() >= 1) seen_active_effort = true;
       }
-      if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, but on record
+      if (future) {
+        supervisor::CheckResult r;
+        r.add({supervisor::Check::kFutureSeq, -1, static_cast<double>(effort.seq()),
+               static_cast<double>(newest + kMaxLead), true, supervisor::Input::kSeq});
+        r.rejected = true;
+        reject_effort(effort, r);
+      } else if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, on record
         record_rejection(effort, "not_ready", msg::REASON_NONE, -1, static_cast<double>(claimed),
                          std::nan(""), ++not_ready);
       } else if (claimed <= answered && resent) {
@@ -478,8 +501,9 @@ int main(int argc, char** argv) {
       } else if (!have_state || effort.seq() > state.seq()) {
         if (early) not_forwarded(*early, "superseded", superseded);
         early = effort;  // the controller was faster than our copy of the state
-      } else if (claimed == answered && mode != Mode::kRunning) {
-        // Stopping, holding or stopped: the stop answered that state without the controller.
+      } else if (claimed <= answered && mode != Mode::kRunning) {
+        // Stopping, holding or stopped: the stop answered that state without the controller
+        // (in lockstep the plant is then a state on before the controller's answer arrives).
         not_forwarded(effort, mode_name(mode), while_stopped[static_cast<int>(mode)]);
       } else if (claimed == answered) {
         // A second, different answer to the state just answered: too late to apply.
@@ -616,6 +640,18 @@ int main(int argc, char** argv) {
           mode = Mode::kStopped;
           stopping = nullptr;
           publish_mode("stop effort out of limits");
+          send(msg::MODE_TORQUE_OFF, out);
+          break;
+        }
+        if (mode == Mode::kHolding && stopping->hold_drift_m() > hold_drift_max_m) {
+          node.raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0,
+                     "the hold drifted " + std::to_string(1e3 * stopping->hold_drift_m()) +
+                         " mm from its standstill pose (bound " +
+                         std::to_string(1e3 * hold_drift_max_m) + " mm): torque off",
+                     state.seq(), -1, stopping->hold_drift_m(), hold_drift_max_m);
+          mode = Mode::kStopped;
+          stopping = nullptr;
+          publish_mode("hold drifted");
           send(msg::MODE_TORQUE_OFF, out);
           break;
         }

@@ -27,6 +27,7 @@ const std::vector<std::string_view> kCheckNames = {"effort_limit",
                                                    "non_finite",
                                                    "stale_seq",
                                                    "out_of_order_seq",
+                                                   "future_seq",
                                                    "wrong_size",
                                                    "wrong_robot",
                                                    "geometry",
@@ -286,7 +287,8 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
                               {"max_angular_deceleration", stop.max_angular_deceleration()},
                               {"max_angular_jerk", stop.max_angular_jerk()},
                               {"standstill_speed", stop.standstill_speed()},
-                              {"standstill_window_s", stop.standstill_window_s()}})
+                              {"standstill_window_s", stop.standstill_window_s()},
+                              {"hold_drift_max_m", stop.hold_drift_max_m()}})
     if (value < 0 || !std::isfinite(value))
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, field, -1,
            "expected a value ≥ 0 (0: the default)");

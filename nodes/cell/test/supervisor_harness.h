@@ -12,7 +12,11 @@
 #include "cell_harness.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/robots/catalogue.h"
+#include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/node_loop.h"
+#include "pkm/runtime/participant.h"
+#include "pkm/scenarios/graph.h"
 
 namespace pkm::cell::testing {
 
@@ -195,6 +199,52 @@ inline std::string pkmctl(const std::string& args, int* status = nullptr) {
   const int s = pipe ? pclose(pipe) : -1;
   if (status) *status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
   return out;
+}
+
+// A request as any DDS participant of the cell could write it (pkmctl checks its own
+// arguments; the supervisor must not rely on that): the supervisor's reply, if any within 3 s.
+inline std::optional<msg::Reply> raw_request(const Cell& cell, msg::RequestVerb verb,
+                                             const std::string& argument) {
+  using namespace std::chrono_literals;
+  const auto graph = pkm::scenarios::Graph::load(cell.graph);
+  pkm::runtime::NodeLoop loop;
+  pkm::runtime::Participant participant({"raw_client", "", "pkm_loopback", graph.domain(),
+                                         graph.prefix(), 1.0,
+                                         pkm::runtime::parse_backend(graph.backend())});
+  pkm::runtime::Writer<msg::Request> requests(participant, "request",
+                                              pkm::runtime::TopicKind::kRequest);
+  pkm::runtime::Reader<msg::Reply> replies(participant, "reply", pkm::runtime::TopicKind::kReply);
+  loop.watch(requests);
+  loop.watch(replies);
+  // Discovery first (a new participant takes a moment), then 3 s for the answer.
+  const auto matched_by = std::chrono::steady_clock::now() + 5s;
+  while ((requests.core().matched() == 0 || replies.core().matched() == 0) &&
+         std::chrono::steady_clock::now() < matched_by) {
+    loop.wait(20ms);
+    (void)loop.drain_events();  // the match counts follow the drained events
+  }
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  msg::Request r;
+
+  r.request_id(static_cast<std::uint64_t>(getpid()) << 32 | static_cast<unsigned>(verb) << 8 |
+               (argument.empty() ? 0u : static_cast<unsigned char>(argument[0])));
+  r.client("raw_client");
+  r.target("supervisor");
+  r.verb(verb);
+  r.argument(argument);
+  auto resend = std::chrono::steady_clock::now();
+  msg::Reply y;
+  while (std::chrono::steady_clock::now() < until) {
+    if (std::chrono::steady_clock::now() >= resend) {
+      requests.write(r);  // volatile: until answered (a repeat is answered, not acted on twice)
+      resend += 250ms;
+    }
+    loop.wait(20ms);
+    (void)loop.drain_events();
+    while (replies.take(y))
+      if (y.request_id() == r.request_id()) return y;
+  }
+  return std::nullopt;
 }
 
 // Polls `pkmctl status` until the supervisor reports `state` (or `timeout_s` passes).

@@ -149,6 +149,32 @@ TEST(Supervisor, AControllerWithoutKinematicsIsNotReadyAndLost) {
   expect_within(rows, limits_of(cell));
 }
 
+// One effort claiming a state from the far future (seq + 10⁹) is rejected and on record, and it
+// does not silence the watchdog: the controller killed a second later is still found lost, within
+// effort_deadline_cycles, and the robot gets the controlled stop.
+TEST(Supervisor, AnEffortFromTheFutureDoesNotSilenceTheWatchdog) {
+  Cell cell("sup_rt_future", kData + "/small_delta_rt.pbtxt", kRealtime,
+            "kind: FUTURE_SEQ at_cycle: 500 cycles: 1 value: 1e9", 22, kLoopCpu);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  cell.controller->signal(SIGKILL);
+  cell.finish(30);
+  const auto events = cell.events();
+  const auto lost = find_event_text(events, "' lost:");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  EXPECT_FALSE(find_event_text(events, "drive-side watchdog")) << describe(events);
+  int future = 0;
+  for (const auto& x : cell.rejections())
+    if (std::string_view(x.check().c_str()) == "future_seq") {
+      ++future;
+      EXPECT_EQ(x.seq(), 500u + 1000000000u);
+    }
+  EXPECT_EQ(future, 1);
+  expect_within(cell.rows(), limits_of(cell));
+}
+
 // At most one more attempt, and only after a disturbance that is reported.
 void expect_controller_loss_stops_the_robot(int signal, int slot) {
   if (controller_loss_stops_the_robot(signal, slot, 1)) return;

@@ -125,7 +125,10 @@ void expect_foreign_effort_stops(const std::string& name, double value, int slot
   const auto e = find_event(events, msg::REASON_WRONG_ROBOT);
   ASSERT_TRUE(e) << describe(events);
   EXPECT_EQ(e->stop(), msg::STOP_CAT0);
-  EXPECT_EQ(e->seq(), static_cast<unsigned>(kAt));
+  // Judged against the newest state the supervisor has: kAt, or kAt − 1 when the effort came
+  // before its state; either way the drives get no torque from cycle kAt on.
+  EXPECT_GE(e->seq(), static_cast<unsigned>(kAt - 1));
+  EXPECT_LE(e->seq(), static_cast<unsigned>(kAt));
   EXPECT_EQ(first_torque_off(rows, 0), static_cast<std::size_t>(kAt));
   int recorded = 0;
   for (const auto& x : cell.rejections())
@@ -360,6 +363,30 @@ HandOverCheck check_hand_over(const std::vector<Row>& rows,
   return c;
 }
 
+// A category-2 hold is monitored: one that drifts beyond its bound (here 0.1 µm: the held Delta
+// creeps by a few µm) goes to torque off, with an event naming the drift.
+TEST(Supervisor, AHoldThatDriftsBeyondItsBoundGoesToTorqueOff) {
+  Cell cell("sup_hold_drift", kData + "/small_delta_long.pbtxt",
+            kOperatorPace + " supervisor { controlled_stop { hold_drift_max_m: 1e-7 } }", "", 23);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  int status = -1;
+  const std::string stop = pkmctl("stop --category 2 --graph " + cell.graph, &status);
+  EXPECT_EQ(status, 0) << stop;
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto held = find_event_text(events, ": holding");
+  const auto drifted = find_event_text(events, "the hold drifted");
+  ASSERT_TRUE(held && drifted) << describe(events) << cell.logs();
+  EXPECT_EQ(drifted->stop(), msg::STOP_CAT0);
+  EXPECT_GT(drifted->value(), 1e-7);
+  EXPECT_GE(drifted->seq(), held->seq());
+  EXPECT_EQ(first_torque_off(rows, held->seq()), static_cast<std::size_t>(drifted->seq()));
+  expect_within(rows, limits_of(cell));
+}
+
 // Only the supervisor commands the drives: a second command writer on the topic (here a second
 // supervisor process of the same graph, whose commands pass the plant's seq and robot filter)
 // and the drives go torque-off at once, latched for the rest of the run.
@@ -382,6 +409,25 @@ TEST(Supervisor, ASecondCommandWriterTurnsTheTorqueOff) {
   for (std::size_t k = e->seq(); k < rows.size(); ++k)
     for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque at cycle " << k;
   expect_within(rows, limits_of(cell));
+}
+
+// A stop request's argument is the category, 0, 1 or 2: anything else is refused and stops
+// nothing (an "x" used to parse as category 0: torque off).
+TEST(Supervisor, AStopRequestWithABadCategoryIsRefused) {
+  Cell cell("sup_bad_stop", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 21);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
+  for (const char* bad : {"x", "12", "-1", "1x"}) {
+    const auto reply = raw_request(cell, msg::VERB_STOP, bad);
+    ASSERT_TRUE(reply) << bad;
+    EXPECT_FALSE(reply->ok()) << bad << ": " << reply->message().c_str();
+    EXPECT_NE(std::string(reply->message().c_str()).find("stop category must be 0, 1 or 2"),
+              std::string::npos)
+        << reply->message().c_str();
+  }
+  EXPECT_TRUE(wait_for_supervisor(cell, "running", 1)) << cell.logs();
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  for (const auto& e : cell.events()) EXPECT_EQ(e.stop(), msg::STOP_NONE) << e.text().c_str();
 }
 
 TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {

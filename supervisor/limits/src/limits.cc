@@ -143,6 +143,8 @@ std::string_view to_string(Check check) noexcept {
       return "no_state";
     case Check::kWrongRobot:
       return "wrong_robot";
+    case Check::kFutureSeq:
+      return "future_seq";
   }
   return "unknown";
 }

@@ -781,20 +781,19 @@ TEST_P(CheckNameTest, IsShortSnakeCase) {
 
 INSTANTIATE_TEST_SUITE_P(
     limits, CheckNameTest,
-    ::testing::Values(std::pair{Check::kNone, "none"}, std::pair{Check::kWrongSize, "wrong_size"},
-                      std::pair{Check::kNonFinite, "non_finite"},
-                      std::pair{Check::kStaleSeq, "stale_seq"},
-                      std::pair{Check::kOutOfOrderSeq, "out_of_order_seq"},
-                      std::pair{Check::kEffortLimit, "effort_limit"},
-                      std::pair{Check::kEffortRate, "effort_rate"},
-                      std::pair{Check::kJointPosition, "joint_position"},
-                      std::pair{Check::kJointVelocity, "joint_velocity"},
-                      std::pair{Check::kWorkspace, "workspace"},
-                      std::pair{Check::kInternalForce, "internal_force"},
-                      std::pair{Check::kInternalForceComponent, "internal_force_component"},
-                      std::pair{Check::kGeometry, "geometry"},
-                      std::pair{Check::kNoState, "no_state"},
-                      std::pair{Check::kWrongRobot, "wrong_robot"}),
+    ::testing::Values(
+        std::pair{Check::kNone, "none"}, std::pair{Check::kWrongSize, "wrong_size"},
+        std::pair{Check::kNonFinite, "non_finite"}, std::pair{Check::kStaleSeq, "stale_seq"},
+        std::pair{Check::kOutOfOrderSeq, "out_of_order_seq"},
+        std::pair{Check::kEffortLimit, "effort_limit"},
+        std::pair{Check::kEffortRate, "effort_rate"},
+        std::pair{Check::kJointPosition, "joint_position"},
+        std::pair{Check::kJointVelocity, "joint_velocity"},
+        std::pair{Check::kWorkspace, "workspace"},
+        std::pair{Check::kInternalForce, "internal_force"},
+        std::pair{Check::kInternalForceComponent, "internal_force_component"},
+        std::pair{Check::kGeometry, "geometry"}, std::pair{Check::kNoState, "no_state"},
+        std::pair{Check::kWrongRobot, "wrong_robot"}, std::pair{Check::kFutureSeq, "future_seq"}),
     [](const auto& test) { return std::string(test.param.second); });
 
 /// Parameter: how many non-tripping verdicts arrive before three tripping ones.

@@ -51,6 +51,9 @@ enum class Check : std::uint8_t {
   /// An effort for another robot (its robot id or actuator count is not this robot's). Judged
   /// by the supervisor from the message, before any check here.
   kWrongRobot,
+  /// An effort claiming a state further ahead than any the plant can have sent yet. Judged by
+  /// the supervisor (it never moves the watchdog).
+  kFutureSeq,
 };
 /// Short snake_case name ("effort_limit", "out_of_order_seq", …), for logs and recordings.
 std::string_view to_string(Check check) noexcept;
