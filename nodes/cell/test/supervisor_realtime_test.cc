@@ -22,6 +22,14 @@ const std::string kRealtime =
     " workspace { box_min: [-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
     std::to_string(kHoldCycles) + " }";
 
+// The drives hold a command at most 50 cycles (0.1 s; longer, the moving Delta drifts out of
+// reach on a held effort); the supervisor's watchdog below theirs, as the graph loader requires.
+constexpr int kDriveHold = 50;
+const std::string kRealtimeShortHold =
+    "mode: REALTIME supervisor { effort_deadline_cycles: 45 workspace { box_min: [-0.5, -0.5, "
+    "-0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
+    std::to_string(kDriveHold) + " }";
+
 // One run: the controller is signalled 2 s into the run. Returns false, asserting nothing, when
 // the run was disturbed before the signal — a watchdog fired while every node was alive (this VM
 // stalls whole vCPUs for up to ~100 ms: bench/periodic_loop_bench), which says nothing about the
@@ -193,16 +201,8 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
 // One run: the supervisor is killed 2 s into the run; false (nothing asserted) when a watchdog
 // had fired before, with every node alive (a host stall, as above).
 bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
-  // The drives hold a command at most 50 cycles (0.1 s; longer, the moving Delta drifts out
-  // of reach on a held effort).
-  constexpr int kDriveHold = 50;
   Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
-            // (the supervisor's watchdog below the drives', as the graph loader requires)
-            "mode: REALTIME supervisor { effort_deadline_cycles: 45 workspace { box_min: [-0.5, "
-            "-0.5, -0.8] box_max: [0.5, "
-            "0.5, -0.1] } } plant { hold_cycles: " +
-                std::to_string(kDriveHold) + " }",
-            "", 11, kLoopCpu);
+            kRealtimeShortHold, "", 11, kLoopCpu);
   cell.start();
   EXPECT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -251,12 +251,7 @@ TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
 // its commands come back; the supervisor learns of it from the state and stops. Only a reset
 // brings torque back, after the supervisor's fault reset has cleared the drives' latch.
 TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
-  constexpr int kDriveHold = 50;
-  Cell cell("sup_rt_latch", kData + "/small_delta_rt.pbtxt",
-            "mode: REALTIME supervisor { effort_deadline_cycles: 45 workspace { box_min: [-0.5, "
-            "-0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
-                std::to_string(kDriveHold) + " }",
-            "", 18, kLoopCpu);
+  Cell cell("sup_rt_latch", kData + "/small_delta_rt.pbtxt", kRealtimeShortHold, "", 18, kLoopCpu);
   cell.start();
   ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
@@ -362,7 +357,14 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   int status = -1;
   const std::string out = pkmctl("launch " + graph + " --json", &status);
   const std::string json = out.substr(out.find("{\"graph\""));
-  EXPECT_EQ(status, 0) << out;
+  // Completion and a true report are what this checks. Whether realtime holds on this host is
+  // issue 11's: a run that a watchdog stopped (a starved trajectory or controller) must say so
+  // (exit 1, the stop named), and still complete.
+  const auto stop = json.find("\"stop\": {");
+  EXPECT_EQ(status, stop == std::string::npos ? 0 : 1) << out;
+  if (stop != std::string::npos)
+    std::printf("[figure] the run ended in a stop: %s\n",
+                json.substr(stop, json.find('}', stop) - stop + 1).c_str());
   for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"}) {
     const auto at = json.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0, ");
     ASSERT_NE(at, std::string::npos) << node << "\n" << json;
