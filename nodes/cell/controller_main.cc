@@ -6,6 +6,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
+#include "fault_injector.h"
 #include "pkm/sim/loop_parts.h"
 
 using namespace pkm;
@@ -29,60 +30,9 @@ int main(int argc, char** argv) {
   loop.watch(states, runtime::NodeLoop::Wake::kInline);  // the effort leaves from the DDS thread
   loop.watch(efforts);
   // Fault injection (graph: node.inject), to prove the supervisor.
-  const auto& fault = node.spec().inject;
-  const JointVector limits = side.law().model().effort_limits();
-  JointMatrix R;
-  auto inject = [&](long long k, sim::ControllerSide& s, msg::Effort& e) {
-    const long long cycles = fault.cycles() > 0 ? fault.cycles() : 1;
-    const long long every = fault.every() > 0 ? fault.every() : 1;
-    if (fault.kind() == config::FaultInjection::NONE || k < fault.at_cycle() ||
-        k >= fault.at_cycle() + cycles * every || (k - fault.at_cycle()) % every != 0)
-      return false;
-    switch (fault.kind()) {
-      case config::FaultInjection::EFFORT_SCALE:
-        for (int i = 0; i < n; ++i)
-          e.tau()[i] = fault.value() * limits[i] * (e.tau()[i] < 0 ? -1.0 : 1.0);
-        break;
-      case config::FaultInjection::NAN_EFFORT:
-        e.tau()[0] = std::nan("");
-        break;
-      case config::FaultInjection::OLD_SEQ:
-        e.seq(e.seq() - static_cast<std::uint64_t>(std::max(1.0, fault.value())));
-        break;
-      case config::FaultInjection::FUTURE_SEQ:
-        e.seq(e.seq() + static_cast<std::uint64_t>(std::max(1.0, fault.value())));
-        break;
-      case config::FaultInjection::WRONG_ROBOT:
-        if (fault.value() > 0)
-          e.actuator_count(static_cast<std::uint16_t>(fault.value()));
-        else
-          e.robot_id(e.robot_id() ^ 1);
-        break;
-      case config::FaultInjection::CORRUPT_STATE:
-        return false;  // applied to the measurement, before the law (below)
-      case config::FaultInjection::INTERNAL_FORCE: {
-        // A pure internal force: (I − R)u moves nothing (JmᵀΓint = 0) but loads the mechanism.
-        s.law().model().internal_force_projector(s.measured(), R);
-        JointVector u = JointVector::Ones(n);
-        u(0) = -1.0;
-        const JointVector internal = u - R * u;
-        const double norm = internal.norm();
-        if (norm > 1e-9)
-          for (int i = 0; i < n; ++i) e.tau()[i] += fault.value() * internal[i] / norm;
-        break;
-      }
-      default:
-        return false;
-    }
-    return true;
-  };
+  cell::FaultInjector fault(node.spec().inject, side.law().model());
   cell::SetpointBuffer buffer(samples);
   long long last_seq = -1, underruns = 0, injected = 0, geometry_failures = 0;
-  auto corrupts_state = [&](long long k) {
-    const long long cycles = fault.cycles() > 0 ? fault.cycles() : 1;
-    return fault.kind() == config::FaultInjection::CORRUPT_STATE && k >= fault.at_cycle() &&
-           k < fault.at_cycle() + cycles;
-  };
   const std::uint64_t robot = node.robot_id();
   bool wrong_robot_reported = false;
   bool pending = false;
@@ -135,7 +85,7 @@ int main(int argc, char** argv) {
           q[i] = state.q()[i];
           q_dot[i] = state.qdot()[i];
         }
-        if (corrupts_state(k)) q.setConstant(std::nan(""));
+        if (fault.corrupts_state(k)) q.setConstant(std::nan(""));
         const auto start = cell::now_ns();
         // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
         // as a missing effort), never a "ready" zero (on the Delta: no gravity support).
@@ -153,7 +103,7 @@ int main(int argc, char** argv) {
         effort.ready(ok);
         for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
         msg::Effort sent = effort;  // what a re-send repeats: the true effort
-        if (inject(k, side, sent)) {
+        if (fault.alter(k, side.measured(), sent)) {
           if (injected++ < 10 || injected % 100 == 0)
             log.warn("cycle {}: fault injected ({}, {} so far)", k,
                      config::FaultInjection::Kind_Name(fault.kind()), injected);

@@ -48,6 +48,11 @@ const char* mode_name(Mode m) {
   return "?";
 }
 
+// The verdict that made `r` a trip (a blank one if none was stored).
+supervisor::Verdict first_trip(const supervisor::CheckResult& r) {
+  return r.first_trip >= 0 ? r.verdicts[r.first_trip] : supervisor::Verdict{};
+}
+
 std::string format_verdict(const supervisor::Verdict& v) {
   char b[160];
   std::snprintf(b, sizeof b, "%s%s%d: value %.6g, limit %.6g",
@@ -253,10 +258,8 @@ int main(int argc, char** argv) {
   };
   // A checked effort that is not forwarded: recorded; an event for the first of its check and
   // then at most one per 100 ms of run time (with the count), or the stop its reaction says.
-  auto reject_effort = [&](const msg::Effort& e, const supervisor::CheckResult& r) {
+  auto reject_effort = [&](const msg::Effort& e, const supervisor::Verdict& v) {
     ++rejected;
-    const supervisor::Verdict v =
-        r.first_trip >= 0 ? r.verdicts[r.first_trip] : supervisor::Verdict{};
     const auto d = summary.add(v.check, have_state ? static_cast<std::int64_t>(state.seq()) : 0);
     record_rejection(e, supervisor::to_string(v.check), cell::event_reason(v.check), v.actuator,
                      v.value, v.limit, d.total);
@@ -443,12 +446,10 @@ int main(int argc, char** argv) {
       // for a swap, and from the active controller a trip (default category 0).
       const bool foreign = effort.robot_id() != node.robot_id() || effort.actuator_count() != n;
       if (foreign) {
-        if (active == effort.controller_id().c_str()) {
-          supervisor::CheckResult r;
-          r.add({supervisor::Check::kWrongRobot, -1, static_cast<double>(effort.actuator_count()),
-                 static_cast<double>(n), true, supervisor::Input::kEffort});
-          reject_effort(effort, r);
-        }
+        if (active == effort.controller_id().c_str())
+          reject_effort(effort, {supervisor::Check::kWrongRobot, -1,
+                                 static_cast<double>(effort.actuator_count()),
+                                 static_cast<double>(n), true, supervisor::Input::kEffort});
         continue;
       }
       // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery,
@@ -480,11 +481,9 @@ int main(int argc, char** argv) {
         if (effort.seq() >= 1) seen_active_effort = true;
       }
       if (future) {
-        supervisor::CheckResult r;
-        r.add({supervisor::Check::kFutureSeq, -1, static_cast<double>(effort.seq()),
-               static_cast<double>(newest + kMaxLead), true, supervisor::Input::kSeq});
-        r.rejected = true;
-        reject_effort(effort, r);
+        reject_effort(effort,
+                      {supervisor::Check::kFutureSeq, -1, static_cast<double>(claimed),
+                       static_cast<double>(newest + kMaxLead), true, supervisor::Input::kSeq});
       } else if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, on record
         record_rejection(effort, "not_ready", msg::REASON_NONE, -1, static_cast<double>(claimed),
                          std::nan(""), ++not_ready);
@@ -507,16 +506,13 @@ int main(int argc, char** argv) {
         not_forwarded(effort, mode_name(mode), while_stopped[static_cast<int>(mode)]);
       } else if (claimed == answered) {
         // A second, different answer to the state just answered: too late to apply.
-        supervisor::CheckResult r;
-        r.add({supervisor::Check::kStaleSeq, -1, static_cast<double>(claimed),
-               static_cast<double>(answered + 1), true, supervisor::Input::kSeq});
-        r.rejected = true;
-        reject_effort(effort, r);
+        reject_effort(effort, {supervisor::Check::kStaleSeq, -1, static_cast<double>(claimed),
+                               static_cast<double>(answered + 1), true, supervisor::Input::kSeq});
       } else {
         // Late or out of order: the checker classifies it (recorded, never applied).
         for (int i = 0; i < n; ++i) tau[i] = effort.tau()[i];
         const auto& r = checker->check_effort(effort.seq(), tau, scratch);
-        if (r.tripped) reject_effort(effort, r);
+        if (r.tripped) reject_effort(effort, first_trip(r));
       }
     }
     node.set_cycle(have_state ? state.seq() : 0, have_state ? state.seq() : -1);
@@ -591,7 +587,7 @@ int main(int argc, char** argv) {
         handed_at = k;
         const auto& r = checker->check_effort(pending->seq(), tau, out);
         if (r.tripped) {
-          reject_effort(*pending, r);
+          reject_effort(*pending, first_trip(r));
           pending.reset();
           if (mode == Mode::kRunning) break;  // rejected, no stop: the plant holds its last
         } else {
@@ -631,8 +627,7 @@ int main(int argc, char** argv) {
         // within them is no safe stop: torque off (category 0).
         for (int i = 0; i < n; ++i) tau[i] = out[i];
         if (const auto& r = checker->check_effort(state.seq(), tau, out); r.tripped) {
-          const supervisor::Verdict v =
-              r.first_trip >= 0 ? r.verdicts[r.first_trip] : supervisor::Verdict{};
+          const supervisor::Verdict v = first_trip(r);
           node.raise(cell::event_reason(v.check), msg::STOP_CAT0,
                      "the " + std::string(mode_name(mode)) + " effort fails " + format_verdict(v) +
                          ": torque off",
