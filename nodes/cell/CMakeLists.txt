@@ -1,5 +1,5 @@
 # The cell's processes: thin shells around sim::PlantSide / ControllerSide and the runtime.
-add_library(pkm_cell_node STATIC cell_node.cc fault_injector.cc)
+add_library(pkm_cell_node STATIC cell_node.cc drive_guard.cc fault_injector.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
@@ -38,10 +38,12 @@ if(PKM_BUILD_TESTS)
     add_dependencies(${t} pkmctl)
   endforeach()
   # Unit tests of the nodes' pure parts (no DDS participant).
-  add_executable(fault_injector_test test/fault_injector_test.cc)
-  target_link_libraries(fault_injector_test PRIVATE pkm_cell_node pkm_testing GTest::gtest_main
-                        $<BUILD_INTERFACE:pkm_warnings>)
-  gtest_discover_tests(fault_injector_test DISCOVERY_TIMEOUT 30)
+  foreach(t fault_injector_test drive_guard_test)
+    add_executable(${t} test/${t}.cc)
+    target_link_libraries(${t} PRIVATE pkm_cell_node pkm_testing GTest::gtest_main
+                          $<BUILD_INTERFACE:pkm_warnings>)
+    gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30)
+  endforeach()
   # A node started with the wrong name or kind says what the graph has.
   set(graph ${PROJECT_SOURCE_DIR}/scenarios/test/data/small_delta_cell.pbtxt)
   add_test(NAME cell.unknown_node_name COMMAND controller --graph ${graph} --node ctrl.dcal)

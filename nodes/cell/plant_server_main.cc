@@ -8,6 +8,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
+#include "drive_guard.h"
 #include "pkm/sim/loop_parts.h"
 
 using namespace pkm;
@@ -109,22 +110,16 @@ int main(int argc, char** argv) {
       }
     return found;
   };
-  // Only the supervisor commands the drives: with a second command writer on the topic (a
-  // second supervisor, another cell on this prefix, any process) no command can be trusted to
-  // be the supervisor's, so the drives stay torque-off while it is there.
-  bool foreign_writer = false;
+  // The drives' watchdog and latched fault; only the supervisor may command them.
+  cell::DriveGuard guard(hold_cycles);
   st.robot_id(id);
   st.actuator_count(static_cast<std::uint16_t>(n));
   st.flags(msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_TORQUE_ON);
   bool fault = false;
-  long long missed_total = 0, missed_streak = 0;
+  long long missed_total = 0;
   long long clock_slips = 0;            // cycles started more than a period late
   std::chrono::nanoseconds slipped{0};  // … and by how much, in all
-  bool supervisor_lost = false, brakes_on = false;
-  // The drives' own watchdog removed torque (no command for hold_cycles, or the supervisor's
-  // liveliness lost): latched, as a drive's fault state, until the supervisor sends a fault
-  // reset (COMMAND_CONTROL_FAULT_RESET); commands that merely come back change nothing.
-  bool drive_fault = false;
+  bool brakes_on = false;
   const int m = side.plant().robot().num_dof();
   st.pose_count(static_cast<std::uint16_t>(m));
   const auto period = std::chrono::nanoseconds(static_cast<long long>(dt * 1e9));
@@ -213,51 +208,40 @@ int main(int argc, char** argv) {
       take_statuses();
       node.set_cycle(static_cast<std::uint64_t>(k), k);
       const auto health = node.poll({}, "command");  // the supervisor's commands
-      if (health.liveliness_lost > 0 && !supervisor_lost && !answered) {
-        // The supervisor's process is gone (its command writer lost liveliness): whatever it
-        // last said, the drives remove torque now.
-        supervisor_lost = true;
+      if (answered)
+        for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
+      const long long missed_before = guard.missed_streak();
+      const auto c = guard.realtime_cycle(answered, answered ? cmd.control() : std::uint16_t{0},
+                                          health.liveliness_lost > 0);
+      if (c.supervisor_lost)
         node.raise(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0,
                    "supervisor lost (liveliness of its commands): torque off",
                    static_cast<std::uint64_t>(k));
-      }
-      if (answered) {
-        for (int i = 0; i < n; ++i) tau[i] = cmd.mode() == msg::MODE_RUN ? cmd.tau()[i] : 0.0;
-        if (drive_fault && missed_streak > 0)
-          log.warn(
-              "cycle {}: commands are back after {} missed cycles: torque stays off until a "
-              "fault reset",
-              k, missed_streak);
-        missed_streak = 0;
-        supervisor_lost = false;
-        if (drive_fault && (cmd.control() & msg::COMMAND_CONTROL_FAULT_RESET)) {
-          drive_fault = false;  // "switch on disabled": torque with the next command
-          tau.setZero();
-          log.info("cycle {}: fault reset by the supervisor: torque with its next command", k);
-        }
-      } else {
+      if (c.commands_back)
+        log.warn(
+            "cycle {}: commands are back after {} missed cycles: torque stays off until a "
+            "fault reset",
+            k, missed_before);
+      if (c.fault_reset)
+        log.info("cycle {}: fault reset by the supervisor: torque with its next command", k);
+      if (!answered) {
         ++missed_total;
         node.count_deadline_miss();
-        ++missed_streak;  // hold the last command for a bounded number of cycles, then torque off
-        if (missed_streak == hold_cycles + 1)
-          node.raise(msg::REASON_COMMAND_TIMEOUT, msg::STOP_CAT0,
-                     "no command for " + std::to_string(missed_streak) +
-                         " cycles: torque off (drive-side watchdog)",
-                     static_cast<std::uint64_t>(k), -1, static_cast<double>(missed_streak),
-                     static_cast<double>(hold_cycles));
       }
-      if (missed_streak > hold_cycles || supervisor_lost) drive_fault = true;
-      if (drive_fault) tau.setZero();
+      if (c.timed_out)
+        node.raise(msg::REASON_COMMAND_TIMEOUT, msg::STOP_CAT0,
+                   "no command for " + std::to_string(guard.missed_streak()) +
+                       " cycles: torque off (drive-side watchdog)",
+                   static_cast<std::uint64_t>(k), -1, static_cast<double>(guard.missed_streak()),
+                   static_cast<double>(hold_cycles));
     }
     // Latched: torque stays off for the rest of the run, the other writer gone or not.
-    if (const int writers = commands.core().matched(); writers > 1 && !foreign_writer) {
-      foreign_writer = true;
+    if (const int writers = commands.core().matched(); guard.writers(writers))
       node.raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0,
                  std::to_string(writers) +
                      " command writers matched (only the supervisor may command): torque off",
                  static_cast<std::uint64_t>(k), -1, writers, 1);
-    }
-    if (foreign_writer) tau.setZero();
+    if (!guard.torque_allowed()) tau.setZero();
     while (!buffer.has(k) && !loop.stopped()) {  // the metrics need setpoint k
       take_setpoints();
       if (!buffer.has(k)) loop.wait(2ms);
@@ -266,7 +250,7 @@ int main(int argc, char** argv) {
     side.actuate(tau, applied, clipped);
     metrics.add(buffer.at(k), side.state(), side.truth(), applied, clipped);
     if (record.is_open()) {
-      record << k << ',' << (realtime ? (missed_streak == 0 ? 1 : 0) : 1) << ','
+      record << k << ',' << (realtime ? (guard.missed_streak() == 0 ? 1 : 0) : 1) << ','
              << (answered ? latency_ns : -1);
       record << ',' << (answered ? static_cast<int>(cmd.mode()) : -1);
       for (int i = 0; i < n; ++i) record << ',' << tau[i];             // as commanded (or held)
@@ -277,13 +261,13 @@ int main(int argc, char** argv) {
     }
     take_setpoints();
     // Torque off (a command, the drive watchdog or a lost supervisor) engages the brakes.
-    const bool brakes = foreign_writer || drive_fault ||
+    const bool brakes = guard.foreign_writer() || guard.drive_fault() ||
                         (answered && cmd.mode() != msg::MODE_RUN) || (!answered && brakes_on);
     brakes_on = brakes;
     st.flags(msg::STATE_FLAG_SIMULATED |
              (brakes ? msg::STATE_FLAG_BRAKES_ON : msg::STATE_FLAG_TORQUE_ON) |
              (realtime && !answered ? msg::STATE_FLAG_COMMAND_HELD : 0u) |
-             (drive_fault ? msg::STATE_FLAG_DRIVE_FAULT : 0u));
+             (guard.drive_fault() ? msg::STATE_FLAG_DRIVE_FAULT : 0u));
     if (brakes) {
       side.hold_brakes();
     } else if (k + 1 < samples && side.integrate(applied) != robots::GeometryStatus::kOk) {
