@@ -292,7 +292,9 @@ TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
     stopped += std::string_view(x.check().c_str()) == "stopped";
   }
   EXPECT_GT(stopped, 100);
-  EXPECT_LT(stale, 20);
+  // (Late answers around the freeze are stale, up to the supervisor's effort queue, 64 deep;
+  // before the fix every effort while stopped was, ~800.)
+  EXPECT_LE(stale, 64 + 10);
   // After it, torque again.
   bool torque = false;
   for (auto k = back->seq() + 1; k < rows.size() && !torque; ++k)
