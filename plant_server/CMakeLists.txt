@@ -1,0 +1,13 @@
+# plant_server: the simulated PKM's process, a thin shell that moves DDS messages to and from
+# its pure parts (drives/: the drive-bridge seam and the simulated drives; loop/: pacing and
+# reports).
+add_subdirectory(drives)
+add_subdirectory(loop)
+
+add_executable(plant_server main.cc)
+target_link_libraries(plant_server PRIVATE pkm_plant_drives pkm_plant_loop pkm_cell_node
+                      $<BUILD_INTERFACE:pkm_warnings>)
+# Beside the other nodes: pkmctl (build tree) and the process-level tests find them there.
+set_target_properties(plant_server PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
+install(TARGETS plant_server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

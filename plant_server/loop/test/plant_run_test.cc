@@ -1,0 +1,103 @@
+// PlantRun: the drives take what arrived, held commands are counted as missed, every cycle is
+// scored and recorded (the CSV plant_server --record writes, read back by the cell's tests and
+// pkmctl), and the JSON result line is the one pkmctl parses.
+#include "pkm/plant_server/plant_run.h"
+
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pkm/robots/catalogue.h"
+
+namespace pkm::plant_server {
+namespace {
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> v;
+  for (std::string line; std::getline(in, line);) v.push_back(line);
+  return v;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+  return v;
+}
+
+TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
+  const auto robot = robots::make_robot("delta");
+  const double dt = 1.0 / robot.description().control_rate_hz;
+  SimulatedDrives drives(
+      sim::PlantSide(robots::PlantDynamics(robot, robot.nominal_parameters(), {}), {}, {},
+                     robot.home_pose(), dt),
+      /*hold_cycles=*/10);
+  const std::string path = ::testing::TempDir() + "/plant_run_test.csv";
+  std::remove(path.c_str());
+  {
+    PlantRun run(drives, path);
+    const JointVector effort = 0.01 * robot.effort_limits();
+    trajectory::CartesianSample home;  // no offset: the start pose
+    Encoders e;
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_EQ(drives.read_encoders(k * dt, e), ReadStatus::kOk);
+      PlantRun::Arrival a;
+      a.answered = k != 2 && k != 3;
+      a.latency_ns = 1000 + k;
+      a.mode = 0;
+      a.command = {true, false, effort * (k + 1)};
+      (void)run.arrive(a);
+      home.time_s = k * dt;
+      run.apply(k, home);
+    }
+    EXPECT_EQ(run.missed_commands(), 2);
+    LoopPacing pacing(true, dt, 0, steady_loop_clock());
+    const auto totals = run.totals(false, pacing);
+    EXPECT_EQ(totals.samples, 6);
+    EXPECT_EQ(totals.missed_commands, 2);
+    EXPECT_GT(totals.rmse_translation_mm, 0.0);  // it moved off its setpoint …
+    EXPECT_LT(totals.rmse_translation_mm, 1.0);  // … a little, in 6 ms
+    EXPECT_FALSE(totals.fault);
+  }
+  const auto lines = lines_of(path);
+  ASSERT_EQ(lines.size(), 7u);
+  EXPECT_EQ(lines[0],
+            "k,fresh,latency_ns,mode,commanded0,commanded1,commanded2,applied0,applied1,applied2,"
+            "X0,X1,X2");
+  const auto row1 = split(lines[2]), held = split(lines[3]), back = split(lines[5]);
+  ASSERT_EQ(row1.size(), 13u);
+  EXPECT_EQ(row1[0], "1");
+  EXPECT_EQ(row1[1], "1");
+  EXPECT_EQ(row1[2], "1001");
+  EXPECT_EQ(row1[3], "0");
+  EXPECT_EQ(held[1], "0");   // not fresh
+  EXPECT_EQ(held[2], "-1");  // no latency
+  EXPECT_EQ(held[3], "-1");  // no mode
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(held[4 + i], row1[4 + i]) << "the held command is cycle 1's";
+    EXPECT_EQ(std::stod(row1[4 + i]), std::stod(row1[7 + i])) << "within limits: as commanded";
+  }
+  EXPECT_EQ(back[1], "1");
+  EXPECT_DOUBLE_EQ(std::stod(back[4]), 5 * 0.01 * robot.effort_limits()[0]);
+  EXPECT_EQ(std::stod(split(lines[1])[10]), robot.home_pose()[0]);  // the true pose at cycle 0
+}
+
+// pkmctl and the cell's tests parse this line; the RMSEs keep every digit (lockstep runs are
+// compared with in-process ones).
+TEST(ResultLine, IsTheJsonPkmctlParses) {
+  RunTotals t{2401, 0.1, 1.0 / 3, 2.5, 7, 3, 312.3456, false};
+  EXPECT_EQ(result_line(t),
+            "{\"samples\": 2401, \"rmse_translation_mm\": 0.10000000000000001, "
+            "\"rmse_rotation_deg\": 0.33333333333333331, \"rmse_joint\": 2.5, "
+            "\"missed_commands\": 7, \"clock_slips\": 3, \"slipped_ms\": 312.346, "
+            "\"fault\": false}\n");
+  t.fault = true;
+  EXPECT_NE(result_line(t).find("\"fault\": true}"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pkm::plant_server

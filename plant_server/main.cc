@@ -1,0 +1,150 @@
+// plant_server: the simulated PKM, a thin shell moving DDS messages to and from its pure parts
+// (SimulatedDrives behind the drive-bridge seam, LoopPacing, PlantRun). Lockstep, it advances
+// only when the command answering state k has arrived (the best-effort state is re-sent until
+// then), so a run is deterministic; realtime, the command must arrive by 90 % of the period.
+#include <cstdio>
+
+#include "cell_node.h"
+#include "pkm/plant_server/plant_run.h"
+#include "plant_messages.h"
+
+using namespace pkm;
+using namespace std::chrono_literals;
+namespace ps = pkm::plant_server;
+
+int main(int argc, char** argv) {
+  cell::Node node(argc, argv, config::PLANT_SERVER, "plant_server",
+                  "[--record CSV] [--state-readers N]");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const int samples = node.samples(), hold_cycles = node.graph().hold_cycles();
+  const bool realtime = node.realtime();
+  // Who reads the state: every controller, the supervisor and the logger (or --state-readers).
+  const int state_readers = node.options().state_readers > 0
+                                ? node.options().state_readers
+                                : int(node.graph().nodes_of(config::CONTROLLER).size()) + 2;
+  const auto drives = ps::simulated_drives_for(node.scenario(), node.dt(), hold_cycles);
+  if (!drives) {
+    log.critical("cycle 0: the trajectory's start pose is unreachable");
+    return 1;
+  }
+  const int n = drives->actuator_count(), m = drives->pose_dof();
+  ps::PlantRun run(*drives, node.options().record);
+  auto& participant = node.participant();
+  runtime::Writer<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
+  runtime::Reader<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
+  runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
+  runtime::Reader<msg::NodeStatus> statuses(participant, "status", runtime::TopicKind::kStatus);
+  loop.watch(states), loop.watch(commands), loop.watch(setpoints), loop.watch(statuses);
+  cell::SetpointBuffer buffer(samples);
+  // The supervisor's state, from its status; its liveliness is the command stream's.
+  const std::string supervisor = node.graph().nodes_of(config::SUPERVISOR).front().name;
+  msg::NodeState supervisor_state = msg::NODE_STARTING;
+  auto take_all = [&] {  // an untaken sample keeps the wait-set triggered: take everything
+    buffer.take_all(setpoints);
+    for (msg::NodeStatus s; statuses.take(s);)
+      if (supervisor == s.node().c_str()) supervisor_state = s.state();
+  };
+  // No effort is applied until the supervisor says it is ready, and the run starts once every
+  // expected reader of the state (controllers, trajectory, logger …) is matched, so nothing
+  // misses cycle 0.
+  node.set_state(msg::NODE_READY, "waiting for the supervisor and " +
+                                      std::to_string(state_readers) + " state readers");
+  while (!loop.stopped() &&
+         ((supervisor_state != msg::NODE_READY && supervisor_state != msg::NODE_RUNNING) ||
+          commands.core().matched() == 0 || states.core().matched() < state_readers)) {
+    loop.wait(50ms);
+    take_all();
+    node.set_cycle(0, 0);
+    (void)node.poll();
+  }
+  log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
+           realtime ? "realtime" : "lockstep");
+  node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
+  msg::JointState st = ps::make_state(node.robot_id(), n, m, drives->status_word());
+  msg::Command cmd, incoming;
+  auto send_state = [&] { st.stamp_ns(cell::now_ns()), states.write(st); };
+  ps::Encoders encoders;
+  ps::PlantRun::Arrival a;
+  bool fault = false;
+  ps::LoopPacing pacing(realtime, node.dt(), node.graph().spec().plant().lockstep_max_rate_hz(),
+                        ps::steady_loop_clock());
+  int k = 0;
+  for (; k < samples && !loop.stopped(); ++k) {
+    if (const auto s = pacing.begin_cycle(k); s.worth_logging)
+      log.warn("cycle {}: {:.3f} ms late, the simulated clock slips ({} so far)", k,
+               s.late.count() * 1e-6, pacing.clock_slips());
+    if (const auto read = drives->read_encoders(k * node.dt(), encoders);
+        read != ps::ReadStatus::kOk) {
+      if (read == ps::ReadStatus::kOutOfWorkspace)
+        node.raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0,
+                   "the simulated platform left its workspace: run stopped", std::uint64_t(k));
+      else
+        log.critical("cycle {}: plant integration failed, torque off", k - 1);
+      fault = true;
+      break;
+    }
+    ps::to_state(k, k * node.dt(), encoders, st);
+    // Takes every waiting command and keeps the one that answers state k of this robot: a
+    // command that fails the filter is never the one applied, whatever arrives after it.
+    a.answered = a.supervisor_lost = false;
+    auto answer = [&] {
+      while (commands.take(incoming))
+        if (ps::answers(incoming, k, node.robot_id(), n))
+          cmd = incoming, a.answered = true, a.latency_ns = cell::now_ns() - st.stamp_ns();
+      take_all();
+    };
+    if (!realtime || k == 0) {
+      // Lockstep: re-send the (best-effort) state until its command arrives. Realtime starts
+      // the same way — cycle 0 waits for its command, so the clock starts with every node
+      // answering, not with a controller still loading its setpoints.
+      while (!a.answered && !loop.stopped()) {
+        send_state();
+        for (const auto resend = std::chrono::steady_clock::now() + 20ms;
+             !a.answered && std::chrono::steady_clock::now() < resend && !loop.stopped();) {
+          loop.wait(2ms);
+          answer();
+          node.set_cycle(std::uint64_t(k), k);
+          (void)node.poll();
+        }
+      }
+      if (!a.answered) break;
+      if (k == 0) pacing.first_cycle_answered();
+    } else {  // realtime: the command for state k must arrive by the cycle's command deadline
+      send_state();
+      for (answer(); !a.answered && !loop.stopped(); answer()) {
+        if (std::chrono::steady_clock::now() >= pacing.command_deadline()) break;
+        loop.wait(pacing.command_deadline() - std::chrono::steady_clock::now());
+      }
+      node.set_cycle(std::uint64_t(k), k);
+      a.supervisor_lost = node.poll({}, "command").liveliness_lost > 0;
+    }
+    if (!a.answered) node.count_deadline_miss();
+    a.mode = int(cmd.mode());
+    a.command = ps::to_drive_command(cmd, n);
+    a.command_writers = commands.core().matched();
+    for (const auto& x : ps::notices(run.arrive(a), hold_cycles))
+      if (x.torque_off)
+        node.raise(ps::reason_of(x.kind), msg::STOP_CAT0, x.text, std::uint64_t(k), -1, x.value,
+                   x.limit);
+      else
+        log.log(x.warning ? spdlog::level::warn : spdlog::level::info, "cycle {}: {}", k, x.text);
+    for (take_all(); !buffer.has(k) && !loop.stopped(); take_all())  // the metrics need it
+      loop.wait(2ms);
+    if (!buffer.has(k)) break;
+    run.apply(k, buffer.at(k));
+    take_all();
+    st.flags(drives->status_word());
+  }
+  // One last state beyond the end tells the other nodes the run is over.
+  st.seq(std::uint64_t(samples));
+  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) states.write(st);
+  const auto totals = run.totals(fault, pacing);
+  std::fputs(ps::result_line(totals).c_str(), stdout);
+  node.set_cycle(std::uint64_t(k), k - 1);
+  node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
+                 std::to_string(totals.missed_commands) + " missed commands");
+  log.info("cycle {}: done, {} missed commands, the clock slipped {} times ({:.3f} ms)", k,
+           totals.missed_commands, totals.clock_slips, totals.slipped_ms);
+  return fault || k < samples ? 1 : 0;
+}
