@@ -11,3 +11,12 @@ target_link_libraries(plant_server PRIVATE pkm_plant_drives pkm_plant_loop pkm_c
 set_target_properties(plant_server PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
 install(TARGETS plant_server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(PKM_BUILD_TESTS)
+  # The process's message mapping (no DDS participant).
+  add_executable(plant_messages_test test/plant_messages_test.cc)
+  target_include_directories(plant_messages_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(plant_messages_test PRIVATE pkm_plant_drives pkm_msgs GTest::gtest_main
+                        $<BUILD_INTERFACE:pkm_warnings>)
+  gtest_discover_tests(plant_messages_test DISCOVERY_TIMEOUT 30)
+endif()

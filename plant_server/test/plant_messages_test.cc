@@ -1,0 +1,70 @@
+// The plant's messages to and from the seam's types: only the command answering this state of
+// this robot, with its number of actuators, is taken; mode and control bits become the drives'
+// enable and fault reset; the state carries the encoders.
+#include "plant_messages.h"
+
+#include <array>
+
+#include <gtest/gtest.h>
+
+namespace pkm::plant_server {
+namespace {
+
+msg::Command command(std::uint64_t seq, std::uint64_t robot, std::uint16_t n) {
+  msg::Command c;
+  c.seq(seq);
+  c.robot_id(robot);
+  c.actuator_count(n);
+  return c;
+}
+
+TEST(PlantMessages, OnlyTheCommandForThisStateOfThisRobotAnswersIt) {
+  EXPECT_TRUE(answers(command(7, 42, 3), 7, 42, 3));
+  EXPECT_FALSE(answers(command(6, 42, 3), 7, 42, 3));  // an old state's
+  EXPECT_FALSE(answers(command(8, 42, 3), 7, 42, 3));  // a future state's
+  EXPECT_FALSE(answers(command(7, 41, 3), 7, 42, 3));  // another robot's
+  EXPECT_FALSE(answers(command(7, 42, 4), 7, 42, 3));  // another size
+}
+
+TEST(PlantMessages, ModeAndControlBitsBecomeEnableAndFaultReset) {
+  auto c = command(1, 1, 3);
+  c.tau(std::array<double, 6>{1.5, -2.5, 3.5, 99, 99, 99});
+  c.mode(msg::MODE_RUN);
+  auto d = to_drive_command(c, 3);
+  EXPECT_TRUE(d.enable);
+  EXPECT_FALSE(d.fault_reset);
+  ASSERT_EQ(d.effort.size(), 3);
+  EXPECT_EQ(d.effort[1], -2.5);
+  c.mode(msg::MODE_HOLD);
+  EXPECT_FALSE(to_drive_command(c, 3).enable);
+  c.mode(msg::MODE_TORQUE_OFF);
+  c.control(msg::COMMAND_CONTROL_FAULT_RESET);
+  d = to_drive_command(c, 3);
+  EXPECT_FALSE(d.enable);
+  EXPECT_TRUE(d.fault_reset);
+}
+
+TEST(PlantMessages, TheStateCarriesTheEncodersAndTheStatusWord) {
+  auto st = make_state(42, 3, 3, kStatusSimulated | kStatusBrakesOn);
+  EXPECT_EQ(st.flags(), msg::STATE_FLAG_SIMULATED | msg::STATE_FLAG_BRAKES_ON);
+  Encoders e{JointVector::Constant(3, 0.5), JointVector::Constant(3, -1.0),
+             PoseVector::Constant(3, 0.25)};
+  to_state(9, 0.009, e, st);
+  EXPECT_EQ(st.seq(), 9u);
+  EXPECT_EQ(st.sim_time_s(), 0.009);
+  EXPECT_EQ(st.robot_id(), 42u);
+  EXPECT_EQ(st.q()[2], 0.5);
+  EXPECT_EQ(st.qdot()[0], -1.0);
+  EXPECT_EQ(st.x()[1], 0.25);
+  EXPECT_EQ(st.q()[3], 0.0);  // beyond n: untouched
+}
+
+TEST(PlantMessages, EachTorqueOffNoticeHasItsEventReason) {
+  using K = DriveNotice::Kind;
+  EXPECT_EQ(reason_of(K::kSupervisorLost), msg::REASON_LIVELINESS_LOST);
+  EXPECT_EQ(reason_of(K::kCommandTimeout), msg::REASON_COMMAND_TIMEOUT);
+  EXPECT_EQ(reason_of(K::kForeignWriter), msg::REASON_INTERNAL_ERROR);
+}
+
+}  // namespace
+}  // namespace pkm::plant_server
