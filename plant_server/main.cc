@@ -1,7 +1,6 @@
-// plant_server: the simulated PKM, a thin shell moving DDS messages to and from its pure parts
-// (SimulatedDrives behind the drive-bridge seam, LoopPacing, PlantRun). Lockstep, it advances
-// only when the command answering state k has arrived (the best-effort state is re-sent until
-// then), so a run is deterministic; realtime, the command must arrive by 90 % of the period.
+// plant_server: the simulated PKM, a shell moving DDS messages to and from SimulatedDrives (the
+// drive-bridge seam), LoopPacing and PlantRun. Lockstep, cycle k waits for its command (the state
+// is re-sent), so a run is deterministic; realtime, it must arrive by 90 % of the period.
 #include <cstdio>
 
 #include "cell_node.h"
@@ -45,9 +44,8 @@ int main(int argc, char** argv) {
     for (msg::NodeStatus s; statuses.take(s);)
       if (supervisor == s.node().c_str()) supervisor_state = s.state();
   };
-  // No effort is applied until the supervisor says it is ready, and the run starts once every
-  // expected reader of the state (controllers, trajectory, logger …) is matched, so nothing
-  // misses cycle 0.
+  // No effort is applied until the supervisor is ready, and the run starts once every expected
+  // reader of the state (controllers, trajectory, logger …) is matched: none misses cycle 0.
   node.set_state(msg::NODE_READY, "waiting for the supervisor and " +
                                       std::to_string(state_readers) + " state readers");
   while (!loop.stopped() &&
@@ -69,6 +67,10 @@ int main(int argc, char** argv) {
   bool fault = false;
   ps::LoopPacing pacing(realtime, node.dt(), node.graph().spec().plant().lockstep_max_rate_hz(),
                         ps::steady_loop_clock());
+  auto score = [&] {  // the cycles whose setpoints are in, in cycle order
+    take_all();
+    run.score_available([&](long long i) { return buffer.has(i) ? &buffer.at(i) : nullptr; });
+  };
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
     if (const auto s = pacing.begin_cycle(k); s.worth_logging)
@@ -95,9 +97,8 @@ int main(int argc, char** argv) {
       take_all();
     };
     if (!realtime || k == 0) {
-      // Lockstep: re-send the (best-effort) state until its command arrives. Realtime starts
-      // the same way — cycle 0 waits for its command, so the clock starts with every node
-      // answering, not with a controller still loading its setpoints.
+      // Lockstep: re-send the (best-effort) state until its command arrives. Realtime's cycle 0
+      // too: the clock starts with every node answering, not with a controller still loading.
       while (!a.answered && !loop.stopped()) {
         send_state();
         for (const auto resend = std::chrono::steady_clock::now() + 20ms;
@@ -125,17 +126,16 @@ int main(int argc, char** argv) {
     a.command_writers = commands.core().matched();
     for (const auto& x : ps::notices(run.arrive(a), hold_cycles))
       if (x.torque_off)
-        node.raise(ps::reason_of(x.kind), msg::STOP_CAT0, x.text, std::uint64_t(k), -1, x.value,
-                   x.limit);
+        node.raise(ps::reason_of(x.kind), msg::STOP_CAT0, x.text, k, -1, x.value, x.limit);
       else
         log.log(x.warning ? spdlog::level::warn : spdlog::level::info, "cycle {}: {}", k, x.text);
-    for (take_all(); !buffer.has(k) && !loop.stopped(); take_all())  // the metrics need it
-      loop.wait(2ms);
-    if (!buffer.has(k)) break;
-    run.apply(k, buffer.at(k));
-    take_all();
+    run.apply(k);  // scored when its setpoint is in: a late trajectory does not stall the drives
+    for (score(); run.must_wait_for_setpoints() && !loop.stopped(); score()) loop.wait(2ms);
     st.flags(drives->status_word());
   }
+  const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
+  for (score(); run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)
+    loop.wait(2ms), score();
   // One last state beyond the end tells the other nodes the run is over.
   st.seq(std::uint64_t(samples));
   for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) states.write(st);

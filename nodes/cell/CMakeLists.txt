@@ -1,4 +1,4 @@
-# The cell's processes: thin shells around sim::PlantSide / ControllerSide and the runtime.
+# The cell's processes: thin shells around sim::ControllerSide, supervisor/ and the runtime.
 # (plant_server is built from plant_server/, into this directory's binary dir.)
 add_library(pkm_cell_node STATIC cell_node.cc fault_injector.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

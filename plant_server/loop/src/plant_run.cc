@@ -2,8 +2,11 @@
 
 namespace pkm::plant_server {
 
-PlantRun::PlantRun(SimulatedDrives& drives, const std::string& record_path)
-    : drives_(drives), metrics_(drives.plant().plant().robot()) {
+PlantRun::PlantRun(SimulatedDrives& drives, const std::string& record_path, int scoring_window)
+    : drives_(drives),
+      metrics_(drives.plant().plant().robot()),
+      window_(scoring_window),
+      unscored_(static_cast<std::size_t>(scoring_window)) {
   if (!record_path.empty())
     record_.emplace(record_path, drives.actuator_count(), drives.pose_dof());
   last_.command.effort = JointVector::Zero(drives.actuator_count());
@@ -20,13 +23,24 @@ DriveEvents PlantRun::arrive(const Arrival& arrival) noexcept {
   return e;
 }
 
-void PlantRun::apply(long long k, const trajectory::CartesianSample& setpoint) {
+void PlantRun::apply(long long k) {
   const auto& out = drives_.write_efforts();
   const auto& plant = drives_.plant();
-  metrics_.add(setpoint, plant.state(), plant.truth(), out.applied, out.clipped);
+  auto& u = unscored_[static_cast<std::size_t>(applied_ % window_)];
+  u.state = plant.state();  // the truth at the cycle's sample, before the period moves it
+  u.truth = plant.truth();
+  u.applied = out.applied;
+  u.clipped = out.clipped;
+  ++applied_;
   if (record_)
     record_->add(k, last_.answered, last_.answered ? last_.latency_ns : -1,
                  last_.answered ? last_.mode : -1, out.commanded, out.applied, plant.state().X);
+}
+
+void PlantRun::score(const trajectory::CartesianSample& setpoint) noexcept {
+  const auto& u = unscored_[static_cast<std::size_t>(scored_ % window_)];
+  metrics_.add(setpoint, u.state, u.truth, u.applied, u.clipped);
+  ++scored_;
 }
 
 RunTotals PlantRun::totals(bool fault, const LoopPacing& pacing) const {

@@ -1,6 +1,6 @@
 // PlantRun: the drives take what arrived, held commands are counted as missed, every cycle is
-// scored and recorded (the CSV plant_server --record writes, read back by the cell's tests and
-// pkmctl), and the JSON result line is the one pkmctl parses.
+// recorded (the CSV plant_server --record writes, read back by the cell's tests and pkmctl) and
+// scored, late setpoints or not, the same; the JSON result line is the one pkmctl parses.
 #include "pkm/plant_server/plant_run.h"
 
 #include <fstream>
@@ -29,13 +29,18 @@ std::vector<std::string> split(const std::string& line) {
   return v;
 }
 
-TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
+SimulatedDrives delta_drives(double dt) {
   const auto robot = robots::make_robot("delta");
-  const double dt = 1.0 / robot.description().control_rate_hz;
-  SimulatedDrives drives(
+  return SimulatedDrives(
       sim::PlantSide(robots::PlantDynamics(robot, robot.nominal_parameters(), {}), {}, {},
                      robot.home_pose(), dt),
       /*hold_cycles=*/10);
+}
+
+TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
+  const auto robot = robots::make_robot("delta");
+  const double dt = 1.0 / robot.description().control_rate_hz;
+  auto drives = delta_drives(dt);
   const std::string path = ::testing::TempDir() + "/plant_run_test.csv";
   std::remove(path.c_str());
   {
@@ -52,7 +57,8 @@ TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
       a.command = {true, false, effort * (k + 1)};
       (void)run.arrive(a);
       home.time_s = k * dt;
-      run.apply(k, home);
+      run.apply(k);
+      run.score(home);
     }
     EXPECT_EQ(run.missed_commands(), 2);
     LoopPacing pacing(true, dt, 0, steady_loop_clock());
@@ -84,6 +90,54 @@ TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
   EXPECT_EQ(back[1], "1");
   EXPECT_DOUBLE_EQ(std::stod(back[4]), 5 * 0.01 * robot.effort_limits()[0]);
   EXPECT_EQ(std::stod(split(lines[1])[10]), robot.home_pose()[0]);  // the true pose at cycle 0
+}
+
+// A cycle waits for its setpoint without holding up the drives; scored late, in cycle order, the
+// run's numbers are those of a run scored at once, to the last bit (lockstep runs are compared
+// with in-process ones). A full window is the loop's cue to wait.
+TEST(PlantRun, LateSetpointsAreScoredInOrderToTheSameNumbers) {
+  const double dt = 0.001;
+  auto at_once_drives = delta_drives(dt), late_drives = delta_drives(dt);
+  PlantRun at_once(at_once_drives, ""), late(late_drives, "", /*scoring_window=*/8);
+  std::vector<trajectory::CartesianSample> setpoints(40);
+  for (int k = 0; k < 40; ++k) {
+    setpoints[k].time_s = k * dt;
+    setpoints[k].position = Xyza(0.001 * k, 0, -0.0005 * k, 0);  // moving away: errors grow
+  }
+  const JointVector effort = 0.02 * robots::make_robot("delta").effort_limits();
+  Encoders e;
+  int waits = 0;
+  for (int k = 0; k < 40; ++k) {
+    PlantRun::Arrival a;
+    a.answered = true;
+    a.command = {true, false, effort};
+    for (auto* r : {&at_once, &late}) {
+      auto& d = r == &at_once ? at_once_drives : late_drives;
+      ASSERT_EQ(d.read_encoders(k * dt, e), ReadStatus::kOk);
+      (void)r->arrive(a);
+      r->apply(k);
+    }
+    at_once.score(setpoints[k]);
+    // The late run's setpoints arrive five cycles late, then stop for a while.
+    const long long arrived = k < 20 ? k - 5 : k < 30 ? 14 : k;
+    late.score_available([&](long long i) { return i <= arrived ? &setpoints[i] : nullptr; });
+    if (late.must_wait_for_setpoints()) {
+      ++waits;
+      EXPECT_EQ(late.unscored(), 8);
+      late.score_available([&](long long i) { return i <= k ? &setpoints[i] : nullptr; });
+    }
+  }
+  EXPECT_GT(waits, 0);
+  late.score_available([&](long long i) { return &setpoints[i]; });
+  EXPECT_EQ(late.unscored(), 0);
+  LoopPacing pacing(true, dt, 0, steady_loop_clock());
+  const auto a = at_once.totals(false, pacing), b = late.totals(false, pacing);
+  EXPECT_EQ(a.samples, 40);
+  EXPECT_EQ(b.samples, 40);
+  EXPECT_GT(a.rmse_translation_mm, 0.0);
+  EXPECT_EQ(a.rmse_translation_mm, b.rmse_translation_mm);
+  EXPECT_EQ(a.rmse_joint, b.rmse_joint);
+  EXPECT_EQ(result_line(a), result_line(b));
 }
 
 // pkmctl and the cell's tests parse this line; the RMSEs keep every digit (lockstep runs are

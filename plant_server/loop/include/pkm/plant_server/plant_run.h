@@ -1,9 +1,14 @@
 #pragma once
 // One run of the simulated plant, all but its messages: what arrived each cycle goes to the
-// drives (behind the seam), what they applied is scored against the setpoint (the thesis's
-// criteria, sim::TrackingMetrics) and recorded; at the end, the run's totals.
+// drives (behind the seam), what they applied is recorded and scored against the setpoint (the
+// thesis's criteria, sim::TrackingMetrics); at the end, the run's totals.
+//
+// Scoring does not hold up the drives: a cycle whose setpoint has not arrived yet is kept (its
+// truth and applied efforts, in a preallocated window) and scored when it comes, in cycle order,
+// so the sums are the ones an in-process run makes. Only a full window makes the loop wait.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pkm/plant_server/cycle_record.h"
 #include "pkm/plant_server/loop_pacing.h"
@@ -13,8 +18,14 @@ namespace pkm::plant_server {
 
 class PlantRun {
  public:
+  /// Cycles that may wait for their setpoints: one second at 1 kHz, well within the window the
+  /// trajectory streams ahead of the plant (runtime::kSetpointWindow), so a waiting cycle's
+  /// setpoint is always on its way.
+  static constexpr int kScoringWindow = 1024;
+
   /// `record_path` empty: no record.
-  PlantRun(SimulatedDrives& drives, const std::string& record_path);
+  PlantRun(SimulatedDrives& drives, const std::string& record_path,
+           int scoring_window = kScoringWindow);
 
   /// What arrived for a cycle's state.
   struct Arrival {
@@ -27,18 +38,41 @@ class PlantRun {
   };
   /// RT. The drives take the cycle's command or its absence, and the writers matched.
   DriveEvents arrive(const Arrival& arrival) noexcept;
-  /// The cycle's efforts to the motors, scored against its setpoint and recorded.
-  void apply(long long k, const trajectory::CartesianSample& setpoint);
+  /// The cycle's efforts to the motors, recorded; cycles are applied in order from 0.
+  void apply(long long k);
+
+  /// Cycles applied and not yet scored; the oldest of them.
+  long long unscored() const noexcept { return applied_ - scored_; }
+  long long next_to_score() const noexcept { return scored_; }
+  /// The window is full: no cycle may be applied before the oldest is scored.
+  bool must_wait_for_setpoints() const noexcept { return unscored() >= window_; }
+  /// RT. Scores the oldest unscored cycle against its setpoint.
+  void score(const trajectory::CartesianSample& setpoint) noexcept;
+  /// RT. Scores every waiting cycle whose setpoint `setpoint_of(k)` gives (null: not yet).
+  template <class SetpointOf>
+  void score_available(SetpointOf&& setpoint_of) noexcept {
+    for (const trajectory::CartesianSample* s; unscored() > 0 && (s = setpoint_of(scored_));)
+      score(*s);
+  }
 
   long long missed_commands() const noexcept { return missed_; }
   RunTotals totals(bool fault, const LoopPacing& pacing) const;
 
  private:
+  struct Unscored {  // what the metrics need of a cycle
+    robots::PlantState state;
+    robots::Kinematics truth;
+    JointVector applied;
+    bool clipped = false;
+  };
   SimulatedDrives& drives_;
   sim::TrackingMetrics metrics_;
   std::optional<CycleRecord> record_;
   Arrival last_;
   long long missed_ = 0;
+  int window_;
+  std::vector<Unscored> unscored_;  // a ring of window_ cycles, by k % window_
+  long long applied_ = 0, scored_ = 0;
 };
 
 }  // namespace pkm::plant_server
