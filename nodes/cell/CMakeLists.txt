@@ -3,14 +3,11 @@ add_library(pkm_cell_node STATIC cell_node.cc drive_guard.cc fault_injector.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
-foreach(node plant_server trajectory controller supervisor logger)
+foreach(node plant_server trajectory controller logger)
   add_executable(${node} ${node}_main.cc)
   target_link_libraries(${node} PRIVATE pkm_cell_node pkm_recording $<BUILD_INTERFACE:pkm_warnings>)
   install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
-target_sources(supervisor PRIVATE supervisor_config.cc)
-target_link_libraries(supervisor PRIVATE pkm_supervisor_limits pkm_supervisor_stop
-                      pkm_supervisor_core)
 
 if(PKM_BUILD_TESTS)
   # Process-level tests: every node a real process on a private domain, loopback only.

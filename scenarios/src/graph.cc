@@ -31,11 +31,13 @@ const std::vector<std::string_view> kCheckNames = {"effort_limit",
                                                    "wrong_size",
                                                    "wrong_robot",
                                                    "geometry",
+                                                   "sustained_saturation",
                                                    "controller_lost"};
 
 // Checks whose reaction must be a stop: after them no effort is safe to keep applying.
-const std::vector<std::string_view> kAlwaysStop = {"non_finite", "wrong_size", "wrong_robot",
-                                                   "geometry",   "workspace",  "controller_lost"};
+const std::vector<std::string_view> kAlwaysStop = {
+    "non_finite", "wrong_size",      "wrong_robot",         "geometry",
+    "workspace",  "controller_lost", "sustained_saturation"};
 
 std::string join(const std::vector<std::string_view>& names) {
   std::string out;
@@ -262,6 +264,9 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   }
   if (sup.swap_handover_s() < 0 || !std::isfinite(sup.swap_handover_s()))
     fail(at, "swap_handover_s", -1, "expected a duration ≥ 0 s");
+  if (sup.has_sustained_saturation_s() &&
+      !(sup.sustained_saturation_s() > 0 && std::isfinite(sup.sustained_saturation_s())))
+    fail(at, "sustained_saturation_s", -1, "expected a duration > 0 s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
   // The watchdogs, bounded and ordered: the drives hold a stale torque for at most 0.5 s, and

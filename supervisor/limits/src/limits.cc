@@ -145,6 +145,8 @@ std::string_view to_string(Check check) noexcept {
       return "wrong_robot";
     case Check::kFutureSeq:
       return "future_seq";
+    case Check::kSustainedSaturation:
+      return "sustained_saturation";
   }
   return "unknown";
 }

@@ -793,7 +793,8 @@ INSTANTIATE_TEST_SUITE_P(
         std::pair{Check::kInternalForce, "internal_force"},
         std::pair{Check::kInternalForceComponent, "internal_force_component"},
         std::pair{Check::kGeometry, "geometry"}, std::pair{Check::kNoState, "no_state"},
-        std::pair{Check::kWrongRobot, "wrong_robot"}, std::pair{Check::kFutureSeq, "future_seq"}),
+        std::pair{Check::kWrongRobot, "wrong_robot"}, std::pair{Check::kFutureSeq, "future_seq"},
+        std::pair{Check::kSustainedSaturation, "sustained_saturation"}),
     [](const auto& test) { return std::string(test.param.second); });
 
 /// Parameter: how many non-tripping verdicts arrive before three tripping ones.

@@ -46,7 +46,7 @@ class RejectionSummary {
     c.reported = c.total;
   }
   /// Every check, in enum order (for the closing events).
-  static constexpr int kChecks = static_cast<int>(Check::kFutureSeq) + 1;
+  static constexpr int kChecks = kCheckCount;
   static Check check_at(int i) noexcept { return static_cast<Check>(i); }
 
  private:

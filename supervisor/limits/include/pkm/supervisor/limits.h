@@ -54,7 +54,13 @@ enum class Check : std::uint8_t {
   /// An effort claiming a state further ahead than any the plant can have sent yet. Judged by
   /// the supervisor (it never moves the watchdog).
   kFutureSeq,
+  /// Efforts saturated (clamped to a limit instead of tripping) on every cycle for longer than
+  /// the graph allows: a controller that asks for more than the drives may give is not tracking.
+  /// Judged by the supervisor over cycles.
+  kSustainedSaturation,
 };
+/// How many Check values there are (for tables indexed by check).
+inline constexpr int kCheckCount = static_cast<int>(Check::kSustainedSaturation) + 1;
 /// Short snake_case name ("effort_limit", "out_of_order_seq", …), for logs and recordings.
 std::string_view to_string(Check check) noexcept;
 

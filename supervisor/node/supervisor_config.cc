@@ -3,11 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-namespace pkm::cell {
+namespace pkm::supervisor {
 namespace {
-
-using supervisor::Action;
-using supervisor::Check;
 
 msg::StopCategory to_msg(pkm::config::StopCategory c) {
   switch (c) {
@@ -36,30 +33,22 @@ Action action(pkm::config::LimitAction a) {
   return a == pkm::config::TRIP ? Action::kTrip : Action::kSaturate;
 }
 
-}  // namespace
-
-Reactions::Reactions(const pkm::config::SupervisorSpec& spec) {
-  by_check_.fill(msg::STOP_CAT1);
-  for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState,
-                  Check::kWrongRobot})
-    by_check_[static_cast<int>(c)] = msg::STOP_CAT0;
-  for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kFutureSeq, Check::kNone})
-    by_check_[static_cast<int>(c)] = msg::STOP_NONE;
+// The graph's reactions over the defaults (Reactions()).
+Reactions make_reactions(const pkm::config::SupervisorSpec& spec) {
+  Reactions out;
   for (const auto& r : spec.reaction()) {
     if (r.check() == kControllerLost) {
-      controller_lost_ = to_msg(r.stop());
+      out.controller_lost = to_msg(r.stop());
       continue;
     }
-    for (int c = 0; c < static_cast<int>(by_check_.size()); ++c)
-      if (supervisor::to_string(static_cast<Check>(c)) == r.check())
-        by_check_[c] = to_msg(r.stop());
+    for (int c = 0; c < kCheckCount; ++c)
+      if (to_string(static_cast<Check>(c)) == r.check()) out.by_check[c] = to_msg(r.stop());
   }
+  return out;
 }
 
-supervisor::Limits make_limits(const pkm::config::SupervisorSpec& spec,
-                               const robots::ParallelRobot& robot) {
-  using supervisor::kNoLimit;
-  supervisor::Limits l = supervisor::default_limits(robot);
+Limits make_limits(const pkm::config::SupervisorSpec& spec, const robots::ParallelRobot& robot) {
+  Limits l = default_limits(robot);
   const int n = robot.num_actuators();
   if (!spec.effort_max().empty()) l.effort_max = per_actuator(spec.effort_max(), n, kNoLimit);
   l.effort_action = action(spec.effort_action());
@@ -74,13 +63,13 @@ supervisor::Limits make_limits(const pkm::config::SupervisorSpec& spec,
   if (spec.has_workspace()) {
     const auto& w = spec.workspace();
     if (w.cylinder_radius() > 0) {
-      l.workspace.shape = supervisor::Workspace::Shape::kCylinder;
+      l.workspace.shape = Workspace::Shape::kCylinder;
       l.workspace.cylinder_radius = w.cylinder_radius();
       l.workspace.cylinder_center_xy = {w.cylinder_center_xy(0), w.cylinder_center_xy(1)};
       l.workspace.z_min = w.z_min();
       l.workspace.z_max = w.z_max();
     } else {
-      l.workspace.shape = supervisor::Workspace::Shape::kBox;
+      l.workspace.shape = Workspace::Shape::kBox;
       l.workspace.box_min = {w.box_min(0), w.box_min(1), w.box_min(2)};
       l.workspace.box_max = {w.box_max(0), w.box_max(1), w.box_max(2)};
     }
@@ -94,9 +83,8 @@ supervisor::Limits make_limits(const pkm::config::SupervisorSpec& spec,
   return l;
 }
 
-supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category,
-                                        double dt) {
-  supervisor::StopConfig c;
+StopConfig make_stop_config(const pkm::config::ControlledStopSpec& spec, int category, double dt) {
+  StopConfig c;
   c.category = category;
   if (spec.max_deceleration() > 0) c.max_deceleration = spec.max_deceleration();
   if (spec.max_jerk() > 0) c.max_jerk = spec.max_jerk();
@@ -112,33 +100,32 @@ supervisor::StopConfig make_stop_config(const pkm::config::ControlledStopSpec& s
   return c;
 }
 
-msg::EventReason event_reason(Check check) {
-  switch (check) {
-    case Check::kWrongSize:
-    case Check::kWrongRobot:
-      return msg::REASON_WRONG_ROBOT;
-    case Check::kNonFinite:
-      return msg::REASON_NON_FINITE;
-    case Check::kStaleSeq:
-      return msg::REASON_STALE_SEQ;
-    case Check::kOutOfOrderSeq:
-    case Check::kFutureSeq:
-      return msg::REASON_OUT_OF_ORDER_SEQ;
-    case Check::kEffortLimit:
-      return msg::REASON_EFFORT_LIMIT;
-    case Check::kEffortRate:
-      return msg::REASON_EFFORT_RATE_LIMIT;
-    case Check::kJointPosition:
-    case Check::kJointVelocity:
-      return msg::REASON_JOINT_LIMIT;
-    case Check::kWorkspace:
-      return msg::REASON_WORKSPACE_LIMIT;
-    case Check::kInternalForce:
-    case Check::kInternalForceComponent:
-      return msg::REASON_INTERNAL_FORCE;
-    default:
-      return msg::REASON_INTERNAL_ERROR;
-  }
+}  // namespace
+
+SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
+                                        const robots::ParallelRobot& robot, std::uint64_t robot_id,
+                                        std::int64_t samples, double dt) {
+  const auto& spec = graph.spec().supervisor();
+  SupervisorConfig c;
+  c.limits = make_limits(spec, robot);
+  c.stop1 = make_stop_config(spec.controlled_stop(), 1, dt);
+  c.stop2 = make_stop_config(spec.controlled_stop(), 2, dt);
+  c.reactions = make_reactions(spec);
+  c.dt = dt;
+  c.samples = samples;
+  c.robot_id = robot_id;
+  c.realtime = graph.realtime();
+  c.deadline_cycles = graph.effort_deadline_cycles();
+  c.hold_drift_max_m = spec.controlled_stop().hold_drift_max_m() > 0
+                           ? spec.controlled_stop().hold_drift_max_m()
+                           : 0.002;
+  c.swap_handover_s = graph.swap_handover_s();
+  c.sustained_saturation_s =
+      spec.has_sustained_saturation_s() ? spec.sustained_saturation_s() : 0.2;
+  for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER))
+    c.controllers.push_back(n.controller_id);
+  c.active = graph.active_controller();
+  return c;
 }
 
-}  // namespace pkm::cell
+}  // namespace pkm::supervisor

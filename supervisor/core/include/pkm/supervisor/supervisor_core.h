@@ -1,0 +1,226 @@
+#pragma once
+// The supervisor as a pure state machine: the only path from a controller to the drives. Fed the
+// plant's states, the controllers' efforts and the operator's requests as plain messages, it
+// answers every state with exactly one command — the active controller's effort after the limit
+// checks (supervisor/limits), a controlled stop's effort (supervisor/stop, IEC 60204-1
+// categories 1 and 2) or torque off (category 0) — and says what happened (events, one record
+// per effort not applied, its mode). No DDS, no clock, no I/O: the process around it
+// (supervisor/node) moves messages and passes the time in; tests and the fuzz drive it directly.
+//
+// Modes: ready → running → stopping → holding (category 2) | stopped (categories 0, 1). A trip
+// latches a fault that only a reset request clears, refused while its cause persists. Every
+// command that leaves, in every mode, has passed the same checks; a stop that cannot be made
+// within them is torque off.
+//
+// Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
+// `deadline_cycles` states → the configured stop. Lockstep has no clock: a DDS deadline or
+// liveliness loss confirmed by as long a silence in wall time.
+//
+// RT: on_state(), on_effort() and step() allocate nothing, take no lock and throw nothing
+// (fixed-size messages, bounded Eigen types; event texts are formatted into a fixed buffer).
+// request() is an operator's action and may allocate.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "pkm/controllers/hand_over.h"
+#include "pkm/robots/parallel_robot.h"
+#include "pkm/supervisor/controlled_stop.h"
+#include "pkm/supervisor/limits.h"
+#include "pkm/supervisor/rejection_summary.h"
+
+namespace pkm::supervisor {
+
+enum class Mode : std::uint8_t { kReady, kRunning, kStopping, kHolding, kStopped };
+const char* to_string(Mode mode) noexcept;
+
+/// The name a lost controller (watchdog) is reported and configured as, next to Check's.
+inline constexpr std::string_view kControllerLost = "controller_lost";
+/// … and the drives' own latched fault (their watchdog removed torque).
+inline constexpr std::string_view kDriveFault = "drive_fault";
+
+/// The event reason a check is reported with.
+msg::EventReason event_reason(Check check) noexcept;
+
+/// Stop category per check. Defaults: non-finite, wrong size or robot, no kinematics → category
+/// 0 (nothing sensible to brake with); stale, out-of-order and future seqs → no stop (the sample
+/// is rejected and recorded, the last command stays); everything else, a lost controller
+/// included → category 1.
+struct Reactions {
+  Reactions();
+  std::array<msg::StopCategory, kCheckCount> by_check{};
+  msg::StopCategory controller_lost = msg::STOP_CAT1;
+  msg::StopCategory of(Check c) const noexcept { return by_check[static_cast<int>(c)]; }
+};
+
+struct SupervisorConfig {
+  Limits limits;
+  StopConfig stop1, stop2;  ///< categories 1 and 2
+  Reactions reactions;
+  double dt = 0.001;                     ///< control period (s)
+  std::int64_t samples = 0;              ///< states of the run; seq = samples ends it
+  std::uint64_t robot_id = 0;            ///< the robot this cell drives
+  bool realtime = false;                 ///< realtime (watchdog in cycles) or lockstep
+  int deadline_cycles = 5;               ///< effort_deadline_cycles
+  double hold_drift_max_m = 0.002;       ///< a category-2 hold drifting further: torque off
+  double swap_handover_s = 0.05;         ///< τ of a swap's / a resume's bumpless hand-over
+  double sustained_saturation_s = 0.2;   ///< saturated this long without a break: a trip
+  std::vector<std::string> controllers;  ///< every controller id of the graph
+  std::string active;                    ///< the one active at start
+};
+
+/// An event for the process to publish (fixed-size: formatted without allocating).
+struct SupervisorEvent {
+  msg::EventReason reason = msg::REASON_NONE;
+  msg::StopCategory stop = msg::STOP_NONE;
+  std::uint64_t seq = 0;
+  int actuator = -1;
+  double value = 0, limit = 0;
+  std::array<char, 240> text{};
+};
+
+/// What the process knows of its DDS endpoints at a step.
+struct SupervisorLink {
+  std::int64_t now_ns = 0;  ///< the process's clock (steady, ns)
+  int effort_writers = 1;   ///< writers matched on the effort topic
+  int deadline_missed = 0;  ///< DEADLINE misses on the efforts since the last step
+  int liveliness_lost = 0;  ///< effort writers whose liveliness was lost since the last step
+};
+
+/// Where the core's outputs go: DDS writers in the process, vectors in the tests.
+class SupervisorOutputs {
+ public:
+  virtual ~SupervisorOutputs() = default;
+  virtual void command(const msg::Command& command) = 0;
+  virtual void rejection(const msg::Rejection& rejection) = 0;
+  virtual void event(const SupervisorEvent& event) = 0;
+  /// The mode or the fault changed (`why`: a short cause).
+  virtual void mode_changed(std::string_view why) = 0;
+  /// A line for the log (information, not an event).
+  virtual void note(std::string_view text) = 0;
+};
+
+/// What the supervisor did with the efforts, in all.
+struct SupervisorCounts {
+  long long rejected = 0, saturated = 0, shadows = 0, repeats = 0, not_ready = 0;
+  long long unforwarded = 0, superseded = 0, state_not_seen = 0, future_states = 0;
+  std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
+};
+
+class SupervisorCore {
+ public:
+  /// How many states an effort may claim beyond the newest one received (the supervisor may
+  /// receive an answer before its copy of the state), and a state beyond the plant's clock.
+  static constexpr long long kMaxLead = 3;
+
+  /// Throws std::invalid_argument naming the field when the limits or stops are invalid. `robot`
+  /// must outlive the core.
+  SupervisorCore(const robots::ParallelRobot& robot, SupervisorConfig config,
+                 SupervisorOutputs& out);
+
+  /// RT. A state from the plant (another robot's are ignored). `now_ns`: the process's clock.
+  void on_state(const msg::JointState& state, std::int64_t now_ns) noexcept;
+  /// RT. An effort from any controller.
+  void on_effort(const msg::Effort& effort, std::int64_t now_ns) noexcept;
+  /// RT. After the states and efforts that arrived: the watchdog, then this state's command.
+  /// False once the plant's end-of-run state has arrived.
+  bool step(const SupervisorLink& link) noexcept;
+  /// An operator's request (stop [0|1|2], reset, swap ID): accepted or refused, and why.
+  struct Reply {
+    bool ok = false;
+    std::string message;
+  };
+  Reply request(msg::RequestVerb verb, std::string_view argument, std::string_view client,
+                const SupervisorLink& link);
+  /// End of run: one closing event per check for the rejections no event told, and the final
+  /// mode (running ends as stopped).
+  void finish() noexcept;
+
+  Mode mode() const noexcept { return mode_; }
+  bool fault() const noexcept { return fault_; }
+  std::string_view fault_cause() const noexcept { return fault_cause_; }
+  /// The NodeStatus state the mode maps to (stopped with a fault: NODE_FAULT).
+  msg::NodeState node_state() const noexcept;
+  const std::string& active() const noexcept { return controllers_[active_].id; }
+  bool done() const noexcept { return have_state_ && seq() >= config_.samples; }
+  /// The newest state's seq (0 before any).
+  long long seq() const noexcept { return have_state_ ? static_cast<long long>(state_.seq()) : 0; }
+  bool have_state() const noexcept { return have_state_; }
+  const SupervisorCounts& counts() const noexcept { return counts_; }
+  const SupervisorConfig& config() const noexcept { return config_; }
+
+ private:
+  struct ControllerSlot {
+    std::string id;
+    msg::Effort newest;  // its newest effort (shadows answer every state too): for a swap
+  };
+  void raise(msg::EventReason reason, msg::StopCategory stop, int actuator, double value,
+             double limit, const char* format, ...) noexcept __attribute__((format(printf, 7, 8)));
+  void send(msg::CommandMode mode, const JointVector& tau) noexcept;
+  void load_state() noexcept;
+  void set_mode(Mode mode, std::string_view why) noexcept;
+  void enter_stop(msg::StopCategory stop, std::string_view why) noexcept;
+  void torque_off(std::string_view why) noexcept;  // mode stopped, the stop abandoned
+  void cancel_reset() noexcept;
+  void trip(const Verdict& v, msg::StopCategory stop) noexcept;
+  void reject_effort(const msg::Effort& e, const Verdict& v) noexcept;
+  void record(const msg::Effort& e, std::string_view check, msg::EventReason reason, int actuator,
+              double value, double limit, long long count) noexcept;
+  void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
+  void controller_lost(const char* why_format, long long a, long long b) noexcept;
+  void complete_reset(std::string_view client) noexcept;
+  void command_cycle() noexcept;
+  void run_stop() noexcept;
+  bool drive_fault() const noexcept;
+  std::string reset_refusal(const SupervisorLink& link);
+  int controller_index(std::string_view id) const noexcept;
+  bool future_state(const msg::JointState& s, std::int64_t now_ns) const noexcept;
+
+  const robots::ParallelRobot* robot_;
+  SupervisorConfig config_;
+  SupervisorOutputs* out_;
+  int n_;
+  LimitChecker checker_;
+  ControlledStop stop1_, stop2_;
+  controllers::HandOver handover_;
+  long long handed_at_ = -1;  // seq of the last effort forwarded through it
+  std::vector<ControllerSlot> controllers_;
+  int active_ = 0;
+  long long saturation_trip_cycles_;
+
+  Mode mode_ = Mode::kReady;
+  bool fault_ = false;
+  std::string_view fault_cause_;  // a static name (a check's, kControllerLost, kDriveFault)
+  std::string reset_by_;          // a reset waiting for the drives' fault reset (who asked)
+  bool resetting_ = false;
+  ControlledStop* stopping_ = nullptr;
+  msg::JointState state_;
+  bool have_state_ = false, new_state_ = false, repeated_state_ = false;
+  long long answered_ = -1;  // seq of the last state a command was sent for
+  std::int64_t now_ns_ = 0;  // the clock at the latest input
+  std::int64_t first_state_ns_ = 0;
+  long long first_state_seq_ = -1;
+  std::int64_t last_active_effort_ns_ = 0;
+  long long last_active_effort_seq_ = -1;  // the newest seq the active controller answered
+  bool seen_active_effort_ = false;
+  bool dds_flagged_ = false;  // DEADLINE missed or LIVELINESS lost since its last effort
+  long long saturated_streak_ = 0;
+  SupervisorCounts counts_;
+  RejectionSummary summary_, saturation_summary_;
+  std::optional<msg::Effort> pending_;  // the active controller's effort for the current state
+  std::optional<msg::Effort> early_;    // … or for a state not yet received
+  std::array<long long, kCheckCount> trips_{};  // per check, tripping verdicts
+  msg::Command command_;
+  msg::Rejection rejection_;
+  SupervisorEvent event_;
+  JointVector q_, q_dot_, tau_, out_tau_, scratch_, applied_;
+  PoseVector X_;
+  robots::Kinematics k_measured_;
+};
+
+}  // namespace pkm::supervisor

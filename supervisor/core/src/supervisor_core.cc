@@ -1,0 +1,766 @@
+#include "pkm/supervisor/supervisor_core.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace pkm::supervisor {
+namespace {
+
+// The verdict that made `r` a trip (a blank one if none was stored).
+Verdict first_trip(const CheckResult& r) noexcept {
+  return r.first_trip >= 0 ? r.verdicts[r.first_trip] : Verdict{};
+}
+
+// "effort_limit at 2: value 31.2, limit 20" into `buf` (no allocation).
+void format_verdict(char* buf, std::size_t size, const Verdict& v) noexcept {
+  const std::string_view name = to_string(v.check);
+  if (v.actuator >= 0)
+    std::snprintf(buf, size, "%.*s at %d: value %.6g, limit %.6g", static_cast<int>(name.size()),
+                  name.data(), v.actuator, v.value, v.limit);
+  else
+    std::snprintf(buf, size, "%.*s: value %.6g, limit %.6g", static_cast<int>(name.size()),
+                  name.data(), v.value, v.limit);
+}
+
+long long as_seq(std::uint64_t s) noexcept {
+  return static_cast<long long>(s);
+}
+
+}  // namespace
+
+const char* to_string(Mode m) noexcept {
+  switch (m) {
+    case Mode::kReady:
+      return "ready";
+    case Mode::kRunning:
+      return "running";
+    case Mode::kStopping:
+      return "stopping";
+    case Mode::kHolding:
+      return "holding";
+    case Mode::kStopped:
+      return "stopped";
+  }
+  return "?";
+}
+
+msg::EventReason event_reason(Check check) noexcept {
+  switch (check) {
+    case Check::kWrongSize:
+    case Check::kWrongRobot:
+      return msg::REASON_WRONG_ROBOT;
+    case Check::kNonFinite:
+      return msg::REASON_NON_FINITE;
+    case Check::kStaleSeq:
+      return msg::REASON_STALE_SEQ;
+    case Check::kOutOfOrderSeq:
+    case Check::kFutureSeq:
+      return msg::REASON_OUT_OF_ORDER_SEQ;
+    case Check::kEffortLimit:
+    case Check::kSustainedSaturation:
+      return msg::REASON_EFFORT_LIMIT;
+    case Check::kEffortRate:
+      return msg::REASON_EFFORT_RATE_LIMIT;
+    case Check::kJointPosition:
+    case Check::kJointVelocity:
+      return msg::REASON_JOINT_LIMIT;
+    case Check::kWorkspace:
+      return msg::REASON_WORKSPACE_LIMIT;
+    case Check::kInternalForce:
+    case Check::kInternalForceComponent:
+      return msg::REASON_INTERNAL_FORCE;
+    default:
+      return msg::REASON_INTERNAL_ERROR;
+  }
+}
+
+Reactions::Reactions() {
+  by_check.fill(msg::STOP_CAT1);
+  for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState,
+                  Check::kWrongRobot})
+    by_check[static_cast<int>(c)] = msg::STOP_CAT0;
+  for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kFutureSeq, Check::kNone})
+    by_check[static_cast<int>(c)] = msg::STOP_NONE;
+}
+
+SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorConfig config,
+                               SupervisorOutputs& out)
+    : robot_(&robot),
+      config_(std::move(config)),
+      out_(&out),
+      n_(robot.num_actuators()),
+      checker_(robot, config_.limits, config_.dt),
+      stop1_(robot, config_.dt, config_.stop1),
+      stop2_(robot, config_.dt, config_.stop2),
+      handover_(robot.num_actuators(), config_.swap_handover_s),
+      saturation_trip_cycles_(
+          std::max(1L, std::lround(config_.sustained_saturation_s / config_.dt))),
+      summary_(std::max(1L, std::lround(0.1 / config_.dt))),
+      saturation_summary_(std::max(1L, std::lround(0.1 / config_.dt))),
+      q_(n_),
+      q_dot_(n_),
+      tau_(n_),
+      out_tau_(n_),
+      scratch_(n_),
+      applied_(JointVector::Zero(n_)),
+      X_(robot.num_dof()) {
+  if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
+    throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
+  if (config_.deadline_cycles < 1)
+    throw std::invalid_argument("effort_deadline_cycles: expected a cycle count >= 1");
+  for (const auto& id : config_.controllers) controllers_.push_back({id, msg::Effort{}});
+  active_ = controller_index(config_.active);
+  if (active_ < 0)
+    throw std::invalid_argument("active controller '" + config_.active + "' unknown");
+  command_.robot_id(config_.robot_id);
+  command_.actuator_count(static_cast<std::uint16_t>(n_));
+}
+
+int SupervisorCore::controller_index(std::string_view id) const noexcept {
+  for (std::size_t i = 0; i < controllers_.size(); ++i)
+    if (controllers_[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+msg::NodeState SupervisorCore::node_state() const noexcept {
+  switch (mode_) {
+    case Mode::kReady:
+      return msg::NODE_READY;
+    case Mode::kRunning:
+      return msg::NODE_RUNNING;
+    case Mode::kStopping:
+      return msg::NODE_STOPPING;
+    case Mode::kHolding:
+      return msg::NODE_HOLDING;
+    case Mode::kStopped:
+      break;
+  }
+  return fault_ ? msg::NODE_FAULT : msg::NODE_STOPPED;
+}
+
+void SupervisorCore::raise(msg::EventReason reason, msg::StopCategory stop, int actuator,
+                           double value, double limit, const char* format, ...) noexcept {
+  event_.reason = reason;
+  event_.stop = stop;
+  event_.seq = static_cast<std::uint64_t>(seq());
+  event_.actuator = actuator;
+  event_.value = value;
+  event_.limit = limit;
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(event_.text.data(), event_.text.size(), format, args);
+  va_end(args);
+  out_->event(event_);
+}
+
+void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
+  mode_ = mode;
+  out_->mode_changed(why);
+}
+
+void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau) noexcept {
+  command_.seq(state_.seq());
+  command_.state_stamp_ns(state_.stamp_ns());
+  command_.mode(mode);
+  for (int i = 0; i < n_; ++i) command_.tau()[i] = mode == msg::MODE_RUN ? tau[i] : 0.0;
+  command_.supervisor_stamp_ns(now_ns_);
+  // A reset waiting for the drives: torque-off commands carry it (CiA 402 fault reset) until a
+  // state says their fault is gone.
+  command_.control(resetting_ && mode == msg::MODE_TORQUE_OFF ? msg::COMMAND_CONTROL_FAULT_RESET
+                                                              : std::uint16_t{0});
+  out_->command(command_);
+  answered_ = as_seq(state_.seq());
+  if (mode == msg::MODE_RUN)
+    applied_ = tau;
+  else
+    applied_.setZero();
+  // The rate limit's baseline is what the drives apply, whoever computed it.
+  (void)checker_.set_last_output(applied_);
+}
+
+void SupervisorCore::load_state() noexcept {
+  for (int i = 0; i < n_; ++i) {
+    q_[i] = state_.q()[i];
+    q_dot_[i] = state_.qdot()[i];
+  }
+  for (int i = 0; i < X_.size(); ++i) X_[i] = state_.x()[i];
+}
+
+// A stop or a trip cancels a reset still waiting for the drives' fault reset.
+void SupervisorCore::cancel_reset() noexcept {
+  resetting_ = false;
+  reset_by_.clear();  // keeps its capacity: no allocation
+}
+
+void SupervisorCore::torque_off(std::string_view why) noexcept {
+  cancel_reset();
+  stopping_ = nullptr;
+  set_mode(Mode::kStopped, why);
+}
+
+void SupervisorCore::enter_stop(msg::StopCategory stop, std::string_view why) noexcept {
+  cancel_reset();
+  if (stop == msg::STOP_CAT0 || !have_state_) {
+    torque_off(why);
+    return;
+  }
+  ControlledStop* s = stop == msg::STOP_CAT2 ? &stop2_ : &stop1_;
+  load_state();
+  PoseVector X_dot = PoseVector::Zero(X_.size());
+  if (robot_->try_kinematics_from_joints(q_, q_dot_, X_, k_measured_) ==
+      robots::GeometryStatus::kOk)
+    X_dot = k_measured_.X_dot;
+  const auto status =
+      s->start(static_cast<double>(seq()) * config_.dt, q_, q_dot_, X_, X_dot, applied_);
+  if (status != StopStatus::kOk && status != StopStatus::kReferenceFault) {
+    raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0, -1, std::nan(""), std::nan(""),
+          "controlled stop could not start: torque off");
+    torque_off(why);
+    return;
+  }
+  if (stopping_ && stopping_ != s) stopping_->reset();
+  stopping_ = s;
+  char line[128];
+  std::snprintf(line, sizeof line, "cycle %lld: category %d stop: predicted %.3f s, %.1f mm", seq(),
+                s->category(), s->predicted_stopping_time_s(),
+                1e3 * s->predicted_stopping_distance_m());
+  out_->note(line);
+  set_mode(Mode::kStopping, why);
+}
+
+void SupervisorCore::trip(const Verdict& v, msg::StopCategory stop) noexcept {
+  if (stop == msg::STOP_NONE) return;  // rejections: reject_effort()
+  // A hold is watched as closely as the motion: any trip during it is torque off.
+  if (mode_ == Mode::kHolding) stop = msg::STOP_CAT0;
+  // Once stopping or stopped, a check that persists (the platform still outside its box) is not
+  // a new event every cycle: the first of each check is raised, the rest counted.
+  const bool stopped_already = mode_ != Mode::kRunning && mode_ != Mode::kReady;
+  const long long count = ++trips_[static_cast<int>(v.check)];
+  if (stopped_already && count > 1 && stop != msg::STOP_CAT0) return;
+  char text[160];
+  format_verdict(text, sizeof text, v);
+  raise(event_reason(v.check), stop, v.actuator, v.value, v.limit, "%s", text);
+  cancel_reset();
+  if (mode_ == Mode::kStopped) return;
+  if (!fault_) {
+    fault_ = true;
+    fault_cause_ = to_string(v.check);
+  }
+  // A stop already under way continues, unless this trip asks for a harder one.
+  if ((mode_ == Mode::kStopping || mode_ == Mode::kHolding) && stop != msg::STOP_CAT0) return;
+  enter_stop(stop, fault_cause_);
+}
+
+// One record for an effort of the active controller that is not forwarded (fixed-size strings),
+// so that the recording holds every one.
+void SupervisorCore::record(const msg::Effort& e, std::string_view check, msg::EventReason reason,
+                            int actuator, double value, double limit, long long count) noexcept {
+  rejection_.seq(e.seq());
+  rejection_.state_seq(have_state_ ? state_.seq() : 0);
+  rejection_.stamp_ns(now_ns_);
+  rejection_.effort_stamp_ns(e.stamp_ns());
+  rejection_.value(value);
+  rejection_.limit(limit);
+  rejection_.count(static_cast<std::uint64_t>(count));
+  rejection_.reason(reason);
+  rejection_.actuator(static_cast<std::int16_t>(actuator));
+  rejection_.controller_id(e.controller_id());
+  rejection_.check(check.data());  // the names are NUL-terminated literals
+  out_->rejection(rejection_);
+}
+
+// Not judged bad, but not applied: the supervisor is stopping or stopped, a second answer
+// replaced it, or the state it answers never reached the supervisor. On record, no event (the
+// events tell the stop; the others are transport artefacts).
+void SupervisorCore::not_forwarded(const msg::Effort& e, std::string_view why,
+                                   long long& count) noexcept {
+  ++counts_.unforwarded;
+  record(e, why, msg::REASON_NONE, -1, static_cast<double>(e.seq()), std::nan(""), ++count);
+}
+
+// A checked effort that is not forwarded: recorded; an event for the first of its check and then
+// at most one per 100 ms of run time (with the count), or the stop its reaction says.
+void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexcept {
+  ++counts_.rejected;
+  const auto d = summary_.add(v.check, seq());
+  record(e, to_string(v.check), event_reason(v.check), v.actuator, v.value, v.limit, d.total);
+  // The drives keep applying the last command sent: the next effort's rate, or the stop's, is
+  // judged against that (a trip zeroes the checker's baseline).
+  (void)checker_.set_last_output(applied_);
+  const msg::StopCategory stop = config_.reactions.of(v.check);
+  if (stop != msg::STOP_NONE) {
+    summary_.mark_reported(v.check);  // the trip's event tells
+    trip(v, stop);
+    return;
+  }
+  if (!d.raise) return;
+  char text[160];
+  format_verdict(text, sizeof text, v);
+  if (d.unreported > 1)
+    raise(event_reason(v.check), stop, v.actuator, v.value, v.limit,
+          "%s (rejected; %lld since the last event, %lld in all)", text,
+          static_cast<long long>(d.unreported), static_cast<long long>(d.total));
+  else
+    raise(event_reason(v.check), stop, v.actuator, v.value, v.limit, "%s (rejected; %lld in all)",
+          text, static_cast<long long>(d.total));
+}
+
+void SupervisorCore::controller_lost(const char* why_format, long long a, long long b) noexcept {
+  if (mode_ != Mode::kRunning) return;
+  char why[120];
+  std::snprintf(why, sizeof why, why_format, a, b);
+  const msg::StopCategory stop = config_.reactions.controller_lost;
+  raise(msg::REASON_LIVELINESS_LOST, stop, -1, std::nan(""), std::nan(""),
+        "controller '%s' lost: %s", active().c_str(), why);
+  if (stop == msg::STOP_NONE) return;
+  fault_ = true;
+  fault_cause_ = kControllerLost;
+  enter_stop(stop, fault_cause_);
+}
+
+bool SupervisorCore::drive_fault() const noexcept {
+  return have_state_ && (state_.flags() & msg::STATE_FLAG_DRIVE_FAULT);
+}
+
+// A state that claims a seq the plant cannot have reached: beyond the end of the run, beyond
+// the lockstep handshake (the plant sends state k + 1 only once command k has arrived), or, in
+// realtime, beyond the plant's clock since the first state. It would make every later genuine
+// state look old.
+bool SupervisorCore::future_state(const msg::JointState& s, std::int64_t now_ns) const noexcept {
+  const long long k = as_seq(s.seq());
+  if (k < 0 || k > config_.samples) return true;
+  if (k == config_.samples) return false;  // the end-of-run notice
+  if (!config_.realtime) return k > answered_ + 1 + kMaxLead;
+  if (first_state_seq_ < 0) return k > kMaxLead;
+  const double elapsed = static_cast<double>(now_ns - first_state_ns_) * 1e-9 / config_.dt;
+  // 1 % for clock-rate differences between hosts.
+  return static_cast<double>(k - first_state_seq_) > 1.01 * std::max(0.0, elapsed) + kMaxLead;
+}
+
+void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noexcept {
+  now_ns_ = now_ns;
+  if (s.robot_id() != config_.robot_id) return;  // another cell's plant
+  if (have_state_ && s.seq() == state_.seq()) {
+    repeated_state_ = true;  // lockstep: the plant re-sent it, our command may be lost
+    return;
+  }
+  if (have_state_ && s.seq() < state_.seq()) return;  // late (best-effort transport)
+  if (future_state(s, now_ns)) {
+    ++counts_.future_states;
+    const auto d = summary_.add(Check::kFutureSeq, seq());
+    if (d.raise)
+      raise(msg::REASON_OUT_OF_ORDER_SEQ, msg::STOP_NONE, -1, static_cast<double>(s.seq()),
+            static_cast<double>(answered_ + 1 + kMaxLead),
+            "a state claims seq %llu, beyond what the plant can have reached: ignored (%lld in "
+            "all)",
+            static_cast<unsigned long long>(s.seq()), static_cast<long long>(d.total));
+    return;
+  }
+  if (first_state_seq_ < 0) {
+    first_state_seq_ = as_seq(s.seq());
+    first_state_ns_ = now_ns;
+  }
+  state_ = s;
+  have_state_ = true;
+  new_state_ = true;
+  if (pending_) not_forwarded(*pending_, "superseded", counts_.superseded);  // never commanded
+  pending_.reset();
+  if (early_ && early_->seq() == state_.seq()) pending_ = early_;
+  if (early_ && early_->seq() < state_.seq())
+    not_forwarded(*early_, "state_not_seen", counts_.state_not_seen);
+  if (early_ && early_->seq() <= state_.seq()) early_.reset();
+}
+
+void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) noexcept {
+  now_ns_ = now_ns;
+  const bool from_active =
+      std::strcmp(effort.controller_id().c_str(), controllers_[active_].id.c_str()) == 0;
+  // An effort for another robot, or of another size, answers no state of ours: never kept for
+  // a swap, and from the active controller a trip (default category 0).
+  if (effort.robot_id() != config_.robot_id || effort.actuator_count() != n_) {
+    if (from_active)
+      reject_effort(effort, {Check::kWrongRobot, -1, static_cast<double>(effort.actuator_count()),
+                             static_cast<double>(n_), true, Input::kEffort});
+    return;
+  }
+  const long long claimed = as_seq(effort.seq());
+  // From the future: further ahead than the plant can be (a genuine answer leads our copy of
+  // the state by a state or two). Rejected, recorded; it never moves the watchdog nor makes a
+  // silent shadow look fresh for a swap.
+  const long long newest = have_state_ ? as_seq(state_.seq()) : -1;
+  const bool future = claimed > newest + kMaxLead || claimed < 0;
+  // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery, the
+  // start handshake) with the effort it already sent for it.
+  bool resent = false;
+  if (const int c = controller_index(effort.controller_id().c_str()); c >= 0 && !future) {
+    msg::Effort& prev = controllers_[c].newest;
+    resent = prev.ready() && effort.ready() && effort.seq() == prev.seq();
+    if (!prev.ready() || effort.seq() >= prev.seq()) prev = effort;
+  }
+  if (!from_active) {
+    ++counts_.shadows;  // a shadow controller: recorded by the logger, never forwarded
+    return;
+  }
+  if (effort.ready() && !future) {
+    // The watchdog counts answers: a controller that only says "not ready" (its kinematics
+    // failed, …) is as lost as a silent one.
+    last_active_effort_ns_ = now_ns;
+    last_active_effort_seq_ = std::max(last_active_effort_seq_, claimed);
+    dds_flagged_ = false;
+    // Cycle 0 is the plant's start handshake (it waits for command 0, then starts its clock):
+    // the watchdog runs from the first effort of the clocked run.
+    if (claimed >= 1) seen_active_effort_ = true;
+  }
+  if (future) {
+    reject_effort(effort, {Check::kFutureSeq, -1, static_cast<double>(claimed),
+                           static_cast<double>(newest + kMaxLead), true, Input::kSeq});
+  } else if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, on record
+    record(effort, "not_ready", msg::REASON_NONE, -1, static_cast<double>(claimed), std::nan(""),
+           ++counts_.not_ready);
+  } else if (claimed <= answered_ && resent) {
+    // Nothing wrong: that state has its command. On record, no event.
+    record(effort, "repeated_seq", msg::REASON_STALE_SEQ, -1, static_cast<double>(claimed),
+           static_cast<double>(answered_ + 1), ++counts_.repeats);
+  } else if (have_state_ && claimed == as_seq(state_.seq()) && claimed != answered_) {
+    if (pending_) not_forwarded(*pending_, "superseded", counts_.superseded);
+    pending_ = effort;
+  } else if (!have_state_ || claimed > as_seq(state_.seq())) {
+    if (early_) not_forwarded(*early_, "superseded", counts_.superseded);
+    early_ = effort;  // the controller was faster than our copy of the state
+  } else if (claimed <= answered_ && mode_ != Mode::kRunning) {
+    // Stopping, holding or stopped: the stop answered that state without the controller.
+    not_forwarded(effort, to_string(mode_), counts_.while_stopped[static_cast<int>(mode_)]);
+  } else if (claimed == answered_) {
+    // A second, different answer to the state just answered: too late to apply.
+    reject_effort(effort, {Check::kStaleSeq, -1, static_cast<double>(claimed),
+                           static_cast<double>(answered_ + 1), true, Input::kSeq});
+  } else {
+    // Late or out of order: the checker classifies it (recorded, never applied).
+    for (int i = 0; i < n_; ++i) tau_[i] = effort.tau()[i];
+    const auto& r = checker_.check_effort(effort.seq(), tau_, scratch_);
+    // Judged, not applied: the rate baseline stays what the drives apply.
+    (void)checker_.set_last_output(applied_);
+    if (r.tripped) reject_effort(effort, first_trip(r));
+  }
+}
+
+void SupervisorCore::complete_reset(std::string_view client) noexcept {
+  // From a hold (power on) the controller takes over bumplessly from the holding effort; from
+  // torque off it starts with its own (a hand-over from zero would let the robot sag).
+  if (mode_ == Mode::kHolding) handover_.start(applied_);
+  if (stopping_) stopping_->reset();
+  stopping_ = nullptr;
+  checker_.reset();
+  // The rate limit holds across the reset: its baseline is what the drives apply (the holding
+  // effort, or zero after torque off: torque comes back as a ramp).
+  (void)checker_.set_last_output(applied_);
+  trips_.fill(0);
+  fault_ = false;
+  fault_cause_ = {};
+  resetting_ = false;
+  saturated_streak_ = 0;
+  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""), "reset by %.*s: running",
+        static_cast<int>(client.size()), client.data());
+  reset_by_.clear();
+  set_mode(Mode::kRunning, "reset");
+}
+
+bool SupervisorCore::step(const SupervisorLink& link) noexcept {
+  now_ns_ = link.now_ns;
+  const bool new_state = new_state_, repeated_state = repeated_state_;
+  new_state_ = repeated_state_ = false;
+  // The watchdog runs once the active controller has answered (swap: once the new one has).
+  // Realtime decides in the plant's cycles: a stall of the whole host (the plant's clock
+  // included) is no controller loss, and a lease lapses on a starved host too. Lockstep has no
+  // clock: a lost liveliness or deadline confirmed by as long a silence.
+  dds_flagged_ = dds_flagged_ || link.deadline_missed > 0 || link.liveliness_lost > 0;
+  if (mode_ == Mode::kRunning && seen_active_effort_ && have_state_) {
+    if (config_.realtime) {
+      const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
+      if (silent >= config_.deadline_cycles)
+        controller_lost(
+            link.liveliness_lost > 0 ? "liveliness lost, no effort for %lld cycles (deadline %lld)"
+            : dds_flagged_           ? "deadline missed, no effort for %lld cycles (deadline %lld)"
+                                     : "no effort for %lld cycles (deadline %lld)",
+            silent, config_.deadline_cycles);
+    } else if (dds_flagged_ && static_cast<double>(now_ns_ - last_active_effort_ns_) >=
+                                   config_.deadline_cycles * config_.dt * 1e9) {
+      controller_lost("liveliness lost, no effort for %lld periods (deadline %lld)",
+                      config_.deadline_cycles, config_.deadline_cycles);
+    }
+  }
+  if (!have_state_) return true;
+  // The plant's end-of-run notice (seq = samples, also after a fault of its own): no cycle to
+  // command, nothing to check.
+  if (done()) return false;
+  if (repeated_state && answered_ == as_seq(state_.seq())) {
+    // Lockstep recovery: the same command again, not recomputed — unless torque went off since
+    // it was sent (a stop the plant has not seen yet must not be overtaken by its re-send).
+    if (mode_ == Mode::kStopped && command_.mode() == msg::MODE_RUN)
+      send(msg::MODE_TORQUE_OFF, out_tau_);
+    else
+      out_->command(command_);
+    return true;
+  }
+  if (new_state && drive_fault()) {
+    // The supervisor learns of it from the state: stopped, latched, until a reset.
+    if (!fault_ || fault_cause_ != kDriveFault) {
+      raise(msg::REASON_COMMAND_TIMEOUT, msg::STOP_CAT0, -1, std::nan(""), std::nan(""),
+            "the drives removed torque (their watchdog): stopped until a reset");
+      fault_ = true;
+      fault_cause_ = kDriveFault;
+      if (mode_ != Mode::kStopped) stopping_ = nullptr;
+      set_mode(Mode::kStopped, "drive fault");
+    }
+  } else if (new_state && resetting_) {
+    complete_reset(reset_by_);  // the drives left their fault: this cycle runs
+  }
+  if (new_state) {
+    load_state();
+    const auto& r = checker_.check_state(state_.seq(), q_, q_dot_, X_);
+    if (r.tripped) (void)checker_.set_last_output(applied_);  // the drives still apply it
+    if (r.tripped && !r.rejected && r.first_trip >= 0) {
+      const auto& v = r.verdicts[r.first_trip];
+      trip(v, config_.reactions.of(v.check));
+    }
+    if (mode_ == Mode::kReady) set_mode(Mode::kRunning, "");
+  }
+  if (answered_ != as_seq(state_.seq())) command_cycle();
+  return true;
+}
+
+// This state's command, by mode.
+void SupervisorCore::command_cycle() noexcept {
+  if (mode_ == Mode::kReady) return;
+  if (mode_ == Mode::kRunning) {
+    if (!pending_) return;  // waiting for the active controller
+    for (int i = 0; i < n_; ++i) tau_[i] = pending_->tau()[i];
+    const long long k = as_seq(state_.seq());
+    // [bumpless transfer] after a swap, dt since the previous forwarded effort (a missed cycle
+    // decays too); without one, the offset is zero and the effort passes unchanged.
+    handover_.apply(static_cast<double>(handed_at_ >= 0 ? k - handed_at_ : 1) * config_.dt, tau_);
+    handed_at_ = k;
+    const auto& r = checker_.check_effort(pending_->seq(), tau_, out_tau_);
+    if (r.tripped) {
+      reject_effort(*pending_, first_trip(r));
+      pending_.reset();
+      saturated_streak_ = 0;
+      if (mode_ == Mode::kRunning) return;  // rejected, no stop: the plant holds its last
+      // tripped into a stop: this cycle's command comes from the stop
+    } else {
+      pending_.reset();
+      if (r.count > 0) {  // saturated: recorded; sustained, a trip
+        const Verdict& v = r.verdicts[0];
+        ++counts_.saturated;
+        const auto d = saturation_summary_.add(v.check, k);
+        if (d.raise) {
+          char text[160];
+          format_verdict(text, sizeof text, v);
+          raise(event_reason(v.check), msg::STOP_NONE, v.actuator, v.value, v.limit,
+                "%s (saturated; %lld in all)", text, static_cast<long long>(d.total));
+        }
+        if (++saturated_streak_ >= saturation_trip_cycles_) {
+          // A controller asking for more than the drives may give is not tracking: the stop
+          // its reaction says (default category 1) commands from this cycle on.
+          saturated_streak_ = 0;
+          trip({Check::kSustainedSaturation, v.actuator,
+                static_cast<double>(saturation_trip_cycles_) * config_.dt,
+                config_.sustained_saturation_s, true, Input::kEffort},
+               config_.reactions.of(Check::kSustainedSaturation));
+        }
+      } else {
+        saturated_streak_ = 0;
+      }
+      if (mode_ == Mode::kRunning) {
+        send(msg::MODE_RUN, out_tau_);
+        return;
+      }
+    }
+  }
+  if (pending_)  // the stop commands, not the controller
+    not_forwarded(*pending_, to_string(mode_), counts_.while_stopped[static_cast<int>(mode_)]);
+  pending_.reset();
+  if (mode_ == Mode::kStopped) {
+    send(msg::MODE_TORQUE_OFF, out_tau_);
+    return;
+  }
+  run_stop();
+}
+
+// A cycle of a controlled stop or hold.
+void SupervisorCore::run_stop() noexcept {
+  load_state();
+  const double t = static_cast<double>(seq()) * config_.dt;
+  const auto status = stopping_->step(t, q_, q_dot_, out_tau_);
+  if (status != StopStatus::kOk || stopping_->overdue(t)) {
+    raise(msg::REASON_INTERNAL_ERROR, msg::STOP_CAT0, -1, std::nan(""), std::nan(""),
+          "controlled stop failed: torque off");
+    torque_off("controlled stop failed");
+    send(msg::MODE_TORQUE_OFF, out_tau_);
+    return;
+  }
+  // A stop's or hold's effort passes the same checks as a controller's (effort and rate limits,
+  // internal force, finite; saturated where the graph says so). One it cannot make within them
+  // is no safe stop: torque off (category 0).
+  tau_ = out_tau_;
+  if (const auto& r = checker_.check_effort(state_.seq(), tau_, out_tau_); r.tripped) {
+    const Verdict v = first_trip(r);
+    char text[160];
+    format_verdict(text, sizeof text, v);
+    raise(event_reason(v.check), msg::STOP_CAT0, v.actuator, v.value, v.limit,
+          "the %s effort fails %s: torque off", to_string(mode_), text);
+    torque_off("stop effort out of limits");
+    send(msg::MODE_TORQUE_OFF, out_tau_);
+    return;
+  }
+  if (mode_ == Mode::kHolding && stopping_->hold_drift_m() > config_.hold_drift_max_m) {
+    raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0, -1, stopping_->hold_drift_m(),
+          config_.hold_drift_max_m,
+          "the hold drifted %.3f mm from its standstill pose (bound %.3f mm): torque off",
+          1e3 * stopping_->hold_drift_m(), 1e3 * config_.hold_drift_max_m);
+    torque_off("hold drifted");
+    send(msg::MODE_TORQUE_OFF, out_tau_);
+    return;
+  }
+  send(msg::MODE_RUN, out_tau_);
+  if (mode_ == Mode::kStopping && stopping_->phase() == StopPhase::kHolding) {
+    raise(msg::REASON_NONE, msg::STOP_CAT2, -1, std::nan(""), std::nan(""),
+          "standstill after %.3f s, %.1f mm: holding", stopping_->actual_stopping_time_s(),
+          1e3 * stopping_->actual_stopping_distance_m());
+    set_mode(Mode::kHolding, "holding");
+  } else if (stopping_->phase() == StopPhase::kDone) {
+    raise(msg::REASON_NONE, msg::STOP_CAT1, -1, std::nan(""), std::nan(""),
+          "standstill after %.3f s, %.1f mm: torque off", stopping_->actual_stopping_time_s(),
+          1e3 * stopping_->actual_stopping_distance_m());
+    torque_off("standstill");
+  }
+}
+
+// Why a reset must be refused now (empty: it may go ahead).
+std::string SupervisorCore::reset_refusal(const SupervisorLink& link) {
+  if (mode_ == Mode::kRunning || mode_ == Mode::kReady) return "nothing to reset";
+  if (mode_ == Mode::kStopping) return "a stop is under way";
+  // From torque off, re-entry only from standstill (the brakes hold it; a platform still moving
+  // has no pose to re-enter from).
+  if (mode_ == Mode::kStopped && have_state_) {
+    load_state();
+    if (robot_->try_kinematics_from_joints(q_, q_dot_, X_, k_measured_) ==
+            robots::GeometryStatus::kOk &&
+        k_measured_.X_dot.head(std::min<Eigen::Index>(3, k_measured_.X_dot.size())).norm() >
+            config_.stop1.standstill_speed) {
+      char text[120];
+      std::snprintf(
+          text, sizeof text, "not at standstill: %.4f m/s (standstill below %.4f)",
+          k_measured_.X_dot.head(std::min<Eigen::Index>(3, k_measured_.X_dot.size())).norm(),
+          config_.stop1.standstill_speed);
+      return text;
+    }
+  }
+  if (have_state_) {
+    load_state();
+    LimitChecker probe(*robot_, checker_.limits(), config_.dt);
+    const auto& r = probe.check_state(state_.seq(), q_, q_dot_, X_);
+    if (r.tripped) {
+      char text[160];
+      format_verdict(text, sizeof text, r.verdicts[r.first_trip]);
+      return std::string("cause persists: ") + text;
+    }
+  }
+  if (link.effort_writers == 0) return "cause persists: no controller publishes efforts";
+  if (config_.realtime && have_state_ &&
+      as_seq(state_.seq()) - last_active_effort_seq_ > config_.deadline_cycles)
+    return "cause persists: no recent effort from '" + active() + "'";
+  return {};
+}
+
+SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string_view arg,
+                                              std::string_view client, const SupervisorLink& link) {
+  now_ns_ = link.now_ns;
+  switch (verb) {
+    case msg::VERB_STOP: {
+      // Exactly "0", "1" or "2" (empty: 1); anything else stops nothing.
+      const int c = arg.empty()                                         ? 1
+                    : arg.size() == 1 && arg[0] >= '0' && arg[0] <= '2' ? arg[0] - '0'
+                                                                        : -1;
+      if (c < 0) return {false, "stop category must be 0, 1 or 2, not '" + std::string(arg) + "'"};
+      const msg::StopCategory stop = c == 0   ? msg::STOP_CAT0
+                                     : c == 1 ? msg::STOP_CAT1
+                                              : msg::STOP_CAT2;
+      raise(msg::REASON_OPERATOR_STOP, stop, -1, std::nan(""), std::nan(""),
+            "operator stop, category %d (%.*s)", c, static_cast<int>(client.size()), client.data());
+      if (mode_ == Mode::kStopped) {
+        cancel_reset();  // a reset waiting for the drives is called off
+        return {true, "already stopped"};
+      }
+      enter_stop(stop, "operator stop");
+      return {true, "category " + std::to_string(c) + " stop: " + to_string(mode_)};
+    }
+    case msg::VERB_RESET: {
+      if (std::string refusal = reset_refusal(link); !refusal.empty()) return {false, refusal};
+      if (drive_fault()) {
+        // The drives' latched fault first (CiA 402 fault reset): torque-off commands carry the
+        // reset until a state says the fault is gone; then the reset, at that cycle.
+        reset_by_ = std::string(client);
+        resetting_ = true;
+        return {true, "resetting the drives' fault, then running"};
+      }
+      complete_reset(client);
+      return {true, "running"};
+    }
+    case msg::VERB_SWAP: {
+      const int c = controller_index(arg);
+      if (c < 0) return {false, "no controller '" + std::string(arg) + "' in the graph"};
+      if (c == active_) return {true, "active=" + active() + " already"};
+      const msg::Effort& newest = controllers_[c].newest;
+      // Only to a controller that answers: it must be running as a shadow, on these states.
+      if (!newest.ready() ||
+          (have_state_ &&
+           newest.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) < state_.seq()))
+        return {false,
+                "controller '" + std::string(arg) + "' sends no recent efforts (is it running?)"};
+      raise(msg::REASON_SWAP, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+            "active controller %s -> %s", active().c_str(), controllers_[c].id.c_str());
+      active_ = c;
+      // The old controller's answers, waiting or early, are not the new one's.
+      pending_.reset();
+      early_.reset();
+      // The new controller's answer to the current state or to a later one, if it is here.
+      if (have_state_ && newest.seq() == state_.seq() && answered_ != as_seq(state_.seq()))
+        pending_ = newest;
+      else if (have_state_ && newest.seq() > state_.seq())
+        early_ = newest;
+      handover_.start(applied_);  // from the last command sent
+      // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
+      last_active_effort_seq_ = as_seq(newest.seq());
+      last_active_effort_ns_ = now_ns_;
+      seen_active_effort_ = true;
+      saturated_streak_ = 0;
+      set_mode(mode_, "swap");
+      return {true, "active=" + active()};
+    }
+    default:
+      return {false, "the supervisor takes stop, reset, swap and status"};
+  }
+}
+
+void SupervisorCore::finish() noexcept {
+  // Rejections since each check's last event: one closing event each, so that the events
+  // account for every rejection (the rejection records hold each one).
+  for (int i = 0; i < RejectionSummary::kChecks; ++i) {
+    const auto check = RejectionSummary::check_at(i);
+    if (const auto left = summary_.unreported(check); left > 0) {
+      raise(event_reason(check), msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+            "%s: %lld rejected since the last event (%lld in all)", to_string(check).data(),
+            static_cast<long long>(left), static_cast<long long>(summary_.total(check)));
+      summary_.mark_reported(check);
+    }
+  }
+  if (mode_ == Mode::kRunning || mode_ == Mode::kReady) mode_ = Mode::kStopped;
+  out_->mode_changed("end of run");
+}
+
+}  // namespace pkm::supervisor

@@ -1,0 +1,360 @@
+// SupervisorCore under random interleavings of what its process can receive: states (repeated,
+// late, jumping, from the future, of another robot, corrupt, with the drives' fault), efforts
+// of any controller id, seq, size and value (NaN, far over the limit), operator requests (stop
+// of any category or a bad one, reset, swap to anyone), DDS health changes and missed cycles.
+// After every call it asserts the core's promises:
+//   1. every command is finite; a MODE_RUN command is within the effort limits, within the rate
+//      limit from the previous command when that one applied torque, and within the
+//      internal-force bound at its state's pose;
+//   2. once stopped (torque off), torque never returns without an accepted reset, and a hold
+//      never resumes without one;
+//   3. a hold never commands torque on a state that drifted beyond its bound;
+//   4. the real-time calls allocate nothing (where allocations are counted).
+// PKM_FUZZ_SEED=… reproduces a run; PKM_FUZZ_STEPS=… changes its length (default 10⁶ calls per
+// robot).
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "pkm/robots/catalogue.h"
+#include "pkm/supervisor/supervisor_core.h"
+#ifdef PKM_COUNT_ALLOCATIONS
+#include "pkm/testing/allocation_counter.h"
+#endif
+
+namespace pkm::supervisor {
+namespace {
+
+constexpr std::uint64_t kRobotId = 3;
+volatile bool in_rt = false;  // inside a real-time call (break on malloc if in_rt)
+
+std::uint64_t env_or(const char* name, std::uint64_t otherwise) {
+  const char* v = std::getenv(name);
+  return v != nullptr ? std::strtoull(v, nullptr, 0) : otherwise;
+}
+
+// The outputs, checked as they leave (no allocation: nothing is kept but the last command).
+struct Checked : SupervisorOutputs {
+  const robots::ParallelRobot* robot = nullptr;
+  const Limits* limits = nullptr;
+  double dt = 0;
+  int n = 0;
+  const SupervisorCore* core = nullptr;
+  const msg::JointState* state = nullptr;  // the core's newest state, as the fuzz sent it
+  bool state_corrupt = false;
+  PoseVector hold_pose;  // the pose at which the hold began
+  bool latched = false;  // stopped, no reset accepted since
+  bool hold_latched = false;
+  bool have_previous = false;
+  msg::Command previous;
+  long long commands = 0, run_commands = 0, violations = 0;
+  std::string first_violation;
+
+  void fail(const std::string& what) {
+    if (violations++ == 0)
+      first_violation = what + " (seq " + std::to_string(state ? state->seq() : 0) + ", mode " +
+                        to_string(core->mode()) + ")";
+  }
+  void command(const msg::Command& c) override {
+    ++commands;
+    for (int i = 0; i < n; ++i)
+      if (!std::isfinite(c.tau()[i])) fail("non-finite command");
+    if (c.mode() == msg::MODE_RUN) {
+      ++run_commands;
+      if (latched) fail("torque after a latched stop without a reset");
+      for (int i = 0; i < n; ++i) {
+        if (std::abs(c.tau()[i]) > limits->effort_max[i] * (1 + 1e-9))
+          fail("effort limit broken at actuator " + std::to_string(i));
+        // From what the drives applied: the previous command's effort, zero after torque off.
+        const double base = previous.mode() == msg::MODE_RUN ? previous.tau()[i] : 0.0;
+        if (have_previous && previous.seq() != c.seq() &&
+            std::abs(c.tau()[i] - base) > limits->effort_rate_max[i] * dt * (1 + 1e-9) + 1e-12)
+          fail("rate limit broken at actuator " + std::to_string(i));
+      }
+      if (core->mode() == Mode::kHolding && !state_corrupt && state && c.seq() == state->seq()) {
+        PoseVector X(robot->num_dof());
+        for (int i = 0; i < X.size(); ++i) X[i] = state->x()[i];
+        if ((X.head<3>() - hold_pose.head<3>()).norm() >
+            core->config().hold_drift_max_m * (1 + 1e-9) + 1e-9)
+          fail("a drifted hold commanded torque");
+      }
+      if (std::isfinite(limits->internal_force_norm_max) && !state_corrupt && state) {
+        PoseVector X(robot->num_dof());
+        for (int i = 0; i < X.size(); ++i) X[i] = state->x()[i];
+        robots::Kinematics k;
+        if (robot->try_kinematics_from_pose(X, PoseVector::Zero(X.size()), k) ==
+            robots::GeometryStatus::kOk) {
+          JointMatrix R;
+          robot->internal_force_projector(k, R);
+          JointVector tau(n);
+          for (int i = 0; i < n; ++i) tau[i] = c.tau()[i];
+          const double internal = ((JointMatrix::Identity(n, n) - R) * tau).norm();
+          if (internal > limits->internal_force_norm_max * (1 + 1e-6) + 1e-9)
+            fail("internal force bound broken: " + std::to_string(internal));
+        }
+      }
+    }
+    previous = c;
+    have_previous = true;
+  }
+  void rejection(const msg::Rejection&) override {}
+  void event(const SupervisorEvent& e) override {
+    if (e.text[0] == '\0') fail("an event without text");
+  }
+  void mode_changed(std::string_view) override {}
+  void note(std::string_view) override {}
+};
+
+class CoreFuzzer {
+ public:
+  CoreFuzzer(std::string_view robot_name, std::uint64_t seed)
+      : robot_(robots::make_robot(robot_name)),
+        n_(robot_.num_actuators()),
+        m_(robot_.num_dof()),
+        dt_(1.0 / robot_.description().control_rate_hz),
+        rng_(seed) {}
+
+  void run(long long calls) {
+    while (performed < calls)
+      performed += run_one_core(std::min<long long>(calls - performed, integer(2'000, 20'000)));
+  }
+  Checked checked;
+  long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, allocations = 0;
+
+ private:
+  bool chance(double p) { return std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
+  long long integer(long long a, long long b) {
+    return std::uniform_int_distribution<long long>(a, b)(rng_);
+  }
+
+  SupervisorConfig random_config() {
+    SupervisorConfig c;
+    c.limits = default_limits(robot_);
+    c.limits.effort_max *= uniform(0.3, 1.0);
+    c.limits.effort_action = chance(0.5) ? Action::kTrip : Action::kSaturate;
+    if (chance(0.7)) {
+      c.limits.effort_rate_max = c.limits.effort_max * uniform(20.0, 2000.0);
+      c.limits.effort_rate_action = chance(0.5) ? Action::kTrip : Action::kSaturate;
+    }
+    if (n_ > m_ && chance(0.7)) {
+      c.limits.internal_force_norm_max = uniform(0.5, 5.0);
+      c.limits.internal_force_action = chance(0.5) ? Action::kTrip : Action::kSaturate;
+      c.limits.project_internal_forces = chance(0.3);
+    }
+    c.stop1.category = 1;
+    c.stop2.category = 2;
+    c.dt = dt_;
+    c.samples = integer(200, 1'000'000);
+    c.robot_id = kRobotId;
+    c.realtime = chance(0.5);
+    c.deadline_cycles = static_cast<int>(integer(1, 20));
+    c.hold_drift_max_m = uniform(0.0005, 0.005);
+    c.swap_handover_s = chance(0.3) ? 0.0 : uniform(0.0, 0.1);
+    c.sustained_saturation_s = uniform(dt_, 0.3);
+    for (int i = 0; i < kCheckCount; ++i)
+      if (chance(0.2)) c.reactions.by_check[i] = static_cast<msg::StopCategory>(integer(0, 3));
+    // What the graph loader refuses: these must stop.
+    for (Check always : {Check::kNonFinite, Check::kWrongSize, Check::kWrongRobot, Check::kGeometry,
+                         Check::kWorkspace, Check::kSustainedSaturation})
+      if (c.reactions.of(always) == msg::STOP_NONE)
+        c.reactions.by_check[static_cast<int>(always)] = msg::STOP_CAT0;
+    c.reactions.controller_lost = static_cast<msg::StopCategory>(integer(1, 3));
+    c.controllers = {"a", "b"};
+    c.active = chance(0.5) ? "a" : "b";
+    return c;
+  }
+
+  PoseVector pose_near(const PoseVector& X, double step) {
+    const auto& d = robot_.description();
+    PoseVector offset = X - robot_.home_pose();
+    for (int i = 0; i < m_; ++i)
+      offset[i] = std::clamp(offset[i] + uniform(-step, step), 0.4 * d.workspace_min[i],
+                             0.4 * d.workspace_max[i]);
+    return robot_.home_pose() + offset;
+  }
+
+  template <typename Call>
+  void rt(Call&& call) {
+#ifdef PKM_COUNT_ALLOCATIONS
+    const testing::AllocationScope scope;
+    in_rt = true;
+    call();
+    in_rt = false;
+    allocations += static_cast<long long>(scope.allocations());
+#else
+    call();
+#endif
+  }
+
+  long long run_one_core(long long calls) {
+    const SupervisorConfig config = random_config();
+    Checked& out = checked;  // per core: everything but the violations found so far
+    out.latched = out.hold_latched = out.have_previous = out.state_corrupt = false;
+    out.robot = &robot_;
+    out.dt = dt_;
+    out.n = n_;
+    SupervisorCore core(robot_, config, out);
+    ++cores;
+    out.limits = &core.config().limits;
+    out.core = &core;
+    msg::JointState state;
+    state.robot_id(kRobotId);
+    state.actuator_count(static_cast<std::uint16_t>(n_));
+    state.pose_count(static_cast<std::uint16_t>(m_));
+    out.state = &state;
+    PoseVector X = robot_.home_pose();
+    JointVector q = robot_.inverse_geometry(X);
+    long long seq = 0;
+    std::int64_t now = 1'000'000'000;
+    bool drive_fault = false;
+    Mode before = core.mode();
+    bool reset_accepted = false;
+    msg::Effort effort;
+    const char* ids[] = {"a", "b", "zz"};
+    // Half the cores are calm (faults 20 times rarer, steady efforts): their stops reach
+    // standstill, holds and resumes happen.
+    const bool calm = chance(0.5);
+    const double fault = calm ? 0.05 : 1.0;
+    JointVector steady(n_);
+    for (int i = 0; i < n_; ++i) steady[i] = calm ? uniform(-0.05, 0.05) : 0.0;
+    long long call = 0;
+    for (; call < calls && !core.done(); ++call) {
+      const double pick = uniform(0, 1);
+      if (pick < 0.3) {  // a state
+        bool next = true;
+        if (chance(0.9)) {
+          ++seq;
+          now += static_cast<std::int64_t>(dt_ * 1e9 * uniform(0.5, 2.0));
+        } else if (chance(0.3)) {
+          const long long jump = integer(2, 60);
+          seq += jump;
+          now += static_cast<std::int64_t>(jump * dt_ * 1e9);
+        } else {
+          next = false;  // the same state again (one seq, one content)
+        }
+        // The platform mostly rests or creeps (so that stops reach standstill), sometimes jumps.
+        if (next && chance(0.05 * fault)) {
+          X = pose_near(X, chance(0.2) ? 0.01 : 0.0005);
+          if (robot_.try_inverse_geometry(X, q) != robots::GeometryStatus::kOk) {
+            X = robot_.home_pose();
+            q = robot_.inverse_geometry(X);
+          }
+        }
+        if (chance(0.002 * fault)) drive_fault = !drive_fault;
+        long long sent = seq;
+        if (chance(0.005 * fault)) sent = integer(0, 1LL << 62);  // from the future (or the past)
+        state.seq(static_cast<std::uint64_t>(sent));
+        state.stamp_ns(now);
+        state.robot_id(chance(0.005 * fault) ? kRobotId + 1 : kRobotId);
+        state.flags(drive_fault ? msg::STATE_FLAG_DRIVE_FAULT | msg::STATE_FLAG_BRAKES_ON
+                                : msg::STATE_FLAG_TORQUE_ON);
+        for (int i = 0; i < n_; ++i) {
+          state.q()[i] = q[i];
+          state.qdot()[i] = chance(1 - 0.1 * fault) ? 0.0 : uniform(-2.0, 2.0);
+        }
+        for (int i = 0; i < m_; ++i) state.x()[i] = X[i];
+        out.state_corrupt = false;
+        if (chance(0.01 * fault)) {
+          state.q()[integer(0, n_ - 1)] = chance(0.5) ? std::nan("") : uniform(-10.0, 10.0);
+          out.state_corrupt = true;
+        }
+        rt([&] { core.on_state(state, now); });
+      } else if (pick < 0.75) {  // an effort
+        effort.controller_id(ids[chance(0.8) ? (core.active() == "a" ? 0 : 1) : integer(0, 2)]);
+        long long claimed = seq + integer(-3, 2);
+        if (chance(0.01 * fault)) claimed = integer(-5, 1LL << 62);
+        effort.seq(static_cast<std::uint64_t>(claimed));
+        effort.ready(chance(1 - 0.03 * fault));
+        effort.robot_id(chance(0.01 * fault) ? kRobotId + 1 : kRobotId);
+        effort.actuator_count(
+            static_cast<std::uint16_t>(chance(0.01 * fault) ? integer(0, 6) : n_));
+        effort.stamp_ns(now);
+        // Calm: a steady effort with a little noise (stops reach standstill and hold); else
+        // anything up to three times the limit.
+        const double scale = chance(0.1 * fault) ? 3.0 : 0.8 * fault;
+        for (int i = 0; i < kMaxActuators; ++i)
+          effort.tau()[i] = (steady[std::min(i, n_ - 1)] + uniform(-scale, scale)) *
+                            robot_.effort_limits()[std::min(i, n_ - 1)];
+        if (chance(0.01 * fault)) effort.tau()[integer(0, n_ - 1)] = std::nan("");
+        rt([&] { core.on_effort(effort, now); });
+      } else if (pick < (calm ? 0.998 : 0.97)) {  // a step of the loop
+        SupervisorLink link{now, chance(0.02 * fault) ? 0 : 1, chance(0.01 * fault) ? 1 : 0,
+                            chance(0.005 * fault) ? 1 : 0};
+        rt([&] { core.step(link); });
+      } else {  // an operator
+        const SupervisorLink link{now, 1, 0, 0};
+        const double r = uniform(0, 1);
+        if (r < 0.3) {
+          const char* args[] = {"0", "1", "2", "", "x", "3"};
+          // A stop cancels a reset still waiting for the drives.
+          if (core.request(msg::VERB_STOP, args[integer(0, 5)], "fuzz", link).ok)
+            reset_accepted = false;
+        } else if (r < 0.8) {
+          if (core.request(msg::VERB_RESET, "", "fuzz", link).ok) {
+            reset_accepted = true;
+            out.latched = false;
+            ++resets;
+          }
+        } else {
+          core.request(msg::VERB_SWAP, ids[integer(0, 2)], "fuzz", link);
+        }
+      }
+      // Mode changes: a stop latches; leaving stopped or holding takes an accepted reset.
+      const Mode now_mode = core.mode();
+      if (now_mode != before) {
+        if ((before == Mode::kStopped || before == Mode::kHolding) && now_mode == Mode::kRunning) {
+          if (!reset_accepted) out.fail("resumed without a reset");
+        }
+        if (now_mode == Mode::kStopped) {
+          out.latched = true;
+          reset_accepted = false;
+          ++stops;
+        }
+        if (now_mode == Mode::kHolding) {
+          ++holds;
+          out.hold_pose.resize(m_);
+          for (int i = 0; i < m_; ++i) out.hold_pose[i] = state.x()[i];
+          reset_accepted = false;
+        }
+        if (now_mode == Mode::kRunning) reset_accepted = false;
+        before = now_mode;
+      }
+    }
+    return std::max(call, 1LL);
+  }
+
+  robots::ParallelRobot robot_;
+  int n_, m_;
+  double dt_;
+  std::mt19937_64 rng_;
+};
+
+class SupervisorCoreFuzz : public ::testing::TestWithParam<std::string_view> {};
+
+TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
+  const std::uint64_t seed = env_or("PKM_FUZZ_SEED", 20260517);
+  const long long steps = static_cast<long long>(env_or("PKM_FUZZ_STEPS", 1'000'000));
+  CoreFuzzer fuzz(GetParam(), seed);
+  fuzz.run(steps);
+  const auto& c = fuzz.checked;
+  EXPECT_EQ(c.violations, 0) << "first: " << c.first_violation << " (seed " << seed << ")";
+  EXPECT_EQ(fuzz.allocations, 0) << "the real-time calls allocated";
+  // The run reached what it is meant to exercise.
+  EXPECT_GT(fuzz.cores, 10);
+  EXPECT_GT(fuzz.stops, 10);
+  EXPECT_GT(fuzz.resets, 10);
+  EXPECT_GT(fuzz.holds, 0);
+  std::printf("%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets\n",
+              std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
+              fuzz.resets);
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,
+                         ::testing::Values("delta", "veloce", "dual_v", "arrow"),
+                         [](const auto& test) { return std::string(test.param); });
+
+}  // namespace
+}  // namespace pkm::supervisor

@@ -1,0 +1,409 @@
+// SupervisorCore without DDS: each test feeds states, efforts and requests as the plant, the
+// controllers and an operator would, and checks the commands, records and events that leave.
+#include "pkm/supervisor/supervisor_core.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "supervisor_core_harness.h"
+
+namespace pkm::supervisor {
+namespace {
+
+using testing::CoreRig;
+
+double tau0(const msg::Command& c) {
+  return c.tau()[0];
+}
+
+TEST(SupervisorCore, ForwardsTheActiveControllersEffortOnePerState) {
+  CoreRig rig;
+  auto& core = rig.make();
+  for (int k = 0; k < 5; ++k) {
+    core.on_effort(rig.effort("b", k, 9.0), rig.now(k));  // a shadow: never forwarded
+    rig.cycle(k, 0.5);
+  }
+  ASSERT_EQ(rig.out.commands.size(), 5u);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(rig.out.commands[k].seq(), static_cast<std::uint64_t>(k));
+    EXPECT_EQ(rig.out.commands[k].mode(), msg::MODE_RUN);
+    EXPECT_DOUBLE_EQ(tau0(rig.out.commands[k]), 0.5);
+  }
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_EQ(core.counts().shadows, 5);
+}
+
+TEST(SupervisorCore, AStateIsAnsweredOnceAndAResentStateGetsTheSameCommand) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  core.on_state(rig.state(0), rig.now(0));              // lockstep: the plant re-sent it
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0));  // … and the controller answered again
+  core.step(rig.link(0));
+  ASSERT_EQ(rig.out.commands.size(), 2u);
+  EXPECT_EQ(rig.out.commands[1].seq(), 0u);
+  EXPECT_EQ(rig.out.rejections_of("repeated_seq"), 1);
+  EXPECT_EQ(core.counts().rejected, 0);
+}
+
+// Defect 3: an effort of another robot, or of another size, is a trip (default category 0).
+TEST(SupervisorCore, AnEffortOfAnotherRobotOrSizeIsATorqueOffTrip) {
+  for (int variant = 0; variant < 2; ++variant) {
+    CoreRig rig;
+    auto& core = rig.make();
+    rig.cycle(0, 0.5);
+    auto e = rig.effort("a", 1, 0.5);
+    if (variant == 0)
+      e.robot_id(testing::kRobotId + 1);
+    else
+      e.actuator_count(static_cast<std::uint16_t>(rig.n + 1));
+    core.on_state(rig.state(1), rig.now(1));
+    core.on_effort(e, rig.now(1));
+    core.step(rig.link(1));
+    EXPECT_EQ(core.mode(), Mode::kStopped) << variant;
+    EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+    EXPECT_EQ(rig.out.rejections_of("wrong_robot"), 1);
+    EXPECT_EQ(core.fault_cause(), "wrong_robot");
+  }
+}
+
+// Defect 5, efforts: a huge seq is rejected, recorded, and never feeds the watchdog.
+TEST(SupervisorCore, AnEffortFromTheFutureNeverMovesTheWatchdog) {
+  CoreRig rig(/*realtime=*/true);
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  core.on_effort(rig.effort("a", 1'000'000'000'000LL, 0.5), rig.now(10));
+  long long k = 10;
+  for (; k < 30 && core.mode() == Mode::kRunning; ++k) {  // the controller falls silent
+    core.on_state(rig.state(k), rig.now(k));
+    core.step(rig.link(k));
+  }
+  EXPECT_EQ(rig.out.rejections_of("future_seq"), 1);
+  EXPECT_NE(core.mode(), Mode::kRunning);
+  EXPECT_EQ(core.fault_cause(), kControllerLost);
+  EXPECT_EQ(k, 10 + rig.config.deadline_cycles) << "the watchdog fires on time";
+}
+
+// Defect 5, states: a state claiming a seq the plant cannot have reached is ignored; the
+// genuine states after it are answered. Failed before: every later state looked old.
+TEST(SupervisorCore, AStateFromTheFutureIsIgnoredAndLaterStatesAreAnswered) {
+  for (const bool realtime : {false, true}) {
+    CoreRig rig(realtime);
+    auto& core = rig.make();
+    for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+    core.on_state(rig.state(5'000), rig.now(10));
+    for (int k = 10; k < 20; ++k) rig.cycle(k, 0.5);
+    EXPECT_EQ(rig.last().seq(), 19u) << "realtime " << realtime;
+    EXPECT_EQ(rig.out.commands.size(), 20u);
+    EXPECT_EQ(core.counts().future_states, 1);
+    EXPECT_TRUE(rig.out.has_event("a state claims seq 5000"));
+    EXPECT_EQ(core.mode(), Mode::kRunning);
+  }
+}
+
+// Defect 12: after a swap, the old controller's early answer (for a state not yet received) is
+// not the new controller's: it must not be forwarded. Failed before: it was, once, and the new
+// controller's answer to that state was then rejected as stale.
+TEST(SupervisorCore, AfterASwapTheOldControllersEarlyEffortIsNotForwarded) {
+  CoreRig rig(false, /*handover_s=*/0.0);
+  auto& core = rig.make();
+  for (int k = 0; k < 5; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 1.0);
+  }
+  core.on_effort(rig.effort("a", 5, 1.0), rig.now(5));  // "a" answers before state 5 arrives
+  const auto reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(4));
+  ASSERT_TRUE(reply.ok) << reply.message;
+  core.on_state(rig.state(5), rig.now(5));
+  core.step(rig.link(5));  // b has not answered state 5 yet
+  EXPECT_EQ(rig.out.commands.size(), 5u) << "state 5 waits for the active controller's answer";
+  core.on_effort(rig.effort("b", 5, 2.0), rig.now(5));
+  core.step(rig.link(5));
+  ASSERT_EQ(rig.last().seq(), 5u);
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0) << "command 5 must be b's";
+  EXPECT_EQ(rig.out.rejections_of("stale_seq"), 0);
+}
+
+// Defect 12: a controller asking for more than the limit runs saturated for at most
+// sustained_saturation_s, then the stop its reaction says.
+TEST(SupervisorCore, SustainedSaturationIsATripAfterItsDuration) {
+  CoreRig rig;
+  rig.config.sustained_saturation_s = 0.05;
+  auto& core = rig.make();
+  const double limit = rig.robot.effort_limits()[0];
+  const long long cycles = std::lround(0.05 / rig.config.dt);
+  rig.cycle(0, 0.5);
+  // Saturated for a while, then not: the streak starts again.
+  for (long long k = 1; k < cycles; ++k) rig.cycle(k, 2 * limit);
+  rig.cycle(cycles, 0.5);
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  long long k = cycles + 1;
+  for (; k < 3 * cycles && core.mode() == Mode::kRunning; ++k) {
+    rig.cycle(k, 2 * limit);
+    EXPECT_LE(std::abs(tau0(rig.last())), limit);
+  }
+  EXPECT_EQ(k - (cycles + 1), cycles) << "trips after exactly its duration";
+  EXPECT_EQ(core.mode(), Mode::kStopping);
+  EXPECT_EQ(core.fault_cause(), "sustained_saturation");
+}
+
+// Defect 2: the stop's efforts pass the same checks: with an effort limit below what holding
+// the Delta takes, the category-1 stop cannot be made within it and escalates to torque off.
+TEST(SupervisorCore, AStopThatBreaksTheEffortLimitIsTorqueOff) {
+  CoreRig rig;
+  rig.config.limits.effort_max = JointVector::Constant(rig.n, 1e-3);
+  rig.config.limits.effort_action = Action::kTrip;
+  auto& core = rig.make();
+  rig.cycle(0, 0.0);
+  const auto reply = core.request(msg::VERB_STOP, "1", "test", rig.link(0));
+  ASSERT_TRUE(reply.ok);
+  for (int k = 1; k < 5; ++k) rig.cycle(k, 0.0);
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_TRUE(rig.out.has_event("the stopping effort fails effort_limit"));
+  for (const auto& c : rig.out.commands)
+    for (int i = 0; i < rig.n; ++i) EXPECT_LE(std::abs(c.tau()[i]), 1e-3);
+}
+
+// Defect 12: a stop argument that is not 0, 1 or 2 stops nothing (it parsed as category 0).
+TEST(SupervisorCore, AStopArgumentOtherThan012IsRefused) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  for (const char* arg : {"x", "3", "01", "-1"}) {
+    const auto reply = core.request(msg::VERB_STOP, arg, "test", rig.link(0));
+    EXPECT_FALSE(reply.ok) << arg;
+  }
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+}
+
+// Defect 1: the drives' own fault latches the supervisor; a reset first resets the drives
+// (torque-off commands carry FAULT_RESET) and runs only once a state says the fault is gone.
+TEST(SupervisorCore, ADriveFaultLatchesUntilTheDrivesAreReset) {
+  CoreRig rig;
+  auto& core = rig.make();
+  for (int k = 0; k < 3; ++k) rig.cycle(k, 0.5);
+  auto faulted = [&](long long k) {
+    core.on_state(rig.state(k, msg::STATE_FLAG_BRAKES_ON | msg::STATE_FLAG_DRIVE_FAULT),
+                  rig.now(k));
+    core.on_effort(rig.effort("a", k, 0.5), rig.now(k));
+    core.step(rig.link(k));
+  };
+  faulted(3);
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(core.fault_cause(), kDriveFault);
+  faulted(4);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  EXPECT_EQ(rig.last().control(), 0) << "no fault reset without a request";
+  const auto reply = core.request(msg::VERB_RESET, "", "test", rig.link(4));
+  ASSERT_TRUE(reply.ok) << reply.message;
+  faulted(5);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  EXPECT_EQ(rig.last().control(), msg::COMMAND_CONTROL_FAULT_RESET);
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  rig.cycle(6, 0.5);  // the drives left their fault
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
+}
+
+// Defect 6 (part): from torque off, re-entry only from standstill.
+TEST(SupervisorCore, AResetFromTorqueOffIsRefusedWhileThePlatformMoves) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(0)).ok);
+  auto moving = rig.state(1);
+  for (int i = 0; i < rig.n; ++i) moving.qdot()[i] = 1.0;  // rad/s on every arm
+  core.on_state(moving, rig.now(1));
+  core.step(rig.link(1));
+  const auto refused = core.request(msg::VERB_RESET, "", "test", rig.link(1));
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.message.find("not at standstill"), std::string::npos) << refused.message;
+  rig.cycle(2, 0.5);  // at rest
+  const auto accepted = core.request(msg::VERB_RESET, "", "test", rig.link(2));
+  EXPECT_TRUE(accepted.ok) << accepted.message;
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+}
+
+// Defect 6 (part): from a hold, the rate limit stays in force across the reset.
+TEST(SupervisorCore, AResumeFromAHoldIsRateLimitedFromTheHoldingEffort) {
+  CoreRig rig;
+  rig.config.limits.effort_rate_max = JointVector::Constant(rig.n, 100.0);  // N·m/s
+  auto& core = rig.make();
+  rig.cycle(0, 0.0);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(0)).ok);
+  long long k = 1;
+  for (; k < 2000 && core.mode() != Mode::kHolding; ++k) rig.cycle(k, 0.0);
+  ASSERT_EQ(core.mode(), Mode::kHolding);
+  const double holding = tau0(rig.last());
+  ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(k)).ok);
+  rig.cycle(k, holding + 50.0);
+  EXPECT_LE(std::abs(tau0(rig.last()) - holding), 100.0 * rig.config.dt * (1 + 1e-9));
+}
+
+// Defect 7: after a rejected effort the rate limit's baseline is what the plant still applies.
+TEST(SupervisorCore, AfterARejectionTheRateBaselineIsTheAppliedEffort) {
+  CoreRig rig;
+  rig.config.limits.effort_rate_max = JointVector::Constant(rig.n, 100.0);
+  rig.config.limits.effort_rate_action = Action::kTrip;
+  rig.config.reactions.by_check[static_cast<int>(Check::kEffortRate)] = msg::STOP_NONE;
+  auto& core = rig.make();
+  rig.cycle(0, 1.0);
+  for (int k = 1; k < 20; ++k) rig.cycle(k, 1.0);
+  rig.cycle(20, 50.0);  // a jump: rejected, the plant keeps 1.0
+  EXPECT_EQ(rig.out.rejections_of("effort_rate"), 1);
+  rig.cycle(21, 1.05);  // small against 1.0, not against 0
+  EXPECT_EQ(rig.out.rejections_of("effort_rate"), 1);
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 1.05);
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+}
+
+// Defect 8: a hold that drifts beyond its bound is torque off.
+TEST(SupervisorCore, AHoldThatDriftsIsTorqueOff) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.0);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(0)).ok);
+  long long k = 1;
+  for (; k < 2000 && core.mode() != Mode::kHolding; ++k) rig.cycle(k, 0.0);
+  ASSERT_EQ(core.mode(), Mode::kHolding);
+  // The platform sinks 5 mm (a payload the hold cannot carry).
+  PoseVector X = rig.home;
+  X[2] -= 0.005;
+  const JointVector q = rig.robot.inverse_geometry(X);
+  auto s = rig.state(k);
+  for (int i = 0; i < rig.n; ++i) s.q()[i] = q[i];
+  for (int i = 0; i < X.size(); ++i) s.x()[i] = X[i];
+  core.on_state(s, rig.now(k));
+  core.step(rig.link(k));
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  EXPECT_TRUE(rig.out.has_event("the hold drifted"));
+}
+
+// The watchdog in realtime: silent for deadline_cycles states → the configured stop; in
+// lockstep only a DDS deadline or liveliness loss confirmed by as long a silence.
+TEST(SupervisorCore, TheWatchdogCountsThePlantsCycles) {
+  CoreRig rig(/*realtime=*/true);
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  long long k = 10;
+  for (; k < 40 && core.mode() == Mode::kRunning; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    core.step(rig.link(k));
+  }
+  EXPECT_EQ(k, 10 + rig.config.deadline_cycles);
+  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: no effort for 5 cycles"));
+
+  CoreRig lockstep(false);
+  auto& core2 = lockstep.make();
+  for (int j = 0; j < 10; ++j) lockstep.cycle(j, 0.5);
+  for (int j = 10; j < 40; ++j) {  // no effort, no DDS flag: the plant waits, nothing is lost
+    core2.on_state(lockstep.state(10), lockstep.now(j));
+    core2.step(lockstep.link(j));
+  }
+  EXPECT_EQ(core2.mode(), Mode::kRunning);
+  auto flagged = lockstep.link(40);
+  flagged.liveliness_lost = 1;
+  core2.step(flagged);
+  EXPECT_NE(core2.mode(), Mode::kRunning);
+}
+
+// A trip latches: no effort is forwarded after it until a reset; and a reset is refused while
+// the cause persists.
+TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  auto e = rig.effort("a", 1, std::nan(""));
+  core.on_state(rig.state(1), rig.now(1));
+  core.on_effort(e, rig.now(1));
+  core.step(rig.link(1));
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(core.fault_cause(), "non_finite");
+  for (int k = 2; k < 10; ++k) {
+    rig.cycle(k, 0.5);
+    EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  }
+  auto no_writers = rig.link(9);
+  no_writers.effort_writers = 0;
+  EXPECT_FALSE(core.request(msg::VERB_RESET, "", "test", no_writers).ok);
+  EXPECT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(9)).ok);
+  rig.cycle(10, 0.5);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
+}
+
+TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
+  CoreRig rig;
+  rig.config.sustained_saturation_s = 0.0;
+  EXPECT_THROW(rig.make(), std::invalid_argument);
+  rig.config.sustained_saturation_s = 0.2;
+  rig.config.active = "nobody";
+  EXPECT_THROW(rig.make(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pkm::supervisor
+
+namespace pkm::supervisor {
+namespace {
+
+// Found by the fuzz: a lockstep re-send of a state answered before a stop got that answer's
+// torque again. A stop the plant has not seen yet must not be overtaken by the re-send.
+TEST(SupervisorCore, AStateResentAfterAStopGetsTorqueOffNotTheOldCommand) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  rig.cycle(1, 0.5);
+  ASSERT_EQ(rig.last().mode(), msg::MODE_RUN);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(1)).ok);
+  core.on_state(rig.state(1), rig.now(1));  // the plant never got command 1: it re-sends
+  core.step(rig.link(1));
+  EXPECT_EQ(rig.last().seq(), 1u);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+}
+
+// Found by the fuzz: after a trip the checker's rate baseline was zero, so a category-1 stop's
+// first effort was judged against zero instead of the effort the drives were applying (with a
+// saturating rate limit: a drop to almost nothing in one cycle).
+TEST(SupervisorCore, AStopAfterATripStartsFromTheAppliedEffort) {
+  CoreRig rig;
+  const double rate = 200.0;  // N·m/s
+  rig.config.limits.effort_rate_max = JointVector::Constant(rig.n, rate);
+  rig.config.limits.effort_action = Action::kTrip;
+  auto& core = rig.make();
+  const double limit = rig.robot.effort_limits()[0];
+  double applied = 0.0;
+  for (int k = 0; k < 400; ++k) {  // ramp up to a steady 0.5 N·m, within the rate limit
+    applied = std::min(0.5, applied + 0.5 * rate * rig.config.dt);
+    rig.cycle(k, applied);
+  }
+  ASSERT_DOUBLE_EQ(tau0(rig.last()), 0.5);
+  rig.cycle(400, 2 * limit);  // an effort limit trip: category 1
+  ASSERT_EQ(core.mode(), Mode::kStopping);
+  const auto& first = rig.last();
+  ASSERT_EQ(first.seq(), 400u);
+  ASSERT_EQ(first.mode(), msg::MODE_RUN);
+  for (int i = 0; i < rig.n; ++i)
+    EXPECT_LE(std::abs(first.tau()[i] - rig.out.commands[399].tau()[i]),
+              rate * rig.config.dt * (1 + 1e-9))
+        << "actuator " << i;
+}
+
+// Found by the fuzz: a reset accepted before any torque-off command was sent forgot the rate
+// baseline, though the drives were still applying the last effort.
+TEST(SupervisorCore, AResetKeepsTheRateLimitFromWhatTheDrivesApply) {
+  CoreRig rig;
+  const double rate = 200.0;
+  rig.config.limits.effort_rate_max = JointVector::Constant(rig.n, rate);
+  auto& core = rig.make();
+  rig.cycle(0, 0.0);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(0)).ok);
+  const auto reply = core.request(msg::VERB_RESET, "", "test", rig.link(0));
+  ASSERT_TRUE(reply.ok) << reply.message;
+  rig.cycle(1, 5.0);
+  EXPECT_LE(std::abs(tau0(rig.last())), rate * rig.config.dt * (1 + 1e-9));
+}
+
+}  // namespace
+}  // namespace pkm::supervisor

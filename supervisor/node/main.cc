@@ -1,0 +1,125 @@
+// supervisor: the process around SupervisorCore (supervisor/core), the only path from a
+// controller to the drives. It moves messages: the plant's states and the controllers' efforts
+// in, the operator's requests in and their replies out, the core's commands to the plant, its
+// rejection records to the logger, its events and mode to everyone. Every decision is the
+// core's; see supervisor_core.h for the modes, the checks and the watchdog.
+#include <pkm/msg/pkm_msgs.h>
+
+#include "cell_node.h"
+#include "pkm/supervisor/supervisor_core.h"
+#include "supervisor_config.h"
+
+using namespace pkm;
+using namespace std::chrono_literals;
+
+namespace {
+
+// The core's outputs, onto DDS and the node's log and status.
+class NodeOutputs final : public supervisor::SupervisorOutputs {
+ public:
+  NodeOutputs(cell::Node& node, runtime::Writer<msg::Command>& commands,
+              runtime::Writer<msg::Rejection>& rejections)
+      : node_(node), commands_(commands), rejections_(rejections) {}
+  void attach(const supervisor::SupervisorCore& core) { core_ = &core; }
+
+  void command(const msg::Command& c) override { commands_.write(c); }
+  void rejection(const msg::Rejection& r) override { rejections_.write(r); }
+  void event(const supervisor::SupervisorEvent& e) override {
+    node_.raise(e.reason, e.stop, e.text.data(), e.seq, e.actuator, e.value, e.limit);
+  }
+  void mode_changed(std::string_view why) override {
+    if (!core_) return;
+    std::string detail = "active=" + core_->active();
+    if (core_->fault()) detail += " fault=" + std::string(core_->fault_cause());
+    if (!why.empty()) detail += " (" + std::string(why) + ")";
+    node_.set_state(core_->node_state(), detail);
+  }
+  void note(std::string_view text) override { node_.log().info("{}", text); }
+
+ private:
+  cell::Node& node_;
+  runtime::Writer<msg::Command>& commands_;
+  runtime::Writer<msg::Rejection>& rejections_;
+  const supervisor::SupervisorCore* core_ = nullptr;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cell::Node node(argc, argv, config::SUPERVISOR, "supervisor");
+  auto& log = node.log();
+  auto& loop = node.loop();
+  const auto& graph = node.graph();
+  const auto robot = robots::make_robot(node.scenario().spec().robot());
+  auto& participant = node.participant();
+  const int deadline_cycles = graph.effort_deadline_cycles();
+  // Deep enough that efforts arriving together (a stalled pass, a re-send) are each judged, and
+  // each rejection recorded. The DEADLINE of effort_deadline_cycles periods (realtime) and the
+  // LIVELINESS are the watchdog's DDS half.
+  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort, 64,
+                                       node.realtime() ? deadline_cycles * node.dt() : 0.0);
+  runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
+  runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
+  runtime::Writer<msg::Rejection> rejections(participant, "rejections",
+                                             runtime::TopicKind::kRejection);
+  loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
+  loop.watch(states, runtime::NodeLoop::Wake::kInline);
+  loop.watch(commands);
+
+  NodeOutputs outputs(node, commands, rejections);
+  std::optional<supervisor::SupervisorCore> core;
+  try {
+    core.emplace(robot,
+                 supervisor::make_supervisor_config(graph, robot, node.robot_id(), node.samples(),
+                                                    node.dt()),
+                 outputs);
+  } catch (const std::exception& e) {
+    log.critical("cycle 0: {}: bad supervisor configuration: {}", graph.path().string(), e.what());
+    return 2;
+  }
+  outputs.attach(*core);
+  auto link = [&](const cell::Node::Health& h) {
+    return supervisor::SupervisorLink{cell::now_ns(), efforts.core().matched(), h.deadline_missed,
+                                      h.liveliness_lost};
+  };
+  auto on_request = [&](const msg::Request& r) {
+    const auto reply = core->request(r.verb(), r.argument().c_str(), r.client().c_str(), link({}));
+    node.reply(r, reply.ok, reply.message);
+  };
+
+  // Ready once the plant reads our commands and the active controller publishes.
+  log.info("cycle 0: active controller '{}', effort deadline {} cycles", core->active(),
+           deadline_cycles);
+  msg::JointState state;
+  msg::Effort effort;
+  while (!loop.stopped() && (commands.core().matched() == 0 || efforts.core().matched() == 0)) {
+    loop.wait(20ms);
+    while (states.take(state)) {
+    }
+    while (efforts.take(effort)) {
+    }
+    (void)node.poll(on_request);
+  }
+  outputs.mode_changed("");
+
+  // The cycle: run by this thread after a wake-up (requests, the 5 ms timeout) and, where the
+  // backend can (Cyclone), by the DDS thread that delivered a state or an effort — the command
+  // leaves without waking this thread (NodeLoop::run).
+  loop.run(5ms, [&] {
+    if (core->done()) return false;
+    while (states.take(state)) core->on_state(state, cell::now_ns());
+    while (efforts.take(effort)) core->on_effort(effort, cell::now_ns());
+    node.set_cycle(static_cast<std::uint64_t>(core->seq()), core->have_state() ? core->seq() : -1);
+    const auto health = node.poll(on_request, "effort");
+    return core->step(link(health));
+  });
+  core->finish();
+  std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
+  const auto& c = core->counts();
+  log.info(
+      "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
+      "{}, not forwarded {}, future states {}",
+      core->seq(), supervisor::to_string(core->mode()), c.rejected, c.saturated, c.shadows,
+      c.repeats, c.not_ready, c.unforwarded, c.future_states);
+  return 0;
+}
