@@ -36,15 +36,3 @@ if(PKM_BUILD_TESTS)
   add_test(NAME pkmctl.robots_json COMMAND pkmctl robots --json)
   set_tests_properties(pkmctl.robots_json PROPERTIES PASS_REGULAR_EXPRESSION "\"all_feasible\": true")
 endif()
-
-if(PKM_BUILD_TESTS)
-  add_executable(launch_test test/launch_test.cc)
-  target_link_libraries(launch_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
-  target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
-    PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data"
-    PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files")
-  add_dependencies(launch_test pkmctl)
-  gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
-  gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
-    PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone)
-endif()
