@@ -34,11 +34,11 @@ int main(int argc, char** argv) {
   runtime::Reader<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::NodeStatus> statuses(participant, "status", runtime::TopicKind::kStatus);
+  runtime::Writer<msg::RunResult> result(participant, "result", runtime::TopicKind::kResult);
   loop.watch(states), loop.watch(commands), loop.watch(setpoints), loop.watch(statuses);
   cell::SetpointBuffer buffer(samples);
-  // The supervisor's state, from its status; its liveliness is the command stream's.
   const std::string supervisor = node.graph().nodes_of(config::SUPERVISOR).front().name;
-  msg::NodeState supervisor_state = msg::NODE_STARTING;
+  msg::NodeState supervisor_state = msg::NODE_STARTING;  // from its status (liveliness: commands)
   auto take_all = [&] {  // an untaken sample keeps the wait-set triggered: take everything
     buffer.take_all(setpoints);
     for (msg::NodeStatus s; statuses.take(s);)
@@ -136,10 +136,10 @@ int main(int argc, char** argv) {
   const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
   for (score(); run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)
     loop.wait(2ms), score();
-  // One last state beyond the end tells the other nodes the run is over.
-  st.seq(std::uint64_t(samples));
-  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) states.write(st);
   const auto totals = run.totals(fault, pacing);
+  result.write(ps::to_result(totals, node.robot_id(), cell::now_ns()));  // what pkmctl reports
+  st.seq(std::uint64_t(samples));  // one last state beyond the end: the run is over
+  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) states.write(st);
   std::fputs(ps::result_line(totals).c_str(), stdout);
   node.set_cycle(std::uint64_t(k), k - 1);
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,

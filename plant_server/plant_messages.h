@@ -5,6 +5,7 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "pkm/plant_server/cycle_record.h"
 #include "pkm/plant_server/drive_bridge.h"
 
 namespace pkm::plant_server {
@@ -43,6 +44,22 @@ inline bool answers(const msg::Command& c, long long k, std::uint64_t id, int n)
 inline DriveCommand to_drive_command(const msg::Command& c, int n) {
   return {c.mode() == msg::MODE_RUN, (c.control() & msg::COMMAND_CONTROL_FAULT_RESET) != 0,
           Eigen::Map<const Eigen::VectorXd>(c.tau().data(), n)};
+}
+
+/// The run's result as it leaves the plant (topic `result`, what pkmctl reports).
+inline msg::RunResult to_result(const RunTotals& r, std::uint64_t id, std::int64_t stamp_ns) {
+  msg::RunResult m;
+  m.robot_id(id);
+  m.stamp_ns(stamp_ns);
+  m.samples(r.samples);
+  m.rmse_translation_mm(r.rmse_translation_mm);
+  m.rmse_rotation_deg(r.rmse_rotation_deg);
+  m.rmse_joint(r.rmse_joint);
+  m.missed_commands(r.missed_commands);
+  m.clock_slips(r.clock_slips);
+  m.slipped_ms(r.slipped_ms);
+  m.fault(r.fault);
+  return m;
 }
 
 /// The event reason of a torque-off notice.

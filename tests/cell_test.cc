@@ -52,13 +52,26 @@ std::vector<std::vector<double>> read_efforts(const std::string& path, bool in_p
 
 // The recording's structure: magic, schemas (omgidl) and channels (cdr) for the four loop topics,
 // and every message decodes with its generated type.
+// The plant's typed result(s) in a recording.
+std::vector<pkm::msg::RunResult> recorded_results(const std::string& path) {
+  using namespace pkm;
+  std::vector<msg::RunResult> out;
+  const auto c = recording::read_mcap(path);
+  for (const auto& m : c.messages)
+    if (msg::RunResult x; c.channels.at(m.channel_id).topic.ends_with("/result") &&
+                          runtime::deserialize(m.data.data(), m.data.size(), x))
+      out.push_back(x);
+  return out;
+}
+
 void check_recording(const std::string& path, bool complete, int min_states) {
   using namespace pkm;
   const auto c = recording::read_mcap(path);
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  ASSERT_EQ(c.channels.size(), 9u);  // the loop topics, status, events, rejections, request, reply
+  // the loop topics, status, events, rejections, the run's result, request, reply
+  ASSERT_EQ(c.channels.size(), 10u);
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
   int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {
@@ -89,6 +102,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
       msg::Rejection x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.controller_id().size() > 0 &&
            x.check().size() > 0;
+    } else if (topic.ends_with("result")) {
+      msg::RunResult x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.samples() > 0;
     } else if (topic.ends_with("request")) {
       msg::Request x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x);
@@ -166,6 +182,12 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::snprintf(rmse, sizeof rmse, "\"rmse_translation_mm\": %.17g",
                 reference.controllers[0].run.rmse_translation_mm);
   EXPECT_NE(plant_output.find(rmse), std::string::npos) << plant_output << " vs " << rmse;
+  // The typed result says the same, to the bit (what pkmctl reports).
+  const auto results = recorded_results(dir + "/run.mcap");
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(results[0].rmse_translation_mm(), reference.controllers[0].run.rmse_translation_mm);
+  EXPECT_EQ(results[0].samples(), reference.controllers[0].run.samples);
+  EXPECT_FALSE(results[0].fault());
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
 }
 

@@ -1,6 +1,7 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc
   operator_command.cc)
-target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
+target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_plant_loop
+                      $<BUILD_INTERFACE:pkm_warnings>)
 add_dependencies(pkmctl plant_server trajectory controller supervisor logger)
 install(TARGETS pkmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -24,6 +24,8 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "pkm/plant_server/cycle_record.h"
+
 #include "commands.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
@@ -291,8 +293,13 @@ int launch_command(const std::vector<std::string_view>& args) {
                                                       pkm::runtime::TopicKind::kStatus);
   pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",
                                                pkm::runtime::TopicKind::kEvent);
+  // The plant's account of the run: a typed message, so that a plant on another host reports too.
+  pkm::runtime::Reader<pkm::msg::RunResult> results(participant, "result",
+                                                    pkm::runtime::TopicKind::kResult);
+  std::optional<pkm::msg::RunResult> result;
   loop.watch(statuses);
   loop.watch(events);
+  loop.watch(results);
   const double rate = scenario.rate_hz();
   const int samples =
       static_cast<int>(std::floor(scenario.make_trajectory()->duration_s() * rate + 1e-9)) + 1;
@@ -313,6 +320,7 @@ int launch_command(const std::vector<std::string_view>& args) {
           ns.state() != pkm::msg::NODE_READY)
         cycle = std::max<long long>(cycle, static_cast<long long>(ns.cycle()));
     }
+    for (pkm::msg::RunResult r; results.take(r);) result = r;
     pkm::msg::Event ev;
     while (events.take(ev)) {
       event_log.push_back(ev);
@@ -369,12 +377,13 @@ int launch_command(const std::vector<std::string_view>& args) {
     take();
   }
   if (!json && tty) std::fprintf(stderr, "\n");
-  std::string summary = "null";
-  if (plant_child != children.end()) {
-    std::ifstream plant_out(run_dir / (plant_child->name + ".out"));
-    std::string text((std::istreambuf_iterator<char>(plant_out)), std::istreambuf_iterator<char>());
-    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-    if (!text.empty()) summary = text;
+  std::string summary = "null";  // no result: the plant died before its end
+  if (result) {                  // as the plant prints it (one format: plant_server's result_line)
+    summary = pkm::plant_server::result_line(
+        {static_cast<int>(result->samples()), result->rmse_translation_mm(),
+         result->rmse_rotation_deg(), result->rmse_joint(), result->missed_commands(),
+         result->clock_slips(), result->slipped_ms(), result->fault()});
+    while (!summary.empty() && summary.back() == '\n') summary.pop_back();
   }
   const auto latency = latency_percentiles(run_dir / "applied_efforts.csv");
   // How the run ended: a stop (trip, watchdog, operator) that no reset cleared is the run's end,

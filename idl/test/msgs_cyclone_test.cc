@@ -115,6 +115,18 @@ void compare_c(const pkm_msg_Rejection& c, const Rejection& cpp) {
   EQ_STR(controller_id);
   EQ_STR(check);
 }
+void compare_c(const pkm_msg_RunResult& c, const RunResult& cpp) {
+  EQ(robot_id);
+  EQ(stamp_ns);
+  EQ(samples);
+  EQ(rmse_translation_mm);
+  EQ(rmse_rotation_deg);
+  EQ(rmse_joint);
+  EQ(missed_commands);
+  EQ(clock_slips);
+  EQ(slipped_ms);
+  EQ(fault);
+}
 void compare_c(const pkm_msg_Request& c, const Request& cpp) {
   EQ(request_id);
   EQ_STR(client);
@@ -192,6 +204,7 @@ PKM_INTEROP_TEST(Command, make_command)
 PKM_INTEROP_TEST(NodeStatus, make_node_status)
 PKM_INTEROP_TEST(Event, make_event)
 PKM_INTEROP_TEST(Rejection, make_rejection)
+PKM_INTEROP_TEST(RunResult, make_run_result)
 PKM_INTEROP_TEST(Request, make_request)
 PKM_INTEROP_TEST(Reply, make_reply)
 
@@ -202,7 +215,8 @@ TEST(MsgsCycloneInterop, KeysAgree) {
   EXPECT_STREQ(pkm_msg_NodeStatus_desc.m_keys[0].m_name, "node");
   for (const dds_topic_descriptor_t* d :
        {&pkm_msg_JointState_desc, &pkm_msg_Setpoint_desc, &pkm_msg_Command_desc,
-        &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
+        &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_RunResult_desc,
+        &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
     EXPECT_EQ(d->m_nkeys, 0u) << d->m_typename;
   }
 }

@@ -268,6 +268,34 @@ inline void compare(const Rejection& a, const Rejection& b, Diff& d) {
 }
 constexpr int kRejectionFields = 11;
 
+inline RunResult make_run_result(int s) {
+  RunResult m;
+  m.robot_id(u64(s, 1));
+  m.stamp_ns(i64(s, 2));
+  m.samples(i64(s, 3));
+  m.rmse_translation_mm(dbl(s, 4));
+  m.rmse_rotation_deg(dbl(s, 5));
+  m.rmse_joint(dbl(s, 6));
+  m.missed_commands(i64(s, 7));
+  m.clock_slips(i64(s, 8));
+  m.slipped_ms(dbl(s, 9));
+  m.fault(s % 2 == 1);
+  return m;
+}
+inline void compare(const RunResult& a, const RunResult& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("samples", a.samples(), b.samples());
+  d.check("rmse_translation_mm", a.rmse_translation_mm(), b.rmse_translation_mm());
+  d.check("rmse_rotation_deg", a.rmse_rotation_deg(), b.rmse_rotation_deg());
+  d.check("rmse_joint", a.rmse_joint(), b.rmse_joint());
+  d.check("missed_commands", a.missed_commands(), b.missed_commands());
+  d.check("clock_slips", a.clock_slips(), b.clock_slips());
+  d.check("slipped_ms", a.slipped_ms(), b.slipped_ms());
+  d.check("fault", a.fault(), b.fault());
+}
+constexpr int kRunResultFields = 10;
+
 inline Request make_request(int s) {
   Request m;
   m.request_id(u64(s, 1));

@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
                              schema(runtime::type_name<msg::Event>()));
   Channel<msg::Rejection> rejections(participant, "rejections", runtime::TopicKind::kRejection,
                                      writer, schema(runtime::type_name<msg::Rejection>()));
+  Channel<msg::RunResult> results(participant, "result", runtime::TopicKind::kResult, writer,
+                                  schema(runtime::type_name<msg::RunResult>()));
   Channel<msg::Request> requests(participant, "request", runtime::TopicKind::kRequest, writer,
                                  schema(runtime::type_name<msg::Request>()));
   Channel<msg::Reply> replies(participant, "reply", runtime::TopicKind::kReply, writer,
@@ -65,8 +67,9 @@ int main(int argc, char** argv) {
   // not add a context switch per sample to a loop sharing its CPUs; its queues are deep.
   using Wake = runtime::NodeLoop::Wake;
   for (auto* core : {&status.reader.core(), &events.reader.core(), &rejections.reader.core(),
-                     &requests.reader.core(), &replies.reader.core(), &state.reader.core(),
-                     &setpoint.reader.core(), &effort.reader.core(), &command.reader.core()})
+                     &results.reader.core(), &requests.reader.core(), &replies.reader.core(),
+                     &state.reader.core(), &setpoint.reader.core(), &effort.reader.core(),
+                     &command.reader.core()})
     loop.watch(*core, Wake::kOnTimeout);
   std::vector<std::uint8_t> bytes;
   long long last_state = -1, gaps = 0;
@@ -88,6 +91,7 @@ int main(int argc, char** argv) {
   msg::NodeStatus ns;
   msg::Event ev;
   msg::Rejection rj;
+  msg::RunResult rs;
   msg::Request rq;
   msg::Reply rp;
   auto take_states = [&] {
@@ -130,6 +134,7 @@ int main(int argc, char** argv) {
     record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });
     record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
     record(rejections, rj, [](const msg::Rejection& x) { return x.stamp_ns(); });
+    record(results, rs, [](const msg::RunResult& x) { return x.stamp_ns(); });
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
     record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
     record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });

@@ -66,5 +66,28 @@ TEST(PlantMessages, EachTorqueOffNoticeHasItsEventReason) {
   EXPECT_EQ(reason_of(K::kForeignWriter), msg::REASON_INTERNAL_ERROR);
 }
 
+TEST(PlantMessages, TheResultCarriesEveryTotal) {
+  RunTotals t;
+  t.samples = 3001;
+  t.rmse_translation_mm = 0.15403;
+  t.rmse_rotation_deg = 0.25;
+  t.rmse_joint = 1e-4;
+  t.missed_commands = 12;
+  t.clock_slips = 3;
+  t.slipped_ms = 41.5;
+  t.fault = true;
+  const msg::RunResult r = to_result(t, 42, 123456789);
+  EXPECT_EQ(r.robot_id(), 42u);
+  EXPECT_EQ(r.stamp_ns(), 123456789);
+  EXPECT_EQ(r.samples(), 3001);
+  EXPECT_EQ(r.rmse_translation_mm(), 0.15403);  // bit for bit: compared with in-process runs
+  EXPECT_EQ(r.rmse_rotation_deg(), 0.25);
+  EXPECT_EQ(r.rmse_joint(), 1e-4);
+  EXPECT_EQ(r.missed_commands(), 12);
+  EXPECT_EQ(r.clock_slips(), 3);
+  EXPECT_EQ(r.slipped_ms(), 41.5);
+  EXPECT_TRUE(r.fault());
+}
+
 }  // namespace
 }  // namespace pkm::plant_server

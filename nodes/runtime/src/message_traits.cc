@@ -61,6 +61,9 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_Rejection(M) \
   M(seq) M(state_seq) M(stamp_ns) M(effort_stamp_ns) M(value) M(limit) M(count) M(reason) \
   M(actuator) M(controller_id) M(check)
+#define PKM_MEMBERS_RunResult(M) \
+  M(robot_id) M(stamp_ns) M(samples) M(rmse_translation_mm) M(rmse_rotation_deg) M(rmse_joint) \
+  M(missed_commands) M(clock_slips) M(slipped_ms) M(fault)
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 // clang-format on
@@ -84,6 +87,7 @@ PKM_CYCLONE_TYPE(Command)
 PKM_CYCLONE_TYPE(NodeStatus)
 PKM_CYCLONE_TYPE(Event)
 PKM_CYCLONE_TYPE(Rejection)
+PKM_CYCLONE_TYPE(RunResult)
 PKM_CYCLONE_TYPE(Request)
 PKM_CYCLONE_TYPE(Reply)
 #undef PKM_CYCLONE_TYPE
@@ -168,6 +172,7 @@ PKM_TYPE_SUPPORT(Command)
 PKM_TYPE_SUPPORT(NodeStatus)
 PKM_TYPE_SUPPORT(Event)
 PKM_TYPE_SUPPORT(Rejection)
+PKM_TYPE_SUPPORT(RunResult)
 PKM_TYPE_SUPPORT(Request)
 PKM_TYPE_SUPPORT(Reply)
 #undef PKM_TYPE_SUPPORT

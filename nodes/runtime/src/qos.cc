@@ -20,6 +20,8 @@ std::string_view to_string(TopicKind kind) noexcept {
       return "event";
     case TopicKind::kRejection:
       return "rejection";
+    case TopicKind::kResult:
+      return "result";
     case TopicKind::kRequest:
       return "request";
     case TopicKind::kReply:
@@ -51,6 +53,7 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       // overflows; nothing repairs it), and the recording is the run's record.
       return {Reliability::kReliable, Durability::kVolatile, 1, deadline, lease};
     case TopicKind::kStatus:
+    case TopicKind::kResult:
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:
       return {Reliability::kReliable, Durability::kTransientLocal, 1000, 0.0, 0.0};

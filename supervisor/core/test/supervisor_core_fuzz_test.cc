@@ -28,7 +28,10 @@ namespace pkm::supervisor {
 namespace {
 
 constexpr std::uint64_t kRobotId = 3;
-volatile bool in_rt = false;  // inside a real-time call (break on malloc if in_rt)
+#ifdef PKM_COUNT_ALLOCATIONS
+// Set inside a real-time call: in gdb, `break malloc if in_rt` finds an allocation.
+volatile bool in_rt = false;
+#endif
 
 std::uint64_t env_or(const char* name, std::uint64_t otherwise) {
   const char* v = std::getenv(name);
@@ -46,7 +49,6 @@ struct Checked : SupervisorOutputs {
   bool state_corrupt = false;
   PoseVector hold_pose;  // the pose at which the hold began
   bool latched = false;  // stopped, no reset accepted since
-  bool hold_latched = false;
   bool have_previous = false;
   msg::Command previous;
   long long commands = 0, run_commands = 0, violations = 0;
@@ -192,7 +194,7 @@ class CoreFuzzer {
   long long run_one_core(long long calls) {
     const SupervisorConfig config = random_config();
     Checked& out = checked;  // per core: everything but the violations found so far
-    out.latched = out.hold_latched = out.have_previous = out.state_corrupt = false;
+    out.latched = out.have_previous = out.state_corrupt = false;
     out.robot = &robot_;
     out.dt = dt_;
     out.n = n_;

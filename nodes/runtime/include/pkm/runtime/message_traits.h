@@ -15,6 +15,7 @@ class Command;
 class NodeStatus;
 class Event;
 class Rejection;
+class RunResult;
 class Request;
 class Reply;
 }  // namespace pkm::msg
@@ -56,6 +57,8 @@ std::unique_ptr<TypeSupportHandle> make_type_support<msg::Event>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Rejection>();
 template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::RunResult>();
+template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
@@ -85,6 +88,7 @@ PKM_DECLARE_MESSAGE(Command)
 PKM_DECLARE_MESSAGE(NodeStatus)
 PKM_DECLARE_MESSAGE(Event)
 PKM_DECLARE_MESSAGE(Rejection)
+PKM_DECLARE_MESSAGE(RunResult)
 PKM_DECLARE_MESSAGE(Request)
 PKM_DECLARE_MESSAGE(Reply)
 #undef PKM_DECLARE_MESSAGE

@@ -14,8 +14,9 @@ enum class TopicKind {
   kStatus,     ///< node status: reliable, transient-local, keep-last 1 per node (keyed)
   kEvent,      ///< trips and stops: reliable, transient-local, deep history
   kRejection,  ///< supervisor → logger, every effort not forwarded: reliable, deep keep-last
-  kRequest,    ///< pkmctl → nodes: reliable, keep-all
-  kReply,      ///< nodes → pkmctl: reliable, keep-all
+  kResult,   ///< plant → pkmctl, logger, once at the end: reliable, transient-local, keep-last 1
+  kRequest,  ///< pkmctl → nodes: reliable, keep-all
+  kReply,    ///< nodes → pkmctl: reliable, keep-all
 };
 std::string_view to_string(TopicKind kind) noexcept;
 
