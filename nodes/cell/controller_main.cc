@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
           q_dot[i] = state.qdot()[i];
         }
         if (fault.corrupts_state(k)) q.setConstant(std::nan(""));
+        if (state.flags() & msg::STATE_FLAG_BRAKES_ON) side.drives_off();  // no windup in a stop
         const auto start = cell::now_ns();
         // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
         // as a missing effort), never a "ready" zero (on the Delta: no gravity support).

@@ -17,6 +17,15 @@ double tau0(const msg::Command& c) {
   return c.tau()[0];
 }
 
+// A category-2 stop from rest, run until the hold: the next cycle's seq.
+long long hold(CoreRig& rig) {
+  rig.cycle(0, 0.0);
+  EXPECT_TRUE(rig.core->request(msg::VERB_STOP, "2", "test", rig.link(0)).ok);
+  long long k = 1;
+  for (; k < 2000 && rig.core->mode() != Mode::kHolding; ++k) rig.cycle(k, 0.0);
+  return k;
+}
+
 TEST(SupervisorCore, ForwardsTheActiveControllersEffortOnePerState) {
   CoreRig rig;
   auto& core = rig.make();
@@ -230,10 +239,7 @@ TEST(SupervisorCore, AResumeFromAHoldIsRateLimitedFromTheHoldingEffort) {
   CoreRig rig;
   rig.config.limits.effort_rate_max = JointVector::Constant(rig.n, 100.0);  // N·m/s
   auto& core = rig.make();
-  rig.cycle(0, 0.0);
-  ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(0)).ok);
-  long long k = 1;
-  for (; k < 2000 && core.mode() != Mode::kHolding; ++k) rig.cycle(k, 0.0);
+  const long long k = hold(rig);
   ASSERT_EQ(core.mode(), Mode::kHolding);
   const double holding = tau0(rig.last());
   ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(k)).ok);
@@ -262,10 +268,7 @@ TEST(SupervisorCore, AfterARejectionTheRateBaselineIsTheAppliedEffort) {
 TEST(SupervisorCore, AHoldThatDriftsIsTorqueOff) {
   CoreRig rig;
   auto& core = rig.make();
-  rig.cycle(0, 0.0);
-  ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(0)).ok);
-  long long k = 1;
-  for (; k < 2000 && core.mode() != Mode::kHolding; ++k) rig.cycle(k, 0.0);
+  const long long k = hold(rig);
   ASSERT_EQ(core.mode(), Mode::kHolding);
   // The platform sinks 5 mm (a payload the hold cannot carry).
   PoseVector X = rig.home;

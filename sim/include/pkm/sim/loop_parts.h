@@ -80,6 +80,12 @@ class ControllerSide {
                               const trajectory::CartesianSample& setpoint,
                               JointVector& effort) noexcept;
 
+  /// RT. The drives are torque-off (brakes on): the law restarts from its initial state
+  /// (estimates at their initial values, integrators at zero), so that when torque returns after
+  /// a reset its first effort comes from a law started on the measured state, not from one that
+  /// integrated the error through the whole stop.
+  void drives_off() noexcept { law_->reset(); }
+
   controllers::Controller& law() { return *law_; }
   const references::JointReference& reference() const { return reference_; }
   /// The kinematics of the measured joints at the last step() (FK, Jm, Jm⁺).
