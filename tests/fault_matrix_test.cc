@@ -272,16 +272,7 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
                int attempt) {
   Cell cell("fm_" + id + "_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt", kRealtime,
             "", slot, kLoopCpu);
-  cell.start();
-  if (!wait_for_supervisor(cell, "running", 20)) {
-    // Stopped before we saw it run: the realtime start itself failed (seen once on a cold host:
-    // clock slips from cycle 2 on, missed commands, a workspace trip at cycle 169 — issue 11's
-    // instability), which says nothing about the fault under test. Both attempts so: a failure.
-    cell.finish(30);
-    std::printf("[figure] attempt %d: the supervisor was not seen running:\n%s", attempt,
-                describe(cell.events()).c_str());
-    return false;
-  }
+  if (!start_running(cell, attempt)) return false;
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   Process* target = who == "controller"   ? &*cell.controller
                     : who == "trajectory" ? &cell.nodes[0]

@@ -260,6 +260,20 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
   return false;
 }
 
+// For the realtime tests that retry a run the host disturbed: starts `cell` and waits until its
+// supervisor runs. False (the cell finished, its events printed) when it was never seen running:
+// the realtime start itself went unstable before any fault (issue 11's instability: clock slips
+// from the first cycles, missed commands, a workspace trip), which says nothing about the fault
+// under test. The callers count it as a disturbed attempt; two in a row still fail.
+inline bool start_running(Cell& cell, int attempt) {
+  cell.start();
+  if (wait_for_supervisor(cell, "running", 20)) return true;
+  cell.finish(30);
+  std::printf("[figure] attempt %d: the supervisor was not seen running:\n%s", attempt,
+              describe(cell.events()).c_str());
+  return false;
+}
+
 inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
                                                  const std::string& text) {
   for (const auto& e : events)

@@ -37,13 +37,7 @@ const std::string kRealtimeShortHold =
 bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
   Cell cell("sup_rt_" + std::to_string(signal) + "_" + std::to_string(attempt),
             kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
-  cell.start();
-  if (!wait_for_supervisor(cell, "running", 20)) {  // the realtime start failed by itself
-    cell.finish(30);
-    std::printf("[figure] attempt %d: the supervisor was not seen running:\n%s", attempt,
-                describe(cell.events()).c_str());
-    return false;
-  }
+  if (!start_running(cell, attempt)) return false;
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   const auto rows_before = cell.rows().size();  // the plant's record so far (flushed every 50)
   cell.controller->signal(signal);
@@ -211,13 +205,7 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
 bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
   Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
             kRealtimeShortHold, "", 11, kLoopCpu);
-  cell.start();
-  if (!wait_for_supervisor(cell, "running", 20)) {  // the realtime start failed by itself
-    cell.finish(30);
-    std::printf("[figure] attempt %d: the supervisor was not seen running:\n%s", attempt,
-                describe(cell.events()).c_str());
-    return false;
-  }
+  if (!start_running(cell, attempt)) return false;
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
   cell.finish(30);
