@@ -29,30 +29,39 @@ int main(int argc, char** argv) {
   }
   const int n = drives->actuator_count(), m = drives->pose_dof();
   ps::PlantRun run(*drives, node.options().record);
+  sim::CommandLoss loss(drives->plant().realism().command_loss, node.dt());  // the link's model
   auto& participant = node.participant();
   runtime::Writer<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Reader<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::NodeStatus> statuses(participant, "status", runtime::TopicKind::kStatus);
   runtime::Writer<msg::RunResult> result(participant, "result", runtime::TopicKind::kResult);
-  loop.watch(states), loop.watch(commands), loop.watch(setpoints), loop.watch(statuses);
-  cell::SetpointBuffer buffer(samples);
-  const std::string supervisor = node.graph().nodes_of(config::SUPERVISOR).front().name;
-  msg::NodeState supervisor_state = msg::NODE_STARTING;  // from its status (liveliness: commands)
+  // Setpoints never wake the loop (taken every cycle): a refill of the streamed window would cost
+  // the loop's CPU a wake-up per sample, a burst of missed commands (measured: 10 %).
+  loop.watch(states), loop.watch(commands), loop.watch(statuses);
+  loop.watch(setpoints, runtime::Wake::kOnTimeout);
+  cell::SetpointBuffer buffer(samples, node.robot_id());
+  std::vector<std::string> controllers;
+  for (const auto& c : node.graph().nodes_of(config::CONTROLLER)) controllers.push_back(c.name);
+  ps::StartGate gate(node.graph().nodes_of(config::SUPERVISOR).front().name, controllers);
   auto take_all = [&] {  // an untaken sample keeps the wait-set triggered: take everything
     buffer.take_all(setpoints);
-    for (msg::NodeStatus s; statuses.take(s);)
-      if (supervisor == s.node().c_str()) supervisor_state = s.state();
+    for (msg::NodeStatus s; statuses.take(s);) gate.on_status(s);
   };
-  // No effort is applied until the supervisor is ready, and the run starts once every expected
-  // reader of the state (controllers, trajectory, logger …) is matched: none misses cycle 0.
-  node.set_state(msg::NODE_READY, "waiting for the supervisor and " +
+  // No effort is applied until the supervisor is ready; the run starts once every controller and
+  // the plant hold their setpoints and every expected reader of the state is matched: none misses
+  // cycle 0.
+  node.set_state(msg::NODE_READY, "waiting for the supervisor, the controllers and " +
                                       std::to_string(state_readers) + " state readers");
+  std::string waiting;
   while (!loop.stopped() &&
-         ((supervisor_state != msg::NODE_READY && supervisor_state != msg::NODE_RUNNING) ||
+         (!gate.open() || !buffer.holds_window(runtime::kSetpointWindow) ||
           commands.core().matched() == 0 || states.core().matched() < state_readers)) {
     loop.wait(50ms);
     take_all();
+    if (const auto who = gate.waiting_for(); who != waiting)  // in pkmctl status: who, by name
+      waiting = who,
+      node.set_state(msg::NODE_READY, "waiting for " + (who.empty() ? "setpoints" : who));
     node.set_cycle(0, 0);
     (void)node.poll();
   }
@@ -120,6 +129,7 @@ int main(int argc, char** argv) {
       node.set_cycle(std::uint64_t(k), k);
       a.supervisor_lost = node.poll({}, "command").liveliness_lost > 0;
     }
+    if (k > 0 && loss.lost(k)) a.answered = false;  // lost on the way (seeded, as in-process)
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());
     a.command = ps::to_drive_command(cmd, n);

@@ -2,6 +2,9 @@
 // The plant's messages and the drive-bridge seam's types, one into the other (no DDS I/O): what
 // plant_server's main copies between its topics and its drives.
 #include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
 
@@ -61,6 +64,38 @@ inline msg::RunResult to_result(const RunTotals& r, std::uint64_t id, std::int64
   m.fault(r.fault);
   return m;
 }
+
+/// What the plant waits for before its first cycle (the realtime clock starts there), from the
+/// nodes' statuses: the supervisor ready, and every controller of the graph holding its first
+/// window of setpoints (ready or running). A controller still taking its setpoint backlog when
+/// the clock starts competes with the loop for its CPU: in realtime at 500 Hz on a 2-core host,
+/// 90 % of the first 200 commands missed, and a stalled start never recovered.
+class StartGate {
+ public:
+  StartGate(std::string supervisor, const std::vector<std::string>& controllers)
+      : supervisor_(std::move(supervisor)) {
+    for (const auto& c : controllers) controllers_.emplace_back(c, msg::NODE_STARTING);
+  }
+  void on_status(const msg::NodeStatus& s) {
+    if (supervisor_ == s.node().c_str()) supervisor_state_ = s.state();
+    for (auto& [name, state] : controllers_)
+      if (name == s.node().c_str()) state = s.state();
+  }
+  bool open() const { return waiting_for().empty(); }
+  /// Who the plant still waits for ("" when none).
+  std::string waiting_for() const {
+    std::string who = ready(supervisor_state_) ? "" : "supervisor '" + supervisor_ + "'";
+    for (const auto& [name, state] : controllers_)
+      if (!ready(state)) who += (who.empty() ? "controller '" : ", controller '") + name + "'";
+    return who;
+  }
+
+ private:
+  static bool ready(msg::NodeState s) { return s == msg::NODE_READY || s == msg::NODE_RUNNING; }
+  std::string supervisor_;
+  msg::NodeState supervisor_state_ = msg::NODE_STARTING;
+  std::vector<std::pair<std::string, msg::NodeState>> controllers_;
+};
 
 /// The event reason of a torque-off notice.
 inline msg::EventReason reason_of(DriveNotice::Kind kind) {

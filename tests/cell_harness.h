@@ -82,6 +82,17 @@ struct Process {
       _exit(127);
     }
   }
+  Process(Process&& o) noexcept : pid(o.pid), status(o.status) { o.pid = -1; }
+  Process& operator=(Process&&) = delete;
+  Process(const Process&) = delete;
+  // A test that ends early (a failed ASSERT) must not leave its nodes behind: seen, a logger
+  // still running minutes after its test, on the DDS domain of the next one.
+  ~Process() {
+    if (pid > 0 && status < 0) {
+      kill(-pid, SIGKILL);
+      wait();
+    }
+  }
   int wait() {
     if (pid > 0 && status < 0) {
       int s = 0;

@@ -125,8 +125,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
 
 // With `watch_loopback`, every other interface is watched while the graph runs (its first 8 s:
 // discovery and most of the run): the whole graph stays on loopback.
+// `lost`: the commands the scenario's loss model drops (the plant counts them as missed).
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
-                               bool watch_loopback = false) {
+                               bool watch_loopback = false, int lost = 0) {
   const std::string scenario = kData + "/" + scenario_file;
   const std::string dir =
       ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
@@ -188,11 +189,20 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   EXPECT_EQ(results[0].rmse_translation_mm(), reference.controllers[0].run.rmse_translation_mm);
   EXPECT_EQ(results[0].samples(), reference.controllers[0].run.samples);
   EXPECT_FALSE(results[0].fault());
+  EXPECT_EQ(results[0].missed_commands(), lost);
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
 }
 
 TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
   expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, /*watch_loopback=*/true);
+}
+
+// The command-loss model is the link's, so a lossy lockstep cell (the plant drops the commands
+// the model says, and its drives hold) still equals the in-process run, per sample.
+TEST(DistributedCell, DeltaLockstepWithLostCommandsEqualsInProcess) {
+  // 5 % of 2 400 cycles and four 8-cycle bursts: 158 with this seed (CommandLoss's own test
+  // checks the statistics).
+  expect_same_as_in_process("small_delta_lossy.pbtxt", 3, 100 + getpid() % 20, false, 158);
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
@@ -225,8 +235,9 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   check_recording(dir + "/killed.mcap", /*complete=*/false, 100);
 }
 
-// A controller configured for ARROW joins a Delta cell: it must refuse the Delta's states (and
-// say so), never answering them; the plant, unanswered, applies no effort.
+// A controller configured for ARROW joins a Delta cell: it must refuse the Delta's setpoints and
+// states (and say so), never answering them; the plant, whose controller never holds its
+// setpoints, never starts and applies no effort.
 TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
   const std::string dir = ::testing::TempDir() + "/cell_wrong_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
@@ -250,7 +261,7 @@ TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
   });
   for (auto& t : nodes) t.join();
   const std::string log = run("cat " + dir + "/controller.log");
-  EXPECT_NE(log.find("refusing state from another robot"), std::string::npos) << log;
+  EXPECT_NE(log.find("refusing setpoints from another robot"), std::string::npos) << log;
   EXPECT_NE(log.find("this controller is for arrow"), std::string::npos) << log;
   EXPECT_NE(plant_output.find("\"samples\": 0"), std::string::npos)
       << plant_output;  // nothing applied

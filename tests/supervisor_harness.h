@@ -64,6 +64,7 @@ struct Cell {
   double dt;
   std::vector<Process> nodes;
   std::optional<Process> controller;
+  std::optional<Process> late_trajectory;  ///< start(delay): the trajectory started last
 
   /// `loop_cpu` ≥ 0: the loop's nodes (controller, supervisor, plant_server) pinned to it.
   Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
@@ -96,13 +97,19 @@ struct Cell {
   std::string node(const std::string& program, const std::string& extra = {}) const {
     return kBin + "/" + program + " --graph " + graph + " --node " + program + extra;
   }
-  void start() {
+  /// Starts every node; the trajectory `trajectory_delay_ms` after the others when > 0 (nodes on
+  /// several hosts start in any order).
+  void start(int trajectory_delay_ms = 0) {
     controller.emplace(node("controller"), dir + "/controller.log");
-    for (const char* p : {"trajectory", "supervisor"})
-      nodes.emplace_back(node(p), dir + "/" + p + ".log");
+    if (trajectory_delay_ms <= 0) nodes.emplace_back(node("trajectory"), dir + "/trajectory.log");
+    nodes.emplace_back(node("supervisor"), dir + "/supervisor.log");
     nodes.emplace_back(node("logger", " --record " + dir + "/run.mcap"), dir + "/logger.log");
     nodes.emplace_back(node("plant_server", " --record " + dir + "/plant.csv"),
                        dir + "/plant_server.log");
+    if (trajectory_delay_ms > 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(trajectory_delay_ms));
+      late_trajectory.emplace(node("trajectory"), dir + "/trajectory.log");
+    }
   }
   /// Waits for the plant (at most `timeout_s`), then the others; kills whatever is left.
   int finish(double timeout_s) {
@@ -143,6 +150,7 @@ struct Cell {
     std::vector<Process*> v;
     for (auto& p : nodes) v.push_back(&p);
     if (controller) v.push_back(&*controller);
+    if (late_trajectory) v.push_back(&*late_trajectory);
     return v;
   }
   std::vector<Row> rows() const { return read_record(dir + "/plant.csv", n, m); }

@@ -185,6 +185,23 @@ TEST(Supervisor, AnEffortFromTheFutureDoesNotSilenceTheWatchdog) {
   expect_within(cell.rows(), limits_of(cell));
 }
 
+// Nodes on several hosts start in any order. The plant's clock starts once every controller (and
+// the plant) holds the trajectory's first window of setpoints, so a trajectory started 1.5 s
+// after the others delays the run and the controller never waits for a setpoint. Before, the
+// clock started as soon as cycle 0 was answered, with the backlog still arriving: 356 states
+// came before their setpoints (each one a missed command: 92 of the first 200 cycles).
+TEST(Supervisor, ALateTrajectoryDelaysTheClockInsteadOfStarvingTheController) {
+  Cell cell("sup_rt_late_trajectory", kData + "/small_delta_rt.pbtxt", kRealtime, "", 24, kLoopCpu);
+  cell.start(1500);
+  const int status = cell.finish(40);
+  const auto events = cell.events();
+  EXPECT_EQ(status, 0) << describe(events) << cell.logs();
+  EXPECT_FALSE(find_event_text(events, "' lost:")) << describe(events);
+  const std::string controller = cell.log_of("controller");
+  EXPECT_NE(controller.find("setpoint underruns 0,"), std::string::npos) << controller;
+  expect_within(cell.rows(), limits_of(cell));
+}
+
 // At most one more attempt, and only after a disturbance that is reported.
 void expect_controller_loss_stops_the_robot(int signal, int slot) {
   if (controller_loss_stops_the_robot(signal, slot, 1)) return;

@@ -2,6 +2,7 @@
 
 #include "pkm/runtime/realtime.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -280,9 +281,14 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
              request.client().c_str(), ok ? "done" : "refused", message);
 }
 
-void SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
+int SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
   msg::Setpoint sp;
+  int foreign = 0;
   while (reader.take(sp)) {
+    if (sp.robot_id() != robot_id_) {
+      ++foreign;
+      continue;
+    }
     if (sp.index() >= static_cast<std::uint64_t>(samples_)) continue;
     auto& c = samples_at_[sp.index()];
     c.time_s = sp.time_s();
@@ -293,6 +299,17 @@ void SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
     }
     have_[sp.index()] = true;
   }
+  return foreign;
+}
+
+bool SetpointBuffer::holds_window(int window) const {
+  int first = 0;
+  while (first < samples_ && !have_[first]) ++first;
+  if (first == samples_) return false;
+  const int end = std::min(samples_, first + window);
+  for (int k = first; k < end; ++k)
+    if (!have_[k]) return false;
+  return true;
 }
 
 int sample_count(const scenarios::Scenario& s) {

@@ -131,14 +131,22 @@ class Node {
 /// The setpoints of a run by index, as they arrive from the trajectory node (preallocated).
 class SetpointBuffer {
  public:
-  explicit SetpointBuffer(int samples) : samples_(samples), have_(samples, false) {}
-  /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered).
-  void take_all(runtime::Reader<msg::Setpoint>& reader);
+  /// The setpoints of robot `robot_id` (another robot's are refused: never a reference).
+  SetpointBuffer(int samples, std::uint64_t robot_id)
+      : samples_(samples), robot_id_(robot_id), have_(samples, false) {}
+  /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered);
+  /// returns how many were another robot's.
+  int take_all(runtime::Reader<msg::Setpoint>& reader);
   bool has(long long k) const { return k >= 0 && k < samples_ && have_[k]; }
+  /// Holds the trajectory's first window: `window` setpoints (fewer at the run's end) from the
+  /// first it holds on, without a gap. A controller started with the cell holds 0 … window − 1,
+  /// one joining later the streamed backlog (the topic's history is twice the window).
+  bool holds_window(int window) const;
   const trajectory::CartesianSample& at(long long k) const { return samples_at_[k]; }
 
  private:
   int samples_;
+  std::uint64_t robot_id_;
   std::vector<bool> have_;
   std::vector<trajectory::CartesianSample> samples_at_ =
       std::vector<trajectory::CartesianSample>(samples_);

@@ -26,15 +26,15 @@ int main(int argc, char** argv) {
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
-  loop.watch(setpoints);
+  loop.watch(setpoints, runtime::Wake::kOnTimeout);      // taken every cycle: no wake-up per sample
   loop.watch(states, runtime::NodeLoop::Wake::kInline);  // the effort leaves from the DDS thread
   loop.watch(efforts);
   // Fault injection (graph: node.inject), to prove the supervisor.
   cell::FaultInjector fault(node.spec().inject, side.law().model());
-  cell::SetpointBuffer buffer(samples);
+  cell::SetpointBuffer buffer(samples, node.robot_id());
   long long last_seq = -1, underruns = 0, injected = 0, geometry_failures = 0;
   const std::uint64_t robot = node.robot_id();
-  bool wrong_robot_reported = false;
+  bool wrong_robot_reported = false, wrong_robot_setpoints_reported = false;
   bool pending = false;
   msg::JointState state, incoming;
   msg::Effort effort;
@@ -42,13 +42,30 @@ int main(int argc, char** argv) {
   effort.robot_id(node.robot_id());
   JointVector q(n), q_dot(n), tau(n);
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
-  node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
+  // Starting until it holds the trajectory's first window of setpoints, then ready: the plant
+  // starts the clock only when every controller is (a backlog still arriving when the clock
+  // starts competes with the loop for its CPU: 90 % of the first 200 commands missed, measured).
+  // Running from its first answer.
+  bool ready = false, answering = false;
+  auto report_progress = [&] {
+    if (!ready && buffer.holds_window(runtime::kSetpointWindow))
+      ready = true, node.set_state(msg::NODE_READY, std::string(side.law().law()) + " as " + id +
+                                                        ", holding its setpoints");
+    if (ready && !answering && last_seq >= 0)
+      answering = true,
+      node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
+  };
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
   // The cycle: run by this thread after a wake-up (setpoints, requests, the 5 ms timeout) and,
   // where the backend can (Cyclone), by the DDS thread that delivered a state — the effort leaves
   // without waking this thread (NodeLoop::run).
   loop.run(5ms, [&] {
-    buffer.take_all(setpoints);
+    if (buffer.take_all(setpoints) > 0 && !wrong_robot_setpoints_reported) {
+      wrong_robot_setpoints_reported = true;  // a trajectory of another robot: never a reference
+      log.error(
+          "cycle {}: refusing setpoints from another robot; this controller is for {} (id {:x})",
+          last_seq + 1, scenario.spec().robot(), robot);
+    }
     bool repeated = false;
     while (states.take(incoming)) {
       if (incoming.robot_id() != robot || incoming.actuator_count() != n) {
@@ -116,6 +133,7 @@ int main(int argc, char** argv) {
         pending = false;
       }
     }
+    report_progress();
     node.set_cycle(static_cast<std::uint64_t>(last_seq + 1), last_seq);
     (void)node.poll();
     return last_seq < samples - 1 && !plant_done;

@@ -89,5 +89,29 @@ TEST(PlantMessages, TheResultCarriesEveryTotal) {
   EXPECT_TRUE(r.fault());
 }
 
+msg::NodeStatus status_of(const std::string& node, msg::NodeState state) {
+  msg::NodeStatus s;
+  s.node(node);
+  s.state(state);
+  return s;
+}
+
+TEST(StartGate, OpensOnceTheSupervisorAndEveryControllerAreReadyAndSaysWhoItWaitsFor) {
+  StartGate gate("supervisor", {"ctrl.rise", "ctrl.arise"});
+  EXPECT_FALSE(gate.open());
+  EXPECT_EQ(gate.waiting_for(),
+            "supervisor 'supervisor', controller 'ctrl.rise', controller 'ctrl.arise'");
+  gate.on_status(status_of("supervisor", msg::NODE_READY));
+  gate.on_status(status_of("ctrl.rise", msg::NODE_STARTING));  // still taking its setpoints
+  gate.on_status(status_of("logger", msg::NODE_RUNNING));      // not waited for
+  EXPECT_EQ(gate.waiting_for(), "controller 'ctrl.rise', controller 'ctrl.arise'");
+  gate.on_status(status_of("ctrl.rise", msg::NODE_READY));
+  gate.on_status(status_of("ctrl.arise", msg::NODE_RUNNING));
+  EXPECT_TRUE(gate.open());
+  EXPECT_EQ(gate.waiting_for(), "");
+  gate.on_status(status_of("supervisor", msg::NODE_FAULT));  // no start into a fault
+  EXPECT_FALSE(gate.open());
+}
+
 }  // namespace
 }  // namespace pkm::plant_server

@@ -156,6 +156,19 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   const auto phi = references::parameters_with_payload(
       robot, plant_parameters(robot, plant), plant.payload_mass_kg(), plant.payload_inertia_kgm2());
   const double rate = spec.rate_hz() > 0 ? spec.rate_hz() : robot.description().control_rate_hz;
+  // The loss model must be a model (a probability, a burst shorter than its period).
+  const auto& drives = plant.drives();
+  const auto& loss = drives.command_loss();
+  if (!(loss.drop_probability() >= 0 && loss.drop_probability() < 1))
+    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "drop_probability", -1,
+              "expected a probability in [0, 1)");
+  if (loss.burst_cycles() < 0 || !(loss.burst_every_s() >= 0))
+    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "burst_cycles", -1,
+              "expected burst_cycles ≥ 0 and burst_every_s ≥ 0");
+  if (loss.burst_cycles() > 0 && !(loss.burst_every_s() * rate > loss.burst_cycles()))
+    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "burst_every_s", -1,
+              "expected a period longer than the burst (" + std::to_string(loss.burst_cycles()) +
+                  " cycles at " + std::to_string(rate) + " Hz)");
   const auto report = references::check_feasibility(robot, *one_pass, phi, rate);
   if (!report.feasible)
     file.fail({{"trajectory", -1}}, "builtin", -1,
@@ -191,6 +204,10 @@ sim::SensorActuatorRealism Scenario::sensors_and_drives() const {
   sensors.seed = ss.seed() ? ss.seed() : 1;
   sensors.saturate = plant_spec.drives().has_saturate() ? plant_spec.drives().saturate() : true;
   sensors.one_sample_delay = plant_spec.drives().one_sample_delay();
+  const auto& drives = plant_spec.drives();
+  const auto& loss = drives.command_loss();
+  sensors.command_loss = {loss.drop_probability(), loss.burst_cycles(), loss.burst_every_s(),
+                          loss.seed() ? loss.seed() : 1};
   return sensors;
 }
 

@@ -40,6 +40,9 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   TrackingMetrics metrics(plant_side.plant().robot());
   const bool same_geometry = robots::same_geometry(robot.description(), model.description());
 
+  // Lost commands (the scenario's loss model): the drives hold the last one, as plant_server's.
+  CommandLoss loss(realism_.command_loss, dt);
+  JointVector held;
   JointVector q, q_dot, effort, applied;
   RunResult fault;
   const int steps = static_cast<int>(std::floor(trajectory_->duration_s() * rate_hz_ + 1e-9));
@@ -58,6 +61,10 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
           "forward geometry of the measured joints failed at t = " + std::to_string(t) + " s";
       break;
     }
+    if (k > 0 && loss.lost(k))  // cycle 0 never: there is no command to hold
+      effort = held;            // the command computed is not the one applied
+    else
+      held = effort;
     bool clipped = false;
     plant_side.actuate(effort, applied, clipped);
     metrics.add(setpoint, plant_side.state(), plant_side.truth(), applied, clipped,

@@ -25,6 +25,22 @@ PlantSide::PlantSide(robots::PlantDynamics plant, SensorActuatorRealism realism,
   limits_ = plant_.robot().effort_limits();
 }
 
+CommandLoss::CommandLoss(const CommandLossSpec& spec, double dt)
+    : spec_(spec),
+      burst_period_(spec.burst_cycles > 0 && spec.burst_every_s > 0
+                        ? std::max<long long>(1, std::llround(spec.burst_every_s / dt))
+                        : 0),
+      rng_(spec.seed) {}
+
+bool CommandLoss::lost(long long k) noexcept {
+  bool lost = false;
+  if (spec_.drop_probability > 0) lost = uniform_(rng_) < spec_.drop_probability;  // drawn always
+  if (burst_period_ > 0 && k >= burst_period_ && k % burst_period_ < spec_.burst_cycles)
+    lost = true;
+  lost_ += lost;
+  return lost;
+}
+
 GeometryStatus PlantSide::measure(double t, JointVector& q, JointVector& q_dot) noexcept {
   while (next_event_ < events_.size() && events_[next_event_].time_s <= t) {
     plant_.set_payload(events_[next_event_].mass_kg, events_[next_event_].inertia_kgm2);

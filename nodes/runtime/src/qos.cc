@@ -53,6 +53,10 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       // overflows; nothing repairs it), and the recording is the run's record.
       return {Reliability::kReliable, Durability::kVolatile, 1, deadline, lease};
     case TopicKind::kStatus:
+      // Every node writes one topic (unkeyed: one instance): with depth 1, a reader that takes
+      // every 20 ms kept whichever status came last, and the trajectory lost the plant's
+      // progress for seconds (measured: 0.2 s, then 0.6, 1, 2, 3.8 s apart) and fell behind it.
+      return {Reliability::kReliable, Durability::kTransientLocal, 32, 0.0, 0.0};
     case TopicKind::kResult:
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:

@@ -14,6 +14,14 @@
 namespace pkm::sim {
 
 /// What real drives and sensors do that the ideal plant does not. All off by default.
+/// Commands lost on the way to the drives (seeded): random drops and periodic bursts.
+struct CommandLossSpec {
+  double drop_probability = 0.0;  ///< per cycle, in [0, 1)
+  int burst_cycles = 0;           ///< consecutive cycles lost per burst
+  double burst_every_s = 0.0;     ///< period of the bursts (the first at this time); 0 = none
+  std::uint64_t seed = 1;
+};
+
 struct SensorActuatorRealism {
   double encoder_counts_per_unit = 0.0;  ///< counts per rad (rotary) or per m (linear); 0 = ideal
   double position_noise_std = 0.0;       ///< added to the quantised position (rad or m)
@@ -23,6 +31,24 @@ struct SensorActuatorRealism {
   bool saturate = true;           ///< clip efforts at the actuator limits
   bool one_sample_delay = false;  ///< the effort computed at k is applied during k+1
   std::uint64_t seed = 1;
+  CommandLossSpec command_loss;  ///< the link's losses (in-process and lockstep runs)
+};
+
+/// The loss model: whether cycle k's command is lost. Deterministic for a seed, allocation-free.
+class CommandLoss {
+ public:
+  CommandLoss() = default;  ///< loses nothing
+  CommandLoss(const CommandLossSpec& spec, double dt);
+  /// RT. Call once per cycle, in cycle order (the random drops are one sequence).
+  bool lost(long long k) noexcept;
+  long long lost_count() const noexcept { return lost_; }
+
+ private:
+  CommandLossSpec spec_;
+  long long burst_period_ = 0;  // cycles
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  long long lost_ = 0;
 };
 
 struct PayloadEvent {
@@ -48,6 +74,7 @@ class PlantSide {
   /// RT. The holding brakes instead of integration: the platform is held where it is, at rest
   /// (an ideal brake; what the drives do on torque off: safe torque off engages the brakes).
   void hold_brakes() noexcept { state_.X_dot.setZero(); }
+  const SensorActuatorRealism& realism() const noexcept { return realism_; }
 
   const robots::PlantState& state() const { return state_; }
   /// The true kinematics at the last measure() (q = IK(X), Jm …).
