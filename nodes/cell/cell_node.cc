@@ -263,7 +263,7 @@ Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_reque
       reply(r, false, "this node takes no such request");
     }
   }
-  if (now_ns() - last_status_ns_ > 200'000'000) publish_status();
+  if (now_ns() - last_status_ns_ > status_period_ns_) publish_status();
   return h;
 }
 

@@ -6,6 +6,7 @@
 // DDS participant, and offers what every node shares — its status, its events, the operator's
 // requests and the runtime's status changes (deadline missed, liveliness) as logged events.
 // The processes are thin shells around sim::PlantSide / ControllerSide and supervisor/.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -69,8 +70,11 @@ class Node {
   std::uint64_t robot_id() const { return robot_id_; }
 
   /// Publishes the node's status now (state changes are published at once; the rest every
-  /// 200 ms from poll()).
+  /// status period, default 200 ms, from poll()).
   void set_state(msg::NodeState state, const std::string& detail = {});
+  void set_status_period(std::chrono::milliseconds period) {
+    status_period_ns_ = period.count() * 1'000'000;
+  }
   msg::NodeState state() const { return status_.state(); }
   /// Records the cycle and the last state seq handled (for status and log lines).
   void set_cycle(std::uint64_t cycle, long long last_seq) {
@@ -124,7 +128,7 @@ class Node {
   std::uint64_t robot_id_ = 0;
   std::uint64_t cycle_ = 0, deadline_misses_ = 0, events_ = 0;
   long long last_seq_ = -1;
-  std::int64_t last_status_ns_ = 0;
+  std::int64_t last_status_ns_ = 0, status_period_ns_ = 200'000'000;
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 

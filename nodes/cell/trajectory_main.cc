@@ -1,7 +1,7 @@
 // trajectory: streams the scenario's setpoints (index, time, Cartesian sample, joint references)
 // ahead of the plant, at most a window ahead of the plant's progress. The progress comes from the
-// plant's status (5 Hz), not from its state: a reader of the 1 kHz state costs every cycle a
-// send, a receive-thread wake-up and a context switch or two for nothing, and the window
+// plant's status (50 Hz while it runs), not from its state: a reader of the 1 kHz state costs every
+// cycle a send, a receive-thread wake-up and a context switch or two for nothing, and the window
 // (runtime::kSetpointWindow) is many status periods long.
 #include <pkm/msg/pkm_msgs.h>
 
@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
                                             runtime::TopicKind::kStatus);
   loop.watch(statuses);
   const std::string plant = node.graph().nodes_of(config::PLANT_SERVER).front().name;
-  long long last_state = -1;  // the last cycle the plant reported running
+  long long last_state = -1;                         // the last cycle the plant reported running
+  std::int64_t last_progress = 0, last_warning = 0;  // when it last moved on, the last warning
   int published = 0;
   references::JointReference ref;
   robots::Kinematics k;
@@ -63,10 +64,17 @@ int main(int argc, char** argv) {
       if (plant != status.node().c_str() || status.state() == msg::NODE_STARTING ||
           status.state() == msg::NODE_READY)
         continue;
+      if (static_cast<long long>(status.last_seq()) > last_state) last_progress = cell::now_ns();
       last_state = std::max<long long>(last_state, static_cast<long long>(status.last_seq()));
       plant_ended =
           plant_ended || status.state() == msg::NODE_STOPPED || status.state() == msg::NODE_FAULT;
     }
+    // The plant reports its progress at 50 Hz: a second without it and the window runs dry.
+    if (last_state >= 0 && published < samples && cell::now_ns() - last_progress > 1'000'000'000 &&
+        cell::now_ns() - last_warning > 1'000'000'000)
+      last_warning = cell::now_ns(),
+      log.warn("cycle {}: no progress from the plant for {:.1f} s; setpoints published up to {}",
+               last_state, (cell::now_ns() - last_progress) * 1e-9, published - 1);
     node.set_cycle(static_cast<std::uint64_t>(published), last_state);
     (void)node.poll();
     if (last_state >= samples - 1 || plant_ended) break;  // the plant's run is over

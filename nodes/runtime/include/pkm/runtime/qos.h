@@ -20,8 +20,12 @@ enum class TopicKind {
 };
 std::string_view to_string(TopicKind kind) noexcept;
 
-/// How far ahead of the plant the trajectory may stream setpoints (samples).
-inline constexpr int kSetpointWindow = 4096;
+/// How far ahead of the plant the trajectory may stream setpoints (samples), refilled from the
+/// plant's status (every 20 ms): 1 s at 1 kHz, 0.1 s at 10 kHz, ≥ 5 status periods at up to
+/// 10⁴ lockstep cycles/s. Not deeper: a Fast DDS 2.9 reliable writer's cost grows with its history
+/// (depth 2 × window): with 4 096 the trajectory took 60–100 % of a CPU at 1 kHz, fell behind
+/// the plant and starved the controller (underruns, a stop); with 1 000, 15 %.
+inline constexpr int kSetpointWindow = 1000;
 
 enum class Reliability { kBestEffort, kReliable };
 enum class Durability { kVolatile, kTransientLocal };
