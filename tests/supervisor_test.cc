@@ -560,7 +560,13 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
            std::chrono::steady_clock::now() < until);
   EXPECT_NE(status, 0) << out;
   EXPECT_NE(out.find("no controller 'nobody' in the graph"), std::string::npos) << out;
-  // Mid-run (the lockstep run takes several seconds): the swap.
+  // Mid-run (the lockstep run takes several seconds): the swap, 1.5 s after the run started
+  // (the plant starts its clock once both controllers hold their setpoints: not at a fixed time).
+  for (const auto running_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+       std::chrono::steady_clock::now() < running_by &&
+       pkmctl("status --json --graph " + graph)
+               .find("\"node\": \"supervisor\", \"state\": \"running\"") == std::string::npos;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   // A shadow caught in a setpoint underrun at that moment is refused, rightly (seen on a loaded
   // host: 43 underruns); the operator asks again, as here, up to three times.
