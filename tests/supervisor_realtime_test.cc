@@ -304,11 +304,20 @@ TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
   }
   EXPECT_GT(fresh, 100) << "the supervisor's commands did not come back before the reset";
   // While stopped, the controller's efforts are on record as such, not as bad efforts.
-  int stale = 0, stopped = 0;
+  // Counted from the freeze (the drives' watchdog fires kDriveHold cycles into it) to the reset:
+  // elsewhere in the run, late answers of a noisy host are stale too (seen: 88 in a whole run on
+  // a clean clone, most away from the freeze).
+  int stale = 0, stopped = 0, stale_elsewhere = 0;
+  const auto freeze = latched->seq() > kDriveHold + 10 ? latched->seq() - kDriveHold - 10 : 0;
   for (const auto& x : cell.rejections()) {
-    stale += std::string_view(x.check().c_str()) == "stale_seq";
+    const bool in_window = x.seq() >= freeze && x.seq() <= back->seq();
+    const bool is_stale = std::string_view(x.check().c_str()) == "stale_seq";
+    stale += is_stale && in_window;
+    stale_elsewhere += is_stale && !in_window;
     stopped += std::string_view(x.check().c_str()) == "stopped";
   }
+  std::printf("[figure] stale efforts: %d from the freeze to the reset, %d elsewhere\n", stale,
+              stale_elsewhere);
   EXPECT_GT(stopped, 100);
   // (Late answers around the freeze are stale, up to the supervisor's effort queue, 64 deep;
   // before the fix every effort while stopped was, ~800.)
