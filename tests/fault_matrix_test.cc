@@ -272,7 +272,7 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
                int attempt) {
   Cell cell("fm_" + id + "_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt", kRealtime,
             "", slot, kLoopCpu);
-  if (!start_running(cell, attempt)) return false;
+  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   Process* target = who == "controller"   ? &*cell.controller
                     : who == "trajectory" ? &cell.nodes[0]

@@ -268,17 +268,16 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
   return false;
 }
 
-// For the realtime tests that retry a run the host disturbed: starts `cell` and waits until its
-// supervisor runs. False (the cell finished, its events printed) when it was never seen running:
-// the realtime start itself went unstable before any fault (issue 11's instability: clock slips
-// from the first cycles, missed commands, a workspace trip), which says nothing about the fault
-// under test. The callers count it as a disturbed attempt; two in a row still fail.
-inline bool start_running(Cell& cell, int attempt) {
+// Starts `cell` and waits until its supervisor runs; false (a test failure, the cell finished and
+// its events and logs printed) when it never does. No retry: a realtime start that never ran was
+// the setpoint backlog fighting the loop for its CPU (fixed: the plant's start gate), not a host
+// stall to try again.
+inline bool start_running(Cell& cell) {
   cell.start();
   if (wait_for_supervisor(cell, "running", 20)) return true;
   cell.finish(30);
-  std::printf("[figure] attempt %d: the supervisor was not seen running:\n%s", attempt,
-              describe(cell.events()).c_str());
+  ADD_FAILURE() << "the supervisor was not seen running:\n"
+                << describe(cell.events()) << cell.logs();
   return false;
 }
 

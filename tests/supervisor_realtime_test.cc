@@ -37,7 +37,7 @@ const std::string kRealtimeShortHold =
 bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
   Cell cell("sup_rt_" + std::to_string(signal) + "_" + std::to_string(attempt),
             kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
-  if (!start_running(cell, attempt)) return false;
+  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   const auto rows_before = cell.rows().size();  // the plant's record so far (flushed every 50)
   cell.controller->signal(signal);
@@ -222,7 +222,7 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
 bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
   Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
             kRealtimeShortHold, "", 11, kLoopCpu);
-  if (!start_running(cell, attempt)) return false;
+  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
   cell.finish(30);
