@@ -15,8 +15,8 @@ int main(int argc, char** argv) {
   cell::Node node(argc, argv, config::PLANT_SERVER, "plant_server",
                   "[--record CSV] [--state-readers N]");
   auto& log = node.log();
-  node.set_status_period(
-      20ms);  // its progress paces the trajectory's stream (runtime::kSetpointWindow)
+  // Its progress paces the trajectory's stream (runtime::kSetpointWindow).
+  node.set_status_period(20ms);
   auto& loop = node.loop();
   const int samples = node.samples(), hold_cycles = node.graph().hold_cycles();
   const bool realtime = node.realtime();

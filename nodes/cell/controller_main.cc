@@ -46,13 +46,11 @@ int main(int argc, char** argv) {
   // starts the clock only when every controller is (a backlog still arriving when the clock
   // starts competes with the loop for its CPU: 90 % of the first 200 commands missed, measured).
   // Running from its first answer.
-  bool ready = false, answering = false;
-  auto report_progress = [&] {
-    if (!ready && buffer.holds_window(runtime::kSetpointWindow))
-      ready = true, node.set_state(msg::NODE_READY, std::string(side.law().law()) + " as " + id +
-                                                        ", holding its setpoints");
-    if (ready && !answering && last_seq >= 0)
-      answering = true,
+  auto report_progress = [&] {  // the node's state is the one record of where it is
+    if (node.state() == msg::NODE_STARTING && buffer.holds_window(runtime::kSetpointWindow))
+      node.set_state(msg::NODE_READY,
+                     std::string(side.law().law()) + " as " + id + ", holding its setpoints");
+    else if (node.state() == msg::NODE_READY && last_seq >= 0)
       node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
   };
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
