@@ -6,6 +6,7 @@
 #include "cell_node.h"
 #include "pkm/plant_server/plant_run.h"
 #include "plant_messages.h"
+#include "plant_topics.h"
 
 using namespace pkm;
 using namespace std::chrono_literals;
@@ -32,24 +33,7 @@ int main(int argc, char** argv) {
   const int n = drives->actuator_count(), m = drives->pose_dof();
   ps::PlantRun run(*drives, node.options().record);
   sim::CommandLoss loss(drives->plant().realism().command_loss, node.dt());  // the link's model
-  auto& participant = node.participant();
-  runtime::Writer<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
-  runtime::Reader<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
-  runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
-  runtime::Reader<msg::NodeStatus> statuses(participant, "status", runtime::TopicKind::kStatus);
-  runtime::Writer<msg::RunResult> result(participant, "result", runtime::TopicKind::kResult);
-  // Setpoints never wake the loop (taken every cycle): a refill of the streamed window would cost
-  // the loop's CPU a wake-up per sample, a burst of missed commands (measured: 10 %).
-  loop.watch(states), loop.watch(commands), loop.watch(statuses);
-  loop.watch(setpoints, runtime::Wake::kOnTimeout);
-  cell::SetpointBuffer buffer(samples, node.robot_id());
-  std::vector<std::string> controllers;
-  for (const auto& c : node.graph().nodes_of(config::CONTROLLER)) controllers.push_back(c.name);
-  ps::StartGate gate(node.graph().nodes_of(config::SUPERVISOR).front().name, controllers);
-  auto take_all = [&] {  // an untaken sample keeps the wait-set triggered: take everything
-    buffer.take_all(setpoints);
-    for (msg::NodeStatus s; statuses.take(s);) gate.on_status(s);
-  };
+  ps::PlantTopics io(node);
   // No effort is applied until the supervisor is ready; the run starts once every controller and
   // the plant hold their setpoints and every expected reader of the state is matched: none misses
   // cycle 0.
@@ -57,11 +41,11 @@ int main(int argc, char** argv) {
                                       std::to_string(state_readers) + " state readers");
   std::string waiting;
   while (!loop.stopped() &&
-         (!gate.open() || !buffer.holds_window(runtime::kSetpointWindow) ||
-          commands.core().matched() == 0 || states.core().matched() < state_readers)) {
+         (!io.gate.open() || !io.buffer.holds_window(runtime::kSetpointWindow) ||
+          io.commands.core().matched() == 0 || io.states.core().matched() < state_readers)) {
     loop.wait(50ms);
-    take_all();
-    if (const auto who = gate.waiting_for(); who != waiting)  // in pkmctl status: who, by name
+    io.take_all();
+    if (const auto who = io.gate.waiting_for(); who != waiting)  // in pkmctl status: who, by name
       waiting = who,
       node.set_state(msg::NODE_READY, "waiting for " + (who.empty() ? "setpoints" : who));
     node.set_cycle(0, 0);
@@ -71,16 +55,16 @@ int main(int argc, char** argv) {
            realtime ? "realtime" : "lockstep");
   node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
   msg::JointState st = ps::make_state(node.robot_id(), n, m, drives->status_word());
-  msg::Command cmd, incoming;
-  auto send_state = [&] { st.stamp_ns(cell::now_ns()), states.write(st); };
+  msg::Command cmd;
+  auto send_state = [&] { st.stamp_ns(cell::now_ns()), io.states.write(st); };
   ps::Encoders encoders;
   ps::PlantRun::Arrival a;
   bool fault = false;
   ps::LoopPacing pacing(realtime, node.dt(), node.graph().spec().plant().lockstep_max_rate_hz(),
                         ps::steady_loop_clock());
   auto score = [&] {  // the cycles whose setpoints are in, in cycle order
-    take_all();
-    run.score_available([&](long long i) { return buffer.has(i) ? &buffer.at(i) : nullptr; });
+    io.take_all();
+    run.score_available([&](long long i) { return io.buffer.has(i) ? &io.buffer.at(i) : nullptr; });
   };
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
@@ -98,14 +82,10 @@ int main(int argc, char** argv) {
       break;
     }
     ps::to_state(k, k * node.dt(), encoders, st);
-    // Takes every waiting command and keeps the one that answers state k of this robot: a
-    // command that fails the filter is never the one applied, whatever arrives after it.
     a.answered = a.supervisor_lost = false;
-    auto answer = [&] {
-      while (commands.take(incoming))
-        if (ps::answers(incoming, k, node.robot_id(), n))
-          cmd = incoming, a.answered = true, a.latency_ns = cell::now_ns() - st.stamp_ns();
-      take_all();
+    auto answer = [&] {  // only the command that answers state k of this robot
+      if (io.take_answer(k, n, cmd))
+        a.answered = true, a.latency_ns = cell::now_ns() - st.stamp_ns();
     };
     if (!realtime || k == 0) {
       // Lockstep: re-send the (best-effort) state until its command arrives. Realtime's cycle 0
@@ -135,7 +115,7 @@ int main(int argc, char** argv) {
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());
     a.command = ps::to_drive_command(cmd, n);
-    a.command_writers = commands.core().matched();
+    a.command_writers = io.commands.core().matched();
     for (const auto& x : ps::notices(run.arrive(a), hold_cycles))
       if (x.torque_off)
         node.raise(ps::reason_of(x.kind), msg::STOP_CAT0, x.text, k, -1, x.value, x.limit);
@@ -149,9 +129,9 @@ int main(int argc, char** argv) {
   for (score(); run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)
     loop.wait(2ms), score();
   const auto totals = run.totals(fault, pacing);
-  result.write(ps::to_result(totals, node.robot_id(), cell::now_ns()));  // what pkmctl reports
+  io.result.write(ps::to_result(totals, node.robot_id(), cell::now_ns()));  // what pkmctl reports
   st.seq(std::uint64_t(samples));  // one last state beyond the end: the run is over
-  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) states.write(st);
+  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) io.states.write(st);
   std::fputs(ps::result_line(totals).c_str(), stdout);
   node.set_cycle(std::uint64_t(k), k - 1);
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,

@@ -70,8 +70,8 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  // the loop topics, status, events, rejections, the run's result, request, reply
-  ASSERT_EQ(c.channels.size(), 10u);
+  // the loop topics, status, events, rejections, the run's result, resume, request, reply
+  ASSERT_EQ(c.channels.size(), 11u);
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
   int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {

@@ -228,6 +228,92 @@ TEST(FaultMatrix, KilledLogger) {
   expect_within_limits(r);
 }
 
+// The operator's side of a lockstep cell paced for requests (pkmctl takes ~0.5 s a request).
+const std::string kOperatorPace = "plant { lockstep_max_rate_hz: 2500 }";
+
+std::string clipped(const msg::Event& e) {
+  std::string text = e.text().c_str();
+  return text.size() > 70 ? text.substr(0, 67) + "..." : text;
+}
+
+// A category-2 hold that drifts beyond its bound (0.1 µm here: the held Delta creeps by µm).
+TEST(FaultMatrix, HoldThatDrifts) {
+  Cell cell("fm_drifting_hold", kData + "/small_delta_long.pbtxt",
+            kOperatorPace + " supervisor { controlled_stop { hold_drift_max_m: 1e-7 } }", "", 53);
+  ASSERT_TRUE(operator_stop(cell, 2));
+  cell.finish(60);
+  MatrixRow r{"a category-2 hold that drifts beyond its bound (0.1 µm)", "8", "", "—"};
+  measure(cell.rows(), limits_of(cell), r);
+  const auto events = cell.events();
+  const auto held = find_event_text(events, ": holding");
+  const auto drifted = find_event_text(events, "the hold drifted");
+  ASSERT_TRUE(held && drifted) << describe(events);
+  r.reaction =
+      "supervisor: " + std::string(category(drifted->stop())) + " (" + clipped(*drifted) + ")";
+  r.cycles = std::to_string(static_cast<long long>(drifted->seq() - held->seq())) +
+             " from the hold's start";
+  write_row("14_drifting_hold", r);
+  EXPECT_EQ(drifted->stop(), msg::STOP_CAT0);
+  expect_within_limits(r);
+}
+
+// A reset asked for while the trip's cause persists (the platform outside its workspace box).
+TEST(FaultMatrix, ResetWhileTheCausePersists) {
+  Cell cell("fm_reset_refused", kData + "/small_delta_long.pbtxt",
+            "supervisor { workspace { box_min: [-0.3, -0.3, -0.6] box_max: [0.03, 0.3, -0.2] } "
+            "reaction { check: \"workspace\" stop: STOP_CAT1 } } " +
+                kOperatorPace,
+            "", 54);
+  cell.start();
+  ASSERT_TRUE(wait_for_supervisor(cell, "fault", 20)) << cell.logs();
+  int status = -1;
+  const std::string refused = pkmctl("reset --graph " + cell.graph, &status);
+  cell.finish(60);
+  const auto rows = cell.rows();
+  MatrixRow r{"a reset while the trip's cause persists (outside the workspace)", "—", "", "—"};
+  measure(rows, limits_of(cell), r);
+  std::size_t outside = 0;
+  while (outside < rows.size() && rows[outside].X[0] <= 0.03) ++outside;
+  react(cell, static_cast<long long>(outside), r);
+  const auto because = refused.find("cause persists");
+  r.reaction += "; reset refused (" +
+                (because == std::string::npos
+                     ? std::string("?")
+                     : refused.substr(because, refused.find_first_of("\n", because) - because)) +
+                ")";
+  write_row("15_reset_refused", r);
+  EXPECT_EQ(status, 1) << refused;
+  EXPECT_NE(refused.find("cause persists: workspace"), std::string::npos) << refused;
+  expect_within_limits(r);
+}
+
+// A reset after a category-1 stop mid-motion (defect 6): the reference re-timed, re-entered from
+// where the robot stands.
+TEST(FaultMatrix, ResetAfterAStop) {
+  Cell cell("fm_resume", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 55);
+  ASSERT_TRUE(operator_stop(cell, 1));
+  int status = -1;
+  const std::string reset = operator_reset(cell, "stopped", status);
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  MatrixRow r{"a reset after a category-1 stop mid-motion", "6", "", "—"};
+  measure(cell.rows(), limits_of(cell), r);
+  const auto events = cell.events();
+  const auto accepted = find_event_text(events, "the reference re-enters");
+  const auto running = find_event_text(events, "running (segment 1)");
+  ASSERT_TRUE(accepted && running) << describe(events);
+  int stops = 0;
+  for (const auto& e : events) stops += e.stop() != msg::STOP_NONE;
+  r.reaction = "supervisor: torque off to the resume cycle, then the re-timed reference (" +
+               std::to_string(stops) + " stop event(s) in the run, none after the reset)";
+  r.cycles = std::to_string(static_cast<long long>(running->seq() - accepted->seq())) +
+             " (the resume lead)";
+  write_row("16_resume", r);
+  EXPECT_EQ(status, 0) << reset;
+  for (const auto& e : events)
+    EXPECT_FALSE(e.seq() > accepted->seq() && e.stop() != msg::STOP_NONE) << describe(events);
+  expect_within_limits(r);
+}
+
 // Configuration that fails open is refused when the graph loads: no node starts, nothing moves.
 TEST(FaultMatrix, MalformedSafetyConfiguration) {
   const std::string dir = test_dir("fm_bad_config");
@@ -327,6 +413,23 @@ void expect_signalled(const std::string& id, const std::string& fault, const std
   if (signalled(id, fault, defect, who, signal, expect, slot, 1)) return;
   EXPECT_TRUE(signalled(id, fault, defect, who, signal, expect, slot, 2))
       << "two runs in a row disturbed by host stalls";
+}
+
+// A controller whose forward kinematics fails (its state corrupted from kAt on): it answers
+// not-ready, which the watchdog counts as no answer (defect 9: it sent a ready zero effort).
+TEST(FaultMatrixRealtime, ControllerWithoutKinematics) {
+  Cell cell("fm_no_kinematics", kData + "/small_delta_rt.pbtxt", kRealtime,
+            "kind: CORRUPT_STATE at_cycle: " + std::to_string(kAt) + " cycles: 100000", 65,
+            kLoopCpu);
+  ASSERT_TRUE(start_running(cell));
+  cell.finish(30);
+  MatrixRow r{"a controller whose forward kinematics fails", "9", "", "—"};
+  measure(cell.rows(), limits_of(cell), r);
+  react(cell, kAt, r);
+  write_row("25_no_kinematics", r);
+  EXPECT_NE(r.reaction.find("supervisor: category 1 (controller 'c0' lost"), std::string::npos)
+      << r.reaction;
+  expect_within_limits(r);
 }
 
 TEST(FaultMatrixRealtime, KilledController) {

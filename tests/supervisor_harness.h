@@ -281,6 +281,32 @@ inline bool start_running(Cell& cell) {
   return false;
 }
 
+// The operator's stop mid-motion: the cell started and running, `after_ms` later `pkmctl stop
+// --category C`. False (a test failure, with pkmctl's output) when the cell never ran or the stop
+// was refused.
+inline bool operator_stop(Cell& cell, int category, int after_ms = 500) {
+  if (!start_running(cell)) return false;
+  std::this_thread::sleep_for(std::chrono::milliseconds(after_ms));
+  int status = -1;
+  const std::string out =
+      pkmctl("stop --category " + std::to_string(category) + " --graph " + cell.graph, &status);
+  if (status == 0) return true;
+  ADD_FAILURE() << "stop refused: " << out;
+  return false;
+}
+
+// ... then, once the supervisor is `state` (stopped, holding) and `after_ms` later, `pkmctl
+// reset`: its output (`status`: its exit status), or "" (a test failure) when never `state`.
+inline std::string operator_reset(Cell& cell, const std::string& state, int& status,
+                                  int after_ms = 500) {
+  if (!wait_for_supervisor(cell, state, 10)) {
+    ADD_FAILURE() << "the supervisor was not seen " << state << ":\n" << cell.logs();
+    return "";
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(after_ms));
+  return pkmctl("reset --graph " + cell.graph, &status);
+}
+
 inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
                                                  const std::string& text) {
   for (const auto& e : events)

@@ -288,15 +288,15 @@ TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
   auto latched = find_event_text(events, "drive-side watchdog");
   if (!latched) latched = find_event_text(events, "supervisor lost");
   const auto learned = find_event_text(events, "the drives removed torque");
-  const auto back = find_event_text(events, "reset by");
+  const auto back = find_event_text(events, ": running (segment");  // the resume cycle
   ASSERT_TRUE(latched && learned && back) << describe(events) << cell.logs();
   EXPECT_STREQ(learned->node().c_str(), "supervisor");
   EXPECT_NE(std::string(back->text().c_str()).find("reset by pkmctl"), std::string::npos)
       << describe(events);
   ASSERT_LT(latched->seq(), back->seq()) << describe(events);
   ASSERT_LT(back->seq() + 10, rows.size());
-  // From the drives' torque off to the reset: no torque, although commands came back (the
-  // reset's own cycle runs: its command is the controller's).
+  // From the drives' torque off to the resume: no torque, although commands came back (the
+  // resume's own cycle runs: its command is the controller's).
   int fresh = 0;
   for (auto k = latched->seq() + 1; k < back->seq(); ++k) {
     fresh += rows[k].fresh;

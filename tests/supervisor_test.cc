@@ -368,12 +368,7 @@ HandOverCheck check_hand_over(const std::vector<Row>& rows,
 TEST(Supervisor, AHoldThatDriftsBeyondItsBoundGoesToTorqueOff) {
   Cell cell("sup_hold_drift", kData + "/small_delta_long.pbtxt",
             kOperatorPace + " supervisor { controlled_stop { hold_drift_max_m: 1e-7 } }", "", 23);
-  cell.start();
-  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  int status = -1;
-  const std::string stop = pkmctl("stop --category 2 --graph " + cell.graph, &status);
-  EXPECT_EQ(status, 0) << stop;
+  ASSERT_TRUE(operator_stop(cell, 2));
   cell.finish(60);
   const auto rows = cell.rows();
   const auto events = cell.events();
@@ -432,23 +427,16 @@ TEST(Supervisor, AStopRequestWithABadCategoryIsRefused) {
 
 TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   Cell cell("sup_operator", kData + "/small_delta_long.pbtxt", kOperatorPace, "", 8);
-  cell.start();
-  ASSERT_TRUE(wait_for_supervisor(cell, "running", 20)) << cell.logs();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_TRUE(operator_stop(cell, 2));
   int status = -1;
-  const std::string stop = pkmctl("stop --category 2 --graph " + cell.graph, &status);
-  EXPECT_EQ(status, 0) << stop;
-  EXPECT_NE(stop.find("category 2 stop"), std::string::npos) << stop;
-  EXPECT_TRUE(wait_for_supervisor(cell, "holding", 10)) << cell.logs();
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
-  const std::string reset = pkmctl("reset --graph " + cell.graph, &status);
+  const std::string reset = operator_reset(cell, "holding", status, 700);
   EXPECT_EQ(status, 0) << reset;
-  EXPECT_NE(reset.find("running"), std::string::npos) << reset;
+  EXPECT_NE(reset.find("resuming at cycle"), std::string::npos) << reset;
   EXPECT_EQ(cell.finish(60), 0) << cell.logs();
   const auto rows = cell.rows();
   const auto events = cell.events();
   const auto held = find_event_text(events, ": holding");
-  const auto back = find_event_text(events, "reset by");
+  const auto back = find_event_text(events, "running (segment 1)");  // the resume cycle
   ASSERT_TRUE(held && back) << describe(events);
   ASSERT_LT(held->seq(), back->seq());
   double drift = 0;
@@ -462,8 +450,8 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
   EXPECT_GT(back->seq() - held->seq(), 50u);
   EXPECT_LT(drift, 0.5e-3);
   // Resumed bumplessly: the controller takes over from the holding effort (the supervisor's
-  // hand-over, τ = 0.05 s), at the reset's cycle or the next (if that one was answered already),
-  // for 20 cycles or up to a stop the resume tripped (see below; seen 1 cycle after the reset).
+  // hand-over, τ = 0.05 s), at the resume cycle or the next (if that one was answered already),
+  // for 20 cycles.
   const auto controller = recorded_efforts(cell.dir + "/run.mcap", "c0", cell.n);
   const std::size_t off = first_torque_off(rows, back->seq());
   HandOverCheck resume;
@@ -486,17 +474,122 @@ TEST(Supervisor, OperatorCategory2StopHoldsThePoseUntilReset) {
     if (r.k > static_cast<long long>(back->seq())) break;
     ASSERT_EQ(r.mode, 0) << "cycle " << r.k;
   }
-  // After the reset the controller resumes on a reference that moved on while the robot held
-  // (the trajectory is timed, not paused): that may trip a limit; if so, the stop is on record.
-  if (off < rows.size()) {
-    const bool recorded = std::any_of(events.begin(), events.end(), [&](const msg::Event& e) {
-      return e.seq() > back->seq() && e.seq() <= off && e.stop() != msg::STOP_NONE;
-    });
-    EXPECT_TRUE(recorded) << "torque off at cycle " << off << " with no stop on record\n"
-                          << describe(events);
-    std::printf("[figure] resumed %llu cycles after the hold began: stopped again at cycle %zu\n",
-                static_cast<unsigned long long>(back->seq() - held->seq()), off);
+  // The reference re-enters from the held pose (defect 6): the resume trips nothing. (Before,
+  // the controller resumed on a reference that had moved on while the robot held, and tripped.)
+  EXPECT_EQ(off, rows.size()) << "torque off at cycle " << off << " after the resume\n"
+                              << describe(events);
+  expect_within(rows, limits_of(cell));
+}
+
+// The reference the controllers were given, by index, from the logger's recording: the newest
+// segment's setpoint of each index (a reset re-streams the indices from its resume cycle on).
+struct RecordedReference {
+  struct Sample {
+    std::uint32_t segment = 0;
+    pkm::Xyza xd, xd_dot;  // offsets from home, and their rate
+  };
+  std::map<std::uint64_t, Sample> by_index;
+  pkm::Xyza at(std::uint64_t k) const { return by_index.at(k).xd; }
+};
+RecordedReference recorded_reference(const std::string& mcap) {
+  RecordedReference out;
+  const auto c = pkm::recording::read_mcap(mcap);
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("/setpoint")) continue;
+    msg::Setpoint sp;
+    if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), sp)) continue;
+    auto [it, fresh] = out.by_index.try_emplace(sp.index());
+    if (!fresh && sp.segment() < it->second.segment) continue;
+    it->second.segment = sp.segment();
+    for (int a = 0; a < 4; ++a)
+      it->second.xd[a] = sp.xd()[a], it->second.xd_dot[a] = sp.xd_dot()[a];
   }
+  return out;
+}
+
+// Defect 6: a reset re-times the reference. A category-1 stop mid-motion brings the Delta to
+// standstill and torque off while the trajectory's time runs on; the reset is announced as a
+// resume: torque stays off to its cycle, then the motion re-enters from where the robot stands
+// (a quintic from rest, 1 s, onto the standstill that began the interrupted pick or place) with
+// the law restarted. Before the fix the controller resumed on a reference that had moved on by
+// the whole stop (seen on the old code: a first command of 8.4 N·m after the reset, the largest
+// before the stop 3.1, and the platform thrown 86 mm in 0.1 s).
+TEST(Supervisor, AResetReEntersTheMotionFromWhereTheRobotStands) {
+  Cell cell("sup_resume", kData + "/small_delta_long.pbtxt",
+            kOperatorPace + " supervisor { resume { lead_s: 0.2 reentry_s: 1 } }", "", 25);
+  ASSERT_TRUE(operator_stop(cell, 1));
+  int status = -1;
+  const std::string reset = operator_reset(cell, "stopped", status);
+  EXPECT_EQ(status, 0) << reset;
+  EXPECT_NE(reset.find("resuming at cycle"), std::string::npos) << reset;
+  EXPECT_EQ(cell.finish(60), 0) << cell.logs();
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto stopped = find_event(events, msg::REASON_OPERATOR_STOP);
+  const auto accepted = find_event_text(events, "the reference re-enters");
+  const auto running = find_event_text(events, "running (segment 1)");
+  ASSERT_TRUE(stopped && accepted && running) << describe(events);
+  const auto S = static_cast<long long>(stopped->seq()),
+             c = static_cast<long long>(accepted->seq()),
+             R = static_cast<long long>(running->seq());
+  EXPECT_EQ(R, c + 100) << "lead 0.2 s at 500 Hz";
+  ASSERT_LT(R + 1000, static_cast<long long>(rows.size())) << "the re-entry fits in the run";
+  // Torque off up to the resume cycle, the controller's commands from it to the end: no stop.
+  for (long long k = c; k < R; ++k) ASSERT_EQ(rows[k].mode, msg::MODE_TORQUE_OFF) << k;
+  for (long long k = R; k < static_cast<long long>(rows.size()); ++k)
+    ASSERT_EQ(rows[k].mode, msg::MODE_RUN) << "cycle " << k << "\n" << describe(events);
+  for (const auto& e : events)  // after the stop and its standstill: none
+    EXPECT_FALSE(static_cast<long long>(e.seq()) > c && e.stop() != msg::STOP_NONE)
+        << describe(events);
+  // The re-timed reference: from the robot's pose at rest at the resume cycle, onto the paused
+  // point after the re-entry, then the paused motion.
+  const auto reference = recorded_reference(cell.dir + "/run.mcap");
+  auto error_mm = [&](long long k) {
+    const auto X_d = cell.robot.pose_from_offset(reference.at(static_cast<std::uint64_t>(k)));
+    double e = 0;
+    for (int a = 0; a < 3; ++a) e += std::pow(rows[k].X[a] - X_d[a], 2);
+    return 1e3 * std::sqrt(e);
+  };
+  ASSERT_EQ(reference.by_index.at(static_cast<std::uint64_t>(R)).segment, 1u);
+  ASSERT_EQ(reference.by_index.at(static_cast<std::uint64_t>(R - 1)).segment, 0u);
+  EXPECT_LT(error_mm(R), 0.05) << "the re-entry starts where the robot stands";
+  // The re-entry ends on the standstill before the stop (a pick or place rests every 0.6 s at
+  // 500 Hz: within 300 cycles), at rest.
+  const auto& end = reference.by_index.at(static_cast<std::uint64_t>(R + 500));
+  long long rest = S;
+  while (rest > S - 300 && (reference.at(static_cast<std::uint64_t>(rest)) - end.xd).norm() > 1e-9)
+    --rest;
+  EXPECT_GT(rest, S - 300) << "the re-entry does not end on the reference before the stop";
+  EXPECT_LT(end.xd_dot.norm(), 1e-6);
+  // Tracking as before the stop: the RMS error over the second after the re-entry against the
+  // second before the stop, and the largest error during the re-entry.
+  auto rms = [&](long long from, long long to) {
+    double sum = 0;
+    for (long long k = from; k < to; ++k) sum += std::pow(error_mm(k), 2);
+    return std::sqrt(sum / static_cast<double>(to - from));
+  };
+  const double before = rms(std::max(1LL, S - 500), S), after = rms(R + 500, R + 1000);
+  double during = 0;
+  for (long long k = R; k < R + 500; ++k) during = std::max(during, error_mm(k));
+  std::printf(
+      "[figure] resume: stopped at %lld, reset at %lld, resumed at %lld; RMS error %.3f mm "
+      "before the stop, %.3f mm after the re-entry; largest during it %.3f mm\n",
+      S, c, R, before, after, during);
+  EXPECT_LT(after, 2 * before + 0.05);
+  EXPECT_LT(during, 5.0);
+  // The re-entry is gentler than the motion: no effort beyond the largest before the stop (the
+  // old code's first command after the reset was 8.4 N·m against 3.1 N·m at most before).
+  auto largest_effort = [&](long long from, long long to) {
+    double largest = 0;
+    for (long long k = from; k < to; ++k)
+      for (double x : rows[k].commanded) largest = std::max(largest, std::abs(x));
+    return largest;
+  };
+  const double effort_before = largest_effort(1, S), effort_reentry = largest_effort(R, R + 500);
+  std::printf(
+      "[figure] resume: largest effort %.2f N·m before the stop, %.2f N·m in the re-entry\n",
+      effort_before, effort_reentry);
+  EXPECT_LE(effort_reentry, effort_before);
   expect_within(rows, limits_of(cell));
 }
 

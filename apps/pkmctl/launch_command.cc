@@ -392,8 +392,9 @@ int launch_command(const std::vector<std::string_view>& args) {
   for (const auto& e : event_log) {
     if (e.stop() != pkm::msg::STOP_NONE && !final_stop) final_stop = &e;
     if (e.stop() == pkm::msg::STOP_NONE && e.reason() == pkm::msg::REASON_NONE &&
-        std::string_view(e.text().c_str()).starts_with("reset by "))
-      final_stop = nullptr;  // reset: running again
+        std::string_view(e.text().c_str()).starts_with("reset by ") &&
+        std::string_view(e.text().c_str()).find(": running") != std::string_view::npos)
+      final_stop = nullptr;  // reset, and its resume cycle reached: running again
   }
   bool ok = !interrupted && !final_stop;
   for (const auto& c : children) ok = ok && c.status == 0;

@@ -55,6 +55,7 @@ void compare_c(const pkm_msg_Setpoint& c, const Setpoint& cpp) {
   EQ_ARR(xd);
   EQ_ARR(xd_dot);
   EQ_ARR(xd_ddot);
+  EQ(segment);
 }
 void compare_c(const pkm_msg_Effort& c, const Effort& cpp) {
   EQ_STR(controller_id);
@@ -68,6 +69,7 @@ void compare_c(const pkm_msg_Effort& c, const Effort& cpp) {
   EQ(ready);
   EQ_ARR(tau);
   EQ_ARR(estimates);
+  EQ(segment);
 }
 void compare_c(const pkm_msg_Command& c, const Command& cpp) {
   EQ(seq);
@@ -126,6 +128,15 @@ void compare_c(const pkm_msg_RunResult& c, const RunResult& cpp) {
   EQ(clock_slips);
   EQ(slipped_ms);
   EQ(fault);
+}
+void compare_c(const pkm_msg_Resume& c, const Resume& cpp) {
+  EQ(robot_id);
+  EQ(segment);
+  EQ(pause_seq);
+  EQ(resume_seq);
+  EQ(reentry_cycles);
+  EQ(pose_count);
+  EQ_ARR(x_from);
 }
 void compare_c(const pkm_msg_Request& c, const Request& cpp) {
   EQ(request_id);
@@ -205,6 +216,7 @@ PKM_INTEROP_TEST(NodeStatus, make_node_status)
 PKM_INTEROP_TEST(Event, make_event)
 PKM_INTEROP_TEST(Rejection, make_rejection)
 PKM_INTEROP_TEST(RunResult, make_run_result)
+PKM_INTEROP_TEST(Resume, make_resume)
 PKM_INTEROP_TEST(Request, make_request)
 PKM_INTEROP_TEST(Reply, make_reply)
 
@@ -215,7 +227,7 @@ TEST(MsgsCycloneInterop, KeysAgree) {
   EXPECT_STREQ(pkm_msg_NodeStatus_desc.m_keys[0].m_name, "node");
   for (const dds_topic_descriptor_t* d :
        {&pkm_msg_JointState_desc, &pkm_msg_Setpoint_desc, &pkm_msg_Command_desc,
-        &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_RunResult_desc,
+        &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_RunResult_desc, &pkm_msg_Resume_desc,
         &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
     EXPECT_EQ(d->m_nkeys, 0u) << d->m_typename;
   }

@@ -112,6 +112,7 @@ inline Setpoint make_setpoint(int s) {
   m.xd(arr<MAX_POSE>(s, 10));
   m.xd_dot(arr<MAX_POSE>(s, 11));
   m.xd_ddot(arr<MAX_POSE>(s, 12));
+  m.segment(static_cast<uint32_t>(u64(s, 13)));
   return m;
 }
 inline void compare(const Setpoint& a, const Setpoint& b, Diff& d) {
@@ -127,8 +128,9 @@ inline void compare(const Setpoint& a, const Setpoint& b, Diff& d) {
   d.check("xd", a.xd(), b.xd());
   d.check("xd_dot", a.xd_dot(), b.xd_dot());
   d.check("xd_ddot", a.xd_ddot(), b.xd_ddot());
+  d.check("segment", a.segment(), b.segment());
 }
-constexpr int kSetpointFields = 12;
+constexpr int kSetpointFields = 13;
 
 inline Effort make_effort(int s) {
   Effort m;
@@ -143,6 +145,7 @@ inline Effort make_effort(int s) {
   m.ready(s % 2 == 1);
   m.tau(arr<MAX_ACTUATORS>(s, 9));
   m.estimates(arr<MAX_ESTIMATES>(s, 10));
+  m.segment(static_cast<uint32_t>(u64(s, 12)));
   return m;
 }
 inline void compare(const Effort& a, const Effort& b, Diff& d) {
@@ -157,8 +160,9 @@ inline void compare(const Effort& a, const Effort& b, Diff& d) {
   d.check("ready", a.ready(), b.ready());
   d.check("tau", a.tau(), b.tau());
   d.check("estimates", a.estimates(), b.estimates());
+  d.check("segment", a.segment(), b.segment());
 }
-constexpr int kEffortFields = 11;
+constexpr int kEffortFields = 12;
 
 inline Command make_command(int s) {
   Command m;
@@ -295,6 +299,28 @@ inline void compare(const RunResult& a, const RunResult& b, Diff& d) {
   d.check("fault", a.fault(), b.fault());
 }
 constexpr int kRunResultFields = 10;
+
+inline Resume make_resume(int s) {
+  Resume m;
+  m.robot_id(u64(s, 1));
+  m.segment(static_cast<uint32_t>(u64(s, 2)));
+  m.pause_seq(u64(s, 3));
+  m.resume_seq(u64(s, 4));
+  m.reentry_cycles(u64(s, 5));
+  m.pose_count(static_cast<uint16_t>(s + 2));
+  m.x_from(arr<MAX_POSE>(s, 7));
+  return m;
+}
+inline void compare(const Resume& a, const Resume& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("segment", a.segment(), b.segment());
+  d.check("pause_seq", a.pause_seq(), b.pause_seq());
+  d.check("resume_seq", a.resume_seq(), b.resume_seq());
+  d.check("reentry_cycles", a.reentry_cycles(), b.reentry_cycles());
+  d.check("pose_count", a.pose_count(), b.pose_count());
+  d.check("x_from", a.x_from(), b.x_from());
+}
+constexpr int kResumeFields = 7;
 
 inline Request make_request(int s) {
   Request m;

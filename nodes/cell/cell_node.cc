@@ -290,6 +290,9 @@ int SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
       continue;
     }
     if (sp.index() >= static_cast<std::uint64_t>(samples_)) continue;
+    // A re-sent setpoint of an older reference never replaces its re-timed one.
+    if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) continue;
+    segment_at_[sp.index()] = sp.segment();
     auto& c = samples_at_[sp.index()];
     c.time_s = sp.time_s();
     for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
@@ -300,6 +303,18 @@ int SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
     have_[sp.index()] = true;
   }
   return foreign;
+}
+
+int SetpointBuffer::take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest) {
+  int taken = 0;
+  for (msg::Resume r; reader.take(r);) {
+    if (r.robot_id() != robot_id_) continue;
+    resume_segment_ = r.segment();
+    resume_from_ = static_cast<long long>(r.resume_seq());
+    newest = r;
+    ++taken;
+  }
+  return taken;
 }
 
 bool SetpointBuffer::holds_window(int window) const {

@@ -132,7 +132,10 @@ class Node {
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 
-/// The setpoints of a run by index, as they arrive from the trajectory node (preallocated).
+/// The setpoints of a run by index, as they arrive from the trajectory node (preallocated). A
+/// reset re-times the reference from its resume cycle on (msg::Resume): a setpoint of a newer
+/// segment replaces the one of its index, and after resume() an index from the resume cycle on
+/// is held only once its setpoint of that segment is.
 class SetpointBuffer {
  public:
   /// The setpoints of robot `robot_id` (another robot's are refused: never a reference).
@@ -141,7 +144,15 @@ class SetpointBuffer {
   /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered);
   /// returns how many were another robot's.
   int take_all(runtime::Reader<msg::Setpoint>& reader);
-  bool has(long long k) const { return k >= 0 && k < samples_ && have_[k]; }
+  bool has(long long k) const {
+    return k >= 0 && k < samples_ && have_[k] &&
+           (k < resume_from_ || segment_at_[k] >= resume_segment_);
+  }
+  /// Takes every waiting resume (msg::Resume) of this robot: from each one's cycle on, only
+  /// setpoints of its segment (or newer) are references. Returns how many; `newest` the last.
+  int take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest);
+  /// The segment of the setpoint held for k (has(k)).
+  std::uint32_t segment(long long k) const { return segment_at_[k]; }
   /// Holds the trajectory's first window: `window` setpoints (fewer at the run's end) from the
   /// first it holds on, without a gap. A controller started with the cell holds 0 … window − 1,
   /// one joining later the streamed backlog (the topic's history is twice the window).
@@ -152,6 +163,9 @@ class SetpointBuffer {
   int samples_;
   std::uint64_t robot_id_;
   std::vector<bool> have_;
+  std::vector<std::uint32_t> segment_at_ = std::vector<std::uint32_t>(samples_, 0);
+  std::uint32_t resume_segment_ = 0;
+  long long resume_from_ = 0;
   std::vector<trajectory::CartesianSample> samples_at_ =
       std::vector<trajectory::CartesianSample>(samples_);
 };

@@ -1,5 +1,7 @@
 // controller: hosts one law of the scenario; answers every state sample with an effort keyed by
-// its id, using the setpoint of the same index (buffered; waiting for it is an underrun).
+// its id, using the setpoint of the same index (buffered; waiting for it is an underrun). A
+// reset re-times the reference (the supervisor's resume): from its cycle on the setpoints are
+// the re-timed ones, and the law restarts on the measured state where its reference changes.
 #include <cmath>
 #include <vector>
 
@@ -26,6 +28,8 @@ int main(int argc, char** argv) {
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
+  runtime::Reader<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);
+  loop.watch(resumes);
   loop.watch(setpoints, runtime::Wake::kOnTimeout);      // taken every cycle: no wake-up per sample
   loop.watch(states, runtime::NodeLoop::Wake::kInline);  // the effort leaves from the DDS thread
   loop.watch(efforts);
@@ -36,6 +40,8 @@ int main(int argc, char** argv) {
   const std::uint64_t robot = node.robot_id();
   bool wrong_robot_reported = false, wrong_robot_setpoints_reported = false;
   bool pending = false;
+  std::uint32_t segment = 0;  // of the reference the law runs on
+  msg::Resume resume;
   msg::JointState state, incoming;
   msg::Effort effort;
   effort.controller_id(id);
@@ -63,6 +69,13 @@ int main(int argc, char** argv) {
       log.error(
           "cycle {}: refusing setpoints from another robot; this controller is for {} (id {:x})",
           last_seq + 1, scenario.spec().robot(), robot);
+    }
+    if (buffer.take_resumes(resumes, resume) > 0) {
+      log.info("cycle {}: the reference is re-timed from cycle {} on (segment {})", last_seq + 1,
+               resume.resume_seq(), resume.segment());
+      // Already answered a state from the resume cycle on, on the old reference (lockstep runs
+      // fast): answer it again on the new one.
+      if (last_seq >= static_cast<long long>(resume.resume_seq())) pending = true;
     }
     bool repeated = false;
     while (states.take(incoming)) {
@@ -101,7 +114,13 @@ int main(int argc, char** argv) {
           q_dot[i] = state.qdot()[i];
         }
         if (fault.corrupts_state(k)) q.setConstant(std::nan(""));
-        if (state.flags() & msg::STATE_FLAG_BRAKES_ON) side.drives_off();  // no windup in a stop
+        if (state.flags() & msg::STATE_FLAG_BRAKES_ON) side.restart();  // no windup in a stop
+        if (buffer.segment(k) != segment) {  // a re-timed reference: the law starts afresh
+          segment = buffer.segment(k);
+          side.restart();
+          log.info("cycle {}: the law restarts on the measured state (reference segment {})", k,
+                   segment);
+        }
         const auto start = cell::now_ns();
         // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
         // as a missing effort), never a "ready" zero (on the Delta: no gravity support).
@@ -117,6 +136,7 @@ int main(int argc, char** argv) {
         effort.stamp_ns(cell::now_ns());
         effort.actuator_count(static_cast<std::uint16_t>(n));
         effort.ready(ok);
+        effort.segment(segment);
         for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
         msg::Effort sent = effort;  // what a re-send repeats: the true effort
         if (fault.alter(k, side.measured(), sent)) {

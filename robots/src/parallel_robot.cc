@@ -127,6 +127,13 @@ PoseVector ParallelRobot::pose_from_offset(const Xyza& offset) const {
   return X;
 }
 
+Xyza ParallelRobot::offset_from_pose(const PoseVector& X) const noexcept {
+  Xyza offset = Xyza::Zero();
+  for (int a = 0; a < 4; ++a)
+    if (axis_index_[a] >= 0) offset[a] = X[axis_index_[a]] - home_pose()[axis_index_[a]];
+  return offset;
+}
+
 Eigen::Vector3d ParallelRobot::platform_position(const PoseVector& X) const noexcept {
   Eigen::Vector3d P = Eigen::Vector3d::Zero();
   for (int a = 0; a < 3; ++a)

@@ -74,6 +74,14 @@ TEST_P(RobotModelTest, ForwardGeometryInvertsInverseGeometry) {
   EXPECT_LE(worst, 1e-9);
 }
 
+TEST_P(RobotModelTest, OffsetFromPoseInvertsPoseFromOffset) {
+  for (int trial = 0; trial < 20; ++trial) {
+    const PoseVector X = random_pose();
+    EXPECT_LT((robot_.pose_from_offset(robot_.offset_from_pose(X)) - X).norm(), 1e-15);
+  }
+  EXPECT_EQ(robot_.offset_from_pose(robot_.home_pose()), Xyza::Zero());
+}
+
 TEST_P(RobotModelTest, InverseJacobianMatchesFiniteDifferencesOfInverseGeometry) {
   double worst = 0;
   const double h = 1e-6;

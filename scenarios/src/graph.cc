@@ -267,6 +267,11 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   if (sup.has_sustained_saturation_s() &&
       !(sup.sustained_saturation_s() > 0 && std::isfinite(sup.sustained_saturation_s())))
     fail(at, "sustained_saturation_s", -1, "expected a duration > 0 s");
+  if (sup.resume().has_lead_s() && !(sup.resume().lead_s() > 0 && sup.resume().lead_s() <= 5))
+    fail({{"supervisor", -1}, {"resume", -1}}, "lead_s", -1, "expected a duration in (0, 5] s");
+  if (sup.resume().has_reentry_s() &&
+      !(sup.resume().reentry_s() > 0 && sup.resume().reentry_s() <= 60))
+    fail({{"supervisor", -1}, {"resume", -1}}, "reentry_s", -1, "expected a duration in (0, 60] s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
   // The watchdogs, bounded and ordered: the drives hold a stale torque for at most 0.5 s, and

@@ -159,6 +159,18 @@ TEST(Graph, TheWatchdogsAreBoundedAndTheSupervisorsIsTheShorter) {
   EXPECT_EQ(error_of_text("hold_ok", "plant { hold_cycles: 250 }"), "(no error)");
 }
 
+// A reset's re-timing: its lead and its re-entry are durations in range, reported where written.
+TEST(Graph, AResumesLeadAndReEntryAreBoundedDurations) {
+  const auto lead = error_of_text("lead", "supervisor {\n  resume {\n    lead_s: 0\n  }\n}");
+  EXPECT_NE(lead.find("lead.pbtxt:4:"), std::string::npos) << lead;
+  EXPECT_NE(lead.find("expected a duration in (0, 5] s"), std::string::npos) << lead;
+  const auto reentry = error_of_text("reentry", "supervisor { resume { reentry_s: nan } }");
+  EXPECT_NE(reentry.find("reentry.pbtxt:2:"), std::string::npos) << reentry;
+  EXPECT_NE(reentry.find("expected a duration in (0, 60] s"), std::string::npos) << reentry;
+  EXPECT_EQ(error_of_text("resume_ok", "supervisor { resume { lead_s: 0.5 reentry_s: 2 } }"),
+            "(no error)");
+}
+
 // The controlled stop's standstill window in seconds: not with standstill_cycles too, and at
 // most the 1000 cycles the stop keeps inline (1 s at the Delta's 1 kHz).
 TEST(Graph, AStandstillWindowInSecondsIsCheckedAgainstTheRate) {

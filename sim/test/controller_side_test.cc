@@ -1,4 +1,4 @@
-// The controller side's restart while the drives are torque-off: after drives_off() the law's
+// The controller side's restart (torque off, a re-timed reference): after restart() the law's
 // next effort is the one a freshly started law computes from the same measurement, whatever it
 // integrated before (the re-entry after a stop starts from the measured state, not from windup).
 #include <gtest/gtest.h>
@@ -17,7 +17,7 @@ ControllerSide make_side(const robots::ParallelRobot& model, const char* law) {
       1.0 / model.description().control_rate_hz);
 }
 
-TEST(ControllerSide, DrivesOffRestartsTheLawFromItsInitialState) {
+TEST(ControllerSide, ARestartStartsTheLawFromItsInitialState) {
   const auto model = robots::make_robot("delta");
   for (const char* law : {"rise", "adaptive_rise", "dcal"}) {
     ControllerSide wound = make_side(model, law), fresh = make_side(model, law);
@@ -34,7 +34,7 @@ TEST(ControllerSide, DrivesOffRestartsTheLawFromItsInitialState) {
     ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, wound_effort), robots::GeometryStatus::kOk);
     ASSERT_EQ(fresh.step(1.0, q, q_dot, setpoint, fresh_effort), robots::GeometryStatus::kOk);
     ASSERT_GT((wound_effort - fresh_effort).norm(), 1e-6) << law << ": nothing wound up";
-    wound.drives_off();
+    wound.restart();
     ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, wound_effort), robots::GeometryStatus::kOk);
     EXPECT_LT((wound_effort - fresh_effort).norm(), 1e-9 * (1 + fresh_effort.norm())) << law;
   }

@@ -18,8 +18,8 @@ namespace {
 class NodeOutputs final : public supervisor::SupervisorOutputs {
  public:
   NodeOutputs(cell::Node& node, runtime::Writer<msg::Command>& commands,
-              runtime::Writer<msg::Rejection>& rejections)
-      : node_(node), commands_(commands), rejections_(rejections) {}
+              runtime::Writer<msg::Rejection>& rejections, runtime::Writer<msg::Resume>& resumes)
+      : node_(node), commands_(commands), rejections_(rejections), resumes_(resumes) {}
   void attach(const supervisor::SupervisorCore& core) { core_ = &core; }
 
   void command(const msg::Command& c) override { commands_.write(c); }
@@ -35,11 +35,13 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
     node_.set_state(core_->node_state(), detail);
   }
   void note(std::string_view text) override { node_.log().info("{}", text); }
+  void resume(const msg::Resume& r) override { resumes_.write(r); }
 
  private:
   cell::Node& node_;
   runtime::Writer<msg::Command>& commands_;
   runtime::Writer<msg::Rejection>& rejections_;
+  runtime::Writer<msg::Resume>& resumes_;
   const supervisor::SupervisorCore* core_ = nullptr;
 };
 
@@ -62,11 +64,12 @@ int main(int argc, char** argv) {
   runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
   runtime::Writer<msg::Rejection> rejections(participant, "rejections",
                                              runtime::TopicKind::kRejection);
+  runtime::Writer<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);
   loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
   loop.watch(states, runtime::NodeLoop::Wake::kInline);
   loop.watch(commands);
 
-  NodeOutputs outputs(node, commands, rejections);
+  NodeOutputs outputs(node, commands, rejections, resumes);
   std::optional<supervisor::SupervisorCore> core;
   try {
     core.emplace(robot,

@@ -122,6 +122,8 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   c.swap_handover_s = graph.swap_handover_s();
   c.sustained_saturation_s =
       spec.has_sustained_saturation_s() ? spec.sustained_saturation_s() : 0.2;
+  if (spec.resume().has_lead_s()) c.resume_lead_s = spec.resume().lead_s();
+  if (spec.resume().has_reentry_s()) c.reentry_s = spec.resume().reentry_s();
   for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER))
     c.controllers.push_back(n.controller_id);
   c.active = graph.active_controller();

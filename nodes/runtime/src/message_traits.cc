@@ -46,10 +46,10 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(qdot) M(x)
 #define PKM_MEMBERS_Setpoint(M) \
   M(index) M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) \
-  M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot)
+  M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot) M(segment)
 #define PKM_MEMBERS_Effort(M) \
   M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(robot_id) \
-  M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates)
+  M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates) M(segment)
 #define PKM_MEMBERS_Command(M) \
   M(seq) M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) \
   M(control) M(tau)
@@ -64,6 +64,8 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_RunResult(M) \
   M(robot_id) M(stamp_ns) M(samples) M(rmse_translation_mm) M(rmse_rotation_deg) M(rmse_joint) \
   M(missed_commands) M(clock_slips) M(slipped_ms) M(fault)
+#define PKM_MEMBERS_Resume(M) \
+  M(robot_id) M(segment) M(pause_seq) M(resume_seq) M(reentry_cycles) M(pose_count) M(x_from)
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 // clang-format on
@@ -88,6 +90,7 @@ PKM_CYCLONE_TYPE(NodeStatus)
 PKM_CYCLONE_TYPE(Event)
 PKM_CYCLONE_TYPE(Rejection)
 PKM_CYCLONE_TYPE(RunResult)
+PKM_CYCLONE_TYPE(Resume)
 PKM_CYCLONE_TYPE(Request)
 PKM_CYCLONE_TYPE(Reply)
 #undef PKM_CYCLONE_TYPE
@@ -173,6 +176,7 @@ PKM_TYPE_SUPPORT(NodeStatus)
 PKM_TYPE_SUPPORT(Event)
 PKM_TYPE_SUPPORT(Rejection)
 PKM_TYPE_SUPPORT(RunResult)
+PKM_TYPE_SUPPORT(Resume)
 PKM_TYPE_SUPPORT(Request)
 PKM_TYPE_SUPPORT(Reply)
 #undef PKM_TYPE_SUPPORT

@@ -22,6 +22,8 @@ std::string_view to_string(TopicKind kind) noexcept {
       return "rejection";
     case TopicKind::kResult:
       return "result";
+    case TopicKind::kResume:
+      return "resume";
     case TopicKind::kRequest:
       return "request";
     case TopicKind::kReply:
@@ -58,6 +60,7 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       // progress for seconds (measured: 0.2 s, then 0.6, 1, 2, 3.8 s apart) and fell behind it.
       return {Reliability::kReliable, Durability::kTransientLocal, 32, 0.0, 0.0};
     case TopicKind::kResult:
+    case TopicKind::kResume:
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:
       return {Reliability::kReliable, Durability::kTransientLocal, 1000, 0.0, 0.0};

@@ -99,6 +99,8 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       handover_(robot.num_actuators(), config_.swap_handover_s),
       saturation_trip_cycles_(
           std::max(1L, std::lround(config_.sustained_saturation_s / config_.dt))),
+      resume_lead_cycles_(std::max(1L, std::lround(config_.resume_lead_s / config_.dt))),
+      reentry_cycles_(std::max(1L, std::lround(config_.reentry_s / config_.dt))),
       summary_(std::max(1L, std::lround(0.1 / config_.dt))),
       saturation_summary_(std::max(1L, std::lround(0.1 / config_.dt))),
       q_(n_),
@@ -110,6 +112,10 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       X_(robot.num_dof()) {
   if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
     throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
+  if (!(config_.resume_lead_s > 0) || !(config_.resume_lead_s <= 5))
+    throw std::invalid_argument("resume lead_s: expected a duration in (0, 5] s");
+  if (!(config_.reentry_s > 0) || !(config_.reentry_s <= 60))
+    throw std::invalid_argument("resume reentry_s: expected a duration in (0, 60] s");
   if (config_.deadline_cycles < 1)
     throw std::invalid_argument("effort_deadline_cycles: expected a cycle count >= 1");
   for (const auto& id : config_.controllers) controllers_.push_back({id, msg::Effort{}});
@@ -158,6 +164,8 @@ void SupervisorCore::raise(msg::EventReason reason, msg::StopCategory stop, int 
 }
 
 void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
+  // The reference pauses where the controller stopped driving: a reset re-enters it there.
+  if (mode_ == Mode::kRunning && mode != Mode::kRunning) paused_at_ = seq();
   mode_ = mode;
   out_->mode_changed(why);
 }
@@ -190,9 +198,11 @@ void SupervisorCore::load_state() noexcept {
   for (int i = 0; i < X_.size(); ++i) X_[i] = state_.x()[i];
 }
 
-// A stop or a trip cancels a reset still waiting for the drives' fault reset.
+// A stop or a trip cancels a reset still waiting for the drives' fault reset or its resume
+// cycle (a resume already announced stays announced: its reference is never driven).
 void SupervisorCore::cancel_reset() noexcept {
   resetting_ = false;
+  resuming_ = false;
   reset_by_.clear();  // keeps its capacity: no allocation
 }
 
@@ -398,14 +408,19 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
   bool resent = false;
   if (const int c = controller_index(effort.controller_id().c_str()); c >= 0 && !future) {
     msg::Effort& prev = controllers_[c].newest;
-    resent = prev.ready() && effort.ready() && effort.seq() == prev.seq();
+    resent = prev.ready() && effort.ready() && effort.seq() == prev.seq() &&
+             effort.segment() == prev.segment();
     if (!prev.ready() || effort.seq() >= prev.seq()) prev = effort;
   }
   if (!from_active) {
     ++counts_.shadows;  // a shadow controller: recorded by the logger, never forwarded
     return;
   }
-  if (effort.ready() && !future) {
+  // From the resume cycle on, only an answer computed on the re-timed reference drives: one on
+  // the reference the resume replaced is no answer (nor for the watchdog). A controller that
+  // learnt of the resume late answers the state again.
+  const bool on_reference = claimed < resume_at_ || effort.segment() == segment_;
+  if (effort.ready() && !future && on_reference) {
     // The watchdog counts answers: a controller that only says "not ready" (its kinematics
     // failed, …) is as lost as a silent one.
     last_active_effort_ns_ = now_ns;
@@ -418,6 +433,9 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
   if (future) {
     reject_effort(effort, {Check::kFutureSeq, -1, static_cast<double>(claimed),
                            static_cast<double>(newest + kMaxLead), true, Input::kSeq});
+  } else if (!on_reference) {
+    record(effort, "old_reference", msg::REASON_NONE, -1, static_cast<double>(effort.segment()),
+           static_cast<double>(segment_), ++counts_.old_reference);
   } else if (!effort.ready()) {  // warming up (no setpoint yet): never forwarded, on record
     record(effort, "not_ready", msg::REASON_NONE, -1, static_cast<double>(claimed), std::nan(""),
            ++counts_.not_ready);
@@ -431,6 +449,10 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
   } else if (!have_state_ || claimed > as_seq(state_.seq())) {
     if (early_) not_forwarded(*early_, "superseded", counts_.superseded);
     early_ = effort;  // the controller was faster than our copy of the state
+  } else if (claimed <= answered_ && claimed < resume_at_) {
+    // Answered during the stop a reset ended: the stop commanded that state.
+    not_forwarded(effort, to_string(Mode::kStopped),
+                  counts_.while_stopped[static_cast<int>(Mode::kStopped)]);
   } else if (claimed <= answered_ && mode_ != Mode::kRunning) {
     // Stopping, holding or stopped: the stop answered that state without the controller.
     not_forwarded(effort, to_string(mode_), counts_.while_stopped[static_cast<int>(mode_)]);
@@ -448,7 +470,31 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
   }
 }
 
-void SupervisorCore::complete_reset(std::string_view client) noexcept {
+// An accepted reset (the drives' fault, if any, left): the reference is re-timed from the
+// measured pose, and the controller drives again from the resume cycle on.
+void SupervisorCore::begin_resume() noexcept {
+  resetting_ = false;
+  resuming_ = true;
+  ++segment_;
+  resume_at_ = seq() + resume_lead_cycles_;
+  const long long pause = paused_at_ >= 0 ? std::min(paused_at_, seq()) : seq();
+  resume_.robot_id(config_.robot_id);
+  resume_.segment(segment_);
+  resume_.pause_seq(static_cast<std::uint64_t>(pause));
+  resume_.resume_seq(static_cast<std::uint64_t>(resume_at_));
+  resume_.reentry_cycles(static_cast<std::uint64_t>(reentry_cycles_));
+  resume_.pose_count(state_.pose_count());
+  resume_.x_from(state_.x());
+  out_->resume(resume_);
+  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "reset by %.*s: the reference re-enters from the held pose at cycle %lld (paused at "
+        "%lld, segment %u)",
+        static_cast<int>(reset_by_.size()), reset_by_.data(), resume_at_, pause,
+        static_cast<unsigned>(segment_));
+}
+
+// The resume cycle: the controller drives again.
+void SupervisorCore::complete_reset() noexcept {
   // From a hold (power on) the controller takes over bumplessly from the holding effort; from
   // torque off it starts with its own (a hand-over from zero would let the robot sag).
   if (mode_ == Mode::kHolding) handover_.start(applied_);
@@ -461,10 +507,11 @@ void SupervisorCore::complete_reset(std::string_view client) noexcept {
   trips_.fill(0);
   fault_ = false;
   fault_cause_ = {};
-  resetting_ = false;
+  resuming_ = false;
   saturated_streak_ = 0;
-  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""), "reset by %.*s: running",
-        static_cast<int>(client.size()), client.data());
+  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "reset by %.*s: running (segment %u)", static_cast<int>(reset_by_.size()), reset_by_.data(),
+        static_cast<unsigned>(segment_));
   reset_by_.clear();
   set_mode(Mode::kRunning, "reset");
 }
@@ -513,12 +560,15 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
             "the drives removed torque (their watchdog): stopped until a reset");
       fault_ = true;
       fault_cause_ = kDriveFault;
+      cancel_reset();
       if (mode_ != Mode::kStopped) stopping_ = nullptr;
       set_mode(Mode::kStopped, "drive fault");
     }
   } else if (new_state && resetting_) {
-    complete_reset(reset_by_);  // the drives left their fault: this cycle runs
+    begin_resume();  // the drives left their fault
   }
+  // The resume cycle (before this state's checks: the reset starts the checker afresh).
+  if (new_state && resuming_ && seq() >= resume_at_) complete_reset();
   if (new_state) {
     load_state();
     const auto& r = checker_.check_state(state_.seq(), q_, q_dot_, X_);
@@ -643,6 +693,8 @@ void SupervisorCore::run_stop() noexcept {
 // Why a reset must be refused now (empty: it may go ahead).
 std::string SupervisorCore::reset_refusal(const SupervisorLink& link) {
   if (mode_ == Mode::kRunning || mode_ == Mode::kReady) return "nothing to reset";
+  if (resuming_) return "a reset is under way: resuming at cycle " + std::to_string(resume_at_);
+  if (resetting_) return "a reset is under way: waiting for the drives' fault reset";
   if (mode_ == Mode::kStopping) return "a stop is under way";
   // From torque off, re-entry only from standstill (the brakes hold it; a platform still moving
   // has no pose to re-enter from).
@@ -706,10 +758,11 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
         // reset until a state says the fault is gone; then the reset, at that cycle.
         reset_by_ = std::string(client);
         resetting_ = true;
-        return {true, "resetting the drives' fault, then running"};
+        return {true, "resetting the drives' fault, then resuming"};
       }
-      complete_reset(client);
-      return {true, "running"};
+      reset_by_ = std::string(client);
+      begin_resume();
+      return {true, "resuming at cycle " + std::to_string(resume_at_)};
     }
     case msg::VERB_SWAP: {
       const int c = controller_index(arg);
@@ -722,6 +775,11 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
            newest.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) < state_.seq()))
         return {false,
                 "controller '" + std::string(arg) + "' sends no recent efforts (is it running?)"};
+      if (as_seq(newest.seq()) >= resume_at_ && newest.segment() != segment_)
+        return {false, "controller '" + std::string(arg) +
+                           "' answers on a reference a reset replaced (segment " +
+                           std::to_string(newest.segment()) + ", not " + std::to_string(segment_) +
+                           ")"};
       raise(msg::REASON_SWAP, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
             "active controller %s -> %s", active().c_str(), controllers_[c].id.c_str());
       active_ = c;

@@ -107,6 +107,11 @@ struct Checked : SupervisorOutputs {
   }
   void mode_changed(std::string_view) override {}
   void note(std::string_view) override {}
+  void resume(const msg::Resume& r) override {
+    if (r.segment() != core->segment()) fail("a resume announced another segment than the core's");
+    resume_seq = static_cast<long long>(r.resume_seq());
+  }
+  long long resume_seq = -1;  // of the newest resume announced
 };
 
 class CoreFuzzer {
@@ -123,7 +128,8 @@ class CoreFuzzer {
       performed += run_one_core(std::min<long long>(calls - performed, integer(2'000, 20'000)));
   }
   Checked checked;
-  long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, allocations = 0;
+  long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, resumed = 0,
+            allocations = 0;
 
  private:
   bool chance(double p) { return std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
@@ -156,6 +162,7 @@ class CoreFuzzer {
     c.hold_drift_max_m = uniform(0.0005, 0.005);
     c.swap_handover_s = chance(0.3) ? 0.0 : uniform(0.0, 0.1);
     c.sustained_saturation_s = uniform(dt_, 0.3);
+    c.resume_lead_s = uniform(dt_, 0.05);  // short: resumes complete within a core's calls
     for (int i = 0; i < kCheckCount; ++i)
       if (chance(0.2)) c.reactions.by_check[i] = static_cast<msg::StopCategory>(integer(0, 3));
     // What the graph loader refuses: these must stop.
@@ -195,6 +202,7 @@ class CoreFuzzer {
     const SupervisorConfig config = random_config();
     Checked& out = checked;  // per core: everything but the violations found so far
     out.latched = out.have_previous = out.state_corrupt = false;
+    out.resume_seq = -1;
     out.robot = &robot_;
     out.dt = dt_;
     out.n = n_;
@@ -270,6 +278,9 @@ class CoreFuzzer {
         if (chance(0.01 * fault)) claimed = integer(-5, 1LL << 62);
         effort.seq(static_cast<std::uint64_t>(claimed));
         effort.ready(chance(1 - 0.03 * fault));
+        // Mostly on the reference in force; sometimes on one a resume replaced, or a made-up one.
+        effort.segment(chance(1 - 0.05 * fault) ? core.segment()
+                                                : static_cast<std::uint32_t>(integer(0, 3)));
         effort.robot_id(chance(0.01 * fault) ? kRobotId + 1 : kRobotId);
         effort.actuator_count(
             static_cast<std::uint16_t>(chance(0.01 * fault) ? integer(0, 6) : n_));
@@ -309,6 +320,9 @@ class CoreFuzzer {
       if (now_mode != before) {
         if ((before == Mode::kStopped || before == Mode::kHolding) && now_mode == Mode::kRunning) {
           if (!reset_accepted) out.fail("resumed without a reset");
+          if (out.state && static_cast<long long>(out.state->seq()) < out.resume_seq)
+            out.fail("resumed before the resume cycle");
+          ++resumed;
         }
         if (now_mode == Mode::kStopped) {
           out.latched = true;
@@ -348,10 +362,11 @@ TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
   EXPECT_GT(fuzz.cores, 10);
   EXPECT_GT(fuzz.stops, 10);
   EXPECT_GT(fuzz.resets, 10);
+  EXPECT_GT(fuzz.resumed, 10) << "resets that reached their resume cycle";
   EXPECT_GT(fuzz.holds, 0);
-  std::printf("%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets\n",
+  std::printf("%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed\n",
               std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
-              fuzz.resets);
+              fuzz.resets, fuzz.resumed);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,

@@ -17,11 +17,20 @@ struct Recorded : SupervisorOutputs {
   std::vector<msg::Rejection> rejections;
   std::vector<SupervisorEvent> events;
   std::vector<std::string> modes;  // the `why` of each mode change
+  std::vector<msg::Resume> resumes;
   void command(const msg::Command& c) override { commands.push_back(c); }
   void rejection(const msg::Rejection& r) override { rejections.push_back(r); }
   void event(const SupervisorEvent& e) override { events.push_back(e); }
   void mode_changed(std::string_view why) override { modes.emplace_back(why); }
   void note(std::string_view) override {}
+  void resume(const msg::Resume& r) override { resumes.push_back(r); }
+  /// The segment a well-behaved controller answers state k on (the newest resume it drives).
+  std::uint32_t segment_at(long long k) const {
+    std::uint32_t s = 0;
+    for (const auto& r : resumes)
+      if (static_cast<long long>(r.resume_seq()) <= k) s = r.segment();
+    return s;
+  }
   bool has_event(std::string_view text) const {
     for (const auto& e : events)
       if (std::string_view(e.text.data()).find(text) != std::string_view::npos) return true;
@@ -79,6 +88,7 @@ struct CoreRig {
     e.actuator_count(static_cast<std::uint16_t>(n));
     e.stamp_ns(now(k));
     for (int i = 0; i < n; ++i) e.tau()[i] = tau;
+    e.segment(out.segment_at(k));
     return e;
   }
   std::int64_t now(long long k) const {

@@ -17,6 +17,18 @@ double tau0(const msg::Command& c) {
   return c.tau()[0];
 }
 
+// Lockstep cycles from `from` up to the newest resume's cycle (excluded), each answered by the
+// stop (the hold, or torque off): the resume cycle.
+long long cycle_to_resume(CoreRig& rig, long long from, double tau) {
+  EXPECT_FALSE(rig.out.resumes.empty());
+  const auto R = static_cast<long long>(rig.out.resumes.back().resume_seq());
+  for (long long k = from; k < R; ++k) {
+    rig.cycle(k, tau);
+    EXPECT_NE(rig.core->mode(), Mode::kRunning) << "cycle " << k << ", before the resume " << R;
+  }
+  return R;
+}
+
 // A category-2 stop from rest, run until the hold: the next cycle's seq.
 long long hold(CoreRig& rig) {
   rig.cycle(0, 0.0);
@@ -210,7 +222,11 @@ TEST(SupervisorCore, ADriveFaultLatchesUntilTheDrivesAreReset) {
   EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
   EXPECT_EQ(rig.last().control(), msg::COMMAND_CONTROL_FAULT_RESET);
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  rig.cycle(6, 0.5);  // the drives left their fault
+  rig.cycle(6, 0.5);  // the drives left their fault: the reset goes ahead, re-timed
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(rig.last().control(), 0) << "the drives' fault is reset";
+  const long long R = cycle_to_resume(rig, 7, 0.5);
+  rig.cycle(R, 0.5);
   EXPECT_EQ(core.mode(), Mode::kRunning);
   EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
 }
@@ -231,6 +247,8 @@ TEST(SupervisorCore, AResetFromTorqueOffIsRefusedWhileThePlatformMoves) {
   rig.cycle(2, 0.5);  // at rest
   const auto accepted = core.request(msg::VERB_RESET, "", "test", rig.link(2));
   EXPECT_TRUE(accepted.ok) << accepted.message;
+  EXPECT_TRUE(core.resuming());
+  rig.cycle(cycle_to_resume(rig, 3, 0.5), 0.5);
   EXPECT_EQ(core.mode(), Mode::kRunning);
 }
 
@@ -243,8 +261,81 @@ TEST(SupervisorCore, AResumeFromAHoldIsRateLimitedFromTheHoldingEffort) {
   ASSERT_EQ(core.mode(), Mode::kHolding);
   const double holding = tau0(rig.last());
   ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(k)).ok);
-  rig.cycle(k, holding + 50.0);
-  EXPECT_LE(std::abs(tau0(rig.last()) - holding), 100.0 * rig.config.dt * (1 + 1e-9));
+  const long long R = cycle_to_resume(rig, k, holding);
+  ASSERT_EQ(core.mode(), Mode::kHolding);
+  const double held = tau0(rig.last());
+  rig.cycle(R, held + 50.0);
+  ASSERT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_LE(std::abs(tau0(rig.last()) - held), 100.0 * rig.config.dt * (1 + 1e-9));
+}
+
+// Defect 6: a reset re-times the reference. The resume names the stop's cycle, the pose to
+// re-enter from and the first re-timed cycle; until then the stop commands; from then on only an
+// effort computed on the new reference drives, and one on the old reference is on record, never
+// applied (a controller that learnt of the resume late answers again).
+TEST(SupervisorCore, AResetReTimesTheReferenceFromItsResumeCycle) {
+  CoreRig rig;
+  rig.config.resume_lead_s = 0.05;
+  rig.config.reentry_s = 0.5;
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(10)).ok);
+  for (int k = 10; k < 30; ++k) rig.cycle(k, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(29)).ok);
+  ASSERT_EQ(rig.out.resumes.size(), 1u);
+  const msg::Resume& r = rig.out.resumes.back();
+  EXPECT_EQ(r.robot_id(), testing::kRobotId);
+  EXPECT_EQ(r.segment(), 1u);
+  EXPECT_EQ(core.segment(), 1u);
+  EXPECT_EQ(r.pause_seq(), 9u) << "the last cycle the controller drove was 9; stopped at 10";
+  EXPECT_EQ(r.resume_seq(), 29u + 50u);
+  EXPECT_EQ(r.reentry_cycles(), 500u);
+  EXPECT_EQ(r.pose_count(), rig.home.size());
+  for (int i = 0; i < rig.home.size(); ++i) EXPECT_EQ(r.x_from()[i], rig.home[i]);
+  const auto refused = core.request(msg::VERB_RESET, "", "test", rig.link(30));
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.message.find("a reset is under way: resuming at cycle 79"), std::string::npos)
+      << refused.message;
+  const long long R = cycle_to_resume(rig, 30, 0.5);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  // The resume cycle: an answer on the old reference first.
+  const auto commands = rig.out.commands.size();
+  auto old = rig.effort("a", R, 0.5);
+  old.segment(0);
+  core.on_state(rig.state(R), rig.now(R));
+  core.on_effort(old, rig.now(R));
+  core.step(rig.link(R));
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_EQ(rig.out.commands.size(), commands) << "lockstep waits for an answer on the reference";
+  EXPECT_EQ(rig.out.rejections_of("old_reference"), 1);
+  core.on_effort(rig.effort("a", R, 0.5), rig.now(R));  // answered again, on segment 1
+  core.step(rig.link(R));
+  ASSERT_EQ(rig.out.commands.size(), commands + 1);
+  EXPECT_EQ(rig.last().seq(), static_cast<std::uint64_t>(R));
+  EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
+}
+
+// A stop while a reset waits for its resume cycle calls the reset off: nothing runs at the
+// resume cycle, and the next reset re-times again (a newer segment).
+TEST(SupervisorCore, AStopWhileResumingCallsTheResumeOff) {
+  CoreRig rig;
+  auto& core = rig.make();
+  rig.cycle(0, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(0)).ok);
+  rig.cycle(1, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(1)).ok);
+  const auto R = static_cast<long long>(rig.out.resumes.back().resume_seq());
+  rig.cycle(2, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(2)).ok);
+  EXPECT_FALSE(core.resuming());
+  for (long long k = 3; k <= R + 5; ++k) {
+    rig.cycle(k, 0.5);
+    ASSERT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF) << k;
+  }
+  ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(R + 5)).ok);
+  EXPECT_EQ(rig.out.resumes.back().segment(), 2u);
+  rig.cycle(cycle_to_resume(rig, R + 6, 0.5), 0.5);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
 }
 
 // Defect 7: after a rejected effort the rate limit's baseline is what the plant still applies.
@@ -332,7 +423,7 @@ TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {
   no_writers.effort_writers = 0;
   EXPECT_FALSE(core.request(msg::VERB_RESET, "", "test", no_writers).ok);
   EXPECT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(9)).ok);
-  rig.cycle(10, 0.5);
+  rig.cycle(cycle_to_resume(rig, 10, 0.5), 0.5);
   EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
 }
 

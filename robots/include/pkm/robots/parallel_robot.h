@@ -68,6 +68,8 @@ class ParallelRobot {
   /// The robot's pose for a point given in full (x, y, z, α) offsets from home (trajectories are
   /// written that way). Axes the robot lacks are dropped; they must be zero (else RobotError).
   PoseVector pose_from_offset(const Xyza& offset) const;
+  /// The inverse: the (x, y, z, α) offsets from home of a pose of this robot (axes it lacks: 0).
+  Xyza offset_from_pose(const PoseVector& X) const noexcept;
 
   // --- geometry -----------------------------------------------------------------------------
   /// RT. Inverse geometric model q = IK(X), closed form per chain.

@@ -107,11 +107,15 @@ class ControllerSide {
                               const trajectory::CartesianSample& setpoint,
                               JointVector& effort) noexcept;
 
-  /// RT. The drives are torque-off (brakes on): the law restarts from its initial state
-  /// (estimates at their initial values, integrators at zero), so that when torque returns after
-  /// a reset its first effort comes from a law started on the measured state, not from one that
-  /// integrated the error through the whole stop.
-  void drives_off() noexcept { law_->reset(); }
+  /// RT. The law restarts from its initial state (estimates at their initial values,
+  /// integrators at zero, the forward kinematics guessed from the reference again): while the
+  /// drives are torque-off (brakes on), and when a reset re-times the reference, so that the
+  /// first effort of the re-entry comes from a law started on the measured state, not from one
+  /// that integrated the error through the whole stop.
+  void restart() noexcept {
+    law_->reset();
+    first_ = true;
+  }
 
   controllers::Controller& law() { return *law_; }
   const references::JointReference& reference() const { return reference_; }

@@ -16,6 +16,7 @@ class NodeStatus;
 class Event;
 class Rejection;
 class RunResult;
+class Resume;
 class Request;
 class Reply;
 }  // namespace pkm::msg
@@ -59,6 +60,8 @@ std::unique_ptr<TypeSupportHandle> make_type_support<msg::Rejection>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::RunResult>();
 template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::Resume>();
+template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
@@ -89,6 +92,7 @@ PKM_DECLARE_MESSAGE(NodeStatus)
 PKM_DECLARE_MESSAGE(Event)
 PKM_DECLARE_MESSAGE(Rejection)
 PKM_DECLARE_MESSAGE(RunResult)
+PKM_DECLARE_MESSAGE(Resume)
 PKM_DECLARE_MESSAGE(Request)
 PKM_DECLARE_MESSAGE(Reply)
 #undef PKM_DECLARE_MESSAGE

@@ -15,6 +15,7 @@ enum class TopicKind {
   kEvent,      ///< trips and stops: reliable, transient-local, deep history
   kRejection,  ///< supervisor → logger, every effort not forwarded: reliable, deep keep-last
   kResult,   ///< plant → pkmctl, logger, once at the end: reliable, transient-local, keep-last 1
+  kResume,   ///< supervisor → trajectory, controllers, logger: as kResult (the newest in force)
   kRequest,  ///< pkmctl → nodes: reliable, keep-all
   kReply,    ///< nodes → pkmctl: reliable, keep-all
 };

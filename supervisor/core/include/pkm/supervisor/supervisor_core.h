@@ -12,6 +12,14 @@
 // command that leaves, in every mode, has passed the same checks; a stop that cannot be made
 // within them is torque off.
 //
+// Resume: an accepted reset re-times the reference (msg::Resume): the motion paused where the
+// stop began and re-enters from the measured pose, from cycle R = the reset's + resume_lead_s
+// on (time for the trajectory to stream the re-timed setpoints and the controllers to take
+// them). Until R the stop's command stays (the hold, or torque off); from R the controller
+// drives again — after a hold bumplessly from the holding effort, after torque off from zero
+// through the rate limit — and only efforts computed on the new reference (Effort.segment) are
+// forwarded. Controllers restart their law when their reference's segment changes.
+//
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
 // `deadline_cycles` states → the configured stop. Lockstep has no clock: a DDS deadline or
 // liveliness loss confirmed by as long a silence in wall time.
@@ -69,6 +77,8 @@ struct SupervisorConfig {
   int deadline_cycles = 5;               ///< effort_deadline_cycles
   double hold_drift_max_m = 0.002;       ///< a category-2 hold drifting further: torque off
   double swap_handover_s = 0.05;         ///< τ of a swap's / a resume's bumpless hand-over
+  double resume_lead_s = 0.2;            ///< a reset's cycle to the first re-timed cycle
+  double reentry_s = 1.0;                ///< the re-entry quintic's duration
   double sustained_saturation_s = 0.2;   ///< saturated this long without a break: a trip
   std::vector<std::string> controllers;  ///< every controller id of the graph
   std::string active;                    ///< the one active at start
@@ -103,12 +113,15 @@ class SupervisorOutputs {
   virtual void mode_changed(std::string_view why) = 0;
   /// A line for the log (information, not an event).
   virtual void note(std::string_view text) = 0;
+  /// An accepted reset's re-timed reference, for the trajectory and the controllers.
+  virtual void resume(const msg::Resume& resume) = 0;
 };
 
 /// What the supervisor did with the efforts, in all.
 struct SupervisorCounts {
   long long rejected = 0, saturated = 0, shadows = 0, repeats = 0, not_ready = 0;
   long long unforwarded = 0, superseded = 0, state_not_seen = 0, future_states = 0;
+  long long old_reference = 0;  ///< the active's efforts on a reference a resume replaced
   std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
 };
 
@@ -148,6 +161,10 @@ class SupervisorCore {
   msg::NodeState node_state() const noexcept;
   const std::string& active() const noexcept { return controllers_[active_].id; }
   bool done() const noexcept { return have_state_ && seq() >= config_.samples; }
+  /// The reference segment in force (0: the run's own; n after the n-th resume).
+  std::uint32_t segment() const noexcept { return segment_; }
+  /// A reset accepted, waiting for its resume cycle.
+  bool resuming() const noexcept { return resuming_; }
   /// The newest state's seq (0 before any).
   long long seq() const noexcept { return have_state_ ? static_cast<long long>(state_.seq()) : 0; }
   bool have_state() const noexcept { return have_state_; }
@@ -173,7 +190,8 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
-  void complete_reset(std::string_view client) noexcept;
+  void begin_resume() noexcept;
+  void complete_reset() noexcept;
   void command_cycle() noexcept;
   void run_stop() noexcept;
   bool drive_fault() const noexcept;
@@ -196,8 +214,14 @@ class SupervisorCore {
   Mode mode_ = Mode::kReady;
   bool fault_ = false;
   std::string_view fault_cause_;  // a static name (a check's, kControllerLost, kDriveFault)
-  std::string reset_by_;          // a reset waiting for the drives' fault reset (who asked)
-  bool resetting_ = false;
+  std::string reset_by_;          // who asked for the reset under way
+  bool resetting_ = false;        // waiting for the drives' fault reset
+  bool resuming_ = false;         // waiting for the resume cycle
+  long long paused_at_ = -1;      // the first cycle the controller no longer drove
+  long long resume_at_ = 0;       // from this cycle on, efforts of segment_ only
+  std::uint32_t segment_ = 0;
+  long long resume_lead_cycles_, reentry_cycles_;
+  msg::Resume resume_;
   ControlledStop* stopping_ = nullptr;
   msg::JointState state_;
   bool have_state_ = false, new_state_ = false, repeated_state_ = false;

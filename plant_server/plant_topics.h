@@ -1,0 +1,69 @@
+#pragma once
+// The plant process's DDS side: its topics, and what it takes from them — the command that
+// answers a cycle (no other is ever kept), the setpoints and resumes it scores against, and the
+// nodes' status its start gate waits on. Only plant_server's main uses it.
+#include <string>
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "cell_node.h"
+#include "plant_messages.h"
+
+namespace pkm::plant_server {
+
+struct PlantTopics {
+  explicit PlantTopics(cell::Node& node)
+      : states(node.participant(), "state", runtime::TopicKind::kState),
+        commands(node.participant(), "command", runtime::TopicKind::kCommand),
+        setpoints(node.participant(), "setpoint", runtime::TopicKind::kSetpoint),
+        statuses(node.participant(), "status", runtime::TopicKind::kStatus),
+        resumes(node.participant(), "resume", runtime::TopicKind::kResume),
+        result(node.participant(), "result", runtime::TopicKind::kResult),
+        buffer(node.samples(), node.robot_id()),
+        gate(node.graph().nodes_of(config::SUPERVISOR).front().name, controllers_of(node)),
+        robot_id_(node.robot_id()) {
+    auto& loop = node.loop();
+    loop.watch(states), loop.watch(commands), loop.watch(statuses), loop.watch(resumes);
+    // Setpoints never wake the loop (taken every cycle): a refill of the streamed window would
+    // cost the loop's CPU a wake-up per sample, a burst of missed commands (measured: 10 %).
+    loop.watch(setpoints, runtime::Wake::kOnTimeout);
+  }
+
+  /// Everything waiting but the commands (an untaken sample keeps the wait-set triggered).
+  void take_all() {
+    buffer.take_all(setpoints);
+    for (msg::NodeStatus s; statuses.take(s);) gate.on_status(s);
+    buffer.take_resumes(resumes, resume_);  // scored against the re-timed reference
+  }
+  /// Takes every waiting command and keeps, in `cmd`, the one that answers state k of this
+  /// robot (n actuators): a command that fails the filter is never the one applied, whatever
+  /// arrives after it. True when one did.
+  bool take_answer(long long k, int n, msg::Command& cmd) {
+    bool answered = false;
+    for (msg::Command c; commands.take(c);)
+      if (answers(c, k, robot_id_, n)) cmd = c, answered = true;
+    take_all();
+    return answered;
+  }
+
+  runtime::Writer<msg::JointState> states;
+  runtime::Reader<msg::Command> commands;
+  runtime::Reader<msg::Setpoint> setpoints;
+  runtime::Reader<msg::NodeStatus> statuses;
+  runtime::Reader<msg::Resume> resumes;
+  runtime::Writer<msg::RunResult> result;
+  cell::SetpointBuffer buffer;
+  StartGate gate;
+
+ private:
+  static std::vector<std::string> controllers_of(const cell::Node& node) {
+    std::vector<std::string> names;
+    for (const auto& c : node.graph().nodes_of(config::CONTROLLER)) names.push_back(c.name);
+    return names;
+  }
+  std::uint64_t robot_id_;
+  msg::Resume resume_;
+};
+
+}  // namespace pkm::plant_server
