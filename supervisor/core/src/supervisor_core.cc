@@ -670,7 +670,7 @@ void SupervisorCore::run_stop() noexcept {
   if (mode_ == Mode::kHolding && stopping_->hold_drift_m() > config_.hold_drift_max_m) {
     raise(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0, -1, stopping_->hold_drift_m(),
           config_.hold_drift_max_m,
-          "the hold drifted %.3f mm from its standstill pose (bound %.3f mm): torque off",
+          "the hold drifted %.4g mm from its standstill pose (bound %.4g mm): torque off",
           1e3 * stopping_->hold_drift_m(), 1e3 * config_.hold_drift_max_m);
     torque_off("hold drifted");
     send(msg::MODE_TORQUE_OFF, out_tau_);
