@@ -121,8 +121,15 @@ int main(int argc, char** argv) {
         node.raise(ps::reason_of(x.kind), msg::STOP_CAT0, x.text, k, -1, x.value, x.limit);
       else
         log.log(x.warning ? spdlog::level::warn : spdlog::level::info, "cycle {}: {}", k, x.text);
-    run.apply(k);  // scored when its setpoint is in: a late trajectory does not stall the drives
-    for (score(); run.must_wait_for_setpoints() && !loop.stopped(); score()) loop.wait(2ms);
+    run.apply(k);  // scored when its setpoint is in; the drives wait for none in realtime, and
+    // lockstep at most 1 s (a trajectory late by a whole window, or gone, costs the score cycles)
+    score();
+    for (const auto give_up = std::chrono::steady_clock::now() + (realtime ? 0s : 1s);
+         run.must_wait_for_setpoints() && !loop.stopped(); score())
+      if (std::chrono::steady_clock::now() < give_up)
+        loop.wait(2ms);
+      else
+        run.skip_oldest();
     st.flags(drives->status_word());
   }
   const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
@@ -136,7 +143,9 @@ int main(int argc, char** argv) {
   node.set_cycle(std::uint64_t(k), k - 1);
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
                  std::to_string(totals.missed_commands) + " missed commands");
-  log.info("cycle {}: done, {} missed commands, the clock slipped {} times ({:.3f} ms)", k,
-           totals.missed_commands, totals.clock_slips, totals.slipped_ms);
+  log.info(
+      "cycle {}: done, {} missed commands, the clock slipped {} times ({:.3f} ms), {} cycles "
+      "unscored (their setpoints never came)",
+      k, totals.missed_commands, totals.clock_slips, totals.slipped_ms, run.skipped());
   return fault || k < samples ? 1 : 0;
 }

@@ -46,14 +46,18 @@ const char* category(msg::StopCategory c) {
   }
 }
 
+std::string clipped(const msg::Event& e) {
+  std::string text = e.text().c_str();
+  return text.size() > 70 ? text.substr(0, 67) + "..." : text;
+}
+
 // The first stop's event, or what the supervisor recorded instead; the cycles from `fault_cycle`.
 void react(const Cell& cell, long long fault_cycle, MatrixRow& out) {
   const auto events = cell.events();
   for (const auto& e : events) {
     if (e.stop() == msg::STOP_NONE) continue;
-    std::string text = e.text().c_str();
-    if (text.size() > 70) text = text.substr(0, 67) + "...";
-    out.reaction = std::string(e.node().c_str()) + ": " + category(e.stop()) + " (" + text + ")";
+    out.reaction =
+        std::string(e.node().c_str()) + ": " + category(e.stop()) + " (" + clipped(e) + ")";
     if (fault_cycle >= 0)
       out.cycles = std::to_string(static_cast<long long>(e.seq()) - fault_cycle);
     return;
@@ -231,11 +235,6 @@ TEST(FaultMatrix, KilledLogger) {
 // The operator's side of a lockstep cell paced for requests (pkmctl takes ~0.5 s a request).
 const std::string kOperatorPace = "plant { lockstep_max_rate_hz: 2500 }";
 
-std::string clipped(const msg::Event& e) {
-  std::string text = e.text().c_str();
-  return text.size() > 70 ? text.substr(0, 67) + "..." : text;
-}
-
 // A category-2 hold that drifts beyond its bound (0.1 µm here: the held Delta creeps by µm).
 TEST(FaultMatrix, HoldThatDrifts) {
   Cell cell("fm_drifting_hold", kData + "/small_delta_long.pbtxt",
@@ -351,6 +350,9 @@ long long last_fresh_run(const std::vector<pkm::cell::testing::Row>& rows, long 
   return last;
 }
 
+// What a row expects of a fault that needs no reaction: no stop (rejections on record allowed).
+const std::string kNoStop = "(no stop)";
+
 // One realtime run: node `who` gets `signal` 2 s in (SIGSTOP: SIGCONT 0.4 s later). False when
 // a watchdog had fired before the signal (a host stall: nothing to say about the fault).
 bool signalled(const std::string& id, const std::string& fault, const std::string& defect,
@@ -363,7 +365,8 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
   Process* target = who == "controller"   ? &*cell.controller
                     : who == "trajectory" ? &cell.nodes[0]
                     : who == "supervisor" ? &cell.nodes[1]
-                                          : &cell.nodes[3];
+                    : who == "logger"     ? &cell.nodes[2]
+                                          : &cell.nodes[3];                  // the plant
   const auto signalled_at = static_cast<long long>(cell.rows().size());  // flushed every 50
   target->signal(signal);
   if (signal == SIGSTOP) {
@@ -392,6 +395,9 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
     fault_cycle = last_fresh_run(rows, first_stop);
   }
   react(cell, fault_cycle, r);
+  if (who == "plant_server" && signal == SIGKILL &&
+      r.reaction.find("plant lost") != std::string::npos)
+    r.cycles = "— (the plant's clock died with it: the supervisor's bound, 2 s without a state)";
   if (who == "supervisor") {
     // Torque never comes back by itself: from the first torque-off cycle after the fault on,
     // every applied effort is zero.
@@ -403,7 +409,11 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
     if (!back && off < rows.size()) r.reaction += "; torque stays off";
   }
   write_row(id, r);
-  EXPECT_NE(r.reaction.find(expect), std::string::npos) << r.reaction << "\n" << describe(events);
+  if (expect == kNoStop)
+    EXPECT_EQ(r.reaction.find("category"), std::string::npos) << r.reaction << "\n"
+                                                              << describe(events);
+  else
+    EXPECT_NE(r.reaction.find(expect), std::string::npos) << r.reaction << "\n" << describe(events);
   expect_within_limits(r);
   return true;
 }
@@ -450,6 +460,29 @@ TEST(FaultMatrixRealtime, KilledSupervisor) {
 TEST(FaultMatrixRealtime, FrozenSupervisor) {
   expect_signalled("23_stop_supervisor", "SIGSTOP of the supervisor (0.4 s), then SIGCONT", "1",
                    "supervisor", SIGSTOP, "torque stays off", 63);
+}
+
+TEST(FaultMatrixRealtime, FrozenTrajectory) {
+  expect_signalled("26_stop_trajectory", "SIGSTOP of the trajectory node (0.4 s)", "—",
+                   "trajectory", SIGSTOP, kNoStop, 66);
+}
+
+TEST(FaultMatrixRealtime, FrozenLogger) {
+  expect_signalled("27_stop_logger", "SIGSTOP of the logger (0.4 s)", "—", "logger", SIGSTOP,
+                   kNoStop, 67);
+}
+
+TEST(FaultMatrixRealtime, KilledPlant) {
+  expect_signalled("28_kill_plant", "kill -9 of the plant (the simulated drives with it)", "—",
+                   "plant_server", SIGKILL, "supervisor: category 0 (plant lost", 68);
+}
+
+// Frozen longer than the drives may hold a torque (0.4 s, hold_cycles 50 = 0.1 s): on waking the
+// drives find the supervisor's lease lapsed and remove torque, latched. Safe; the event blames
+// the supervisor, though the stall was the plant's own (its clock slips tell).
+TEST(FaultMatrixRealtime, FrozenPlant) {
+  expect_signalled("29_stop_plant", "SIGSTOP of the plant (0.4 s)", "—", "plant_server", SIGSTOP,
+                   "plant_server: category 0", 69);
 }
 
 TEST(FaultMatrixRealtime, KilledTrajectory) {

@@ -140,6 +140,31 @@ TEST(PlantRun, LateSetpointsAreScoredInOrderToTheSameNumbers) {
   EXPECT_EQ(result_line(a), result_line(b));
 }
 
+// A trajectory that stops streaming (killed) costs the score its cycles, never the drives one:
+// with the window full the oldest cycle goes unscored and the run goes on.
+TEST(PlantRun, ATrajectoryThatStopsCostsTheScoreNotTheDrives) {
+  const double dt = 0.001;
+  auto drives = delta_drives(dt);
+  PlantRun run(drives, "", /*scoring_window=*/8);
+  const trajectory::CartesianSample setpoint{};
+  const JointVector effort = 0.02 * robots::make_robot("delta").effort_limits();
+  Encoders e;
+  for (int k = 0; k < 40; ++k) {
+    PlantRun::Arrival a;
+    a.answered = true;
+    a.command = {true, false, effort};
+    ASSERT_EQ(drives.read_encoders(k * dt, e), ReadStatus::kOk);
+    (void)run.arrive(a);
+    run.apply(k);
+    if (k < 10) run.score_available([&](long long) { return &setpoint; });  // then none come
+    while (run.must_wait_for_setpoints()) run.skip_oldest();
+    ASSERT_LT(run.unscored(), 8);
+  }
+  LoopPacing pacing(true, dt, 0, steady_loop_clock());
+  EXPECT_EQ(run.totals(false, pacing).samples, 10);
+  EXPECT_EQ(run.skipped(), 40 - 10 - run.unscored());
+}
+
 // pkmctl and the cell's tests parse this line; the RMSEs keep every digit (lockstep runs are
 // compared with in-process ones).
 TEST(ResultLine, IsTheJsonPkmctlParses) {

@@ -112,6 +112,8 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       X_(robot.num_dof()) {
   if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
     throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
+  if (!(config_.plant_timeout_s > 0) || !std::isfinite(config_.plant_timeout_s))
+    throw std::invalid_argument("plant_timeout_s: expected a duration > 0 s");
   if (!(config_.resume_lead_s > 0) || !(config_.resume_lead_s <= 5))
     throw std::invalid_argument("resume lead_s: expected a duration in (0, 5] s");
   if (!(config_.reentry_s > 0) || !(config_.reentry_s <= 60))
@@ -354,6 +356,7 @@ bool SupervisorCore::future_state(const msg::JointState& s, std::int64_t now_ns)
 void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noexcept {
   now_ns_ = now_ns;
   if (s.robot_id() != config_.robot_id) return;  // another cell's plant
+  last_state_ns_ = now_ns;                       // the plant is alive
   if (have_state_ && s.seq() == state_.seq()) {
     repeated_state_ = true;  // lockstep: the plant re-sent it, our command may be lost
     return;
@@ -541,6 +544,19 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
     }
   }
   if (!have_state_) return true;
+  if (!done() && static_cast<double>(now_ns_ - last_state_ns_) > config_.plant_timeout_s * 1e9) {
+    raise(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0, -1,
+          static_cast<double>(now_ns_ - last_state_ns_) * 1e-9, config_.plant_timeout_s,
+          "plant lost: no state for %.1f s (bound %.1f s) after cycle %lld; the run is over",
+          static_cast<double>(now_ns_ - last_state_ns_) * 1e-9, config_.plant_timeout_s, seq());
+    cancel_reset();
+    fault_ = true;
+    fault_cause_ = kPlantLost;
+    stopping_ = nullptr;
+    plant_lost_ = true;
+    set_mode(Mode::kStopped, "plant lost");
+    return false;
+  }
   // The plant's end-of-run notice (seq = samples, also after a fault of its own): no cycle to
   // command, nothing to check.
   if (done()) return false;

@@ -427,6 +427,28 @@ TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {
   EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
 }
 
+// The plant gone silent (killed: the simulated drives with it): no state for plant_timeout_s of
+// wall time → an event, stopped with a fault, and the run is over (step() false).
+TEST(SupervisorCore, APlantSilentForItsTimeoutIsLostAndTheRunIsOver) {
+  CoreRig rig;
+  rig.config.plant_timeout_s = 0.5;
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  auto link = rig.link(9);
+  link.now_ns += 400'000'000;  // 0.4 s without a state: still there
+  EXPECT_TRUE(core.step(link));
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  link.now_ns += 200'000'000;  // 0.6 s: lost
+  EXPECT_FALSE(core.step(link));
+  EXPECT_TRUE(core.done());
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(core.fault_cause(), kPlantLost);
+  EXPECT_TRUE(rig.out.has_event("plant lost: no state for 0.6 s (bound 0.5 s) after cycle 9"));
+  const auto commands = rig.out.commands.size();
+  rig.cycle(10, 0.5);  // a late state changes nothing: the run is over
+  EXPECT_EQ(rig.out.commands.size(), commands);
+}
+
 TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
   CoreRig rig;
   rig.config.sustained_saturation_s = 0.0;

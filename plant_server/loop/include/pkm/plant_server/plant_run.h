@@ -46,6 +46,13 @@ class PlantRun {
   long long next_to_score() const noexcept { return scored_; }
   /// The window is full: no cycle may be applied before the oldest is scored.
   bool must_wait_for_setpoints() const noexcept { return unscored() >= window_; }
+  /// RT. The oldest unscored cycle's setpoint did not come in time (a trajectory late by the
+  /// whole window, or gone): that cycle goes unscored, the drives never wait for it (the metrics
+  /// are over the cycles scored; RunTotals::samples says how many).
+  void skip_oldest() noexcept {
+    if (unscored() > 0) ++scored_, ++skipped_;
+  }
+  long long skipped() const noexcept { return skipped_; }
   /// RT. Scores the oldest unscored cycle against its setpoint.
   void score(const trajectory::CartesianSample& setpoint) noexcept;
   /// RT. Scores every waiting cycle whose setpoint `setpoint_of(k)` gives (null: not yet).
@@ -72,7 +79,7 @@ class PlantRun {
   long long missed_ = 0;
   int window_;
   std::vector<Unscored> unscored_;  // a ring of window_ cycles, by k % window_
-  long long applied_ = 0, scored_ = 0;
+  long long applied_ = 0, scored_ = 0, skipped_ = 0;
 };
 
 }  // namespace pkm::plant_server

@@ -22,7 +22,10 @@
 //
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
 // `deadline_cycles` states → the configured stop. Lockstep has no clock: a DDS deadline or
-// liveliness loss confirmed by as long a silence in wall time.
+// liveliness loss confirmed by as long a silence in wall time. The plant itself: no state for
+// plant_timeout_s (wall time, both modes; a lockstep plant re-sends its state every 20 ms while
+// it waits) → the plant is lost: an event, stopped with a fault, and the run is over (the drives'
+// own watchdog has removed torque long before; nothing is left to command).
 //
 // RT: on_state(), on_effort() and step() allocate nothing, take no lock and throw nothing
 // (fixed-size messages, bounded Eigen types; event texts are formatted into a fixed buffer).
@@ -51,6 +54,8 @@ const char* to_string(Mode mode) noexcept;
 inline constexpr std::string_view kControllerLost = "controller_lost";
 /// … and the drives' own latched fault (their watchdog removed torque).
 inline constexpr std::string_view kDriveFault = "drive_fault";
+/// … and the plant gone silent (no state for plant_timeout_s).
+inline constexpr std::string_view kPlantLost = "plant_lost";
 
 /// The event reason a check is reported with.
 msg::EventReason event_reason(Check check) noexcept;
@@ -80,6 +85,7 @@ struct SupervisorConfig {
   double resume_lead_s = 0.2;            ///< a reset's cycle to the first re-timed cycle
   double reentry_s = 1.0;                ///< the re-entry quintic's duration
   double sustained_saturation_s = 0.2;   ///< saturated this long without a break: a trip
+  double plant_timeout_s = 2.0;          ///< no state this long (wall time): the plant is lost
   std::vector<std::string> controllers;  ///< every controller id of the graph
   std::string active;                    ///< the one active at start
 };
@@ -160,7 +166,7 @@ class SupervisorCore {
   /// The NodeStatus state the mode maps to (stopped with a fault: NODE_FAULT).
   msg::NodeState node_state() const noexcept;
   const std::string& active() const noexcept { return controllers_[active_].id; }
-  bool done() const noexcept { return have_state_ && seq() >= config_.samples; }
+  bool done() const noexcept { return plant_lost_ || (have_state_ && seq() >= config_.samples); }
   /// The reference segment in force (0: the run's own; n after the n-th resume).
   std::uint32_t segment() const noexcept { return segment_; }
   /// A reset accepted, waiting for its resume cycle.
@@ -228,6 +234,8 @@ class SupervisorCore {
   long long answered_ = -1;  // seq of the last state a command was sent for
   std::int64_t now_ns_ = 0;  // the clock at the latest input
   std::int64_t first_state_ns_ = 0;
+  std::int64_t last_state_ns_ = 0;  // when the plant last sent a state (a re-sent one too)
+  bool plant_lost_ = false;
   long long first_state_seq_ = -1;
   std::int64_t last_active_effort_ns_ = 0;
   long long last_active_effort_seq_ = -1;  // the newest seq the active controller answered
