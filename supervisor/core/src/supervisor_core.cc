@@ -544,17 +544,15 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
     }
   }
   if (!have_state_) return true;
-  if (!done() && static_cast<double>(now_ns_ - last_state_ns_) > config_.plant_timeout_s * 1e9) {
-    raise(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0, -1,
-          static_cast<double>(now_ns_ - last_state_ns_) * 1e-9, config_.plant_timeout_s,
+  if (const double silent_s = static_cast<double>(now_ns_ - last_state_ns_) * 1e-9;
+      !done() && silent_s > config_.plant_timeout_s) {
+    raise(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0, -1, silent_s, config_.plant_timeout_s,
           "plant lost: no state for %.1f s (bound %.1f s) after cycle %lld; the run is over",
-          static_cast<double>(now_ns_ - last_state_ns_) * 1e-9, config_.plant_timeout_s, seq());
-    cancel_reset();
+          silent_s, config_.plant_timeout_s, seq());
     fault_ = true;
     fault_cause_ = kPlantLost;
-    stopping_ = nullptr;
     plant_lost_ = true;
-    set_mode(Mode::kStopped, "plant lost");
+    torque_off("plant lost");
     return false;
   }
   // The plant's end-of-run notice (seq = samples, also after a fault of its own): no cycle to
@@ -576,9 +574,7 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
             "the drives removed torque (their watchdog): stopped until a reset");
       fault_ = true;
       fault_cause_ = kDriveFault;
-      cancel_reset();
-      if (mode_ != Mode::kStopped) stopping_ = nullptr;
-      set_mode(Mode::kStopped, "drive fault");
+      torque_off("drive fault");
     }
   } else if (new_state && resetting_) {
     begin_resume();  // the drives left their fault
@@ -769,14 +765,13 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
     }
     case msg::VERB_RESET: {
       if (std::string refusal = reset_refusal(link); !refusal.empty()) return {false, refusal};
+      reset_by_ = std::string(client);
       if (drive_fault()) {
         // The drives' latched fault first (CiA 402 fault reset): torque-off commands carry the
-        // reset until a state says the fault is gone; then the reset, at that cycle.
-        reset_by_ = std::string(client);
+        // reset until a state says the fault is gone; then the resume, from that cycle.
         resetting_ = true;
         return {true, "resetting the drives' fault, then resuming"};
       }
-      reset_by_ = std::string(client);
       begin_resume();
       return {true, "resuming at cycle " + std::to_string(resume_at_)};
     }
