@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
         loop.wait(2ms);
       else
         run.skip_oldest();
-    st.flags(drives->status_word());
+    ps::to_state_report(drives->status_word(), drives->applied(), st);
   }
   const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
   for (score(); run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)

@@ -18,7 +18,8 @@ static_assert(kStatusSimulated == msg::STATE_FLAG_SIMULATED &&
               kStatusTorqueOn == msg::STATE_FLAG_TORQUE_ON &&
               kStatusBrakesOn == msg::STATE_FLAG_BRAKES_ON &&
               kStatusCommandHeld == msg::STATE_FLAG_COMMAND_HELD &&
-              kStatusDriveFault == msg::STATE_FLAG_DRIVE_FAULT);
+              kStatusDriveFault == msg::STATE_FLAG_DRIVE_FAULT &&
+              kStatusSaturated == msg::STATE_FLAG_SATURATED);
 
 /// The state messages of robot `id` (n actuators, m pose DOF), with the drives' status word.
 inline msg::JointState make_state(std::uint64_t id, int n, int m, std::uint32_t status_word) {
@@ -45,8 +46,22 @@ inline bool answers(const msg::Command& c, long long k, std::uint64_t id, int n)
 }
 
 inline DriveCommand to_drive_command(const msg::Command& c, int n) {
+  using V = Eigen::Map<const Eigen::VectorXd>;
   return {c.mode() == msg::MODE_RUN, (c.control() & msg::COMMAND_CONTROL_FAULT_RESET) != 0,
-          Eigen::Map<const Eigen::VectorXd>(c.tau().data(), n)};
+          (c.control() & msg::COMMAND_CONTROL_SATURATED) != 0,
+          sim::TorquePdCommand{V(c.tau().data(), n), V(c.q_at().data(), n),
+                               V(c.qdot_at().data(), n), V(c.qd_dot().data(), n),
+                               V(c.qd_ddot().data(), n), V(c.kp().data(), n), V(c.kd().data(), n),
+                               V(c.tau_min().data(), n), V(c.tau_max().data(), n),
+                               c.horizon_s(), V(c.qd_delta_h().data(), n),
+                               V(c.qd_dot_h().data(), n), V(c.qd_ddot_h().data(), n)}};
+}
+
+/// The drives' report of the cycle just applied, as the next state carries it.
+inline void to_state_report(std::uint32_t status_word, const AppliedEffort& applied,
+                            msg::JointState& st) {
+  st.flags(status_word);
+  Eigen::Map<Eigen::VectorXd>(st.applied().data(), applied.applied.size()) = applied.applied;
 }
 
 /// The run's result as it leaves the plant (topic `result`, what pkmctl reports).

@@ -62,8 +62,11 @@ class BaselineLaw final : public Controller {
         model().joint_space_model(*in.measured, phi_, M, C, G);
         effort =
             M * (ref.q_ddot + kp_.cwiseProduct(e) + kd_.cwiseProduct(e_dot)) + C * *in.q_dot + G;
-        break;
+        // The drives get the diagonal of M Kp, M Kd (each actuator's own inertia).
+        set_drive_gains(M.diagonal().cwiseProduct(kp_), M.diagonal().cwiseProduct(kd_));
+        return;
     }
+    set_drive_gains(kp_, kd_);
   }
   void reset_state() noexcept override {}
 

@@ -22,10 +22,13 @@ Controller::Controller(const robots::ParallelRobot& model, const ParameterReader
   if (!(handover_time_s > 0))
     throw ParameterError("law " + reader.law() + ": 'handover_time_s' must be > 0");
   handover_ = HandOver(n_, handover_time_s);
+  drive_kp_ = drive_kd_ = JointVector::Zero(n_);
 }
 
 StepResult Controller::step(const ControlInput& in, double dt, JointVector& effort) noexcept {
   effort.setZero(n_);
+  drive_kp_.setZero();
+  drive_kd_.setZero();
   const auto* ref = in.reference;
   if (!sized_and_finite(in.q, n_) || !sized_and_finite(in.q_dot, n_) || !ref ||
       !sized_and_finite(&ref->q, n_) || !sized_and_finite(&ref->q_dot, n_) ||

@@ -56,7 +56,10 @@ class Dcal final : public Controller {
     // [3.4] Γ = Yd Φ̂ + Kp e + Kv ev + σ‖e‖² ev
     effort = Yd * estimate_.value() + kp.cwiseProduct(e) + kv.cwiseProduct(ev) +
              sigma_ * e.squaredNorm() * ev;
-    estimate_.update(Yd.transpose() * ev, dt);  // Φ̂˙ = K Yd^T ev
+    // Its PD part: ev = ė + λe, so Kp e + K ev = (Kp + K λ) e + K ė with K = Kv + σ‖e‖².
+    const JointVector kd = kv.array() + sigma_ * e.squaredNorm();
+    set_drive_gains(kp + kd.cwiseProduct(lambda_), kd);
+    if (in.applied_as_computed) estimate_.update(Yd.transpose() * ev, dt);  // Φ̂˙ = K Yd^T ev
     int j = 0;
     for (int i = 0; i < estimate_.size(); ++i)
       if (estimate_.adapted(i)) set_diagnostic(estimate_diag_[j++], estimate_.value()[i]);

@@ -263,6 +263,8 @@ class L1 final : public Controller {
 
     // §4.6 Γ = Am r + Γad; [4.30–4.36] + Γff; [4.37–4.46] + Yd Θ̂.
     effort = am_.cwiseProduct(r) + gad_;
+    // Its PD part: Am r = −Am (ė + Λ e) with Am < 0 (e = desired − actual).
+    set_drive_gains(-am_.cwiseProduct(lambda_), -am_);
     if (ff_ != Feedforward::kNone) {
       Regressor yd;
       model().regressor(*in.desired, ref.q_ddot, yd);  // Yd = Y(qd, q̇d, q̈d)
@@ -271,7 +273,7 @@ class L1 final : public Controller {
       } else {
         effort += yd * estimate_->value();
         const ParameterVector psi = -(yd.transpose() * r);  // Θ̂˙ = −K Ydᵀ r (r = actual − desired)
-        estimate_->update(psi, dt);
+        if (in.applied_as_computed) estimate_->update(psi, dt);
       }
     }
 
@@ -289,12 +291,15 @@ class L1 final : public Controller {
       const double e1 = phi(0, 0) * e0 + phi(0, 1) * w0;
       const double w1 = phi(1, 0) * e0 + phi(1, 1) * w0;
       const double d_eta = w1 - w0;
-      const double theta = theta_hat_[i] + rho_ / (1.0 + rho2) * d_eta;
-      const double sigma = sigma_hat_[i] + d_eta / (1.0 + rho2);
+      // Frozen (the last effort was not applied as computed): the estimates are held and the
+      // predictor propagates with them, as at a projection bound.
+      const bool adapt = in.applied_as_computed;
+      const double theta = adapt ? theta_hat_[i] + rho_ / (1.0 + rho2) * d_eta : theta_hat_[i];
+      const double sigma = adapt ? sigma_hat_[i] + d_eta / (1.0 + rho2) : sigma_hat_[i];
       theta_hat_[i] = std::clamp(theta, -theta_max_[i], theta_max_[i]);
       sigma_hat_[i] = std::clamp(sigma, -sigma_max_[i], sigma_max_[i]);
       const double eta1 = theta_hat_[i] * rho_ + sigma_hat_[i];
-      if (theta_hat_[i] == theta && sigma_hat_[i] == sigma) {
+      if (adapt && theta_hat_[i] == theta && sigma_hat_[i] == sigma) {
         r_hat_[i] = r[i] + e1;
       } else {  // at a bound: propagate the predictor with the projected estimate held
         const double decay = std::exp(alpha * dt);

@@ -58,7 +58,8 @@ class Rise final : public Controller {
     const JointVector ks1 = ks_.array() + 1.0;
     // [3.27] Γ = (ks+1) e2 − (ks+1) e2(t0) + ∫ [(ks+1) α2 e2 + β sgn(e2)] dτ
     effort = ks1.cwiseProduct(e2 - e2_at_t0_) + integral_;
-    for (int i = 0; i < e2.size(); ++i) {
+    set_drive_gains(ks1.cwiseProduct(alpha1_), ks1);  // (ks+1) e2 = (ks+1)(ė1 + α1 e1)
+    for (int i = 0; i < e2.size() && in.applied_as_computed; ++i) {
       const double sgn = (e2[i] > 0) - (e2[i] < 0);
       integral_[i] += dt * (ks1[i] * alpha2_[i] * e2[i] + beta_[i] * sgn);
     }
@@ -69,7 +70,8 @@ class Rise final : public Controller {
         effort += Yd * nominal_;  // [3.29] with Φ̂ fixed at the nominal values
       } else {
         effort += Yd * estimate_->value();
-        estimate_->update(Yd.transpose() * e2, dt);  // [3.30–3.31] ψ = Yd^T e2, projected
+        if (in.applied_as_computed)
+          estimate_->update(Yd.transpose() * e2, dt);  // [3.30–3.31] ψ = Yd^T e2, projected
         int j = 0;
         for (int i = 0; i < estimate_->size(); ++i)
           if (estimate_->adapted(i)) set_diagnostic(estimate_diag_[j++], estimate_->value()[i]);

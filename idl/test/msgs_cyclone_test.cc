@@ -41,6 +41,7 @@ void compare_c(const pkm_msg_JointState& c, const JointState& cpp) {
   EQ_ARR(q);
   EQ_ARR(qdot);
   EQ_ARR(x);
+  EQ_ARR(applied);
 }
 void compare_c(const pkm_msg_Setpoint& c, const Setpoint& cpp) {
   EQ(index);
@@ -70,6 +71,14 @@ void compare_c(const pkm_msg_Effort& c, const Effort& cpp) {
   EQ_ARR(tau);
   EQ_ARR(estimates);
   EQ(segment);
+  EQ_ARR(kp);
+  EQ_ARR(kd);
+  EQ_ARR(qd_dot);
+  EQ_ARR(qd_ddot);
+  EQ(horizon_s);
+  EQ_ARR(qd_delta_h);
+  EQ_ARR(qd_dot_h);
+  EQ_ARR(qd_ddot_h);
 }
 void compare_c(const pkm_msg_Command& c, const Command& cpp) {
   EQ(seq);
@@ -80,6 +89,18 @@ void compare_c(const pkm_msg_Command& c, const Command& cpp) {
   EQ(actuator_count);
   EQ(control);
   EQ_ARR(tau);
+  EQ_ARR(q_at);
+  EQ_ARR(qdot_at);
+  EQ_ARR(qd_dot);
+  EQ_ARR(qd_ddot);
+  EQ_ARR(kp);
+  EQ_ARR(kd);
+  EQ_ARR(tau_min);
+  EQ_ARR(tau_max);
+  EQ(horizon_s);
+  EQ_ARR(qd_delta_h);
+  EQ_ARR(qd_dot_h);
+  EQ_ARR(qd_ddot_h);
 }
 void compare_c(const pkm_msg_NodeStatus& c, const NodeStatus& cpp) {
   EQ_STR(node);

@@ -82,6 +82,7 @@ inline JointState make_joint_state(int s) {
   m.q(arr<MAX_ACTUATORS>(s, 8));
   m.qdot(arr<MAX_ACTUATORS>(s, 9));
   m.x(arr<MAX_POSE>(s, 10));
+  m.applied(arr<MAX_ACTUATORS>(s, 11));
   return m;
 }
 inline void compare(const JointState& a, const JointState& b, Diff& d) {
@@ -95,8 +96,9 @@ inline void compare(const JointState& a, const JointState& b, Diff& d) {
   d.check("q", a.q(), b.q());
   d.check("qdot", a.qdot(), b.qdot());
   d.check("x", a.x(), b.x());
+  d.check("applied", a.applied(), b.applied());
 }
-constexpr int kJointStateFields = 10;
+constexpr int kJointStateFields = 11;
 
 inline Setpoint make_setpoint(int s) {
   Setpoint m;
@@ -146,6 +148,14 @@ inline Effort make_effort(int s) {
   m.tau(arr<MAX_ACTUATORS>(s, 9));
   m.estimates(arr<MAX_ESTIMATES>(s, 10));
   m.segment(static_cast<uint32_t>(u64(s, 12)));
+  m.kp(arr<MAX_ACTUATORS>(s, 13));
+  m.kd(arr<MAX_ACTUATORS>(s, 14));
+  m.qd_dot(arr<MAX_ACTUATORS>(s, 15));
+  m.qd_ddot(arr<MAX_ACTUATORS>(s, 16));
+  m.horizon_s(dbl(s, 17));
+  m.qd_delta_h(arr<MAX_ACTUATORS>(s, 18));
+  m.qd_dot_h(arr<MAX_ACTUATORS>(s, 19));
+  m.qd_ddot_h(arr<MAX_ACTUATORS>(s, 20));
   return m;
 }
 inline void compare(const Effort& a, const Effort& b, Diff& d) {
@@ -161,8 +171,16 @@ inline void compare(const Effort& a, const Effort& b, Diff& d) {
   d.check("tau", a.tau(), b.tau());
   d.check("estimates", a.estimates(), b.estimates());
   d.check("segment", a.segment(), b.segment());
+  d.check("kp", a.kp(), b.kp());
+  d.check("kd", a.kd(), b.kd());
+  d.check("qd_dot", a.qd_dot(), b.qd_dot());
+  d.check("qd_ddot", a.qd_ddot(), b.qd_ddot());
+  d.check("horizon_s", a.horizon_s(), b.horizon_s());
+  d.check("qd_delta_h", a.qd_delta_h(), b.qd_delta_h());
+  d.check("qd_dot_h", a.qd_dot_h(), b.qd_dot_h());
+  d.check("qd_ddot_h", a.qd_ddot_h(), b.qd_ddot_h());
 }
-constexpr int kEffortFields = 12;
+constexpr int kEffortFields = 20;
 
 inline Command make_command(int s) {
   Command m;
@@ -174,6 +192,18 @@ inline Command make_command(int s) {
   m.actuator_count(static_cast<uint16_t>(s + 4));
   m.control(static_cast<uint16_t>(0xA5A0 + s));  // any value round-trips
   m.tau(arr<MAX_ACTUATORS>(s, 8));
+  m.q_at(arr<MAX_ACTUATORS>(s, 9));
+  m.qdot_at(arr<MAX_ACTUATORS>(s, 10));
+  m.qd_dot(arr<MAX_ACTUATORS>(s, 11));
+  m.qd_ddot(arr<MAX_ACTUATORS>(s, 12));
+  m.kp(arr<MAX_ACTUATORS>(s, 13));
+  m.kd(arr<MAX_ACTUATORS>(s, 14));
+  m.tau_min(arr<MAX_ACTUATORS>(s, 15));
+  m.tau_max(arr<MAX_ACTUATORS>(s, 16));
+  m.horizon_s(dbl(s, 17));
+  m.qd_delta_h(arr<MAX_ACTUATORS>(s, 18));
+  m.qd_dot_h(arr<MAX_ACTUATORS>(s, 19));
+  m.qd_ddot_h(arr<MAX_ACTUATORS>(s, 20));
   return m;
 }
 inline void compare(const Command& a, const Command& b, Diff& d) {
@@ -185,8 +215,20 @@ inline void compare(const Command& a, const Command& b, Diff& d) {
   d.check("actuator_count", a.actuator_count(), b.actuator_count());
   d.check("control", a.control(), b.control());
   d.check("tau", a.tau(), b.tau());
+  d.check("q_at", a.q_at(), b.q_at());
+  d.check("qdot_at", a.qdot_at(), b.qdot_at());
+  d.check("qd_dot", a.qd_dot(), b.qd_dot());
+  d.check("qd_ddot", a.qd_ddot(), b.qd_ddot());
+  d.check("kp", a.kp(), b.kp());
+  d.check("kd", a.kd(), b.kd());
+  d.check("tau_min", a.tau_min(), b.tau_min());
+  d.check("tau_max", a.tau_max(), b.tau_max());
+  d.check("horizon_s", a.horizon_s(), b.horizon_s());
+  d.check("qd_delta_h", a.qd_delta_h(), b.qd_delta_h());
+  d.check("qd_dot_h", a.qd_dot_h(), b.qd_dot_h());
+  d.check("qd_ddot_h", a.qd_ddot_h(), b.qd_ddot_h());
 }
-constexpr int kCommandFields = 8;
+constexpr int kCommandFields = 20;
 
 inline NodeStatus make_node_status(int s) {
   NodeStatus m;

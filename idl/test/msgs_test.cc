@@ -21,9 +21,10 @@ using namespace pkm::msg;
 using pkm_test::Diff;
 
 // Bound on the wire size of one JointState sample (the hottest topic: one per plant cycle),
-// encapsulation header included. The type is fixed-size (172 bytes today); the bound leaves
-// room for two more 8-byte fields before anyone has to think again. At 1 kHz: < 0.2 MB/s.
-constexpr std::uint32_t kJointStateWireBound = 192;
+// encapsulation header included. The type is fixed-size (220 bytes today, with the drives'
+// applied efforts); the bound leaves room for four more 8-byte fields before anyone has to think
+// again. At 10 kHz: < 2.6 MB/s.
+constexpr std::uint32_t kJointStateWireBound = 256;
 
 // The 4-byte CDR encapsulation header (representation id + options) before the data.
 constexpr std::uint32_t kEncapsulation = 4;

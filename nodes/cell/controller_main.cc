@@ -46,7 +46,14 @@ int main(int argc, char** argv) {
   msg::Effort effort;
   effort.controller_id(id);
   effort.robot_id(node.robot_id());
-  JointVector q(n), q_dot(n), tau(n);
+  JointVector q(n), q_dot(n), tau(n), applied(n);
+  // The drives' command: the law's PD part and the reference, now and a horizon ahead (from the
+  // streamed setpoints), so that they can go on over a missed command (sim/drive_command.h).
+  const auto drives_spec = scenario.sensors_and_drives();
+  const int horizon = drives_spec.torque_pd
+                          ? static_cast<int>(std::lround(drives_spec.reference_horizon_s / dt))
+                          : 0;
+  sim::TorquePdCommand drive;
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
   // Starting until it holds the trajectory's first window of setpoints, then ready: the plant
   // starts the clock only when every controller is (a backlog still arriving when the clock
@@ -124,8 +131,16 @@ int main(int argc, char** argv) {
         const auto start = cell::now_ns();
         // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
         // as a missing effort), never a "ready" zero (on the Delta: no gravity support).
-        const bool ok =
-            side.step(k * dt, q, q_dot, buffer.at(k), tau) == robots::GeometryStatus::kOk;
+        for (int i = 0; i < n; ++i) applied[i] = state.applied()[i];
+        const sim::DriveFeedback drives{(state.flags() & msg::STATE_FLAG_COMMAND_HELD) != 0,
+                                        (state.flags() & msg::STATE_FLAG_SATURATED) != 0, &applied};
+        const bool ok = side.step(k * dt, q, q_dot, buffer.at(k), drives, tau) ==
+                        robots::GeometryStatus::kOk;
+        if (const long long ahead = k + horizon;  // as far as the trajectory goes (as in process)
+            ok && horizon > 0 && ahead < samples && buffer.has(ahead) &&
+            buffer.segment(ahead) == segment)
+          (void)side.look_ahead(buffer.at(ahead), horizon * dt);
+        side.drive_command(q, q_dot, tau, !drives_spec.torque_pd, drive);
         if (!ok && geometry_failures++ % 1000 == 0)
           log.error(
               "cycle {}: forward geometry of the measured joints failed: not ready ({} so far)", k,
@@ -137,7 +152,17 @@ int main(int argc, char** argv) {
         effort.actuator_count(static_cast<std::uint16_t>(n));
         effort.ready(ok);
         effort.segment(segment);
-        for (int i = 0; i < n; ++i) effort.tau()[i] = tau[i];
+        effort.horizon_s(drive.horizon_s);
+        for (int i = 0; i < n; ++i) {
+          effort.tau()[i] = tau[i];
+          effort.kp()[i] = drive.kp[i];
+          effort.kd()[i] = drive.kd[i];
+          effort.qd_dot()[i] = drive.qd_dot[i];
+          effort.qd_ddot()[i] = drive.qd_ddot[i];
+          effort.qd_delta_h()[i] = drive.qd_delta_h[i];
+          effort.qd_dot_h()[i] = drive.qd_dot_h[i];
+          effort.qd_ddot_h()[i] = drive.qd_ddot_h[i];
+        }
         msg::Effort sent = effort;  // what a re-send repeats: the true effort
         if (fault.alter(k, side.measured(), sent)) {
           if (injected++ < 10 || injected % 100 == 0)

@@ -26,6 +26,33 @@ TEST(PlantMessages, OnlyTheCommandForThisStateOfThisRobotAnswersIt) {
   EXPECT_FALSE(answers(command(7, 42, 4), 7, 42, 3));  // another size
 }
 
+TEST(PlantMessages, EveryFieldOfTheTorquePdCommandReachesTheDrives) {
+  auto c = command(1, 1, 2);
+  const auto v = [](double a) { return std::array<double, 6>{a, a + 0.5, 99, 99, 99, 99}; };
+  c.tau(v(1)), c.q_at(v(2)), c.qdot_at(v(3)), c.qd_dot(v(4)), c.qd_ddot(v(5)), c.kp(v(6)),
+      c.kd(v(7)), c.tau_min(v(8)), c.tau_max(v(9)), c.horizon_s(0.08), c.qd_delta_h(v(10)),
+      c.qd_dot_h(v(11)), c.qd_ddot_h(v(12));
+  const auto d = to_drive_command(c, 2).law;
+  const sim::TorquePdCommand expected{
+      Eigen::Vector2d(1, 1.5), Eigen::Vector2d(2, 2.5), Eigen::Vector2d(3, 3.5),
+      Eigen::Vector2d(4, 4.5), Eigen::Vector2d(5, 5.5), Eigen::Vector2d(6, 6.5),
+      Eigen::Vector2d(7, 7.5), Eigen::Vector2d(8, 8.5), Eigen::Vector2d(9, 9.5), 0.08,
+      Eigen::Vector2d(10, 10.5), Eigen::Vector2d(11, 11.5), Eigen::Vector2d(12, 12.5)};
+  EXPECT_EQ(d.tau, expected.tau);
+  EXPECT_EQ(d.q_at, expected.q_at);
+  EXPECT_EQ(d.q_dot_at, expected.q_dot_at);
+  EXPECT_EQ(d.qd_dot, expected.qd_dot);
+  EXPECT_EQ(d.qd_ddot, expected.qd_ddot);
+  EXPECT_EQ(d.kp, expected.kp);
+  EXPECT_EQ(d.kd, expected.kd);
+  EXPECT_EQ(d.tau_min, expected.tau_min);
+  EXPECT_EQ(d.tau_max, expected.tau_max);
+  EXPECT_EQ(d.horizon_s, expected.horizon_s);
+  EXPECT_EQ(d.qd_delta_h, expected.qd_delta_h);
+  EXPECT_EQ(d.qd_dot_h, expected.qd_dot_h);
+  EXPECT_EQ(d.qd_ddot_h, expected.qd_ddot_h);
+}
+
 TEST(PlantMessages, ModeAndControlBitsBecomeEnableAndFaultReset) {
   auto c = command(1, 1, 3);
   c.tau(std::array<double, 6>{1.5, -2.5, 3.5, 99, 99, 99});
@@ -33,8 +60,12 @@ TEST(PlantMessages, ModeAndControlBitsBecomeEnableAndFaultReset) {
   auto d = to_drive_command(c, 3);
   EXPECT_TRUE(d.enable);
   EXPECT_FALSE(d.fault_reset);
-  ASSERT_EQ(d.effort.size(), 3);
-  EXPECT_EQ(d.effort[1], -2.5);
+  ASSERT_EQ(d.law.tau.size(), 3);
+  EXPECT_EQ(d.law.tau[1], -2.5);
+  EXPECT_FALSE(d.saturated);
+  c.control(msg::COMMAND_CONTROL_SATURATED);
+  EXPECT_TRUE(to_drive_command(c, 3).saturated);
+  c.control(0);
   c.mode(msg::MODE_HOLD);
   EXPECT_FALSE(to_drive_command(c, 3).enable);
   c.mode(msg::MODE_TORQUE_OFF);

@@ -169,6 +169,10 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
     file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "burst_every_s", -1,
               "expected a period longer than the burst (" + std::to_string(loss.burst_cycles()) +
                   " cycles at " + std::to_string(rate) + " Hz)");
+  if (drives.has_reference_horizon_s() &&
+      !(drives.reference_horizon_s() >= 0 && drives.reference_horizon_s() <= 1))
+    file.fail({{"plant", -1}, {"drives", -1}}, "reference_horizon_s", -1,
+              "expected a horizon in [0, 1] s");
   const auto report = references::check_feasibility(robot, *one_pass, phi, rate);
   if (!report.feasible)
     file.fail({{"trajectory", -1}}, "builtin", -1,
@@ -208,6 +212,8 @@ sim::SensorActuatorRealism Scenario::sensors_and_drives() const {
   const auto& loss = drives.command_loss();
   sensors.command_loss = {loss.drop_probability(), loss.burst_cycles(), loss.burst_every_s(),
                           loss.seed() ? loss.seed() : 1};
+  sensors.torque_pd = drives.command() == pkm::config::DriveSpec::TORQUE_PD;
+  if (drives.has_reference_horizon_s()) sensors.reference_horizon_s = drives.reference_horizon_s();
   return sensors;
 }
 

@@ -86,42 +86,39 @@ std::filesystem::path exp6_with_loss(const std::string& name, const std::string&
   return path;
 }
 
-// Issue 11's instability, reproduced deterministically in seconds: a 40-cycle burst of lost
-// commands every 2 s (the drives hold the last torque) sets the main job's experiment into a
-// saturated oscillation that ends the run, the same way twice; random 2 % drops with 10-cycle
-// bursts do not. (Holding the last torque is better here than a drive-side PD about the motion
-// measured with it, extrapolated straight: 7.6 against 11.5 mm at 500 Hz with 40-cycle bursts;
-// the path curves away from a straight line within the burst. The hold needs the reference.) When
-// the drive-side command that survives a miss lands, the burst case must finish within 1.5× of the
-// lossless RMSE_T and this test turns into that bound.
-TEST(LostCommands, ABurstOfLostCommandsSetsTheMainJobsExperimentOffTheSameWayEveryTime) {
+// Issue 11's instability, reproduced deterministically in seconds, and its fix. With pure torque
+// commands (drives { command: TORQUE }: a lost command holds the last torque) a 40-cycle burst of
+// lost commands every 2 s sets the main job's experiment into a saturated oscillation that ends
+// the run, the same way every time. With the torque + PD command (the default: the drives run
+// the law's PD part on their own measurement along the reference, interpolated over the
+// horizon the command carries) and conditional integration in the laws, 2 % random drops plus a
+// 40-cycle burst every 2 s — the acceptance load — finish within 1.5× of the lossless RMSE_T.
+TEST(LostCommands, TheMainJobsExperimentRidesOutDropsAndBurstsThatPureTorqueCannot) {
+  const char* load = "command_loss { drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2 seed: 3 }";
   const auto lossless = Scenario::load(exp6_with_loss("exp6_lossless", "")).run();
-  const auto burst_file =
-      exp6_with_loss("exp6_burst40", "command_loss { burst_cycles: 40 burst_every_s: 2 seed: 3 }");
-  ASSERT_FALSE(burst_file.empty());
-  const auto burst = Scenario::load(burst_file).run();
-  EXPECT_EQ(to_json(burst), to_json(Scenario::load(burst_file).run()));  // reproducible
-  const auto mild =
-      Scenario::load(exp6_with_loss("exp6_mild",
-                                    "command_loss { drop_probability: 0.02 burst_cycles: 10 "
-                                    "burst_every_s: 2 seed: 3 }"))
-          .run();
-  for (std::size_t i = 0; i < burst.controllers.size(); ++i) {
+  const auto torque_file =
+      exp6_with_loss("exp6_torque_burst40",
+                     "command: TORQUE command_loss { burst_cycles: 40 burst_every_s: 2 seed: 3 }");
+  const auto pd_file = exp6_with_loss("exp6_pd_loss", load);
+  ASSERT_FALSE(torque_file.empty());
+  const auto torque = Scenario::load(torque_file).run();
+  EXPECT_EQ(to_json(torque), to_json(Scenario::load(torque_file).run()));  // reproducible
+  const auto pd = Scenario::load(pd_file).run();
+  EXPECT_EQ(to_json(pd), to_json(Scenario::load(pd_file).run()));
+  for (std::size_t i = 0; i < pd.controllers.size(); ++i) {
     const double base = lossless.controllers[i].run.rmse_translation_mm;
-    const auto& b = burst.controllers[i].run;
-    const auto& m = mild.controllers[i].run;
+    const auto& t = torque.controllers[i].run;
+    const auto& p = pd.controllers[i].run;
     std::printf(
-        "[figure] %s: RMSE_T lossless %.3f mm; 2 %% + 10-cycle bursts %.3f mm (%.2f×); "
-        "40-cycle bursts %.1f mm, %s\n",
-        burst.controllers[i].label.c_str(), base, m.rmse_translation_mm,
-        m.rmse_translation_mm / base, b.rmse_translation_mm,
-        b.plant_fault ? b.fault.c_str() : "no fault");
-    EXPECT_FALSE(m.plant_fault) << m.fault;
-    // Measured 1.05× (RISE) and 2.39× (adaptive RISE: its adaptation runs on cycles whose
-    // effort was not applied; issue 11 item 3): bounded, not yet the 1.5× asked.
-    EXPECT_LE(m.rmse_translation_mm, 3.0 * base) << burst.controllers[i].label;
-    EXPECT_TRUE(b.plant_fault) << burst.controllers[i].label;  // today's defect (issue 11)
-    EXPECT_GT(b.rmse_translation_mm, 20 * base);
+        "[figure] %s: RMSE_T lossless %.3f mm; torque + PD, 2 %% + 40-cycle bursts every 2 s "
+        "%.3f mm (%.2f×); pure torque, 40-cycle bursts %.1f mm, %s\n",
+        pd.controllers[i].label.c_str(), base, p.rmse_translation_mm,
+        p.rmse_translation_mm / base, t.rmse_translation_mm,
+        t.plant_fault ? t.fault.c_str() : "no fault");
+    EXPECT_TRUE(t.plant_fault) << pd.controllers[i].label;  // the defect, with pure torque
+    EXPECT_GT(t.rmse_translation_mm, 20 * base);
+    EXPECT_FALSE(p.plant_fault) << p.fault;
+    EXPECT_LE(p.rmse_translation_mm, 1.5 * base) << pd.controllers[i].label;
   }
 }
 

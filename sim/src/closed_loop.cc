@@ -40,13 +40,19 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   TrackingMetrics metrics(plant_side.plant().robot());
   const bool same_geometry = robots::same_geometry(robot.description(), model.description());
 
-  // Lost commands (the scenario's loss model): the drives hold the last one, as plant_server's.
+  // Lost commands (the scenario's loss model): the drives run the last command that came, on
+  // their own measurement (torque + PD, sim/drive_command.h), as plant_server's do.
   CommandLoss loss(realism_.command_loss, dt);
-  JointVector held;
-  JointVector q, q_dot, effort, applied;
+  TorquePdCommand command;
+  long long age = 0;  // cycles since the command's state
+  JointVector q, q_dot, effort, drive_out, applied;
+  DriveFeedback drives;  // what became of the previous cycle's command
+  bool clipped = false;
   RunResult fault;
   const int steps = static_cast<int>(std::floor(trajectory_->duration_s() * rate_hz_ + 1e-9));
   Sample sample;
+  const int horizon_cycles =
+      realism_.torque_pd ? static_cast<int>(std::lround(realism_.reference_horizon_s * rate_hz_)) : 0;
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
     if (plant_side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {
@@ -55,18 +61,28 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
       break;
     }
     const auto setpoint = trajectory_->sample(t);
-    if (controller_side.step(t, q, q_dot, setpoint, effort) != robots::GeometryStatus::kOk) {
+    if (controller_side.step(t, q, q_dot, setpoint, drives, effort) !=
+        robots::GeometryStatus::kOk) {
       fault.plant_fault = true;
       fault.fault =
           "forward geometry of the measured joints failed at t = " + std::to_string(t) + " s";
       break;
     }
-    if (k > 0 && loss.lost(k))  // cycle 0 never: there is no command to hold
-      effort = held;            // the command computed is not the one applied
-    else
-      held = effort;
-    bool clipped = false;
-    plant_side.actuate(effort, applied, clipped);
+    // The reference a horizon ahead, while the trajectory lasts (as the controller node has it
+    // in its buffer of streamed setpoints).
+    if (horizon_cycles > 0 && k + horizon_cycles <= steps)
+      (void)controller_side.look_ahead(trajectory_->sample((k + horizon_cycles) * dt),
+                                       horizon_cycles * dt);
+    const bool lost = k > 0 && loss.lost(k);  // cycle 0 never: there is no command to hold
+    if (lost) {
+      ++age;  // the command computed is not the one applied
+    } else {
+      controller_side.drive_command(q, q_dot, effort, !realism_.torque_pd, command);
+      age = 0;
+    }
+    (void)drive_effort(command, q, q_dot, static_cast<double>(age) * dt, drive_out);
+    plant_side.actuate(drive_out, applied, clipped);
+    drives = {lost, clipped, &applied};
     metrics.add(setpoint, plant_side.state(), plant_side.truth(), applied, clipped,
                 same_geometry ? &controller_side.reference() : nullptr,
                 on_sample ? &sample : nullptr);

@@ -1,3 +1,4 @@
+#include <limits>
 #include "pkm/sim/loop_parts.h"
 
 #include <algorithm>
@@ -95,9 +96,10 @@ ControllerSide::ControllerSide(std::unique_ptr<controllers::Controller> law, dou
 
 GeometryStatus ControllerSide::step(double t, const JointVector& q, const JointVector& q_dot,
                                     const trajectory::CartesianSample& setpoint,
-                                    JointVector& effort) noexcept {
+                                    const DriveFeedback& drives, JointVector& effort) noexcept {
   const auto& model = law_->model();
   effort.setZero(model.num_actuators());
+  horizon_s_ = 0.0;
   (void)references::joint_reference(model, setpoint, reference_, desired_);
   if (first_) X_guess_ = reference_.X;  // the loop starts on its reference
   if (auto s = model.try_kinematics_from_joints(q, q_dot, X_guess_, measured_);
@@ -110,10 +112,51 @@ GeometryStatus ControllerSide::step(double t, const JointVector& q, const JointV
       dt_ * (first_ ? measured_.X_dot : PoseVector(1.5 * measured_.X_dot - 0.5 * X_dot_previous_));
   X_dot_previous_ = measured_.X_dot;
   first_ = false;
-  const controllers::ControlInput in{t, &q, &q_dot, &measured_, &reference_, &desired_};
+  // A held command: the drives applied an older one (extrapolated); the law continues from it.
+  const controllers::ControlInput in{
+      t, &q, &q_dot, &measured_, &reference_, &desired_, drives.applied_as_computed()};
   if (law_->step(in, dt_, effort) != controllers::StepResult::kOk)
     effort.setZero(model.num_actuators());
   return GeometryStatus::kOk;
+}
+
+GeometryStatus ControllerSide::look_ahead(const trajectory::CartesianSample& ahead,
+                                          double horizon_s) noexcept {
+  horizon_s_ = 0.0;
+  const auto s = references::joint_reference(law_->model(), ahead, ahead_, ahead_kinematics_);
+  if (s == GeometryStatus::kOk && horizon_s > 0 && ahead_.q.allFinite() &&
+      ahead_.q_dot.allFinite() && ahead_.q_ddot.allFinite())
+    horizon_s_ = horizon_s;
+  return s;
+}
+
+void ControllerSide::drive_command(const JointVector& q, const JointVector& q_dot,
+                                   const JointVector& effort, bool torque_only,
+                                   TorquePdCommand& c) const noexcept {
+  c.tau = effort;
+  c.q_at = q;
+  c.q_dot_at = q_dot;
+  c.qd_dot = reference_.q_dot;
+  c.qd_ddot = reference_.q_ddot;
+  if (torque_only) {
+    c.kp.setZero(effort.size());
+    c.kd.setZero(effort.size());
+  } else {
+    c.kp = law_->drive_stiffness();
+    c.kd = law_->drive_damping();
+  }
+  c.horizon_s = horizon_s_;
+  if (horizon_s_ > 0) {
+    c.qd_delta_h = ahead_.q - reference_.q;
+    c.qd_dot_h = ahead_.q_dot;
+    c.qd_ddot_h = ahead_.q_ddot;
+  } else {
+    c.qd_delta_h.setZero(effort.size());
+    c.qd_dot_h.setZero(effort.size());
+    c.qd_ddot_h.setZero(effort.size());
+  }
+  c.tau_min.setConstant(effort.size(), -std::numeric_limits<double>::infinity());
+  c.tau_max.setConstant(effort.size(), std::numeric_limits<double>::infinity());
 }
 
 TrackingMetrics::TrackingMetrics(const robots::ParallelRobot& plant_robot)

@@ -30,12 +30,12 @@ TEST(ControllerSide, ARestartStartsTheLawFromItsInitialState) {
                       q_dot = JointVector::Zero(model.num_actuators());
     JointVector effort, wound_effort, fresh_effort;
     for (int k = 0; k < 1000; ++k)
-      ASSERT_EQ(wound.step(k * 1e-3, q, q_dot, setpoint, effort), robots::GeometryStatus::kOk);
-    ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, wound_effort), robots::GeometryStatus::kOk);
-    ASSERT_EQ(fresh.step(1.0, q, q_dot, setpoint, fresh_effort), robots::GeometryStatus::kOk);
+      ASSERT_EQ(wound.step(k * 1e-3, q, q_dot, setpoint, {}, effort), robots::GeometryStatus::kOk);
+    ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, {}, wound_effort), robots::GeometryStatus::kOk);
+    ASSERT_EQ(fresh.step(1.0, q, q_dot, setpoint, {}, fresh_effort), robots::GeometryStatus::kOk);
     ASSERT_GT((wound_effort - fresh_effort).norm(), 1e-6) << law << ": nothing wound up";
     wound.restart();
-    ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, wound_effort), robots::GeometryStatus::kOk);
+    ASSERT_EQ(wound.step(1.0, q, q_dot, setpoint, {}, wound_effort), robots::GeometryStatus::kOk);
     EXPECT_LT((wound_effort - fresh_effort).norm(), 1e-9 * (1 + fresh_effort.norm())) << law;
   }
 }

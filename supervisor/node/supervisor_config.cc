@@ -127,6 +127,7 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER))
     c.controllers.push_back(n.controller_id);
   c.active = graph.active_controller();
+  c.torque_pd = graph.scenario().sensors_and_drives().torque_pd;  // what the drives take
   return c;
 }
 

@@ -43,16 +43,18 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 // clang-format off
 #define PKM_MEMBERS_JointState(M) \
   M(seq) M(stamp_ns) M(sim_time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(q) \
-  M(qdot) M(x)
+  M(qdot) M(x) M(applied)
 #define PKM_MEMBERS_Setpoint(M) \
   M(index) M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) \
   M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot) M(segment)
 #define PKM_MEMBERS_Effort(M) \
   M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(robot_id) \
-  M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates) M(segment)
+  M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates) M(segment) M(kp) M(kd) \
+  M(qd_dot) M(qd_ddot) M(horizon_s) M(qd_delta_h) M(qd_dot_h) M(qd_ddot_h)
 #define PKM_MEMBERS_Command(M) \
   M(seq) M(state_stamp_ns) M(supervisor_stamp_ns) M(robot_id) M(mode) M(actuator_count) \
-  M(control) M(tau)
+  M(control) M(tau) M(q_at) M(qdot_at) M(qd_dot) M(qd_ddot) M(kp) M(kd) M(tau_min) M(tau_max) \
+  M(horizon_s) M(qd_delta_h) M(qd_dot_h) M(qd_ddot_h)
 #define PKM_MEMBERS_NodeStatus(M) \
   M(node) M(state) M(schema_version) M(stamp_ns) M(cycle) M(last_seq) M(deadline_misses) \
   M(events) M(detail)

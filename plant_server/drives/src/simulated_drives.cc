@@ -12,7 +12,8 @@ SimulatedDrives::SimulatedDrives(sim::PlantSide plant, int hold_cycles)
       guard_(hold_cycles),
       n_(side_.plant().robot().num_actuators()),
       m_(side_.plant().robot().num_dof()) {
-  target_ = JointVector::Zero(n_);
+  target_ = sim::TorquePdCommand::torque(JointVector::Zero(n_));
+  q_ = q_dot_ = JointVector::Zero(n_);
   out_.commanded = JointVector::Zero(n_);
   out_.applied = JointVector::Zero(n_);
 }
@@ -29,29 +30,36 @@ ReadStatus SimulatedDrives::read_encoders(double t, Encoders& out) noexcept {
   }
   if (side_.measure(t, out.q, out.q_dot) != GeometryStatus::kOk) return ReadStatus::kOutOfWorkspace;
   out.X = side_.state().X;
+  q_ = out.q;  // the drives' own measurement, for this cycle's command law
+  q_dot_ = out.q_dot;
   return ReadStatus::kOk;
 }
 
 DriveEvents SimulatedDrives::command(const DriveCommand& command) noexcept {
   held_ = false;
   enabled_ = command.enable;
+  age_ = 0;
+  saturated_ = enabled_ && command.saturated;
   if (enabled_)
-    target_ = command.effort;
+    target_ = command.law;
   else
-    target_.setZero();
+    target_ = sim::TorquePdCommand::torque(JointVector::Zero(n_));
   return guard_.cycle(true, command.fault_reset, false);
 }
 
 DriveEvents SimulatedDrives::no_command(bool supervisor_lost) noexcept {
-  held_ = true;  // target_ is kept: the last command is held
+  held_ = true;  // target_ is kept: the last command's law runs on, one cycle older
+  ++age_;
   return guard_.cycle(false, false, supervisor_lost);
 }
 
 const AppliedEffort& SimulatedDrives::write_efforts() noexcept {
   // What is held after a torque-off cycle is no torque: a command must bring it back.
-  if (!guard_.torque_allowed()) target_.setZero();
-  out_.commanded = target_;
-  side_.actuate(target_, out_.applied, out_.clipped);
+  if (!guard_.torque_allowed()) target_ = sim::TorquePdCommand::torque(JointVector::Zero(n_));
+  const bool boxed =
+      sim::drive_effort(target_, q_, q_dot_, static_cast<double>(age_) * side_.dt(), out_.commanded);
+  side_.actuate(out_.commanded, out_.applied, out_.clipped);
+  out_.clipped = out_.clipped || boxed || (saturated_ && !held_);
   // Torque off (a command, the drive watchdog or a lost supervisor, a foreign writer) engages
   // the brakes; the fault reset's own cycle applies no torque but keeps them released.
   brakes_ = guard_.foreign_writer() || guard_.drive_fault() || !enabled_;
@@ -61,7 +69,8 @@ const AppliedEffort& SimulatedDrives::write_efforts() noexcept {
 
 std::uint32_t SimulatedDrives::status_word() const noexcept {
   return kStatusSimulated | (brakes_ ? kStatusBrakesOn : kStatusTorqueOn) |
-         (held_ ? kStatusCommandHeld : 0u) | (guard_.drive_fault() ? kStatusDriveFault : 0u);
+         (held_ ? kStatusCommandHeld : 0u) | (guard_.drive_fault() ? kStatusDriveFault : 0u) |
+         (!brakes_ && out_.clipped ? kStatusSaturated : 0u);
 }
 
 std::unique_ptr<SimulatedDrives> simulated_drives_for(const scenarios::Scenario& scenario,

@@ -47,12 +47,12 @@ class SimulatedDrivesTest : public ::testing::Test {
 };
 
 TEST_F(SimulatedDrivesTest, TorqueOffEngagesTheBrakesAndHoldsThePlatform) {
-  const DriveCommand on{true, false, JointVector::Zero(3)};
+  const DriveCommand on = DriveCommand::torque(true, false, JointVector::Zero(3));
   for (int i = 0; i < 20; ++i) (void)cycle(&on);
   EXPECT_TRUE(status(kStatusTorqueOn));
   EXPECT_FALSE(status(kStatusBrakesOn));
   ASSERT_GT(sim_->plant().state().X_dot.norm(), 0.0) << "no effort: falling under gravity";
-  const DriveCommand off{false, false, small};  // disabled: its efforts are not applied
+  const DriveCommand off = DriveCommand::torque(false, false, small);  // disabled: its efforts are not applied
   const auto& out = cycle(&off);
   EXPECT_EQ(out.applied, JointVector::Zero(3));
   EXPECT_EQ(out.commanded, JointVector::Zero(3));
@@ -72,21 +72,21 @@ TEST_F(SimulatedDrivesTest, TorqueOffEngagesTheBrakesAndHoldsThePlatform) {
 TEST_F(SimulatedDrivesTest, EffortsAreSaturatedAtTheActuatorLimits) {
   JointVector beyond = 3.0 * limits;
   beyond[1] = -beyond[1];
-  const DriveCommand too_much{true, false, beyond};
+  const DriveCommand too_much = DriveCommand::torque(true, false, beyond);
   const auto& out = cycle(&too_much);
   EXPECT_TRUE(out.clipped);
   EXPECT_EQ(out.commanded, beyond);  // as commanded; the drives clip
   EXPECT_EQ(out.applied[0], limits[0]);
   EXPECT_EQ(out.applied[1], -limits[1]);
   EXPECT_EQ(out.applied[2], limits[2]);
-  const DriveCommand within{true, false, small};
+  const DriveCommand within = DriveCommand::torque(true, false, small);
   const auto& again = cycle(&within);
   EXPECT_FALSE(again.clipped);
   EXPECT_EQ(again.applied, small);
 }
 
 TEST_F(SimulatedDrivesTest, TheWatchdogLatchesTorqueOffUntilAFaultReset) {
-  const DriveCommand run{true, false, small};
+  const DriveCommand run = DriveCommand::torque(true, false, small);
   EXPECT_EQ(cycle(&run).applied, small);
   for (int i = 1; i <= kHold; ++i) {
     EXPECT_EQ(cycle(nullptr).applied, small) << "held " << i;
@@ -102,7 +102,7 @@ TEST_F(SimulatedDrivesTest, TheWatchdogLatchesTorqueOffUntilAFaultReset) {
     EXPECT_TRUE(status(kStatusDriveFault));
     EXPECT_FALSE(status(kStatusCommandHeld));
   }
-  const DriveCommand reset{true, true, small};
+  const DriveCommand reset = DriveCommand::torque(true, true, small);
   EXPECT_EQ(cycle(&reset).applied, JointVector::Zero(3));  // the reset's own cycle
   EXPECT_TRUE(last_events.fault_reset);
   EXPECT_FALSE(status(kStatusDriveFault));
@@ -111,7 +111,7 @@ TEST_F(SimulatedDrivesTest, TheWatchdogLatchesTorqueOffUntilAFaultReset) {
 }
 
 TEST_F(SimulatedDrivesTest, ALostSupervisorIsTorqueOffAtOnce) {
-  const DriveCommand run{true, false, small};
+  const DriveCommand run = DriveCommand::torque(true, false, small);
   (void)cycle(&run);
   ASSERT_EQ(drives().read_encoders(k * dt, encoders), ReadStatus::kOk);
   EXPECT_TRUE(drives().no_command(/*supervisor_lost=*/true).supervisor_lost);
@@ -120,21 +120,21 @@ TEST_F(SimulatedDrivesTest, ALostSupervisorIsTorqueOffAtOnce) {
 }
 
 TEST_F(SimulatedDrivesTest, ASecondCommandWriterLatchesTorqueOffForTheRun) {
-  const DriveCommand run{true, false, small};
+  const DriveCommand run = DriveCommand::torque(true, false, small);
   (void)cycle(&run);
   ASSERT_EQ(drives().read_encoders(k * dt, encoders), ReadStatus::kOk);
   (void)drives().command(run);
   EXPECT_TRUE(drives().command_writers(2));
   EXPECT_EQ(drives().write_efforts().applied, JointVector::Zero(3));
   EXPECT_TRUE(status(kStatusBrakesOn));
-  const DriveCommand reset{true, true, small};
+  const DriveCommand reset = DriveCommand::torque(true, true, small);
   (void)cycle(&reset);  // one writer again, a fault reset: still off
   EXPECT_EQ(cycle(&run).applied, JointVector::Zero(3));
   EXPECT_TRUE(status(kStatusBrakesOn));
 }
 
 TEST_F(SimulatedDrivesTest, ThePlantMovesOnlyBetweenAWriteAndTheNextRead) {
-  const DriveCommand on{true, false, JointVector::Zero(3)};
+  const DriveCommand on = DriveCommand::torque(true, false, JointVector::Zero(3));
   for (int i = 0; i < 5; ++i) (void)cycle(&on);
   ASSERT_EQ(drives().read_encoders(k * dt, encoders), ReadStatus::kOk);
   const PoseVector X = encoders.X;
@@ -147,7 +147,7 @@ TEST_F(SimulatedDrivesTest, ThePlantMovesOnlyBetweenAWriteAndTheNextRead) {
 }
 
 TEST_F(SimulatedDrivesTest, ACycleAllocatesNothing) {
-  const DriveCommand run{true, false, small}, reset{true, true, small};
+  const DriveCommand run = DriveCommand::torque(true, false, small), reset = DriveCommand::torque(true, true, small);
   (void)cycle(&run);
   const testing::AllocationScope scope;
   for (int i = 0; i < 60; ++i) (void)cycle(i % 20 < 5 ? nullptr : i % 20 == 10 ? &reset : &run);

@@ -9,7 +9,7 @@ PlantRun::PlantRun(SimulatedDrives& drives, const std::string& record_path, int 
       unscored_(static_cast<std::size_t>(scoring_window)) {
   if (!record_path.empty())
     record_.emplace(record_path, drives.actuator_count(), drives.pose_dof());
-  last_.command.effort = JointVector::Zero(drives.actuator_count());
+  last_.command.law = sim::TorquePdCommand::torque(JointVector::Zero(drives.actuator_count()));
 }
 
 DriveEvents PlantRun::arrive(const Arrival& arrival) noexcept {

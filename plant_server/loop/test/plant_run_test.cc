@@ -54,7 +54,7 @@ TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
       a.answered = k != 2 && k != 3;
       a.latency_ns = 1000 + k;
       a.mode = 0;
-      a.command = {true, false, effort * (k + 1)};
+      a.command = DriveCommand::torque(true, false, effort * (k + 1));
       (void)run.arrive(a);
       home.time_s = k * dt;
       run.apply(k);
@@ -110,7 +110,7 @@ TEST(PlantRun, LateSetpointsAreScoredInOrderToTheSameNumbers) {
   for (int k = 0; k < 40; ++k) {
     PlantRun::Arrival a;
     a.answered = true;
-    a.command = {true, false, effort};
+    a.command = DriveCommand::torque(true, false, effort);
     for (auto* r : {&at_once, &late}) {
       auto& d = r == &at_once ? at_once_drives : late_drives;
       ASSERT_EQ(d.read_encoders(k * dt, e), ReadStatus::kOk);
@@ -152,7 +152,7 @@ TEST(PlantRun, ATrajectoryThatStopsCostsTheScoreNotTheDrives) {
   for (int k = 0; k < 40; ++k) {
     PlantRun::Arrival a;
     a.answered = true;
-    a.command = {true, false, effort};
+    a.command = DriveCommand::torque(true, false, effort);
     ASSERT_EQ(drives.read_encoders(k * dt, e), ReadStatus::kOk);
     (void)run.arrive(a);
     run.apply(k);

@@ -5,6 +5,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace pkm::supervisor {
@@ -109,6 +110,8 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       out_tau_(n_),
       scratch_(n_),
       applied_(JointVector::Zero(n_)),
+      box_min_(n_),
+      box_max_(n_),
       X_(robot.num_dof()) {
   if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
     throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
@@ -172,24 +175,108 @@ void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
   out_->mode_changed(why);
 }
 
-void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau) noexcept {
+void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law,
+                          bool saturated) noexcept {
   command_.seq(state_.seq());
   command_.state_stamp_ns(state_.stamp_ns());
   command_.mode(mode);
-  for (int i = 0; i < n_; ++i) command_.tau()[i] = mode == msg::MODE_RUN ? tau[i] : 0.0;
+  const bool run = mode == msg::MODE_RUN;
+  const bool pd = run && law && config_.torque_pd;
+  if (pd) drive_box(tau);
+  for (int i = 0; i < n_; ++i) {
+    const double t = run ? tau[i] : 0.0;
+    command_.tau()[i] = t;
+    // The state tau answers, and (torque + PD) the law's feedback for the drives to keep
+    // running over a missed command, within the box; else a pure torque command: box = tau.
+    command_.q_at()[i] = state_.q()[i];
+    command_.qdot_at()[i] = state_.qdot()[i];
+    command_.qd_dot()[i] = pd ? law->qd_dot()[i] : 0.0;
+    command_.qd_ddot()[i] = pd ? law->qd_ddot()[i] : 0.0;
+    command_.kp()[i] = pd ? law->kp()[i] : 0.0;
+    command_.kd()[i] = pd ? law->kd()[i] : 0.0;
+    command_.tau_min()[i] = pd ? box_min_[i] : t;
+    command_.tau_max()[i] = pd ? box_max_[i] : t;
+    command_.qd_delta_h()[i] = pd ? law->qd_delta_h()[i] : 0.0;
+    command_.qd_dot_h()[i] = pd ? law->qd_dot_h()[i] : 0.0;
+    command_.qd_ddot_h()[i] = pd ? law->qd_ddot_h()[i] : 0.0;
+  }
+  command_.horizon_s(pd ? law->horizon_s() : 0.0);
   command_.supervisor_stamp_ns(now_ns_);
   // A reset waiting for the drives: torque-off commands carry it (CiA 402 fault reset) until a
   // state says their fault is gone.
-  command_.control(resetting_ && mode == msg::MODE_TORQUE_OFF ? msg::COMMAND_CONTROL_FAULT_RESET
-                                                              : std::uint16_t{0});
+  std::uint16_t control = 0;
+  if (resetting_ && mode == msg::MODE_TORQUE_OFF) control |= msg::COMMAND_CONTROL_FAULT_RESET;
+  if (run && saturated) control |= msg::COMMAND_CONTROL_SATURATED;
+  command_.control(control);
   out_->command(command_);
   answered_ = as_seq(state_.seq());
-  if (mode == msg::MODE_RUN)
+  if (run)
     applied_ = tau;
   else
     applied_.setZero();
   // The rate limit's baseline is what the drives apply, whoever computed it.
   (void)checker_.set_last_output(applied_);
+}
+
+// The box a torque + PD command stays in, whatever the drives measure over a hold: the effort
+// limits, and on a redundant robot with internal-force bounds a band ±δ about tau narrow enough
+// that no effort in it breaks them. With A = I − R at the state's pose [4.47] and f = A tau:
+//   ‖A Γ‖₂ ≤ ‖f‖₂ + ‖A‖_F ‖Γ − tau‖₂ ≤ ‖f‖₂ + ‖A‖_F δ √n,
+//   |(A Γ)_j| ≤ |f_j| + δ Σ_i |A_ji|,
+// so δ is the largest that keeps both within their bounds (0 when tau itself is at one).
+void SupervisorCore::drive_box(const JointVector& tau) noexcept {
+  const auto& lim = config_.limits;
+  double delta = std::numeric_limits<double>::infinity();
+  if (robot_->is_redundant() &&
+      (std::isfinite(lim.internal_force_norm_max) ||
+       std::isfinite(lim.internal_force_component_max))) {
+    const JointMatrix& a = checker_.internal_force_projector();
+    const JointVector f = a * tau;
+    if (std::isfinite(lim.internal_force_norm_max)) {
+      const double gain = a.norm() * std::sqrt(static_cast<double>(n_));
+      if (gain > 0) delta = std::min(delta, (lim.internal_force_norm_max - f.norm()) / gain);
+    }
+    if (std::isfinite(lim.internal_force_component_max))
+      for (int j = 0; j < n_; ++j) {
+        const double row = a.row(j).cwiseAbs().sum();
+        if (row > 0)
+          delta = std::min(delta, (lim.internal_force_component_max - std::abs(f[j])) / row);
+      }
+    if (!(delta > 0)) delta = 0.0;  // at a bound (or NaN): tau alone
+  }
+  for (int i = 0; i < n_; ++i) {
+    box_min_[i] = std::max(-lim.effort_max[i], tau[i] - delta);
+    box_max_[i] = std::min(lim.effort_max[i], tau[i] + delta);
+    // tau passed the checks, so it is inside; a rounding hair outside is not a reason to move it
+    box_min_[i] = std::min(box_min_[i], tau[i]);
+    box_max_[i] = std::max(box_max_[i], tau[i]);
+  }
+}
+
+// The fields a torque + PD command takes from an effort: finite, gains ≥ 0 (a negative or
+// non-finite gain would make the drives' feedback push away from the reference).
+bool SupervisorCore::drive_fields_ok(const msg::Effort& e, Verdict& v) const noexcept {
+  for (int i = 0; i < n_; ++i) {
+    const double gains[] = {e.kp()[i], e.kd()[i]};
+    const double rates[] = {e.qd_dot()[i], e.qd_ddot()[i], e.qd_delta_h()[i], e.qd_dot_h()[i],
+                            e.qd_ddot_h()[i]};
+    for (const double x : gains)
+      if (!(x >= 0) || !std::isfinite(x)) {
+        v = {Check::kNonFinite, i, x, 0.0, true, Input::kEffort};
+        return false;
+      }
+    for (const double x : rates)
+      if (!std::isfinite(x)) {
+        v = {Check::kNonFinite, i, x, std::nan(""), true, Input::kEffort};
+        return false;
+      }
+  }
+  // The horizon: none, or up to a second (the drives interpolate across it).
+  if (!(e.horizon_s() >= 0 && e.horizon_s() <= 1.0)) {
+    v = {Check::kNonFinite, -1, e.horizon_s(), 1.0, true, Input::kEffort};
+    return false;
+  }
+  return true;
 }
 
 void SupervisorCore::load_state() noexcept {
@@ -600,6 +687,14 @@ void SupervisorCore::command_cycle() noexcept {
   if (mode_ == Mode::kReady) return;
   if (mode_ == Mode::kRunning) {
     if (!pending_) return;  // waiting for the active controller
+    if (Verdict v; config_.torque_pd && !drive_fields_ok(*pending_, v)) {
+      reject_effort(*pending_, v);
+      pending_.reset();
+      saturated_streak_ = 0;
+      if (mode_ == Mode::kRunning) return;  // rejected, no stop: the plant holds its last
+    }
+  }
+  if (mode_ == Mode::kRunning) {
     for (int i = 0; i < n_; ++i) tau_[i] = pending_->tau()[i];
     const long long k = as_seq(state_.seq());
     // [bumpless transfer] after a swap, dt since the previous forwarded effort (a missed cycle
@@ -614,6 +709,7 @@ void SupervisorCore::command_cycle() noexcept {
       if (mode_ == Mode::kRunning) return;  // rejected, no stop: the plant holds its last
       // tripped into a stop: this cycle's command comes from the stop
     } else {
+      const msg::Effort law = *pending_;  // fixed-size: its gains and reference go with tau
       pending_.reset();
       if (r.count > 0) {  // saturated: recorded; sustained, a trip
         const Verdict& v = r.verdicts[0];
@@ -638,7 +734,7 @@ void SupervisorCore::command_cycle() noexcept {
         saturated_streak_ = 0;
       }
       if (mode_ == Mode::kRunning) {
-        send(msg::MODE_RUN, out_tau_);
+        send(msg::MODE_RUN, out_tau_, &law, r.count > 0);
         return;
       }
     }

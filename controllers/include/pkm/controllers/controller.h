@@ -25,6 +25,12 @@ struct ControlInput {
   const robots::Kinematics* measured = nullptr;
   const references::JointReference* reference = nullptr;  ///< qd, q̇d, q̈d (and Xd…)
   const robots::Kinematics* desired = nullptr;
+  /// The previous sample's effort reached the motors as computed. False when the drives held
+  /// an older command (a lost one), clipped it at a limit, or had the brakes on: the law then
+  /// freezes its integrators and adaptation for this sample — conditional integration, the
+  /// anti-windup of Åström & Rundqwist (ACC 1989, "Integrator windup and how to avoid it"):
+  /// what was not applied must not be learnt from.
+  bool applied_as_computed = true;
 };
 
 enum class [[nodiscard]] StepResult{
@@ -65,6 +71,13 @@ class Controller {
   /// Back to the initial state (estimates at their initial values, integrators at zero).
   void reset() noexcept;
 
+  /// The joint-space stiffness and damping of the last step()'s effort: the PD part of the law
+  /// (Γ's sensitivity to −q and −q̇ on the diagonal, ≥ 0), which the drives may run on their own
+  /// measurement over a missed command (sim/drive_command.h). Zero for a law without one, and
+  /// after an invalid input.
+  const JointVector& drive_stiffness() const noexcept { return drive_kp_; }
+  const JointVector& drive_damping() const noexcept { return drive_kd_; }
+
   /// The law's diagnostics; names fixed at construction, values updated by step().
   std::span<const Diagnostic> diagnostics() const { return diagnostics_; }
   const robots::ParallelRobot& model() const { return model_; }
@@ -76,6 +89,11 @@ class Controller {
   virtual void compute(const ControlInput& in, double dt, JointVector& effort) noexcept = 0;
   /// Reset the law's own state.
   virtual void reset_state() noexcept = 0;
+  /// RT. For compute(): the PD part of this sample's effort (see drive_stiffness()).
+  void set_drive_gains(const JointVector& kp, const JointVector& kd) noexcept {
+    drive_kp_ = kp;
+    drive_kd_ = kd;
+  }
 
   /// Called at construction by laws that expose diagnostics (allocates; never in step()).
   std::size_t add_diagnostic(std::string name) {
@@ -92,6 +110,7 @@ class Controller {
   bool project_ = false;
   HandOver handover_{0, 0.05};
   std::vector<Diagnostic> diagnostics_;
+  JointVector drive_kp_, drive_kd_;
 };
 
 }  // namespace pkm::controllers

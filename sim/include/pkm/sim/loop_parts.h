@@ -9,6 +9,7 @@
 #include "pkm/controllers/controller.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/plant_dynamics.h"
+#include "pkm/sim/drive_command.h"
 #include "pkm/trajectory/trajectory.h"
 
 namespace pkm::sim {
@@ -32,6 +33,11 @@ struct SensorActuatorRealism {
   bool one_sample_delay = false;  ///< the effort computed at k is applied during k+1
   std::uint64_t seed = 1;
   CommandLossSpec command_loss;  ///< the link's losses (in-process and lockstep runs)
+  /// The drives take torque + PD commands (sim/drive_command.h): over a lost command they keep
+  /// the law's feedback running on their own measurement. False: pure torque, the last one held.
+  bool torque_pd = true;
+  /// … and with the reference this far ahead, to interpolate over a miss (0: extrapolate).
+  double reference_horizon_s = 0.08;
 };
 
 /// The loss model: whether cycle k's command is lost. Deterministic for a seed, allocation-free.
@@ -75,6 +81,9 @@ class PlantSide {
   /// (an ideal brake; what the drives do on torque off: safe torque off engages the brakes).
   void hold_brakes() noexcept { state_.X_dot.setZero(); }
   const SensorActuatorRealism& realism() const noexcept { return realism_; }
+  double dt() const noexcept { return dt_; }
+  /// The actuators' effort limits (what actuate() saturates at, when it does).
+  const JointVector& effort_limits() const noexcept { return limits_; }
 
   const robots::PlantState& state() const { return state_; }
   /// The true kinematics at the last measure() (q = IK(X), Jm …).
@@ -96,6 +105,15 @@ class PlantSide {
   JointVector q_previous_, q_dot_filtered_, pending_, limits_;
 };
 
+/// What the drives did with the previous cycle's command, as the state reports it
+/// (JointState.flags and .applied).
+struct DriveFeedback {
+  bool held = false;       ///< the previous command was lost: an older one was applied
+  bool saturated = false;  ///< an effort was clipped at its limit
+  const JointVector* applied = nullptr;  ///< the efforts the motors got (null: not reported)
+  bool applied_as_computed() const noexcept { return !held && !saturated; }
+};
+
 /// The controller side: FK of the measured joints (warm-started the same way every time), the
 /// desired kinematics from the setpoint, and the law (what the controller node hosts).
 class ControllerSide {
@@ -103,9 +121,13 @@ class ControllerSide {
   ControllerSide(std::unique_ptr<controllers::Controller> law, double dt);
 
   /// RT. The effort for one sample. Not kOk: FK of the measured joints failed (effort zero).
+  /// `drives`: what became of the previous command. Not applied as computed, the law freezes
+  /// its integrators and adaptation for this sample; held (lost), the law also hands over from
+  /// the effort the drives applied, so that its first effort to arrive after a burst of lost
+  /// commands continues what the drives were doing (then the offset decays, handover_time_s).
   robots::GeometryStatus step(double t, const JointVector& q, const JointVector& q_dot,
                               const trajectory::CartesianSample& setpoint,
-                              JointVector& effort) noexcept;
+                              const DriveFeedback& drives, JointVector& effort) noexcept;
 
   /// RT. The law restarts from its initial state (estimates at their initial values,
   /// integrators at zero, the forward kinematics guessed from the reference again): while the
@@ -121,14 +143,24 @@ class ControllerSide {
   const references::JointReference& reference() const { return reference_; }
   /// The kinematics of the measured joints at the last step() (FK, Jm, Jm⁺).
   const robots::Kinematics& measured() const { return measured_; }
+  /// RT. The reference `horizon_s` ahead of the last step()'s (its setpoint `ahead`), for the
+  /// drives to interpolate over a miss. Not called (or not kOk): the command has no horizon.
+  robots::GeometryStatus look_ahead(const trajectory::CartesianSample& ahead,
+                                    double horizon_s) noexcept;
+  /// RT. The torque + PD command of the last step(): its effort, the measurement and reference
+  /// it answers, the law's PD gains (zero with `torque_only`), an unbounded box (in process
+  /// there is no supervisor: the drives' saturation clips).
+  void drive_command(const JointVector& q, const JointVector& q_dot, const JointVector& effort,
+                     bool torque_only, TorquePdCommand& command) const noexcept;
 
  private:
   std::unique_ptr<controllers::Controller> law_;
   double dt_;
   bool first_ = true;
   PoseVector X_guess_, X_dot_previous_;
-  references::JointReference reference_;
-  robots::Kinematics desired_, measured_;
+  references::JointReference reference_, ahead_;
+  robots::Kinematics desired_, measured_, ahead_kinematics_;
+  double horizon_s_ = 0.0;  // of ahead_, 0 without one
 };
 
 struct Sample {

@@ -5,8 +5,10 @@
 //
 // One cycle, in this order:
 //   read_encoders(t)               the joints (and the platform's pose) at the cycle's start;
-//   command(c) or no_command(...)  what arrived from the supervisor for this cycle; the drives'
-//                                  own watchdog and latched fault decide what may be applied
+//   command(c) or no_command(...)  what arrived from the supervisor for this cycle (or the last
+//                                  one is held: its torque + PD law runs on, on the drives'
+//                                  measurement); the drives' own watchdog and latched fault
+//                                  decide what may be applied
 //                                  (DriveEvents says what changed: the process raises and logs);
 //   command_writers(n)             more than one writer of commands latches torque off for the
 //                                  run (a second writer cannot be told from the supervisor);
@@ -19,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "pkm/sim/drive_command.h"
 #include "pkm/types.h"
 
 namespace pkm::plant_server {
@@ -31,6 +34,7 @@ enum DriveStatusBit : std::uint32_t {
   kStatusBrakesOn = 4,     ///< holding brakes engaged (torque off)
   kStatusCommandHeld = 8,  ///< no command this cycle: the last one is held
   kStatusDriveFault = 16,  ///< latched fault (watchdog, lost supervisor): needs a fault reset
+  kStatusSaturated = 32,   ///< the effort applied was clipped (by the drives or the supervisor)
 };
 
 /// The encoders at a cycle's start. The platform's pose is what a drive bridge would get from
@@ -47,11 +51,19 @@ enum class ReadStatus {
                     ///< integration failed)
 };
 
-/// The supervisor's command for one cycle (CiA 402: controlword and target torques).
+/// The supervisor's command for one cycle (CiA 402: controlword and targets).
 struct DriveCommand {
   bool enable = false;       ///< torque on; false: efforts zero and brakes engaged
   bool fault_reset = false;  ///< leave a latched drive fault (this cycle itself applies none)
-  JointVector effort;        ///< target efforts (N·m or N), one per actuator
+  bool saturated = false;    ///< the supervisor clipped the effort (reported in the status word)
+  /// Target efforts (N·m or N) with the law's PD part, evaluated by the drives every cycle on
+  /// their own measurement (kp = kd = 0: pure torque). sim/drive_command.h.
+  sim::TorquePdCommand law;
+
+  /// A pure torque command.
+  static DriveCommand torque(bool enable, bool fault_reset, const JointVector& effort) {
+    return {enable, fault_reset, false, sim::TorquePdCommand::torque(effort)};
+  }
 };
 
 /// What one cycle's command, or its absence, changed in the drives (the process raises the
@@ -83,7 +95,8 @@ std::vector<DriveNotice> notices(const DriveEvents& e, int hold_cycles);
 
 /// What reached the motors in one cycle.
 struct AppliedEffort {
-  JointVector commanded;  ///< the command's efforts, or the held ones; zero when torque is off
+  JointVector commanded;  ///< the command's law on this cycle's measurement (fresh: its efforts;
+                          ///< held: extrapolated); zero when torque is off
   JointVector applied;    ///< after the drives (saturation, their delay)
   bool clipped = false;   ///< an effort was saturated
 };

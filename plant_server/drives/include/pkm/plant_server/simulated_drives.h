@@ -37,12 +37,17 @@ class SimulatedDrives final : public DriveBridge {
   const sim::PlantSide& plant() const noexcept { return side_; }
   const DriveGuard& guard() const noexcept { return guard_; }
   bool brakes_on() const noexcept { return brakes_; }
+  /// The last write_efforts().
+  const AppliedEffort& applied() const noexcept { return out_; }
 
  private:
   sim::PlantSide side_;
   DriveGuard guard_;
   int n_, m_;
-  JointVector target_;  // the last command's efforts (zero if it disabled), held while none comes
+  sim::TorquePdCommand target_;  // the last command (zero if it disabled), held while none comes
+  long long age_ = 0;            // cycles since target_'s state
+  bool saturated_ = false;       // the last command was clipped by the supervisor
+  JointVector q_, q_dot_;        // the encoders at this cycle's start
   AppliedEffort out_;
   bool enabled_ = true;  // the last command enabled the drives (torque on)
   bool held_ = false;    // no command this cycle

@@ -86,6 +86,9 @@ struct SupervisorConfig {
   double reentry_s = 1.0;                ///< the re-entry quintic's duration
   double sustained_saturation_s = 0.2;   ///< saturated this long without a break: a trip
   double plant_timeout_s = 2.0;          ///< no state this long (wall time): the plant is lost
+  /// The drives take torque + PD commands: a controller's command carries its law's PD gains and
+  /// reference rates, in a box within which the worst case was checked. False: pure torque.
+  bool torque_pd = true;
   std::vector<std::string> controllers;  ///< every controller id of the graph
   std::string active;                    ///< the one active at start
 };
@@ -184,7 +187,13 @@ class SupervisorCore {
   };
   void raise(msg::EventReason reason, msg::StopCategory stop, int actuator, double value,
              double limit, const char* format, ...) noexcept __attribute__((format(printf, 7, 8)));
-  void send(msg::CommandMode mode, const JointVector& tau) noexcept;
+  /// `law`: the controller's effort tau comes from (its PD gains and reference go to the drives
+  /// in torque + PD mode); null: a pure torque command (a stop's, torque off). `saturated`: the
+  /// checks brought tau within a limit.
+  void send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law = nullptr,
+            bool saturated = false) noexcept;
+  void drive_box(const JointVector& tau) noexcept;
+  bool drive_fields_ok(const msg::Effort& e, Verdict& v) const noexcept;
   void load_state() noexcept;
   void set_mode(Mode mode, std::string_view why) noexcept;
   void enter_stop(msg::StopCategory stop, std::string_view why) noexcept;
@@ -250,7 +259,7 @@ class SupervisorCore {
   msg::Command command_;
   msg::Rejection rejection_;
   SupervisorEvent event_;
-  JointVector q_, q_dot_, tau_, out_tau_, scratch_, applied_;
+  JointVector q_, q_dot_, tau_, out_tau_, scratch_, applied_, box_min_, box_max_;
   PoseVector X_;
   robots::Kinematics k_measured_;
 };
