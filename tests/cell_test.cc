@@ -154,7 +154,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::string plant_output;
   for (const auto& node : nodes) {
     order += node.substr(0, node.find(' ')) + " ";
-    const std::string command = "timeout 60 " + kBin + "/" + node + common + " 2>" + dir + "/" +
+    // A hung run ends (the bound is 3× what a lockstep Dual-V run takes alone on this host: under
+    // the suite's other jobs it measured 65 s against 20 s).
+    const std::string command = "timeout 150 " + kBin + "/" + node + common + " 2>" + dir + "/" +
                                 node.substr(0, node.find(' ')) + ".log";
     const bool is_plant = node.rfind("plant_server", 0) == 0;
     threads.emplace_back([&, command, is_plant] {

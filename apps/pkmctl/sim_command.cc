@@ -43,7 +43,7 @@ int list() {
 int sim_command(const std::vector<std::string_view>& args) {
   bool json = false, markdown = false;
   std::vector<std::string> files;
-  std::string file, csv_dir, robot, law, traj, duration;
+  std::string file, csv_dir, robot, law, traj, duration, command_loss;
   std::vector<std::string> params;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
@@ -56,6 +56,8 @@ int sim_command(const std::vector<std::string_view>& args) {
       json = true;
     else if (a == "--markdown")
       markdown = true;
+    else if (a == "--command-loss")
+      command_loss = value();
     else if (a == "--csv")
       csv_dir = value();
     else if (a == "--robot")
@@ -76,6 +78,23 @@ int sim_command(const std::vector<std::string_view>& args) {
   if (markdown) {  // the experiments table: every file given, or every shipped scenario
     if (files.empty())
       for (const auto& f : scenarios::shipped_scenarios()) files.push_back(f.string());
+    if (!command_loss.empty()) {  // the lost-commands table: each run with and without
+      constexpr double kBound = 1.5;   // issue 11's acceptance: within 1.5× of lossless
+      std::fputs(scenarios::loss_table_header(command_loss, kBound).c_str(), stdout);
+      bool all_ok = true;
+      for (const auto& f : files) {
+        const auto s = scenarios::Scenario::load(f);
+        const auto lossy = s.with_command_loss("--command-loss", command_loss);
+        const auto a = s.run(), b = lossy.run();
+        std::fputs(scenarios::to_loss_table_rows(lossy, a, b, kBound).c_str(), stdout);
+        std::fflush(stdout);
+        for (std::size_t i = 0; i < b.controllers.size(); ++i)
+          all_ok = all_ok && !b.controllers[i].run.plant_fault &&
+                   b.controllers[i].run.rmse_translation_mm <=
+                       kBound * a.controllers[i].run.rmse_translation_mm;
+      }
+      return all_ok ? 0 : 1;
+    }
     std::fputs(scenarios::markdown_header().c_str(), stdout);
     for (const auto& f : files) {
       const auto s = scenarios::Scenario::load(f);

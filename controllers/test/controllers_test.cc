@@ -106,3 +106,89 @@ TEST(ParameterEstimate, ProjectionKeepsEstimatesInsideBounds) {
 
 }  // namespace
 }  // namespace pkm::controllers
+
+namespace pkm::controllers {
+namespace {
+
+// The gains a law hands to the drives are its own PD part: Γ's sensitivity to −q and −q̇, by
+// finite differences, on laws whose other terms do not depend on the measured state (the
+// model-based baselines' M(q), G(q) and Han's nonlinear gains do: for them, the gains are only
+// checked to be sane).
+TEST(Laws, TheGainsHandedToTheDrivesAreTheLawsOwnPdPart) {
+  Fixture f("delta");
+  const int n = f.robot.num_actuators();
+  for (auto law : law_names()) {
+    const bool exact = law == "pd" || law == "pd_feedforward" || law == "dcal" ||
+                       law.find("rise") != std::string_view::npos || law.rfind("l1", 0) == 0;
+    auto base = make_controller(law, f.robot, generic_gains(law));
+    JointVector effort, perturbed;
+    ASSERT_EQ(base->step(f.input(0.0), 1e-3, effort), StepResult::kOk);  // RISE starts at zero
+    const JointVector kp = base->drive_stiffness(), kd = base->drive_damping();
+    ASSERT_EQ(kp.size(), n);
+    EXPECT_TRUE((kp.array() >= 0).all() && (kd.array() >= 0).all() && kp.allFinite() &&
+                kd.allFinite())
+        << law;
+    EXPECT_GT(kp.norm() + kd.norm(), 0.0) << law << " hands no PD part to the drives";
+    if (!exact) continue;
+    for (int i = 0; i < n; ++i)
+      for (const bool rate : {false, true}) {
+        auto a = make_controller(law, f.robot, generic_gains(law));
+        auto b = make_controller(law, f.robot, generic_gains(law));
+        ASSERT_EQ(a->step(f.input(0.0), 1e-3, effort), StepResult::kOk);
+        ASSERT_EQ(b->step(f.input(0.0), 1e-3, effort), StepResult::kOk);
+        ASSERT_EQ(a->step(f.input(1e-3), 1e-3, effort), StepResult::kOk);
+        const double h = rate ? 1e-4 : 1e-7;
+        JointVector q = f.q, q_dot = f.q_dot;
+        (rate ? q_dot : q)[i] += h;
+        ControlInput in = f.input(1e-3);
+        in.q = &q;
+        in.q_dot = &q_dot;
+        ASSERT_EQ(b->step(in, 1e-3, perturbed), StepResult::kOk);
+        const double slope = -(perturbed[i] - effort[i]) / h;
+        const double gain = rate ? a->drive_damping()[i] : a->drive_stiffness()[i];
+        EXPECT_NEAR(slope, gain, 1e-4 * (1 + gain)) << law << (rate ? " Kd" : " Kp") << i;
+      }
+  }
+}
+
+// Conditional integration: a sample whose previous effort was not applied as computed (held,
+// clipped) leaves the integrators and the adaptation where they were; applied, they move.
+TEST(Laws, WhatWasNotAppliedIsNotLearntFrom) {
+  Fixture f("delta");
+  const auto estimates = [](const Controller& c) {
+    std::vector<double> v;
+    for (const auto& d : c.diagnostics())
+      if (d.name.find("hat") != std::string::npos) v.push_back(d.value);
+    return v;
+  };
+  int laws = 0;
+  for (auto law : law_names()) {
+    const bool integrates =
+        law.find("rise") != std::string_view::npos || law.find("dcal") != std::string_view::npos;
+    auto frozen = make_controller(law, f.robot, generic_gains(law));
+    auto learning = make_controller(law, f.robot, generic_gains(law));
+    auto once = make_controller(law, f.robot, generic_gains(law));
+    JointVector effort, frozen_effort, learning_effort, once_effort;
+    for (auto* c : {frozen.get(), learning.get(), once.get()})
+      ASSERT_EQ(c->step(f.input(0.0), 1e-3, effort), StepResult::kOk);
+    const auto at_start = estimates(*frozen);
+    for (int k = 1; k <= 200; ++k) {
+      ControlInput held = f.input(k * 1e-3);
+      held.applied_as_computed = false;
+      ASSERT_EQ(frozen->step(held, 1e-3, frozen_effort), StepResult::kOk);
+      ASSERT_EQ(learning->step(f.input(k * 1e-3), 1e-3, learning_effort), StepResult::kOk);
+    }
+    ASSERT_EQ(once->step(f.input(0.2), 1e-3, once_effort), StepResult::kOk);
+    EXPECT_EQ(estimates(*frozen), at_start) << law;
+    if (!at_start.empty()) EXPECT_NE(estimates(*learning), at_start) << law;
+    if (integrates) {  // nothing but the integrators and the estimates carries state
+      ++laws;
+      EXPECT_LE((frozen_effort - once_effort).norm(), 1e-12 * (1 + once_effort.norm())) << law;
+      EXPECT_GT((learning_effort - once_effort).norm(), 1e-6) << law << ": nothing integrated";
+    }
+  }
+  EXPECT_EQ(laws, 5);  // RISE, RISE + nominal ff, adaptive RISE, DCAL, nonlinear-gain DCAL
+}
+
+}  // namespace
+}  // namespace pkm::controllers

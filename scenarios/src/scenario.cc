@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <google/protobuf/text_format.h>
+
 #include "pkm/controllers/registry.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
@@ -74,6 +76,15 @@ Scenario Scenario::parse(const std::string& origin, const std::string& text) {
   s.path_ = origin;
   const TextProtoFile file(origin, text, s.spec_);
   return validate(std::move(s), file);
+}
+
+Scenario Scenario::with_command_loss(const std::string& origin,
+                                     const std::string& command_loss) const {
+  pkm::config::Scenario spec = spec_;
+  (void)TextProtoFile(origin, command_loss, *spec.mutable_plant()->mutable_drives()->mutable_command_loss());
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(spec, &text);
+  return parse(path_.string() + " with command_loss { " + command_loss + " }", text);
 }
 
 Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
@@ -442,6 +453,34 @@ std::string to_markdown_row(const ScenarioResult& r, const std::string& descript
          pair([](const sim::RunResult& x) { return x.rmse_rotation_deg; }, 4) + " | " +
          pair([](const sim::RunResult& x) { return x.rmse_joint; }, 4) + " | " + improvement +
          " |\n";
+}
+
+std::string loss_table_header(const std::string& loss, double bound) {
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "| # | robot | controller | RMSE_T lossless [mm] | RMSE_T, %s [mm] | ratio (≤ %.2g) | "
+                "run |\n|---|---|---|---|---|---|---|\n",
+                loss.c_str(), bound);
+  return line;
+}
+
+std::string to_loss_table_rows(const Scenario& scenario, const ScenarioResult& lossless,
+                               const ScenarioResult& lossy, double bound) {
+  std::string out;
+  for (std::size_t i = 0; i < lossy.controllers.size() && i < lossless.controllers.size(); ++i) {
+    const auto& a = lossless.controllers[i].run;
+    const auto& b = lossy.controllers[i].run;
+    const double ratio = b.rmse_translation_mm / a.rmse_translation_mm;
+    const bool ok = !b.plant_fault && ratio <= bound;
+    char line[512];
+    std::snprintf(line, sizeof line, "| %d | %s | %s | %.4f | %.4f | %.2f | %s |\n",
+                  scenario.spec().experiment(), scenario.spec().robot().c_str(),
+                  lossy.controllers[i].label.c_str(), a.rmse_translation_mm,
+                  b.rmse_translation_mm, ratio,
+                  b.plant_fault ? ("**" + b.fault + "**").c_str() : ok ? "ok" : "**over**");
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace pkm::scenarios

@@ -63,8 +63,18 @@ struct Checked : SupervisorOutputs {
     ++commands;
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(c.tau()[i])) fail("non-finite command");
+    for (int i = 0; i < n; ++i)  // what the drives run over a miss: sane, a box about tau
+      if (!(c.kp()[i] >= 0) || !(c.kd()[i] >= 0) || !std::isfinite(c.kp()[i] + c.kd()[i]) ||
+          !std::isfinite(c.qd_dot()[i] + c.qd_ddot()[i] + c.qd_delta_h()[i] + c.qd_dot_h()[i] +
+                         c.qd_ddot_h()[i]) ||
+          !(c.tau_min()[i] <= c.tau()[i] && c.tau()[i] <= c.tau_max()[i]) ||
+          (c.mode() != msg::MODE_RUN && (c.tau_min()[i] != 0 || c.tau_max()[i] != 0)))
+        fail("a drive command outside its contract at actuator " + std::to_string(i));
     if (c.mode() == msg::MODE_RUN) {
       ++run_commands;
+      for (int i = 0; i < n; ++i)  // no effort the drives can reach breaks the effort limit
+        if (std::max(-c.tau_min()[i], c.tau_max()[i]) > limits->effort_max[i] * (1 + 1e-9))
+          fail("the drive box leaves the effort limit at actuator " + std::to_string(i));
       if (latched) fail("torque after a latched stop without a reset");
       for (int i = 0; i < n; ++i) {
         if (std::abs(c.tau()[i]) > limits->effort_max[i] * (1 + 1e-9))
@@ -95,6 +105,16 @@ struct Checked : SupervisorOutputs {
           const double internal = ((JointMatrix::Identity(n, n) - R) * tau).norm();
           if (internal > limits->internal_force_norm_max * (1 + 1e-6) + 1e-9)
             fail("internal force bound broken: " + std::to_string(internal));
+          // The worst case over the hold: ‖(I − R)Γ‖ is convex, so its largest over the box is
+          // at a corner; every corner within the bound.
+          for (int corner = 0; corner < (1 << n); ++corner) {
+            for (int i = 0; i < n; ++i)
+              tau[i] = (corner >> i) & 1 ? c.tau_max()[i] : c.tau_min()[i];
+            const double worst = ((JointMatrix::Identity(n, n) - R) * tau).norm();
+            if (worst > limits->internal_force_norm_max * (1 + 1e-6) + 1e-9)
+              fail("a corner of the drive box breaks the internal force bound: " +
+                   std::to_string(worst));
+          }
         }
       }
     }
@@ -292,6 +312,19 @@ class CoreFuzzer {
           effort.tau()[i] = (steady[std::min(i, n_ - 1)] + uniform(-scale, scale)) *
                             robot_.effort_limits()[std::min(i, n_ - 1)];
         if (chance(0.01 * fault)) effort.tau()[integer(0, n_ - 1)] = std::nan("");
+        // The law's PD part and reference for the drives: sane, or now and then negative or NaN.
+        for (int i = 0; i < kMaxActuators; ++i) {
+          effort.kp()[i] = uniform(0, 2000);
+          effort.kd()[i] = uniform(0, 50);
+          effort.qd_dot()[i] = uniform(-5, 5);
+          effort.qd_ddot()[i] = uniform(-100, 100);
+          effort.qd_delta_h()[i] = uniform(-0.2, 0.2);
+          effort.qd_dot_h()[i] = uniform(-5, 5);
+          effort.qd_ddot_h()[i] = uniform(-100, 100);
+        }
+        effort.horizon_s(chance(0.5) ? 0.0 : uniform(0, 0.1));
+        if (chance(0.005 * fault)) effort.kp()[integer(0, n_ - 1)] = -1.0;
+        if (chance(0.005 * fault)) effort.qd_dot_h()[integer(0, n_ - 1)] = std::nan("");
         rt([&] { core.on_effort(effort, now); });
       } else if (pick < (calm ? 0.998 : 0.97)) {  // a step of the loop
         SupervisorLink link{now, chance(0.02 * fault) ? 0 : 1, chance(0.01 * fault) ? 1 : 0,

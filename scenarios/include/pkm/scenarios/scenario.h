@@ -56,6 +56,10 @@ class Scenario {
   /// Runs every controller of the scenario (deterministic). With `csv_dir`, writes one CSV time
   /// series per controller (<name>_<label>.csv).
   ScenarioResult run(const std::filesystem::path& csv_dir = {}) const;
+  /// The same scenario with its drives' command loss replaced by `command_loss` (the text of a
+  /// CommandLoss message, e.g. "drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2"),
+  /// validated as a file would be. Throws ConfigError naming `origin` on a bad model.
+  Scenario with_command_loss(const std::string& origin, const std::string& command_loss) const;
 
  private:
   Scenario() = default;
@@ -74,5 +78,10 @@ std::string to_table(const ScenarioResult& result);
 /// Markdown: the header line(s) and one row per scenario (the README's experiments table).
 std::string markdown_header();
 std::string to_markdown_row(const ScenarioResult& result, const std::string& description);
+/// Markdown: the lost-commands table (issue 11's acceptance): per scenario and controller, the
+/// lossless RMSE_T, the one under `loss`, their ratio against `bound`, and any fault.
+std::string loss_table_header(const std::string& loss, double bound);
+std::string to_loss_table_rows(const Scenario& scenario, const ScenarioResult& lossless,
+                               const ScenarioResult& lossy, double bound);
 
 }  // namespace pkm::scenarios
