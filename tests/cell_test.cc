@@ -127,8 +127,10 @@ void check_recording(const std::string& path, bool complete, int min_states) {
 // discovery and most of the run): the whole graph stays on loopback.
 // `lost`: the commands the scenario's loss model drops (the plant counts them as missed).
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
-                               bool watch_loopback = false, int lost = 0) {
-  const std::string scenario = kData + "/" + scenario_file;
+                               bool watch_loopback = false, int lost = 0,
+                               const std::string& graph_extra = {}) {
+  const std::string scenario =
+      scenario_file.front() == '/' ? scenario_file : kData + "/" + scenario_file;
   const std::string dir =
       ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
   std::filesystem::create_directories(dir);
@@ -138,7 +140,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   const std::string ip_csv =
       dir + "/in_process/" + s.spec().name() + "_" + reference.controllers[0].label + ".csv";
   // The cell, started in a random order.
-  const std::string common = " --graph " + write_graph(dir, scenario, domain, "t/");
+  const std::string common = " --graph " + write_graph(dir, scenario, domain, "t/", graph_extra);
   std::unique_ptr<pkm::testing::LoopbackWatch> watch;
   if (watch_loopback) {
     watch = std::make_unique<pkm::testing::LoopbackWatch>(8);
@@ -205,6 +207,49 @@ TEST(DistributedCell, DeltaLockstepWithLostCommandsEqualsInProcess) {
   // 5 % of 2 400 cycles and four 8-cycle bursts: 158 with this seed (CommandLoss's own test
   // checks the statistics).
   expect_same_as_in_process("small_delta_lossy.pbtxt", 3, 100 + getpid() % 20, false, 158);
+}
+
+// Issue 11 through the real processes: the main job's experiment (exp6, adaptive RISE, 20 s at
+// 1 kHz, 8 s as the main job) with 2 % random drops and a 40-cycle burst every 2 s runs to its end without a stop,
+// equal to the in-process run per sample, within 1.5× of the lossless RMSE_T.
+TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
+  const std::string dir = ::testing::TempDir() + "/cell_loss_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  std::ifstream in(kData + "/../../files/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto first = text.find("controller {"), second = text.find("controller {", first + 1);
+  ASSERT_NE(second, std::string::npos);
+  text.erase(first, second - first);  // adaptive RISE only: the main job's active controller
+  text.replace(text.find("duration_s: 20"), 14, "duration_s: 8");  // the main job's length
+  const std::string lossless_path = dir + "/exp6_arise.pbtxt";
+  std::ofstream(lossless_path) << text;
+  const std::string drives = "drives { one_sample_delay: true }";
+  ASSERT_NE(text.find(drives), std::string::npos);
+  text.replace(text.find(drives), drives.size(),
+               "drives { one_sample_delay: true command_loss { drop_probability: 0.02 "
+               "burst_cycles: 40 burst_every_s: 2 seed: 3 } }");
+  const std::string lossy_path = dir + "/exp6_arise_lossy.pbtxt";
+  std::ofstream(lossy_path) << text;
+  const auto lossless = pkm::scenarios::Scenario::load(lossless_path).run();
+  const auto lossy_scenario = pkm::scenarios::Scenario::load(lossy_path);
+  const auto lossy = lossy_scenario.run();
+  // The commands the link loses (the plant counts them as missed).
+  const auto realism = lossy_scenario.sensors_and_drives();
+  pkm::sim::CommandLoss loss(realism.command_loss, 1.0 / lossy_scenario.rate_hz());
+  int lost = 0;
+  for (int k = 1; k < lossy.controllers[0].run.samples; ++k) lost += loss.lost(k);
+  std::printf("[figure] exp6 adaptive RISE: RMSE_T lossless %.4f mm, %d commands lost %.4f mm "
+              "(%.2f×)\n",
+              lossless.controllers[0].run.rmse_translation_mm, lost,
+              lossy.controllers[0].run.rmse_translation_mm,
+              lossy.controllers[0].run.rmse_translation_mm /
+                  lossless.controllers[0].run.rmse_translation_mm);
+  EXPECT_LE(lossy.controllers[0].run.rmse_translation_mm,
+            1.5 * lossless.controllers[0].run.rmse_translation_mm);
+  EXPECT_GT(lost, 250);  // 2 % of 8 000 and four 40-cycle bursts
+  // The main job's drive watchdog (150 cycles: a burst of 40 is held, not a fault).
+  expect_same_as_in_process(lossy_path, 3, 100 + getpid() % 20, false, lost,
+                            "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }");
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
