@@ -21,11 +21,18 @@ bin=$(realpath "${BUILD_DIR:-build}")
 pkmctl=$bin/apps/pkmctl/pkmctl
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-rate=$(python3 - "$graph" <<'PY'
-import re, sys
-text = open(sys.argv[1]).read()
-m = re.search(r'rate_hz:\s*([0-9.]+)', text)
-print(m.group(1) if m else "1000")
+rate=$(python3 - "$graph" "$pkmctl" <<'PY'
+import os, re, subprocess, sys
+graph, pkmctl = sys.argv[1], sys.argv[2]
+g = open(graph).read()
+scenario = os.path.join(os.path.dirname(graph), re.search(r'scenario_file:\s*"([^"]+)"', g).group(1))
+s = open(scenario).read()
+m = re.search(r'^rate_hz:\s*([0-9.]+)', s, re.M)
+if m:
+    print(m.group(1)); sys.exit()
+robot = re.search(r'^robot:\s*"([^"]+)"', s, re.M).group(1)
+out = subprocess.run([pkmctl, "robots"], capture_output=True, text=True).stdout
+print(re.search(r'^' + robot + r':.*control rate ([0-9.]+) Hz', out, re.M).group(1))
 PY
 )
 

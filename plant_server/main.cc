@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
   msg::JointState st = ps::make_state(node.robot_id(), n, m, drives->status_word());
   msg::Command cmd;
+  long long applied_seq = -1;  // of the last command the drives took
   auto send_state = [&] { st.stamp_ns(cell::now_ns()), io.states.write(st); };
   ps::Encoders encoders;
   ps::PlantRun::Arrival a;
@@ -111,10 +112,14 @@ int main(int argc, char** argv) {
       node.set_cycle(std::uint64_t(k), k);
       a.supervisor_lost = node.poll({}, "command").liveliness_lost > 0;
     }
-    if (k > 0 && loss.lost(k)) a.answered = false;  // lost on the way (seeded, as in-process)
+    // Realtime, no answer in time: the newest late one, run by the drives at its age.
+    a.late = realtime && !a.answered && io.take_late(applied_seq, cmd);
+    if (k > 0 && loss.lost(k)) a.answered = a.late = false;  // lost (seeded, as in-process)
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());
     a.command = ps::to_drive_command(cmd, n);
+    if (a.late) a.command.age = int(k - static_cast<long long>(cmd.seq()));
+    if (a.answered || a.late) applied_seq = static_cast<long long>(cmd.seq());
     a.command_writers = io.commands.core().matched();
     for (const auto& x : ps::notices(run.arrive(a), hold_cycles))
       if (x.torque_off)
@@ -144,8 +149,9 @@ int main(int argc, char** argv) {
   node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
                  std::to_string(totals.missed_commands) + " missed commands");
   log.info(
-      "cycle {}: done, {} missed commands, the clock slipped {} times ({:.3f} ms), {} cycles "
-      "unscored (their setpoints never came)",
-      k, totals.missed_commands, totals.clock_slips, totals.slipped_ms, run.skipped());
+      "cycle {}: done, {} missed commands ({} of them took a late one), the clock slipped {} "
+      "times ({:.3f} ms), {} cycles unscored (their setpoints never came)",
+      k, totals.missed_commands, run.late_commands(), totals.clock_slips, totals.slipped_ms,
+      run.skipped());
   return fault || k < samples ? 1 : 0;
 }

@@ -48,7 +48,7 @@ inline bool answers(const msg::Command& c, long long k, std::uint64_t id, int n)
 inline DriveCommand to_drive_command(const msg::Command& c, int n) {
   using V = Eigen::Map<const Eigen::VectorXd>;
   return {c.mode() == msg::MODE_RUN, (c.control() & msg::COMMAND_CONTROL_FAULT_RESET) != 0,
-          (c.control() & msg::COMMAND_CONTROL_SATURATED) != 0,
+          (c.control() & msg::COMMAND_CONTROL_SATURATED) != 0, 0,
           sim::TorquePdCommand{V(c.tau().data(), n), V(c.q_at().data(), n),
                                V(c.qdot_at().data(), n), V(c.qd_dot().data(), n),
                                V(c.qd_ddot().data(), n), V(c.kp().data(), n), V(c.kd().data(), n),

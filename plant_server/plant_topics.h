@@ -2,6 +2,7 @@
 // The plant process's DDS side: its topics, and what it takes from them — the command that
 // answers a cycle (no other is ever kept), the setpoints and resumes it scores against, and the
 // nodes' status its start gate waits on. Only plant_server's main uses it.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,9 +43,23 @@ struct PlantTopics {
   bool take_answer(long long k, int n, msg::Command& cmd) {
     bool answered = false;
     for (msg::Command c; commands.take(c);)
-      if (answers(c, k, robot_id_, n)) cmd = c, answered = true;
+      if (answers(c, k, robot_id_, n))
+        cmd = c, answered = true;
+      else if (answers(c, static_cast<long long>(c.seq()), robot_id_, n) &&
+               static_cast<long long>(c.seq()) < k &&
+               (!late_ || c.seq() > late_->seq()))
+        late_ = c;  // an answer to an earlier state, come late
     take_all();
     return answered;
+  }
+  /// Realtime, no answer to state k in time: the newest late command, if it answers a state
+  /// after the last one applied (`applied_seq`): the law's newest effort, which the drives run
+  /// at its age (torque + PD), rather than holding an older one. Taken once.
+  bool take_late(long long applied_seq, msg::Command& cmd) {
+    const bool newer = late_ && static_cast<long long>(late_->seq()) > applied_seq;
+    if (newer) cmd = *late_;
+    late_.reset();
+    return newer;
   }
 
   runtime::Writer<msg::JointState> states;
@@ -63,6 +78,7 @@ struct PlantTopics {
     return names;
   }
   std::uint64_t robot_id_;
+  std::optional<msg::Command> late_;
   msg::Resume resume_;
 };
 

@@ -38,7 +38,7 @@ ReadStatus SimulatedDrives::read_encoders(double t, Encoders& out) noexcept {
 DriveEvents SimulatedDrives::command(const DriveCommand& command) noexcept {
   held_ = false;
   enabled_ = command.enable;
-  age_ = 0;
+  age_ = command.age;
   saturated_ = enabled_ && command.saturated;
   if (enabled_)
     target_ = command.law;

@@ -154,5 +154,41 @@ TEST_F(SimulatedDrivesTest, ACycleAllocatesNothing) {
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
+// The torque + PD command over a miss: the drives run the held command's law on each cycle's
+// fresh encoders at its growing age (the reference extrapolated along q̇_d), a late command at
+// the age it came with; the status word says held only when no command came.
+TEST_F(SimulatedDrivesTest, AHeldOrLateCommandRunsItsLawOnTheDrivesOwnMeasurement) {
+  ASSERT_EQ(drives().read_encoders(0.0, encoders), ReadStatus::kOk);
+  DriveCommand pd = DriveCommand::torque(true, false, small);
+  pd.law.q_at = encoders.q;
+  pd.law.q_dot_at = encoders.q_dot;
+  pd.law.qd_dot = JointVector::Constant(3, 0.5);  // rad/s
+  pd.law.kp = JointVector::Constant(3, 200.0);
+  pd.law.tau_min = -limits;
+  pd.law.tau_max = limits;
+  last_events = drives().command(pd);
+  const JointVector fresh = drives().write_efforts().commanded;
+  EXPECT_EQ(fresh, small);  // fresh, on the measurement it answers: its effort exactly
+  EXPECT_FALSE(status(kStatusCommandHeld));
+  // Held for two cycles: Γ = τ + Kp (q̇_d a − (q − q_at)) on the encoders of that cycle.
+  for (int age = 1; age <= 2; ++age) {
+    ASSERT_EQ(drives().read_encoders(age * dt, encoders), ReadStatus::kOk);
+    last_events = drives().no_command(false);
+    const JointVector expected =
+        small + pd.law.kp.cwiseProduct(pd.law.qd_dot * (age * dt) - (encoders.q - pd.law.q_at));
+    EXPECT_LT((drives().write_efforts().commanded - expected).norm(), 1e-12) << age;
+    EXPECT_TRUE(status(kStatusCommandHeld));
+  }
+  // A late command (age 4 when it comes) is not a held one.
+  ASSERT_EQ(drives().read_encoders(3 * dt, encoders), ReadStatus::kOk);
+  pd.age = 4;
+  last_events = drives().command(pd);
+  EXPECT_EQ(last_events.missed_streak, 2);
+  const JointVector expected =
+      small + pd.law.kp.cwiseProduct(pd.law.qd_dot * (4 * dt) - (encoders.q - pd.law.q_at));
+  EXPECT_LT((drives().write_efforts().commanded - expected).norm(), 1e-12);
+  EXPECT_FALSE(status(kStatusCommandHeld));
+}
+
 }  // namespace
 }  // namespace pkm::plant_server

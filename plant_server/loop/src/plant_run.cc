@@ -14,9 +14,10 @@ PlantRun::PlantRun(SimulatedDrives& drives, const std::string& record_path, int 
 
 DriveEvents PlantRun::arrive(const Arrival& arrival) noexcept {
   last_ = arrival;
-  DriveEvents e = arrival.answered ? drives_.command(arrival.command)
-                                   : drives_.no_command(arrival.supervisor_lost);
+  DriveEvents e = arrival.answered || arrival.late ? drives_.command(arrival.command)
+                                                   : drives_.no_command(arrival.supervisor_lost);
   missed_ += !arrival.answered;
+  late_ += !arrival.answered && arrival.late;
   // Latched: torque stays off for the rest of the run, the other writer gone or not.
   e.foreign_writer = drives_.command_writers(arrival.command_writers);
   e.command_writers = arrival.command_writers;

@@ -56,13 +56,16 @@ struct DriveCommand {
   bool enable = false;       ///< torque on; false: efforts zero and brakes engaged
   bool fault_reset = false;  ///< leave a latched drive fault (this cycle itself applies none)
   bool saturated = false;    ///< the supervisor clipped the effort (reported in the status word)
+  /// Cycles since the state it answers: 0 fresh; > 0 a late command (realtime: the newest answer
+  /// that came, for an earlier state), whose law the drives evaluate at that age.
+  int age = 0;
   /// Target efforts (N·m or N) with the law's PD part, evaluated by the drives every cycle on
   /// their own measurement (kp = kd = 0: pure torque). sim/drive_command.h.
   sim::TorquePdCommand law;
 
   /// A pure torque command.
   static DriveCommand torque(bool enable, bool fault_reset, const JointVector& effort) {
-    return {enable, fault_reset, false, sim::TorquePdCommand::torque(effort)};
+    return {enable, fault_reset, false, 0, sim::TorquePdCommand::torque(effort)};
   }
 };
 

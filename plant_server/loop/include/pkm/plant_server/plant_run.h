@@ -30,6 +30,7 @@ class PlantRun {
   /// What arrived for a cycle's state.
   struct Arrival {
     bool answered = false;         ///< the command for this cycle arrived (in time)
+    bool late = false;             ///< … or, not, a newer command for an earlier state did
     std::int64_t latency_ns = -1;  ///< state sent → command received, −1 if none
     int mode = -1;                 ///< the command's mode (msg::CommandMode), −1 if none
     DriveCommand command;          ///< … as the drives take it
@@ -63,6 +64,8 @@ class PlantRun {
   }
 
   long long missed_commands() const noexcept { return missed_; }
+  /// Of those, cycles that applied a late command (realtime) instead of holding the last.
+  long long late_commands() const noexcept { return late_; }
   RunTotals totals(bool fault, const LoopPacing& pacing) const;
 
  private:
@@ -76,7 +79,7 @@ class PlantRun {
   sim::TrackingMetrics metrics_;
   std::optional<CycleRecord> record_;
   Arrival last_;
-  long long missed_ = 0;
+  long long missed_ = 0, late_ = 0;
   int window_;
   std::vector<Unscored> unscored_;  // a ring of window_ cycles, by k % window_
   long long applied_ = 0, scored_ = 0, skipped_ = 0;
