@@ -47,14 +47,14 @@ inline bool answers(const msg::Command& c, long long k, std::uint64_t id, int n)
 
 inline DriveCommand to_drive_command(const msg::Command& c, int n) {
   using V = Eigen::Map<const Eigen::VectorXd>;
-  return {c.mode() == msg::MODE_RUN, (c.control() & msg::COMMAND_CONTROL_FAULT_RESET) != 0,
-          (c.control() & msg::COMMAND_CONTROL_SATURATED) != 0, 0,
-          sim::TorquePdCommand{V(c.tau().data(), n), V(c.q_at().data(), n),
-                               V(c.qdot_at().data(), n), V(c.qd_dot().data(), n),
-                               V(c.qd_ddot().data(), n), V(c.kp().data(), n), V(c.kd().data(), n),
-                               V(c.tau_min().data(), n), V(c.tau_max().data(), n),
-                               c.horizon_s(), V(c.qd_delta_h().data(), n),
-                               V(c.qd_dot_h().data(), n), V(c.qd_ddot_h().data(), n)}};
+  return {
+      c.mode() == msg::MODE_RUN, (c.control() & msg::COMMAND_CONTROL_FAULT_RESET) != 0,
+      (c.control() & msg::COMMAND_CONTROL_SATURATED) != 0, 0,
+      sim::TorquePdCommand{V(c.tau().data(), n), V(c.q_at().data(), n), V(c.qdot_at().data(), n),
+                           V(c.qd_dot().data(), n), V(c.qd_ddot().data(), n), V(c.kp().data(), n),
+                           V(c.kd().data(), n), V(c.tau_min().data(), n), V(c.tau_max().data(), n),
+                           c.horizon_s(), V(c.qd_delta_h().data(), n), V(c.qd_dot_h().data(), n),
+                           V(c.qd_ddot_h().data(), n)}};
 }
 
 /// The drives' report of the cycle just applied, as the next state carries it.

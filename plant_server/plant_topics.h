@@ -46,8 +46,7 @@ struct PlantTopics {
       if (answers(c, k, robot_id_, n))
         cmd = c, answered = true;
       else if (answers(c, static_cast<long long>(c.seq()), robot_id_, n) &&
-               static_cast<long long>(c.seq()) < k &&
-               (!late_ || c.seq() > late_->seq()))
+               static_cast<long long>(c.seq()) < k && (!late_ || c.seq() > late_->seq()))
         late_ = c;  // an answer to an earlier state, come late
     take_all();
     return answered;

@@ -210,8 +210,8 @@ TEST(DistributedCell, DeltaLockstepWithLostCommandsEqualsInProcess) {
 }
 
 // Issue 11 through the real processes: the main job's experiment (exp6, adaptive RISE, 20 s at
-// 1 kHz, 8 s as the main job) with 2 % random drops and a 40-cycle burst every 2 s runs to its end without a stop,
-// equal to the in-process run per sample, within 1.5× of the lossless RMSE_T.
+// 1 kHz, 8 s as the main job) with 2 % random drops and a 40-cycle burst every 2 s runs to its end
+// without a stop, equal to the in-process run per sample, within 1.5× of the lossless RMSE_T.
 TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
   const std::string dir = ::testing::TempDir() + "/cell_loss_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
@@ -238,18 +238,20 @@ TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
   pkm::sim::CommandLoss loss(realism.command_loss, 1.0 / lossy_scenario.rate_hz());
   int lost = 0;
   for (int k = 1; k < lossy.controllers[0].run.samples; ++k) lost += loss.lost(k);
-  std::printf("[figure] exp6 adaptive RISE: RMSE_T lossless %.4f mm, %d commands lost %.4f mm "
-              "(%.2f×)\n",
-              lossless.controllers[0].run.rmse_translation_mm, lost,
-              lossy.controllers[0].run.rmse_translation_mm,
-              lossy.controllers[0].run.rmse_translation_mm /
-                  lossless.controllers[0].run.rmse_translation_mm);
+  std::printf(
+      "[figure] exp6 adaptive RISE: RMSE_T lossless %.4f mm, %d commands lost %.4f mm "
+      "(%.2f×)\n",
+      lossless.controllers[0].run.rmse_translation_mm, lost,
+      lossy.controllers[0].run.rmse_translation_mm,
+      lossy.controllers[0].run.rmse_translation_mm /
+          lossless.controllers[0].run.rmse_translation_mm);
   EXPECT_LE(lossy.controllers[0].run.rmse_translation_mm,
             1.5 * lossless.controllers[0].run.rmse_translation_mm);
   EXPECT_GT(lost, 250);  // 2 % of 8 000 and four 40-cycle bursts
   // The main job's drive watchdog (150 cycles: a burst of 40 is held, not a fault).
-  expect_same_as_in_process(lossy_path, 3, 100 + getpid() % 20, false, lost,
-                            "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }");
+  expect_same_as_in_process(
+      lossy_path, 3, 100 + getpid() % 20, false, lost,
+      "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }");
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {

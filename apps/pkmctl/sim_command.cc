@@ -78,8 +78,8 @@ int sim_command(const std::vector<std::string_view>& args) {
   if (markdown) {  // the experiments table: every file given, or every shipped scenario
     if (files.empty())
       for (const auto& f : scenarios::shipped_scenarios()) files.push_back(f.string());
-    if (!command_loss.empty()) {  // the lost-commands table: each run with and without
-      constexpr double kBound = 1.5;   // issue 11's acceptance: within 1.5× of lossless
+    if (!command_loss.empty()) {      // the lost-commands table: each run with and without
+      constexpr double kBound = 1.5;  // issue 11's acceptance: within 1.5× of lossless
       std::fputs(scenarios::loss_table_header(command_loss, kBound).c_str(), stdout);
       bool all_ok = true;
       for (const auto& f : files) {

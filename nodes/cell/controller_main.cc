@@ -134,8 +134,8 @@ int main(int argc, char** argv) {
         for (int i = 0; i < n; ++i) applied[i] = state.applied()[i];
         const sim::DriveFeedback drives{(state.flags() & msg::STATE_FLAG_COMMAND_HELD) != 0,
                                         (state.flags() & msg::STATE_FLAG_SATURATED) != 0, &applied};
-        const bool ok = side.step(k * dt, q, q_dot, buffer.at(k), drives, tau) ==
-                        robots::GeometryStatus::kOk;
+        const bool ok =
+            side.step(k * dt, q, q_dot, buffer.at(k), drives, tau) == robots::GeometryStatus::kOk;
         if (const long long ahead = k + horizon;  // as far as the trajectory goes (as in process)
             ok && horizon > 0 && ahead < samples && buffer.has(ahead) &&
             buffer.segment(ahead) == segment)

@@ -33,11 +33,13 @@ TEST(PlantMessages, EveryFieldOfTheTorquePdCommandReachesTheDrives) {
       c.kd(v(7)), c.tau_min(v(8)), c.tau_max(v(9)), c.horizon_s(0.08), c.qd_delta_h(v(10)),
       c.qd_dot_h(v(11)), c.qd_ddot_h(v(12));
   const auto d = to_drive_command(c, 2).law;
-  const sim::TorquePdCommand expected{
-      Eigen::Vector2d(1, 1.5), Eigen::Vector2d(2, 2.5), Eigen::Vector2d(3, 3.5),
-      Eigen::Vector2d(4, 4.5), Eigen::Vector2d(5, 5.5), Eigen::Vector2d(6, 6.5),
-      Eigen::Vector2d(7, 7.5), Eigen::Vector2d(8, 8.5), Eigen::Vector2d(9, 9.5), 0.08,
-      Eigen::Vector2d(10, 10.5), Eigen::Vector2d(11, 11.5), Eigen::Vector2d(12, 12.5)};
+  const sim::TorquePdCommand expected{Eigen::Vector2d(1, 1.5),   Eigen::Vector2d(2, 2.5),
+                                      Eigen::Vector2d(3, 3.5),   Eigen::Vector2d(4, 4.5),
+                                      Eigen::Vector2d(5, 5.5),   Eigen::Vector2d(6, 6.5),
+                                      Eigen::Vector2d(7, 7.5),   Eigen::Vector2d(8, 8.5),
+                                      Eigen::Vector2d(9, 9.5),   0.08,
+                                      Eigen::Vector2d(10, 10.5), Eigen::Vector2d(11, 11.5),
+                                      Eigen::Vector2d(12, 12.5)};
   EXPECT_EQ(d.tau, expected.tau);
   EXPECT_EQ(d.q_at, expected.q_at);
   EXPECT_EQ(d.q_dot_at, expected.q_dot_at);

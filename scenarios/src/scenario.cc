@@ -81,7 +81,8 @@ Scenario Scenario::parse(const std::string& origin, const std::string& text) {
 Scenario Scenario::with_command_loss(const std::string& origin,
                                      const std::string& command_loss) const {
   pkm::config::Scenario spec = spec_;
-  (void)TextProtoFile(origin, command_loss, *spec.mutable_plant()->mutable_drives()->mutable_command_loss());
+  (void)TextProtoFile(origin, command_loss,
+                      *spec.mutable_plant()->mutable_drives()->mutable_command_loss());
   std::string text;
   google::protobuf::TextFormat::PrintToString(spec, &text);
   return parse(path_.string() + " with command_loss { " + command_loss + " }", text);
@@ -457,10 +458,11 @@ std::string to_markdown_row(const ScenarioResult& r, const std::string& descript
 
 std::string loss_table_header(const std::string& loss, double bound) {
   char line[512];
-  std::snprintf(line, sizeof line,
-                "| # | robot | controller | RMSE_T lossless [mm] | RMSE_T, %s [mm] | ratio (≤ %.2g) | "
-                "run |\n|---|---|---|---|---|---|---|\n",
-                loss.c_str(), bound);
+  std::snprintf(
+      line, sizeof line,
+      "| # | robot | controller | RMSE_T lossless [mm] | RMSE_T, %s [mm] | ratio (≤ %.2g) | "
+      "run |\n|---|---|---|---|---|---|---|\n",
+      loss.c_str(), bound);
   return line;
 }
 
@@ -475,9 +477,11 @@ std::string to_loss_table_rows(const Scenario& scenario, const ScenarioResult& l
     char line[512];
     std::snprintf(line, sizeof line, "| %d | %s | %s | %.4f | %.4f | %.2f | %s |\n",
                   scenario.spec().experiment(), scenario.spec().robot().c_str(),
-                  lossy.controllers[i].label.c_str(), a.rmse_translation_mm,
-                  b.rmse_translation_mm, ratio,
-                  b.plant_fault ? ("**" + b.fault + "**").c_str() : ok ? "ok" : "**over**");
+                  lossy.controllers[i].label.c_str(), a.rmse_translation_mm, b.rmse_translation_mm,
+                  ratio,
+                  b.plant_fault ? ("**" + b.fault + "**").c_str()
+                  : ok          ? "ok"
+                                : "**over**");
     out += line;
   }
   return out;

@@ -94,7 +94,8 @@ std::filesystem::path exp6_with_loss(const std::string& name, const std::string&
 // horizon the command carries) and conditional integration in the laws, 2 % random drops plus a
 // 40-cycle burst every 2 s — the acceptance load — finish within 1.5× of the lossless RMSE_T.
 TEST(LostCommands, TheMainJobsExperimentRidesOutDropsAndBurstsThatPureTorqueCannot) {
-  const char* load = "command_loss { drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2 seed: 3 }";
+  const char* load =
+      "command_loss { drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2 seed: 3 }";
   const auto lossless = Scenario::load(exp6_with_loss("exp6_lossless", "")).run();
   const auto torque_file =
       exp6_with_loss("exp6_torque_burst40",
@@ -112,9 +113,8 @@ TEST(LostCommands, TheMainJobsExperimentRidesOutDropsAndBurstsThatPureTorqueCann
     std::printf(
         "[figure] %s: RMSE_T lossless %.3f mm; torque + PD, 2 %% + 40-cycle bursts every 2 s "
         "%.3f mm (%.2f×); pure torque, 40-cycle bursts %.1f mm, %s\n",
-        pd.controllers[i].label.c_str(), base, p.rmse_translation_mm,
-        p.rmse_translation_mm / base, t.rmse_translation_mm,
-        t.plant_fault ? t.fault.c_str() : "no fault");
+        pd.controllers[i].label.c_str(), base, p.rmse_translation_mm, p.rmse_translation_mm / base,
+        t.rmse_translation_mm, t.plant_fault ? t.fault.c_str() : "no fault");
     EXPECT_TRUE(t.plant_fault) << pd.controllers[i].label;  // the defect, with pure torque
     EXPECT_GT(t.rmse_translation_mm, 20 * base);
     EXPECT_FALSE(p.plant_fault) << p.fault;

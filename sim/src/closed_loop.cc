@@ -52,7 +52,8 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   const int steps = static_cast<int>(std::floor(trajectory_->duration_s() * rate_hz_ + 1e-9));
   Sample sample;
   const int horizon_cycles =
-      realism_.torque_pd ? static_cast<int>(std::lround(realism_.reference_horizon_s * rate_hz_)) : 0;
+      realism_.torque_pd ? static_cast<int>(std::lround(realism_.reference_horizon_s * rate_hz_))
+                         : 0;
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
     if (plant_side.measure(t, q, q_dot) != robots::GeometryStatus::kOk) {

@@ -1,5 +1,5 @@
-#include <limits>
 #include "pkm/sim/loop_parts.h"
+#include <limits>
 
 #include <algorithm>
 #include <cmath>

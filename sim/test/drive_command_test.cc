@@ -18,8 +18,8 @@ TorquePdCommand random_command(std::mt19937_64& rng, int n) {
     for (int i = 0; i < n; ++i) x[i] = u(rng);
     return x;
   };
-  TorquePdCommand c{v(), v(), v(), v(), v(), v().cwiseAbs() * 300, v().cwiseAbs(), {}, {},
-                    0.05, v(), v(), v()};
+  TorquePdCommand c{v(), v(),  v(), v(), v(), v().cwiseAbs() * 300, v().cwiseAbs(), {},
+                    {},  0.05, v(), v(), v()};
   c.tau_min = c.tau - v().cwiseAbs();
   c.tau_max = c.tau + v().cwiseAbs();
   return c;
@@ -52,15 +52,11 @@ TEST(TorquePdCommand, TheDrivesRunTheLawsFeedbackOnTheirOwnMeasurement) {
 // the horizon it is extrapolated to second order from the far end.
 TEST(TorquePdCommand, TheReferenceIsInterpolatedAcrossTheHorizonAndExtrapolatedPastIt) {
   const double c0 = 0.3, c1 = -1.2, c2 = 4.0, c3 = -30.0, c4 = 80.0, c5 = 500.0, t = 0.4;
-  const auto q = [&](double s) {
-    return c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
-  };
+  const auto q = [&](double s) { return c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5)))); };
   const auto qd = [&](double s) {
     return c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5)));
   };
-  const auto qdd = [&](double s) {
-    return 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5));
-  };
+  const auto qdd = [&](double s) { return 2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5)); };
   const double h = 0.08;
   const JointVector one = JointVector::Ones(1);
   TorquePdCommand c = TorquePdCommand::torque(JointVector::Zero(1));

@@ -56,8 +56,8 @@ DriveEvents SimulatedDrives::no_command(bool supervisor_lost) noexcept {
 const AppliedEffort& SimulatedDrives::write_efforts() noexcept {
   // What is held after a torque-off cycle is no torque: a command must bring it back.
   if (!guard_.torque_allowed()) target_ = sim::TorquePdCommand::torque(JointVector::Zero(n_));
-  const bool boxed =
-      sim::drive_effort(target_, q_, q_dot_, static_cast<double>(age_) * side_.dt(), out_.commanded);
+  const bool boxed = sim::drive_effort(target_, q_, q_dot_, static_cast<double>(age_) * side_.dt(),
+                                       out_.commanded);
   side_.actuate(out_.commanded, out_.applied, out_.clipped);
   out_.clipped = out_.clipped || boxed || (saturated_ && !held_);
   // Torque off (a command, the drive watchdog or a lost supervisor, a foreign writer) engages

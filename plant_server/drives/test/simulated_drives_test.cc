@@ -52,7 +52,8 @@ TEST_F(SimulatedDrivesTest, TorqueOffEngagesTheBrakesAndHoldsThePlatform) {
   EXPECT_TRUE(status(kStatusTorqueOn));
   EXPECT_FALSE(status(kStatusBrakesOn));
   ASSERT_GT(sim_->plant().state().X_dot.norm(), 0.0) << "no effort: falling under gravity";
-  const DriveCommand off = DriveCommand::torque(false, false, small);  // disabled: its efforts are not applied
+  const DriveCommand off =
+      DriveCommand::torque(false, false, small);  // disabled: its efforts are not applied
   const auto& out = cycle(&off);
   EXPECT_EQ(out.applied, JointVector::Zero(3));
   EXPECT_EQ(out.commanded, JointVector::Zero(3));
@@ -147,7 +148,8 @@ TEST_F(SimulatedDrivesTest, ThePlantMovesOnlyBetweenAWriteAndTheNextRead) {
 }
 
 TEST_F(SimulatedDrivesTest, ACycleAllocatesNothing) {
-  const DriveCommand run = DriveCommand::torque(true, false, small), reset = DriveCommand::torque(true, true, small);
+  const DriveCommand run = DriveCommand::torque(true, false, small),
+                     reset = DriveCommand::torque(true, true, small);
   (void)cycle(&run);
   const testing::AllocationScope scope;
   for (int i = 0; i < 60; ++i) (void)cycle(i % 20 < 5 ? nullptr : i % 20 == 10 ? &reset : &run);

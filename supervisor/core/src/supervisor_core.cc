@@ -227,9 +227,8 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
 void SupervisorCore::drive_box(const JointVector& tau) noexcept {
   const auto& lim = config_.limits;
   double delta = std::numeric_limits<double>::infinity();
-  if (robot_->is_redundant() &&
-      (std::isfinite(lim.internal_force_norm_max) ||
-       std::isfinite(lim.internal_force_component_max))) {
+  if (robot_->is_redundant() && (std::isfinite(lim.internal_force_norm_max) ||
+                                 std::isfinite(lim.internal_force_component_max))) {
     const JointMatrix& a = checker_.internal_force_projector();
     const JointVector f = a * tau;
     if (std::isfinite(lim.internal_force_norm_max)) {

@@ -300,7 +300,8 @@ class Cell {
   void measure() { ASSERT_EQ(plant_.measure(time(), q_, q_dot_), robots::GeometryStatus::kOk); }
   /// One cycle of the normal law on `setpoint` (after measure()).
   void normal_cycle(const trajectory::CartesianSample& setpoint) {
-    ASSERT_EQ(normal_.step(time(), q_, q_dot_, setpoint, {}, command_), robots::GeometryStatus::kOk);
+    ASSERT_EQ(normal_.step(time(), q_, q_dot_, setpoint, {}, command_),
+              robots::GeometryStatus::kOk);
     apply(command_);
   }
   /// Drives, then the plant over one cycle.

@@ -5,8 +5,8 @@
 // the measurement it was computed on, the reference's rate and acceleration there, and the law's
 // own stiffness and damping. Every cycle the drives evaluate it on their own fresh measurement:
 //
-//   Γ = tau + Kp (Δq_d(a) − (q − q_at)) + Kd (Δq̇_d(a) − (q̇ − q̇_at)),  clamped to [tau_min, tau_max],
-//   a = age · dt,
+//   Γ = tau + Kp (Δq_d(a) − (q − q_at)) + Kd (Δq̇_d(a) − (q̇ − q̇_at)),  clamped to [tau_min,
+//   tau_max], a = age · dt,
 //
 // i.e. the law's feedback goes on against the reference from the state the command answered:
 // Δq_d(a) = q_d(t + a) − q_d(t). The command carries the reference where it will be a horizon H
@@ -16,10 +16,10 @@
 // with H = 0) they extrapolate to second order from the last end. Measured on the main job's
 // experiment with 40-cycle bursts: RMSE_T 1.9 mm (RISE) and 2.2 mm (adaptive RISE) with the
 // reference extrapolated from the state alone, 0.5 and 0.3 mm with the true reference — the
-// extrapolation was the error, not the held feedforward. Fresh (age 0, the measurement the law saw) it is tau exactly, bit
-// for bit: a run without lost commands is the pure-torque run. Over a missed command (age ≥ 1,
-// at most the drives' hold_cycles) the drives keep correcting instead of holding a torque
-// computed for a state that is gone. Kp = Kd = 0 is a pure torque command. The box is the
+// extrapolation was the error, not the held feedforward. Fresh (age 0, the measurement the law saw)
+// it is tau exactly, bit for bit: a run without lost commands is the pure-torque run. Over a missed
+// command (age ≥ 1, at most the drives' hold_cycles) the drives keep correcting instead of holding
+// a torque computed for a state that is gone. Kp = Kd = 0 is a pure torque command. The box is the
 // supervisor's: whatever the measurement does, nothing outside it is applied.
 // Pure, allocation-free; shared by the simulated drives (plant_server) and the in-process loop.
 #include <algorithm>
@@ -30,10 +30,10 @@
 namespace pkm::sim {
 
 struct TorquePdCommand {
-  JointVector tau;              ///< the law's effort for the state it answers
-  JointVector q_at, q_dot_at;   ///< the measurement tau was computed on
-  JointVector qd_dot, qd_ddot;  ///< the reference's rate and acceleration there
-  JointVector kp, kd;           ///< drive-side stiffness and damping (≥ 0; zero: pure torque)
+  JointVector tau;               ///< the law's effort for the state it answers
+  JointVector q_at, q_dot_at;    ///< the measurement tau was computed on
+  JointVector qd_dot, qd_ddot;   ///< the reference's rate and acceleration there
+  JointVector kp, kd;            ///< drive-side stiffness and damping (≥ 0; zero: pure torque)
   JointVector tau_min, tau_max;  ///< the box the supervisor checked (tau_min ≤ tau ≤ tau_max)
   double horizon_s = 0.0;        ///< H ≥ 0: the reference below is the one at t + H
   JointVector qd_delta_h;        ///< q_d(t + H) − q_d(t)

@@ -75,17 +75,17 @@ struct SupervisorConfig {
   Limits limits;
   StopConfig stop1, stop2;  ///< categories 1 and 2
   Reactions reactions;
-  double dt = 0.001;                     ///< control period (s)
-  std::int64_t samples = 0;              ///< states of the run; seq = samples ends it
-  std::uint64_t robot_id = 0;            ///< the robot this cell drives
-  bool realtime = false;                 ///< realtime (watchdog in cycles) or lockstep
-  int deadline_cycles = 5;               ///< effort_deadline_cycles
-  double hold_drift_max_m = 0.002;       ///< a category-2 hold drifting further: torque off
-  double swap_handover_s = 0.05;         ///< τ of a swap's / a resume's bumpless hand-over
-  double resume_lead_s = 0.2;            ///< a reset's cycle to the first re-timed cycle
-  double reentry_s = 1.0;                ///< the re-entry quintic's duration
-  double sustained_saturation_s = 0.2;   ///< saturated this long without a break: a trip
-  double plant_timeout_s = 2.0;          ///< no state this long (wall time): the plant is lost
+  double dt = 0.001;                    ///< control period (s)
+  std::int64_t samples = 0;             ///< states of the run; seq = samples ends it
+  std::uint64_t robot_id = 0;           ///< the robot this cell drives
+  bool realtime = false;                ///< realtime (watchdog in cycles) or lockstep
+  int deadline_cycles = 5;              ///< effort_deadline_cycles
+  double hold_drift_max_m = 0.002;      ///< a category-2 hold drifting further: torque off
+  double swap_handover_s = 0.05;        ///< τ of a swap's / a resume's bumpless hand-over
+  double resume_lead_s = 0.2;           ///< a reset's cycle to the first re-timed cycle
+  double reentry_s = 1.0;               ///< the re-entry quintic's duration
+  double sustained_saturation_s = 0.2;  ///< saturated this long without a break: a trip
+  double plant_timeout_s = 2.0;         ///< no state this long (wall time): the plant is lost
   /// The drives take torque + PD commands: a controller's command carries its law's PD gains and
   /// reference rates, in a box within which the worst case was checked. False: pure torque.
   bool torque_pd = true;
