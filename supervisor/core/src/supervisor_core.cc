@@ -171,7 +171,6 @@ void SupervisorCore::raise(msg::EventReason reason, msg::StopCategory stop, int 
 void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
   // The reference pauses where the controller stopped driving: a reset re-enters it there.
   if (mode_ == Mode::kRunning && mode != Mode::kRunning) paused_at_ = seq();
-  if (mode == Mode::kRunning && mode_ != Mode::kRunning) last_forwarded_seq_ = seq();
   mode_ = mode;
   out_->mode_changed(why);
 }
@@ -211,7 +210,6 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
   command_.control(control);
   out_->command(command_);
   answered_ = as_seq(state_.seq());
-  if (run && law) last_forwarded_seq_ = answered_;  // the controller drove this cycle
   if (run)
     applied_ = tau;
   else
@@ -625,10 +623,6 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
             : dds_flagged_           ? "deadline missed, no effort for %lld cycles (deadline %lld)"
                                      : "no effort for %lld cycles (deadline %lld)",
             silent, config_.deadline_cycles);
-      else if (const long long unusable = as_seq(state_.seq()) - last_forwarded_seq_;
-               unusable >= config_.deadline_cycles)
-        controller_lost("its efforts come %lld cycles late: none usable for %lld cycles", silent,
-                        unusable);
     } else if (dds_flagged_ && static_cast<double>(now_ns_ - last_active_effort_ns_) >=
                                    config_.deadline_cycles * config_.dt * 1e9) {
       controller_lost("liveliness lost, no effort for %lld periods (deadline %lld)",
@@ -906,7 +900,6 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
       handover_.start(applied_);  // from the last command sent
       // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
       last_active_effort_seq_ = as_seq(newest.seq());
-      last_forwarded_seq_ = std::max(last_forwarded_seq_, seq());
       last_active_effort_ns_ = now_ns_;
       seen_active_effort_ = true;
       saturated_streak_ = 0;

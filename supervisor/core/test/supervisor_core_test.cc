@@ -403,28 +403,6 @@ TEST(SupervisorCore, TheWatchdogCountsThePlantsCycles) {
   EXPECT_NE(core2.mode(), Mode::kRunning);
 }
 
-// A controller that keeps answering, but late (CPU-starved: each effort for a state the plant
-// has left), has none forwarded (stale): it is as lost as a silent one. Realtime counts the
-// cycles since its last forwarded effort, so the supervisor's controlled stop comes before the
-// drives' own watchdog (measured before the fix: efforts 23–51 cycles late, no stop, and the
-// drives removed torque after 150 cycles without a command).
-TEST(SupervisorCore, AControllerThatOnlyAnswersLateIsLost) {
-  CoreRig rig(/*realtime=*/true);
-  auto& core = rig.make();
-  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
-  long long k = 10;
-  for (; k < 40 && core.mode() == Mode::kRunning; ++k) {
-    core.on_state(rig.state(k), rig.now(k));
-    core.on_effort(rig.effort("a", k - 2, 0.5), rig.now(k));  // two cycles late, every cycle
-    core.step(rig.link(k));
-  }
-  EXPECT_EQ(k, 10 + rig.config.deadline_cycles);
-  EXPECT_TRUE(
-      rig.out.has_event("controller 'a' lost: its efforts come 2 cycles late: none "
-                        "usable for 5 cycles"))
-      << rig.out.events_text();
-}
-
 // A trip latches: no effort is forwarded after it until a reset; and a reset is refused while
 // the cause persists.
 TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {

@@ -21,13 +21,11 @@
 // forwarded. Controllers restart their law when their reference's segment changes.
 //
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
-// `deadline_cycles` states, or none of its efforts was usable for as long (it answers, but late:
-// each for a state the plant has left) → the configured stop, before the drives' own watchdog.
-// Lockstep has no clock: a DDS deadline or liveliness loss confirmed by as long a silence in wall
-// time. The plant itself: no state for plant_timeout_s (wall time, both modes; a lockstep plant
-// re-sends its state every 20 ms while it waits) → the plant is lost: an event, stopped with a
-// fault, and the run is over (the drives' own watchdog has removed torque long before; nothing is
-// left to command).
+// `deadline_cycles` states → the configured stop. Lockstep has no clock: a DDS deadline or
+// liveliness loss confirmed by as long a silence in wall time. The plant itself: no state for
+// plant_timeout_s (wall time, both modes; a lockstep plant re-sends its state every 20 ms while
+// it waits) → the plant is lost: an event, stopped with a fault, and the run is over (the drives'
+// own watchdog has removed torque long before; nothing is left to command).
 //
 // RT: on_state(), on_effort() and step() allocate nothing, take no lock and throw nothing
 // (fixed-size messages, bounded Eigen types; event texts are formatted into a fixed buffer).
@@ -250,7 +248,6 @@ class SupervisorCore {
   long long first_state_seq_ = -1;
   std::int64_t last_active_effort_ns_ = 0;
   long long last_active_effort_seq_ = -1;  // the newest seq the active controller answered
-  long long last_forwarded_seq_ = -1;      // the last state its effort was forwarded for
   bool seen_active_effort_ = false;
   bool dds_flagged_ = false;  // DEADLINE missed or LIVELINESS lost since its last effort
   long long saturated_streak_ = 0;
