@@ -8,6 +8,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
+#include "controller_cycle.h"
 #include "fault_injector.h"
 #include "pkm/sim/loop_parts.h"
 
@@ -22,7 +23,9 @@ int main(int argc, char** argv) {
   const int samples = node.samples();
   const double dt = node.dt();
   const std::string id = node.spec().controller_id;
-  sim::ControllerSide side(scenario.make_law(node.spec().controller), dt);
+  cell::ControllerCycle cycle(scenario.make_law(node.spec().controller), dt,
+                              scenario.sensors_and_drives());
+  auto& side = cycle.side();
   const int n = side.law().num_actuators();
   auto& participant = node.participant();
   runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
@@ -40,20 +43,11 @@ int main(int argc, char** argv) {
   const std::uint64_t robot = node.robot_id();
   bool wrong_robot_reported = false, wrong_robot_setpoints_reported = false;
   bool pending = false;
-  std::uint32_t segment = 0;  // of the reference the law runs on
   msg::Resume resume;
   msg::JointState state, incoming;
   msg::Effort effort;
   effort.controller_id(id);
   effort.robot_id(node.robot_id());
-  JointVector q(n), q_dot(n), tau(n), applied(n);
-  // The drives' command: the law's PD part and the reference, now and a horizon ahead (from the
-  // streamed setpoints), so that they can go on over a missed command (sim/drive_command.h).
-  const auto drives_spec = scenario.sensors_and_drives();
-  const int horizon = drives_spec.torque_pd
-                          ? static_cast<int>(std::lround(drives_spec.reference_horizon_s / dt))
-                          : 0;
-  sim::TorquePdCommand drive;
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
   // Starting until it holds the trajectory's first window of setpoints, then ready: the plant
   // starts the clock only when every controller is (a backlog still arriving when the clock
@@ -116,53 +110,23 @@ int main(int argc, char** argv) {
         if (underruns++ % 1000 == 0)  // the setpoint is late: an event, not a crash
           log.warn("cycle {}: setpoint {} not here yet (underrun)", k, k);
       } else {
-        for (int i = 0; i < n; ++i) {
-          q[i] = state.q()[i];
-          q_dot[i] = state.qdot()[i];
-        }
-        if (fault.corrupts_state(k)) q.setConstant(std::nan(""));
-        if (state.flags() & msg::STATE_FLAG_BRAKES_ON) side.restart();  // no windup in a stop
-        if (buffer.segment(k) != segment) {  // a re-timed reference: the law starts afresh
-          segment = buffer.segment(k);
-          side.restart();
+        const std::uint32_t segment = buffer.segment(k);
+        const long long ahead = k + cycle.horizon_cycles();  // as far as the trajectory goes
+        const bool has_ahead = cycle.horizon_cycles() > 0 && ahead < samples && buffer.has(ahead) &&
+                               buffer.segment(ahead) == segment;
+        const auto start = cell::now_ns();
+        bool restarted = false;
+        const bool ok = cycle.answer(state, buffer.at(k), has_ahead ? &buffer.at(ahead) : nullptr,
+                                     segment, fault.corrupts_state(k), effort, restarted);
+        effort.compute_ns(cell::now_ns() - start);
+        effort.stamp_ns(cell::now_ns());
+        if (restarted)
           log.info("cycle {}: the law restarts on the measured state (reference segment {})", k,
                    segment);
-        }
-        const auto start = cell::now_ns();
-        // No kinematics of the measured joints, no effort: not ready (the supervisor treats it
-        // as a missing effort), never a "ready" zero (on the Delta: no gravity support).
-        for (int i = 0; i < n; ++i) applied[i] = state.applied()[i];
-        const sim::DriveFeedback drives{(state.flags() & msg::STATE_FLAG_COMMAND_HELD) != 0,
-                                        (state.flags() & msg::STATE_FLAG_SATURATED) != 0, &applied};
-        const bool ok =
-            side.step(k * dt, q, q_dot, buffer.at(k), drives, tau) == robots::GeometryStatus::kOk;
-        if (const long long ahead = k + horizon;  // as far as the trajectory goes (as in process)
-            ok && horizon > 0 && ahead < samples && buffer.has(ahead) &&
-            buffer.segment(ahead) == segment)
-          (void)side.look_ahead(buffer.at(ahead), horizon * dt);
-        side.drive_command(q, q_dot, tau, !drives_spec.torque_pd, drive);
         if (!ok && geometry_failures++ % 1000 == 0)
           log.error(
               "cycle {}: forward geometry of the measured joints failed: not ready ({} so far)", k,
               geometry_failures);
-        effort.seq(state.seq());
-        effort.state_stamp_ns(state.stamp_ns());
-        effort.compute_ns(cell::now_ns() - start);
-        effort.stamp_ns(cell::now_ns());
-        effort.actuator_count(static_cast<std::uint16_t>(n));
-        effort.ready(ok);
-        effort.segment(segment);
-        effort.horizon_s(drive.horizon_s);
-        for (int i = 0; i < n; ++i) {
-          effort.tau()[i] = tau[i];
-          effort.kp()[i] = drive.kp[i];
-          effort.kd()[i] = drive.kd[i];
-          effort.qd_dot()[i] = drive.qd_dot[i];
-          effort.qd_ddot()[i] = drive.qd_ddot[i];
-          effort.qd_delta_h()[i] = drive.qd_delta_h[i];
-          effort.qd_dot_h()[i] = drive.qd_dot_h[i];
-          effort.qd_ddot_h()[i] = drive.qd_ddot_h[i];
-        }
         msg::Effort sent = effort;  // what a re-send repeats: the true effort
         if (fault.alter(k, side.measured(), sent)) {
           if (injected++ < 10 || injected % 100 == 0)
