@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
       a.supervisor_lost = node.poll({}, "command").liveliness_lost > 0;
     }
     // Realtime, no answer in time: the newest late one, run by the drives at its age.
-    a.late = realtime && !a.answered && io.take_late(applied_seq, cmd);
+    // (No older than the drives would hold a command: hold_cycles.)
+    a.late = realtime && !a.answered && io.take_late(applied_seq, k - hold_cycles, cmd);
     if (k > 0 && loss.lost(k)) a.answered = a.late = false;  // lost (seeded, as in-process)
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());

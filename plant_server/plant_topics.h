@@ -53,9 +53,11 @@ struct PlantTopics {
   }
   /// Realtime, no answer to state k in time: the newest late command, if it answers a state
   /// after the last one applied (`applied_seq`): the law's newest effort, which the drives run
-  /// at its age (torque + PD), rather than holding an older one. Taken once.
-  bool take_late(long long applied_seq, msg::Command& cmd) {
-    const bool newer = late_ && static_cast<long long>(late_->seq()) > applied_seq;
+  /// at its age (torque + PD), rather than holding an older one — and none older than
+  /// `oldest_seq` (what the drives would still hold). Taken once.
+  bool take_late(long long applied_seq, long long oldest_seq, msg::Command& cmd) {
+    const bool newer = late_ && static_cast<long long>(late_->seq()) > applied_seq &&
+                       static_cast<long long>(late_->seq()) >= oldest_seq;
     if (newer) cmd = *late_;
     late_.reset();
     return newer;

@@ -290,6 +290,11 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
            "expected fewer cycles than the plant's hold_cycles (" + std::to_string(hold) +
                "): a lost controller must get the controlled stop before the drives' watchdog "
                "removes torque");
+    if (sup.has_late_effort_cycles() &&
+        (sup.late_effort_cycles() < 0 || sup.late_effort_cycles() > deadline))
+      fail(at, "late_effort_cycles", -1,
+           "expected a cycle count from 0 to effort_deadline_cycles (" + std::to_string(deadline) +
+               "): an effort later than the deadline answers a controller already lost");
   }
   const auto& stop = sup.controlled_stop();
   for (auto [field, value] : {std::pair{"max_deceleration", stop.max_deceleration()},
@@ -368,6 +373,10 @@ int Graph::effort_deadline_cycles() const {
   return spec_.supervisor().effort_deadline_cycles() > 0
              ? spec_.supervisor().effort_deadline_cycles()
              : 5;
+}
+int Graph::late_effort_cycles() const {
+  return spec_.supervisor().has_late_effort_cycles() ? spec_.supervisor().late_effort_cycles()
+                                                     : effort_deadline_cycles();
 }
 
 std::string Graph::effective_text(int domain, const std::string& prefix,

@@ -32,6 +32,7 @@ TEST(Graph, LoadsTheNodesTheScenarioAndTheDefaults) {
   EXPECT_FALSE(g.realtime());
   EXPECT_EQ(g.hold_cycles(), 10);
   EXPECT_EQ(g.effort_deadline_cycles(), 5);
+  EXPECT_EQ(g.late_effort_cycles(), 5) << "default: the effort deadline";
   EXPECT_EQ(g.swap_handover_s(), 0.05);
   EXPECT_TRUE(std::filesystem::path(g.spec().scenario_file()).is_absolute());
 }
@@ -157,6 +158,13 @@ TEST(Graph, TheWatchdogsAreBoundedAndTheSupervisorsIsTheShorter) {
   EXPECT_NE(hold.find("hold.pbtxt:3:"), std::string::npos) << hold;
   EXPECT_NE(hold.find("expected at most 250 cycles (0.5 s at 500 Hz)"), std::string::npos) << hold;
   EXPECT_EQ(error_of_text("hold_ok", "plant { hold_cycles: 250 }"), "(no error)");
+  // A late effort is forwarded at most as late as the deadline (later, its controller is lost).
+  const auto late = error_of_text("late", "supervisor {\n  late_effort_cycles: 6\n}");
+  EXPECT_NE(late.find("late.pbtxt:3:3:"), std::string::npos) << late;
+  EXPECT_NE(late.find("expected a cycle count from 0 to effort_deadline_cycles (5)"),
+            std::string::npos)
+      << late;
+  EXPECT_EQ(error_of_text("late_ok", "supervisor { late_effort_cycles: 0 }"), "(no error)");
 }
 
 // A reset's re-timing: its lead and its re-entry are durations in range, reported where written.

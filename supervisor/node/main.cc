@@ -121,8 +121,8 @@ int main(int argc, char** argv) {
   const auto& c = core->counts();
   log.info(
       "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
-      "{}, not forwarded {}, future states {}",
+      "{}, not forwarded {}, forwarded late {}, future states {}",
       core->seq(), supervisor::to_string(core->mode()), c.rejected, c.saturated, c.shadows,
-      c.repeats, c.not_ready, c.unforwarded, c.future_states);
+      c.repeats, c.not_ready, c.unforwarded, c.late_forwarded, c.future_states);
   return 0;
 }

@@ -116,6 +116,7 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   c.robot_id = robot_id;
   c.realtime = graph.realtime();
   c.deadline_cycles = graph.effort_deadline_cycles();
+  c.late_effort_cycles = graph.late_effort_cycles();
   c.hold_drift_max_m = spec.controlled_stop().hold_drift_max_m() > 0
                            ? spec.controlled_stop().hold_drift_max_m()
                            : 0.002;

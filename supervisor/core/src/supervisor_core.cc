@@ -123,6 +123,11 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
     throw std::invalid_argument("resume reentry_s: expected a duration in (0, 60] s");
   if (config_.deadline_cycles < 1)
     throw std::invalid_argument("effort_deadline_cycles: expected a cycle count >= 1");
+  if (config_.late_effort_cycles < 0 || config_.late_effort_cycles > config_.deadline_cycles)
+    throw std::invalid_argument(
+        "late_effort_cycles: expected a cycle count from 0 to effort_deadline_cycles (" +
+        std::to_string(config_.deadline_cycles) + ")");
+  recent_.resize(static_cast<std::size_t>(config_.late_effort_cycles) + 1);
   for (const auto& id : config_.controllers) controllers_.push_back({id, msg::Effort{}});
   active_ = controller_index(config_.active);
   if (active_ < 0)
@@ -171,14 +176,19 @@ void SupervisorCore::raise(msg::EventReason reason, msg::StopCategory stop, int 
 void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
   // The reference pauses where the controller stopped driving: a reset re-enters it there.
   if (mode_ == Mode::kRunning && mode != Mode::kRunning) paused_at_ = seq();
+  // The watchdog's "nothing forwarded" count starts when the controller may drive again.
+  if (mode == Mode::kRunning && mode_ != Mode::kRunning) last_forward_at_ = seq();
   mode_ = mode;
   out_->mode_changed(why);
 }
 
 void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law,
                           bool saturated) noexcept {
-  command_.seq(state_.seq());
-  command_.state_stamp_ns(state_.stamp_ns());
+  // The state the command answers: the newest, or (a late effort) the one its law saw.
+  const RecentState* late =
+      law && law->seq() != state_.seq() ? recent(as_seq(law->seq())) : nullptr;
+  command_.seq(late ? static_cast<std::uint64_t>(late->seq) : state_.seq());
+  command_.state_stamp_ns(late ? late->stamp_ns : state_.stamp_ns());
   command_.mode(mode);
   const bool run = mode == msg::MODE_RUN;
   const bool pd = run && law && config_.torque_pd;
@@ -188,8 +198,8 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
     command_.tau()[i] = t;
     // The state tau answers, and (torque + PD) the law's feedback for the drives to keep
     // running over a missed command, within the box; else a pure torque command: box = tau.
-    command_.q_at()[i] = state_.q()[i];
-    command_.qdot_at()[i] = state_.qdot()[i];
+    command_.q_at()[i] = late ? late->q[i] : state_.q()[i];
+    command_.qdot_at()[i] = late ? late->q_dot[i] : state_.qdot()[i];
     command_.qd_dot()[i] = pd ? law->qd_dot()[i] : 0.0;
     command_.qd_ddot()[i] = pd ? law->qd_ddot()[i] : 0.0;
     command_.kp()[i] = pd ? law->kp()[i] : 0.0;
@@ -209,7 +219,9 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
   if (run && saturated) control |= msg::COMMAND_CONTROL_SATURATED;
   command_.control(control);
   out_->command(command_);
-  answered_ = as_seq(state_.seq());
+  answered_ = as_seq(command_.seq());
+  if (run && law) last_forward_at_ = seq();  // the controller drove this cycle
+  counts_.late_forwarded += late != nullptr;
   if (run)
     applied_ = tau;
   else
@@ -276,6 +288,19 @@ bool SupervisorCore::drive_fields_ok(const msg::Effort& e, Verdict& v) const noe
     return false;
   }
   return true;
+}
+
+const SupervisorCore::RecentState* SupervisorCore::recent(long long k) const noexcept {
+  if (k < 0) return nullptr;
+  const RecentState& r = recent_[static_cast<std::size_t>(k) % recent_.size()];
+  return r.seq == k ? &r : nullptr;
+}
+
+bool SupervisorCore::late_but_usable(long long claimed) const noexcept {
+  return config_.realtime && mode_ == Mode::kRunning && have_state_ && claimed > answered_ &&
+         claimed < as_seq(state_.seq()) &&
+         as_seq(state_.seq()) - claimed <= config_.late_effort_cycles && claimed >= resume_at_ &&
+         recent(claimed) != nullptr;
 }
 
 void SupervisorCore::load_state() noexcept {
@@ -409,7 +434,7 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
 
 void SupervisorCore::controller_lost(const char* why_format, long long a, long long b) noexcept {
   if (mode_ != Mode::kRunning) return;
-  char why[120];
+  char why[160];
   std::snprintf(why, sizeof why, why_format, a, b);
   const msg::StopCategory stop = config_.reactions.controller_lost;
   raise(msg::REASON_LIVELINESS_LOST, stop, -1, std::nan(""), std::nan(""),
@@ -466,9 +491,20 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   state_ = s;
   have_state_ = true;
   new_state_ = true;
-  if (pending_) not_forwarded(*pending_, "superseded", counts_.superseded);  // never commanded
-  pending_.reset();
-  if (early_ && early_->seq() == state_.seq()) pending_ = early_;
+  RecentState& r = recent_[s.seq() % recent_.size()];
+  r.seq = as_seq(s.seq());
+  r.stamp_ns = s.stamp_ns();
+  for (int i = 0; i < n_; ++i) r.q[i] = s.q()[i], r.q_dot[i] = s.qdot()[i];
+  // An effort not commanded yet: realtime still forwards it, late, within its bound; else it
+  // was never commanded.
+  if (pending_ && !late_but_usable(as_seq(pending_->seq()))) {
+    not_forwarded(*pending_, "superseded", counts_.superseded);
+    pending_.reset();
+  }
+  if (early_ && early_->seq() == state_.seq()) {
+    if (pending_) not_forwarded(*pending_, "superseded", counts_.superseded);
+    pending_ = early_;
+  }
   if (early_ && early_->seq() < state_.seq())
     not_forwarded(*early_, "state_not_seen", counts_.state_not_seen);
   if (early_ && early_->seq() <= state_.seq()) early_.reset();
@@ -549,13 +585,28 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
     // A second, different answer to the state just answered: too late to apply.
     reject_effort(effort, {Check::kStaleSeq, -1, static_cast<double>(claimed),
                            static_cast<double>(answered_ + 1), true, Input::kSeq});
+  } else if (late_but_usable(claimed)) {
+    // Realtime, late but within its bound: the next command, for its own state — unless a newer
+    // one waits already.
+    if (pending_ && as_seq(pending_->seq()) > claimed) {
+      not_forwarded(effort, "superseded", counts_.superseded);
+    } else {
+      if (pending_) not_forwarded(*pending_, "superseded", counts_.superseded);
+      pending_ = effort;
+    }
   } else {
     // Late or out of order: the checker classifies it (recorded, never applied).
     for (int i = 0; i < n_; ++i) tau_[i] = effort.tau()[i];
     const auto& r = checker_.check_effort(effort.seq(), tau_, scratch_);
     // Judged, not applied: the rate baseline stays what the drives apply.
     (void)checker_.set_last_output(applied_);
-    if (r.tripped) reject_effort(effort, first_trip(r));
+    if (r.tripped)
+      reject_effort(effort, first_trip(r));
+    else  // newer than the checker's last state (states not stepped yet), older than ours
+      reject_effort(effort,
+                    {Check::kStaleSeq, -1, static_cast<double>(claimed),
+                     static_cast<double>(std::max(answered_ + 1, newest - late_allowance())), true,
+                     Input::kSeq});
   }
 }
 
@@ -623,6 +674,12 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
             : dds_flagged_           ? "deadline missed, no effort for %lld cycles (deadline %lld)"
                                      : "no effort for %lld cycles (deadline %lld)",
             silent, config_.deadline_cycles);
+      else if (const long long unusable = as_seq(state_.seq()) - last_forward_at_;
+               unusable >= config_.deadline_cycles)
+        controller_lost(
+            "none of its efforts forwarded for %lld cycles (its newest answers a "
+            "state %lld cycles old)",
+            unusable, silent);
     } else if (dds_flagged_ && static_cast<double>(now_ns_ - last_active_effort_ns_) >=
                                    config_.deadline_cycles * config_.dt * 1e9) {
       controller_lost("liveliness lost, no effort for %lld periods (deadline %lld)",
@@ -695,12 +752,13 @@ void SupervisorCore::command_cycle() noexcept {
   }
   if (mode_ == Mode::kRunning) {
     for (int i = 0; i < n_; ++i) tau_[i] = pending_->tau()[i];
-    const long long k = as_seq(state_.seq());
+    const long long k = as_seq(pending_->seq());  // the state it answers (late: an older one)
     // [bumpless transfer] after a swap, dt since the previous forwarded effort (a missed cycle
     // decays too); without one, the offset is zero and the effort passes unchanged.
     handover_.apply(static_cast<double>(handed_at_ >= 0 ? k - handed_at_ : 1) * config_.dt, tau_);
     handed_at_ = k;
-    const auto& r = checker_.check_effort(pending_->seq(), tau_, out_tau_);
+    const auto& r = checker_.check_effort(pending_->seq(), tau_, out_tau_,
+                                          static_cast<std::uint64_t>(late_allowance()));
     if (r.tripped) {
       reject_effort(*pending_, first_trip(r));
       pending_.reset();
@@ -900,6 +958,7 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
       handover_.start(applied_);  // from the last command sent
       // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
       last_active_effort_seq_ = as_seq(newest.seq());
+      last_forward_at_ = std::max(last_forward_at_, seq());
       last_active_effort_ns_ = now_ns_;
       seen_active_effort_ = true;
       saturated_streak_ = 0;

@@ -9,7 +9,9 @@
 //   2. once stopped (torque off), torque never returns without an accepted reset, and a hold
 //      never resumes without one;
 //   3. a hold never commands torque on a state that drifted beyond its bound;
-//   4. the real-time calls allocate nothing (where allocations are counted).
+//   4. the real-time calls allocate nothing (where allocations are counted);
+//   5. commands leave in seq order, none for a state older than late_effort_cycles (realtime),
+//      each carrying the measurement of the state it answers.
 // PKM_FUZZ_SEED=… reproduces a run; PKM_FUZZ_STEPS=… changes its length (default 10⁶ calls per
 // robot).
 #include <cmath>
@@ -59,8 +61,24 @@ struct Checked : SupervisorOutputs {
       first_violation = what + " (seq " + std::to_string(state ? state->seq() : 0) + ", mode " +
                         to_string(core->mode()) + ")";
   }
+  // The genuine states sent, by seq modulo their count: what a command's q_at must be.
+  struct Sent {
+    long long seq = -1;
+    std::array<double, kMaxActuators> q{};
+  };
+  std::array<Sent, 64> sent{};
   void command(const msg::Command& c) override {
     ++commands;
+    if (have_previous && c.seq() < previous.seq())
+      fail("a command for an older state than one sent");
+    if (const Sent& st = sent[c.seq() % sent.size()]; st.seq == static_cast<long long>(c.seq()))
+      for (int i = 0; i < n; ++i)
+        if (!(c.q_at()[i] == st.q[i]) && !std::isnan(st.q[i]))
+          fail("a command's q_at is not its state's measurement at actuator " + std::to_string(i));
+    if (c.mode() == msg::MODE_RUN &&
+        core->seq() - static_cast<long long>(c.seq()) >
+            (core->config().realtime ? core->config().late_effort_cycles : 0))
+      fail("a command for a state older than late_effort_cycles");
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(c.tau()[i])) fail("non-finite command");
     for (int i = 0; i < n; ++i)  // what the drives run over a miss: sane, a box about tau
@@ -149,7 +167,7 @@ class CoreFuzzer {
   }
   Checked checked;
   long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, resumed = 0,
-            allocations = 0;
+            allocations = 0, late_forwarded = 0;
 
  private:
   bool chance(double p) { return std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
@@ -179,6 +197,7 @@ class CoreFuzzer {
     c.robot_id = kRobotId;
     c.realtime = chance(0.5);
     c.deadline_cycles = static_cast<int>(integer(1, 20));
+    c.late_effort_cycles = static_cast<int>(integer(0, c.deadline_cycles));
     c.hold_drift_max_m = uniform(0.0005, 0.005);
     c.swap_handover_s = chance(0.3) ? 0.0 : uniform(0.0, 0.1);
     c.sustained_saturation_s = uniform(dt_, 0.3);
@@ -222,6 +241,7 @@ class CoreFuzzer {
     const SupervisorConfig config = random_config();
     Checked& out = checked;  // per core: everything but the violations found so far
     out.latched = out.have_previous = out.state_corrupt = false;
+    out.sent.fill({});
     out.resume_seq = -1;
     out.robot = &robot_;
     out.dt = dt_;
@@ -291,10 +311,17 @@ class CoreFuzzer {
           state.q()[integer(0, n_ - 1)] = chance(0.5) ? std::nan("") : uniform(-10.0, 10.0);
           out.state_corrupt = true;
         }
+        // What a command for it must carry (a repeat keeps the first one's content).
+        if (next && sent == seq && state.robot_id() == kRobotId) {
+          auto& rec = out.sent[static_cast<std::size_t>(seq) % out.sent.size()];
+          rec.seq = seq;
+          for (int i = 0; i < n_; ++i) rec.q[i] = state.q()[i];
+        }
         rt([&] { core.on_state(state, now); });
       } else if (pick < 0.75) {  // an effort
         effort.controller_id(ids[chance(0.8) ? (core.active() == "a" ? 0 : 1) : integer(0, 2)]);
-        long long claimed = seq + integer(-3, 2);
+        // Mostly a cycle or two either side of the newest state; now and then much later.
+        long long claimed = seq + (chance(0.9) ? integer(-3, 2) : integer(-25, 0));
         if (chance(0.01 * fault)) claimed = integer(-5, 1LL << 62);
         effort.seq(static_cast<std::uint64_t>(claimed));
         effort.ready(chance(1 - 0.03 * fault));
@@ -372,6 +399,7 @@ class CoreFuzzer {
         before = now_mode;
       }
     }
+    late_forwarded += core.counts().late_forwarded;
     return std::max(call, 1LL);
   }
 
@@ -397,9 +425,12 @@ TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
   EXPECT_GT(fuzz.resets, 10);
   EXPECT_GT(fuzz.resumed, 10) << "resets that reached their resume cycle";
   EXPECT_GT(fuzz.holds, 0);
-  std::printf("%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed\n",
-              std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
-              fuzz.resets, fuzz.resumed);
+  EXPECT_GT(fuzz.late_forwarded, 20) << "late efforts forwarded for their own state";
+  std::printf(
+      "%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed, %lld late "
+      "forwarded\n",
+      std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
+      fuzz.resets, fuzz.resumed, fuzz.late_forwarded);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,

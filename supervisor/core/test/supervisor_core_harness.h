@@ -36,6 +36,11 @@ struct Recorded : SupervisorOutputs {
       if (std::string_view(e.text.data()).find(text) != std::string_view::npos) return true;
     return false;
   }
+  std::string events_text() const {  // every event's text, for a failure message
+    std::string all;
+    for (const auto& e : events) all += std::string(e.text.data()) + "\n";
+    return all;
+  }
   long long rejections_of(std::string_view check) const {
     long long c = 0;
     for (const auto& r : rejections) c += check == r.check().c_str();

@@ -403,6 +403,97 @@ TEST(SupervisorCore, TheWatchdogCountsThePlantsCycles) {
   EXPECT_NE(core2.mode(), Mode::kRunning);
 }
 
+// Realtime, a late effort (a busy host) is still forwarded within late_effort_cycles, as the
+// command for its own state — its seq and the measurement its law saw, which the drives run it
+// against at its age — in increasing seq; older than that, or older than a command sent, it is
+// stale: rejected, recorded, never applied.
+TEST(SupervisorCore, ALateEffortIsTheCommandForItsOwnState) {
+  CoreRig rig(/*realtime=*/true);
+  rig.config.late_effort_cycles = 3;
+  rig.config.deadline_cycles = 10;
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  auto moved = [&](long long k) {  // every state its own measurement
+    msg::JointState s = rig.state(k);
+    for (int i = 0; i < rig.n; ++i) s.q()[i] += 1e-4 * static_cast<double>(k - 9 + i);
+    return s;
+  };
+  for (long long k = 10; k <= 12; ++k) {  // three states, no answer yet
+    core.on_state(moved(k), rig.now(k));
+    core.step(rig.link(k));
+  }
+  ASSERT_EQ(rig.last().seq(), 9u) << "nothing forwarded without an effort";
+  core.on_effort(rig.effort("a", 10, 0.5), rig.now(12));
+  core.step(rig.link(12));
+  ASSERT_EQ(rig.last().seq(), 10u);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
+  EXPECT_EQ(rig.last().state_stamp_ns(), rig.now(10));
+  for (int i = 0; i < rig.n; ++i) EXPECT_EQ(rig.last().q_at()[i], moved(10).q()[i]) << i;
+  // Two late answers in one batch: the newer one only (commands leave in increasing seq).
+  core.on_state(moved(13), rig.now(13));
+  core.on_effort(rig.effort("a", 12, 0.5), rig.now(13));
+  core.on_effort(rig.effort("a", 11, 0.5), rig.now(13));
+  core.step(rig.link(13));
+  EXPECT_EQ(rig.last().seq(), 12u);
+  for (int i = 0; i < rig.n; ++i) EXPECT_EQ(rig.last().q_at()[i], moved(12).q()[i]) << i;
+  const auto sent = rig.out.commands.size();
+  // Four cycles late, with late_effort_cycles 3: stale.
+  for (long long k = 14; k <= 17; ++k) core.on_state(moved(k), rig.now(k));
+  core.on_effort(rig.effort("a", 13, 0.5), rig.now(17));
+  core.step(rig.link(17));
+  EXPECT_EQ(rig.out.commands.size(), sent);
+  EXPECT_EQ(rig.out.rejections_of("stale_seq"), 1);
+  EXPECT_EQ(core.counts().late_forwarded, 2);
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+
+  // Lockstep never sees one (the plant waits for each answer): the bound does not apply.
+  CoreRig lockstep(false);
+  lockstep.config.late_effort_cycles = 3;
+  auto& core2 = lockstep.make();
+  for (int k = 0; k < 10; ++k) lockstep.cycle(k, 0.5);
+  core2.on_state(lockstep.state(10), lockstep.now(10));
+  core2.on_state(lockstep.state(11), lockstep.now(11));
+  core2.on_effort(lockstep.effort("a", 10, 0.5), lockstep.now(11));
+  core2.step(lockstep.link(11));
+  EXPECT_EQ(lockstep.last().seq(), 9u);
+}
+
+// A controller that keeps answering, but later than late_effort_cycles (CPU-starved), has none
+// of its efforts forwarded: it is as lost as a silent one, and the configured stop comes before
+// the drives' own watchdog. Measured before: efforts 23–51 cycles late, all rejected as stale,
+// no stop, and the drives removed torque after 150 cycles without a command.
+TEST(SupervisorCore, AControllerThatOnlyAnswersTooLateIsLost) {
+  for (const int late : {0, 2}) {
+    CoreRig rig(/*realtime=*/true);
+    rig.config.late_effort_cycles = late;
+    auto& core = rig.make();
+    for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+    long long k = 10;
+    for (; k < 40 && core.mode() == Mode::kRunning; ++k) {
+      core.on_state(rig.state(k), rig.now(k));
+      core.on_effort(rig.effort("a", k - 3, 0.5), rig.now(k));  // three cycles late, always
+      core.step(rig.link(k));
+    }
+    EXPECT_EQ(k, 10 + rig.config.deadline_cycles) << "late_effort_cycles " << late;
+    EXPECT_TRUE(
+        rig.out.has_event("controller 'a' lost: none of its efforts forwarded for 5 cycles"))
+        << rig.out.events_text();
+  }
+  // Within the bound it drives, three cycles behind, for as long as it answers.
+  CoreRig rig(/*realtime=*/true);
+  rig.config.late_effort_cycles = 3;
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+  for (long long k = 10; k < 200; ++k) {  // from cycle 10 on, it falls three cycles behind
+    core.on_state(rig.state(k), rig.now(k));
+    if (k >= 13) core.on_effort(rig.effort("a", k - 3, 0.5), rig.now(k));
+    core.step(rig.link(k));
+    ASSERT_EQ(rig.last().seq(), static_cast<std::uint64_t>(std::max(9LL, k - 3)));
+  }
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_EQ(rig.out.rejections.size(), 0u);
+}
+
 // A trip latches: no effort is forwarded after it until a reset; and a reset is refused while
 // the cause persists.
 TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {

@@ -467,15 +467,16 @@ const CheckResult& LimitChecker::trip(CheckResult& r, JointVector& out) noexcept
 }
 
 const CheckResult& LimitChecker::check_effort(std::uint64_t effort_seq, const JointVector& tau,
-                                              JointVector& out) noexcept {
+                                              JointVector& out,
+                                              std::uint64_t late_cycles) noexcept {
   CheckResult& r = effort_result_;
   r.clear();
   r.internal_force_in = r.internal_force_out = kNaN;
 
   // 1. seq: a stale or out-of-order sample is dropped unread and changes nothing.
-  if (has_state_ && effort_seq < state_seq_)
-    r.add({Check::kStaleSeq, -1, static_cast<double>(effort_seq), static_cast<double>(state_seq_),
-           true, Input::kSeq});
+  if (has_state_ && effort_seq < state_seq_ && state_seq_ - effort_seq > late_cycles)
+    r.add({Check::kStaleSeq, -1, static_cast<double>(effort_seq),
+           static_cast<double>(state_seq_ - late_cycles), true, Input::kSeq});
   if (has_effort_seq_ && effort_seq < effort_seq_)
     r.add({Check::kOutOfOrderSeq, -1, static_cast<double>(effort_seq),
            static_cast<double>(effort_seq_), true, Input::kSeq});

@@ -271,6 +271,27 @@ TEST_P(LimitCheckerTest, StaleEffortIsRejectedAndChangesNothing) {
   EXPECT_TRUE(out == tau);
 }
 
+// A realtime supervisor forwards an effort up to a bounded number of cycles late (for its own
+// state): within the bound it is checked like a fresh one; beyond it, stale, named with the
+// oldest seq that was acceptable.
+TEST_P(LimitCheckerTest, ALateEffortWithinItsBoundIsCheckedLikeAFreshOne) {
+  LimitChecker c = make_after_state(default_limits(robot_), 10);
+  JointVector out;
+  const CheckResult& ok = c.check_effort(7, tau_, out, /*late_cycles=*/3);
+  EXPECT_FALSE(ok.tripped);
+  EXPECT_TRUE(out == tau_);
+  const CheckResult& r = c.check_effort(8, tau_, out, /*late_cycles=*/1);
+  ASSERT_TRUE(r.tripped);
+  EXPECT_TRUE(r.rejected);
+  EXPECT_EQ(r.verdicts[0].check, Check::kStaleSeq);
+  EXPECT_EQ(r.verdicts[0].value, 8.0);
+  EXPECT_EQ(r.verdicts[0].limit, 9.0);
+  // Order still holds: nothing older than the last accepted one.
+  const CheckResult& back = c.check_effort(6, tau_, out, /*late_cycles=*/5);
+  ASSERT_TRUE(back.tripped);
+  EXPECT_EQ(back.verdicts[0].check, Check::kOutOfOrderSeq);
+}
+
 TEST_P(LimitCheckerTest, OutOfOrderEffortIsRejected) {
   LimitChecker c = make_after_state(default_limits(robot_), 10);
   JointVector out;

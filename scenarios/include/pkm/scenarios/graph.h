@@ -55,6 +55,8 @@ class Graph {
   std::string backend() const;       ///< "fastdds", "cyclone", or "" for the default
   int hold_cycles() const;
   int effort_deadline_cycles() const;
+  /// supervisor.late_effort_cycles (realtime; default: the effort deadline).
+  int late_effort_cycles() const;
   /// supervisor.swap_handover_s: τ of a hot swap's hand-over (default 0.05 s; 0: none).
   double swap_handover_s() const;
 

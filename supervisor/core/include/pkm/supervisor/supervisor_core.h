@@ -20,9 +20,19 @@
 // through the rate limit — and only efforts computed on the new reference (Effort.segment) are
 // forwarded. Controllers restart their law when their reference's segment changes.
 //
+// Late efforts (realtime): an effort of the active controller that comes after newer states,
+// but no more than `late_effort_cycles` after its own and newer than every command sent, is
+// still forwarded — as the command for its own state (its seq, the measurement it was computed
+// on), after the same checks. The drives run it at its age on their own fresh measurement
+// (torque + PD), which beats holding an older command; the plant takes it when its cycle's own
+// command did not come. Older ones are stale: rejected, recorded, never applied. Commands leave
+// in increasing seq.
+//
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
-// `deadline_cycles` states → the configured stop. Lockstep has no clock: a DDS deadline or
-// liveliness loss confirmed by as long a silence in wall time. The plant itself: no state for
+// `deadline_cycles` states, or none of its efforts was forwarded for as long (it answers, but
+// too late, or only with efforts that are rejected) → the configured stop, before the drives'
+// own watchdog. Lockstep has no clock: a DDS deadline or liveliness loss confirmed by as long
+// a silence in wall time. The plant itself: no state for
 // plant_timeout_s (wall time, both modes; a lockstep plant re-sends its state every 20 ms while
 // it waits) → the plant is lost: an event, stopped with a fault, and the run is over (the drives'
 // own watchdog has removed torque long before; nothing is left to command).
@@ -80,6 +90,7 @@ struct SupervisorConfig {
   std::uint64_t robot_id = 0;           ///< the robot this cell drives
   bool realtime = false;                ///< realtime (watchdog in cycles) or lockstep
   int deadline_cycles = 5;              ///< effort_deadline_cycles
+  int late_effort_cycles = 0;           ///< realtime: an effort this late is still forwarded
   double hold_drift_max_m = 0.002;      ///< a category-2 hold drifting further: torque off
   double swap_handover_s = 0.05;        ///< τ of a swap's / a resume's bumpless hand-over
   double resume_lead_s = 0.2;           ///< a reset's cycle to the first re-timed cycle
@@ -130,7 +141,8 @@ class SupervisorOutputs {
 struct SupervisorCounts {
   long long rejected = 0, saturated = 0, shadows = 0, repeats = 0, not_ready = 0;
   long long unforwarded = 0, superseded = 0, state_not_seen = 0, future_states = 0;
-  long long old_reference = 0;  ///< the active's efforts on a reference a resume replaced
+  long long old_reference = 0;   ///< the active's efforts on a reference a resume replaced
+  long long late_forwarded = 0;  ///< forwarded for an older state than the newest (realtime)
   std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
 };
 
@@ -193,6 +205,12 @@ class SupervisorCore {
   void send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law = nullptr,
             bool saturated = false) noexcept;
   void drive_box(const JointVector& tau) noexcept;
+  /// The active controller's effort for state `claimed`, older than the newest, may still be
+  /// forwarded (realtime, running, within late_effort_cycles, newer than every command sent).
+  bool late_but_usable(long long claimed) const noexcept;
+  long long late_allowance() const noexcept {
+    return config_.realtime ? config_.late_effort_cycles : 0;
+  }
   bool drive_fields_ok(const msg::Effort& e, Verdict& v) const noexcept;
   void load_state() noexcept;
   void set_mode(Mode mode, std::string_view why) noexcept;
@@ -253,7 +271,18 @@ class SupervisorCore {
   long long saturated_streak_ = 0;
   SupervisorCounts counts_;
   RejectionSummary summary_, saturation_summary_;
-  std::optional<msg::Effort> pending_;  // the active controller's effort for the current state
+  // The states a late effort may answer, by seq modulo their count (late_effort_cycles + 1):
+  // what its command says it was computed on.
+  struct RecentState {
+    long long seq = -1;
+    std::int64_t stamp_ns = 0;
+    std::array<double, kMaxActuators> q{}, q_dot{};
+  };
+  std::vector<RecentState> recent_;
+  const RecentState* recent(long long seq) const noexcept;
+  long long last_forward_at_ = -1;      // the newest state's seq when its effort was last forwarded
+  std::optional<msg::Effort> pending_;  // the active controller's effort to command next (for
+                                        // the current state, or realtime a late one)
   std::optional<msg::Effort> early_;    // … or for a state not yet received
   std::array<long long, kCheckCount> trips_{};  // per check, tripping verdicts
   msg::Command command_;

@@ -209,13 +209,14 @@ class LimitChecker {
 
   /// RT. Checks the effort Γ = `tau` that answers state `effort_seq` and writes the command to
   /// apply into `out` (n entries; `out` may be `tau` itself). In order:
-  ///  1. seq: effort_seq < the last checked state's seq → kStaleSeq; effort_seq < the last
-  ///     accepted effort seq → kOutOfOrderSeq. Either: rejected (dropped unread, state
-  ///     unchanged). Equal seqs are accepted (a controller answering the same state again), and
-  ///     so is an effort answering a state newer than the last checked one (realtime mode can
-  ///     deliver it first); its checks use the last checked state's kinematics. seq is a
-  ///     64-bit counter that never wraps in practice (10 kHz for 58 million years): a wrap is
-  ///     a jump back in time and is rejected.
+  ///  1. seq: effort_seq + `late_cycles` < the last checked state's seq → kStaleSeq (a realtime
+  ///     supervisor may forward an effort a bounded number of cycles late, for its own state:
+  ///     the drives run it at its age); effort_seq < the last accepted effort seq →
+  ///     kOutOfOrderSeq. Either: rejected (dropped unread, state unchanged). Equal seqs are
+  ///     accepted (a controller answering the same state again), and so is an effort answering a
+  ///     state newer than the last checked one (realtime mode can deliver it first); its checks use
+  ///     the last checked state's kinematics. seq is a 64-bit counter that never wraps in practice
+  ///     (10 kHz for 58 million years): a wrap is a jump back in time and is rejected.
   ///  2. validity: no kinematics (kNoState), wrong size, non-finite entries → trip.
   ///  3. projection Γ ← RΓ [4.48] when project_internal_forces.
   ///  4. internal force (I − R)Γ: norm and components; saturate = scale the internal part down
@@ -231,7 +232,7 @@ class LimitChecker {
   /// A tripping stage ends the checks (its own verdicts are all reported). After a trip the last
   /// output is 0 (what `out` says to apply); call set_last_output if something else is applied.
   const CheckResult& check_effort(std::uint64_t effort_seq, const JointVector& tau,
-                                  JointVector& out) noexcept;
+                                  JointVector& out, std::uint64_t late_cycles = 0) noexcept;
 
   /// RT. Forgets the last seqs, the last output and the kinematics (a new run).
   void reset() noexcept;
