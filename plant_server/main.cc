@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   const int n = drives->actuator_count(), m = drives->pose_dof();
   ps::PlantRun run(*drives, node.options().record);
   sim::CommandLoss loss(drives->plant().realism().command_loss, node.dt());  // the link's model
+  sim::CommandDelayLine<msg::Command> delayed(loss.delay_cycles());
   ps::PlantTopics io(node);
   // No effort is applied until the supervisor is ready; the run starts once every controller and
   // the plant hold their setpoints and every expected reader of the state is matched: none misses
@@ -115,7 +116,18 @@ int main(int argc, char** argv) {
     // Realtime, no answer in time: the newest late one, run by the drives at its age.
     // (No older than the drives would hold a command: hold_cycles.)
     a.late = realtime && !a.answered && io.take_late(applied_seq, k - hold_cycles, cmd);
-    if (k > 0 && loss.lost(k)) a.answered = a.late = false;  // lost (seeded, as in-process)
+    // The link's seeded model, as in-process: lost, or delayed whole cycles — the drives run a
+    // delayed command at its age when it arrives, unless a newer one came.
+    if (const auto fate = k > 0 ? loss.fate(k) : sim::CommandFate::kOnTime;
+        fate != sim::CommandFate::kOnTime) {
+      if (fate == sim::CommandFate::kDelayed && (a.answered || a.late))
+        delayed.put(k, static_cast<long long>(cmd.seq()), cmd);
+      a.answered = a.late = false;
+    }
+    if (long long seq = 0;
+        !a.answered && !a.late &&
+        delayed.take(k, std::max<long long>(applied_seq, k - hold_cycles - 1), cmd, seq))
+      a.late = true;
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());
     a.command = ps::to_drive_command(cmd, n);

@@ -23,6 +23,7 @@
 #include "loopback_watch.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/runtime/message_traits.h"
+#include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/scenario.h"
 
 namespace {
@@ -125,7 +126,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
 
 // With `watch_loopback`, every other interface is watched while the graph runs (its first 8 s:
 // discovery and most of the run): the whole graph stays on loopback.
-// `lost`: the commands the scenario's loss model drops (the plant counts them as missed).
+// `lost`: the commands the scenario's loss model drops or delays (the plant counts them as
+// missed). `graph_extra` may replace the loss model (plant.command_loss): the in-process
+// reference runs the graph's scenario.
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
                                bool watch_loopback = false, int lost = 0,
                                const std::string& graph_extra = {}) {
@@ -134,13 +137,14 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   const std::string dir =
       ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
   std::filesystem::create_directories(dir);
-  // In-process reference: controller 0 of the scenario.
-  const auto s = pkm::scenarios::Scenario::load(scenario);
+  const std::string graph = write_graph(dir, scenario, domain, "t/", graph_extra);
+  // In-process reference: controller 0 of the graph's scenario.
+  const auto s = pkm::scenarios::Graph::load(graph).scenario();
   const auto reference = s.run(dir + "/in_process");
   const std::string ip_csv =
       dir + "/in_process/" + s.spec().name() + "_" + reference.controllers[0].label + ".csv";
   // The cell, started in a random order.
-  const std::string common = " --graph " + write_graph(dir, scenario, domain, "t/", graph_extra);
+  const std::string common = " --graph " + graph;
   std::unique_ptr<pkm::testing::LoopbackWatch> watch;
   if (watch_loopback) {
     watch = std::make_unique<pkm::testing::LoopbackWatch>(8);
@@ -237,7 +241,8 @@ TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
   const auto realism = lossy_scenario.sensors_and_drives();
   pkm::sim::CommandLoss loss(realism.command_loss, 1.0 / lossy_scenario.rate_hz());
   int lost = 0;
-  for (int k = 1; k < lossy.controllers[0].run.samples; ++k) lost += loss.lost(k);
+  for (int k = 1; k < lossy.controllers[0].run.samples; ++k)
+    lost += loss.fate(k) == pkm::sim::CommandFate::kLost;
   std::printf(
       "[figure] exp6 adaptive RISE: RMSE_T lossless %.4f mm, %d commands lost %.4f mm "
       "(%.2f×)\n",
@@ -252,6 +257,32 @@ TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
   expect_same_as_in_process(
       lossy_path, 3, 100 + getpid() % 20, false, lost,
       "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }");
+}
+
+// Item 1 of issue 11 in a graph file: `plant { command_loss { … } }` replaces the scenario's
+// model, and whole-cycle delays are reproduced exactly — a delayed command reaches the drives
+// later and runs at its age unless a newer one came (as a late one does in realtime), the same
+// in the lockstep cell as in-process, per sample.
+TEST(DistributedCell, AGraphsDelayedAndLostCommandsAreReproducedInLockstep) {
+  const std::string loss = "drop_probability: 0.02 delay_cycles: 3 delay_probability: 0.2 seed: 4";
+  const auto base = pkm::scenarios::Scenario::load(kData + "/small_delta.pbtxt");
+  const auto lossy = base.with_command_loss("test", loss);
+  pkm::sim::CommandLoss model(lossy.sensors_and_drives().command_loss, 1.0 / lossy.rate_hz());
+  const auto lossy_run = lossy.run(), lossless_run = base.run();
+  int missed = 0;
+  for (int k = 1; k < lossy_run.controllers[0].run.samples; ++k)
+    missed += model.fate(k) != pkm::sim::CommandFate::kOnTime;
+  EXPECT_GT(model.delayed_count(), 300);
+  // The delays act: the run differs from the lossless one.
+  EXPECT_NE(lossy_run.controllers[0].run.rmse_translation_mm,
+            lossless_run.controllers[0].run.rmse_translation_mm);
+  std::printf(
+      "[figure] small_delta: %lld lost, %lld delayed 3 cycles; RMSE_T %.4f mm (lossless "
+      "%.4f)\n",
+      model.lost_count(), model.delayed_count(), lossy_run.controllers[0].run.rmse_translation_mm,
+      lossless_run.controllers[0].run.rmse_translation_mm);
+  expect_same_as_in_process("small_delta.pbtxt", 3, 60 + getpid() % 20, false, missed,
+                            "plant { command_loss { " + loss + " } }");
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {

@@ -119,6 +119,13 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     fail({}, "scenario_file", -1, "no such file: " + scenario_path.string());
   Scenario scenario = Scenario::load(scenario_path);  // its own errors name its own file
   spec.set_scenario_file(fs::absolute(scenario_path).lexically_normal().string());
+  if (spec.plant().has_command_loss()) {  // the graph's loss model replaces the scenario's
+    if (const auto e = command_loss_error(spec.plant().command_loss(), scenario.rate_hz()))
+      fail({{"plant", -1}, {"command_loss", -1}}, e->first, -1, e->second);
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(spec.plant().command_loss(), &text);
+    scenario = scenario.with_command_loss(path.string() + ": plant.command_loss", text);
+  }
   if (spec.name().empty()) spec.set_name(scenario.spec().name());
   const auto robot = robots::make_robot(scenario.spec().robot());
   const int n = robot.num_actuators();
@@ -290,6 +297,12 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
            "expected fewer cycles than the plant's hold_cycles (" + std::to_string(hold) +
                "): a lost controller must get the controlled stop before the drives' watchdog "
                "removes torque");
+    // A delayed command older than the drives would hold one is never applied.
+    if (const int delay = g.scenario_.spec().plant().drives().command_loss().delay_cycles();
+        delay > hold)
+      fail({{"plant", -1}, {"command_loss", -1}}, "delay_cycles", -1,
+           "expected at most the plant's hold_cycles (" + std::to_string(hold) +
+               "): the drives apply no command older than they would hold one");
     if (sup.has_late_effort_cycles() &&
         (sup.late_effort_cycles() < 0 || sup.late_effort_cycles() > deadline))
       fail(at, "late_effort_cycles", -1,

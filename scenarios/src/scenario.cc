@@ -170,17 +170,8 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   const double rate = spec.rate_hz() > 0 ? spec.rate_hz() : robot.description().control_rate_hz;
   // The loss model must be a model (a probability, a burst shorter than its period).
   const auto& drives = plant.drives();
-  const auto& loss = drives.command_loss();
-  if (!(loss.drop_probability() >= 0 && loss.drop_probability() < 1))
-    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "drop_probability", -1,
-              "expected a probability in [0, 1)");
-  if (loss.burst_cycles() < 0 || !(loss.burst_every_s() >= 0))
-    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "burst_cycles", -1,
-              "expected burst_cycles ≥ 0 and burst_every_s ≥ 0");
-  if (loss.burst_cycles() > 0 && !(loss.burst_every_s() * rate > loss.burst_cycles()))
-    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, "burst_every_s", -1,
-              "expected a period longer than the burst (" + std::to_string(loss.burst_cycles()) +
-                  " cycles at " + std::to_string(rate) + " Hz)");
+  if (const auto e = command_loss_error(drives.command_loss(), rate))
+    file.fail({{"plant", -1}, {"drives", -1}, {"command_loss", -1}}, e->first, -1, e->second);
   if (drives.has_reference_horizon_s() &&
       !(drives.reference_horizon_s() >= 0 && drives.reference_horizon_s() <= 1))
     file.fail({{"plant", -1}, {"drives", -1}}, "reference_horizon_s", -1,
@@ -190,6 +181,27 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
     file.fail({{"trajectory", -1}}, "builtin", -1,
               "trajectory infeasible on " + spec.robot() + ": " + report.failure);
   return s;
+}
+
+std::optional<std::pair<std::string, std::string>> command_loss_error(
+    const pkm::config::CommandLoss& loss, double rate) {
+  if (!(loss.drop_probability() >= 0 && loss.drop_probability() < 1))
+    return std::pair{"drop_probability", "expected a probability in [0, 1)"};
+  if (loss.burst_cycles() < 0 || !(loss.burst_every_s() >= 0))
+    return std::pair{"burst_cycles", "expected burst_cycles ≥ 0 and burst_every_s ≥ 0"};
+  if (loss.burst_cycles() > 0 && !(loss.burst_every_s() * rate > loss.burst_cycles()))
+    return std::pair{"burst_every_s", "expected a period longer than the burst (" +
+                                          std::to_string(loss.burst_cycles()) + " cycles at " +
+                                          std::to_string(rate) + " Hz)"};
+  const int delay_max = std::max(1, static_cast<int>(0.5 * rate));
+  if (loss.delay_cycles() < 0 || loss.delay_cycles() > delay_max)
+    return std::pair{"delay_cycles",
+                     "expected a cycle count from 0 to " + std::to_string(delay_max) + " (0.5 s)"};
+  if (loss.delay_cycles() > 0 && !(loss.delay_probability() > 0 && loss.delay_probability() <= 1))
+    return std::pair{"delay_probability", "expected a probability in (0, 1] with delay_cycles"};
+  if (loss.delay_cycles() == 0 && loss.delay_probability() != 0)
+    return std::pair{"delay_cycles", "expected a delay ≥ 1 cycle with delay_probability"};
+  return std::nullopt;
 }
 
 robots::PlantDynamics Scenario::make_plant() const {
@@ -222,8 +234,9 @@ sim::SensorActuatorRealism Scenario::sensors_and_drives() const {
   sensors.one_sample_delay = plant_spec.drives().one_sample_delay();
   const auto& drives = plant_spec.drives();
   const auto& loss = drives.command_loss();
-  sensors.command_loss = {loss.drop_probability(), loss.burst_cycles(), loss.burst_every_s(),
-                          loss.seed() ? loss.seed() : 1};
+  sensors.command_loss = {loss.drop_probability(),  loss.burst_cycles(),
+                          loss.burst_every_s(),     loss.delay_cycles(),
+                          loss.delay_probability(), loss.seed() ? loss.seed() : 1};
   sensors.torque_pd = drives.command() == pkm::config::DriveSpec::TORQUE_PD;
   if (drives.has_reference_horizon_s()) sensors.reference_horizon_s = drives.reference_horizon_s();
   return sensors;

@@ -31,15 +31,20 @@ CommandLoss::CommandLoss(const CommandLossSpec& spec, double dt)
       burst_period_(spec.burst_cycles > 0 && spec.burst_every_s > 0
                         ? std::max<long long>(1, std::llround(spec.burst_every_s / dt))
                         : 0),
-      rng_(spec.seed) {}
+      rng_(spec.seed),
+      delay_rng_(spec.seed ^ 0x9e3779b97f4a7c15ULL) {}
 
-bool CommandLoss::lost(long long k) noexcept {
+CommandFate CommandLoss::fate(long long k) noexcept {
   bool lost = false;
   if (spec_.drop_probability > 0) lost = uniform_(rng_) < spec_.drop_probability;  // drawn always
   if (burst_period_ > 0 && k >= burst_period_ && k % burst_period_ < spec_.burst_cycles)
     lost = true;
+  bool delayed = false;
+  if (spec_.delay_cycles > 0 && spec_.delay_probability > 0)  // drawn always, too
+    delayed = uniform_(delay_rng_) < spec_.delay_probability;
   lost_ += lost;
-  return lost;
+  delayed_ += delayed && !lost;
+  return lost ? CommandFate::kLost : delayed ? CommandFate::kDelayed : CommandFate::kOnTime;
 }
 
 GeometryStatus PlantSide::measure(double t, JointVector& q, JointVector& q_dot) noexcept {

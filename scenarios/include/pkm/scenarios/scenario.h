@@ -2,7 +2,9 @@
 // A thesis experiment as a file: loaded and validated up front (every name, size and value,
 // reported at its file:line:column), then run in-process through sim::ClosedLoop.
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pkm/config/scenario.pb.h"
@@ -67,6 +69,12 @@ class Scenario {
   pkm::config::Scenario spec_;
   std::filesystem::path path_;
 };
+
+/// Why a command-loss model is no model (a probability out of range, a burst not shorter than
+/// its period, a delay without a probability or over 0.5 s): {field, what was expected}, or
+/// nothing when it is one. Scenario files and graph files (plant.command_loss) both check it.
+std::optional<std::pair<std::string, std::string>> command_loss_error(
+    const pkm::config::CommandLoss& loss, double rate_hz);
 
 /// The scenario files shipped with the project (scenarios/files/*.pbtxt), sorted.
 std::vector<std::filesystem::path> shipped_scenarios();

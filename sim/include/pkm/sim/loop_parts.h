@@ -15,13 +15,19 @@
 namespace pkm::sim {
 
 /// What real drives and sensors do that the ideal plant does not. All off by default.
-/// Commands lost on the way to the drives (seeded): random drops and periodic bursts.
+/// Commands lost or delayed on the way to the drives (seeded): random drops, periodic bursts,
+/// and whole-cycle delays.
 struct CommandLossSpec {
-  double drop_probability = 0.0;  ///< per cycle, in [0, 1)
-  int burst_cycles = 0;           ///< consecutive cycles lost per burst
-  double burst_every_s = 0.0;     ///< period of the bursts (the first at this time); 0 = none
+  double drop_probability = 0.0;   ///< per cycle, in [0, 1)
+  int burst_cycles = 0;            ///< consecutive cycles lost per burst
+  double burst_every_s = 0.0;      ///< period of the bursts (the first at this time); 0 = none
+  int delay_cycles = 0;            ///< a delayed command arrives this many cycles late …
+  double delay_probability = 0.0;  ///< … each one with this probability (1: every command)
   std::uint64_t seed = 1;
 };
+
+/// What becomes of cycle k's command on its way to the drives.
+enum class CommandFate : std::uint8_t { kOnTime, kLost, kDelayed };
 
 struct SensorActuatorRealism {
   double encoder_counts_per_unit = 0.0;  ///< counts per rad (rotary) or per m (linear); 0 = ideal
@@ -40,21 +46,56 @@ struct SensorActuatorRealism {
   double reference_horizon_s = 0.08;
 };
 
-/// The loss model: whether cycle k's command is lost. Deterministic for a seed, allocation-free.
+/// The loss model: what becomes of cycle k's command. Deterministic for a seed, allocation-free.
 class CommandLoss {
  public:
   CommandLoss() = default;  ///< loses nothing
   CommandLoss(const CommandLossSpec& spec, double dt);
-  /// RT. Call once per cycle, in cycle order (the random drops are one sequence).
-  bool lost(long long k) noexcept;
+  /// RT. Call once per cycle, in cycle order (the random draws are one sequence; the delay's
+  /// draws are a second one, so adding a delay leaves the drops where they were).
+  CommandFate fate(long long k) noexcept;
+  int delay_cycles() const noexcept { return spec_.delay_cycles; }
   long long lost_count() const noexcept { return lost_; }
+  long long delayed_count() const noexcept { return delayed_; }
 
  private:
   CommandLossSpec spec_;
   long long burst_period_ = 0;  // cycles
-  std::mt19937_64 rng_;
+  std::mt19937_64 rng_, delay_rng_;
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
-  long long lost_ = 0;
+  long long lost_ = 0, delayed_ = 0;
+};
+
+/// The commands the loss model delayed, on their way: put when sent, taken on the cycle they
+/// arrive — by the drives only if they answer a newer state than the command last applied (then
+/// run at their age). Fixed-size (delay + 1 slots, allocated once); used by the in-process loop
+/// and by plant_server alike.
+template <typename Command>
+class CommandDelayLine {
+ public:
+  explicit CommandDelayLine(int delay_cycles)
+      : delay_(delay_cycles), slots_(static_cast<std::size_t>(delay_cycles) + 1) {}
+  /// RT. The command for state `seq`, sent at cycle k: it arrives at k + delay.
+  void put(long long k, long long seq, const Command& command) noexcept {
+    Slot& s = slots_[static_cast<std::size_t>(k + delay_) % slots_.size()];
+    s = {k + delay_, seq, command};
+  }
+  /// RT. The command arriving at cycle k, if it answers a state after `applied_seq`.
+  bool take(long long k, long long applied_seq, Command& command, long long& seq) noexcept {
+    Slot& s = slots_[static_cast<std::size_t>(k) % slots_.size()];
+    const bool usable = s.arrives == k && s.seq > applied_seq;
+    if (usable) command = s.command, seq = s.seq;
+    if (s.arrives == k) s.arrives = -1;
+    return usable;
+  }
+
+ private:
+  struct Slot {
+    long long arrives = -1, seq = -1;
+    Command command{};
+  };
+  int delay_;
+  std::vector<Slot> slots_;
 };
 
 struct PayloadEvent {
