@@ -129,6 +129,7 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
     c.controllers.push_back(n.controller_id);
   c.active = graph.active_controller();
   c.torque_pd = graph.scenario().sensors_and_drives().torque_pd;  // what the drives take
+  c.reference_horizon_s = graph.scenario().sensors_and_drives().reference_horizon_s;
   return c;
 }
 

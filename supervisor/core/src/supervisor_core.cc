@@ -220,7 +220,7 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
   command_.control(control);
   out_->command(command_);
   answered_ = as_seq(command_.seq());
-  if (run && law) last_forward_at_ = seq();  // the controller drove this cycle
+  if (run && law && mode_ == Mode::kRunning) last_forward_at_ = seq();  // the controller drove
   counts_.late_forwarded += late != nullptr;
   if (run)
     applied_ = tau;
@@ -841,7 +841,25 @@ void SupervisorCore::run_stop() noexcept {
     send(msg::MODE_TORQUE_OFF, out_tau_);
     return;
   }
-  send(msg::MODE_RUN, out_tau_);
+  // Torque + PD: the stop's own feedback and its profile's reference (exact to its end), so that
+  // over a missed command the drives keep braking along the profile and hold where it ends
+  // rather than hold a braking torque past standstill; the same box checks as a controller's.
+  const msg::Effort* law = nullptr;
+  if (config_.torque_pd && stopping_->drive_law(config_.reference_horizon_s, stop_law_)) {
+    stop_effort_.seq(state_.seq());
+    for (int i = 0; i < n_; ++i) {
+      stop_effort_.kp()[i] = stop_law_.kp[i];
+      stop_effort_.kd()[i] = stop_law_.kd[i];
+      stop_effort_.qd_dot()[i] = stop_law_.qd_dot[i];
+      stop_effort_.qd_ddot()[i] = stop_law_.qd_ddot[i];
+      stop_effort_.qd_delta_h()[i] = stop_law_.qd_delta_h[i];
+      stop_effort_.qd_dot_h()[i] = stop_law_.qd_dot_h[i];
+      stop_effort_.qd_ddot_h()[i] = stop_law_.qd_ddot_h[i];
+    }
+    stop_effort_.horizon_s(stop_law_.horizon_s);
+    if (Verdict v; drive_fields_ok(stop_effort_, v)) law = &stop_effort_;  // else pure torque
+  }
+  send(msg::MODE_RUN, out_tau_, law);
   if (mode_ == Mode::kStopping && stopping_->phase() == StopPhase::kHolding) {
     raise(msg::REASON_NONE, msg::STOP_CAT2, -1, std::nan(""), std::nan(""),
           "standstill after %.3f s, %.1f mm: holding", stopping_->actual_stopping_time_s(),

@@ -494,6 +494,40 @@ TEST(SupervisorCore, AControllerThatOnlyAnswersTooLateIsLost) {
   EXPECT_EQ(rig.out.rejections.size(), 0u);
 }
 
+// A controlled stop's commands carry its own feedback for the drives (torque + PD): the stop
+// law's gains and its profile's reference a horizon ahead — at rest here, where the stop starts
+// from rest — so that a lost command does not leave a braking torque held; with pure-torque
+// drives, none.
+TEST(SupervisorCore, AStopsCommandsCarryItsOwnFeedbackForTheDrives) {
+  for (const bool torque_pd : {true, false}) {
+    CoreRig rig;
+    rig.config.torque_pd = torque_pd;
+    auto& core = rig.make();
+    for (int k = 0; k < 10; ++k) rig.cycle(k, 0.5);
+    ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(10)).ok);
+    for (long long k = 10; k < 30; ++k) {
+      core.on_state(rig.state(k), rig.now(k));
+      core.step(rig.link(k));
+      const msg::Command& c = rig.last();
+      ASSERT_EQ(c.seq(), static_cast<std::uint64_t>(k));
+      ASSERT_EQ(c.mode(), msg::MODE_RUN) << to_string(core.mode());
+      for (int i = 0; i < rig.n; ++i) {
+        if (torque_pd) {
+          EXPECT_GT(c.kp()[i], 0.0) << i;
+          EXPECT_GT(c.kd()[i], 0.0) << i;
+          EXPECT_NEAR(c.qd_delta_h()[i], 0.0, 1e-9) << i;
+          EXPECT_LT(c.tau_min()[i], c.tau()[i]) << "a box to run the feedback in";
+        } else {
+          EXPECT_EQ(c.kp()[i], 0.0);
+          EXPECT_EQ(c.tau_min()[i], c.tau()[i]);
+        }
+      }
+      EXPECT_EQ(c.horizon_s(), torque_pd ? rig.config.reference_horizon_s : 0.0);
+    }
+    EXPECT_NE(core.mode(), Mode::kRunning);
+  }
+}
+
 // A trip latches: no effort is forwarded after it until a reset; and a reset is refused while
 // the cause persists.
 TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {

@@ -211,6 +211,7 @@ StopStatus ControlledStop::start(double t_s, const JointVector& q, const JointVe
   measured_ = at_start;
   t0_s_ = t_s;
   phase_ = StopPhase::kDecelerating;
+  stepped_ = false;
   reference_held_ = false;
   X_guess_ = at_start.X;
   X_dot_previous_ = at_start.X_dot;
@@ -279,8 +280,10 @@ StopStatus ControlledStop::step(double t_s, const JointVector& q, const JointVec
   const controllers::ControlInput in{t_s, &q, &q_dot, &measured_, &reference_, &desired_};
   if (law_->step(in, dt_s_, effort_out) != controllers::StepResult::kOk) {
     effort_out.setZero(n);
+    stepped_ = false;
     return StopStatus::kInvalidInput;
   }
+  stepped_ = true;
   // Per-actuator clamp, as the drives would saturate anyway: the figures then describe what the
   // motors really get. (Scaling the whole vector instead would keep its direction but also cut
   // the gravity support that keeps the platform from sagging.)
@@ -292,6 +295,35 @@ StopStatus ControlledStop::step(double t_s, const JointVector& q, const JointVec
   clamped_cycles_ += clamped_ ? 1 : 0;
   supervise(t_s);
   return status;
+}
+
+bool ControlledStop::drive_law(double horizon_s, StopDriveLaw& out) noexcept {
+  if (phase_ == StopPhase::kIdle || !stepped_ || !(horizon_s >= 0)) return false;
+  out.kp = law_->drive_stiffness();
+  out.kd = law_->drive_damping();
+  out.qd_dot = reference_.q_dot;
+  out.qd_ddot = reference_.q_ddot;
+  out.horizon_s = horizon_s;
+  if (horizon_s == 0) {  // none: the drives extrapolate from the rate and acceleration
+    out.qd_delta_h.setZero(reference_.q.size());
+    out.qd_dot_h.setZero(reference_.q.size());
+    out.qd_ddot_h.setZero(reference_.q.size());
+    return true;
+  }
+  if (reference_held_) {  // the profile left the workspace: its last reachable pose, at rest
+    out.qd_delta_h.setZero(reference_.q.size());
+    out.qd_dot_h.setZero(reference_.q.size());
+    out.qd_ddot_h.setZero(reference_.q.size());
+    return true;
+  }
+  trajectory::CartesianSample ahead = profile_.sample(setpoint_.time_s - t0_s_ + horizon_s);
+  ahead.time_s = setpoint_.time_s + horizon_s;
+  if (references::joint_reference(model_, ahead, ahead_, ahead_desired_) != GeometryStatus::kOk)
+    return false;
+  out.qd_delta_h = ahead_.q - reference_.q;
+  out.qd_dot_h = ahead_.q_dot;
+  out.qd_ddot_h = ahead_.q_ddot;
+  return true;
 }
 
 bool ControlledStop::window_still() const noexcept {
@@ -339,6 +371,7 @@ bool ControlledStop::overdue(double t_s) const noexcept {
 
 void ControlledStop::reset() noexcept {
   phase_ = StopPhase::kIdle;
+  stepped_ = false;
   reference_held_ = false;
   window_size_ = window_next_ = 0;
   still_ = false;

@@ -581,5 +581,85 @@ std::vector<StopCase> stop_cases() {
 INSTANTIATE_TEST_SUITE_P(AllRobots, StopsEveryRobot, ::testing::ValuesIn(stop_cases()),
                          [](const auto& info_) { return info_.param.robot; });
 
+// The drives' view of a controlled stop over a lost burst of commands (a link or a busy host),
+// from halfway through its deceleration for 100 ms: with pure torque they hold the last braking
+// torque, with torque + PD (ControlledStop::drive_law) they run the stop's own feedback along its
+// profile, known to its end. Returns the largest true distance from the profile from the burst
+// on (the profile holds at its end: standstill, category 2).
+double profile_error_over_a_lost_burst(const StopCase& c, bool torque_pd, double burst_s = 0.1) {
+  const auto scenario = scenarios::Scenario::load(c.scenario);
+  Cell cell(scenario);
+  ControlledStop stop(cell.model(), cell.dt(), config_for(c, 2, cell.dt()));
+  const auto& traj = cell.trajectory();
+  while (cell.time() < c.stop_at_s - 1e-9) {
+    cell.measure();
+    cell.normal_cycle(traj.sample(cell.time()));
+  }
+  cell.measure();
+  PoseVector X, X_dot, X_ddot;
+  cell.measured_platform(traj.sample(cell.time()), X, X_dot, X_ddot);
+  EXPECT_EQ(stop.start(cell.time(), cell.q(), cell.q_dot(), X, X_dot, cell.last_command(), &X_ddot),
+            StopStatus::kOk);
+  const double t0 = cell.time(), lose_from = t0 + 0.5 * stop.predicted_stopping_time_s();
+  const JointVector limits = cell.model().effort_limits();
+  sim::TorquePdCommand held;
+  StopDriveLaw law;
+  JointVector effort, out;
+  long long age = 0;
+  double worst = 0;
+  while (cell.time() < t0 + stop.predicted_stopping_time_s() + 0.3) {
+    if (cell.time() > t0) cell.measure();
+    EXPECT_EQ(stop.step(cell.time(), cell.q(), cell.q_dot(), effort), StopStatus::kOk);
+    if (cell.time() >= lose_from && cell.time() < lose_from + burst_s - 1e-9) {
+      ++age;  // lost: the drives run the last command at its age
+    } else {
+      held = sim::TorquePdCommand::torque(effort);
+      if (torque_pd) {
+        EXPECT_TRUE(stop.drive_law(0.08, law));
+        held.q_at = cell.q();
+        held.q_dot_at = cell.q_dot();
+        held.kp = law.kp;
+        held.kd = law.kd;
+        held.qd_dot = law.qd_dot;
+        held.qd_ddot = law.qd_ddot;
+        held.horizon_s = law.horizon_s;
+        held.qd_delta_h = law.qd_delta_h;
+        held.qd_dot_h = law.qd_dot_h;
+        held.qd_ddot_h = law.qd_ddot_h;
+        held.tau_min = -limits;
+        held.tau_max = limits;
+      }
+      age = 0;
+    }
+    (void)sim::drive_effort(held, cell.q(), cell.q_dot(), static_cast<double>(age) * cell.dt(),
+                            out);
+    if (cell.time() >= lose_from) {
+      Xyza profile = Xyza::Zero();
+      for (int a = 0; a < 4; ++a) profile[a] = stop.setpoint().position[a];
+      worst = std::max(worst, (cell.true_offset() - profile).head<3>().norm());
+    }
+    cell.apply(out);
+    if (::testing::Test::HasFatalFailure()) return worst;
+  }
+  return worst;
+}
+
+// Measured (Delta, 1 kHz, 100 cycles lost from halfway through the braking): pure torque leaves
+// the profile by 69 mm (the braking torque held past standstill drives the platform back);
+// torque + PD by 2.3 mm (0.7 mm lossless: the stop's own tracking).
+TEST(ControlledStop, OverALostBurstTheDrivesRunTheStopsOwnFeedbackAlongItsProfile) {
+  const StopCase c = stop_cases()[0];
+  ASSERT_EQ(c.robot, "delta");
+  const double pure = profile_error_over_a_lost_burst(c, false);
+  const double pd = profile_error_over_a_lost_burst(c, true);
+  const double lossless = profile_error_over_a_lost_burst(c, true, 0.0);
+  std::printf(
+      "[figure] delta cat 2, 100 commands lost mid-stop: largest distance from the "
+      "profile %.2f mm with pure torque, %.2f mm with torque + PD (%.2f mm lossless)\n",
+      1e3 * pure, 1e3 * pd, 1e3 * lossless);
+  EXPECT_LT(pd, 0.1 * pure);
+  EXPECT_LT(pd, lossless + 2e-3);
+}
+
 }  // namespace
 }  // namespace pkm::supervisor

@@ -100,6 +100,9 @@ struct SupervisorConfig {
   /// The drives take torque + PD commands: a controller's command carries its law's PD gains and
   /// reference rates, in a box within which the worst case was checked. False: pure torque.
   bool torque_pd = true;
+  /// … and the reference this far ahead (s; the scenario's reference_horizon_s): a controlled
+  /// stop's commands carry its profile's reference at t + H, exact (the profile is known).
+  double reference_horizon_s = 0.08;
   std::vector<std::string> controllers;  ///< every controller id of the graph
   std::string active;                    ///< the one active at start
 };
@@ -200,8 +203,8 @@ class SupervisorCore {
   void raise(msg::EventReason reason, msg::StopCategory stop, int actuator, double value,
              double limit, const char* format, ...) noexcept __attribute__((format(printf, 7, 8)));
   /// `law`: the controller's effort tau comes from (its PD gains and reference go to the drives
-  /// in torque + PD mode); null: a pure torque command (a stop's, torque off). `saturated`: the
-  /// checks brought tau within a limit.
+  /// in torque + PD mode); null: a pure torque command (torque off, or a stop whose reference ahead
+  /// is unreachable). `saturated`: the checks brought tau within a limit.
   void send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law = nullptr,
             bool saturated = false) noexcept;
   void drive_box(const JointVector& tau) noexcept;
@@ -286,6 +289,8 @@ class SupervisorCore {
   std::optional<msg::Effort> early_;    // … or for a state not yet received
   std::array<long long, kCheckCount> trips_{};  // per check, tripping verdicts
   msg::Command command_;
+  StopDriveLaw stop_law_;    // a stop's PD part and reference, for the drives
+  msg::Effort stop_effort_;  // … in the fields send() takes them from
   msg::Rejection rejection_;
   SupervisorEvent event_;
   JointVector q_, q_dot_, tau_, out_tau_, scratch_, applied_, box_min_, box_max_;

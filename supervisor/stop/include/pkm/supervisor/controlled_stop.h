@@ -165,6 +165,18 @@ enum class [[nodiscard]] StopStatus{
     kReferenceFault,
 };
 
+/// What the drives need to run a stop's own feedback over a missed command (a torque + PD command,
+/// sim/drive_command.h): the law's PD gains and the stop profile's joint reference now and a
+/// horizon ahead. The profile is known to its end (at rest), so the reference ahead is exact, not
+/// extrapolated: over a lost burst the drives keep braking along it, and hold at its end, instead
+/// of holding a braking torque past standstill.
+struct StopDriveLaw {
+  JointVector kp, kd;                           ///< the law's drive_stiffness() / drive_damping()
+  JointVector qd_dot, qd_ddot;                  ///< the reference's rate and acceleration now
+  double horizon_s = 0;                         ///< H
+  JointVector qd_delta_h, qd_dot_h, qd_ddot_h;  ///< q_d(t + H) − q_d(t), q̇_d and q̈_d at t + H
+};
+
 /// The supervisor's stopping controller: the robot's model, FK of the measured joints, the joint
 /// reference of the stop profile (references::joint_reference) and a law from the controllers
 /// registry, composed like sim::ControllerSide but without depending on pkm_sim (which carries
@@ -205,6 +217,10 @@ class ControlledStop {
   /// valid command with kOk and kReferenceFault; zero with any other status.
   StopStatus step(double t_s, const JointVector& q, const JointVector& q_dot,
                   JointVector& effort_out) noexcept;
+  /// RT. After a step(): its law's PD part and the profile's reference, now and `horizon_s`
+  /// ahead, for the drives (see StopDriveLaw). False before the first step() or when the
+  /// reference ahead is not reachable (then: a pure torque command).
+  bool drive_law(double horizon_s, StopDriveLaw& out) noexcept;
   /// RT. Back to idle (the law too); the figures of the last stop are kept until start().
   void reset() noexcept;
 
@@ -269,8 +285,9 @@ class ControlledStop {
   double t0_s_ = 0;
   PoseVector X_guess_, X_dot_previous_;
   trajectory::CartesianSample setpoint_;
-  references::JointReference reference_, candidate_;
-  robots::Kinematics desired_, candidate_desired_, measured_;
+  references::JointReference reference_, candidate_, ahead_;
+  robots::Kinematics desired_, candidate_desired_, measured_, ahead_desired_;
+  bool stepped_ = false;         // a step() since start(): the law's gains and reference are set
   bool reference_held_ = false;  // the profile became unreachable: its last reachable pose held
   bool clamped_ = false;
   int clamped_cycles_ = 0;
