@@ -12,6 +12,26 @@ using namespace pkm;
 using namespace std::chrono_literals;
 namespace ps = pkm::plant_server;
 
+namespace {
+// The run's end: its result for pkmctl (topic and stdout), one last state beyond the end (the
+// run is over), the node's final state and log line. `k`: the cycles run.
+void report(cell::Node& node, ps::PlantTopics& io, const ps::PlantRun& run,
+            const ps::RunTotals& totals, msg::JointState& st, int k) {
+  io.result.write(ps::to_result(totals, node.robot_id(), cell::now_ns()));
+  st.seq(std::uint64_t(node.samples()));
+  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) io.states.write(st);
+  std::fputs(ps::result_line(totals).c_str(), stdout);
+  node.set_cycle(std::uint64_t(k), k - 1);
+  node.set_state(totals.fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
+                 std::to_string(totals.missed_commands) + " missed commands");
+  node.log().info(
+      "cycle {}: done, {} missed commands ({} of them took a late one), the clock slipped {} "
+      "times ({:.3f} ms), {} cycles unscored (their setpoints never came)",
+      k, totals.missed_commands, run.late_commands(), totals.clock_slips, totals.slipped_ms,
+      run.skipped());
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   cell::Node node(argc, argv, config::PLANT_SERVER, "plant_server",
                   "[--record CSV] [--state-readers N]");
@@ -32,32 +52,15 @@ int main(int argc, char** argv) {
   }
   const int n = drives->actuator_count(), m = drives->pose_dof();
   ps::PlantRun run(*drives, node.options().record);
-  sim::CommandLoss loss(drives->plant().realism().command_loss, node.dt());  // the link's model
-  sim::CommandDelayLine<msg::Command> delayed(loss.delay_cycles());
+  sim::CommandLink<msg::Command> link(drives->plant().realism().command_loss, node.dt(),
+                                      hold_cycles);
   ps::PlantTopics io(node);
-  // No effort is applied until the supervisor is ready; the run starts once every controller and
-  // the plant hold their setpoints and every expected reader of the state is matched: none misses
-  // cycle 0.
-  node.set_state(msg::NODE_READY, "waiting for the supervisor, the controllers and " +
-                                      std::to_string(state_readers) + " state readers");
-  std::string waiting;
-  while (!loop.stopped() &&
-         (!io.gate.open() || !io.buffer.holds_window(runtime::kSetpointWindow) ||
-          io.commands.core().matched() == 0 || io.states.core().matched() < state_readers)) {
-    loop.wait(50ms);
-    io.take_all();
-    if (const auto who = io.gate.waiting_for(); who != waiting)  // in pkmctl status: who, by name
-      waiting = who,
-      node.set_state(msg::NODE_READY, "waiting for " + (who.empty() ? "setpoints" : who));
-    node.set_cycle(0, 0);
-    (void)node.poll();
-  }
+  io.wait_for_start(node, state_readers);
   log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
            realtime ? "realtime" : "lockstep");
   node.set_state(msg::NODE_RUNNING, realtime ? "realtime" : "lockstep");
   msg::JointState st = ps::make_state(node.robot_id(), n, m, drives->status_word());
   msg::Command cmd;
-  long long applied_seq = -1;  // of the last command the drives took
   auto send_state = [&] { st.stamp_ns(cell::now_ns()), io.states.write(st); };
   ps::Encoders encoders;
   ps::PlantRun::Arrival a;
@@ -113,26 +116,16 @@ int main(int argc, char** argv) {
       node.set_cycle(std::uint64_t(k), k);
       a.supervisor_lost = node.poll({}, "command").liveliness_lost > 0;
     }
-    // Realtime, no answer in time: the newest late one, run by the drives at its age.
-    // (No older than the drives would hold a command: hold_cycles.)
-    a.late = realtime && !a.answered && io.take_late(applied_seq, k - hold_cycles, cmd);
-    // The link's seeded model, as in-process: lost, or delayed whole cycles — the drives run a
-    // delayed command at its age when it arrives, unless a newer one came.
-    if (const auto fate = k > 0 ? loss.fate(k) : sim::CommandFate::kOnTime;
-        fate != sim::CommandFate::kOnTime) {
-      if (fate == sim::CommandFate::kDelayed && (a.answered || a.late))
-        delayed.put(k, static_cast<long long>(cmd.seq()), cmd);
-      a.answered = a.late = false;
-    }
-    if (long long seq = 0;
-        !a.answered && !a.late &&
-        delayed.take(k, std::max<long long>(applied_seq, k - hold_cycles - 1), cmd, seq))
-      a.late = true;
+    // Realtime, no answer in time: the newest late one, run by the drives at its age; then the
+    // link's seeded loss model (CommandLink).
+    const bool late =
+        realtime && !a.answered && io.take_late(link.applied_seq(), link.oldest(k), cmd);
+    const auto taken = link.take(k, static_cast<long long>(cmd.seq()), a.answered, late, cmd);
+    a.answered = taken.answered, a.late = taken.late;
     if (!a.answered) node.count_deadline_miss();
     a.mode = int(cmd.mode());
     a.command = ps::to_drive_command(cmd, n);
-    if (a.late) a.command.age = int(k - static_cast<long long>(cmd.seq()));
-    if (a.answered || a.late) applied_seq = static_cast<long long>(cmd.seq());
+    a.command.age = static_cast<int>(taken.age);
     a.command_writers = io.commands.core().matched();
     for (const auto& x : ps::notices(run.arrive(a), hold_cycles))
       if (x.torque_off)
@@ -153,18 +146,6 @@ int main(int argc, char** argv) {
   const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
   for (score(); run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)
     loop.wait(2ms), score();
-  const auto totals = run.totals(fault, pacing);
-  io.result.write(ps::to_result(totals, node.robot_id(), cell::now_ns()));  // what pkmctl reports
-  st.seq(std::uint64_t(samples));  // one last state beyond the end: the run is over
-  for (int i = 0; i < 5; ++i, std::this_thread::sleep_for(20ms)) io.states.write(st);
-  std::fputs(ps::result_line(totals).c_str(), stdout);
-  node.set_cycle(std::uint64_t(k), k - 1);
-  node.set_state(fault ? msg::NODE_FAULT : msg::NODE_STOPPED,
-                 std::to_string(totals.missed_commands) + " missed commands");
-  log.info(
-      "cycle {}: done, {} missed commands ({} of them took a late one), the clock slipped {} "
-      "times ({:.3f} ms), {} cycles unscored (their setpoints never came)",
-      k, totals.missed_commands, run.late_commands(), totals.clock_slips, totals.slipped_ms,
-      run.skipped());
+  report(node, io, run, run.totals(fault, pacing), st, k);
   return fault || k < samples ? 1 : 0;
 }

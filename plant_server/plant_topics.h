@@ -31,6 +31,27 @@ struct PlantTopics {
     loop.watch(setpoints, runtime::Wake::kOnTimeout);
   }
 
+  /// No effort is applied until the supervisor is ready; the run starts once every controller
+  /// and the plant hold their setpoints and every expected reader of the state is matched (none
+  /// misses cycle 0). Meanwhile the node's state says whom it waits for (pkmctl status).
+  void wait_for_start(cell::Node& node, int state_readers) {
+    using namespace std::chrono_literals;
+    node.set_state(msg::NODE_READY, "waiting for the supervisor, the controllers and " +
+                                        std::to_string(state_readers) + " state readers");
+    std::string waiting;
+    auto& loop = node.loop();
+    while (!loop.stopped() &&
+           (!gate.open() || !buffer.holds_window(runtime::kSetpointWindow) ||
+            commands.core().matched() == 0 || states.core().matched() < state_readers)) {
+      loop.wait(50ms);
+      take_all();
+      if (const auto who = gate.waiting_for(); who != waiting)
+        waiting = who,
+        node.set_state(msg::NODE_READY, "waiting for " + (who.empty() ? "setpoints" : who));
+      node.set_cycle(0, 0);
+      (void)node.poll();
+    }
+  }
   /// Everything waiting but the commands (an untaken sample keeps the wait-set triggered).
   void take_all() {
     buffer.take_all(setpoints);

@@ -42,11 +42,9 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
 
   // Lost commands (the scenario's loss model): the drives run the last command that came, on
   // their own measurement (torque + PD, sim/drive_command.h), as plant_server's do.
-  CommandLoss loss(realism_.command_loss, dt);
-  CommandDelayLine<TorquePdCommand> delayed(loss.delay_cycles());
+  CommandLink<TorquePdCommand> link(realism_.command_loss, dt);
   TorquePdCommand command, sent;
-  long long age = 0;           // cycles since the applied command's state
-  long long applied_seq = -1;  // the state the applied command answers
+  long long age = 0;  // cycles since the applied command's state
   JointVector q, q_dot, effort, drive_out, applied;
   DriveFeedback drives;  // what became of the previous cycle's command
   bool clipped = false;
@@ -76,24 +74,15 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
     if (horizon_cycles > 0 && k + horizon_cycles <= steps)
       (void)controller_side.look_ahead(trajectory_->sample((k + horizon_cycles) * dt),
                                        horizon_cycles * dt);
-    // Cycle 0 never: there is no command to hold. A delayed command reaches the drives
-    // delay_cycles later and runs at its age if nothing newer came (as plant_server's drives).
-    const CommandFate fate = k > 0 ? loss.fate(k) : CommandFate::kOnTime;
-    bool lost = fate != CommandFate::kOnTime;
-    if (fate == CommandFate::kOnTime) {
-      controller_side.drive_command(q, q_dot, effort, !realism_.torque_pd, command);
-      age = 0;
-      applied_seq = k;
-    } else if (fate == CommandFate::kDelayed) {
-      controller_side.drive_command(q, q_dot, effort, !realism_.torque_pd, sent);
-      delayed.put(k, k, sent);
-    }
-    if (long long seq = 0; lost && delayed.take(k, applied_seq, command, seq)) {
-      lost = false;  // a late command, applied as such
-      age = k - seq;
-      applied_seq = seq;
-    } else if (lost) {
+    // The command for this state, through the link (lost, delayed, or on time).
+    controller_side.drive_command(q, q_dot, effort, !realism_.torque_pd, sent);
+    const auto taken = link.take(k, k, /*answered=*/true, /*late=*/false, sent);
+    const bool lost = !taken.applied();
+    if (lost) {
       ++age;  // the command computed is not the one applied
+    } else {
+      command = sent;
+      age = taken.age;
     }
     (void)drive_effort(command, q, q_dot, static_cast<double>(age) * dt, drive_out);
     plant_side.actuate(drive_out, applied, clipped);

@@ -80,5 +80,70 @@ TEST(CommandDelayLine, DeliversEachCommandOnceOnTheCycleItArrivesIfNewer) {
   EXPECT_EQ(c, 120);
 }
 
+// A command as the link sees it: the state it answers.
+struct Cmd {
+  long long seq = -1;
+};
+Cmd cmd(long long seq) {
+  return {seq};
+}
+
+// Which command reaches the drives each cycle: the cycle's own, a late one, a delayed one at its
+// age — never one older than the last applied nor than the drives would hold.
+TEST(CommandLink, WithoutLossesTheCyclesOwnOrALateCommandIsTaken) {
+  CommandLink<Cmd> link({}, 1e-3, 10);
+  Cmd c = cmd(0);
+  auto t = link.take(0, c.seq, true, false, c);
+  EXPECT_TRUE(t.answered);
+  EXPECT_EQ(link.applied_seq(), 0);
+  c = cmd(1);  // cycle 2's own did not come: the late answer to 1, one cycle old
+  t = link.take(2, c.seq, false, true, c);
+  EXPECT_TRUE(t.late);
+  EXPECT_EQ(t.age, 1);
+  EXPECT_EQ(link.applied_seq(), 1);
+  t = link.take(3, c.seq, false, false, c);  // nothing: the drives hold
+  EXPECT_FALSE(t.answered || t.late);
+  EXPECT_EQ(link.oldest(30), 20);
+}
+
+// A constant three-cycle delay: cycle k's command reaches the drives at k + 3, at age 3; the
+// first three cycles after the start hold. A seeded model: the same every run.
+TEST(CommandLink, ADelayedCommandArrivesLaterAndRunsAtItsAge) {
+  CommandLossSpec spec;
+  spec.delay_cycles = 3;
+  spec.delay_probability = 1.0;
+  CommandLink<Cmd> link(spec, 1e-3, 10);
+  Cmd c = cmd(0);
+  EXPECT_TRUE(link.take(0, c.seq, true, false, c).answered) << "cycle 0 is never lost";
+  for (long long k = 1; k < 20; ++k) {
+    c = cmd(k);
+    const auto t = link.take(k, c.seq, true, false, c);
+    EXPECT_FALSE(t.answered) << k;
+    if (k < 4) {
+      EXPECT_FALSE(t.late) << k;
+    } else {
+      ASSERT_TRUE(t.late) << k;
+      EXPECT_EQ(t.age, 3);
+      EXPECT_EQ(c.seq, k - 3);
+      EXPECT_EQ(link.applied_seq(), k - 3);
+    }
+  }
+}
+
+// A delay longer than the drives hold a command: never applied.
+TEST(CommandLink, NoCommandOlderThanTheDrivesWouldHoldOne) {
+  CommandLossSpec spec;
+  spec.delay_cycles = 5;
+  spec.delay_probability = 1.0;
+  CommandLink<Cmd> link(spec, 1e-3, 4);
+  for (long long k = 0; k < 20; ++k) {
+    Cmd c = cmd(k);
+    const auto t = link.take(k, c.seq, true, false, c);
+    if (k > 0) {
+      EXPECT_FALSE(t.answered || t.late) << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pkm::sim

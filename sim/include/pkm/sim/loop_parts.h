@@ -2,6 +2,8 @@
 // The two halves of a control loop and its scoring, written once: ClosedLoop runs them in one
 // process; the distributed cell runs PlantSide in plant_server and ControllerSide in the
 // controller node, so both give the same numbers.
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -96,6 +98,55 @@ class CommandDelayLine {
   };
   int delay_;
   std::vector<Slot> slots_;
+};
+
+/// Which command reaches the drives at a cycle: the cycle's own, or a late one (realtime, none in
+/// time), through the link's loss model — lost, or delayed whole cycles (a delayed command
+/// arrives later and runs at its age unless a newer one came). Never a command older than the
+/// last applied, nor than the drives would hold one (`hold_cycles`). The in-process loop and
+/// plant_server both take their commands through it, so a lossy lockstep cell equals the
+/// in-process run. Fixed-size after construction.
+template <typename Command>
+class CommandLink {
+ public:
+  CommandLink(const CommandLossSpec& loss, double dt,
+              long long hold_cycles = std::numeric_limits<int>::max())
+      : loss_(loss, dt), delayed_(loss_.delay_cycles()), hold_cycles_(hold_cycles) {}
+
+  /// The oldest state a late command may answer at cycle k and still be applied.
+  long long oldest(long long k) const noexcept { return k - hold_cycles_; }
+  /// The state the command last applied answers (-1: none yet).
+  long long applied_seq() const noexcept { return applied_seq_; }
+
+  struct Taken {
+    bool answered = false;  ///< the cycle's own command reached the drives
+    bool late = false;      ///< … or an older one did, run at `age`
+    long long age = 0;      ///< cycles since the state the late command answers
+    bool applied() const noexcept { return answered || late; }
+  };
+  /// RT. Cycle k (once each, in order): `cmd`, for state `seq`, answers state k (`answered`), or
+  /// is a late command (`late`), or neither. Returns what reaches the drives; `cmd` then holds
+  /// it when applied().
+  Taken take(long long k, long long seq, bool answered, bool late, Command& cmd) noexcept {
+    Taken t{answered, late, 0};
+    // Cycle 0 never: there is no command to hold.
+    if (const CommandFate fate = k > 0 ? loss_.fate(k) : CommandFate::kOnTime;
+        fate != CommandFate::kOnTime) {
+      if (fate == CommandFate::kDelayed && t.applied()) delayed_.put(k, seq, cmd);
+      t.answered = t.late = false;
+    }
+    if (!t.applied() && delayed_.take(k, std::max(applied_seq_, oldest(k) - 1), cmd, seq))
+      t.late = true;
+    if (t.late) t.age = k - seq;
+    if (t.applied()) applied_seq_ = seq;
+    return t;
+  }
+
+ private:
+  CommandLoss loss_;
+  CommandDelayLine<Command> delayed_;
+  long long hold_cycles_;
+  long long applied_seq_ = -1;
 };
 
 struct PayloadEvent {
