@@ -1,6 +1,7 @@
 #pragma once
 // What the cell's process-level tests share: run a command, write a graph file, start the
 // nodes of a graph (each a real process), and read the plant's per-cycle record.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -8,8 +8,11 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <memory>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -21,6 +24,7 @@
 
 #include "cell_harness.h"
 #include "loopback_watch.h"
+#include "netns_hosts.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/runtime/message_traits.h"
 #include "pkm/scenarios/graph.h"
@@ -129,9 +133,11 @@ void check_recording(const std::string& path, bool complete, int min_states) {
 // `lost`: the commands the scenario's loss model drops or delays (the plant counts them as
 // missed). `graph_extra` may replace the loss model (plant.command_loss): the in-process
 // reference runs the graph's scenario.
+// `on_host` (a multi-host graph) gives the prefix that runs a node program on its host.
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
                                bool watch_loopback = false, int lost = 0,
-                               const std::string& graph_extra = {}) {
+                               const std::string& graph_extra = {},
+                               const std::function<std::string(const std::string&)>& on_host = {}) {
   const std::string scenario =
       scenario_file.front() == '/' ? scenario_file : kData + "/" + scenario_file;
   const std::string dir =
@@ -162,8 +168,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     order += node.substr(0, node.find(' ')) + " ";
     // A hung run ends (the bound is 3× what a lockstep Dual-V run takes alone on this host: under
     // the suite's other jobs it measured 65 s against 20 s).
-    const std::string command = "timeout 150 " + kBin + "/" + node + common + " 2>" + dir + "/" +
-                                node.substr(0, node.find(' ')) + ".log";
+    const std::string program = node.substr(0, node.find(' '));
+    const std::string command = "timeout 150 " + (on_host ? on_host(program) : std::string()) +
+                                kBin + "/" + node + common + " 2>" + dir + "/" + program + ".log";
     const bool is_plant = node.rfind("plant_server", 0) == 0;
     threads.emplace_back([&, command, is_plant] {
       const std::string out = run(command);
@@ -287,6 +294,92 @@ TEST(DistributedCell, AGraphsDelayedAndLostCommandsAreReproducedInLockstep) {
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
   expect_same_as_in_process("small_dual_v.pbtxt", 4, 180 + getpid() % 20);
+}
+
+// The backend of this run (PKM_DDS_BACKEND: the /cyclone twins) and the other one.
+std::pair<std::string, std::string> this_and_other_backend() {
+  const char* env = std::getenv("PKM_DDS_BACKEND");
+  const bool cyclone = env && std::string(env) == "cyclone";
+  return {cyclone ? "CYCLONE" : "FASTDDS", cyclone ? "FASTDDS" : "CYCLONE"};
+}
+
+// Issue 12, mixed vendors: the plant and the supervisor on one DDS implementation, the
+// controller, the trajectory and the logger on the other (Fast DDS run: plant and supervisor on
+// Cyclone; the /cyclone twin: the reverse). RTPS between them; the run equals the in-process one
+// per sample and the logger decodes every topic.
+TEST(DistributedCell, MixedVendorsInOneGraphEqualInProcess) {
+  const auto [home, other] = this_and_other_backend();
+  std::printf("[figure] plant_server, supervisor on %s; controller, trajectory, logger on %s\n",
+              other.c_str(), home.c_str());
+  expect_same_as_in_process("small_delta.pbtxt", 3, 40 + getpid() % 20, /*watch_loopback=*/true, 0,
+                            "node { name: \"plant_server\" kind: PLANT_SERVER backend: " + other +
+                                " }\n"
+                                "node { name: \"supervisor\" kind: SUPERVISOR backend: " +
+                                other +
+                                " }\n"
+                                "node { name: \"controller\" kind: CONTROLLER backend: " +
+                                home +
+                                " }\n"
+                                "node { name: \"trajectory\" kind: TRAJECTORY backend: " +
+                                home +
+                                " }\n"
+                                "node { name: \"logger\" kind: LOGGER backend: " +
+                                home + " }\n");
+}
+
+// The three-host graph's placement: the drives' host (plant_server and supervisor), the
+// controller's, and the trajectory's and logger's.
+const std::map<std::string, std::string> kThreeHostPlacement = {{"plant_server", "a"},
+                                                                {"supervisor", "a"},
+                                                                {"controller", "b"},
+                                                                {"trajectory", "c"},
+                                                                {"logger", "c"}};
+
+std::string three_host_graph_text(const NetnsHosts& hosts, const std::string& extra_node = {}) {
+  std::string text;
+  for (const std::string h : {"a", "b", "c"})
+    text +=
+        "host { name: \"" + h + "\" address: \"" + hosts.address(h) + "\" interface: \"cell0\" }\n";
+  for (const auto& [program, host] : kThreeHostPlacement) {
+    std::string kind = program == "plant_server" ? "PLANT_SERVER" : program;
+    std::transform(kind.begin(), kind.end(), kind.begin(), ::toupper);
+    text += "node { name: \"" + program + "\" kind: " + kind + " host: \"" + host + "\"" +
+            (program == "controller" ? extra_node : "") + " }\n";
+  }
+  return text;
+}
+
+// Issue 12, several machines: the whole graph across three hosts — network namespaces this test
+// makes, joined only to one another — in lockstep, equal to the in-process run per sample; every
+// RTPS packet on every host's interface is between the hosts' addresses.
+TEST(MultiHostCell, ThreeHostsInLockstepEqualInProcessAndTalkOnlyToOneAnother) {
+  NetnsHosts hosts({"a", "b", "c"});
+  ASSERT_TRUE(hosts.ok()) << hosts.why();
+  const std::set<std::string> addresses = {hosts.address("a"), hosts.address("b"),
+                                           hosts.address("c")};
+  for (const std::string h : {"a", "b", "c"}) {
+    // The cell network is all a host can reach.
+    EXPECT_EQ(hosts.routes(h),
+              "10.77.0.0/24 dev cell0 proto kernel scope link src " + hosts.address(h) + " \n");
+    std::printf("[figure] host %s: namespace %s, address %s:", h.c_str(), hosts.ns(h).c_str(),
+                hosts.address(h).c_str());
+    for (const auto& [program, host] : kThreeHostPlacement)
+      if (host == h) std::printf(" %s", program.c_str());
+    std::printf("\n");
+  }
+  const std::string dir = test_dir("three_hosts");
+  hosts.start_captures(dir);
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 20 + getpid() % 20, false, 0, three_host_graph_text(hosts),
+      [&](const std::string& program) { return hosts.exec(kThreeHostPlacement.at(program)); });
+  for (const auto& [h, c] : hosts.finish_captures()) {
+    std::printf("[figure] host %s (%s): %d RTPS packets on cell0, %d sent, %d received\n",
+                h.c_str(), hosts.address(h).c_str(), c.packets, c.sent, c.received);
+    EXPECT_GT(c.sent, 100) << h;
+    EXPECT_GT(c.received, 100) << h;
+    for (const auto& a : c.sources) EXPECT_TRUE(addresses.count(a)) << h << ": from " << a;
+    for (const auto& a : c.destinations) EXPECT_TRUE(addresses.count(a)) << h << ": to " << a;
+  }
 }
 
 // kill -9 of the logger mid-run leaves a file whose complete records all decode.

@@ -3,6 +3,8 @@
 // possibly injecting a fault), the logger's recorded events, the plant's record, pkmctl.
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -66,9 +68,16 @@ struct Cell {
   std::optional<Process> controller;
   std::optional<Process> late_trajectory;  ///< start(delay): the trajectory started last
 
+  /// A multi-host cell: the prefix that runs a node program on its host (NetnsHosts::exec), and
+  /// the host pkmctl runs on with its prefix (the graph's host sections are in `extra`,
+  /// `placement` maps each program to its host).
+  std::function<std::string(const std::string& program)> on_host;
+  std::string pkmctl_host, pkmctl_prefix;
+
   /// `loop_cpu` ≥ 0: the loop's nodes (controller, supervisor, plant_server) pinned to it.
   Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
-       const std::string& inject = {}, int slot = 0, int loop_cpu = -1)
+       const std::string& inject = {}, int slot = 0, int loop_cpu = -1,
+       const std::map<std::string, std::string>& placement = {})
       : dir(test_dir(name)),
         scenario(scenario_file),
         robot(pkm::robots::make_robot(robot_of(scenario_file))),
@@ -76,17 +85,24 @@ struct Cell {
         m(robot.num_dof()),
         dt(0) {
     const std::string cpu = loop_cpu >= 0 ? " cpu: " + std::to_string(loop_cpu) : "";
+    auto host = [&](const std::string& program) {
+      const auto it = placement.find(program);
+      return it == placement.end() ? std::string() : " host: \"" + it->second + "\"";
+    };
     const std::string nodes_text =
-        "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+        "node { name: \"trajectory\" kind: TRAJECTORY" + host("trajectory") +
+        " }\n"
         "node { name: \"controller\" kind: CONTROLLER " +
-        (inject.empty() ? std::string() : "inject { " + inject + " }") + cpu +
+        (inject.empty() ? std::string() : "inject { " + inject + " }") + cpu + host("controller") +
         " }\n"
         "node { name: \"supervisor\" kind: SUPERVISOR" +
-        cpu +
+        cpu + host("supervisor") +
         " }\n"
-        "node { name: \"logger\" kind: LOGGER }\n"
+        "node { name: \"logger\" kind: LOGGER" +
+        host("logger") +
+        " }\n"
         "node { name: \"plant_server\" kind: PLANT_SERVER" +
-        cpu + " }\n";
+        cpu + host("plant_server") + " }\n";
     graph = write_graph(dir, scenario_file, private_domain(slot), name + "/", nodes_text + extra);
   }
   static std::string robot_of(const std::string& scenario_file) {
@@ -95,7 +111,8 @@ struct Cell {
     return text.substr(at, text.find('"', at) - at);
   }
   std::string node(const std::string& program, const std::string& extra = {}) const {
-    return kBin + "/" + program + " --graph " + graph + " --node " + program + extra;
+    return (on_host ? on_host(program) : std::string()) + kBin + "/" + program + " --graph " +
+           graph + " --node " + program + extra;
   }
   /// Starts every node; the trajectory `trajectory_delay_ms` after the others when > 0 (nodes on
   /// several hosts start in any order).
@@ -209,6 +226,20 @@ inline std::string pkmctl(const std::string& args, int* status = nullptr) {
   return out;
 }
 
+// pkmctl on `cell` (--graph), run on the cell's pkmctl host for a multi-host cell.
+inline std::string pkmctl_on(const Cell& cell, const std::string& args, int* status = nullptr) {
+  if (cell.pkmctl_host.empty()) return pkmctl(args + " --graph " + cell.graph, status);
+  std::string out;
+  const std::string command = cell.pkmctl_prefix + PKMCTL + " " + args + " --graph " + cell.graph +
+                              " --host " + cell.pkmctl_host + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
+  const int s = pipe ? pclose(pipe) : -1;
+  if (status) *status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return out;
+}
+
 // A request as any DDS participant of the cell could write it (pkmctl checks its own
 // arguments; the supervisor must not rely on that): the supervisor's reply, if any within 3 s.
 inline std::optional<msg::Reply> raw_request(const Cell& cell, msg::RequestVerb verb,
@@ -216,9 +247,9 @@ inline std::optional<msg::Reply> raw_request(const Cell& cell, msg::RequestVerb 
   using namespace std::chrono_literals;
   const auto graph = pkm::scenarios::Graph::load(cell.graph);
   pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant({"raw_client", "", "pkm_loopback", graph.domain(),
-                                         graph.prefix(), 1.0,
-                                         pkm::runtime::parse_backend(graph.backend())});
+  pkm::runtime::Participant participant(
+      {"raw_client", "", "pkm_loopback", graph.domain(), graph.prefix(), 1.0,
+       pkm::runtime::parse_backend(graph.backend()), "", false, ""});
   pkm::runtime::Writer<msg::Request> requests(participant, "request",
                                               pkm::runtime::TopicKind::kRequest);
   pkm::runtime::Reader<msg::Reply> replies(participant, "reply", pkm::runtime::TopicKind::kReply);
@@ -260,7 +291,7 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
   const auto until = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
   while (std::chrono::steady_clock::now() < until) {
-    const std::string out = pkmctl("status --json --graph " + cell.graph);
+    const std::string out = pkmctl_on(cell, "status --json");
     if (out.find("\"node\": \"supervisor\", \"state\": \"" + state + "\"") != std::string::npos)
       return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -3,6 +3,10 @@
 // LIVELINESS on its efforts) into the configured controlled stop; a killed supervisor makes the
 // plant's drives remove torque within hold_cycles. Run serially (CTest RUN_SERIAL): the
 // deadlines are real time.
+#include <fstream>
+#include <regex>
+
+#include "netns_hosts.h"
 #include "supervisor_harness.h"
 
 namespace {
@@ -405,6 +409,96 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   EXPECT_NE(json.find("\"samples\": 10801"), std::string::npos) << json;
   EXPECT_NE(json.find("\"latency_us\": {\"count\": "), std::string::npos) << json;
   std::printf("[figure] %s\n", json.substr(json.find("\"latency_us\"")).c_str());
+}
+
+// Issue 12, a partition: the graph on three hosts (network namespaces the test makes), the
+// controller's host cut off from the drives' host mid-run for 1 s. The supervisor declares the
+// controller lost and makes its controlled stop (category 1, then torque off); healing the link
+// brings the controller back (it answers states again) but not motion: the stop latches until a
+// reset. False (nothing asserted) when a host stall had stopped the run before the cut.
+bool a_partition_stops_the_robot(int attempt) {
+  NetnsHosts hosts({"a", "b", "c"});
+  EXPECT_TRUE(hosts.ok()) << hosts.why();
+  if (!hosts.ok()) return true;
+  const std::map<std::string, std::string> placement = {{"plant_server", "a"},
+                                                        {"supervisor", "a"},
+                                                        {"controller", "b"},
+                                                        {"trajectory", "c"},
+                                                        {"logger", "c"}};
+  std::string host_text;
+  for (const std::string h : {"a", "b", "c"})
+    host_text += " host { name: \"" + h + "\" address: \"" + hosts.address(h) + "\" }";
+  // The small realtime Delta, 12 s: the run goes on well past the heal.
+  const std::string scenario = test_dir("partition_scenario") + "/small_delta_rt_12s.pbtxt";
+  {
+    std::string text = read_text(kData + "/small_delta_rt.pbtxt");
+    text.replace(text.find("duration_s: 6"), 13, "duration_s: 12");
+    std::ofstream(scenario) << text;
+  }
+  Cell cell("partition_" + std::to_string(attempt), scenario, kRealtimeShortHold + host_text, "",
+            13, kLoopCpu, placement);
+  cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
+  cell.pkmctl_host = "a";  // the operator at the drives' host
+  cell.pkmctl_prefix = hosts.exec("a");
+  if (!start_running(cell)) return true;  // failed (reported)
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto rows_before = cell.rows().size();
+  hosts.set_link("b", false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  // A trip's stop is a fault until a reset (a requested stop would say "stopped").
+  const bool stopped_while_cut = wait_for_supervisor(cell, "fault", 2);
+  hosts.set_link("b", true);
+  // Healed: the controller hears the plant again (its status advances) …
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string status = pkmctl_on(cell, "status --json");
+  cell.finish(30);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto lost = find_event_text(events, "' lost:");
+  EXPECT_TRUE(lost) << describe(events) << cell.logs();
+  if (!lost) return true;
+  if (lost->seq() + 50 < rows_before) {
+    std::printf("[figure] attempt %d disturbed before the partition (host stall):\n%s", attempt,
+                describe(events).c_str());
+    return false;
+  }
+  EXPECT_TRUE(stopped_while_cut) << describe(events);
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  // … but motion does not come back: no stop event is cleared, torque stays off to the end.
+  EXPECT_NE(status.find("\"node\": \"supervisor\", \"state\": \"fault\""), std::string::npos)
+      << status;
+  EXPECT_NE(status.find("fault=controller_lost"), std::string::npos) << status;
+  // The controller answers states again after the heal: its cycle is past the stop.
+  std::smatch m;
+  const bool answering = std::regex_search(
+      status, m, std::regex(R"(\{"node": "controller", "state": "running", "cycle": (\d+))"));
+  EXPECT_TRUE(answering) << status;
+  if (answering) {
+    EXPECT_GT(std::stoull(m[1]), lost->seq() + 200) << "the controller is back after the heal:\n"
+                                                    << status;
+    std::printf("[figure] after the heal: controller at cycle %s, supervisor still stopped\n",
+                m[1].str().c_str());
+  }
+  const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
+  EXPECT_LT(off, rows.size()) << describe(events);
+  bool back = false;
+  for (std::size_t k = off; k < rows.size() && !back; ++k)
+    for (double x : rows[k].applied) back |= x != 0.0;
+  EXPECT_FALSE(back) << "torque came back without a reset";
+  if (off >= rows.size()) return true;
+  std::printf(
+      "[figure] partition of host b at cycle ≈ %zu: controller lost at cycle %llu (%s), torque "
+      "off from cycle %lld to the end (%zu cycles); healed 1 s later, still stopped\n",
+      rows_before, static_cast<unsigned long long>(lost->seq()), lost->text().c_str(), rows[off].k,
+      rows.size() - off);
+  expect_within(rows, limits_of(cell));
+  return true;
+}
+
+TEST(MultiHostCell, APartitionLosesTheControllerAndHealingDoesNotResumeMotion) {
+  if (a_partition_stops_the_robot(1)) return;
+  EXPECT_TRUE(a_partition_stops_the_robot(2)) << "two runs in a row disturbed by host stalls";
 }
 
 }  // namespace

@@ -26,6 +26,7 @@
 
 #include "pkm/plant_server/cycle_record.h"
 
+#include "cell_target.h"
 #include "commands.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
@@ -43,13 +44,6 @@ struct Child {
   int status = -1;  // exit code, or 128 + signal
   bool done = false;
 };
-
-fs::path node_dir() {
-  if (const char* env = std::getenv("PKM_NODE_DIR"); env && *env) return env;
-  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
-  if (fs::exists(self / "plant_server")) return self;          // installed: one bindir
-  return self.parent_path().parent_path() / "nodes" / "cell";  // the build tree
-}
 
 pid_t spawn(const fs::path& exe, const std::vector<std::string>& args, const fs::path& out,
             const fs::path& err) {
@@ -216,10 +210,19 @@ int launch_command(const std::vector<std::string_view>& args) {
   const std::string dds_prefix = prefix.value_or(graph.prefix());
   if (mode && *mode != "lockstep" && *mode != "realtime")
     throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *mode + "'");
+  // This host: the graph's host named by --host or like this machine (a graph with hosts), else
+  // this machine; its nodes are those naming it (or none, without hosts).
+  const auto* this_host = graph.this_host(host);
+  char hostname[256] = {};
+  gethostname(hostname, sizeof hostname - 1);
+  if (this_host) host = this_host->name();
+  if (host.empty()) host = hostname;
   // One cell per domain and prefix on this host: two plants must never fight over the topics.
+  // (The host is in the name: hosts simulated as network namespaces share /tmp.)
   const fs::path lock_path =
-      fs::temp_directory_path() / ("pkm-cell-" + std::to_string(dds_domain) + "-" +
-                                   std::to_string(std::hash<std::string>{}(dds_prefix)) + ".lock");
+      fs::temp_directory_path() /
+      ("pkm-cell-" + std::to_string(dds_domain) + "-" +
+       std::to_string(std::hash<std::string>{}(dds_prefix + "@" + host)) + ".lock");
   const int lock = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
   if (lock < 0 || flock(lock, LOCK_EX | LOCK_NB) != 0) {
     std::ifstream holder(lock_path);
@@ -250,10 +253,6 @@ int launch_command(const std::vector<std::string_view>& args) {
   }
   const auto effective = pkm::scenarios::Graph::load(graph_path);
   const bool realtime = effective.realtime();
-  // This host's nodes: those without a host, or naming this one.
-  char hostname[256] = {};
-  gethostname(hostname, sizeof hostname - 1);
-  if (host.empty()) host = hostname;
   struct Spec {
     std::string name, program;
     std::vector<std::string> extra;
@@ -261,7 +260,7 @@ int launch_command(const std::vector<std::string_view>& args) {
   std::vector<Spec> specs;
   const pkm::scenarios::GraphNode* plant = nullptr;
   for (const auto& n : effective.nodes()) {
-    if (!(n.host.empty() || n.host == host)) continue;
+    if (!(n.host.empty() || n.host == host || (!this_host && n.host == hostname))) continue;
     Spec s{n.name, std::string(pkm::scenarios::to_string(n.kind)), {}};
     if (n.kind == pkm::config::LOGGER && effective.spec().logger().path().empty())
       s.extra = {"--record", (run_dir / "run.mcap").string()};
@@ -286,9 +285,12 @@ int launch_command(const std::vector<std::string_view>& args) {
     children.push_back({s.name, spawn(dir / s.program, a, run_dir / (s.name + ".out"),
                                       run_dir / (s.name + ".log"))});
   }
-  pkm::runtime::Participant participant({"pkmctl", effective.profile_file(),
-                                         effective.profile_name(), dds_domain, dds_prefix, 1.0,
-                                         pkm::runtime::parse_backend(effective.backend())});
+  CellTarget target;
+  target.domain = dds_domain;
+  target.prefix = dds_prefix;
+  target.host = this_host ? host : "";
+  target.dds = pkm::deploy::dds_config(effective, effective.this_host(target.host), "");
+  pkm::runtime::Participant participant(target.participant());
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);
   pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",

@@ -28,7 +28,10 @@ constexpr const char* kUsage =
     "                                  progress, stop them at the end or on Ctrl-C, summarise\n"
     "  launch --scenario FILE [--controller I] [options as above]\n"
     "                                  the default cell of a scenario file\n"
-    "  status [--graph G | --domain D --prefix P] [--json]\n"
+    "  deploy GRAPH --out DIR [--root /opt/pkm-cell] [--bin DIR]\n"
+    "                                  one bundle per host of a multi-host graph: its DDS\n"
+    "                                  configuration, the graph, systemd units, install.sh\n"
+    "  status [--graph G [--host H] | --domain D --prefix P] [--json]\n"
     "                                  every node's state, cycle, deadline misses and events\n"
     "  stop [--category 0|1|2] [--graph G | --domain D --prefix P]\n"
     "                                  ask the supervisor for a stop (default category 1)\n"
@@ -37,6 +40,16 @@ constexpr const char* kUsage =
     "  swap ID [--graph G | --domain D --prefix P]\n"
     "                                  make controller_id ID the active controller while the\n"
     "                                  robot moves (ID must run as a shadow: it gets the states)\n"
+    "  topics [--graph G [--host H] | --domain D] [--json] [--listen S]\n"
+    "                                  every participant on the domain (ours: node, kind, host;\n"
+    "                                  foreign ones too), its topics, types and QoS (discovery)\n"
+    "  echo TOPIC [--graph G [--host H] | --domain D --prefix P] [--once] [--timeout S]\n"
+    "                                  decoded samples of a cell topic (state, setpoint, effort,\n"
+    "                                  command, status, events, …), JSON, one per line\n"
+    "  monitor [--graph G [--host H] | --domain D --prefix P] [--once]\n"
+    "                                  live dashboard of a running cell: nodes, mode, cycle\n"
+    "                                  rate, deadline misses, tracking error, efforts against\n"
+    "                                  their limits, newest events (q quits)\n"
     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
     "                                  and the workspace check of every thesis trajectory\n"
     "  help                            this text\n";
@@ -56,6 +69,10 @@ int main(int argc, char** argv) {
     if (args[0] == "stop") return pkmctl::stop_command(rest);
     if (args[0] == "reset") return pkmctl::reset_command(rest);
     if (args[0] == "swap") return pkmctl::swap_command(rest);
+    if (args[0] == "deploy") return pkmctl::deploy_command(rest);
+    if (args[0] == "topics") return pkmctl::topics_command(rest);
+    if (args[0] == "echo") return pkmctl::echo_command(rest);
+    if (args[0] == "monitor") return pkmctl::monitor_command(rest);
     if (args[0] == "robots") {
       if (args.size() > 2 || (args.size() == 2 && args[1] != "--json")) {
         std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");

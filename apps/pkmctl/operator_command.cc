@@ -12,6 +12,7 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "cell_target.h"
 #include "commands.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
@@ -22,40 +23,21 @@ namespace {
 
 using namespace std::chrono_literals;
 
-struct Target {
-  int domain = 0;
-  std::string prefix = "cell/", profile_file, profile_name = "pkm_loopback", backend;
-  std::string supervisor = "supervisor";
+struct Target : CellTarget {
   int category = 1;
   bool json = false;
 };
 
-Target parse(const std::vector<std::string_view>& args, bool takes_category) {
+Target parse(std::vector<std::string_view> args, bool takes_category) {
   Target t;
-  std::optional<int> domain;
-  std::optional<std::string> prefix;
+  static_cast<CellTarget&>(t) = parse_cell_target(args);
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
-      return std::string(args[++i]);
-    };
-    if (a == "--graph") {
-      const auto g = pkm::scenarios::Graph::load(value());
-      t.domain = g.domain();
-      t.prefix = g.prefix();
-      t.profile_file = g.profile_file();
-      t.profile_name = g.profile_name();
-      t.backend = g.backend();
-      t.supervisor = g.nodes_of(pkm::config::SUPERVISOR).front().name;
-    } else if (a == "--domain") {
-      domain = std::stoi(value());
-    } else if (a == "--prefix") {
-      prefix = value();
-    } else if (a == "--json") {
+    if (a == "--json") {
       t.json = true;
     } else if (takes_category && a == "--category") {
-      const std::string v = value();
+      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      const std::string v(args[++i]);
       if (v != "0" && v != "1" && v != "2")
         throw pkm::scenarios::ConfigError("--category must be 0, 1 or 2, not '" + v + "'");
       t.category = std::stoi(v);
@@ -63,8 +45,6 @@ Target parse(const std::vector<std::string_view>& args, bool takes_category) {
       throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
     }
   }
-  if (domain) t.domain = *domain;
-  if (prefix) t.prefix = *prefix;
   return t;
 }
 
@@ -79,8 +59,7 @@ const char* state_name(pkm::msg::NodeState s) {
 int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argument,
             const char* what) {
   pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant({"pkmctl", t.profile_file, t.profile_name, t.domain,
-                                         t.prefix, 1.0, pkm::runtime::parse_backend(t.backend)});
+  pkm::runtime::Participant participant(t.participant());
   pkm::runtime::Writer<pkm::msg::Request> requests(participant, "request",
                                                    pkm::runtime::TopicKind::kRequest);
   pkm::runtime::Reader<pkm::msg::Reply> replies(participant, "reply",
@@ -140,8 +119,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
 int status_command(const std::vector<std::string_view>& args) {
   const Target t = parse(args, false);
   pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant({"pkmctl", t.profile_file, t.profile_name, t.domain,
-                                         t.prefix, 1.0, pkm::runtime::parse_backend(t.backend)});
+  pkm::runtime::Participant participant(t.participant());
   // Status is transient-local, keep-last 1 per node: a late reader gets every node's latest.
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);

@@ -2,7 +2,7 @@
 # is built from supervisor/node, the plant's from plant_server/, both into this binary dir).
 add_library(pkm_cell_node STATIC cell_node.cc fault_injector.cc controller_cycle.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios spdlog::spdlog
+target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
 foreach(node trajectory controller logger)
   add_executable(${node} ${node}_main.cc)

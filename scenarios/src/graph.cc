@@ -1,5 +1,8 @@
 #include "pkm/scenarios/graph.h"
 
+#include <arpa/inet.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -153,7 +156,27 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       node->set_name(std::string(to_string(kind)));
     }
   }
+  // The cell machines: unique names and IPv4 addresses. Their DDS configurations are generated
+  // (deploy/), so a hand-written profile next to them would be a second truth.
+  std::set<std::string> host_names, addresses;
+  for (int i = 0; i < spec.host_size(); ++i) {
+    const auto& h = spec.host(i);
+    const Path hat = {{"host", i}};
+    in_addr a{};
+    if (h.name().empty() || h.name().find_first_of(" /\t") != std::string::npos)
+      fail(hat, "name", -1, "expected a host name (no spaces or slashes)");
+    if (!host_names.insert(h.name()).second)
+      fail(hat, "name", -1, "host name '" + h.name() + "' is used twice");
+    if (inet_pton(AF_INET, h.address().c_str(), &a) != 1)
+      fail(hat, "address", -1, "expected the host's IPv4 address, e.g. \"10.0.0.1\"");
+    if (!addresses.insert(h.address()).second)
+      fail(hat, "address", -1, "address " + h.address() + " is used by another host");
+  }
+  if (spec.host_size() > 0 && !spec.dds().profile_file().empty())
+    fail({{"dds", -1}}, "profile_file", -1,
+         "a graph with hosts generates every host's DDS configuration; drop profile_file");
   Graph g(spec, std::move(scenario), path);
+  g.hosts_.assign(spec.host().begin(), spec.host().end());
   std::set<std::string> names;
   std::array<int, 6> count{};
   for (int i = 0; i < spec.node_size(); ++i) {
@@ -168,7 +191,8 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
                    s.controller(),
                    s.controller_id(),
                    s.inject(),
-                   s.has_cpu() ? s.cpu() : -1};
+                   s.has_cpu() ? s.cpu() : -1,
+                   backend_name(s.backend())};
     if (s.cpu() < -1) fail(at, "cpu", -1, "expected a CPU number ≥ 0 (or -1: not pinned)");
     if (s.has_inject() && s.kind() != pkm::config::CONTROLLER)
       fail(at, "inject", -1, "only a controller node injects faults");
@@ -178,6 +202,14 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (!names.insert(node.name).second)
       fail(at, "name", -1, "node name '" + node.name + "' is used twice");
     if (node.host == "localhost") node.host.clear();
+    if (spec.host_size() > 0 && !g.host(node.host)) {
+      std::vector<std::string_view> valid;
+      for (const auto& h : g.hosts_) valid.push_back(h.name());
+      fail(at, "host", -1,
+           (node.host.empty() ? std::string("expected the node's host")
+                              : "no host '" + node.host + "' in the graph") +
+               " (a graph with hosts places every node); expected one of: " + join(valid));
+    }
     if (s.kind() == pkm::config::CONTROLLER) {
       const int controllers = g.scenario_.spec().controller_size();
       if (s.controller() < 0 || s.controller() >= controllers)
@@ -198,6 +230,19 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
            "expected exactly one " + std::string(to_string(kind)) + " node, got " +
                std::to_string(count[kind]));
   if (count[pkm::config::CONTROLLER] < 1) fail({}, "node", 0, "expected at least one controller");
+  // The only path to the drives never crosses the network: no partition can separate the
+  // drives from their safety checks (a lost supervisor is the drives' watchdog's to handle).
+  {
+    const auto plant = g.nodes_of(pkm::config::PLANT_SERVER).front();
+    const auto supervisor = g.nodes_of(pkm::config::SUPERVISOR).front();
+    if (plant.host != supervisor.host) {
+      int at = 0;
+      while (spec.node(at).kind() != pkm::config::SUPERVISOR) ++at;
+      fail({{"node", at}}, "host", -1,
+           "the supervisor runs on the plant_server's host ('" + plant.host +
+               "'): the path to the drives must not cross the network");
+    }
+  }
   std::set<std::string> ids;
   for (const auto& node : g.nodes_)
     if (node.kind == pkm::config::CONTROLLER && !ids.insert(node.controller_id).second)
@@ -364,8 +409,8 @@ std::string Graph::profile_name() const {
 std::string Graph::profile_file() const {
   return spec_.dds().profile_file();
 }
-std::string Graph::backend() const {
-  switch (spec_.dds().backend()) {
+std::string backend_name(pkm::config::DdsBackend backend) {
+  switch (backend) {
     case config::FASTDDS:
       return "fastdds";
     case config::CYCLONE:
@@ -373,6 +418,39 @@ std::string Graph::backend() const {
     default:
       return "";
   }
+}
+std::string Graph::backend() const {
+  return backend_name(spec_.dds().backend());
+}
+std::string Graph::backend_of(const GraphNode& node) const {
+  return node.backend.empty() ? backend() : node.backend;
+}
+
+const pkm::config::HostSpec* Graph::host(std::string_view name) const {
+  for (const auto& h : hosts_)
+    if (h.name() == name) return &h;
+  return nullptr;
+}
+
+const pkm::config::HostSpec* Graph::this_host(std::string_view requested) const {
+  if (hosts_.empty()) return nullptr;
+  if (!requested.empty()) {
+    if (const auto* h = host(requested)) return h;
+    std::vector<std::string_view> valid;
+    for (const auto& h : hosts_) valid.push_back(h.name());
+    throw ConfigError(path_.string() + ": no host '" + std::string(requested) +
+                      "' in the graph; expected one of: " + join(valid));
+  }
+  char name[256] = {};
+  gethostname(name, sizeof name - 1);
+  if (const auto* h = host(name)) return h;
+  if (std::all_of(hosts_.begin(), hosts_.end(),
+                  [](const auto& h) { return h.address().rfind("127.", 0) == 0; }))
+    return &hosts_.front();
+  std::vector<std::string_view> valid;
+  for (const auto& h : hosts_) valid.push_back(h.name());
+  throw ConfigError(path_.string() + ": this machine (" + name +
+                    ") is none of the graph's hosts; say which with --host: " + join(valid));
 }
 int Graph::hold_cycles() const {
   return spec_.plant().hold_cycles() > 0 ? spec_.plant().hold_cycles() : 10;
@@ -409,6 +487,8 @@ std::string Graph::effective_text(int domain, const std::string& prefix,
     s->set_controller_id(n.controller_id);
     if (n.inject.kind() != pkm::config::FaultInjection::NONE) *s->mutable_inject() = n.inject;
     if (n.cpu >= 0) s->set_cpu(n.cpu);
+    if (n.backend == "fastdds") s->set_backend(pkm::config::FASTDDS);
+    if (n.backend == "cyclone") s->set_backend(pkm::config::CYCLONE);
   }
   std::string text;
   google::protobuf::TextFormat::PrintToString(out, &text);

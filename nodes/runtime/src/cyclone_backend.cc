@@ -12,7 +12,10 @@
 // deploy/dds/cyclone_loopback.xml), given to dds_create_domain — never CYCLONEDDS_URI's.
 #include <dds/dds.h>
 
+#include <chrono>
 #include <cstddef>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -20,6 +23,7 @@
 #include <thread>
 
 #include "backend.h"
+#include "pkm/runtime/discovery.h"
 
 namespace pkm::runtime::detail {
 namespace {
@@ -32,22 +36,29 @@ class Domains {
     static Domains d;
     return d;
   }
-  dds_entity_t acquire(int id, const std::string& config_file, const std::string& who) {
+  // `config_file`, or the configuration itself when `config_xml` is set (a host's, generated).
+  dds_entity_t acquire(int id, const std::string& config_file, const std::string& config_xml,
+                       const std::string& who) {
     std::lock_guard<std::mutex> l(m_);
     auto& e = domains_[id];
+    const std::string config = config_xml.empty() ? config_file : config_xml;
+    const std::string source = config_xml.empty() ? config_file : "the generated configuration";
     if (e.users++ == 0) {
-      const std::string uri = "file://" + std::filesystem::absolute(config_file).string();
+      // dds_create_domain takes a file URI or the XML text itself.
+      const std::string uri = config_xml.empty()
+                                  ? "file://" + std::filesystem::absolute(config_file).string()
+                                  : config_xml;
       e.handle = dds_create_domain(static_cast<dds_domainid_t>(id), uri.c_str());
       if (e.handle < 0) {
         e.users = 0;
         throw RuntimeError(who + "cannot create Cyclone DDS domain " + std::to_string(id) +
-                           " from " + config_file + ": " + dds_strretcode(e.handle));
+                           " from " + source + ": " + dds_strretcode(e.handle));
       }
-      e.config = config_file;
-    } else if (e.config != config_file) {
+      e.config = config;
+    } else if (e.config != config) {
       --e.users;
       throw RuntimeError(who + "Cyclone DDS domain " + std::to_string(id) +
-                         " already runs with configuration " + e.config + ", not " + config_file);
+                         " already runs with another configuration than " + source);
     }
     return e.handle;
   }
@@ -138,8 +149,14 @@ struct CycloneParticipant final : Participant::Impl {
 
   explicit CycloneParticipant(const ParticipantConfig& config) : domain_id(config.domain_id) {
     const std::string who = "node " + config.node_name + ": ";
-    Domains::instance().acquire(domain_id, config.profile_file, who);
-    participant = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
+    Domains::instance().acquire(domain_id, config.profile_file, config.profile_xml, who);
+    // Who this participant is, for `pkmctl topics` and other tools (DCPSParticipant).
+    std::unique_ptr<dds_qos_t, QosDeleter> qos(dds_create_qos());
+    dds_qset_entity_name(qos.get(), config.node_name.c_str());
+    if (!config.user_data.empty())
+      dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
+    participant =
+        dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
     if (participant < 0) {
       Domains::instance().release(domain_id);
       throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
@@ -348,3 +365,194 @@ std::unique_ptr<Participant::Impl> make_cyclone_participant(const ParticipantCon
 }
 
 }  // namespace pkm::runtime::detail
+
+// --- Discovery (pkm/runtime/discovery.h) --------------------------------------------------------
+namespace pkm::runtime {
+namespace {
+
+std::string hex(const unsigned char* v, int n) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  for (int i = 0; i < n; ++i) {
+    s += digits[v[i] >> 4];
+    s += digits[v[i] & 15];
+  }
+  return s;
+}
+
+DiscoveredEndpoint endpoint_of(const dds_builtintopic_endpoint_t& e, bool writer) {
+  DiscoveredEndpoint d;
+  d.participant_guid = hex(e.participant_key.v, 12);
+  d.writer = writer;
+  d.topic = e.topic_name ? e.topic_name : "";
+  d.type = e.type_name ? e.type_name : "";
+  dds_reliability_kind_t rel;
+  dds_duration_t blocking;
+  if (dds_qget_reliability(e.qos, &rel, &blocking))
+    d.reliability = rel == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort";
+  dds_durability_kind_t dur;
+  if (dds_qget_durability(e.qos, &dur))
+    d.durability = dur == DDS_DURABILITY_VOLATILE          ? "volatile"
+                   : dur == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local"
+                   : dur == DDS_DURABILITY_TRANSIENT       ? "transient"
+                                                           : "persistent";
+  dds_history_kind_t hist;
+  int32_t depth = 0;
+  if (dds_qget_history(e.qos, &hist, &depth))
+    d.history = hist == DDS_HISTORY_KEEP_ALL ? "keep-all" : "keep-last " + std::to_string(depth);
+  dds_duration_t deadline;
+  if (dds_qget_deadline(e.qos, &deadline) && deadline != DDS_INFINITY)
+    d.deadline_s = deadline * 1e-9;
+  dds_liveliness_kind_t live;
+  dds_duration_t lease;
+  if (dds_qget_liveliness(e.qos, &live, &lease) && lease != DDS_INFINITY)
+    d.liveliness_lease_s = lease * 1e-9;
+  return d;
+}
+
+}  // namespace
+
+std::string vendor_name(unsigned char major, unsigned char minor) {
+  const int id = major << 8 | minor;
+  switch (id) {
+    case 0x0101:
+      return "RTI Connext DDS";
+    case 0x0102:
+      return "ADLINK OpenSplice";
+    case 0x0103:
+      return "OCI OpenDDS";
+    case 0x0106:
+      return "TwinOaks CoreDX";
+    case 0x010f:
+      return "eProsima Fast DDS";
+    case 0x0110:
+      return "Eclipse Cyclone DDS";
+    case 0x0112:
+      return "RustDDS";
+    case 0x0113:
+      return "Zhenrong DDS";
+    default: {
+      char b[16];
+      std::snprintf(b, sizeof b, "vendor %02x.%02x", major, minor);
+      return b;
+    }
+  }
+}
+
+struct Discovery::Impl {
+  int domain_id = 0;
+  dds_entity_t participant = 0, participants_reader = 0, publications = 0, subscriptions = 0;
+  std::string own_guid;
+  std::map<std::string, DiscoveredParticipant> alive;          // by GUID prefix
+  std::map<std::string, DiscoveredEndpoint> writers, readers;  // by endpoint GUID
+
+  void take_participants() {
+    void* samples[64] = {};
+    dds_sample_info_t infos[64];
+    int n;
+    while ((n = dds_take(participants_reader, samples, infos, 64, 64)) > 0) {
+      for (int i = 0; i < n; ++i) {
+        const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+        const std::string guid = hex(p->key.v, 12);
+        if (infos[i].instance_state != DDS_IST_ALIVE) {
+          alive.erase(guid);
+          continue;
+        }
+        if (!infos[i].valid_data) continue;
+        DiscoveredParticipant d;
+        d.guid = guid;
+        d.vendor = vendor_name(p->key.v[0], p->key.v[1]);
+        char* name = nullptr;
+        if (dds_qget_entity_name(p->qos, &name) && name) d.name = name;
+        dds_free(name);
+        void* data = nullptr;
+        size_t size = 0;
+        if (dds_qget_userdata(p->qos, &data, &size) && data)
+          d.user_data.assign(static_cast<const char*>(data), size);
+        dds_free(data);
+        alive[guid] = d;
+      }
+      dds_return_loan(participants_reader, samples, n);
+    }
+  }
+  void take_endpoints(dds_entity_t reader, std::map<std::string, DiscoveredEndpoint>& into,
+                      bool writer) {
+    void* samples[64] = {};
+    dds_sample_info_t infos[64];
+    int n;
+    while ((n = dds_take(reader, samples, infos, 64, 64)) > 0) {
+      for (int i = 0; i < n; ++i) {
+        const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+        const std::string guid = hex(e->key.v, 16);
+        if (infos[i].instance_state != DDS_IST_ALIVE)
+          into.erase(guid);
+        else if (infos[i].valid_data)
+          into[guid] = endpoint_of(*e, writer);
+      }
+      dds_return_loan(reader, samples, n);
+    }
+  }
+};
+
+Discovery::Discovery(const ParticipantConfig& config) : impl_(std::make_unique<Impl>()) {
+  const std::string who = "node " + config.node_name + ": ";
+  std::string file = config.profile_file;
+  if (config.profile_xml.empty() && file.empty()) {
+    const char* env = std::getenv("PKM_CYCLONE_CONFIG");
+    file = env && *env ? env : PKM_DEFAULT_CYCLONE_CONFIG;
+  }
+  impl_->domain_id = config.domain_id;
+  detail::Domains::instance().acquire(config.domain_id, file, config.profile_xml, who);
+  std::unique_ptr<dds_qos_t, detail::QosDeleter> qos(dds_create_qos());
+  dds_qset_entity_name(qos.get(), config.node_name.c_str());
+  if (!config.user_data.empty())
+    dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
+  impl_->participant =
+      dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.get(), nullptr);
+  if (impl_->participant < 0) {
+    detail::Domains::instance().release(config.domain_id);
+    throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
+                       std::to_string(config.domain_id));
+  }
+  dds_guid_t own;
+  if (dds_get_guid(impl_->participant, &own) == DDS_RETCODE_OK) impl_->own_guid = hex(own.v, 12);
+  impl_->participants_reader =
+      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  impl_->publications =
+      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  impl_->subscriptions =
+      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+}
+
+Discovery::~Discovery() {
+  dds_delete(impl_->participant);
+  detail::Domains::instance().release(impl_->domain_id);
+}
+
+void Discovery::listen(std::chrono::milliseconds duration) {
+  const auto until = std::chrono::steady_clock::now() + duration;
+  do {
+    impl_->take_participants();
+    impl_->take_endpoints(impl_->publications, impl_->writers, true);
+    impl_->take_endpoints(impl_->subscriptions, impl_->readers, false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } while (std::chrono::steady_clock::now() < until);
+}
+
+std::vector<DiscoveredParticipant> Discovery::participants() const {
+  std::vector<DiscoveredParticipant> out;
+  for (const auto& [guid, p] : impl_->alive)
+    if (guid != impl_->own_guid) out.push_back(p);
+  return out;
+}
+
+std::vector<DiscoveredEndpoint> Discovery::endpoints() const {
+  std::vector<DiscoveredEndpoint> out;
+  for (const auto* m : {&impl_->writers, &impl_->readers})
+    for (const auto& [guid, e] : *m)
+      if (e.participant_guid != impl_->own_guid && impl_->alive.count(e.participant_guid))
+        out.push_back(e);
+  return out;
+}
+
+}  // namespace pkm::runtime

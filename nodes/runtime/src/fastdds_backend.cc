@@ -123,14 +123,37 @@ struct FastDdsParticipant final : Participant::Impl {
     const std::string who = "node " + config.node_name + ": ";
     auto* factory = DomainParticipantFactory::get_instance();
     // Explicit loading (dds-notes.md): relying on FASTDDS_DEFAULT_PROFILES_FILE with default QoS
-    // still sent multicast discovery off-host in our check.
-    if (factory->load_XML_profiles_file(config.profile_file) != ReturnCode_t::RETCODE_OK)
-      throw RuntimeError(who + "cannot load DDS profiles from " + config.profile_file);
-    participant = factory->create_participant_with_profile(
-        static_cast<DomainId_t>(config.domain_id), config.profile_name);
+    // still sent multicast discovery off-host in our check. A host of a multi-host graph hands
+    // its generated profiles as text (deploy/).
+    const std::string source =
+        config.profile_xml.empty() ? config.profile_file : "the generated profiles";
+    const ReturnCode_t loaded = config.profile_xml.empty()
+                                    ? factory->load_XML_profiles_file(config.profile_file)
+                                    : factory->load_XML_profiles_string(config.profile_xml.data(),
+                                                                        config.profile_xml.size());
+    if (loaded != ReturnCode_t::RETCODE_OK)
+      throw RuntimeError(who + "cannot load DDS profiles from " + source);
+    DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(config.profile_name, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw RuntimeError(who + "no participant profile '" + config.profile_name + "' in " + source);
+    // Who this participant is, for `pkmctl topics` and other tools (the built-in
+    // DCPSParticipant topic carries it).
+    qos.name(config.node_name);
+    qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
+    if (config.statistics)
+      // The statistics topics Fast DDS Monitor shows (graph dds.statistics); the per-sample
+      // latency topics are left out: they would cost the loop a write per sample.
+      qos.properties().properties().emplace_back(
+          "fastdds.statistics",
+          "PUBLICATION_THROUGHPUT_TOPIC;SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;"
+          "RTPS_LOST_TOPIC;HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;"
+          "GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;"
+          "PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC");
+    participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos);
     if (!participant)
       throw RuntimeError(who + "cannot create a participant from profile '" + config.profile_name +
-                         "' of " + config.profile_file);
+                         "' of " + source);
     publisher = participant->create_publisher(PUBLISHER_QOS_DEFAULT);
     subscriber = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     if (!publisher || !subscriber)

@@ -84,12 +84,12 @@ Participant::Participant(ParticipantConfig config) : config_(std::move(config)) 
     if (config_.backend == DdsBackend::kDefault) config_.backend = DdsBackend::kFastDds;
   }
   const bool cyclone = config_.backend == DdsBackend::kCyclone;
-  if (config_.profile_file.empty()) {
+  if (config_.profile_xml.empty() && config_.profile_file.empty()) {
     const char* env = std::getenv(cyclone ? "PKM_CYCLONE_CONFIG" : "PKM_DDS_PROFILE");
     config_.profile_file =
         env && *env ? env : (cyclone ? PKM_DEFAULT_CYCLONE_CONFIG : PKM_DEFAULT_DDS_PROFILE);
   }
-  if (!std::filesystem::exists(config_.profile_file))
+  if (config_.profile_xml.empty() && !std::filesystem::exists(config_.profile_file))
     throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +
                        config_.profile_file + " does not exist");
   impl_ = cyclone ? detail::make_cyclone_participant(config_)

@@ -21,7 +21,11 @@ struct GraphNode {
   std::string controller_id;           ///< CONTROLLER: id its efforts carry
   pkm::config::FaultInjection inject;  ///< CONTROLLER: a fault to inject (tests)
   int cpu = -1;                        ///< the CPU its threads are pinned to (-1: none)
+  std::string backend;                 ///< "fastdds", "cyclone", or "" (the graph's)
 };
+
+/// "fastdds", "cyclone", or "" for DDS_BACKEND_DEFAULT.
+std::string backend_name(pkm::config::DdsBackend backend);
 
 std::string_view to_string(pkm::config::NodeKind kind);
 
@@ -53,6 +57,17 @@ class Graph {
   std::string profile_name() const;
   std::string profile_file() const;  ///< absolute, or "" for the default
   std::string backend() const;       ///< "fastdds", "cyclone", or "" for the default
+  /// The node's backend: its own, else the graph's ("" for the default).
+  std::string backend_of(const GraphNode& node) const;
+
+  /// The cell machines (graph `host` sections), in file order; empty: one host, loopback.
+  const std::vector<pkm::config::HostSpec>& hosts() const { return hosts_; }
+  /// The host called `name`, or nullptr (a graph without hosts has none).
+  const pkm::config::HostSpec* host(std::string_view name) const;
+  /// The host this process runs as: `requested` if given (ConfigError naming the graph's hosts if
+  /// it is not one), else the host named like this machine, else, for a graph whose hosts are
+  /// all 127.0.0.1 addresses, the first; nullptr for a graph without hosts.
+  const pkm::config::HostSpec* this_host(std::string_view requested) const;
   int hold_cycles() const;
   int effort_deadline_cycles() const;
   /// supervisor.late_effort_cycles (realtime; default: the effort deadline).
@@ -74,6 +89,7 @@ class Graph {
   std::filesystem::path path_;
   std::vector<GraphNode> nodes_;
   std::string active_controller_;
+  std::vector<pkm::config::HostSpec> hosts_;
 };
 
 }  // namespace pkm::scenarios

@@ -41,6 +41,13 @@ struct ParticipantConfig {
   std::string topic_prefix;  ///< e.g. "cell1/delta/": every topic name is prefixed
   double period_s = 1e-3;    ///< the loop period the QoS deadlines are derived from
   DdsBackend backend = DdsBackend::kDefault;
+  /// The configuration itself (Fast DDS profiles or Cyclone XML, as generated for a host of a
+  /// multi-host graph by deploy/); when set, `profile_file` is not read.
+  std::string profile_xml = {};
+  bool statistics = false;  ///< Fast DDS: publish the statistics topics (Fast DDS Monitor)
+  /// The participant's USER_DATA, seen by every other participant's discovery: pkm-cell's nodes
+  /// say who they are (`pkmctl topics` tells them from foreign participants).
+  std::string user_data = {};
 };
 
 /// A status change of one endpoint, as the node loop reports it.

@@ -1,0 +1,59 @@
+#pragma once
+// A deployment bundle: what one cell machine needs to run its part of a graph under systemd.
+//
+//   <host>/graph.pbtxt           the effective graph (its scenario beside it, paths relative)
+//   <host>/scenario.pbtxt
+//   <host>/dds/fastdds.xml       that host's DDS configuration for each vendor (what its nodes
+//   <host>/dds/cyclone.xml       generate themselves; for DDS tools run on that machine)
+//   <host>/systemd/pkm-<graph>-<node>.service   one per node of the host
+//   <host>/systemd/pkm-<graph>-<host>.target    starts and stops them together
+//   <host>/install.sh            copies the bundle to its root and the units to /etc/systemd
+//
+// Restart policies by role: the logger, the trajectory and the controllers restart on failure
+// (a restarted controller is a newcomer: the supervisor has declared it lost and stopped, and
+// only an operator's reset brings motion back). The plant and the supervisor never restart: a
+// restarted plant would begin the run again, i.e. move; when either dies the drives' watchdog has
+// removed torque and latched, and the cell stays stopped until a person brings the target up.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pkm/scenarios/graph.h"
+
+namespace pkm::deploy {
+
+struct BundleOptions {
+  /// Where the bundle lives on the cell machine: <root>/<graph name>/ holds graph, scenario, dds.
+  std::filesystem::path root = "/opt/pkm-cell";
+  /// Where the node executables are on the cell machine.
+  std::filesystem::path bin_dir = "/usr/local/bin";
+  /// Where the logger records (one file per start of its unit: a restart never overwrites).
+  std::filesystem::path state_dir = "/var/lib/pkm-cell";
+};
+
+struct BundleFile {
+  std::filesystem::path path;  ///< relative to the host's bundle folder
+  std::string text;
+  bool executable = false;
+};
+
+/// The SCHED_FIFO priority of a node in a realtime graph (0: none): the plant's clock first, then
+/// the supervisor, the controllers, the trajectory; the logger is never real-time.
+int realtime_priority(pkm::config::NodeKind kind);
+
+/// systemd unit names.
+std::string unit_name(const scenarios::Graph& graph, const scenarios::GraphNode& node);
+std::string target_name(const scenarios::Graph& graph, const pkm::config::HostSpec& host);
+
+/// The files of `host`'s bundle.
+std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
+                                    const pkm::config::HostSpec& host,
+                                    const BundleOptions& options);
+
+/// Writes every host's bundle to out/<host>/; returns the folders written. ConfigError for a graph
+/// without hosts (nothing says which machine runs what).
+std::vector<std::filesystem::path> write_bundles(const scenarios::Graph& graph,
+                                                 const std::filesystem::path& out,
+                                                 const BundleOptions& options);
+
+}  // namespace pkm::deploy

@@ -1,0 +1,235 @@
+// deploy/: a multi-host graph's validation, each host's generated DDS configuration (only the
+// graph's addresses, its own as the only interface), and its systemd bundle (restart policies by
+// role, real-time settings, `systemd-analyze verify`).
+#include <sys/wait.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "pkm/deploy/bundle.h"
+#include "pkm/deploy/dds_config.h"
+#include "pkm/scenarios/text_proto.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using pkm::scenarios::ConfigError;
+using pkm::scenarios::Graph;
+const std::string kData = PKM_TEST_DATA_DIR;
+
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[512];
+  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
+  if (pipe) out += "\n(exit " + std::to_string(WEXITSTATUS(pclose(pipe))) + ")";
+  return out;
+}
+
+// Every IPv4 address a text names.
+std::set<std::string> addresses_in(const std::string& text) {
+  std::set<std::string> out;
+  const std::regex ip(R"((\d+\.\d+\.\d+\.\d+))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), ip); it != std::sregex_iterator();
+       ++it)
+    out.insert((*it)[1]);
+  return out;
+}
+
+std::string error_of(const std::string& graph_text) {
+  const std::string path = ::testing::TempDir() + "/deploy_bad_graph.pbtxt";
+  std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n" << graph_text;
+  try {
+    (void)Graph::load(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(MultiHostGraph, EveryNodeNamesOneOfTheHosts) {
+  const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
+  ASSERT_EQ(g.hosts().size(), 3u);
+  EXPECT_EQ(g.host("b")->address(), "10.77.0.2");
+  EXPECT_EQ(g.host("d"), nullptr);
+  EXPECT_EQ(g.node("ctrl.ct").host, "b");
+  EXPECT_EQ(g.backend_of(g.node("ctrl.ct")), "fastdds");
+  EXPECT_EQ(g.backend_of(g.node("plant")), g.backend());
+  EXPECT_EQ(g.this_host("c")->name(), "c");
+  EXPECT_THROW((void)g.this_host("d"), ConfigError);
+  // The effective graph keeps the hosts and each node's backend.
+  const std::string path = ::testing::TempDir() + "/three_hosts_effective.pbtxt";
+  std::ofstream(path) << g.effective_text(9, "x/");
+  const auto again = Graph::load(path);
+  EXPECT_EQ(again.hosts().size(), 3u);
+  EXPECT_EQ(again.node("ctrl.ct").backend, "fastdds");
+  EXPECT_EQ(again.node("logger").host, "c");
+}
+
+// `graph_text`'s error is at `line` of the file (the scenario line is line 1) and says `what`.
+void expect_error(const std::string& graph_text, int line, const std::string& what) {
+  const std::string e = error_of(graph_text);
+  const std::regex at("deploy_bad_graph\\.pbtxt:" + std::to_string(line) + ":[0-9]+: ");
+  EXPECT_TRUE(std::regex_search(e, at)) << e;
+  EXPECT_NE(e.find(what), std::string::npos) << e;
+}
+
+TEST(MultiHostGraph, MalformedHostsSayWhereAndWhat) {
+  const std::string hosts =
+      "host { name: \"a\" address: \"10.0.0.1\" }\nhost { name: \"b\" address: \"10.0.0.2\" }\n";
+  const std::string nodes =
+      "node { kind: TRAJECTORY host: \"a\" }\nnode { kind: CONTROLLER host: \"b\" }\n"
+      "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n";
+  expect_error(hosts + nodes + "node { kind: PLANT_SERVER host: \"z\" }", 8,
+               "no host 'z' in the graph (a graph with hosts places every node); expected one "
+               "of: a, b");
+  expect_error(hosts + nodes + "node { kind: PLANT_SERVER }", 8, "expected the node's host");
+  expect_error("host { name: \"a\" address: \"10.0.0.300\" }", 2,
+               "expected the host's IPv4 address");
+  expect_error(hosts + "host { name: \"c\" address: \"10.0.0.2\" }", 4,
+               "address 10.0.0.2 is used by another host");
+  expect_error(hosts + "host { name: \"a\" address: \"10.0.0.3\" }", 4,
+               "host name 'a' is used twice");
+  expect_error(hosts +
+                   "node { kind: TRAJECTORY host: \"a\" }\nnode { kind: CONTROLLER host: \"b\" }\n"
+                   "node { kind: SUPERVISOR host: \"b\" }\nnode { kind: LOGGER host: \"a\" }\n"
+                   "node { kind: PLANT_SERVER host: \"a\" }",
+               6, "the supervisor runs on the plant_server's host ('a')");
+  const std::string own_profile = "dds { profile_file: \"" + kData + "/small_delta.pbtxt\" }\n";
+  expect_error(own_profile + hosts, 2, "drop profile_file");
+}
+
+// Each host's configuration names only the graph's addresses, its own as the one interface it
+// sends from, every host as a discovery peer; multicast stays off.
+TEST(HostDdsConfig, OnlyTheGraphsAddressesItsOwnInterfaceAndNoMulticast) {
+  const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
+  const std::set<std::string> all = {"10.77.0.1", "10.77.0.2", "10.77.0.3"};
+  for (const auto& h : g.hosts()) {
+    SCOPED_TRACE(h.name());
+    const std::string f = pkm::deploy::fastdds_profiles(g.hosts(), h);
+    const std::string c = pkm::deploy::cyclone_config(g.hosts(), h);
+    EXPECT_EQ(addresses_in(f), all);
+    EXPECT_EQ(addresses_in(c), all);
+    EXPECT_NE(f.find("<interfaceWhiteList><address>" + h.address() + "</address>"),
+              std::string::npos);
+    EXPECT_NE(f.find("<useBuiltinTransports>false</useBuiltinTransports>"), std::string::npos);
+    EXPECT_EQ(f.find("SHM"), std::string::npos);
+    EXPECT_EQ(f.find("ulticastLocatorList"), std::string::npos);  // no multicast locator
+    EXPECT_NE(c.find("<NetworkInterface address=\"" + h.address() + "\"/>"), std::string::npos);
+    EXPECT_NE(c.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+    for (const auto& peer : all)
+      EXPECT_NE(c.find("<Peer Address=\"" + peer + "\"/>"), std::string::npos);
+    // What a node of that host gets: generated text for its own backend.
+    for (const auto& n : g.nodes()) {
+      if (n.host != h.name()) continue;
+      const auto d = pkm::deploy::dds_config(g, n);
+      EXPECT_TRUE(d.profile_file.empty());
+      EXPECT_EQ(d.profile_xml, d.backend == "cyclone" ? c : f) << n.name;
+    }
+  }
+  // Without hosts: the loopback file of the graph (or the runtime's default).
+  const auto one = Graph::load(kData + "/small_delta_cell.pbtxt");
+  const auto d = pkm::deploy::dds_config(one, one.node("plant"));
+  EXPECT_TRUE(d.profile_xml.empty());
+  EXPECT_EQ(d.profile_name, "pkm_loopback");
+}
+
+TEST(ParticipantUserData, SaysWhoItIsAndForeignOnesSayNothing) {
+  const auto u = pkm::deploy::participant_user_data("g", "ctrl.ct", "controller", "b");
+  const auto f = pkm::deploy::parse_user_data(u);
+  EXPECT_EQ(f.at("graph"), "g");
+  EXPECT_EQ(f.at("node"), "ctrl.ct");
+  EXPECT_EQ(f.at("kind"), "controller");
+  EXPECT_EQ(f.at("host"), "b");
+  EXPECT_TRUE(pkm::deploy::parse_user_data("").empty());
+  EXPECT_TRUE(pkm::deploy::parse_user_data("rviz;node=x").empty());
+}
+
+std::string file_text(const std::vector<pkm::deploy::BundleFile>& files, const std::string& path) {
+  for (const auto& f : files)
+    if (f.path == path) return f.text;
+  ADD_FAILURE() << "no " << path << " in the bundle";
+  return {};
+}
+
+TEST(Bundle, RestartPoliciesFitEachRoleAndRealtimeNodesGetTheirScheduling) {
+  const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
+  const pkm::deploy::BundleOptions o;
+  const auto a = pkm::deploy::host_bundle(g, *g.host("a"), o);
+  const std::string plant = file_text(a, "systemd/pkm-three_hosts_delta-plant.service");
+  EXPECT_NE(plant.find("Restart=no"), std::string::npos);
+  EXPECT_NE(plant.find("ExecStart=/usr/local/bin/plant_server --graph "
+                       "/opt/pkm-cell/three_hosts_delta/graph.pbtxt --node plant\n"),
+            std::string::npos)
+      << plant;
+  EXPECT_NE(plant.find("CPUAffinity=1\n"), std::string::npos);
+  EXPECT_NE(plant.find("CPUSchedulingPolicy=fifo\nCPUSchedulingPriority=80\n"), std::string::npos);
+  EXPECT_NE(plant.find("LimitMEMLOCK=infinity"), std::string::npos);
+  EXPECT_NE(plant.find("BindsTo=sys-subsystem-net-devices-cell0.device"), std::string::npos);
+  EXPECT_NE(file_text(a, "systemd/pkm-three_hosts_delta-supervisor.service").find("Restart=no"),
+            std::string::npos);
+  const std::string target = file_text(a, "systemd/pkm-three_hosts_delta-a.target");
+  EXPECT_NE(target.find("Wants=pkm-three_hosts_delta-plant.service "
+                        "pkm-three_hosts_delta-supervisor.service\n"),
+            std::string::npos)
+      << target;
+  const auto c = pkm::deploy::host_bundle(g, *g.host("c"), o);
+  const std::string logger = file_text(c, "systemd/pkm-three_hosts_delta-logger.service");
+  EXPECT_NE(logger.find("Restart=on-failure"), std::string::npos);
+  EXPECT_EQ(logger.find("CPUSchedulingPolicy"), std::string::npos) << "a logger is never RT";
+  EXPECT_NE(logger.find("run-${INVOCATION_ID}.mcap"), std::string::npos);
+  EXPECT_NE(file_text(c, "systemd/pkm-three_hosts_delta-trajectory.service")
+                .find("Restart=on-failure"),
+            std::string::npos);
+  // The bundle's graph stands alone: its scenario beside it, its hosts, this host's nodes.
+  const std::string dir = ::testing::TempDir() + "/bundle_graph";
+  fs::create_directories(dir);
+  std::ofstream(dir + "/graph.pbtxt") << file_text(c, "graph.pbtxt");
+  std::ofstream(dir + "/scenario.pbtxt") << file_text(c, "scenario.pbtxt");
+  const auto loaded = Graph::load(dir + "/graph.pbtxt");
+  EXPECT_EQ(loaded.hosts().size(), 3u);
+  EXPECT_EQ(loaded.name(), "three_hosts_delta");
+  EXPECT_EQ(loaded.scenario().spec().name(), g.scenario().spec().name());
+}
+
+// The units as written by `pkmctl deploy` pass systemd's own checker (the node executables of
+// this build stand in for the installed ones).
+TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
+  if (run("command -v systemd-analyze").find("systemd-analyze") == std::string::npos)
+    GTEST_FAIL() << "systemd-analyze is required (scripts/setup installs systemd)";
+  const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
+  pkm::deploy::BundleOptions o;
+  o.bin_dir = PKM_NODE_BIN_DIR;
+  o.root = ::testing::TempDir() + "/deploy_root";
+  const std::string out = ::testing::TempDir() + "/deploy_out";
+  fs::remove_all(out);
+  const auto dirs = pkm::deploy::write_bundles(g, out, o);
+  ASSERT_EQ(dirs.size(), 3u);
+  int units = 0;
+  for (const auto& dir : dirs) {
+    std::string files;
+    for (const auto& e : fs::directory_iterator(dir / "systemd")) {
+      files += " " + e.path().string();
+      ++units;
+    }
+    const std::string out_text = run("SYSTEMD_LOG_LEVEL=warning systemd-analyze verify --man=no" + files);
+    EXPECT_NE(out_text.find("(exit 0)"), std::string::npos) << out_text;
+    // Anything systemd says about our units is a defect (its own unrelated units aside).
+    for (const auto& e : fs::directory_iterator(dir / "systemd"))
+      EXPECT_EQ(out_text.find(e.path().filename().string()), std::string::npos) << out_text;
+    EXPECT_TRUE(fs::exists(dir / "install.sh"));
+    EXPECT_TRUE(fs::exists(dir / "dds/cyclone.xml"));
+  }
+  EXPECT_EQ(units, 5 + 3);  // one service per node, one target per host
+}
+
+TEST(Bundle, AGraphWithoutHostsIsNoDeployment) {
+  const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
+  EXPECT_THROW((void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/none", {}),
+               ConfigError);
+}
+
+}  // namespace
