@@ -21,6 +21,7 @@
 
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/robots/catalogue.h"
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/text_proto.h"
@@ -60,6 +61,8 @@ struct Dashboard {
   std::map<std::uint64_t, pkm::msg::Setpoint> setpoints;  // by index, the newest few thousand
   std::deque<pkm::msg::Event> events;
   double error_mm = NAN, max_error_mm = 0;
+  // The setpoints are offsets from the robot's home pose: the graph's robot tells where that is.
+  std::optional<pkm::robots::ParallelRobot> robot;
 
   void add(const pkm::msg::NodeStatus& s) {
     auto& n = nodes[s.node().c_str()];
@@ -82,10 +85,12 @@ struct Dashboard {
     state = s;
     // The tracking error of the state against its own setpoint (translation, mm).
     const auto it = setpoints.find(s.seq());
-    if (it == setpoints.end()) return;
+    if (it == setpoints.end() || !robot || s.pose_count() != robot->num_dof()) return;
+    pkm::PoseVector X(robot->num_dof());
+    for (int a = 0; a < robot->num_dof(); ++a) X[a] = s.x()[a];
+    const pkm::Xyza offset = robot->offset_from_pose(X);
     double e2 = 0;
-    for (int a = 0; a < 3 && a < s.pose_count(); ++a)
-      e2 += std::pow(s.x()[a] - it->second.xd()[a], 2);
+    for (int a = 0; a < 3; ++a) e2 += std::pow(offset[a] - it->second.xd()[a], 2);
     error_mm = 1e3 * std::sqrt(e2);
     if (s.flags() & pkm::msg::STATE_FLAG_TORQUE_ON) max_error_mm = std::max(max_error_mm, error_mm);
   }
@@ -120,12 +125,13 @@ struct Dashboard {
     }
     out.push_back("");
     if (state) {
-      std::snprintf(line, sizeof line,
-                    "state seq %llu  t %.3f s  torque %s%s   tracking error %.3f mm (max %.3f mm)",
-                    (unsigned long long)state->seq(), state->sim_time_s(),
-                    state->flags() & pkm::msg::STATE_FLAG_TORQUE_ON ? "on" : "off",
-                    state->flags() & pkm::msg::STATE_FLAG_DRIVE_FAULT ? "  DRIVE FAULT" : "",
-                    error_mm, max_error_mm);
+      std::snprintf(
+          line, sizeof line,
+          "state seq %llu  t %.3f s  torque %s%s   tracking error %.3f mm (max %.3f mm)%s",
+          (unsigned long long)state->seq(), state->sim_time_s(),
+          state->flags() & pkm::msg::STATE_FLAG_TORQUE_ON ? "on" : "off",
+          state->flags() & pkm::msg::STATE_FLAG_DRIVE_FAULT ? "  DRIVE FAULT" : "", error_mm,
+          max_error_mm, robot ? "" : " (needs --graph: the robot)");
       out.push_back(line);
     } else {
       out.push_back("state: none yet");
@@ -220,6 +226,7 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
        {&statuses.core(), &events.core(), &states.core(), &setpoints.core(), &commands.core()})
     loop.watch(*core, Wake::kOnTimeout);
   Dashboard board;
+  if (t.graph) board.robot.emplace(pkm::robots::make_robot(t.graph->scenario().spec().robot()));
   RawTerminal terminal;
   const bool tty = isatty(1);
   const auto started = Clock::now();
