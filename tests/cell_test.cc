@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
@@ -327,6 +328,8 @@ TEST(DistributedCell, MixedVendorsInOneGraphEqualInProcess) {
                                 home + " }\n");
 }
 
+std::mutex launch_mutex;
+
 // The three-host graph's placement: the drives' host (plant_server and supervisor), the
 // controller's, and the trajectory's and logger's.
 const std::map<std::string, std::string> kThreeHostPlacement = {{"plant_server", "a"},
@@ -379,6 +382,42 @@ TEST(MultiHostCell, ThreeHostsInLockstepEqualInProcessAndTalkOnlyToOneAnother) {
     EXPECT_GT(c.received, 100) << h;
     for (const auto& a : c.sources) EXPECT_TRUE(addresses.count(a)) << h << ": from " << a;
     for (const auto& a : c.destinations) EXPECT_TRUE(addresses.count(a)) << h << ": to " << a;
+  }
+}
+
+// `pkmctl launch GRAPH --host H` on each of the three hosts starts that host's nodes and joins the
+// others: all three finish ok with the plant's one result (its RMSE_T to the last digit).
+TEST(MultiHostCell, EachHostsLaunchStartsItsPartAndJoinsTheRest) {
+  NetnsHosts hosts({"a", "b", "c"});
+  ASSERT_TRUE(hosts.ok()) << hosts.why();
+  const std::string dir = test_dir("three_launches");
+  const std::string graph = write_graph(dir, kData + "/small_delta.pbtxt", 30 + getpid() % 20, "l/",
+                                        three_host_graph_text(hosts));
+  std::map<std::string, std::string> out;
+  std::map<std::string, int> status;
+  std::vector<std::thread> launches;
+  for (const std::string h : {"a", "b", "c"})
+    launches.emplace_back([&, h] {
+      const std::string o =
+          run("cd " + dir + " && timeout 120 " + hosts.exec(h) + PKMCTL + " launch " + graph +
+              " --host " + h + " --json 2>&1; echo \"exit $?\"");
+      std::lock_guard<std::mutex> lock(launch_mutex);
+      out[h] = o;
+    });
+  for (auto& t : launches) t.join();
+  const auto reference = pkm::scenarios::Graph::load(graph).scenario().run();
+  char rmse[64];
+  std::snprintf(rmse, sizeof rmse, "\"rmse_translation_mm\": %.17g",
+                reference.controllers[0].run.rmse_translation_mm);
+  for (const auto& [h, o] : out) {
+    SCOPED_TRACE("host " + h);
+    EXPECT_NE(o.find("exit 0"), std::string::npos) << o;
+    EXPECT_NE(o.find(rmse), std::string::npos) << o;
+    for (const auto& [program, host] : kThreeHostPlacement)
+      EXPECT_EQ(o.find("{\"node\": \"" + program + "\", \"exit\": 0") != std::string::npos,
+                host == h)
+          << program << " runs on host " << host << " only:\n"
+          << o;
   }
 }
 
