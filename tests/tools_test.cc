@@ -1,6 +1,7 @@
 // The engineer's tools on a running cell (issue 12), as a person uses them: `pkmctl topics`
 // lists the cell's five nodes — node, kind, host, vendor, topics and types from DDS's own
-// discovery — and a foreign participant (Cyclone's ddsperf) as foreign; `pkmctl echo` prints
+// discovery —, a foreign participant (Cyclone's ddsperf) as foreign, and, on Fast DDS, the
+// statistics topics the graph's `dds { statistics: true }` turns on; `pkmctl echo` prints
 // decoded samples; `pkmctl monitor` runs in a terminal (tmux), shows every node running and
 // updates in place, and quits on q.
 #include <sys/wait.h>
@@ -49,7 +50,7 @@ TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
   const std::string graph = dir + "/graph.pbtxt";
   // The small Delta at 150 cycles/s: ~16 s of a running cell (the checks take ~10 s).
   std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
-                       << "dds { domain: " << domain << " prefix: \"tools/\" }\n"
+                       << "dds { domain: " << domain << " prefix: \"tools/\" statistics: true }\n"
                        << "plant { lockstep_max_rate_hz: 150 }\n";
   const std::string at = " --graph " + graph;
   std::thread cell(
@@ -85,13 +86,20 @@ TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
   // Topics and types, as each node uses them.
   EXPECT_NE(
       topics.find("{\"writes\": \"tools/state\", \"type\": \"pkm::msg::JointState\", \"qos\": "
-                  "\"best-effort, volatile, keep-last 1"),
+                  "\"best-effort, volatile"),
       std::string::npos)
       << topics;
   EXPECT_NE(topics.find("{\"reads\": \"tools/command\", \"type\": \"pkm::msg::Command\""),
             std::string::npos);
   EXPECT_NE(topics.find("{\"writes\": \"tools/effort\", \"type\": \"pkm::msg::Effort\""),
             std::string::npos);
+  // dds { statistics: true }: Fast DDS nodes publish the statistics topics Fast DDS Monitor reads.
+  if (!cyclone) {
+    EXPECT_NE(topics.find("{\"writes\": \"_fastdds_statistics_discovered_entity\""),
+              std::string::npos)
+        << topics;
+    EXPECT_NE(topics.find("{\"writes\": \"_fastdds_statistics_physical_data\""), std::string::npos);
+  }
   EXPECT_TRUE(std::regex_search(
       topics,
       std::regex("\"vendor\": \"Eclipse Cyclone DDS\", \"name\": \"[^\"]*\", \"pkm\": false")))

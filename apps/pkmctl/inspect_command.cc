@@ -1,6 +1,7 @@
 // pkmctl topics | echo: what a running cell looks like on the wire, for an engineer at a cell
 // machine. `topics` lists every participant on the domain (ours with their node, kind and host;
-// foreign ones as foreign) with its writers and readers, types and QoS, from DDS's own discovery;
+// foreign ones as foreign) with its writers and readers, types and QoS, from DDS's own discovery
+// (through the cell's backend, or --backend);
 // `echo TOPIC` prints decoded samples (JSON, one per line) of a cell topic.
 #include <chrono>
 #include <cstdio>
@@ -34,7 +35,7 @@ std::string json_string(const std::string& s) {
 }
 
 std::string qos_text(const pkm::runtime::DiscoveredEndpoint& e) {
-  std::string q = e.reliability + ", " + e.durability + ", " + e.history;
+  std::string q = e.reliability + ", " + e.durability;
   char b[64];
   if (e.deadline_s > 0) {
     std::snprintf(b, sizeof b, ", deadline %g ms", e.deadline_s * 1e3);
@@ -63,11 +64,6 @@ int topics_command(const std::vector<std::string_view>& arguments) {
       throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(args[i]) +
                                         "' (see pkmctl help)");
   }
-  // Discovery reads through Cyclone: this host's Cyclone configuration.
-  if (t.graph)
-    t.dds = pkm::deploy::dds_config(*t.graph, t.graph->this_host(t.host), "cyclone");
-  else
-    t.dds = {"cyclone", "", "", "", false};
   pkm::runtime::Discovery discovery(t.participant("pkmctl-topics"));
   discovery.listen(std::chrono::milliseconds(static_cast<int>(listen_s * 1e3)));
   const auto participants = discovery.participants();

@@ -52,7 +52,7 @@ struct Dashboard {
   struct Node {
     pkm::msg::NodeStatus status;
     std::uint64_t rate_cycle = 0;
-    Clock::time_point rate_at{};
+    std::int64_t rate_at_ns = 0;
     double rate = 0;  // cycles/s over the last second or so
   };
   std::map<std::string, Node> nodes;
@@ -66,13 +66,15 @@ struct Dashboard {
 
   void add(const pkm::msg::NodeStatus& s) {
     auto& n = nodes[s.node().c_str()];
-    const auto now = Clock::now();
-    if (n.rate_at == Clock::time_point{} || s.cycle() < n.rate_cycle) {
-      n.rate_at = now;
+    // The rate over the node's own clock (its status stamps): a late joiner receives the node's
+    // recent statuses at once, which by arrival time would look like a burst of cycles.
+    if (n.rate_at_ns == 0 || s.cycle() < n.rate_cycle || s.stamp_ns() < n.rate_at_ns) {
+      n.rate_at_ns = s.stamp_ns();
       n.rate_cycle = s.cycle();
-    } else if (now - n.rate_at > 900ms) {
-      n.rate = (s.cycle() - n.rate_cycle) / std::chrono::duration<double>(now - n.rate_at).count();
-      n.rate_at = now;
+    } else if (s.stamp_ns() - n.rate_at_ns > 900'000'000) {
+      n.rate = static_cast<double>(s.cycle() - n.rate_cycle) /
+               (static_cast<double>(s.stamp_ns() - n.rate_at_ns) * 1e-9);
+      n.rate_at_ns = s.stamp_ns();
       n.rate_cycle = s.cycle();
     }
     n.status = s;

@@ -26,6 +26,12 @@ if(PKM_BUILD_TESTS)
   target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
   add_dependencies(runtime_test runtime_probe)
   gtest_discover_tests(runtime_test DISCOVERY_TIMEOUT 30)
+  # A generic DDS reader with no compiled-in types (type lookup), for the type-information test.
+  add_executable(type_lookup_probe test/type_lookup_probe.cc)
+  target_link_libraries(type_lookup_probe PRIVATE CycloneDDS::ddsc $<BUILD_INTERFACE:pkm_warnings>)
+  target_compile_definitions(runtime_test PRIVATE PKM_TYPE_LOOKUP_PROBE="$<TARGET_FILE:type_lookup_probe>"
+    PKM_CYCLONE_LOOPBACK="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml")
+  add_dependencies(runtime_test type_lookup_probe)
   # The inline-cycle dispatch (a private header), without DDS.
   add_executable(loop_signal_test test/loop_signal_test.cc)
   target_link_libraries(loop_signal_test PRIVATE GTest::gtest_main Threads::Threads

@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "loop_signal.h"
+#include "pkm/runtime/discovery.h"
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/participant.h"
 
@@ -259,6 +261,22 @@ namespace detail {
 /// config.profile_file and config.backend are resolved (no defaults left to apply).
 std::unique_ptr<Participant::Impl> make_fastdds_participant(const ParticipantConfig& config);
 std::unique_ptr<Participant::Impl> make_cyclone_participant(const ParticipantConfig& config);
+
+/// What a backend's discovery has learnt (filled from its DDS threads or its poll()).
+struct DiscoveryImpl {
+  virtual ~DiscoveryImpl() = default;
+  virtual void poll() {}  ///< takes what discovery delivered since (backends that pull)
+  std::mutex m;
+  std::string own_guid;                                        ///< this tool's participant
+  std::map<std::string, DiscoveredParticipant> participants;   ///< by GUID prefix (hex)
+  std::map<std::string, DiscoveredEndpoint> writers, readers;  ///< by endpoint GUID (hex)
+};
+std::unique_ptr<DiscoveryImpl> make_fastdds_discovery(const ParticipantConfig& config);
+std::unique_ptr<DiscoveryImpl> make_cyclone_discovery(const ParticipantConfig& config);
+/// Hex of `n` bytes (GUIDs).
+std::string hex(const unsigned char* v, int n);
+/// Resolves the backend and its configuration file as Participant does (who: for errors).
+void resolve_participant_config(ParticipantConfig& config);
 }  // namespace detail
 
 }  // namespace pkm::runtime

@@ -23,7 +23,6 @@
 #include <thread>
 
 #include "backend.h"
-#include "pkm/runtime/discovery.h"
 
 namespace pkm::runtime::detail {
 namespace {
@@ -366,19 +365,9 @@ std::unique_ptr<Participant::Impl> make_cyclone_participant(const ParticipantCon
 
 }  // namespace pkm::runtime::detail
 
-// --- Discovery (pkm/runtime/discovery.h) --------------------------------------------------------
-namespace pkm::runtime {
+// --- Discovery (discovery.h): the built-in topics ---------------------------------------------
+namespace pkm::runtime::detail {
 namespace {
-
-std::string hex(const unsigned char* v, int n) {
-  static const char* digits = "0123456789abcdef";
-  std::string s;
-  for (int i = 0; i < n; ++i) {
-    s += digits[v[i] >> 4];
-    s += digits[v[i] & 15];
-  }
-  return s;
-}
 
 DiscoveredEndpoint endpoint_of(const dds_builtintopic_endpoint_t& e, bool writer) {
   DiscoveredEndpoint d;
@@ -396,57 +385,50 @@ DiscoveredEndpoint endpoint_of(const dds_builtintopic_endpoint_t& e, bool writer
                    : dur == DDS_DURABILITY_TRANSIENT_LOCAL ? "transient-local"
                    : dur == DDS_DURABILITY_TRANSIENT       ? "transient"
                                                            : "persistent";
-  dds_history_kind_t hist;
-  int32_t depth = 0;
-  if (dds_qget_history(e.qos, &hist, &depth))
-    d.history = hist == DDS_HISTORY_KEEP_ALL ? "keep-all" : "keep-last " + std::to_string(depth);
   dds_duration_t deadline;
   if (dds_qget_deadline(e.qos, &deadline) && deadline != DDS_INFINITY)
-    d.deadline_s = deadline * 1e-9;
+    d.deadline_s = static_cast<double>(deadline) * 1e-9;
   dds_liveliness_kind_t live;
   dds_duration_t lease;
   if (dds_qget_liveliness(e.qos, &live, &lease) && lease != DDS_INFINITY)
-    d.liveliness_lease_s = lease * 1e-9;
+    d.liveliness_lease_s = static_cast<double>(lease) * 1e-9;
   return d;
 }
 
-}  // namespace
-
-std::string vendor_name(unsigned char major, unsigned char minor) {
-  const int id = major << 8 | minor;
-  switch (id) {
-    case 0x0101:
-      return "RTI Connext DDS";
-    case 0x0102:
-      return "ADLINK OpenSplice";
-    case 0x0103:
-      return "OCI OpenDDS";
-    case 0x0106:
-      return "TwinOaks CoreDX";
-    case 0x010f:
-      return "eProsima Fast DDS";
-    case 0x0110:
-      return "Eclipse Cyclone DDS";
-    case 0x0112:
-      return "RustDDS";
-    case 0x0113:
-      return "Zhenrong DDS";
-    default: {
-      char b[16];
-      std::snprintf(b, sizeof b, "vendor %02x.%02x", major, minor);
-      return b;
-    }
-  }
-}
-
-struct Discovery::Impl {
+struct CycloneDiscovery final : DiscoveryImpl {
   int domain_id = 0;
   dds_entity_t participant = 0, participants_reader = 0, publications = 0, subscriptions = 0;
-  std::string own_guid;
-  std::map<std::string, DiscoveredParticipant> alive;          // by GUID prefix
-  std::map<std::string, DiscoveredEndpoint> writers, readers;  // by endpoint GUID
 
-  void take_participants() {
+  explicit CycloneDiscovery(const ParticipantConfig& config) : domain_id(config.domain_id) {
+    const std::string who = "node " + config.node_name + ": ";
+    Domains::instance().acquire(domain_id, config.profile_file, config.profile_xml, who);
+    std::unique_ptr<dds_qos_t, QosDeleter> qos(dds_create_qos());
+    dds_qset_entity_name(qos.get(), config.node_name.c_str());
+    if (!config.user_data.empty())
+      dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
+    participant =
+        dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
+    if (participant < 0) {
+      Domains::instance().release(domain_id);
+      throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
+                         std::to_string(domain_id));
+    }
+    dds_guid_t own;
+    if (dds_get_guid(participant, &own) == DDS_RETCODE_OK) own_guid = hex(own.v, 12);
+    participants_reader =
+        dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+    publications =
+        dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+    subscriptions =
+        dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  }
+  ~CycloneDiscovery() override {
+    dds_delete(participant);
+    Domains::instance().release(domain_id);
+  }
+
+  void poll() override {
+    std::lock_guard<std::mutex> l(m);
     void* samples[64] = {};
     dds_sample_info_t infos[64];
     int n;
@@ -455,7 +437,7 @@ struct Discovery::Impl {
         const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
         const std::string guid = hex(p->key.v, 12);
         if (infos[i].instance_state != DDS_IST_ALIVE) {
-          alive.erase(guid);
+          participants.erase(guid);
           continue;
         }
         if (!infos[i].valid_data) continue;
@@ -470,10 +452,12 @@ struct Discovery::Impl {
         if (dds_qget_userdata(p->qos, &data, &size) && data)
           d.user_data.assign(static_cast<const char*>(data), size);
         dds_free(data);
-        alive[guid] = d;
+        participants[guid] = d;
       }
       dds_return_loan(participants_reader, samples, n);
     }
+    take_endpoints(publications, writers, true);
+    take_endpoints(subscriptions, readers, false);
   }
   void take_endpoints(dds_entity_t reader, std::map<std::string, DiscoveredEndpoint>& into,
                       bool writer) {
@@ -494,65 +478,10 @@ struct Discovery::Impl {
   }
 };
 
-Discovery::Discovery(const ParticipantConfig& config) : impl_(std::make_unique<Impl>()) {
-  const std::string who = "node " + config.node_name + ": ";
-  std::string file = config.profile_file;
-  if (config.profile_xml.empty() && file.empty()) {
-    const char* env = std::getenv("PKM_CYCLONE_CONFIG");
-    file = env && *env ? env : PKM_DEFAULT_CYCLONE_CONFIG;
-  }
-  impl_->domain_id = config.domain_id;
-  detail::Domains::instance().acquire(config.domain_id, file, config.profile_xml, who);
-  std::unique_ptr<dds_qos_t, detail::QosDeleter> qos(dds_create_qos());
-  dds_qset_entity_name(qos.get(), config.node_name.c_str());
-  if (!config.user_data.empty())
-    dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
-  impl_->participant =
-      dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.get(), nullptr);
-  if (impl_->participant < 0) {
-    detail::Domains::instance().release(config.domain_id);
-    throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
-                       std::to_string(config.domain_id));
-  }
-  dds_guid_t own;
-  if (dds_get_guid(impl_->participant, &own) == DDS_RETCODE_OK) impl_->own_guid = hex(own.v, 12);
-  impl_->participants_reader =
-      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
-  impl_->publications =
-      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
-  impl_->subscriptions =
-      dds_create_reader(impl_->participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+}  // namespace
+
+std::unique_ptr<DiscoveryImpl> make_cyclone_discovery(const ParticipantConfig& config) {
+  return std::make_unique<CycloneDiscovery>(config);
 }
 
-Discovery::~Discovery() {
-  dds_delete(impl_->participant);
-  detail::Domains::instance().release(impl_->domain_id);
-}
-
-void Discovery::listen(std::chrono::milliseconds duration) {
-  const auto until = std::chrono::steady_clock::now() + duration;
-  do {
-    impl_->take_participants();
-    impl_->take_endpoints(impl_->publications, impl_->writers, true);
-    impl_->take_endpoints(impl_->subscriptions, impl_->readers, false);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  } while (std::chrono::steady_clock::now() < until);
-}
-
-std::vector<DiscoveredParticipant> Discovery::participants() const {
-  std::vector<DiscoveredParticipant> out;
-  for (const auto& [guid, p] : impl_->alive)
-    if (guid != impl_->own_guid) out.push_back(p);
-  return out;
-}
-
-std::vector<DiscoveredEndpoint> Discovery::endpoints() const {
-  std::vector<DiscoveredEndpoint> out;
-  for (const auto* m : {&impl_->writers, &impl_->readers})
-    for (const auto& [guid, e] : *m)
-      if (e.participant_guid != impl_->own_guid && impl_->alive.count(e.participant_guid))
-        out.push_back(e);
-  return out;
-}
-
-}  // namespace pkm::runtime
+}  // namespace pkm::runtime::detail

@@ -19,12 +19,17 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <map>
+
+#include <fastdds/statistics/dds/domain/DomainParticipant.hpp>
+#include <fastdds/statistics/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/statistics/topic_names.hpp>
 
 #include "backend.h"
 
@@ -141,23 +146,31 @@ struct FastDdsParticipant final : Participant::Impl {
     // DCPSParticipant topic carries it).
     qos.name(config.node_name);
     qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
-    if (config.statistics)
-      // The statistics topics Fast DDS Monitor shows (graph dds.statistics); the per-sample
-      // latency topics are left out: they would cost the loop a write per sample.
-      qos.properties().properties().emplace_back(
-          "fastdds.statistics",
-          "PUBLICATION_THROUGHPUT_TOPIC;SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;"
-          "RTPS_LOST_TOPIC;HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;"
-          "GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;RESENT_DATAS_TOPIC;SAMPLE_DATAS_TOPIC;"
-          "PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC");
     participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos);
     if (!participant)
       throw RuntimeError(who + "cannot create a participant from profile '" + config.profile_name +
                          "' of " + source);
+    if (config.statistics) enable_statistics(who);
     publisher = participant->create_publisher(PUBLISHER_QOS_DEFAULT);
     subscriber = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     if (!publisher || !subscriber)
       throw RuntimeError(who + "cannot create the publisher/subscriber");
+  }
+  // The statistics topics Fast DDS Monitor shows (graph dds.statistics). The per-sample latency
+  // topics are left out: they would cost the loop a write per sample.
+  void enable_statistics(const std::string& who) {
+    auto* stats = eprosima::fastdds::statistics::dds::DomainParticipant::narrow(participant);
+    if (!stats) throw RuntimeError(who + "this Fast DDS has no statistics module");
+    using namespace eprosima::fastdds;
+    using namespace eprosima::fastdds::statistics;
+    for (const char* topic :
+         {PUBLICATION_THROUGHPUT_TOPIC, SUBSCRIPTION_THROUGHPUT_TOPIC, RTPS_SENT_TOPIC,
+          RTPS_LOST_TOPIC, HEARTBEAT_COUNT_TOPIC, ACKNACK_COUNT_TOPIC, NACKFRAG_COUNT_TOPIC,
+          GAP_COUNT_TOPIC, DATA_COUNT_TOPIC, RESENT_DATAS_TOPIC, SAMPLE_DATAS_TOPIC,
+          PDP_PACKETS_TOPIC, EDP_PACKETS_TOPIC, DISCOVERY_TOPIC, PHYSICAL_DATA_TOPIC})
+      if (stats->enable_statistics_datawriter(topic, statistics::dds::STATISTICS_DATAWRITER_QOS) !=
+          ReturnCode_t::RETCODE_OK)
+        throw RuntimeError(who + "cannot enable the statistics topic " + topic);
   }
   ~FastDdsParticipant() override {
     if (participant) {
@@ -323,6 +336,8 @@ FastDdsEndpoint::FastDdsEndpoint(FastDdsParticipant& p, EndpointRequest r)
   const std::string& who = r.who;
   const std::string type_name = r.type->type_name();
   if (!p.types.count(type_name)) {
+    // No XTypes type object or information (fastddsgen without -typeobject): with Debian 12's
+    // fastddsgen 2.3 and Fast DDS 2.9 they break interoperation (deploy/dds/README.md).
     TypeSupport support(static_cast<TopicDataType*>(r.type->vendor_type()));
     if (support.register_type(p.participant) != ReturnCode_t::RETCODE_OK)
       throw RuntimeError(who + "cannot register type " + type_name);
@@ -479,6 +494,111 @@ void FastDdsEndpoint::poll_events(std::vector<EndpointEvent>& out) {
 
 std::unique_ptr<Participant::Impl> make_fastdds_participant(const ParticipantConfig& config) {
   return std::make_unique<FastDdsParticipant>(config);
+}
+
+}  // namespace pkm::runtime::detail
+
+// --- Discovery (discovery.h): the participant listener's discovery callbacks ---------------------
+namespace pkm::runtime::detail {
+namespace {
+
+std::string guid_prefix_hex(const eprosima::fastrtps::rtps::GUID_t& g) {
+  return hex(g.guidPrefix.value, 12);
+}
+std::string guid_hex(const eprosima::fastrtps::rtps::GUID_t& g) {
+  unsigned char v[16];
+  std::memcpy(v, g.guidPrefix.value, 12);
+  std::memcpy(v + 12, g.entityId.value, 4);
+  return hex(v, 16);
+}
+double seconds(const eprosima::fastrtps::Duration_t& d) {
+  return d == eprosima::fastrtps::c_TimeInfinite ? 0.0 : d.to_ns() * 1e-9;
+}
+
+template <class ProxyData>
+DiscoveredEndpoint endpoint_of(const ProxyData& data, bool writer) {
+  DiscoveredEndpoint e;
+  e.participant_guid = guid_prefix_hex(data.guid());
+  e.writer = writer;
+  e.topic = data.topicName().c_str();
+  e.type = data.typeName().c_str();
+  const auto& q = data.m_qos;
+  e.reliability = q.m_reliability.kind == RELIABLE_RELIABILITY_QOS ? "reliable" : "best-effort";
+  e.durability = q.m_durability.kind == VOLATILE_DURABILITY_QOS          ? "volatile"
+                 : q.m_durability.kind == TRANSIENT_LOCAL_DURABILITY_QOS ? "transient-local"
+                 : q.m_durability.kind == TRANSIENT_DURABILITY_QOS       ? "transient"
+                                                                         : "persistent";
+  e.deadline_s = seconds(q.m_deadline.period);
+  e.liveliness_lease_s = seconds(q.m_liveliness.lease_duration);
+  return e;
+}
+
+struct FastDdsDiscovery final : DiscoveryImpl, DomainParticipantListener {
+  DomainParticipant* participant = nullptr;
+
+  explicit FastDdsDiscovery(const ParticipantConfig& config) {
+    const std::string who = "node " + config.node_name + ": ";
+    auto* factory = DomainParticipantFactory::get_instance();
+    const ReturnCode_t loaded = config.profile_xml.empty()
+                                    ? factory->load_XML_profiles_file(config.profile_file)
+                                    : factory->load_XML_profiles_string(config.profile_xml.data(),
+                                                                        config.profile_xml.size());
+    DomainParticipantQos qos;
+    if (loaded != ReturnCode_t::RETCODE_OK ||
+        factory->get_participant_qos_from_profile(config.profile_name, qos) !=
+            ReturnCode_t::RETCODE_OK)
+      throw RuntimeError(who + "no participant profile '" + config.profile_name + "'");
+    qos.name(config.node_name);
+    qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
+    participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos, this);
+    if (!participant) throw RuntimeError(who + "cannot create a discovery participant");
+    std::lock_guard<std::mutex> l(m);
+    own_guid = guid_prefix_hex(participant->guid());
+  }
+  ~FastDdsDiscovery() override {
+    if (participant) DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  void on_participant_discovery(
+      DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string guid = guid_prefix_hex(info.info.m_guid);
+    std::lock_guard<std::mutex> l(m);
+    if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+      participants.erase(guid);
+      return;
+    }
+    DiscoveredParticipant p;
+    p.guid = guid;
+    p.vendor =
+        vendor_name(info.info.m_guid.guidPrefix.value[0], info.info.m_guid.guidPrefix.value[1]);
+    p.name = info.info.m_participantName.c_str();
+    const auto& data = info.info.m_userData.data_vec();
+    p.user_data.assign(data.begin(), data.end());
+    participants[guid] = p;
+  }
+  void on_publisher_discovery(DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> l(m);
+    if (info.status == eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER)
+      writers.erase(guid_hex(info.info.guid()));
+    else
+      writers[guid_hex(info.info.guid())] = endpoint_of(info.info, true);
+  }
+  void on_subscriber_discovery(DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> l(m);
+    if (info.status == eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER)
+      readers.erase(guid_hex(info.info.guid()));
+    else
+      readers[guid_hex(info.info.guid())] = endpoint_of(info.info, false);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<DiscoveryImpl> make_fastdds_discovery(const ParticipantConfig& config) {
+  return std::make_unique<FastDdsDiscovery>(config);
 }
 
 }  // namespace pkm::runtime::detail

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "backend.h"
 #include "pkm/runtime/realtime.h"
@@ -70,36 +71,113 @@ DdsBackend parse_backend(std::string_view name) {
                      "'; valid backends: fastdds, cyclone");
 }
 
-Participant::Participant(ParticipantConfig config) : config_(std::move(config)) {
-  const std::string who = "node " + config_.node_name + ": ";
-  // Before the DDS participant exists, so that every DDS thread inherits it.
-  realtime_from_env(config_.node_name);
-  if (config_.backend == DdsBackend::kDefault) {
+namespace detail {
+void resolve_participant_config(ParticipantConfig& config) {
+  const std::string who = "node " + config.node_name + ": ";
+  if (config.backend == DdsBackend::kDefault) {
     const char* env = std::getenv("PKM_DDS_BACKEND");
     try {
-      config_.backend = parse_backend(env ? env : "");
+      config.backend = parse_backend(env ? env : "");
     } catch (const RuntimeError& e) {
       throw RuntimeError(who + "PKM_DDS_BACKEND: " + e.what());
     }
-    if (config_.backend == DdsBackend::kDefault) config_.backend = DdsBackend::kFastDds;
+    if (config.backend == DdsBackend::kDefault) config.backend = DdsBackend::kFastDds;
   }
-  const bool cyclone = config_.backend == DdsBackend::kCyclone;
-  if (config_.profile_xml.empty() && config_.profile_file.empty()) {
+  const bool cyclone = config.backend == DdsBackend::kCyclone;
+  if (config.profile_xml.empty() && config.profile_file.empty()) {
     const char* env = std::getenv(cyclone ? "PKM_CYCLONE_CONFIG" : "PKM_DDS_PROFILE");
-    config_.profile_file =
+    config.profile_file =
         env && *env ? env : (cyclone ? PKM_DEFAULT_CYCLONE_CONFIG : PKM_DEFAULT_DDS_PROFILE);
   }
-  if (config_.profile_xml.empty() && !std::filesystem::exists(config_.profile_file))
+  if (config.profile_xml.empty() && !std::filesystem::exists(config.profile_file))
     throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +
-                       config_.profile_file + " does not exist");
-  impl_ = cyclone ? detail::make_cyclone_participant(config_)
-                  : detail::make_fastdds_participant(config_);
+                       config.profile_file + " does not exist");
+}
+
+std::string hex(const unsigned char* v, int n) {
+  static const char* digits = "0123456789abcdef";
+  std::string s;
+  for (int i = 0; i < n; ++i) {
+    s += digits[v[i] >> 4];
+    s += digits[v[i] & 15];
+  }
+  return s;
+}
+}  // namespace detail
+
+Participant::Participant(ParticipantConfig config) : config_(std::move(config)) {
+  // Before the DDS participant exists, so that every DDS thread inherits it.
+  realtime_from_env(config_.node_name);
+  detail::resolve_participant_config(config_);
+  impl_ = config_.backend == DdsBackend::kCyclone ? detail::make_cyclone_participant(config_)
+                                                  : detail::make_fastdds_participant(config_);
 }
 
 Participant::~Participant() = default;
 
 std::string Participant::topic_name(std::string_view name) const {
   return config_.topic_prefix + std::string(name);
+}
+
+// --- Discovery (discovery.h): the backends fill DiscoveryImpl ---------------------------------
+
+std::string vendor_name(unsigned char major, unsigned char minor) {
+  switch (major << 8 | minor) {
+    case 0x0101:
+      return "RTI Connext DDS";
+    case 0x0102:
+      return "ADLINK OpenSplice";
+    case 0x0103:
+      return "OCI OpenDDS";
+    case 0x0106:
+      return "TwinOaks CoreDX";
+    case 0x010f:
+      return "eProsima Fast DDS";
+    case 0x0110:
+      return "Eclipse Cyclone DDS";
+    case 0x0112:
+      return "RustDDS";
+    default: {
+      char b[24];
+      std::snprintf(b, sizeof b, "vendor %02x.%02x", major, minor);
+      return b;
+    }
+  }
+}
+
+Discovery::Discovery(ParticipantConfig config) {
+  detail::resolve_participant_config(config);
+  impl_ = config.backend == DdsBackend::kCyclone ? detail::make_cyclone_discovery(config)
+                                                 : detail::make_fastdds_discovery(config);
+}
+
+Discovery::~Discovery() = default;
+
+void Discovery::listen(std::chrono::milliseconds duration) {
+  const auto until = std::chrono::steady_clock::now() + duration;
+  do {
+    impl_->poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } while (std::chrono::steady_clock::now() < until);
+  impl_->poll();
+}
+
+std::vector<DiscoveredParticipant> Discovery::participants() const {
+  std::lock_guard<std::mutex> l(impl_->m);
+  std::vector<DiscoveredParticipant> out;
+  for (const auto& [guid, p] : impl_->participants)
+    if (guid != impl_->own_guid) out.push_back(p);
+  return out;
+}
+
+std::vector<DiscoveredEndpoint> Discovery::endpoints() const {
+  std::lock_guard<std::mutex> l(impl_->m);
+  std::vector<DiscoveredEndpoint> out;
+  for (const auto* m : {&impl_->writers, &impl_->readers})
+    for (const auto& [guid, e] : *m)
+      if (e.participant_guid != impl_->own_guid && impl_->participants.count(e.participant_guid))
+        out.push_back(e);
+  return out;
 }
 
 }  // namespace pkm::runtime

@@ -165,4 +165,32 @@ TEST_P(Runtime, StaysOnLoopback) {
   EXPECT_EQ(watch.finish(), "");
 }
 
+// A generic DDS tool with no compiled-in types (type_lookup_probe: Cyclone's API only) finds a
+// node's writer through discovery and, for a Cyclone node, resolves its type by type lookup and
+// decodes its samples. A Fast DDS node sends no type information (fastddsgen without -typeobject;
+// with it, Debian 12's Fast DDS 2.9 and Cyclone 0.10 stop interoperating: deploy/dds/README.md):
+// the tool sees the writer and its type name, and says it cannot resolve it.
+TEST_P(Runtime, AGenericToolResolvesTheTypeOfACycloneWriterByTypeLookup) {
+  const std::string common =
+      " --domain " + std::to_string(test_domain(4)) + " --prefix t4/ --count 4000";
+  std::string publisher_output;
+  std::thread pub([&] { publisher_output = run(probe("publish" + common + " --kind state")); });
+  const std::string tool =
+      run(std::string(PKM_TYPE_LOOKUP_PROBE) + " --domain " + std::to_string(test_domain(4)) +
+          " --topic t4/state --timeout 6 --config " + PKM_CYCLONE_LOOPBACK);
+  pub.join();
+  std::printf("[figure] %s: %s", GetParam().c_str(), tool.c_str());
+  if (GetParam() == "cyclone") {
+    EXPECT_NE(tool.find("resolved pkm::msg::JointState"), std::string::npos) << tool;
+    EXPECT_NE(tool.find("sample of pkm::msg::JointState decoded with the resolved type"),
+              std::string::npos)
+        << tool;
+  } else {
+    EXPECT_NE(tool.find("writer of t4/state (type pkm::msg::JointState) found, without type "
+                        "information"),
+              std::string::npos)
+        << tool;
+  }
+}
+
 }  // namespace

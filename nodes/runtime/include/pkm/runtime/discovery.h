@@ -1,10 +1,11 @@
 #pragma once
 // What DDS discovery knows about a domain: every participant on it — ours and foreign ones, of any
-// vendor — and every writer and reader with its topic, type and QoS, from the built-in discovery
-// topics (DCPSParticipant, DCPSPublication, DCPSSubscription). Read through Cyclone DDS whatever
-// the cell runs on: RTPS discovery is the same on the wire, and Cyclone's built-in topics give it
-// as plain samples. Configured like this host's cell participants (deploy/), so it hears exactly
-// what they hear. For tools (`pkmctl topics`), not for the loop.
+// vendor — and every writer and reader with its topic, type and QoS (RTPS's SPDP/SEDP data: the
+// built-in DCPSParticipant/Publication/Subscription topics on Cyclone, the participant
+// listener's discovery callbacks on Fast DDS). Through the configured backend: both see every
+// vendor, but each hides its own vendor's built-in extras from the other (Cyclone does not list
+// Fast DDS's statistics writers, which Fast DDS Monitor reads). Configured like this host's cell
+// participants (deploy/), so it hears exactly what they hear. For tools, not for the loop.
 #include <chrono>
 #include <memory>
 #include <string>
@@ -13,6 +14,9 @@
 #include "pkm/runtime/participant.h"
 
 namespace pkm::runtime {
+namespace detail {
+struct DiscoveryImpl;
+}
 
 struct DiscoveredParticipant {
   std::string guid;  ///< the participant's GUID prefix, hex
@@ -26,17 +30,18 @@ struct DiscoveredEndpoint {
   std::string participant_guid;
   bool writer = false;
   std::string topic, type;
-  std::string reliability, durability,
-      history;                    ///< "reliable", "transient-local", "keep-last 1", …
+  // The QoS discovery carries (history is not on the wire: it is each endpoint's own business).
+  std::string reliability;        ///< "reliable", "best-effort"
+  std::string durability;         ///< "volatile", "transient-local", …
   double deadline_s = 0;          ///< 0: none
   double liveliness_lease_s = 0;  ///< 0: infinite
 };
 
 class Discovery {
  public:
-  /// A discovery-only participant on `config`'s domain (Cyclone; `config.backend` is ignored, the
-  /// configuration must be Cyclone's: a file or generated XML).
-  explicit Discovery(const ParticipantConfig& config);
+  /// A discovery-only participant on `config`'s domain, with `config`'s backend and configuration
+  /// (defaults as for a Participant).
+  explicit Discovery(ParticipantConfig config);
   ~Discovery();
   Discovery(const Discovery&) = delete;
   Discovery& operator=(const Discovery&) = delete;
@@ -47,10 +52,8 @@ class Discovery {
   std::vector<DiscoveredParticipant> participants() const;
   std::vector<DiscoveredEndpoint> endpoints() const;
 
-  struct Impl;
-
  private:
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<detail::DiscoveryImpl> impl_;
 };
 
 /// The vendor of an RTPS vendor id (the GUID prefix's first two bytes).
