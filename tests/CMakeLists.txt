@@ -27,26 +27,16 @@ foreach(t cell_test supervisor_test supervisor_realtime_test)
   add_dependencies(${t} pkmctl)
 endforeach()
 
-# pkmctl launch, end to end.
+# pkmctl end to end: launch, and the tools on a running cell (tmux drives the monitor).
 add_executable(launch_test launch_test.cc)
 target_link_libraries(launch_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
 target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
   PKM_TEST_DATA_DIR="${pkm_test_data}"
+  PKM_CYCLONE_LOOPBACK="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml"
   PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files")
 add_dependencies(launch_test pkmctl)
 gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
-  PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone)
-
-# pkmctl topics, echo and monitor on a running cell (tmux drives the monitor).
-add_executable(tools_test tools_test.cc)
-target_link_libraries(tools_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
-target_compile_definitions(tools_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
-  PKM_TEST_DATA_DIR="${pkm_test_data}"
-  PKM_CYCLONE_LOOPBACK="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml")
-add_dependencies(tools_test pkmctl)
-gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
-gtest_discover_tests(tools_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
   PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone)
 
 # A node started with the wrong name or kind says what the graph has.

@@ -1,5 +1,6 @@
-// pkmctl launch end to end: a whole lockstep run, a second launch on the same domain/prefix
-// refused, and Ctrl-C stopping every node within 2 s with the exit codes reported.
+// pkmctl end to end, as an operator uses it: a whole lockstep run, a second launch on the same
+// domain/prefix refused, Ctrl-C stopping every node within 2 s with the exit codes reported; and
+// the engineer's tools on a running cell (topics, echo, monitor in tmux).
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -7,7 +8,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 #include <thread>
 
@@ -15,6 +18,7 @@
 
 namespace {
 
+using namespace std::chrono_literals;
 const std::string kPkmctl = PKMCTL;
 const std::string kData = PKM_TEST_DATA_DIR;
 const std::string kScenarios = PKM_SCENARIO_DIR;
@@ -120,6 +124,123 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   EXPECT_NE(report.find("\"interrupted\": true"), std::string::npos) << report;
   EXPECT_NE(report.find("{\"node\": \"plant_server\", \"exit\": "), std::string::npos) << report;
   EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
+}
+
+// The plant's cycle as the monitor's screen shows it ("plant_server  running  CYCLE …").
+long long plant_cycle(const std::string& screen) {
+  std::smatch m;
+  if (!std::regex_search(screen, m, std::regex(R"(plant_server\s+running\s+(\d+))"))) return -1;
+  return std::stoll(m[1]);
+}
+
+// The engineer's tools on a running cell (issue 12), as a person uses them: `pkmctl topics`
+// lists the cell's five nodes — node, kind, host, vendor, topics and types from DDS's own
+// discovery —, a foreign participant (Cyclone's ddsperf) as foreign, and, on Fast DDS, the
+// statistics topics the graph's `dds { statistics: true }` turns on; `pkmctl echo` prints
+// decoded samples; `pkmctl monitor` runs in a terminal (tmux), shows every node running and
+// updates in place, and quits on q.
+TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  const bool cyclone = backend && std::string(backend) == "cyclone";
+  const int domain = ::domain(7);
+  const std::string dir = ::testing::TempDir() + "/tools_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string graph = dir + "/graph.pbtxt";
+  // The small Delta at 150 cycles/s: ~16 s of a running cell (the checks take ~10 s).
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                       << "dds { domain: " << domain << " prefix: \"tools/\" statistics: true }\n"
+                       << "plant { lockstep_max_rate_hz: 150 }\n";
+  const std::string at = " --graph " + graph;
+  std::thread cell(
+      [&] { run("cd " + dir + " && " + kPkmctl + " launch " + graph + " > launch.out"); });
+  // Running: every node reports.
+  bool running = false;
+  for (int i = 0; i < 50 && !running; ++i) {
+    std::this_thread::sleep_for(200ms);
+    running = run(kPkmctl + " status --json" + at)
+                  .find("\"node\": \"plant_server\", \"state\": \"running\"") != std::string::npos;
+  }
+  ASSERT_TRUE(running) << run("cat " + dir + "/launch.out");
+
+  // A foreign participant on the domain: Cyclone's ddsperf, on our loopback configuration.
+  std::thread foreign([&] {
+    run("CYCLONEDDS_URI=file://" + std::string(PKM_CYCLONE_LOOPBACK) + " timeout 6 ddsperf -i " +
+        std::to_string(domain) + " -D 5 sub");
+  });
+  std::this_thread::sleep_for(1s);
+  int status = -1;
+  const std::string topics = run(kPkmctl + " topics --json" + at, &status);
+  EXPECT_EQ(status, 0) << topics;
+  const std::string vendor = cyclone ? "Eclipse Cyclone DDS" : "eProsima Fast DDS";
+  for (const std::string node :
+       {"trajectory", "controller", "supervisor", "logger", "plant_server"}) {
+    SCOPED_TRACE(node);
+    const std::regex entry("\"vendor\": \"" + vendor + "\", \"name\": \"" + node +
+                           "\", \"pkm\": true, \"graph\": \"[^\"]+\", \"node\": \"" + node +
+                           "\", \"kind\": \"" + node +
+                           "\", \"host\": \"[^\"]+\", \"endpoints\": \\[");
+    EXPECT_TRUE(std::regex_search(topics, entry)) << topics;
+  }
+  // Topics and types, as each node uses them.
+  EXPECT_NE(
+      topics.find("{\"writes\": \"tools/state\", \"type\": \"pkm::msg::JointState\", \"qos\": "
+                  "\"best-effort, volatile"),
+      std::string::npos)
+      << topics;
+  EXPECT_NE(topics.find("{\"reads\": \"tools/command\", \"type\": \"pkm::msg::Command\""),
+            std::string::npos);
+  EXPECT_NE(topics.find("{\"writes\": \"tools/effort\", \"type\": \"pkm::msg::Effort\""),
+            std::string::npos);
+  // dds { statistics: true }: Fast DDS nodes publish the statistics topics Fast DDS Monitor reads.
+  if (!cyclone) {
+    EXPECT_NE(topics.find("{\"writes\": \"_fastdds_statistics_discovered_entity\""),
+              std::string::npos)
+        << topics;
+    EXPECT_NE(topics.find("{\"writes\": \"_fastdds_statistics_physical_data\""), std::string::npos);
+  }
+  EXPECT_TRUE(std::regex_search(
+      topics,
+      std::regex("\"vendor\": \"Eclipse Cyclone DDS\", \"name\": \"[^\"]*\", \"pkm\": false")))
+      << "ddsperf shows up as foreign:\n"
+      << topics;
+  foreign.join();
+
+  // echo: one decoded state.
+  const std::string state = run(kPkmctl + " echo state --once" + at, &status);
+  EXPECT_EQ(status, 0) << state;
+  EXPECT_TRUE(
+      std::regex_search(state, std::regex(R"(^\{"seq": \d+, "stamp_ns": \d+, "sim_time_s": )")))
+      << state;
+  EXPECT_NE(state.find("\"actuator_count\": 3, \"pose_count\": 3"), std::string::npos) << state;
+  const std::string bad = run(kPkmctl + " echo torque" + at, &status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(bad.find("no cell topic 'torque'; expected one of: state, setpoint, effort"),
+            std::string::npos)
+      << bad;
+
+  // monitor, in a terminal.
+  const std::string session = "pkm_monitor_" + std::to_string(getpid());
+  run("tmux new-session -d -s " + session + " -x 140 -y 45 '" + kPkmctl + " monitor" + at + "'");
+  std::this_thread::sleep_for(1500ms);
+  const std::string first = run("tmux capture-pane -p -t " + session);
+  std::this_thread::sleep_for(1000ms);
+  const std::string second = run("tmux capture-pane -p -t " + session);
+  std::printf("[figure] the monitor's screen:\n%s\n", second.c_str());
+  for (const std::string node :
+       {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+    EXPECT_TRUE(std::regex_search(second, std::regex("\n" + node + "\\s+running\\s+\\d+")))
+        << node << "\n"
+        << second;
+  EXPECT_NE(second.find("tracking error "), std::string::npos) << second;
+  EXPECT_NE(second.find("efforts against the drives' limits:"), std::string::npos) << second;
+  // It updates in place: the plant's cycle moved, and the screen is one frame, not a scroll.
+  EXPECT_GT(plant_cycle(second), plant_cycle(first)) << first << "\n---\n" << second;
+  EXPECT_EQ(second.find("pkm-cell monitor"), second.rfind("pkm-cell monitor")) << second;
+  run("tmux send-keys -t " + session + " q");
+  std::this_thread::sleep_for(500ms);
+  EXPECT_NE(run("tmux has-session -t " + session), "") << "q quits the monitor";
+  run("tmux kill-session -t " + session);
+  cell.join();
 }
 
 }  // namespace

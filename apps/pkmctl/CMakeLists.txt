@@ -34,6 +34,14 @@ if(PKM_BUILD_TESTS)
   add_test(NAME pkmctl.status_no_cell COMMAND pkmctl status --domain 231 --prefix nobody/)
   set_tests_properties(pkmctl.status_no_cell PROPERTIES
     PASS_REGULAR_EXPRESSION "no node reports on domain 231 with prefix 'nobody/'")
+  # The shipped three-host graph deploys: one bundle per host, each host's nodes named.
+  add_test(NAME pkmctl.deploy_three_hosts COMMAND pkmctl deploy
+    ${PROJECT_SOURCE_DIR}/deploy/graphs/exp6_delta_three_hosts.pbtxt --out ${CMAKE_CURRENT_BINARY_DIR}/deploy_out)
+  set_tests_properties(pkmctl.deploy_three_hosts PROPERTIES PASS_REGULAR_EXPRESSION
+    "exp6_delta_three_hosts: 3 hosts\n  a +10.77.0.1 +plant supervisor\n.*install.sh, then systemctl start pkm-exp6_delta_three_hosts-a.target.*  b +10.77.0.2 +ctrl.arise\n.*  c +10.77.0.3 +trajectory logger")
+  add_test(NAME pkmctl.deploy_needs_hosts COMMAND pkmctl deploy ${data}/small_delta_cell.pbtxt --out ${CMAKE_CURRENT_BINARY_DIR}/deploy_none)
+  set_tests_properties(pkmctl.deploy_needs_hosts PROPERTIES
+    PASS_REGULAR_EXPRESSION "no host sections: a deployment needs to know which machine runs which node")
   add_test(NAME pkmctl.robots_json COMMAND pkmctl robots --json)
   set_tests_properties(pkmctl.robots_json PROPERTIES PASS_REGULAR_EXPRESSION "\"all_feasible\": true")
 endif()

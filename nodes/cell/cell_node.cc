@@ -1,5 +1,6 @@
 #include "cell_node.h"
 
+#include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
 #include "pkm/runtime/realtime.h"
 
@@ -80,33 +81,15 @@ std::int64_t now_ns() {
       .count();
 }
 
-namespace {
-// Realtime mode: the loop's processes run SCHED_FIFO — on a shared 2-core host the loop otherwise
-// waits behind whatever else runs (measured: 40-cycle streaks of missed commands at 500 Hz). The
-// plant (the clock) highest, then the supervisor, the controllers and the trajectory; the logger
-// stays a normal process (it must never delay the loop). 0: not real-time.
-int realtime_priority(pkm::config::NodeKind kind) {
-  switch (kind) {
-    case pkm::config::PLANT_SERVER:
-      return 80;
-    case pkm::config::SUPERVISOR:
-      return 75;
-    case pkm::config::CONTROLLER:
-      return 70;
-    case pkm::config::TRAJECTORY:
-      return 60;
-    default:
-      return 0;
-  }
-}
-}  // namespace
-
 // Before the DDS participant exists, so that its threads (receive, events) inherit it: the
 // realtime priority of the node's kind and the graph's CPU for it. Needs CAP_SYS_NICE (or an
 // rtprio limit) for the priority; without it the node says so and runs as it is.
 void Node::apply_scheduling(pkm::config::NodeKind kind) {
   runtime::RealtimeOptions o;
-  o.priority = realtime() ? realtime_priority(kind) : 0;
+  // Realtime mode: the loop's processes run SCHED_FIFO — on a shared 2-core host the loop otherwise
+  // waits behind whatever else runs (measured: 40-cycle streaks of missed commands at 500 Hz).
+  // The priorities by role are the deployment's (the systemd units carry the same).
+  o.priority = realtime() ? deploy::realtime_priority(kind) : 0;
   o.cpu = spec_.cpu;
   const int cpus = static_cast<int>(std::thread::hardware_concurrency());
   if (o.cpu >= cpus) {

@@ -137,6 +137,25 @@ std::unique_ptr<dds_qos_t, QosDeleter> make_qos(const TopicQos& t) {
   return q;
 }
 
+// A participant on config's domain (the domain made from its configuration first), named and
+// with its USER_DATA: who it is, for `pkmctl topics` and other tools (DCPSParticipant).
+dds_entity_t create_participant(const ParticipantConfig& config, const std::string& who) {
+  const int domain_id = config.domain_id;
+  Domains::instance().acquire(domain_id, config.profile_file, config.profile_xml, who);
+  std::unique_ptr<dds_qos_t, QosDeleter> qos(dds_create_qos());
+  dds_qset_entity_name(qos.get(), config.node_name.c_str());
+  if (!config.user_data.empty())
+    dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
+  if (participant < 0) {
+    Domains::instance().release(domain_id);
+    throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
+                       std::to_string(domain_id) + ": " + dds_strretcode(participant));
+  }
+  return participant;
+}
+
 struct CycloneParticipant final : Participant::Impl {
   int domain_id = 0;
   dds_entity_t participant = 0;
@@ -148,19 +167,7 @@ struct CycloneParticipant final : Participant::Impl {
 
   explicit CycloneParticipant(const ParticipantConfig& config) : domain_id(config.domain_id) {
     const std::string who = "node " + config.node_name + ": ";
-    Domains::instance().acquire(domain_id, config.profile_file, config.profile_xml, who);
-    // Who this participant is, for `pkmctl topics` and other tools (DCPSParticipant).
-    std::unique_ptr<dds_qos_t, QosDeleter> qos(dds_create_qos());
-    dds_qset_entity_name(qos.get(), config.node_name.c_str());
-    if (!config.user_data.empty())
-      dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
-    participant =
-        dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
-    if (participant < 0) {
-      Domains::instance().release(domain_id);
-      throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
-                         std::to_string(domain_id) + ": " + dds_strretcode(participant));
-    }
+    participant = create_participant(config, who);
   }
   ~CycloneParticipant() override {
     dds_delete(participant);
@@ -401,18 +408,7 @@ struct CycloneDiscovery final : DiscoveryImpl {
 
   explicit CycloneDiscovery(const ParticipantConfig& config) : domain_id(config.domain_id) {
     const std::string who = "node " + config.node_name + ": ";
-    Domains::instance().acquire(domain_id, config.profile_file, config.profile_xml, who);
-    std::unique_ptr<dds_qos_t, QosDeleter> qos(dds_create_qos());
-    dds_qset_entity_name(qos.get(), config.node_name.c_str());
-    if (!config.user_data.empty())
-      dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
-    participant =
-        dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
-    if (participant < 0) {
-      Domains::instance().release(domain_id);
-      throw RuntimeError(who + "cannot create a Cyclone DDS participant on domain " +
-                         std::to_string(domain_id));
-    }
+    participant = create_participant(config, who);
     dds_guid_t own;
     if (dds_get_guid(participant, &own) == DDS_RETCODE_OK) own_guid = hex(own.v, 12);
     participants_reader =

@@ -38,7 +38,8 @@ struct BundleFile {
 };
 
 /// The SCHED_FIFO priority of a node in a realtime graph (0: none): the plant's clock first, then
-/// the supervisor, the controllers, the trajectory; the logger is never real-time.
+/// the supervisor, the controllers, the trajectory; the logger is never real-time (it must never
+/// delay the loop). The nodes apply it themselves (cell::Node) and the units carry it.
 int realtime_priority(pkm::config::NodeKind kind);
 
 /// systemd unit names.
