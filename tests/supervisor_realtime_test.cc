@@ -4,7 +4,6 @@
 // plant's drives remove torque within hold_cycles. Run serially (CTest RUN_SERIAL): the
 // deadlines are real time.
 #include <fstream>
-#include <regex>
 
 #include "netns_hosts.h"
 #include "supervisor_harness.h"
@@ -469,17 +468,20 @@ bool a_partition_stops_the_robot(int attempt) {
   EXPECT_NE(status.find("\"node\": \"supervisor\", \"state\": \"fault\""), std::string::npos)
       << status;
   EXPECT_NE(status.find("fault=controller_lost"), std::string::npos) << status;
-  // The controller answers states again after the heal: its cycle is past the stop.
-  std::smatch m;
-  const bool answering = std::regex_search(
-      status, m, std::regex(R"(\{"node": "controller", "state": "running", "cycle": (\d+))"));
-  EXPECT_TRUE(answering) << status;
-  if (answering) {
-    EXPECT_GT(std::stoull(m[1]), lost->seq() + 200) << "the controller is back after the heal:\n"
-                                                    << status;
-    std::printf("[figure] after the heal: controller at cycle %s, supervisor still stopped\n",
-                m[1].str().c_str());
-  }
+  // The controller answers states again after the heal: its own status, as the logger (a
+  // participant that was there all along, not a newcomer still discovering) recorded it, goes
+  // on past the stop. (Asked of a new `pkmctl status` 1.5 s after the heal, the controller on the
+  // other host was missing once under CI load: a newcomer's discovery across hosts, not the
+  // controller, is what that measured.)
+  unsigned long long controller_cycle = 0;
+  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
+    if (std::string_view(x.node().c_str()) == "controller")
+      controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
+  EXPECT_GT(controller_cycle, lost->seq() + 1000) << "the controller is back after the heal";
+  std::printf(
+      "[figure] after the heal: the controller answered states up to cycle %llu, the supervisor "
+      "still stopped\n",
+      controller_cycle);
   const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
   EXPECT_LT(off, rows.size()) << describe(events);
   bool back = false;

@@ -3,8 +3,11 @@
 // each must produce the configured reaction within the configured number of cycles, the
 // recorded reason (the logger's MCAP), and — checked on the plant's own record — no commanded
 // or applied effort outside the limits at any cycle. Lockstep: deterministic.
+#include <fstream>
 #include <map>
+#include <sstream>
 
+#include "pkm/scenarios/scenario.h"
 #include "pkm/supervisor/controlled_stop.h"
 #include "supervisor_harness.h"
 
@@ -735,6 +738,110 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
       k1, c.initial_offset, kTau, c.checked);
   EXPECT_EQ(c.mismatches, 0) << "hand-over at cycle " << k1 << ": " << c.first;
   EXPECT_GT(c.checked, 100);
+}
+
+// Issue 13 through the real processes (lockstep): two controllers of the same law, "a" active
+// and "b" a hot standby (`supervisor { failover: ["b"] }`). kill -9 of "a" mid-motion: the
+// plant waits for the command "a" never sends; once "a"'s liveliness is lost and it has been
+// silent for the watchdog's periods, "b" takes over — the state "a" did not answer is b's —
+// with a REASON_FAILOVER event and no stop; the run completes, its RMSE_T within 1.5× of the
+// fault-free run, and the largest step between consecutive commands around the take-over is no
+// larger than the largest of the fault-free run.
+TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
+  const std::string dir = test_dir("sup_failover");
+  const auto robot = pkm::robots::make_robot("delta");
+  const int n = robot.num_actuators(), m = robot.num_dof();
+  const std::string scenario = kData + "/small_delta_swap.pbtxt";
+  const std::string graph =
+      write_graph(dir, scenario, private_domain(22), "failover/",
+                  "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+                  "node { name: \"ctrl.a\" kind: CONTROLLER controller: 0 controller_id: \"a\" }\n"
+                  "node { name: \"ctrl.b\" kind: CONTROLLER controller: 0 controller_id: \"b\" }\n"
+                  "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+                  "node { name: \"logger\" kind: LOGGER }\n"
+                  "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+                  "active_controller: \"a\"\n"
+                  "supervisor { failover: [\"b\"] effort_deadline_cycles: 20 }\n"
+                  "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n");
+  auto node = [&](const std::string& node_name, const std::string& program,
+                  const std::string& extra) {
+    return Process(kBin + "/" + program + " --graph " + graph + " --node " + node_name + extra,
+                   dir + "/" + node_name + ".log");
+  };
+  std::vector<Process> nodes;
+  nodes.push_back(node("trajectory", "trajectory", ""));
+  nodes.push_back(node("ctrl.b", "controller", ""));
+  nodes.push_back(node("supervisor", "supervisor", ""));
+  nodes.push_back(node("logger", "logger", " --record " + dir + "/run.mcap"));
+  nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
+  Process active = node("ctrl.a", "controller", "");
+  for (const auto running_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+       std::chrono::steady_clock::now() < running_by &&
+       pkmctl("status --json --graph " + graph)
+               .find("\"node\": \"supervisor\", \"state\": \"running\"") == std::string::npos;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  active.signal(SIGKILL);
+  EXPECT_EQ(active.wait(), 128 + SIGKILL);
+  for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+  const auto rows = read_record(dir + "/plant.csv", n, m);
+  const auto events = recorded_events(dir + "/run.mcap");
+  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+  const auto failover = find_event(events, msg::REASON_FAILOVER);
+  ASSERT_TRUE(failover) << describe(events);
+  EXPECT_NE(std::string(failover->text()).find("controller 'a' lost"), std::string::npos);
+  EXPECT_NE(std::string(failover->text()).find("failover to 'b'"), std::string::npos);
+  const auto at = static_cast<long long>(failover->seq());
+  // The take-over state is the first "a" did not answer (lockstep: the plant waited for it).
+  const auto a = recorded_efforts(dir + "/run.mcap", "a", n);
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(at, static_cast<long long>(a.rbegin()->first) + 1);
+  // The run completed, and tracked.
+  const auto reference_scenario = pkm::scenarios::Scenario::load(scenario);
+  const auto reference = reference_scenario.run(dir + "/in_process");
+  ASSERT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
+  const auto results = recorded<msg::RunResult>(dir + "/run.mcap", "result");
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_FALSE(results[0].fault());
+  const double ratio =
+      results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
+  EXPECT_LE(ratio, 1.5);
+  // The take-over's bump against the fault-free run's largest step between commands.
+  auto largest_step = [&](long long from, long long to) {
+    double worst = 0;
+    for (long long k = std::max(1LL, from); k < std::min<long long>(to, rows.size()); ++k)
+      for (int i = 0; i < n; ++i)
+        worst = std::max(worst, std::abs(rows[k].commanded[i] - rows[k - 1].commanded[i]));
+    return worst;
+  };
+  const double bump = largest_step(at - 5, at + 50);
+  // The fault-free run's efforts: t, (Xd, X)×m, (qd, q, effort)×n per row of its CSV.
+  double fault_free = 0;
+  {
+    std::ifstream csv(dir + "/in_process/" + reference_scenario.spec().name() + "_" +
+                      reference.controllers[0].label + ".csv");
+    std::string line;
+    std::getline(csv, line);  // header
+    std::vector<double> previous;
+    while (std::getline(csv, line)) {
+      std::vector<double> v;
+      std::stringstream cells(line);
+      for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+      std::vector<double> effort;
+      for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
+      if (!previous.empty())
+        for (int i = 0; i < n; ++i)
+          fault_free = std::max(fault_free, std::abs(effort[i] - previous[i]));
+      previous = effort;
+    }
+  }
+  ASSERT_GT(fault_free, 0);
+  std::printf(
+      "[figure] failover a -> b at cycle %lld: RMSE_T %.4f mm (fault-free %.4f, %.2f×), largest "
+      "step around the take-over %.4f N·m (fault-free run's largest %.4f)\n",
+      at, results[0].rmse_translation_mm(), reference.controllers[0].run.rmse_translation_mm, ratio,
+      bump, fault_free);
+  EXPECT_LE(bump, fault_free);
 }
 
 }  // namespace

@@ -181,9 +181,9 @@ TEST(Bundle, RestartPoliciesFitEachRoleAndRealtimeNodesGetTheirScheduling) {
   EXPECT_NE(logger.find("Restart=on-failure"), std::string::npos);
   EXPECT_EQ(logger.find("CPUSchedulingPolicy"), std::string::npos) << "a logger is never RT";
   EXPECT_NE(logger.find("run-${INVOCATION_ID}.mcap"), std::string::npos);
-  EXPECT_NE(file_text(c, "systemd/pkm-three_hosts_delta-trajectory.service")
-                .find("Restart=on-failure"),
-            std::string::npos);
+  EXPECT_NE(
+      file_text(c, "systemd/pkm-three_hosts_delta-trajectory.service").find("Restart=on-failure"),
+      std::string::npos);
   // The bundle's graph stands alone: its scenario beside it, its hosts, this host's nodes.
   const std::string dir = ::testing::TempDir() + "/bundle_graph";
   fs::create_directories(dir);
@@ -215,7 +215,8 @@ TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
       files += " " + e.path().string();
       ++units;
     }
-    const std::string out_text = run("SYSTEMD_LOG_LEVEL=warning systemd-analyze verify --man=no" + files);
+    const std::string out_text =
+        run("SYSTEMD_LOG_LEVEL=warning systemd-analyze verify --man=no" + files);
     EXPECT_NE(out_text.find("(exit 0)"), std::string::npos) << out_text;
     // Anything systemd says about our units is a defect (its own unrelated units aside).
     for (const auto& e : fs::directory_iterator(dir / "systemd"))
@@ -230,6 +231,33 @@ TEST(Bundle, AGraphWithoutHostsIsNoDeployment) {
   const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
   EXPECT_THROW((void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/none", {}),
                ConfigError);
+}
+
+// Every graph we ship loads (the loader's every check, its scenario included).
+TEST(ShippedGraphs, EveryOneLoads) {
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(PKM_GRAPH_DIR)) {
+    if (e.path().extension() != ".pbtxt") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW((void)Graph::load(e.path()));
+    ++count;
+  }
+  EXPECT_GE(count, 6);
+  const auto failover = Graph::load(std::string(PKM_GRAPH_DIR) + "/exp6_delta_failover.pbtxt");
+  ASSERT_EQ(failover.spec().supervisor().failover_size(), 1);
+  EXPECT_EQ(failover.spec().supervisor().failover(0), "arise.standby");
+}
+
+TEST(MultiHostGraph, FailoverNamesStandbysOfTheGraph) {
+  const std::string nodes =
+      "node { kind: TRAJECTORY }\nnode { kind: CONTROLLER controller_id: \"a\" }\n"
+      "node { name: \"c2\" kind: CONTROLLER controller_id: \"b\" }\n"
+      "node { kind: SUPERVISOR }\nnode { kind: LOGGER }\nnode { kind: PLANT_SERVER }\n";
+  expect_error(nodes + "supervisor { failover: [\"z\"] }", 8,
+               "no controller node has id 'z'; expected one of: a, b");
+  expect_error(nodes + "supervisor { failover: [\"a\"] }", 8,
+               "'a' is the active controller, not a standby");
+  expect_error(nodes + "supervisor { failover: [\"b\", \"b\"] }", 8, "'b' is listed twice");
 }
 
 }  // namespace

@@ -257,6 +257,23 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
              "'; expected one of: " + join(valid));
   }
 
+  // Failover: standbys that exist, are not the active one, once each.
+  {
+    std::set<std::string> standbys;
+    for (int i = 0; i < spec.supervisor().failover_size(); ++i) {
+      const std::string& id = spec.supervisor().failover(i);
+      const Path sat = {{"supervisor", -1}};
+      if (!ids.count(id)) {
+        std::vector<std::string_view> valid(ids.begin(), ids.end());
+        fail(sat, "failover", i,
+             "no controller node has id '" + id + "'; expected one of: " + join(valid));
+      }
+      if (id == g.active_controller_)
+        fail(sat, "failover", i, "'" + id + "' is the active controller, not a standby");
+      if (!standbys.insert(id).second) fail(sat, "failover", i, "'" + id + "' is listed twice");
+    }
+  }
+
   // The supervisor's limits: sizes against the robot, signs.
   const auto& sup = spec.supervisor();
   const Path at = {{"supervisor", -1}};

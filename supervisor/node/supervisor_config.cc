@@ -128,6 +128,8 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER))
     c.controllers.push_back(n.controller_id);
   c.active = graph.active_controller();
+  c.failover.assign(graph.spec().supervisor().failover().begin(),
+                    graph.spec().supervisor().failover().end());
   c.torque_pd = graph.scenario().sensors_and_drives().torque_pd;  // what the drives take
   c.reference_horizon_s = graph.scenario().sensors_and_drives().reference_horizon_s;
   return c;

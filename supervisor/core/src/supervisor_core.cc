@@ -132,6 +132,12 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
   active_ = controller_index(config_.active);
   if (active_ < 0)
     throw std::invalid_argument("active controller '" + config_.active + "' unknown");
+  for (const auto& id : config_.failover) {
+    if (controller_index(id) < 0)
+      throw std::invalid_argument("failover: no controller '" + id + "'");
+    if (id == config_.active)
+      throw std::invalid_argument("failover: '" + id + "' is the active controller");
+  }
   command_.robot_id(config_.robot_id);
   command_.actuator_count(static_cast<std::uint16_t>(n_));
 }
@@ -414,6 +420,14 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
   // The drives keep applying the last command sent: the next effort's rate, or the stop's, is
   // judged against that (a trip zeroes the checker's baseline).
   (void)checker_.set_last_output(applied_);
+  // A non-finite effort of the active controller: it is lost; a healthy standby takes over
+  // (this effort stays rejected, on record) instead of the stop.
+  if (v.check == Check::kNonFinite && v.input == Input::kEffort && mode_ == Mode::kRunning &&
+      std::strcmp(e.controller_id().c_str(), controllers_[active_].id.c_str()) == 0)
+    if (const int c = healthy_standby(); c >= 0) {
+      fail_over(c, "a non-finite effort");
+      return;
+    }
   const msg::StopCategory stop = config_.reactions.of(v.check);
   if (stop != msg::STOP_NONE) {
     summary_.mark_reported(v.check);  // the trip's event tells
@@ -432,10 +446,62 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
           text, static_cast<long long>(d.total));
 }
 
+int SupervisorCore::healthy_standby() const noexcept {
+  if (!have_state_) return -1;
+  for (const auto& id : config_.failover) {
+    const int c = controller_index(id);
+    if (c < 0 || c == active_) continue;
+    const msg::Effort& e = controllers_[c].newest;
+    // Silent (as long as the lost controller, or longer), or warming up: not healthy.
+    if (!e.ready() || e.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) <= state_.seq())
+      continue;
+    if (as_seq(e.seq()) >= resume_at_ && e.segment() != segment_) continue;  // an old reference
+    bool finite = true;
+    for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(e.tau()[i]);
+    if (finite) return c;
+  }
+  return -1;
+}
+
+void SupervisorCore::make_active(int c) noexcept {
+  active_ = c;
+  const msg::Effort& newest = controllers_[c].newest;
+  // The old controller's answers, waiting or early, are not the new one's.
+  pending_.reset();
+  early_.reset();
+  // The new controller's answer to the current state or to a later one, if it is here.
+  if (have_state_ && newest.seq() == state_.seq() && answered_ != as_seq(state_.seq()))
+    pending_ = newest;
+  else if (have_state_ && newest.seq() > state_.seq())
+    early_ = newest;
+  handover_.start(applied_);  // from the last command sent
+  // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop (or the
+  // next standby); the old controller's DDS flags are not its own.
+  last_active_effort_seq_ = as_seq(newest.seq());
+  last_forward_at_ = std::max(last_forward_at_, seq());
+  last_active_effort_ns_ = now_ns_;
+  seen_active_effort_ = true;
+  dds_flagged_ = false;
+  saturated_streak_ = 0;
+}
+
+void SupervisorCore::fail_over(int c, const char* why) noexcept {
+  ++counts_.failovers;
+  raise(msg::REASON_FAILOVER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "controller '%s' lost (%s): failover to '%s'", active().c_str(), why,
+        controllers_[c].id.c_str());
+  make_active(c);
+  set_mode(mode_, "failover");
+}
+
 void SupervisorCore::controller_lost(const char* why_format, long long a, long long b) noexcept {
   if (mode_ != Mode::kRunning) return;
   char why[160];
   std::snprintf(why, sizeof why, why_format, a, b);
+  if (const int c = healthy_standby(); c >= 0) {
+    fail_over(c, why);
+    return;
+  }
   const msg::StopCategory stop = config_.reactions.controller_lost;
   raise(msg::REASON_LIVELINESS_LOST, stop, -1, std::nan(""), std::nan(""),
         "controller '%s' lost: %s", active().c_str(), why);
@@ -744,10 +810,15 @@ void SupervisorCore::command_cycle() noexcept {
   if (mode_ == Mode::kRunning) {
     if (!pending_) return;  // waiting for the active controller
     if (Verdict v; config_.torque_pd && !drive_fields_ok(*pending_, v)) {
-      reject_effort(*pending_, v);
+      const msg::Effort rejected = *pending_;
       pending_.reset();
       saturated_streak_ = 0;
-      if (mode_ == Mode::kRunning) return;  // rejected, no stop: the plant holds its last
+      reject_effort(rejected, v);
+      // Rejected, no stop: the plant holds its last — unless a standby took over and answers.
+      if (mode_ == Mode::kRunning) {
+        if (pending_) command_cycle();
+        return;
+      }
     }
   }
   if (mode_ == Mode::kRunning) {
@@ -760,10 +831,16 @@ void SupervisorCore::command_cycle() noexcept {
     const auto& r = checker_.check_effort(pending_->seq(), tau_, out_tau_,
                                           static_cast<std::uint64_t>(late_allowance()));
     if (r.tripped) {
-      reject_effort(*pending_, first_trip(r));
+      const msg::Effort rejected = *pending_;
       pending_.reset();
       saturated_streak_ = 0;
-      if (mode_ == Mode::kRunning) return;  // rejected, no stop: the plant holds its last
+      reject_effort(rejected, first_trip(r));
+      // Rejected, no stop: the plant holds its last — unless a standby took over (a non-finite
+      // effort) and answers this state: its effort is this state's command.
+      if (mode_ == Mode::kRunning) {
+        if (pending_) command_cycle();
+        return;
+      }
       // tripped into a stop: this cycle's command comes from the stop
     } else {
       const msg::Effort law = *pending_;  // fixed-size: its gains and reference go with tau
@@ -964,22 +1041,7 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
                            ")"};
       raise(msg::REASON_SWAP, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
             "active controller %s -> %s", active().c_str(), controllers_[c].id.c_str());
-      active_ = c;
-      // The old controller's answers, waiting or early, are not the new one's.
-      pending_.reset();
-      early_.reset();
-      // The new controller's answer to the current state or to a later one, if it is here.
-      if (have_state_ && newest.seq() == state_.seq() && answered_ != as_seq(state_.seq()))
-        pending_ = newest;
-      else if (have_state_ && newest.seq() > state_.seq())
-        early_ = newest;
-      handover_.start(applied_);  // from the last command sent
-      // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop.
-      last_active_effort_seq_ = as_seq(newest.seq());
-      last_forward_at_ = std::max(last_forward_at_, seq());
-      last_active_effort_ns_ = now_ns_;
-      seen_active_effort_ = true;
-      saturated_streak_ = 0;
+      make_active(c);
       set_mode(mode_, "swap");
       return {true, "active=" + active()};
     }

@@ -167,7 +167,7 @@ class CoreFuzzer {
   }
   Checked checked;
   long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, resumed = 0,
-            allocations = 0, late_forwarded = 0;
+            allocations = 0, late_forwarded = 0, failovers = 0;
 
  private:
   bool chance(double p) { return std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
@@ -212,6 +212,8 @@ class CoreFuzzer {
     c.reactions.controller_lost = static_cast<msg::StopCategory>(integer(1, 3));
     c.controllers = {"a", "b"};
     c.active = chance(0.5) ? "a" : "b";
+    // Half the runs with the other controller as hot standby: failovers under the same invariants.
+    if (chance(0.5)) c.failover = {c.active == "a" ? "b" : "a"};
     return c;
   }
 
@@ -400,6 +402,7 @@ class CoreFuzzer {
       }
     }
     late_forwarded += core.counts().late_forwarded;
+    failovers += core.counts().failovers;
     return std::max(call, 1LL);
   }
 
@@ -426,11 +429,12 @@ TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
   EXPECT_GT(fuzz.resumed, 10) << "resets that reached their resume cycle";
   EXPECT_GT(fuzz.holds, 0);
   EXPECT_GT(fuzz.late_forwarded, 20) << "late efforts forwarded for their own state";
+  EXPECT_GT(fuzz.failovers, 0) << "automatic take-overs by a standby (3–12 per run seen)";
   std::printf(
       "%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed, %lld late "
-      "forwarded\n",
+      "forwarded, %lld failovers\n",
       std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
-      fuzz.resets, fuzz.resumed, fuzz.late_forwarded);
+      fuzz.resets, fuzz.resumed, fuzz.late_forwarded, fuzz.failovers);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,

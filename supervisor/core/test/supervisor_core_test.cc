@@ -581,6 +581,140 @@ TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
   rig.config.sustained_saturation_s = 0.2;
   rig.config.active = "nobody";
   EXPECT_THROW(rig.make(), std::invalid_argument);
+  rig.config.active = "a";
+  rig.config.failover = {"z"};
+  EXPECT_THROW(rig.make(), std::invalid_argument);
+  rig.config.failover = {"a"};  // the active one is no standby
+  EXPECT_THROW(rig.make(), std::invalid_argument);
+}
+
+// Issue 13, failover: realtime, "a" active, standbys "c" (silent: never answered) then "b"
+// (answers every state). "a" goes silent: at the watchdog's cycle the first *healthy* standby,
+// "b", takes over — an event naming both, no stop — and that very state's command is b's (no
+// hand-over configured here: its own effort). The cell stays on "b": a's later efforts are
+// shadows.
+TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
+  CoreRig rig(/*realtime=*/true);
+  rig.config.controllers = {"a", "b", "c"};
+  rig.config.failover = {"c", "b"};
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+  }
+  long long k = 10;
+  for (; k < 40 && core.active() == "a"; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    core.step(rig.link(k));
+  }
+  EXPECT_EQ(k, 10 + rig.config.deadline_cycles) << "at the watchdog's cycle";
+  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_FALSE(core.fault());
+  EXPECT_EQ(core.counts().failovers, 1);
+  ASSERT_TRUE(rig.out.has_event(
+      "controller 'a' lost (no effort for 5 cycles (deadline 5)): failover to 'b'"))
+      << rig.out.events_text();
+  for (const auto& e : rig.out.events) {
+    EXPECT_EQ(e.stop, msg::STOP_NONE) << e.text.data();
+    if (std::string_view(e.text.data()).find("failover") != std::string_view::npos) {
+      EXPECT_EQ(e.reason, msg::REASON_FAILOVER);
+    }
+  }
+  ASSERT_EQ(rig.last().seq(), static_cast<std::uint64_t>(k - 1));
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0) << "the take-over state's command is b's";
+  // "a" comes back: not forwarded (only an operator swaps back).
+  for (; k < 60; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    core.on_effort(rig.effort("a", k, 0.5), rig.now(k));
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    core.step(rig.link(k));
+    EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0) << k;
+  }
+  EXPECT_EQ(core.active(), "b");
+}
+
+// … and with every standby silent, the lost controller is the configured stop, as without
+// failover.
+TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
+  CoreRig rig(/*realtime=*/true);
+  rig.config.failover = {"b"};
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+  }
+  for (long long k = 10; k < 40 && core.mode() == Mode::kRunning; ++k) {
+    core.on_state(rig.state(k), rig.now(k));  // b stopped answering too: not healthy
+    core.step(rig.link(k));
+  }
+  EXPECT_NE(core.mode(), Mode::kRunning);
+  EXPECT_TRUE(core.fault());
+  EXPECT_EQ(core.counts().failovers, 0);
+  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: no effort for 5 cycles"))
+      << rig.out.events_text();
+}
+
+// A non-finite effort of the active controller, with a healthy standby: rejected (on record,
+// never applied) and the standby takes over at once — that state's command is the standby's —
+// instead of the category-0 trip; in lockstep too. Without a standby: the trip, as before.
+TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
+  CoreRig rig(/*realtime=*/false);
+  rig.config.failover = {"b"};
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+  }
+  core.on_state(rig.state(10), rig.now(10));
+  core.on_effort(rig.effort("b", 10, 2.0), rig.now(10));
+  auto bad = rig.effort("a", 10, 0.5);
+  bad.tau()[1] = std::nan("");
+  core.on_effort(bad, rig.now(10));
+  core.step(rig.link(10));
+  EXPECT_EQ(core.mode(), Mode::kRunning) << rig.out.events_text();
+  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(rig.out.rejections_of("non_finite"), 1);
+  ASSERT_EQ(rig.last().seq(), 10u);
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0);
+  EXPECT_TRUE(rig.out.has_event("controller 'a' lost (a non-finite effort): failover to 'b'"))
+      << rig.out.events_text();
+  for (int i = 0; i < rig.n; ++i) EXPECT_TRUE(std::isfinite(rig.last().tau()[i]));
+
+  CoreRig alone(false);
+  auto& core2 = alone.make();
+  for (int k = 0; k < 10; ++k) alone.cycle(k, 0.5);
+  core2.on_state(alone.state(10), alone.now(10));
+  auto bad2 = alone.effort("a", 10, 0.5);
+  bad2.tau()[1] = std::nan("");
+  core2.on_effort(bad2, alone.now(10));
+  core2.step(alone.link(10));
+  EXPECT_NE(core2.mode(), Mode::kRunning);
+}
+
+// Lockstep: the active controller's liveliness lost and as long a silence in wall time (the
+// plant waits for its command) fails over; the waiting state is answered by the standby.
+TEST(SupervisorCore, InLockstepALostLivelinessFailsOverAndTheWaitingStateIsAnswered) {
+  CoreRig rig(/*realtime=*/false);
+  rig.config.failover = {"b"};
+  auto& core = rig.make();
+  for (int k = 0; k < 10; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+  }
+  core.on_state(rig.state(10), rig.now(10));
+  core.on_effort(rig.effort("b", 10, 2.0), rig.now(10));
+  core.step(rig.link(10));
+  EXPECT_EQ(rig.out.commands.size(), 10u) << "state 10 waits for a";
+  auto flagged = rig.link(10 + 2 * rig.config.deadline_cycles);
+  flagged.liveliness_lost = 1;
+  core.step(flagged);
+  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  ASSERT_EQ(rig.out.commands.size(), 11u);
+  EXPECT_EQ(rig.last().seq(), 10u);
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0);
 }
 
 }  // namespace

@@ -28,6 +28,12 @@
 // command did not come. Older ones are stale: rejected, recorded, never applied. Commands leave
 // in increasing seq.
 //
+// Failover: with standbys configured, a lost active controller (below) is replaced by the first
+// healthy standby, with an event (REASON_FAILOVER) naming both, through the swap's bumpless
+// hand-over; the cell stays on it until an operator swaps back. A standby is healthy when its
+// newest effort is ready, finite, on the reference in force and answers a state less than
+// `deadline_cycles` old (fresher than the controller it replaces).
+//
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
 // `deadline_cycles` states, or none of its efforts was forwarded for as long (it answers, but
 // too late, or only with efforts that are rejected) → the configured stop, before the drives'
@@ -105,6 +111,11 @@ struct SupervisorConfig {
   double reference_horizon_s = 0.08;
   std::vector<std::string> controllers;  ///< every controller id of the graph
   std::string active;                    ///< the one active at start
+  /// Hot standbys, in order: when the active controller is lost (silent for the watchdog's
+  /// cycles, only too late or not-ready answers, liveliness lost, or a non-finite effort), the
+  /// first one that answers the current states with finite, ready efforts on the reference in
+  /// force takes over — bumplessly, as a swap does — instead of the stop. None healthy: the stop.
+  std::vector<std::string> failover;
 };
 
 /// An event for the process to publish (fixed-size: formatted without allocating).
@@ -146,6 +157,7 @@ struct SupervisorCounts {
   long long unforwarded = 0, superseded = 0, state_not_seen = 0, future_states = 0;
   long long old_reference = 0;   ///< the active's efforts on a reference a resume replaced
   long long late_forwarded = 0;  ///< forwarded for an older state than the newest (realtime)
+  long long failovers = 0;       ///< automatic take-overs by a standby
   std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
 };
 
@@ -226,6 +238,12 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
+  /// The first healthy standby of config.failover (its index), or −1.
+  int healthy_standby() const noexcept;
+  /// Controller `c` becomes the active one from the current state on (swap, failover).
+  void make_active(int c) noexcept;
+  /// The active controller, lost (`why`), is replaced by standby `c`.
+  void fail_over(int c, const char* why) noexcept;
   void begin_resume() noexcept;
   void complete_reset() noexcept;
   void command_cycle() noexcept;
