@@ -272,6 +272,12 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
         fail(sat, "failover", i, "'" + id + "' is the active controller, not a standby");
       if (!standbys.insert(id).second) fail(sat, "failover", i, "'" + id + "' is listed twice");
     }
+    if (spec.supervisor().has_failover_after_cycles() &&
+        (spec.supervisor().failover_after_cycles() < 1 ||
+         spec.supervisor().failover_after_cycles() > g.effort_deadline_cycles()))
+      fail({{"supervisor", -1}}, "failover_after_cycles", -1,
+           "expected a cycle count from 1 to effort_deadline_cycles (" +
+               std::to_string(g.effort_deadline_cycles()) + ")");
   }
 
   // The supervisor's limits: sizes against the robot, signs.

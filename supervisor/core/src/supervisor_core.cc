@@ -132,6 +132,10 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
   active_ = controller_index(config_.active);
   if (active_ < 0)
     throw std::invalid_argument("active controller '" + config_.active + "' unknown");
+  if (config_.failover_after_cycles < 1 || config_.failover_after_cycles > config_.deadline_cycles)
+    throw std::invalid_argument(
+        "failover_after_cycles: expected a cycle count from 1 to "
+        "effort_deadline_cycles");
   for (const auto& id : config_.failover) {
     if (controller_index(id) < 0)
       throw std::invalid_argument("failover: no controller '" + id + "'");
@@ -446,7 +450,7 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
           text, static_cast<long long>(d.total));
 }
 
-int SupervisorCore::healthy_standby() const noexcept {
+int SupervisorCore::healthy_standby(long long fresher_than) const noexcept {
   if (!have_state_) return -1;
   for (const auto& id : config_.failover) {
     const int c = controller_index(id);
@@ -456,6 +460,7 @@ int SupervisorCore::healthy_standby() const noexcept {
     if (!e.ready() || e.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) <= state_.seq())
       continue;
     if (as_seq(e.seq()) >= resume_at_ && e.segment() != segment_) continue;  // an old reference
+    if (fresher_than >= 0 && as_seq(e.seq()) <= fresher_than) continue;
     bool finite = true;
     for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(e.tau()[i]);
     if (finite) return c;
@@ -734,7 +739,14 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
   if (mode_ == Mode::kRunning && seen_active_effort_ && have_state_) {
     if (config_.realtime) {
       const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
-      if (silent >= config_.deadline_cycles)
+      int standby = -1;
+      if (!config_.failover.empty() && silent >= config_.failover_after_cycles &&
+          silent < config_.deadline_cycles &&
+          (standby = healthy_standby(last_active_effort_seq_)) >= 0) {
+        char why[96];
+        std::snprintf(why, sizeof why, "no effort for %lld cycles, a standby answers", silent);
+        fail_over(standby, why);
+      } else if (silent >= config_.deadline_cycles)
         controller_lost(
             link.liveliness_lost > 0 ? "liveliness lost, no effort for %lld cycles (deadline %lld)"
             : dds_flagged_           ? "deadline missed, no effort for %lld cycles (deadline %lld)"

@@ -214,6 +214,7 @@ class CoreFuzzer {
     c.active = chance(0.5) ? "a" : "b";
     // Half the runs with the other controller as hot standby: failovers under the same invariants.
     if (chance(0.5)) c.failover = {c.active == "a" ? "b" : "a"};
+    c.failover_after_cycles = static_cast<int>(integer(1, c.deadline_cycles));
     return c;
   }
 

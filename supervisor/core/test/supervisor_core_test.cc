@@ -589,10 +589,10 @@ TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
 }
 
 // Issue 13, failover: realtime, "a" active, standbys "c" (silent: never answered) then "b"
-// (answers every state). "a" goes silent: at the watchdog's cycle the first *healthy* standby,
-// "b", takes over — an event naming both, no stop — and that very state's command is b's (no
-// hand-over configured here: its own effort). The cell stays on "b": a's later efforts are
-// shadows.
+// (answers every state). "a" goes silent: after failover_after_cycles (3) unanswered states —
+// long before the stop's watchdog (5) — the first *healthy* standby answering newer states, "b",
+// takes over: an event naming both, no stop, and that very state's command is b's (no hand-over
+// configured here: its own effort). The cell stays on "b": a's later efforts are shadows.
 TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
   CoreRig rig(/*realtime=*/true);
   rig.config.controllers = {"a", "b", "c"};
@@ -608,13 +608,13 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
     core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
     core.step(rig.link(k));
   }
-  EXPECT_EQ(k, 10 + rig.config.deadline_cycles) << "at the watchdog's cycle";
+  EXPECT_EQ(k, 10 + rig.config.failover_after_cycles) << "at failover_after_cycles";
   EXPECT_EQ(core.active(), "b");
   EXPECT_EQ(core.mode(), Mode::kRunning);
   EXPECT_FALSE(core.fault());
   EXPECT_EQ(core.counts().failovers, 1);
   ASSERT_TRUE(rig.out.has_event(
-      "controller 'a' lost (no effort for 5 cycles (deadline 5)): failover to 'b'"))
+      "controller 'a' lost (no effort for 3 cycles, a standby answers): failover to 'b'"))
       << rig.out.events_text();
   for (const auto& e : rig.out.events) {
     EXPECT_EQ(e.stop, msg::STOP_NONE) << e.text.data();

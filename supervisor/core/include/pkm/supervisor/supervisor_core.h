@@ -32,7 +32,9 @@
 // healthy standby, with an event (REASON_FAILOVER) naming both, through the swap's bumpless
 // hand-over; the cell stays on it until an operator swaps back. A standby is healthy when its
 // newest effort is ready, finite, on the reference in force and answers a state less than
-// `deadline_cycles` old (fresher than the controller it replaces).
+// `deadline_cycles` old (fresher than the controller it replaces). In realtime a standby that
+// answers newer states than the active one takes over after `failover_after_cycles` unanswered
+// states already, long before the stop's watchdog (which must sit above the host's stalls).
 //
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
 // `deadline_cycles` states, or none of its efforts was forwarded for as long (it answers, but
@@ -116,6 +118,9 @@ struct SupervisorConfig {
   /// first one that answers the current states with finite, ready efforts on the reference in
   /// force takes over — bumplessly, as a swap does — instead of the stop. None healthy: the stop.
   std::vector<std::string> failover;
+  /// Realtime: a standby answering newer states takes over once the active has not answered
+  /// this many (in [1, deadline_cycles]); the stop's watchdog stays at deadline_cycles.
+  int failover_after_cycles = 3;
 };
 
 /// An event for the process to publish (fixed-size: formatted without allocating).
@@ -238,8 +243,9 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
-  /// The first healthy standby of config.failover (its index), or −1.
-  int healthy_standby() const noexcept;
+  /// The first healthy standby of config.failover (its index), or −1; with `fresher_than` ≥ 0,
+  /// only one whose newest effort answers a newer state than that.
+  int healthy_standby(long long fresher_than = -1) const noexcept;
   /// Controller `c` becomes the active one from the current state on (swap, failover).
   void make_active(int c) noexcept;
   /// The active controller, lost (`why`), is replaced by standby `c`.
