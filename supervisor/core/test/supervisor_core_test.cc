@@ -588,6 +588,14 @@ TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
   EXPECT_THROW(rig.make(), std::invalid_argument);
 }
 
+// Ten lockstep (or realtime) cycles with "a" active answering 0.5 and standby "b" 2.0.
+void run_with_standby(CoreRig& rig, SupervisorCore& core) {
+  for (int k = 0; k < 10; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+  }
+}
+
 // Issue 13, failover: realtime, "a" active, standbys "c" (silent: never answered) then "b"
 // (answers every state). "a" goes silent: after failover_after_cycles (3) unanswered states —
 // long before the stop's watchdog (5) — the first *healthy* standby answering newer states, "b",
@@ -598,10 +606,7 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
   rig.config.controllers = {"a", "b", "c"};
   rig.config.failover = {"c", "b"};
   auto& core = rig.make();
-  for (int k = 0; k < 10; ++k) {
-    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
-    rig.cycle(k, 0.5);
-  }
+  run_with_standby(rig, core);
   long long k = 10;
   for (; k < 40 && core.active() == "a"; ++k) {
     core.on_state(rig.state(k), rig.now(k));
@@ -641,10 +646,7 @@ TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
   CoreRig rig(/*realtime=*/true);
   rig.config.failover = {"b"};
   auto& core = rig.make();
-  for (int k = 0; k < 10; ++k) {
-    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
-    rig.cycle(k, 0.5);
-  }
+  run_with_standby(rig, core);
   for (long long k = 10; k < 40 && core.mode() == Mode::kRunning; ++k) {
     core.on_state(rig.state(k), rig.now(k));  // b stopped answering too: not healthy
     core.step(rig.link(k));
@@ -663,10 +665,7 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   CoreRig rig(/*realtime=*/false);
   rig.config.failover = {"b"};
   auto& core = rig.make();
-  for (int k = 0; k < 10; ++k) {
-    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
-    rig.cycle(k, 0.5);
-  }
+  run_with_standby(rig, core);
   core.on_state(rig.state(10), rig.now(10));
   core.on_effort(rig.effort("b", 10, 2.0), rig.now(10));
   auto bad = rig.effort("a", 10, 0.5);
@@ -699,10 +698,7 @@ TEST(SupervisorCore, InLockstepALostLivelinessFailsOverAndTheWaitingStateIsAnswe
   CoreRig rig(/*realtime=*/false);
   rig.config.failover = {"b"};
   auto& core = rig.make();
-  for (int k = 0; k < 10; ++k) {
-    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
-    rig.cycle(k, 0.5);
-  }
+  run_with_standby(rig, core);
   core.on_state(rig.state(10), rig.now(10));
   core.on_effort(rig.effort("b", 10, 2.0), rig.now(10));
   core.step(rig.link(10));
