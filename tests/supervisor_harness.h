@@ -299,6 +299,28 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
   return false;
 }
 
+// Node `name` of `graph` (the executable `program`) as a process, its log in dir/name.log: for
+// the tests whose cell is not a Cell (several controllers).
+inline Process node_process(const std::string& graph, const std::string& dir,
+                            const std::string& name, const std::string& program,
+                            const std::string& extra = {}) {
+  return Process(kBin + "/" + program + " --graph " + graph + " --node " + name + extra,
+                 dir + "/" + name + ".log");
+}
+
+// Polls `pkmctl status` of `graph` until its supervisor runs (at most `timeout_s`).
+inline bool supervisor_running(const std::string& graph, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() +
+                     std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+  while (std::chrono::steady_clock::now() < until) {
+    if (pkmctl("status --json --graph " + graph)
+            .find("\"node\": \"supervisor\", \"state\": \"running\"") != std::string::npos)
+      return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
 // Starts `cell` and waits until its supervisor runs; false (a test failure, the cell finished and
 // its events and logs printed) when it never does. No retry: a realtime start that never ran was
 // the setpoint backlog fighting the loop for its CPU (fixed: the plant's start gate), not a host

@@ -636,8 +636,7 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
           kOperatorPace + "\n" + supervisor);
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
-    return Process(kBin + "/" + program + " --graph " + graph + " --node " + node_name + extra,
-                   dir + "/" + node_name + ".log");
+    return node_process(graph, dir, node_name, program, extra);
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
@@ -658,11 +657,7 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_NE(out.find("no controller 'nobody' in the graph"), std::string::npos) << out;
   // Mid-run (the lockstep run takes several seconds): the swap, 1.5 s after the run started
   // (the plant starts its clock once both controllers hold their setpoints: not at a fixed time).
-  for (const auto running_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-       std::chrono::steady_clock::now() < running_by &&
-       pkmctl("status --json --graph " + graph)
-               .find("\"node\": \"supervisor\", \"state\": \"running\"") == std::string::npos;)
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  (void)supervisor_running(graph, 20);  // mid-run is measured from here
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   // A shadow caught in a setpoint underrun at that moment is refused, rightly (seen on a loaded
   // host: 43 underruns); the operator asks again, as here, up to three times.
@@ -765,8 +760,7 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
                   "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n");
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
-    return Process(kBin + "/" + program + " --graph " + graph + " --node " + node_name + extra,
-                   dir + "/" + node_name + ".log");
+    return node_process(graph, dir, node_name, program, extra);
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
@@ -775,11 +769,7 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
   nodes.push_back(node("logger", "logger", " --record " + dir + "/run.mcap"));
   nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
   Process active = node("ctrl.a", "controller", "");
-  for (const auto running_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-       std::chrono::steady_clock::now() < running_by &&
-       pkmctl("status --json --graph " + graph)
-               .find("\"node\": \"supervisor\", \"state\": \"running\"") == std::string::npos;)
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  (void)supervisor_running(graph, 20);  // mid-run is measured from here
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   active.signal(SIGKILL);
   EXPECT_EQ(active.wait(), 128 + SIGKILL);

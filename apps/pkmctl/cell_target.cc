@@ -1,7 +1,5 @@
 #include "cell_target.h"
 
-#include <unistd.h>
-
 #include <cstdlib>
 
 #include "pkm/scenarios/text_proto.h"
@@ -18,8 +16,6 @@ fs::path node_dir() {
 }
 
 pkm::runtime::ParticipantConfig CellTarget::participant(const std::string& name) const {
-  char hostname[256] = {};
-  gethostname(hostname, sizeof hostname - 1);
   return {name,
           dds.profile_file,
           dds.profile_name,
@@ -29,8 +25,7 @@ pkm::runtime::ParticipantConfig CellTarget::participant(const std::string& name)
           pkm::runtime::parse_backend(dds.backend),
           dds.profile_xml,
           false,
-          pkm::deploy::participant_user_data(graph ? graph->name() : "", name, "tool",
-                                             host.empty() ? hostname : host)};
+          pkm::deploy::participant_user_data(graph ? graph->name() : "", name, "tool", host)};
 }
 
 CellTarget parse_cell_target(std::vector<std::string_view>& args) {

@@ -213,10 +213,8 @@ int launch_command(const std::vector<std::string_view>& args) {
   // This host: the graph's host named by --host or like this machine (a graph with hosts), else
   // this machine; its nodes are those naming it (or none, without hosts).
   const auto* this_host = graph.this_host(host);
-  char hostname[256] = {};
-  gethostname(hostname, sizeof hostname - 1);
   if (this_host) host = this_host->name();
-  if (host.empty()) host = hostname;
+  if (host.empty()) host = pkm::scenarios::machine_name();
   // One cell per domain and prefix on this host: two plants must never fight over the topics.
   // (The host is in the name: hosts simulated as network namespaces share /tmp.)
   const fs::path lock_path =
@@ -260,7 +258,7 @@ int launch_command(const std::vector<std::string_view>& args) {
   std::vector<Spec> specs;
   const pkm::scenarios::GraphNode* plant = nullptr;
   for (const auto& n : effective.nodes()) {
-    if (!(n.host.empty() || n.host == host || (!this_host && n.host == hostname))) continue;
+    if (!(n.host.empty() || n.host == host)) continue;
     Spec s{n.name, std::string(pkm::scenarios::to_string(n.kind)), {}};
     if (n.kind == pkm::config::LOGGER && effective.spec().logger().path().empty())
       s.extra = {"--record", (run_dir / "run.mcap").string()};

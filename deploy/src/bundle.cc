@@ -136,8 +136,8 @@ std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
   spec.set_scenario_file("scenario.pbtxt");
   std::string text;
   google::protobuf::TextFormat::PrintToString(spec, &text);
-  files.push_back(
-      {"graph.pbtxt", "# Host " + host.name() + "'s bundle of " + graph.path().string() + "\n" + text});
+  files.push_back({"graph.pbtxt", "# Host " + host.name() + "'s bundle of " +
+                                      graph.path().string() + "\n" + text});
   files.push_back({"scenario.pbtxt", read_file(scenario)});
   files.push_back({"dds/fastdds.xml", fastdds_profiles(graph.hosts(), host)});
   files.push_back({"dds/cyclone.xml", cyclone_config(graph.hosts(), host)});
@@ -162,8 +162,8 @@ std::vector<fs::path> write_bundles(const scenarios::Graph& graph, const fs::pat
       fs::create_directories((dir / f.path).parent_path());
       std::ofstream(dir / f.path) << f.text;
       if (f.executable)
-        fs::permissions(dir / f.path, fs::perms::owner_exec | fs::perms::group_exec |
-                                          fs::perms::others_exec,
+        fs::permissions(dir / f.path,
+                        fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                         fs::perm_options::add);
     }
     dirs.push_back(dir);

@@ -61,8 +61,7 @@ std::string cyclone_config(const std::vector<pkm::config::HostSpec>& hosts,
     << "<CycloneDDS xmlns=\"https://cdds.io/config\">\n"
     << "  <Domain id=\"any\">\n"
     << "    <General>\n"
-    << "      <Interfaces><NetworkInterface address=\"" << self.address()
-    << "\"/></Interfaces>\n"
+    << "      <Interfaces><NetworkInterface address=\"" << self.address() << "\"/></Interfaces>\n"
     << "      <AllowMulticast>false</AllowMulticast>\n"
     << "    </General>\n"
     << "    <Discovery>\n"
@@ -106,7 +105,8 @@ DdsConfig dds_config(const scenarios::Graph& graph, const scenarios::GraphNode& 
 
 std::string participant_user_data(const std::string& graph, const std::string& node,
                                   const std::string& kind, const std::string& host) {
-  return "pkm-cell;graph=" + graph + ";node=" + node + ";kind=" + kind + ";host=" + host;
+  return "pkm-cell;graph=" + graph + ";node=" + node + ";kind=" + kind +
+         ";host=" + (host.empty() ? scenarios::machine_name() : host);
 }
 
 std::map<std::string, std::string> parse_user_data(const std::string& user_data) {

@@ -11,8 +11,6 @@
 #include <cstdlib>
 #include <thread>
 
-#include <unistd.h>
-
 #include <spdlog/sinks/stdout_color_sinks.h>
 
 namespace pkm::cell {
@@ -143,14 +141,11 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   const double period = realtime() ? dt_ : 1.0;
   // Its host's DDS configuration (loopback without hosts; deploy/) and its own backend.
   const auto dds = deploy::dds_config(*graph_, spec_);
-  char hostname[256] = {};
-  gethostname(hostname, sizeof hostname - 1);
   participant_ = std::make_unique<runtime::Participant>(runtime::ParticipantConfig{
       spec_.name, dds.profile_file, dds.profile_name, options_.domain.value_or(graph_->domain()),
       prefix_, period, runtime::parse_backend(dds.backend), dds.profile_xml, dds.statistics,
       deploy::participant_user_data(graph_->name(), spec_.name,
-                                    std::string(scenarios::to_string(spec_.kind)),
-                                    spec_.host.empty() ? hostname : spec_.host)});
+                                    std::string(scenarios::to_string(spec_.kind)), spec_.host)});
   status_writer_ = std::make_unique<runtime::Writer<msg::NodeStatus>>(*participant_, "status",
                                                                       runtime::TopicKind::kStatus);
   event_writer_ = std::make_unique<runtime::Writer<msg::Event>>(*participant_, "events",

@@ -432,6 +432,12 @@ std::string Graph::profile_name() const {
 std::string Graph::profile_file() const {
   return spec_.dds().profile_file();
 }
+std::string machine_name() {
+  char name[256] = {};
+  gethostname(name, sizeof name - 1);
+  return name;
+}
+
 std::string backend_name(pkm::config::DdsBackend backend) {
   switch (backend) {
     case config::FASTDDS:
@@ -464,8 +470,7 @@ const pkm::config::HostSpec* Graph::this_host(std::string_view requested) const 
     throw ConfigError(path_.string() + ": no host '" + std::string(requested) +
                       "' in the graph; expected one of: " + join(valid));
   }
-  char name[256] = {};
-  gethostname(name, sizeof name - 1);
+  const std::string name = machine_name();
   if (const auto* h = host(name)) return h;
   if (std::all_of(hosts_.begin(), hosts_.end(),
                   [](const auto& h) { return h.address().rfind("127.", 0) == 0; }))

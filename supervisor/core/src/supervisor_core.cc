@@ -141,6 +141,7 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       throw std::invalid_argument("failover: no controller '" + id + "'");
     if (id == config_.active)
       throw std::invalid_argument("failover: '" + id + "' is the active controller");
+    failover_.push_back(controller_index(id));
   }
   command_.robot_id(config_.robot_id);
   command_.actuator_count(static_cast<std::uint16_t>(n_));
@@ -452,9 +453,8 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
 
 int SupervisorCore::healthy_standby(long long fresher_than) const noexcept {
   if (!have_state_) return -1;
-  for (const auto& id : config_.failover) {
-    const int c = controller_index(id);
-    if (c < 0 || c == active_) continue;
+  for (const int c : failover_) {
+    if (c == active_) continue;
     const msg::Effort& e = controllers_[c].newest;
     // Silent (as long as the lost controller, or longer), or warming up: not healthy.
     if (!e.ready() || e.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) <= state_.seq())
@@ -740,7 +740,7 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
     if (config_.realtime) {
       const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
       int standby = -1;
-      if (!config_.failover.empty() && silent >= config_.failover_after_cycles &&
+      if (!failover_.empty() && silent >= config_.failover_after_cycles &&
           silent < config_.deadline_cycles &&
           (standby = healthy_standby(last_active_effort_seq_)) >= 0) {
         char why[96];

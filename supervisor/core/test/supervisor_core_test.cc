@@ -668,9 +668,12 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   run_with_standby(rig, core);
   core.on_state(rig.state(10), rig.now(10));
   core.on_effort(rig.effort("b", 10, 2.0), rig.now(10));
-  auto bad = rig.effort("a", 10, 0.5);
-  bad.tau()[1] = std::nan("");
-  core.on_effort(bad, rig.now(10));
+  auto nan_effort = [](const CoreRig& r) {
+    auto e = r.effort("a", 10, 0.5);
+    e.tau()[1] = std::nan("");
+    return e;
+  };
+  core.on_effort(nan_effort(rig), rig.now(10));
   core.step(rig.link(10));
   EXPECT_EQ(core.mode(), Mode::kRunning) << rig.out.events_text();
   EXPECT_EQ(core.active(), "b");
@@ -685,9 +688,7 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   auto& core2 = alone.make();
   for (int k = 0; k < 10; ++k) alone.cycle(k, 0.5);
   core2.on_state(alone.state(10), alone.now(10));
-  auto bad2 = alone.effort("a", 10, 0.5);
-  bad2.tau()[1] = std::nan("");
-  core2.on_effort(bad2, alone.now(10));
+  core2.on_effort(nan_effort(alone), alone.now(10));
   core2.step(alone.link(10));
   EXPECT_NE(core2.mode(), Mode::kRunning);
 }

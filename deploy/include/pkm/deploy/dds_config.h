@@ -46,7 +46,7 @@ DdsConfig dds_config(const scenarios::Graph& graph, const pkm::config::HostSpec*
                      const std::string& backend);
 
 /// A pkm-cell participant's USER_DATA ("pkm-cell;graph=G;node=N;kind=K;host=H"): who it is, for
-/// discovery tools. Foreign participants carry anything else.
+/// discovery tools (`host` "": this machine's name). Foreign participants carry anything else.
 std::string participant_user_data(const std::string& graph, const std::string& node,
                                   const std::string& kind, const std::string& host);
 /// The fields of a pkm-cell USER_DATA (graph, node, kind, host); empty for a foreign one.

@@ -24,6 +24,9 @@ struct GraphNode {
   std::string backend;                 ///< "fastdds", "cyclone", or "" (the graph's)
 };
 
+/// This machine's name (gethostname): the host a node or tool without a graph host runs as.
+std::string machine_name();
+
 /// "fastdds", "cyclone", or "" for DDS_BACKEND_DEFAULT.
 std::string backend_name(pkm::config::DdsBackend backend);
 

@@ -268,6 +268,7 @@ class SupervisorCore {
   controllers::HandOver handover_;
   long long handed_at_ = -1;  // seq of the last effort forwarded through it
   std::vector<ControllerSlot> controllers_;
+  std::vector<int> failover_;  // config.failover as controller indices, in order
   int active_ = 0;
   long long saturation_trip_cycles_;
 
