@@ -106,7 +106,9 @@ class StartGate {
   }
 
  private:
-  static bool ready(msg::NodeState s) { return s == msg::NODE_READY || s == msg::NODE_RUNNING; }
+  static bool ready(msg::NodeState s) {
+    return s == msg::NODE_READY || s == msg::NODE_RUNNING || s == msg::NODE_STANDBY;
+  }
   std::string supervisor_;
   msg::NodeState supervisor_state_ = msg::NODE_STARTING;
   std::vector<std::pair<std::string, msg::NodeState>> controllers_;

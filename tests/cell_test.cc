@@ -76,8 +76,8 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  // the loop topics, status, events, rejections, the run's result, resume, request, reply
-  ASSERT_EQ(c.channels.size(), 11u);
+  // the loop topics, status, events, rejections, the run's result, resume, active, request, reply
+  ASSERT_EQ(c.channels.size(), 12u);
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
   int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {
@@ -111,6 +111,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
     } else if (topic.ends_with("result")) {
       msg::RunResult x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.samples() > 0;
+    } else if (topic.ends_with("active")) {
+      msg::ActiveController x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.controller_id().size() > 0;
     } else if (topic.ends_with("request")) {
       msg::Request x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x);

@@ -612,8 +612,26 @@ std::map<std::uint64_t, std::vector<double>> recorded_efforts(const std::string&
   return out;
 }
 
-// A hot swap while the robot moves: two controllers answer every state (the graph's active one
-// and a shadow of other gains); `pkmctl swap` makes the shadow active mid-run (lockstep).
+// The states a node reported, in order (its statuses in the logger's recording; repeats of the
+// same state folded).
+std::vector<msg::NodeState> reported_states(const std::string& mcap, const std::string& node) {
+  std::vector<msg::NodeState> out;
+  for (const auto& s : recorded<msg::NodeStatus>(mcap, "status"))
+    if (node == s.node().c_str() && (out.empty() || out.back() != s.state()))
+      out.push_back(s.state());
+  return out;
+}
+
+bool reported(const std::vector<msg::NodeState>& states, msg::NodeState first,
+              msg::NodeState then) {
+  const auto f = std::find(states.begin(), states.end(), first);
+  return f != states.end() && std::find(f, states.end(), then) != states.end();
+}
+
+// A hot swap while the robot moves (lockstep): two controllers answer every state (the graph's
+// active one and a standby of other gains); `pkmctl swap soft --at-cycle N`, asked before the
+// run starts, makes the standby active from state N on — the same cycle in every run.
+constexpr long long kSwapAt = 4000;
 struct SwapRun {
   std::vector<Row> rows;
   std::map<std::uint64_t, std::vector<double>> stiff, soft;  // each controller's efforts
@@ -655,20 +673,11 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
            std::chrono::steady_clock::now() < until);
   EXPECT_NE(status, 0) << out;
   EXPECT_NE(out.find("no controller 'nobody' in the graph"), std::string::npos) << out;
-  // Mid-run (the lockstep run takes several seconds): the swap, 1.5 s after the run started
-  // (the plant starts its clock once both controllers hold their setpoints: not at a fixed time).
-  (void)supervisor_running(graph, 20);  // mid-run is measured from here
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  // A shadow caught in a setpoint underrun at that moment is refused, rightly (seen on a loaded
-  // host: 43 underruns); the operator asks again, as here, up to three times.
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    out = pkmctl("swap soft --graph " + graph, &status);
-    if (out.find("sends no recent efforts") == std::string::npos) break;
-    std::printf("[figure] swap refused (shadow lagging), asking again: %s", out.c_str());
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
+  // The swap, at a named cycle mid-run: accepted now, carried out at that state.
+  out = pkmctl("swap soft --at-cycle " + std::to_string(kSwapAt) + " --graph " + graph, &status);
   EXPECT_EQ(status, 0) << out;
-  EXPECT_NE(out.find("active=soft"), std::string::npos) << out;
+  EXPECT_NE(out.find("swap to 'soft' at cycle " + std::to_string(kSwapAt)), std::string::npos)
+      << out;
   for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
   SwapRun run;
   run.rows = read_record(dir + "/plant.csv", n, m);
@@ -678,10 +687,38 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_TRUE(swap) << describe(events);
   if (!swap) return run;
   run.at = static_cast<long long>(swap->seq());
+  EXPECT_EQ(run.at, kSwapAt) << "the swap's own cycle";
   run.stiff = recorded_efforts(dir + "/run.mcap", "stiff", n);
   run.soft = recorded_efforts(dir + "/run.mcap", "soft", n);
+  // Each controller said what it was: soft a standby, then running; stiff the reverse.
+  EXPECT_TRUE(reported(reported_states(dir + "/run.mcap", "ctrl.soft"), msg::NODE_STANDBY,
+                       msg::NODE_RUNNING));
+  EXPECT_TRUE(reported(reported_states(dir + "/run.mcap", "ctrl.stiff"), msg::NODE_RUNNING,
+                       msg::NODE_STANDBY));
+  const auto actives = recorded<msg::ActiveController>(dir + "/run.mcap", "active");
+  EXPECT_TRUE(!actives.empty() && std::string(actives.back().controller_id().c_str()) == "soft" &&
+              actives.back().seq() == static_cast<std::uint64_t>(kSwapAt))
+      << actives.size();
   std::printf("[figure] swapped stiff -> soft at cycle %lld of %zu\n", run.at, run.rows.size());
   return run;
+}
+
+// The commanded efforts of two runs, cycle by cycle: how many cycles differ, and the first.
+struct RunDifference {
+  long long cycles = 0, differing = 0, first = -1;
+  double worst = 0;
+};
+RunDifference compare_commands(const std::vector<Row>& a, const std::vector<Row>& b) {
+  RunDifference d;
+  for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) {
+    ++d.cycles;
+    double w = 0;
+    for (std::size_t i = 0; i < a[k].commanded.size(); ++i)
+      w = std::max(w, std::abs(a[k].commanded[i] - b[k].commanded[i]));
+    if (w > 0 && d.differing++ == 0) d.first = static_cast<long long>(k);
+    d.worst = std::max(d.worst, w);
+  }
+  return d;
 }
 
 // With no hand-over (swap_handover_s: 0): from the swap cycle on, the plant is commanded exactly
@@ -712,9 +749,18 @@ TEST(Supervisor, HotSwapForwardsTheShadowControllerFromTheSwapCycleOn) {
 // Bumpless (the default hand-over, τ = 0.05 s, as Controller::hand_over does in process): the
 // first command from the new controller, at k1, is the one applied before it exactly; from then
 // on command(k) − Γ_soft(k) = (command(k1 − 1) − Γ_soft(k1))·exp(−(k − k1)·dt/τ).
+//
+// Lockstep standbys answer every state (the supervisor waits for them), and the swap is at a
+// named cycle: a second run gives the same command at every cycle, to the last bit.
 TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
   constexpr double kTau = 0.05, kDt = 1.0 / 500;
   const auto run = run_swap("sup_swap_handover", 21, "");
+  const auto again = run_swap("sup_swap_handover_again", 24, "");
+  const auto d = compare_commands(run.rows, again.rows);
+  std::printf("[figure] two lockstep runs with a swap: %lld of %lld commands differ (worst %.3g)\n",
+              d.differing, d.cycles, d.worst);
+  EXPECT_EQ(run.rows.size(), again.rows.size());
+  EXPECT_EQ(d.differing, 0) << "first at cycle " << d.first;
   ASSERT_GT(run.at, 100);
   ASSERT_LT(run.at + 200, static_cast<long long>(run.rows.size()));
   const auto& rows = run.rows;
@@ -736,82 +782,86 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
 }
 
 // Issue 13 through the real processes (lockstep): two controllers of the same law, "a" active
-// and "b" a hot standby (`supervisor { failover: ["b"] }`). kill -9 of "a" mid-motion: the
-// plant waits for the command "a" never sends; once "a"'s liveliness is lost and it has been
-// silent for the watchdog's periods, "b" takes over — the state "a" did not answer is b's —
-// with a REASON_FAILOVER event and no stop; the run completes, its RMSE_T within 1.5× of the
-// fault-free run, and the largest step between consecutive commands around the take-over is no
-// larger than the largest of the fault-free run.
-TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
-  const std::string dir = test_dir("sup_failover");
+// and "b" its hot standby (`supervisor { failover: ["b"] }`), each perhaps with a fault of its
+// own (`inject`); with `kill_a_after_ms` ≥ 0, kill -9 of "a" that long after the run started.
+struct FailoverRun {
+  std::string dir, scenario;
+  std::vector<Row> rows;
+  std::vector<msg::Event> events;
+  std::vector<msg::RunResult> results;
+};
+
+FailoverRun run_failover(const std::string& name, int slot, const std::string& a_inject,
+                         const std::string& b_inject, int kill_a_after_ms = -1) {
+  FailoverRun run;
+  run.dir = test_dir(name);
+  run.scenario = kData + "/small_delta_swap.pbtxt";
   const auto robot = pkm::robots::make_robot("delta");
   const int n = robot.num_actuators(), m = robot.num_dof();
-  const std::string scenario = kData + "/small_delta_swap.pbtxt";
+  auto controller = [](const char* id, const std::string& inject) {
+    return "node { name: \"ctrl." + std::string(id) + "\" kind: CONTROLLER controller: 0 " +
+           "controller_id: \"" + id + "\"" +
+           (inject.empty() ? std::string() : " inject { " + inject + " }") + " }\n";
+  };
   const std::string graph =
-      write_graph(dir, scenario, private_domain(22), "failover/",
-                  "node { name: \"trajectory\" kind: TRAJECTORY }\n"
-                  "node { name: \"ctrl.a\" kind: CONTROLLER controller: 0 controller_id: \"a\" }\n"
-                  "node { name: \"ctrl.b\" kind: CONTROLLER controller: 0 controller_id: \"b\" }\n"
-                  "node { name: \"supervisor\" kind: SUPERVISOR }\n"
-                  "node { name: \"logger\" kind: LOGGER }\n"
-                  "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
-                  "active_controller: \"a\"\n"
-                  "supervisor { failover: [\"b\"] effort_deadline_cycles: 20 }\n"
-                  "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n");
+      write_graph(run.dir, run.scenario, private_domain(slot), name + "/",
+                  "node { name: \"trajectory\" kind: TRAJECTORY }\n" + controller("a", a_inject) +
+                      controller("b", b_inject) +
+                      "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+                      "node { name: \"logger\" kind: LOGGER }\n"
+                      "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+                      "active_controller: \"a\"\n"
+                      "supervisor { failover: [\"b\"] effort_deadline_cycles: 20 }\n"
+                      "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n");
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
-    return node_process(graph, dir, node_name, program, extra);
+    return node_process(graph, run.dir, node_name, program, extra);
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
-  nodes.push_back(node("ctrl.b", "controller", ""));
   nodes.push_back(node("supervisor", "supervisor", ""));
-  nodes.push_back(node("logger", "logger", " --record " + dir + "/run.mcap"));
-  nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
-  Process active = node("ctrl.a", "controller", "");
-  (void)supervisor_running(graph, 20);  // mid-run is measured from here
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  active.signal(SIGKILL);
-  EXPECT_EQ(active.wait(), 128 + SIGKILL);
-  for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
-  const auto rows = read_record(dir + "/plant.csv", n, m);
-  const auto events = recorded_events(dir + "/run.mcap");
-  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
-  const auto failover = find_event(events, msg::REASON_FAILOVER);
-  ASSERT_TRUE(failover) << describe(events);
-  EXPECT_NE(std::string(failover->text()).find("controller 'a' lost"), std::string::npos);
-  EXPECT_NE(std::string(failover->text()).find("failover to 'b'"), std::string::npos);
-  const auto at = static_cast<long long>(failover->seq());
-  // The take-over state is the first "a" did not answer (lockstep: the plant waited for it). The
-  // logger's copy of a's efforts may lack its very last one (a killed writer's sample in flight
-  // reaches the supervisor but not the recorder, or the reverse): within one state of it.
-  const auto a = recorded_efforts(dir + "/run.mcap", "a", n);
-  ASSERT_FALSE(a.empty());
-  EXPECT_LE(std::abs(at - (static_cast<long long>(a.rbegin()->first) + 1)), 1);
-  // The run completed, and tracked.
-  const auto reference_scenario = pkm::scenarios::Scenario::load(scenario);
-  const auto reference = reference_scenario.run(dir + "/in_process");
+  nodes.push_back(node("logger", "logger", " --record " + run.dir + "/run.mcap"));
+  nodes.push_back(node("plant_server", "plant_server", " --record " + run.dir + "/plant.csv"));
+  Process a = node("ctrl.a", "controller", ""), b = node("ctrl.b", "controller", "");
+  if (kill_a_after_ms >= 0) {
+    (void)supervisor_running(graph, 20);  // mid-run is measured from here
+    std::this_thread::sleep_for(std::chrono::milliseconds(kill_a_after_ms));
+    a.signal(SIGKILL);
+  }
+  // Killed from outside or by its own injected crash: SIGKILL either way.
+  EXPECT_EQ(a.wait(), a_inject.empty() && kill_a_after_ms < 0 ? 0 : 128 + SIGKILL);
+  EXPECT_EQ(b.wait(), b_inject.empty() ? 0 : 128 + SIGKILL);
+  for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(run.dir + "/supervisor.log");
+  run.rows = read_record(run.dir + "/plant.csv", n, m);
+  run.events = recorded_events(run.dir + "/run.mcap");
+  run.results = recorded<msg::RunResult>(run.dir + "/run.mcap", "result");
+  return run;
+}
+
+// The take-over at `at`: no stop, the run complete and tracking (RMSE_T within 1.5× of the
+// fault-free run in process), and what the take-over adds to a cycle's step between commands no
+// more than the fault-free run's largest step.
+void expect_bumpless_take_over(const FailoverRun& run, long long at) {
+  const int n = 3;
+  const auto& rows = run.rows;
+  for (const auto& e : run.events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(run.events);
+  const auto reference_scenario = pkm::scenarios::Scenario::load(run.scenario);
+  const auto reference = reference_scenario.run(run.dir + "/in_process");
   ASSERT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
-  const auto results = recorded<msg::RunResult>(dir + "/run.mcap", "result");
-  ASSERT_EQ(results.size(), 1u);
-  EXPECT_FALSE(results[0].fault());
+  ASSERT_EQ(run.results.size(), 1u);
+  EXPECT_FALSE(run.results[0].fault());
   const double ratio =
-      results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
+      run.results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
   EXPECT_LE(ratio, 1.5);
-  // The take-over's bump against the fault-free run's largest step between commands.
-  auto largest_step = [&](long long from, long long to) {
-    double worst = 0;
-    for (long long k = std::max(1LL, from); k < std::min<long long>(to, rows.size()); ++k)
-      for (int i = 0; i < n; ++i)
-        worst = std::max(worst, std::abs(rows[k].commanded[i] - rows[k - 1].commanded[i]));
-    return worst;
-  };
-  const double bump = largest_step(at - 5, at + 50);
+  double bump = 0;
+  for (long long k = std::max(1LL, at - 5); k < std::min<long long>(at + 50, rows.size()); ++k)
+    for (int i = 0; i < n; ++i)
+      bump = std::max(bump, std::abs(rows[k].commanded[i] - rows[k - 1].commanded[i]));
   // The fault-free run's efforts: t, (Xd, X)×m, (qd, q, effort)×n per row of its CSV.
   double fault_free = 0;
   std::vector<std::vector<double>> ff;  // the fault-free run's effort per cycle
   {
-    std::ifstream csv(dir + "/in_process/" + reference_scenario.spec().name() + "_" +
+    std::ifstream csv(run.dir + "/in_process/" + reference_scenario.spec().name() + "_" +
                       reference.controllers[0].label + ".csv");
     std::string line;
     std::getline(csv, line);  // header
@@ -843,10 +893,82 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
   std::printf(
       "[figure] failover a -> b at cycle %lld: RMSE_T %.4f mm (fault-free %.4f, %.2f×), largest "
       "step around the take-over %.4f N·m (fault-free run's largest %.4f)\n",
-      at, results[0].rmse_translation_mm(), reference.controllers[0].run.rmse_translation_mm, ratio,
-      bump, fault_free);
+      at, run.results[0].rmse_translation_mm(), reference.controllers[0].run.rmse_translation_mm,
+      ratio, bump, fault_free);
   EXPECT_LE(added, fault_free) << "the take-over adds more than a fault-free step";
   std::printf("[figure] the take-over adds at most %.4f N·m to a cycle's step\n", added);
+}
+
+// kill -9 of "a" mid-motion: the plant waits for the command "a" never sends; once "a"'s
+// liveliness is lost and it has been silent for the watchdog's periods, "b" takes over — the
+// state "a" did not answer is b's — with a REASON_FAILOVER event naming both and no stop.
+TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
+  const auto run = run_failover("sup_failover", 22, "", "", 1500);
+  const auto failover = find_event(run.events, msg::REASON_FAILOVER);
+  ASSERT_TRUE(failover) << describe(run.events);
+  EXPECT_NE(std::string(failover->text()).find("controller 'a' lost"), std::string::npos);
+  EXPECT_NE(std::string(failover->text()).find("failover to 'b'"), std::string::npos);
+  const auto at = static_cast<long long>(failover->seq());
+  // The take-over state is the first "a" did not answer (lockstep: the plant waited for it). The
+  // logger's copy of a's efforts may lack its very last one (a killed writer's sample in flight
+  // reaches the supervisor but not the recorder, or the reverse): within one state of it.
+  const auto a = recorded_efforts(run.dir + "/run.mcap", "a", 3);
+  ASSERT_FALSE(a.empty());
+  EXPECT_LE(std::abs(at - (static_cast<long long>(a.rbegin()->first) + 1)), 1);
+  expect_bumpless_take_over(run, at);
+  // "b" said it was a standby, then running; the cell was told (topic `active`).
+  EXPECT_TRUE(reported(reported_states(run.dir + "/run.mcap", "ctrl.b"), msg::NODE_STANDBY,
+                       msg::NODE_RUNNING));
+  const auto actives = recorded<msg::ActiveController>(run.dir + "/run.mcap", "active");
+  ASSERT_FALSE(actives.empty());
+  EXPECT_EQ(std::string(actives.back().controller_id().c_str()), "b");
+  EXPECT_EQ(actives.back().reason(), msg::REASON_FAILOVER);
+  EXPECT_EQ(actives.back().seq(), static_cast<std::uint64_t>(at));
+}
+
+// A crash at a known cycle (inject CRASH: the process kills itself on that state, unanswered):
+// "b" takes over at exactly that state, and a second run gives the same command at every cycle
+// — the standby answered every state of both runs (lockstep waits for it).
+TEST(Supervisor, ACrashAtAKnownCycleFailsOverTheSameWayInEveryRun) {
+  constexpr long long kCrash = 3000;
+  const std::string crash = "kind: CRASH at_cycle: " + std::to_string(kCrash);
+  const auto run = run_failover("sup_failover_crash", 25, crash, "");
+  const auto again = run_failover("sup_failover_crash_again", 26, crash, "");
+  for (const auto* r : {&run, &again}) {
+    const auto failover = find_event(r->events, msg::REASON_FAILOVER);
+    ASSERT_TRUE(failover) << describe(r->events);
+    EXPECT_EQ(static_cast<long long>(failover->seq()), kCrash);
+  }
+  expect_bumpless_take_over(run, kCrash);
+  const auto d = compare_commands(run.rows, again.rows);
+  std::printf(
+      "[figure] two lockstep runs with a failover: %lld of %lld commands differ (worst %.3g)\n",
+      d.differing, d.cycles, d.worst);
+  EXPECT_EQ(run.rows.size(), again.rows.size());
+  EXPECT_EQ(d.differing, 0) << "first at cycle " << d.first;
+}
+
+// The standby dies first (it falls out of step: an event, not waited for), then the active one:
+// no healthy standby, so the configured stop for a lost controller (category 1), as without
+// failover; latched to the end of the run, every command within the limits.
+TEST(Supervisor, WithTheStandbyDeadTooALostControllerIsTheConfiguredStop) {
+  const auto run = run_failover("sup_failover_none", 27, "kind: CRASH at_cycle: 3000",
+                                "kind: CRASH at_cycle: 2000");
+  EXPECT_FALSE(find_event(run.events, msg::REASON_FAILOVER)) << describe(run.events);
+  const auto out_of_step = find_event_text(run.events, "standby 'b' did not answer state 2000");
+  EXPECT_TRUE(out_of_step) << describe(run.events);
+  const auto lost = find_event_text(run.events, "controller 'a' lost");
+  ASSERT_TRUE(lost) << describe(run.events);
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  EXPECT_EQ(lost->seq(), 3000u);
+  const auto supervisor = reported_states(run.dir + "/run.mcap", "supervisor");
+  ASSERT_FALSE(supervisor.empty());
+  EXPECT_EQ(supervisor.back(), msg::NODE_FAULT) << "the stop latches to the end";
+  const auto off = first_torque_off(run.rows, 3000);
+  ASSERT_LT(off, run.rows.size()) << "no torque off after the stop";
+  for (std::size_t k = off; k < run.rows.size(); ++k)
+    ASSERT_NE(run.rows[k].mode, static_cast<int>(msg::MODE_RUN)) << "cycle " << k;
+  expect_within(run.rows, pkm::robots::make_robot("delta").effort_limits());
 }
 
 }  // namespace

@@ -1,10 +1,11 @@
-// pkmctl status | stop [--category 0|1|2] | reset | swap ID: the operator's side of a running
-// cell, over the status topic and the request/reply topics (the supervisor carries stops, resets
-// and controller swaps out).
+// pkmctl status | stop [--category 0|1|2] | reset | swap ID [--at-cycle N]: the operator's side of
+// a running cell, over the status topic and the request/reply topics (the supervisor carries stops,
+// resets and controller swaps out).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <optional>
 #include <string>
@@ -26,16 +27,27 @@ using namespace std::chrono_literals;
 struct Target : CellTarget {
   int category = 1;
   bool json = false;
+  std::uint64_t at_cycle = 0;  // swap: from this state on (0: now)
 };
 
-Target parse(std::vector<std::string_view> args, bool takes_category) {
+enum class Takes { kNothing, kCategory, kAtCycle };
+
+Target parse(std::vector<std::string_view> args, Takes takes = Takes::kNothing) {
   Target t;
   static_cast<CellTarget&>(t) = parse_cell_target(args);
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     if (a == "--json") {
       t.json = true;
-    } else if (takes_category && a == "--category") {
+    } else if (takes == Takes::kAtCycle && a == "--at-cycle") {
+      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      const std::string v(args[++i]);
+      char* end = nullptr;
+      const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || v[0] == '-' || n == 0)
+        throw pkm::scenarios::ConfigError("--at-cycle must be a cycle number > 0, not '" + v + "'");
+      t.at_cycle = n;
+    } else if (takes == Takes::kCategory && a == "--category") {
       if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
       if (v != "0" && v != "1" && v != "2")
@@ -86,6 +98,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
   r.target(t.supervisor);
   r.verb(verb);
   r.argument(argument);
+  r.at_seq(t.at_cycle);
   const auto until = std::chrono::steady_clock::now() + 3s;
   auto resend = std::chrono::steady_clock::now();
   pkm::msg::Reply y;
@@ -117,7 +130,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
 }  // namespace
 
 int status_command(const std::vector<std::string_view>& args) {
-  const Target t = parse(args, false);
+  const Target t = parse(args);
   pkm::runtime::NodeLoop loop;
   pkm::runtime::Participant participant(t.participant());
   // Status is transient-local, keep-last 1 per node: a late reader gets every node's latest.
@@ -163,12 +176,12 @@ int status_command(const std::vector<std::string_view>& args) {
 }
 
 int stop_command(const std::vector<std::string_view>& args) {
-  const Target t = parse(args, true);
+  const Target t = parse(args, Takes::kCategory);
   return request(t, pkm::msg::VERB_STOP, std::to_string(t.category), "stop");
 }
 
 int reset_command(const std::vector<std::string_view>& args) {
-  return request(parse(args, false), pkm::msg::VERB_RESET, "", "reset");
+  return request(parse(args), pkm::msg::VERB_RESET, "", "reset");
 }
 
 int swap_command(const std::vector<std::string_view>& args) {
@@ -176,7 +189,8 @@ int swap_command(const std::vector<std::string_view>& args) {
     throw pkm::scenarios::ConfigError(
         "swap needs the controller_id to make active, e.g. pkmctl swap arise --graph G");
   const std::string id(args[0]);
-  return request(parse({args.begin() + 1, args.end()}, false), pkm::msg::VERB_SWAP, id, "swap");
+  return request(parse({args.begin() + 1, args.end()}, Takes::kAtCycle), pkm::msg::VERB_SWAP, id,
+                 "swap");
 }
 
 }  // namespace pkmctl

@@ -159,12 +159,19 @@ void compare_c(const pkm_msg_Resume& c, const Resume& cpp) {
   EQ(pose_count);
   EQ_ARR(x_from);
 }
+void compare_c(const pkm_msg_ActiveController& c, const ActiveController& cpp) {
+  EQ(robot_id);
+  EQ(seq);
+  EQ_ENUM(reason);
+  EQ_STR(controller_id);
+}
 void compare_c(const pkm_msg_Request& c, const Request& cpp) {
   EQ(request_id);
   EQ_STR(client);
   EQ_STR(target);
   EQ_ENUM(verb);
   EQ_STR(argument);
+  EQ(at_seq);
 }
 void compare_c(const pkm_msg_Reply& c, const Reply& cpp) {
   EQ(request_id);
@@ -238,6 +245,7 @@ PKM_INTEROP_TEST(Event, make_event)
 PKM_INTEROP_TEST(Rejection, make_rejection)
 PKM_INTEROP_TEST(RunResult, make_run_result)
 PKM_INTEROP_TEST(Resume, make_resume)
+PKM_INTEROP_TEST(ActiveController, make_active_controller)
 PKM_INTEROP_TEST(Request, make_request)
 PKM_INTEROP_TEST(Reply, make_reply)
 
@@ -249,7 +257,7 @@ TEST(MsgsCycloneInterop, KeysAgree) {
   for (const dds_topic_descriptor_t* d :
        {&pkm_msg_JointState_desc, &pkm_msg_Setpoint_desc, &pkm_msg_Command_desc,
         &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_RunResult_desc, &pkm_msg_Resume_desc,
-        &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
+        &pkm_msg_ActiveController_desc, &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
     EXPECT_EQ(d->m_nkeys, 0u) << d->m_typename;
   }
 }

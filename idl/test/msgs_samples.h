@@ -364,6 +364,22 @@ inline void compare(const Resume& a, const Resume& b, Diff& d) {
 }
 constexpr int kResumeFields = 7;
 
+inline ActiveController make_active_controller(int s) {
+  ActiveController m;
+  m.robot_id(u64(s, 1));
+  m.seq(u64(s, 2));
+  m.reason(pick<EventReason>(s, REASON_INTERNAL_ERROR));
+  m.controller_id(str(s, "standby", 32));
+  return m;
+}
+inline void compare(const ActiveController& a, const ActiveController& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("seq", a.seq(), b.seq());
+  d.check("reason", a.reason(), b.reason());
+  d.check("controller_id", a.controller_id(), b.controller_id());
+}
+constexpr int kActiveControllerFields = 4;
+
 inline Request make_request(int s) {
   Request m;
   m.request_id(u64(s, 1));
@@ -371,6 +387,7 @@ inline Request make_request(int s) {
   m.target(str(s, "ctrl", 64));
   m.verb(pick<RequestVerb>(s, VERB_SET_PARAMETER));
   m.argument(str(s, "kp=", 256));
+  m.at_seq(u64(s, 6));
   return m;
 }
 inline void compare(const Request& a, const Request& b, Diff& d) {
@@ -379,8 +396,9 @@ inline void compare(const Request& a, const Request& b, Diff& d) {
   d.check("target", a.target(), b.target());
   d.check("verb", a.verb(), b.verb());
   d.check("argument", a.argument(), b.argument());
+  d.check("at_seq", a.at_seq(), b.at_seq());
 }
-constexpr int kRequestFields = 5;
+constexpr int kRequestFields = 6;
 
 inline Reply make_reply(int s) {
   Reply m;

@@ -84,6 +84,7 @@ PKM_ROUND_TRIP_TEST(Event, make_event, pkm_test::kEventFields)
 PKM_ROUND_TRIP_TEST(Rejection, make_rejection, pkm_test::kRejectionFields)
 PKM_ROUND_TRIP_TEST(RunResult, make_run_result, pkm_test::kRunResultFields)
 PKM_ROUND_TRIP_TEST(Resume, make_resume, pkm_test::kResumeFields)
+PKM_ROUND_TRIP_TEST(ActiveController, make_active_controller, pkm_test::kActiveControllerFields)
 PKM_ROUND_TRIP_TEST(Request, make_request, pkm_test::kRequestFields)
 PKM_ROUND_TRIP_TEST(Reply, make_reply, pkm_test::kReplyFields)
 
@@ -98,6 +99,7 @@ TEST(MsgsTypeNames, RegisteredNamesAreModuleScoped) {
   EXPECT_STREQ(RejectionPubSubType().getName(), "pkm::msg::Rejection");
   EXPECT_STREQ(RunResultPubSubType().getName(), "pkm::msg::RunResult");
   EXPECT_STREQ(ResumePubSubType().getName(), "pkm::msg::Resume");
+  EXPECT_STREQ(ActiveControllerPubSubType().getName(), "pkm::msg::ActiveController");
   EXPECT_STREQ(RequestPubSubType().getName(), "pkm::msg::Request");
   EXPECT_STREQ(ReplyPubSubType().getName(), "pkm::msg::Reply");
 }
@@ -173,6 +175,7 @@ TEST(MsgsKeys, StreamTopicsAreUnkeyed) {
   EXPECT_FALSE(RejectionPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(RunResultPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(ResumePubSubType().m_isGetKeyDefined);
+  EXPECT_FALSE(ActiveControllerPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(RequestPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(ReplyPubSubType().m_isGetKeyDefined);
 }
@@ -212,6 +215,7 @@ TEST(MsgsSize, EveryTypeHasABoundedWireSize) {
   expect_max_size_holds<RejectionPubSubType>(pkm_test::make_rejection(1));
   expect_max_size_holds<RunResultPubSubType>(pkm_test::make_run_result(1));
   expect_max_size_holds<ResumePubSubType>(pkm_test::make_resume(1));
+  expect_max_size_holds<ActiveControllerPubSubType>(pkm_test::make_active_controller(1));
   expect_max_size_holds<RequestPubSubType>(pkm_test::make_request(1));
   expect_max_size_holds<ReplyPubSubType>(pkm_test::make_reply(1));
 }

@@ -1,5 +1,6 @@
 #include "controller_cycle.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pkm::cell {
@@ -44,6 +45,11 @@ bool ControllerCycle::answer(const msg::JointState& state,
   effort.ready(ok);
   effort.segment(segment);
   effort.horizon_s(drive_.horizon_s);
+  // The law's estimates (adaptive parameters, observer states), in its diagnostics' order.
+  const auto estimates = side_.law().diagnostics();
+  const std::size_t count = std::min<std::size_t>(estimates.size(), msg::MAX_ESTIMATES);
+  effort.estimate_count(static_cast<std::uint16_t>(count));
+  for (std::size_t i = 0; i < count; ++i) effort.estimates()[i] = estimates[i].value;
   for (int i = 0; i < n_; ++i) {
     effort.tau()[i] = tau_[i];
     effort.kp()[i] = drive_.kp[i];

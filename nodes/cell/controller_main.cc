@@ -2,6 +2,10 @@
 // its id, using the setpoint of the same index (buffered; waiting for it is an underrun). A
 // reset re-times the reference (the supervisor's resume): from its cycle on the setpoints are
 // the re-timed ones, and the law restarts on the measured state where its reference changes.
+// The one the supervisor announces active (topic `active`) reports running; every other one is
+// a standby and computes every state all the same, so that it can take over (swap, failover).
+#include <signal.h>
+
 #include <cmath>
 #include <vector>
 
@@ -32,7 +36,10 @@ int main(int argc, char** argv) {
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
   runtime::Reader<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);
+  runtime::Reader<msg::ActiveController> actives(participant, "active",
+                                                 runtime::TopicKind::kActive);
   loop.watch(resumes);
+  loop.watch(actives);
   loop.watch(setpoints, runtime::Wake::kOnTimeout);      // taken every cycle: no wake-up per sample
   loop.watch(states, runtime::NodeLoop::Wake::kInline);  // the effort leaves from the DDS thread
   loop.watch(efforts);
@@ -49,16 +56,32 @@ int main(int argc, char** argv) {
   effort.controller_id(id);
   effort.robot_id(node.robot_id());
   log.info("cycle 0: law {} as '{}'", side.law().law(), id);
+  if (const auto d = side.law().diagnostics(); !d.empty()) {
+    std::string names;  // what Effort.estimates holds, in order
+    for (std::size_t i = 0; i < d.size() && i < msg::MAX_ESTIMATES; ++i)
+      names += (i ? ", " : "") + d[i].name;
+    log.info("cycle 0: Effort.estimates: {}{}", names,
+             d.size() > msg::MAX_ESTIMATES ? " (the first " + std::to_string(msg::MAX_ESTIMATES) +
+                                                 " of " + std::to_string(d.size()) + ")"
+                                           : "");
+  }
+  // Active or standby: the graph's choice until the supervisor announces one.
+  bool active = node.graph().active_controller() == id;
+  msg::ActiveController announced;
   // Starting until it holds the trajectory's first window of setpoints, then ready: the plant
   // starts the clock only when every controller is (a backlog still arriving when the clock
   // starts competes with the loop for its CPU: 90 % of the first 200 commands missed, measured).
   // Running from its first answer.
   auto report_progress = [&] {  // the node's state is the one record of where it is
+    const auto running = active ? msg::NODE_RUNNING : msg::NODE_STANDBY;
     if (node.state() == msg::NODE_STARTING && buffer.holds_window(runtime::kSetpointWindow))
       node.set_state(msg::NODE_READY,
                      std::string(side.law().law()) + " as " + id + ", holding its setpoints");
-    else if (node.state() == msg::NODE_READY && last_seq >= 0)
-      node.set_state(msg::NODE_RUNNING, std::string(side.law().law()) + " as " + id);
+    else if ((node.state() == msg::NODE_READY && last_seq >= 0) ||
+             ((node.state() == msg::NODE_RUNNING || node.state() == msg::NODE_STANDBY) &&
+              node.state() != running))
+      node.set_state(running, std::string(side.law().law()) + " as " + id +
+                                  (active ? ", active" : ", standby"));
   };
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
   // The cycle: run by this thread after a wake-up (setpoints, requests, the 5 ms timeout) and,
@@ -77,6 +100,17 @@ int main(int argc, char** argv) {
       // Already answered a state from the resume cycle on, on the old reference (lockstep runs
       // fast): answer it again on the new one.
       if (last_seq >= static_cast<long long>(resume.resume_seq())) pending = true;
+    }
+    while (actives.take(announced)) {
+      if (announced.robot_id() != robot) continue;
+      const bool now_active = id == announced.controller_id().c_str();
+      if (now_active != active)
+        log.info("cycle {}: {} from cycle {} ({})", last_seq + 1, now_active ? "active" : "standby",
+                 announced.seq(),
+                 announced.reason() == msg::REASON_FAILOVER ? "failover"
+                 : announced.reason() == msg::REASON_SWAP   ? "swap"
+                                                            : "start");
+      active = now_active;
     }
     bool repeated = false;
     while (states.take(incoming)) {
@@ -106,6 +140,11 @@ int main(int argc, char** argv) {
     if (repeated && !pending) efforts.write(effort);  // answer again, without recomputing
     if (pending && state.seq() < static_cast<std::uint64_t>(samples)) {
       const auto k = static_cast<long long>(state.seq());
+      if (fault.crashes_at(k)) {  // a crash at a known cycle, as kill -9 would
+        log.critical("cycle {}: fault injected (CRASH): killing this process", k);
+        log.flush();
+        ::raise(SIGKILL);
+      }
       if (!buffer.has(k)) {
         if (underruns++ % 1000 == 0)  // the setpoint is late: an event, not a crash
           log.warn("cycle {}: setpoint {} not here yet (underrun)", k, k);

@@ -26,6 +26,10 @@ bool FaultInjector::corrupts_state(long long k) const noexcept {
   return fault_.kind() == Kind::CORRUPT_STATE && applies_at(k);
 }
 
+bool FaultInjector::crashes_at(long long k) const noexcept {
+  return fault_.kind() == Kind::CRASH && k == fault_.at_cycle();
+}
+
 bool FaultInjector::alter(long long k, const robots::Kinematics& measured,
                           msg::Effort& e) noexcept {
   if (!applies_at(k)) return false;

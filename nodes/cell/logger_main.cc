@@ -60,6 +60,8 @@ int main(int argc, char** argv) {
                                   schema(runtime::type_name<msg::RunResult>()));
   Channel<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume, writer,
                                schema(runtime::type_name<msg::Resume>()));
+  Channel<msg::ActiveController> actives(participant, "active", runtime::TopicKind::kActive, writer,
+                                         schema(runtime::type_name<msg::ActiveController>()));
   Channel<msg::Request> requests(participant, "request", runtime::TopicKind::kRequest, writer,
                                  schema(runtime::type_name<msg::Request>()));
   Channel<msg::Reply> replies(participant, "reply", runtime::TopicKind::kReply, writer,
@@ -69,9 +71,9 @@ int main(int argc, char** argv) {
   // not add a context switch per sample to a loop sharing its CPUs; its queues are deep.
   using Wake = runtime::NodeLoop::Wake;
   for (auto* core : {&status.reader.core(), &events.reader.core(), &rejections.reader.core(),
-                     &results.reader.core(), &resumes.reader.core(), &requests.reader.core(),
-                     &replies.reader.core(), &state.reader.core(), &setpoint.reader.core(),
-                     &effort.reader.core(), &command.reader.core()})
+                     &results.reader.core(), &resumes.reader.core(), &actives.reader.core(),
+                     &requests.reader.core(), &replies.reader.core(), &state.reader.core(),
+                     &setpoint.reader.core(), &effort.reader.core(), &command.reader.core()})
     loop.watch(*core, Wake::kOnTimeout);
   std::vector<std::uint8_t> bytes;
   long long last_state = -1, gaps = 0;
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
   msg::Rejection rj;
   msg::RunResult rs;
   msg::Resume ru;
+  msg::ActiveController ac;
   msg::Request rq;
   msg::Reply rp;
   auto take_states = [&] {
@@ -120,6 +123,7 @@ int main(int argc, char** argv) {
     record(events, ev, [](const msg::Event& x) { return x.stamp_ns(); });
     record(rejections, rj, [](const msg::Rejection& x) { return x.stamp_ns(); });
     record(resumes, ru, [](const msg::Resume&) { return std::int64_t{0}; });
+    record(actives, ac, [](const msg::ActiveController&) { return std::int64_t{0}; });
     record(requests, rq, [](const msg::Request&) { return std::int64_t{0}; });
     record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });
     node.set_cycle(static_cast<std::uint64_t>(last_state + 1), last_state);
@@ -142,6 +146,7 @@ int main(int argc, char** argv) {
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
     record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
     record(replies, rp, [](const msg::Reply& x) { return x.stamp_ns(); });
+    record(actives, ac, [](const msg::ActiveController&) { return std::int64_t{0}; });
     (void)node.poll();
   }
   writer.finish();

@@ -17,7 +17,7 @@ using pkm::recording::IdlTypes;
 TEST(CdrJson, AStateDecodesByFieldNameFromTheIdlAlone) {
   const IdlTypes types(pkm::recording::message_idl());
   EXPECT_TRUE(types.has_struct("pkm::msg::JointState"));
-  EXPECT_EQ(types.structs().size(), 11u);
+  EXPECT_EQ(types.structs().size(), 12u);
   pkm::msg::JointState s;
   s.seq(1234567890123ull);
   s.stamp_ns(-5);
@@ -86,6 +86,7 @@ TEST(CdrJson, EveryMessageTypeDecodesToTheEnd) {
   check(pkm::msg::Rejection{});
   check(pkm::msg::RunResult{});
   check(pkm::msg::Resume{});
+  check(pkm::msg::ActiveController{});
   check(pkm::msg::Request{});
   check(pkm::msg::Reply{});
 }

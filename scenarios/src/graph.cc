@@ -339,6 +339,8 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   }
   if (sup.swap_handover_s() < 0 || !std::isfinite(sup.swap_handover_s()))
     fail(at, "swap_handover_s", -1, "expected a duration ≥ 0 s");
+  if (sup.has_standby_wait_s() && !(sup.standby_wait_s() > 0 && sup.standby_wait_s() <= 60))
+    fail(at, "standby_wait_s", -1, "expected a duration in (0, 60] s");
   if (sup.has_sustained_saturation_s() &&
       !(sup.sustained_saturation_s() > 0 && std::isfinite(sup.sustained_saturation_s())))
     fail(at, "sustained_saturation_s", -1, "expected a duration > 0 s");

@@ -18,8 +18,13 @@ namespace {
 class NodeOutputs final : public supervisor::SupervisorOutputs {
  public:
   NodeOutputs(cell::Node& node, runtime::Writer<msg::Command>& commands,
-              runtime::Writer<msg::Rejection>& rejections, runtime::Writer<msg::Resume>& resumes)
-      : node_(node), commands_(commands), rejections_(rejections), resumes_(resumes) {}
+              runtime::Writer<msg::Rejection>& rejections, runtime::Writer<msg::Resume>& resumes,
+              runtime::Writer<msg::ActiveController>& actives)
+      : node_(node),
+        commands_(commands),
+        rejections_(rejections),
+        resumes_(resumes),
+        actives_(actives) {}
   void attach(const supervisor::SupervisorCore& core) { core_ = &core; }
 
   void command(const msg::Command& c) override { commands_.write(c); }
@@ -36,12 +41,14 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
   }
   void note(std::string_view text) override { node_.log().info("{}", text); }
   void resume(const msg::Resume& r) override { resumes_.write(r); }
+  void active(const msg::ActiveController& a) override { actives_.write(a); }
 
  private:
   cell::Node& node_;
   runtime::Writer<msg::Command>& commands_;
   runtime::Writer<msg::Rejection>& rejections_;
   runtime::Writer<msg::Resume>& resumes_;
+  runtime::Writer<msg::ActiveController>& actives_;
   const supervisor::SupervisorCore* core_ = nullptr;
 };
 
@@ -65,11 +72,13 @@ int main(int argc, char** argv) {
   runtime::Writer<msg::Rejection> rejections(participant, "rejections",
                                              runtime::TopicKind::kRejection);
   runtime::Writer<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);
+  runtime::Writer<msg::ActiveController> actives(participant, "active",
+                                                 runtime::TopicKind::kActive);
   loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
   loop.watch(states, runtime::NodeLoop::Wake::kInline);
   loop.watch(commands);
 
-  NodeOutputs outputs(node, commands, rejections, resumes);
+  NodeOutputs outputs(node, commands, rejections, resumes, actives);
   std::optional<supervisor::SupervisorCore> core;
   try {
     core.emplace(robot,
@@ -81,12 +90,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   outputs.attach(*core);
+  outputs.active(core->active_record());  // transient-local: who drives, for every controller
   auto link = [&](const cell::Node::Health& h) {
     return supervisor::SupervisorLink{cell::now_ns(), efforts.core().matched(), h.deadline_missed,
                                       h.liveliness_lost};
   };
   auto on_request = [&](const msg::Request& r) {
-    const auto reply = core->request(r.verb(), r.argument().c_str(), r.client().c_str(), link({}));
+    const auto reply =
+        core->request(r.verb(), r.argument().c_str(), r.client().c_str(), link({}), r.at_seq());
     node.reply(r, reply.ok, reply.message);
   };
 

@@ -68,7 +68,8 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(missed_commands) M(clock_slips) M(slipped_ms) M(fault)
 #define PKM_MEMBERS_Resume(M) \
   M(robot_id) M(segment) M(pause_seq) M(resume_seq) M(reentry_cycles) M(pose_count) M(x_from)
-#define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument)
+#define PKM_MEMBERS_ActiveController(M) M(robot_id) M(seq) M(reason) M(controller_id)
+#define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument) M(at_seq)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 // clang-format on
 
@@ -93,6 +94,7 @@ PKM_CYCLONE_TYPE(Event)
 PKM_CYCLONE_TYPE(Rejection)
 PKM_CYCLONE_TYPE(RunResult)
 PKM_CYCLONE_TYPE(Resume)
+PKM_CYCLONE_TYPE(ActiveController)
 PKM_CYCLONE_TYPE(Request)
 PKM_CYCLONE_TYPE(Reply)
 #undef PKM_CYCLONE_TYPE
@@ -179,6 +181,7 @@ PKM_TYPE_SUPPORT(Event)
 PKM_TYPE_SUPPORT(Rejection)
 PKM_TYPE_SUPPORT(RunResult)
 PKM_TYPE_SUPPORT(Resume)
+PKM_TYPE_SUPPORT(ActiveController)
 PKM_TYPE_SUPPORT(Request)
 PKM_TYPE_SUPPORT(Reply)
 #undef PKM_TYPE_SUPPORT

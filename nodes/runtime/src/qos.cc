@@ -24,6 +24,8 @@ std::string_view to_string(TopicKind kind) noexcept {
       return "result";
     case TopicKind::kResume:
       return "resume";
+    case TopicKind::kActive:
+      return "active";
     case TopicKind::kRequest:
       return "request";
     case TopicKind::kReply:
@@ -61,6 +63,7 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       return {Reliability::kReliable, Durability::kTransientLocal, 32, 0.0, 0.0};
     case TopicKind::kResult:
     case TopicKind::kResume:
+    case TopicKind::kActive:
       return {Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0};
     case TopicKind::kEvent:
       return {Reliability::kReliable, Durability::kTransientLocal, 1000, 0.0, 0.0};

@@ -68,6 +68,7 @@ TEST(CycloneTypes, EveryMemberOfEveryMessageSurvivesTheCopy) {
   expect_survives_cyclone_copy(make_rejection, "Rejection");
   expect_survives_cyclone_copy(make_run_result, "RunResult");
   expect_survives_cyclone_copy(make_resume, "Resume");
+  expect_survives_cyclone_copy(make_active_controller, "ActiveController");
   expect_survives_cyclone_copy(make_request, "Request");
   expect_survives_cyclone_copy(make_reply, "Reply");
 }

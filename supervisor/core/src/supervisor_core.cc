@@ -143,6 +143,12 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       throw std::invalid_argument("failover: '" + id + "' is the active controller");
     failover_.push_back(controller_index(id));
   }
+  if (!(config_.standby_wait_s > 0) || !(config_.standby_wait_s <= 60))
+    throw std::invalid_argument("standby_wait_s: expected a duration in (0, 60] s");
+  in_step_.assign(controllers_.size(), 1);  // the plant starts once every controller is ready
+  active_record_.robot_id(config_.robot_id);
+  active_record_.reason(msg::REASON_NONE);
+  active_record_.controller_id(config_.active);
   command_.robot_id(config_.robot_id);
   command_.actuator_count(static_cast<std::uint16_t>(n_));
 }
@@ -461,6 +467,8 @@ int SupervisorCore::healthy_standby(long long fresher_than) const noexcept {
       continue;
     if (as_seq(e.seq()) >= resume_at_ && e.segment() != segment_) continue;  // an old reference
     if (fresher_than >= 0 && as_seq(e.seq()) <= fresher_than) continue;
+    // Lockstep: it answers every state, the one the lost controller did not too.
+    if (!config_.realtime && (!in_step_[c] || e.seq() < state_.seq())) continue;
     bool finite = true;
     for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(e.tau()[i]);
     if (finite) return c;
@@ -468,8 +476,63 @@ int SupervisorCore::healthy_standby(long long fresher_than) const noexcept {
   return -1;
 }
 
-void SupervisorCore::make_active(int c) noexcept {
+const char* SupervisorCore::swap_refusal(int c) const noexcept {
+  const msg::Effort& newest = controllers_[c].newest;
+  // Only to a controller that answers: it must be running as a shadow, on these states.
+  if (!newest.ready() ||
+      (have_state_ &&
+       newest.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) < state_.seq()))
+    return "sends no recent efforts (is it running?)";
+  if (as_seq(newest.seq()) >= resume_at_ && newest.segment() != segment_)
+    return "answers on a reference a reset replaced";
+  if (!config_.realtime && !in_step_[c]) return "is out of step with the states (lockstep)";
+  return nullptr;
+}
+
+bool SupervisorCore::standbys_answered() noexcept {
+  bool all = true;
+  for (std::size_t c = 0; c < controllers_.size(); ++c) {
+    if (static_cast<int>(c) == active_ || !in_step_[c]) continue;
+    if (controllers_[c].newest.seq() >= state_.seq()) continue;
+    if (static_cast<double>(now_ns_ - state_ns_) < config_.standby_wait_s * 1e9) {
+      all = false;
+      continue;
+    }
+    in_step_[c] = 0;  // a dead or starved standby does not hold the machine
+    raise(msg::REASON_DEADLINE_MISSED, msg::STOP_NONE, -1, config_.standby_wait_s,
+          config_.standby_wait_s,
+          "standby '%s' did not answer state %lld within %.1f s: out of step, not waited for",
+          controllers_[c].id.c_str(), seq(), config_.standby_wait_s);
+  }
+  return all;
+}
+
+void SupervisorCore::scheduled_swap() noexcept {
+  if (swap_at_ < 0 || seq() < swap_at_) return;
+  const int c = swap_to_;
+  swap_at_ = -1;
+  swap_to_ = -1;
+  if (c == active_) return;
+  if (const char* refusal = swap_refusal(c)) {
+    raise(msg::REASON_NO_HEALTHY_CONTROLLER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+          "swap to '%s' scheduled for this cycle not made: it %s", controllers_[c].id.c_str(),
+          refusal);
+    return;
+  }
+  raise(msg::REASON_SWAP, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "active controller %s -> %s (scheduled by %s)", active().c_str(),
+        controllers_[c].id.c_str(), swap_by_.c_str());
+  make_active(c, msg::REASON_SWAP);
+  set_mode(mode_, "swap");
+}
+
+void SupervisorCore::make_active(int c, msg::EventReason reason) noexcept {
   active_ = c;
+  in_step_[c] = 1;
+  active_record_.seq(static_cast<std::uint64_t>(seq()));
+  active_record_.reason(reason);
+  active_record_.controller_id(controllers_[c].id);
+  out_->active(active_record_);
   const msg::Effort& newest = controllers_[c].newest;
   // The old controller's answers, waiting or early, are not the new one's.
   pending_.reset();
@@ -495,7 +558,8 @@ void SupervisorCore::fail_over(int c, const char* why) noexcept {
   raise(msg::REASON_FAILOVER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
         "controller '%s' lost (%s): failover to '%s'", active().c_str(), why,
         controllers_[c].id.c_str());
-  make_active(c);
+  in_step_[active_] = 0;  // lost: not waited for, until it answers the current state again
+  make_active(c, msg::REASON_FAILOVER);
   set_mode(mode_, "failover");
 }
 
@@ -560,6 +624,7 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
     first_state_ns_ = now_ns;
   }
   state_ = s;
+  state_ns_ = now_ns;
   have_state_ = true;
   new_state_ = true;
   RecentState& r = recent_[s.seq() % recent_.size()];
@@ -607,6 +672,13 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) n
     resent = prev.ready() && effort.ready() && effort.seq() == prev.seq() &&
              effort.segment() == prev.segment();
     if (!prev.ready() || effort.seq() >= prev.seq()) prev = effort;
+    // Lockstep: a standby out of step that answers the current state is in step again.
+    if (!config_.realtime && !in_step_[c] && c != active_ && have_state_ &&
+        effort.seq() >= state_.seq()) {
+      in_step_[c] = 1;
+      raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+            "standby '%s' answers the current state again: in step", controllers_[c].id.c_str());
+    }
   }
   if (!from_active) {
     ++counts_.shadows;  // a shadow controller: recorded by the logger, never forwarded
@@ -811,6 +883,7 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
       trip(v, config_.reactions.of(v.check));
     }
     if (mode_ == Mode::kReady) set_mode(Mode::kRunning, "");
+    scheduled_swap();
   }
   if (answered_ != as_seq(state_.seq())) command_cycle();
   return true;
@@ -820,7 +893,8 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
 void SupervisorCore::command_cycle() noexcept {
   if (mode_ == Mode::kReady) return;
   if (mode_ == Mode::kRunning) {
-    if (!pending_) return;  // waiting for the active controller
+    if (!pending_) return;                                  // waiting for the active controller
+    if (!config_.realtime && !standbys_answered()) return;  // … and the standbys (lockstep)
     if (Verdict v; config_.torque_pd && !drive_fields_ok(*pending_, v)) {
       const msg::Effort rejected = *pending_;
       pending_.reset();
@@ -1002,7 +1076,8 @@ std::string SupervisorCore::reset_refusal(const SupervisorLink& link) {
 }
 
 SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string_view arg,
-                                              std::string_view client, const SupervisorLink& link) {
+                                              std::string_view client, const SupervisorLink& link,
+                                              std::uint64_t at_seq) {
   now_ns_ = link.now_ns;
   switch (verb) {
     case msg::VERB_STOP: {
@@ -1038,22 +1113,37 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
     case msg::VERB_SWAP: {
       const int c = controller_index(arg);
       if (c < 0) return {false, "no controller '" + std::string(arg) + "' in the graph"};
+      if (at_seq > 0) {
+        // At a cycle ahead: checked again then (the same checks), repeatable in lockstep.
+        const auto at = static_cast<long long>(at_seq);
+        if (have_state_ && at <= seq())
+          return {false, "cycle " + std::to_string(at) + " has passed (the plant is at cycle " +
+                             std::to_string(seq()) + ")"};
+        if (at >= config_.samples)
+          return {false, "cycle " + std::to_string(at) + " is past the run's end (" +
+                             std::to_string(config_.samples) + " cycles)"};
+        std::string replaced = swap_at_ >= 0
+                                   ? " (replaces the swap to '" + controllers_[swap_to_].id +
+                                         "' at cycle " + std::to_string(swap_at_) + ")"
+                                   : "";
+        swap_to_ = c;
+        swap_at_ = at;
+        swap_by_ = std::string(client);
+        return {true,
+                "swap to '" + controllers_[c].id + "' at cycle " + std::to_string(at) + replaced};
+      }
       if (c == active_) return {true, "active=" + active() + " already"};
-      const msg::Effort& newest = controllers_[c].newest;
-      // Only to a controller that answers: it must be running as a shadow, on these states.
-      if (!newest.ready() ||
-          (have_state_ &&
-           newest.seq() + static_cast<std::uint64_t>(config_.deadline_cycles) < state_.seq()))
-        return {false,
-                "controller '" + std::string(arg) + "' sends no recent efforts (is it running?)"};
-      if (as_seq(newest.seq()) >= resume_at_ && newest.segment() != segment_)
-        return {false, "controller '" + std::string(arg) +
-                           "' answers on a reference a reset replaced (segment " +
-                           std::to_string(newest.segment()) + ", not " + std::to_string(segment_) +
-                           ")"};
+      if (const char* refusal = swap_refusal(c)) {
+        std::string why = "controller '" + std::string(arg) + "' " + refusal;
+        if (const auto& e = controllers_[c].newest;
+            std::string_view(refusal).find("reset") != std::string_view::npos)
+          why += " (segment " + std::to_string(e.segment()) + ", not " + std::to_string(segment_) +
+                 ")";
+        return {false, why};
+      }
       raise(msg::REASON_SWAP, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
             "active controller %s -> %s", active().c_str(), controllers_[c].id.c_str());
-      make_active(c);
+      make_active(c, msg::REASON_SWAP);
       set_mode(mode_, "swap");
       return {true, "active=" + active()};
     }

@@ -150,6 +150,14 @@ struct Checked : SupervisorOutputs {
     resume_seq = static_cast<long long>(r.resume_seq());
   }
   long long resume_seq = -1;  // of the newest resume announced
+  void active(const msg::ActiveController& a) override {
+    if (core->active() != a.controller_id().c_str())
+      fail("an active controller announced that is not the core's");
+    if (a.reason() != msg::REASON_SWAP && a.reason() != msg::REASON_FAILOVER)
+      fail("an active controller announced without a swap or failover");
+    ++actives;
+  }
+  long long actives = 0;
 };
 
 class CoreFuzzer {
@@ -375,7 +383,9 @@ class CoreFuzzer {
             ++resets;
           }
         } else {
-          core.request(msg::VERB_SWAP, ids[integer(0, 2)], "fuzz", link);
+          // Now, or at a cycle ahead (some of them passed or beyond the run: refused).
+          const auto at = chance(0.5) ? 0 : static_cast<std::uint64_t>(integer(0, 3000));
+          core.request(msg::VERB_SWAP, ids[integer(0, 2)], "fuzz", link, at);
         }
       }
       // Mode changes: a stop latches; leaving stopped or holding takes an accepted reset.

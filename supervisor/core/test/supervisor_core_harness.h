@@ -24,6 +24,8 @@ struct Recorded : SupervisorOutputs {
   void mode_changed(std::string_view why) override { modes.emplace_back(why); }
   void note(std::string_view) override {}
   void resume(const msg::Resume& r) override { resumes.push_back(r); }
+  std::vector<msg::ActiveController> actives;
+  void active(const msg::ActiveController& a) override { actives.push_back(a); }
   /// The segment a well-behaved controller answers state k on (the newest resume it drives).
   std::uint32_t segment_at(long long k) const {
     std::uint32_t s = 0;
@@ -48,7 +50,8 @@ struct Recorded : SupervisorOutputs {
   }
 };
 
-/// A Delta cell in lockstep (or realtime) with controllers "a" (active) and "b".
+/// A Delta cell in lockstep (or realtime) with controller "a" (active); tests with a standby add
+/// "b" to config.controllers (in lockstep every controller of the graph is waited for).
 struct CoreRig {
   explicit CoreRig(bool realtime = false, double handover_s = 0.0)
       : robot(robots::make_robot("delta")),
@@ -64,7 +67,7 @@ struct CoreRig {
     config.realtime = realtime;
     config.deadline_cycles = 5;
     config.swap_handover_s = handover_s;
-    config.controllers = {"a", "b"};
+    config.controllers = {"a"};
     config.active = "a";
   }
   SupervisorCore& make() {

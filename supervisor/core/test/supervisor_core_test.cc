@@ -40,6 +40,7 @@ long long hold(CoreRig& rig) {
 
 TEST(SupervisorCore, ForwardsTheActiveControllersEffortOnePerState) {
   CoreRig rig;
+  rig.config.controllers = {"a", "b"};
   auto& core = rig.make();
   for (int k = 0; k < 5; ++k) {
     core.on_effort(rig.effort("b", k, 9.0), rig.now(k));  // a shadow: never forwarded
@@ -128,6 +129,7 @@ TEST(SupervisorCore, AStateFromTheFutureIsIgnoredAndLaterStatesAreAnswered) {
 // controller's answer to that state was then rejected as stale.
 TEST(SupervisorCore, AfterASwapTheOldControllersEarlyEffortIsNotForwarded) {
   CoreRig rig(false, /*handover_s=*/0.0);
+  rig.config.controllers = {"a", "b"};
   auto& core = rig.make();
   for (int k = 0; k < 5; ++k) {
     core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
@@ -645,6 +647,7 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
 TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
   CoreRig rig(/*realtime=*/true);
   rig.config.failover = {"b"};
+  rig.config.controllers = {"a", "b"};
   auto& core = rig.make();
   run_with_standby(rig, core);
   for (long long k = 10; k < 40 && core.mode() == Mode::kRunning; ++k) {
@@ -664,6 +667,7 @@ TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
 TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   CoreRig rig(/*realtime=*/false);
   rig.config.failover = {"b"};
+  rig.config.controllers = {"a", "b"};
   auto& core = rig.make();
   run_with_standby(rig, core);
   core.on_state(rig.state(10), rig.now(10));
@@ -698,6 +702,7 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
 TEST(SupervisorCore, InLockstepALostLivelinessFailsOverAndTheWaitingStateIsAnswered) {
   CoreRig rig(/*realtime=*/false);
   rig.config.failover = {"b"};
+  rig.config.controllers = {"a", "b"};
   auto& core = rig.make();
   run_with_standby(rig, core);
   core.on_state(rig.state(10), rig.now(10));
@@ -712,6 +717,103 @@ TEST(SupervisorCore, InLockstepALostLivelinessFailsOverAndTheWaitingStateIsAnswe
   ASSERT_EQ(rig.out.commands.size(), 11u);
   EXPECT_EQ(rig.last().seq(), 10u);
   EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0);
+  // Announced to the cell: "b" drives from state 10, by failover.
+  ASSERT_EQ(rig.out.actives.size(), 1u);
+  EXPECT_STREQ(rig.out.actives[0].controller_id().c_str(), "b");
+  EXPECT_EQ(rig.out.actives[0].seq(), 10u);
+  EXPECT_EQ(rig.out.actives[0].reason(), msg::REASON_FAILOVER);
+}
+
+// Issue 13, lockstep determinism: a state's command leaves once the active controller and every
+// standby in step have answered it, so that standbys see every state. A standby silent for
+// standby_wait_s (wall time) falls out of step — an event; the command leaves without it — and is
+// no failover candidate: a's loss is then the stop. Answering the current state again, it is in
+// step again.
+TEST(SupervisorCore, InLockstepACommandWaitsForEveryStandbyInStep) {
+  CoreRig rig(/*realtime=*/false);
+  rig.config.controllers = {"a", "b"};
+  rig.config.failover = {"b"};
+  rig.config.standby_wait_s = 0.5;
+  auto& core = rig.make();
+  run_with_standby(rig, core);
+  ASSERT_EQ(rig.out.commands.size(), 10u);
+  auto at = [&](long long k, double s) {
+    auto l = rig.link(k);
+    l.now_ns += static_cast<std::int64_t>(s * 1e9);
+    return l;
+  };
+  rig.cycle(10, 0.5);  // b has not answered state 10: the command waits
+  EXPECT_EQ(rig.out.commands.size(), 10u);
+  core.step(at(10, 0.4));
+  EXPECT_EQ(rig.out.commands.size(), 10u) << "within standby_wait_s";
+  core.on_effort(rig.effort("b", 10, 2.0), rig.now(10) + 400'000'000);
+  core.step(at(10, 0.4));
+  ASSERT_EQ(rig.out.commands.size(), 11u) << "b answered: command 10 leaves";
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 0.5);
+  // b silent: after standby_wait_s the command leaves without it, and b is out of step.
+  rig.cycle(11, 0.5);
+  core.step(at(11, 0.6));
+  ASSERT_EQ(rig.out.commands.size(), 12u);
+  EXPECT_TRUE(rig.out.has_event("standby 'b' did not answer state 11 within 0.5 s: out of step"))
+      << rig.out.events_text();
+  rig.cycle(12, 0.5);  // not waited for any more
+  EXPECT_EQ(rig.out.commands.size(), 13u);
+  // b answers the current state again: in step, waited for.
+  core.on_effort(rig.effort("b", 12, 2.0), rig.now(12));
+  EXPECT_TRUE(rig.out.has_event("standby 'b' answers the current state again: in step"));
+  rig.cycle(13, 0.5);
+  EXPECT_EQ(rig.out.commands.size(), 13u) << "b is waited for again";
+  core.on_effort(rig.effort("b", 13, 2.0), rig.now(13));
+  core.step(rig.link(13));
+  EXPECT_EQ(rig.out.commands.size(), 14u);
+  // b dies, then a: b out of step is no standby; a's loss is the configured stop.
+  rig.cycle(14, 0.5);
+  core.step(at(14, 0.6));
+  ASSERT_EQ(rig.out.commands.size(), 15u);
+  core.on_state(rig.state(15), rig.now(15));
+  core.step(rig.link(15));
+  auto flagged = at(15, 0.5);
+  flagged.liveliness_lost = 1;
+  core.step(flagged);
+  EXPECT_EQ(core.active(), "a");
+  EXPECT_EQ(core.counts().failovers, 0);
+  EXPECT_NE(core.mode(), Mode::kRunning);
+  EXPECT_TRUE(core.fault());
+  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: liveliness lost")) << rig.out.events_text();
+}
+
+// A swap at a named cycle (pkmctl swap ID --at-cycle N) takes effect at that state, whenever the
+// request came: command N is the new controller's (no hand-over here), announced from N on. A
+// cycle already passed, or beyond the run, is refused.
+TEST(SupervisorCore, ASwapAtANamedCycleTakesEffectAtThatState) {
+  CoreRig rig(/*realtime=*/false, /*handover_s=*/0.0);
+  rig.config.controllers = {"a", "b"};
+  rig.config.samples = 100;
+  auto& core = rig.make();
+  run_with_standby(rig, core);
+  auto reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 15);
+  ASSERT_TRUE(reply.ok) << reply.message;
+  EXPECT_EQ(reply.message, "swap to 'b' at cycle 15");
+  EXPECT_EQ(core.scheduled_swap_at(), 15);
+  reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 5);
+  EXPECT_FALSE(reply.ok);
+  EXPECT_EQ(reply.message, "cycle 5 has passed (the plant is at cycle 9)");
+  reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 100);
+  EXPECT_FALSE(reply.ok);
+  EXPECT_EQ(core.scheduled_swap_at(), 15) << "a refused request leaves the schedule";
+  for (long long k = 10; k < 20; ++k) {
+    core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
+    rig.cycle(k, 0.5);
+    ASSERT_EQ(rig.last().seq(), static_cast<std::uint64_t>(k));
+    EXPECT_DOUBLE_EQ(tau0(rig.last()), k < 15 ? 0.5 : 2.0) << k;
+  }
+  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.scheduled_swap_at(), -1);
+  ASSERT_EQ(rig.out.actives.size(), 1u);
+  EXPECT_EQ(rig.out.actives[0].seq(), 15u);
+  EXPECT_EQ(rig.out.actives[0].reason(), msg::REASON_SWAP);
+  EXPECT_TRUE(rig.out.has_event("active controller a -> b (scheduled by test)"))
+      << rig.out.events_text();
 }
 
 }  // namespace

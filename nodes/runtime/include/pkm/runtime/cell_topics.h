@@ -22,6 +22,7 @@ void for_each_cell_topic(F&& f) {
   f(std::type_identity<msg::Rejection>{}, std::string_view("rejections"), TopicKind::kRejection);
   f(std::type_identity<msg::RunResult>{}, std::string_view("result"), TopicKind::kResult);
   f(std::type_identity<msg::Resume>{}, std::string_view("resume"), TopicKind::kResume);
+  f(std::type_identity<msg::ActiveController>{}, std::string_view("active"), TopicKind::kActive);
   f(std::type_identity<msg::Request>{}, std::string_view("request"), TopicKind::kRequest);
   f(std::type_identity<msg::Reply>{}, std::string_view("reply"), TopicKind::kReply);
 }

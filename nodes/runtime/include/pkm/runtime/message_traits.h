@@ -17,6 +17,7 @@ class Event;
 class Rejection;
 class RunResult;
 class Resume;
+class ActiveController;
 class Request;
 class Reply;
 }  // namespace pkm::msg
@@ -62,6 +63,8 @@ std::unique_ptr<TypeSupportHandle> make_type_support<msg::RunResult>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Resume>();
 template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::ActiveController>();
+template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
@@ -93,6 +96,7 @@ PKM_DECLARE_MESSAGE(Event)
 PKM_DECLARE_MESSAGE(Rejection)
 PKM_DECLARE_MESSAGE(RunResult)
 PKM_DECLARE_MESSAGE(Resume)
+PKM_DECLARE_MESSAGE(ActiveController)
 PKM_DECLARE_MESSAGE(Request)
 PKM_DECLARE_MESSAGE(Reply)
 #undef PKM_DECLARE_MESSAGE

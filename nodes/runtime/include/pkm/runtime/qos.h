@@ -16,6 +16,7 @@ enum class TopicKind {
   kRejection,  ///< supervisor → logger, every effort not forwarded: reliable, deep keep-last
   kResult,   ///< plant → pkmctl, logger, once at the end: reliable, transient-local, keep-last 1
   kResume,   ///< supervisor → trajectory, controllers, logger: as kResult (the newest in force)
+  kActive,   ///< supervisor → controllers, pkmctl, logger: which controller drives; as kResume
   kRequest,  ///< pkmctl → nodes: reliable, keep-all
   kReply,    ///< nodes → pkmctl: reliable, keep-all
 };

@@ -36,6 +36,17 @@
 // answers newer states than the active one takes over after `failover_after_cycles` unanswered
 // states already, long before the stop's watchdog (which must sit above the host's stalls).
 //
+// Standbys in lockstep: the command for a state leaves once the active controller and every
+// standby in step have answered it, so that a standby sees every state in order and its law's
+// state is the same in every run — a swap (at a named cycle, `request(…, at_seq)`) or a failover
+// gives the same efforts run after run. A standby that has not answered within
+// `standby_wait_s` (wall time) is out of step (an event): no longer waited for, and no candidate
+// for a failover, until it answers the current state again. A lockstep failover takes a standby
+// that answered the very state the lost controller did not.
+//
+// The active controller is announced (msg::ActiveController, `active()`) at each change, so
+// that every other controller reports itself a standby.
+//
 // Watchdog, in the plant's cycles (realtime): the active controller has not answered the last
 // `deadline_cycles` states, or none of its efforts was forwarded for as long (it answers, but
 // too late, or only with efforts that are rejected) → the configured stop, before the drives'
@@ -121,6 +132,9 @@ struct SupervisorConfig {
   /// Realtime: a standby answering newer states takes over once the active has not answered
   /// this many (in [1, deadline_cycles]); the stop's watchdog stays at deadline_cycles.
   int failover_after_cycles = 3;
+  /// Lockstep: how long (wall time, s) a command waits for a standby's answer to its state
+  /// before that standby is out of step.
+  double standby_wait_s = 1.0;
 };
 
 /// An event for the process to publish (fixed-size: formatted without allocating).
@@ -154,6 +168,8 @@ class SupervisorOutputs {
   virtual void note(std::string_view text) = 0;
   /// An accepted reset's re-timed reference, for the trajectory and the controllers.
   virtual void resume(const msg::Resume& resume) = 0;
+  /// The active controller changed (swap, failover); the process announces it to the cell.
+  virtual void active(const msg::ActiveController& active) = 0;
 };
 
 /// What the supervisor did with the efforts, in all.
@@ -189,8 +205,9 @@ class SupervisorCore {
     bool ok = false;
     std::string message;
   };
+  /// `at_seq` (swap): from that state on, if it is ahead (0: now).
   Reply request(msg::RequestVerb verb, std::string_view argument, std::string_view client,
-                const SupervisorLink& link);
+                const SupervisorLink& link, std::uint64_t at_seq = 0);
   /// End of run: one closing event per check for the rejections no event told, and the final
   /// mode (running ends as stopped).
   void finish() noexcept;
@@ -201,6 +218,10 @@ class SupervisorCore {
   /// The NodeStatus state the mode maps to (stopped with a fault: NODE_FAULT).
   msg::NodeState node_state() const noexcept;
   const std::string& active() const noexcept { return controllers_[active_].id; }
+  /// Who drives since when, and why (the start: the configured one, REASON_NONE).
+  const msg::ActiveController& active_record() const noexcept { return active_record_; }
+  /// A swap scheduled for a cycle ahead: its controller and cycle (−1: none).
+  long long scheduled_swap_at() const noexcept { return swap_at_; }
   bool done() const noexcept { return plant_lost_ || (have_state_ && seq() >= config_.samples); }
   /// The reference segment in force (0: the run's own; n after the n-th resume).
   std::uint32_t segment() const noexcept { return segment_; }
@@ -247,7 +268,13 @@ class SupervisorCore {
   /// only one whose newest effort answers a newer state than that.
   int healthy_standby(long long fresher_than = -1) const noexcept;
   /// Controller `c` becomes the active one from the current state on (swap, failover).
-  void make_active(int c) noexcept;
+  void make_active(int c, msg::EventReason reason) noexcept;
+  /// Why controller `c` cannot take over now (a swap), or null.
+  const char* swap_refusal(int c) const noexcept;
+  /// Lockstep: every standby in step has answered the current state (or fell out of step).
+  bool standbys_answered() noexcept;
+  /// The swap scheduled for this cycle, if due.
+  void scheduled_swap() noexcept;
   /// The active controller, lost (`why`), is replaced by standby `c`.
   void fail_over(int c, const char* why) noexcept;
   void begin_resume() noexcept;
@@ -270,6 +297,12 @@ class SupervisorCore {
   std::vector<ControllerSlot> controllers_;
   std::vector<int> failover_;  // config.failover as controller indices, in order
   int active_ = 0;
+  msg::ActiveController active_record_;
+  std::vector<char> in_step_;  // lockstep: per controller, waited for (answers every state)
+  std::int64_t state_ns_ = 0;  // when the current state arrived
+  int swap_to_ = -1;           // a swap scheduled for cycle swap_at_
+  long long swap_at_ = -1;
+  std::string swap_by_;
   long long saturation_trip_cycles_;
 
   Mode mode_ = Mode::kReady;
