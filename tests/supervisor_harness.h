@@ -3,9 +3,11 @@
 // possibly injecting a fault), the logger's recorded events, the plant's record, pkmctl.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -367,5 +369,46 @@ inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& 
   return std::nullopt;
 }
 
-// Realtime at 500 Hz; the watchdogs' periods in cycles.
+// The efforts of an in-process run per cycle, from its CSV (`Scenario::run(dir)` writes one per
+// controller: t, (Xd, X)×m, (qd, q, effort)×n per row).
+inline std::vector<std::vector<double>> in_process_efforts(const std::string& csv_path, int n) {
+  std::vector<std::vector<double>> out;
+  std::ifstream csv(csv_path);
+  std::string line;
+  std::getline(csv, line);  // header
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+    std::vector<double> effort;
+    for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
+    out.push_back(effort);
+  }
+  return out;
+}
+
+// The largest step between consecutive efforts of a run.
+inline double largest_step(const std::vector<std::vector<double>>& efforts) {
+  double worst = 0;
+  for (std::size_t k = 1; k < efforts.size(); ++k)
+    for (std::size_t i = 0; i < efforts[k].size(); ++i)
+      worst = std::max(worst, std::abs(efforts[k][i] - efforts[k - 1][i]));
+  return worst;
+}
+
+// What a take-over adds to the fault-free run's own step between consecutive commands, cycle by
+// cycle over [from, to): the take-over may land where the trajectory's own step is largest.
+inline double added_step(const std::vector<Row>& rows,
+                         const std::vector<std::vector<double>>& fault_free, long long from,
+                         long long to) {
+  double added = 0;
+  to = std::min(
+      {to, static_cast<long long>(rows.size()), static_cast<long long>(fault_free.size())});
+  for (long long k = std::max(1LL, from); k < to; ++k)
+    for (std::size_t i = 0; i < fault_free[k].size(); ++i)
+      added = std::max(added, std::abs((rows[k].commanded[i] - rows[k - 1].commanded[i]) -
+                                       (fault_free[k][i] - fault_free[k - 1][i])));
+  return added;
+}
+
 }  // namespace pkm::cell::testing

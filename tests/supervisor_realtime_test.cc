@@ -271,7 +271,8 @@ bool standby_takes_over(int signal, int slot, int attempt) {
     if (r.fresh && r.mode == 0 && r.k < at) last = r.k;
   EXPECT_LE(at, last + 45 + 10) << "within the watchdog's cycles";
   // Completed, tracking.
-  const auto reference = pkm::scenarios::Scenario::load(kData + "/small_delta_rt.pbtxt").run();
+  const auto scenario = pkm::scenarios::Scenario::load(kData + "/small_delta_rt.pbtxt");
+  const auto reference = scenario.run(cell.dir + "/in_process");
   EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
   const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
   EXPECT_EQ(results.size(), 1u);
@@ -281,23 +282,25 @@ bool standby_takes_over(int signal, int slot, int attempt) {
     ratio = results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
     EXPECT_LE(ratio, 1.5);
   }
-  auto largest_step = [&](long long from, long long to) {
+  // The drives' command cycle by cycle (fresh, or the last one held: its law's feedback on their
+  // measurement). The take-over follows a few unanswered states, and the standby's first command
+  // continues what the drives apply (the supervisor hands over from the held command as the
+  // drives evaluate it); what follows is the law correcting the error the blind cycles left plus
+  // the hand-over's decay. Against the fault-free (in-process) run cycle by cycle, what the
+  // take-over adds to a step is bounded by the fault-free run's largest step, as in lockstep.
+  auto largest_step_of_rows = [&](long long from, long long to) {
     double worst = 0;
-    const Row* previous = nullptr;  // consecutive commands the plant got (fresh rows)
-    for (long long k = std::max(0LL, from); k < std::min<long long>(to, rows.size()); ++k) {
-      if (!rows[k].fresh) continue;
-      if (previous)
-        for (int i = 0; i < cell.n; ++i)
-          worst = std::max(worst, std::abs(rows[k].commanded[i] - previous->commanded[i]));
-      previous = &rows[k];
-    }
+    for (long long k = std::max(1LL, from); k < std::min<long long>(to, rows.size()); ++k)
+      for (int i = 0; i < cell.n; ++i)
+        worst = std::max(worst, std::abs(rows[k].commanded[i] - rows[k - 1].commanded[i]));
     return worst;
   };
-  const double bump = largest_step(at - 5, at + 50), before = largest_step(1, last);
-  // Realtime, the take-over follows a few unanswered states (the drives held the last command
-  // while the reference moved on): measured 0.12–0.28 N·m against the run's own largest step
-  // 0.23 before the fault. Bounded at 1.5× that: the lockstep test holds the strict bound.
-  EXPECT_LE(bump, 1.5 * before);
+  const double bump = largest_step_of_rows(at - 5, at + 50), before = largest_step_of_rows(1, last);
+  const auto ff = in_process_efforts(cell.dir + "/in_process/" + scenario.spec().name() + "_" +
+                                         reference.controllers[0].label + ".csv",
+                                     cell.n);
+  const double fault_free = largest_step(ff), added = added_step(rows, ff, at - 5, at + 50);
+  EXPECT_LE(added, fault_free) << "the take-over adds more than a fault-free step";
   // Still on the standby at the end: the supervisor's last status says so.
   std::string detail;
   for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
@@ -305,8 +308,10 @@ bool standby_takes_over(int signal, int slot, int attempt) {
   EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
   std::printf(
       "[figure] %s at cycle %lld: failover at %lld, RMSE_T %.2f× the in-process run, largest step "
-      "around the take-over %.4f (before the fault %.4f), final: %s\n",
-      signal == SIGKILL ? "killed" : "frozen", last, at, ratio, bump, before, detail.c_str());
+      "around the take-over %.4f (before the fault %.4f, in-process run's largest %.4f), adds at "
+      "most %.4f to a cycle's step, final: %s\n",
+      signal == SIGKILL ? "killed" : "frozen", last, at, ratio, bump, before, fault_free, added,
+      detail.c_str());
   expect_within(rows, limits_of(cell));
   return true;
 }
@@ -514,6 +519,22 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   std::printf("[figure] %s\n", json.substr(json.find("\"latency_us\"")).c_str());
 }
 
+// The small realtime Delta, 12 s: a run that goes on well past a 1 s partition and its heal.
+std::string twelve_second_scenario() {
+  const std::string scenario = test_dir("partition_scenario") + "/small_delta_rt_12s.pbtxt";
+  std::string text = read_text(kData + "/small_delta_rt.pbtxt");
+  text.replace(text.find("duration_s: 6"), 13, "duration_s: 12");
+  std::ofstream(scenario) << text;
+  return scenario;
+}
+
+std::string host_sections(const NetnsHosts& hosts) {
+  std::string text;
+  for (const std::string h : {"a", "b", "c"})
+    text += " host { name: \"" + h + "\" address: \"" + hosts.address(h) + "\" }";
+  return text;
+}
+
 // Issue 12, a partition: the graph on three hosts (network namespaces the test makes), the
 // controller's host cut off from the drives' host mid-run for 1 s. The supervisor declares the
 // controller lost and makes its controlled stop (category 1, then torque off); healing the link
@@ -528,16 +549,8 @@ bool a_partition_stops_the_robot(int attempt) {
                                                         {"controller", "b"},
                                                         {"trajectory", "c"},
                                                         {"logger", "c"}};
-  std::string host_text;
-  for (const std::string h : {"a", "b", "c"})
-    host_text += " host { name: \"" + h + "\" address: \"" + hosts.address(h) + "\" }";
-  // The small realtime Delta, 12 s: the run goes on well past the heal.
-  const std::string scenario = test_dir("partition_scenario") + "/small_delta_rt_12s.pbtxt";
-  {
-    std::string text = read_text(kData + "/small_delta_rt.pbtxt");
-    text.replace(text.find("duration_s: 6"), 13, "duration_s: 12");
-    std::ofstream(scenario) << text;
-  }
+  const std::string host_text = host_sections(hosts);
+  const std::string scenario = twelve_second_scenario();
   Cell cell("partition_" + std::to_string(attempt), scenario, kRealtimeShortHold + host_text, "",
             13, kLoopCpu, placement);
   cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
@@ -605,6 +618,100 @@ bool a_partition_stops_the_robot(int attempt) {
 TEST(MultiHostCell, APartitionLosesTheControllerAndHealingDoesNotResumeMotion) {
   if (a_partition_stops_the_robot(1)) return;
   EXPECT_TRUE(a_partition_stops_the_robot(2)) << "two runs in a row disturbed by host stalls";
+}
+
+// Issue 13 across hosts: the same partition of the active controller's host b, now with a hot
+// standby on host c (`failover: ["standby"]`). The supervisor hands the machine to the standby
+// within failover_after_cycles of the last answer it got from b — no stop, the run completes and
+// tracks (RMSE_T within 1.5× of the in-process run) — and the healed controller, answering again,
+// does not take the machine back. False (nothing asserted) when a host stall had lost the
+// controller before the cut.
+bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
+  NetnsHosts hosts({"a", "b", "c"});
+  EXPECT_TRUE(hosts.ok()) << hosts.why();
+  if (!hosts.ok()) return true;
+  const std::map<std::string, std::string> placement = {{"plant_server", "a"},
+                                                        {"supervisor", "a"},
+                                                        {"controller", "b"},
+                                                        {"trajectory", "c"},
+                                                        {"logger", "c"}};
+  std::string extra = kRealtimeShortHold + host_sections(hosts);
+  extra.replace(extra.find("supervisor { "), 13, "supervisor { failover: [\"standby\"] ");
+  extra +=
+      "\nnode { name: \"standby\" kind: CONTROLLER controller: 0 controller_id: \"standby\" "
+      "host: \"c\" }";
+  const std::string scenario = twelve_second_scenario();
+  Cell cell("partition_failover_" + std::to_string(attempt), scenario, extra, "", 16, kLoopCpu,
+            placement);
+  cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
+  cell.pkmctl_host = "a";
+  cell.pkmctl_prefix = hosts.exec("a");
+  Process standby(hosts.exec("c") + kBin + "/controller --graph " + cell.graph + " --node standby",
+                  cell.dir + "/standby.log");
+  if (!start_running(cell)) return true;  // failed (reported)
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto rows_before = static_cast<long long>(cell.rows().size());
+  hosts.set_link("b", false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  hosts.set_link("b", true);
+  const int plant_status = cell.finish(30);
+  EXPECT_EQ(standby.wait(), 0);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const auto failover = find_event(events, msg::REASON_FAILOVER);
+  if (!failover) {
+    const auto lost = find_event_text(events, "' lost:");
+    if (lost && static_cast<long long>(lost->seq()) + 50 < rows_before) {
+      std::printf("[figure] attempt %d disturbed before the partition (host stall):\n%s", attempt,
+                  describe(events).c_str());
+      return false;
+    }
+  }
+  EXPECT_TRUE(failover) << describe(events) << cell.logs();
+  if (!failover) return true;
+  EXPECT_EQ(plant_status, 0);
+  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+  EXPECT_NE(std::string(failover->text()).find("failover to 'standby'"), std::string::npos);
+  const auto at = static_cast<long long>(failover->seq());
+  long long last = -1;  // the cut-off controller's last answer the plant got
+  for (const auto& r : rows)
+    if (r.fresh && r.mode == 0 && r.k < at) last = r.k;
+  EXPECT_GE(at, rows_before - 50) << "the failover came with the cut";
+  EXPECT_LE(at, last + 45 + 10) << "within the watchdog's cycles";
+  const auto reference = pkm::scenarios::Scenario::load(scenario).run();
+  EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
+  const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
+  EXPECT_EQ(results.size(), 1u);
+  if (results.empty()) return true;
+  EXPECT_FALSE(results[0].fault());
+  const double ratio =
+      results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
+  EXPECT_LE(ratio, 1.5);
+  // Healed, the old controller answers again (its status in the logger's recording goes on) but
+  // the supervisor stays on the standby, on the other host.
+  unsigned long long controller_cycle = 0;
+  std::string detail;
+  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status")) {
+    if (std::string_view(x.node().c_str()) == "controller")
+      controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
+    if (std::string_view(x.node().c_str()) == "supervisor") detail = x.detail().c_str();
+  }
+  EXPECT_GT(controller_cycle, static_cast<unsigned long long>(at) + 1000)
+      << "the controller is back after the heal";
+  EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
+  std::printf(
+      "[figure] partition of host b at cycle ≈ %lld: its last answer at cycle %lld, failover to "
+      "the standby on host c at %lld, RMSE_T %.2f× the in-process run; healed, the controller "
+      "answered up to cycle %llu, final: %s\n",
+      rows_before, last, at, ratio, controller_cycle, detail.c_str());
+  expect_within(rows, limits_of(cell));
+  return true;
+}
+
+TEST(MultiHostCell, APartitionOfTheActiveControllersHostFailsOverToAStandbyOnAnother) {
+  if (a_partition_fails_over_to_the_standby_on_another_host(1)) return;
+  EXPECT_TRUE(a_partition_fails_over_to_the_standby_on_another_host(2))
+      << "two runs in a row disturbed by host stalls";
 }
 
 }  // namespace

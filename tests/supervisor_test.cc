@@ -857,39 +857,12 @@ void expect_bumpless_take_over(const FailoverRun& run, long long at) {
   for (long long k = std::max(1LL, at - 5); k < std::min<long long>(at + 50, rows.size()); ++k)
     for (int i = 0; i < n; ++i)
       bump = std::max(bump, std::abs(rows[k].commanded[i] - rows[k - 1].commanded[i]));
-  // The fault-free run's efforts: t, (Xd, X)×m, (qd, q, effort)×n per row of its CSV.
-  double fault_free = 0;
-  std::vector<std::vector<double>> ff;  // the fault-free run's effort per cycle
-  {
-    std::ifstream csv(run.dir + "/in_process/" + reference_scenario.spec().name() + "_" +
-                      reference.controllers[0].label + ".csv");
-    std::string line;
-    std::getline(csv, line);  // header
-    std::vector<double> previous;
-    while (std::getline(csv, line)) {
-      std::vector<double> v;
-      std::stringstream cells(line);
-      for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
-      std::vector<double> effort;
-      for (int i = 0; i < n; ++i) effort.push_back(v[v.size() - 3 * n + 3 * i + 2]);
-      if (!previous.empty())
-        for (int i = 0; i < n; ++i)
-          fault_free = std::max(fault_free, std::abs(effort[i] - previous[i]));
-      previous = effort;
-      ff.push_back(effort);
-    }
-  }
+  const auto ff = in_process_efforts(run.dir + "/in_process/" + reference_scenario.spec().name() +
+                                         "_" + reference.controllers[0].label + ".csv",
+                                     n);
+  const double fault_free = largest_step(ff);
   ASSERT_GT(fault_free, 0);
-  // What the take-over adds to the fault-free run's own step, cycle by cycle (the take-over may
-  // land where the trajectory's largest step is: measured once 0.22697 against 0.22636 there).
-  double added = 0;
-  for (long long k = std::max(1LL, at - 5);
-       k < std::min<long long>(
-               {at + 50, static_cast<long long>(rows.size()), static_cast<long long>(ff.size())});
-       ++k)
-    for (int i = 0; i < n; ++i)
-      added = std::max(added, std::abs((rows[k].commanded[i] - rows[k - 1].commanded[i]) -
-                                       (ff[k][i] - ff[k - 1][i])));
+  const double added = added_step(rows, ff, at - 5, at + 50);
   std::printf(
       "[figure] failover a -> b at cycle %lld: RMSE_T %.4f mm (fault-free %.4f, %.2f×), largest "
       "step around the take-over %.4f N·m (fault-free run's largest %.4f)\n",

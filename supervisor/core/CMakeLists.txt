@@ -4,7 +4,7 @@
 # real-time path: fed plain messages, unit-tested and fuzzed directly.
 pkm_add_library(pkm_supervisor_core
   SOURCES src/rejection_summary.cc src/supervisor_core.cc
-  PUBLIC_DEPS pkm_supervisor_limits pkm_supervisor_stop pkm_controllers pkm_msgs
+  PUBLIC_DEPS pkm_supervisor_limits pkm_supervisor_stop pkm_controllers pkm_sim pkm_msgs
   TEST test/rejection_summary_test.cc test/supervisor_core_test.cc
        test/supervisor_core_fuzz_test.cc)
 

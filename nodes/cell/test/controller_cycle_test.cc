@@ -54,6 +54,15 @@ TEST(ControllerCycle, ItsEffortIsTheLawsWithWhatTheDrivesNeed) {
       EXPECT_EQ(effort.kd()[i], reference_side.law().drive_damping()[i]);
       EXPECT_EQ(effort.qd_dot()[i], reference_side.reference().q_dot[i]);
     }
+    // The law's estimates (here RISE's e2_norm), in its diagnostics' order.
+    const auto diagnostics = reference_side.law().diagnostics();
+    ASSERT_EQ(effort.estimate_count(), diagnostics.size());
+    ASSERT_GT(diagnostics.size(), 0u);
+    for (std::size_t i = 0; i < diagnostics.size(); ++i)
+      EXPECT_EQ(effort.estimates()[i], diagnostics[i].value) << diagnostics[i].name;
+    if (k > 0) {
+      EXPECT_GT(effort.estimates()[0], 0.0) << "e2 is not zero off the reference";
+    }
     EXPECT_EQ(effort.seq(), static_cast<std::uint64_t>(k));
     EXPECT_TRUE(effort.ready());
     EXPECT_DOUBLE_EQ(effort.horizon_s(), 0.08);

@@ -112,6 +112,10 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       applied_(JointVector::Zero(n_)),
       box_min_(n_),
       box_max_(n_),
+      held_(sim::TorquePdCommand::torque(JointVector::Zero(n_))),
+      held_q_(n_),
+      held_q_dot_(n_),
+      held_effort_(n_),
       X_(robot.num_dof()) {
   if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
     throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
@@ -526,6 +530,38 @@ void SupervisorCore::scheduled_swap() noexcept {
   set_mode(mode_, "swap");
 }
 
+const JointVector& SupervisorCore::drives_effort() noexcept {
+  // Fresh (the last command answers the previous state) or not driving: the last command's tau.
+  const long long age = have_state_ ? seq() - as_seq(command_.seq()) : 0;
+  if (command_.mode() != msg::MODE_RUN || answered_ < 0 || age <= 1) return applied_;
+  // Held over missed cycles (realtime: a take-over follows unanswered states): the drives run its
+  // law's feedback on their fresh measurement (sim/drive_command.h); the new controller's first
+  // command continues that, not the older command's tau.
+  auto load = [this](JointVector& v, const auto& from) {
+    for (int i = 0; i < n_; ++i) v[i] = from[i];
+  };
+  load(held_.tau, command_.tau());
+  load(held_.q_at, command_.q_at());
+  load(held_.q_dot_at, command_.qdot_at());
+  load(held_.qd_dot, command_.qd_dot());
+  load(held_.qd_ddot, command_.qd_ddot());
+  load(held_.kp, command_.kp());
+  load(held_.kd, command_.kd());
+  load(held_.tau_min, command_.tau_min());
+  load(held_.tau_max, command_.tau_max());
+  held_.horizon_s = command_.horizon_s();
+  load(held_.qd_delta_h, command_.qd_delta_h());
+  load(held_.qd_dot_h, command_.qd_dot_h());
+  load(held_.qd_ddot_h, command_.qd_ddot_h());
+  load(held_q_, state_.q());
+  load(held_q_dot_, state_.qdot());
+  (void)sim::drive_effort(held_, held_q_, held_q_dot_, static_cast<double>(age) * config_.dt,
+                          held_effort_);
+  for (int i = 0; i < n_; ++i)
+    if (!std::isfinite(held_effort_[i])) return applied_;
+  return held_effort_;
+}
+
 void SupervisorCore::make_active(int c, msg::EventReason reason) noexcept {
   active_ = c;
   in_step_[c] = 1;
@@ -542,7 +578,7 @@ void SupervisorCore::make_active(int c, msg::EventReason reason) noexcept {
     pending_ = newest;
   else if (have_state_ && newest.seq() > state_.seq())
     early_ = newest;
-  handover_.start(applied_);  // from the last command sent
+  handover_.start(drives_effort());  // bumpless: from what the drives apply
   // Its watchdog runs from now: silent for effort_deadline_cycles → the configured stop (or the
   // next standby); the old controller's DDS flags are not its own.
   last_active_effort_seq_ = as_seq(newest.seq());

@@ -65,6 +65,8 @@ struct Checked : SupervisorOutputs {
   struct Sent {
     long long seq = -1;
     std::array<double, kMaxActuators> q{};
+    std::array<double, 4> x{};
+    bool corrupt = false;
   };
   std::array<Sent, 64> sent{};
   void command(const msg::Command& c) override {
@@ -110,9 +112,13 @@ struct Checked : SupervisorOutputs {
             core->config().hold_drift_max_m * (1 + 1e-9) + 1e-9)
           fail("a drifted hold commanded torque");
       }
-      if (std::isfinite(limits->internal_force_norm_max) && !state_corrupt && state) {
+      // On the pose of the state the command answers (lockstep waits for standbys: the fuzz may
+      // have sent later states, which the core ignored, by then).
+      const Sent& answered = sent[c.seq() % sent.size()];
+      if (std::isfinite(limits->internal_force_norm_max) &&
+          answered.seq == static_cast<long long>(c.seq()) && !answered.corrupt) {
         PoseVector X(robot->num_dof());
-        for (int i = 0; i < X.size(); ++i) X[i] = state->x()[i];
+        for (int i = 0; i < X.size(); ++i) X[i] = answered.x[i];
         robots::Kinematics k;
         if (robot->try_kinematics_from_pose(X, PoseVector::Zero(X.size()), k) ==
             robots::GeometryStatus::kOk) {
@@ -208,6 +214,8 @@ class CoreFuzzer {
     c.late_effort_cycles = static_cast<int>(integer(0, c.deadline_cycles));
     c.hold_drift_max_m = uniform(0.0005, 0.005);
     c.swap_handover_s = chance(0.3) ? 0.0 : uniform(0.0, 0.1);
+    // Lockstep: a silent standby holds a command this long (fuzz time), then is out of step.
+    c.standby_wait_s = chance(0.5) ? uniform(0.001, 0.05) : 1.0;
     c.sustained_saturation_s = uniform(dt_, 0.3);
     c.resume_lead_s = uniform(dt_, 0.05);  // short: resumes complete within a core's calls
     for (int i = 0; i < kCheckCount; ++i)
@@ -327,6 +335,8 @@ class CoreFuzzer {
           auto& rec = out.sent[static_cast<std::size_t>(seq) % out.sent.size()];
           rec.seq = seq;
           for (int i = 0; i < n_; ++i) rec.q[i] = state.q()[i];
+          for (int i = 0; i < m_; ++i) rec.x[i] = state.x()[i];
+          rec.corrupt = out.state_corrupt;
         }
         rt([&] { core.on_state(state, now); });
       } else if (pick < 0.75) {  // an effort

@@ -70,6 +70,7 @@
 
 #include "pkm/controllers/hand_over.h"
 #include "pkm/robots/parallel_robot.h"
+#include "pkm/sim/drive_command.h"
 #include "pkm/supervisor/controlled_stop.h"
 #include "pkm/supervisor/limits.h"
 #include "pkm/supervisor/rejection_summary.h"
@@ -269,6 +270,9 @@ class SupervisorCore {
   int healthy_standby(long long fresher_than = -1) const noexcept;
   /// Controller `c` becomes the active one from the current state on (swap, failover).
   void make_active(int c, msg::EventReason reason) noexcept;
+  /// What the drives apply at the current state absent a new command: the last command sent,
+  /// or, held over missed cycles, that command as the drives evaluate it at this state's age.
+  const JointVector& drives_effort() noexcept;
   /// Why controller `c` cannot take over now (a swap), or null.
   const char* swap_refusal(int c) const noexcept;
   /// Lockstep: every standby in step has answered the current state (or fell out of step).
@@ -352,6 +356,8 @@ class SupervisorCore {
   msg::Rejection rejection_;
   SupervisorEvent event_;
   JointVector q_, q_dot_, tau_, out_tau_, scratch_, applied_, box_min_, box_max_;
+  sim::TorquePdCommand held_;  // the last command as the drives hold it (drives_effort)
+  JointVector held_q_, held_q_dot_, held_effort_;
   PoseVector X_;
   robots::Kinematics k_measured_;
 };
