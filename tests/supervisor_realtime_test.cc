@@ -221,6 +221,41 @@ TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
   expect_controller_loss_stops_the_robot(SIGSTOP, 10);
 }
 
+// A realtime take-over by the standby of a run whose active controller was lost at about
+// `rows_before` (`what` did it): the failover's cycle and the old controller's last answer the
+// plant got. Disturbed (nothing asserted): a host stall had lost the controller before. Failed:
+// reported. Checked: a failover to 'standby' within the watchdog's cycles, no stop, the plant ok.
+struct TakeOver {
+  enum Result { kOk, kDisturbed, kFailed } result = kFailed;
+  long long at = -1, last = -1;
+};
+TakeOver check_take_over(int plant_status, const std::vector<Row>& rows,
+                         const std::vector<msg::Event>& events, long long rows_before, int attempt,
+                         const char* what) {
+  TakeOver t;
+  const auto failover = find_event(events, msg::REASON_FAILOVER);
+  if (!failover) {
+    const auto lost = find_event_text(events, "' lost:");
+    if (lost && static_cast<long long>(lost->seq()) + 50 < rows_before) {
+      std::printf("[figure] attempt %d disturbed before the %s (host stall):\n%s", attempt, what,
+                  describe(events).c_str());
+      t.result = TakeOver::kDisturbed;
+      return t;
+    }
+  }
+  EXPECT_TRUE(failover) << describe(events);
+  if (!failover) return t;
+  EXPECT_EQ(plant_status, 0);
+  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+  EXPECT_NE(std::string(failover->text()).find("failover to 'standby'"), std::string::npos);
+  t.at = static_cast<long long>(failover->seq());
+  for (const auto& r : rows)  // the old controller's last answer the plant got
+    if (r.fresh && r.mode == 0 && r.k < t.at) t.last = r.k;
+  EXPECT_LE(t.at, t.last + 45 + 10) << "within the watchdog's cycles";
+  t.result = TakeOver::kOk;
+  return t;
+}
+
 // Issue 13 in real time: the cell with a hot standby ("standby", the same law as "c0", its own
 // process). The active controller is killed (-9) or frozen (SIGSTOP, continued 0.4 s later) 2 s
 // into the run: the supervisor fails over within the watchdog's cycles, no stop, the run
@@ -251,25 +286,11 @@ bool standby_takes_over(int signal, int slot, int attempt) {
   EXPECT_EQ(standby.wait(), 0);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto failover = find_event(events, msg::REASON_FAILOVER);
-  if (!failover) {
-    const auto lost = find_event_text(events, "' lost:");
-    if (lost && static_cast<long long>(lost->seq()) + 50 < rows_before) {
-      std::printf("[figure] attempt %d disturbed before the signal (host stall):\n%s", attempt,
-                  describe(events).c_str());
-      return false;
-    }
-  }
-  EXPECT_TRUE(failover) << describe(events) << cell.logs();
-  if (!failover) return true;
-  EXPECT_EQ(plant_status, 0);
-  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
-  EXPECT_NE(std::string(failover->text()).find("failover to 'standby'"), std::string::npos);
-  const auto at = static_cast<long long>(failover->seq());
-  long long last = -1;  // the old controller's last answer the plant got
-  for (const auto& r : rows)
-    if (r.fresh && r.mode == 0 && r.k < at) last = r.k;
-  EXPECT_LE(at, last + 45 + 10) << "within the watchdog's cycles";
+  const auto take_over =
+      check_take_over(plant_status, rows, events, rows_before, attempt, "signal");
+  if (take_over.result == TakeOver::kDisturbed) return false;
+  if (take_over.result == TakeOver::kFailed) return true;
+  const long long at = take_over.at, last = take_over.last;
   // Completed, tracking.
   const auto scenario = pkm::scenarios::Scenario::load(kData + "/small_delta_rt.pbtxt");
   const auto reference = scenario.run(cell.dir + "/in_process");
@@ -519,6 +540,14 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   std::printf("[figure] %s\n", json.substr(json.find("\"latency_us\"")).c_str());
 }
 
+// The three hosts of the partition tests: the drives' (plant_server, supervisor), the active
+// controller's, and the trajectory's and logger's.
+const std::map<std::string, std::string> kThreeHosts = {{"plant_server", "a"},
+                                                        {"supervisor", "a"},
+                                                        {"controller", "b"},
+                                                        {"trajectory", "c"},
+                                                        {"logger", "c"}};
+
 // The small realtime Delta, 12 s: a run that goes on well past a 1 s partition and its heal.
 std::string twelve_second_scenario() {
   const std::string scenario = test_dir("partition_scenario") + "/small_delta_rt_12s.pbtxt";
@@ -544,11 +573,7 @@ bool a_partition_stops_the_robot(int attempt) {
   NetnsHosts hosts({"a", "b", "c"});
   EXPECT_TRUE(hosts.ok()) << hosts.why();
   if (!hosts.ok()) return true;
-  const std::map<std::string, std::string> placement = {{"plant_server", "a"},
-                                                        {"supervisor", "a"},
-                                                        {"controller", "b"},
-                                                        {"trajectory", "c"},
-                                                        {"logger", "c"}};
+  const auto& placement = kThreeHosts;
   const std::string host_text = host_sections(hosts);
   const std::string scenario = twelve_second_scenario();
   Cell cell("partition_" + std::to_string(attempt), scenario, kRealtimeShortHold + host_text, "",
@@ -630,11 +655,7 @@ bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
   NetnsHosts hosts({"a", "b", "c"});
   EXPECT_TRUE(hosts.ok()) << hosts.why();
   if (!hosts.ok()) return true;
-  const std::map<std::string, std::string> placement = {{"plant_server", "a"},
-                                                        {"supervisor", "a"},
-                                                        {"controller", "b"},
-                                                        {"trajectory", "c"},
-                                                        {"logger", "c"}};
+  const auto& placement = kThreeHosts;
   std::string extra = kRealtimeShortHold + host_sections(hosts);
   extra.replace(extra.find("supervisor { "), 13, "supervisor { failover: [\"standby\"] ");
   extra +=
@@ -658,26 +679,12 @@ bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
   EXPECT_EQ(standby.wait(), 0);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto failover = find_event(events, msg::REASON_FAILOVER);
-  if (!failover) {
-    const auto lost = find_event_text(events, "' lost:");
-    if (lost && static_cast<long long>(lost->seq()) + 50 < rows_before) {
-      std::printf("[figure] attempt %d disturbed before the partition (host stall):\n%s", attempt,
-                  describe(events).c_str());
-      return false;
-    }
-  }
-  EXPECT_TRUE(failover) << describe(events) << cell.logs();
-  if (!failover) return true;
-  EXPECT_EQ(plant_status, 0);
-  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
-  EXPECT_NE(std::string(failover->text()).find("failover to 'standby'"), std::string::npos);
-  const auto at = static_cast<long long>(failover->seq());
-  long long last = -1;  // the cut-off controller's last answer the plant got
-  for (const auto& r : rows)
-    if (r.fresh && r.mode == 0 && r.k < at) last = r.k;
+  const auto take_over =
+      check_take_over(plant_status, rows, events, rows_before, attempt, "partition");
+  if (take_over.result == TakeOver::kDisturbed) return false;
+  if (take_over.result == TakeOver::kFailed) return true;
+  const long long at = take_over.at, last = take_over.last;
   EXPECT_GE(at, rows_before - 50) << "the failover came with the cut";
-  EXPECT_LE(at, last + 45 + 10) << "within the watchdog's cycles";
   const auto reference = pkm::scenarios::Scenario::load(scenario).run();
   EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
   const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
