@@ -81,20 +81,25 @@ inline msg::RunResult to_result(const RunTotals& r, std::uint64_t id, std::int64
 }
 
 /// What the plant waits for before its first cycle (the realtime clock starts there), from the
-/// nodes' statuses: the supervisor ready, and every controller of the graph holding its first
-/// window of setpoints (ready or running). A controller still taking its setpoint backlog when
-/// the clock starts competes with the loop for its CPU: in realtime at 500 Hz on a 2-core host,
-/// 90 % of the first 200 commands missed, and a stalled start never recovered.
+/// nodes' statuses: the supervisor ready, every controller of the graph holding its first
+/// window of setpoints (ready, running or standby), and every logger recording (running: its
+/// readers matched every writer of the loop — a recording from cycle 0). A controller still taking
+/// its setpoint backlog when the clock starts competes with the loop for its CPU: in realtime at
+/// 500 Hz on a 2-core host, 90 % of the first 200 commands missed, and a stalled start never
+/// recovered.
 class StartGate {
  public:
-  StartGate(std::string supervisor, const std::vector<std::string>& controllers)
+  StartGate(std::string supervisor, const std::vector<std::string>& controllers,
+            const std::vector<std::string>& loggers = {})
       : supervisor_(std::move(supervisor)) {
     for (const auto& c : controllers) controllers_.emplace_back(c, msg::NODE_STARTING);
+    for (const auto& l : loggers) loggers_.emplace_back(l, msg::NODE_STARTING);
   }
   void on_status(const msg::NodeStatus& s) {
     if (supervisor_ == s.node().c_str()) supervisor_state_ = s.state();
-    for (auto& [name, state] : controllers_)
-      if (name == s.node().c_str()) state = s.state();
+    for (auto* nodes : {&controllers_, &loggers_})
+      for (auto& [name, state] : *nodes)
+        if (name == s.node().c_str()) state = s.state();
   }
   bool open() const { return waiting_for().empty(); }
   /// Who the plant still waits for ("" when none).
@@ -102,6 +107,8 @@ class StartGate {
     std::string who = ready(supervisor_state_) ? "" : "supervisor '" + supervisor_ + "'";
     for (const auto& [name, state] : controllers_)
       if (!ready(state)) who += (who.empty() ? "controller '" : ", controller '") + name + "'";
+    for (const auto& [name, state] : loggers_)
+      if (state != msg::NODE_RUNNING) who += (who.empty() ? "logger '" : ", logger '") + name + "'";
     return who;
   }
 
@@ -111,7 +118,7 @@ class StartGate {
   }
   std::string supervisor_;
   msg::NodeState supervisor_state_ = msg::NODE_STARTING;
-  std::vector<std::pair<std::string, msg::NodeState>> controllers_;
+  std::vector<std::pair<std::string, msg::NodeState>> controllers_, loggers_;
 };
 
 /// The event reason of a torque-off notice.

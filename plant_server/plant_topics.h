@@ -22,7 +22,8 @@ struct PlantTopics {
         resumes(node.participant(), "resume", runtime::TopicKind::kResume),
         result(node.participant(), "result", runtime::TopicKind::kResult),
         buffer(node.samples(), node.robot_id()),
-        gate(node.graph().nodes_of(config::SUPERVISOR).front().name, controllers_of(node)),
+        gate(node.graph().nodes_of(config::SUPERVISOR).front().name,
+             names_of(node, config::CONTROLLER), names_of(node, config::LOGGER)),
         robot_id_(node.robot_id()) {
     auto& loop = node.loop();
     loop.watch(states), loop.watch(commands), loop.watch(statuses), loop.watch(resumes);
@@ -94,9 +95,9 @@ struct PlantTopics {
   StartGate gate;
 
  private:
-  static std::vector<std::string> controllers_of(const cell::Node& node) {
+  static std::vector<std::string> names_of(const cell::Node& node, config::NodeKind kind) {
     std::vector<std::string> names;
-    for (const auto& c : node.graph().nodes_of(config::CONTROLLER)) names.push_back(c.name);
+    for (const auto& c : node.graph().nodes_of(kind)) names.push_back(c.name);
     return names;
   }
   std::uint64_t robot_id_;

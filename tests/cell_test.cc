@@ -212,6 +212,41 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
 }
 
+// The run waits for the logger to record: started 1.5 s after every other node, the logger still
+// records every state from cycle 0 (the plant's start gate waits until the logger's readers have
+// matched the loop's writers; before, the run went ahead and the recording lacked its start).
+TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
+  const std::string dir = test_dir("late_logger");
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta.pbtxt", private_domain(9), "late_logger/");
+  std::vector<std::thread> threads;
+  auto start = [&](const std::string& program, const std::string& extra) {
+    threads.emplace_back([=] {
+      (void)run("timeout 120 " + kBin + "/" + program + " --graph " + graph + extra + " 2>" + dir +
+                "/" + program + ".log");
+    });
+  };
+  for (const char* program : {"trajectory", "controller", "supervisor"}) start(program, "");
+  start("plant_server", " --record " + dir + "/record.csv");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  start("logger", " --record " + dir + "/run.mcap");
+  for (auto& t : threads) t.join();
+  long long first = -1, states = 0;
+  const auto c = pkm::recording::read_mcap(dir + "/run.mcap");
+  for (const auto& m : c.messages) {
+    if (!c.channels.at(m.channel_id).topic.ends_with("/state")) continue;
+    pkm::msg::JointState s;
+    if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), s)) continue;
+    if (first < 0 || static_cast<long long>(s.seq()) < first)
+      first = static_cast<long long>(s.seq());
+    ++states;
+  }
+  std::printf("[figure] logger started 1.5 s late: first recorded state %lld, %lld states\n", first,
+              states);
+  EXPECT_EQ(first, 0);
+  EXPECT_GE(states, 2401);
+}
+
 TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
   expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, /*watch_loopback=*/true);
 }

@@ -86,6 +86,35 @@ TEST(Launch, ARunThatEndedInAStopIsNotOk) {
       << text;
 }
 
+// A run that failed over says so: the standby drove to the end (the summary's "active"), no stop,
+// and — a node having crashed — it is not "ok": the crashed controller's exit code is there.
+TEST(Launch, ARunThatFailedOverSaysWhoDroveAtTheEnd) {
+  const std::string graph = ::testing::TempDir() + "/failover_cell.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                       << "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+                       << "node { name: \"ctrl.a\" kind: CONTROLLER controller_id: \"a\" inject { "
+                          "kind: CRASH at_cycle: 1000 } }\n"
+                       << "node { name: \"ctrl.b\" kind: CONTROLLER controller_id: \"b\" }\n"
+                       << "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+                       << "node { name: \"logger\" kind: LOGGER }\n"
+                       << "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+                       << "active_controller: \"a\"\n"
+                       << "supervisor { failover: [\"b\"] }\n";
+  int status = -1;
+  const std::string out = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " + graph +
+                                  " --json --domain " + std::to_string(domain(4)),
+                              &status);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("\"ok\": false"), std::string::npos) << out;
+  EXPECT_NE(out.find("{\"node\": \"ctrl.a\", \"exit\": 137"), std::string::npos) << out;
+  EXPECT_NE(out.find("{\"node\": \"ctrl.b\", \"exit\": 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"active\": {\"controller\": \"b\", \"since\": 1000, \"by\": \"failover\"}"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("\"stop\": null"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+}
+
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   const std::string d = std::to_string(domain(1));
   const pid_t first = fork();

@@ -783,7 +783,8 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
 
 // Issue 13 through the real processes (lockstep): two controllers of the same law, "a" active
 // and "b" its hot standby (`supervisor { failover: ["b"] }`), each perhaps with a fault of its
-// own (`inject`); with `kill_a_after_ms` ≥ 0, kill -9 of "a" that long after the run started.
+// own (`inject`); with `signal_a_after_ms` ≥ 0, `signal` (kill -9, or SIGSTOP and SIGCONT 1 s
+// later) to "a" that long after the run started.
 struct FailoverRun {
   std::string dir, scenario;
   std::vector<Row> rows;
@@ -792,7 +793,8 @@ struct FailoverRun {
 };
 
 FailoverRun run_failover(const std::string& name, int slot, const std::string& a_inject,
-                         const std::string& b_inject, int kill_a_after_ms = -1) {
+                         const std::string& b_inject, int signal_a_after_ms = -1,
+                         int signal = SIGKILL) {
   FailoverRun run;
   run.dir = test_dir(name);
   run.scenario = kData + "/small_delta_swap.pbtxt";
@@ -823,13 +825,19 @@ FailoverRun run_failover(const std::string& name, int slot, const std::string& a
   nodes.push_back(node("logger", "logger", " --record " + run.dir + "/run.mcap"));
   nodes.push_back(node("plant_server", "plant_server", " --record " + run.dir + "/plant.csv"));
   Process a = node("ctrl.a", "controller", ""), b = node("ctrl.b", "controller", "");
-  if (kill_a_after_ms >= 0) {
+  if (signal_a_after_ms >= 0) {
     (void)supervisor_running(graph, 20);  // mid-run is measured from here
-    std::this_thread::sleep_for(std::chrono::milliseconds(kill_a_after_ms));
-    a.signal(SIGKILL);
+    std::this_thread::sleep_for(std::chrono::milliseconds(signal_a_after_ms));
+    a.signal(signal);
+    if (signal == SIGSTOP) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+      a.signal(SIGCONT);
+    }
   }
-  // Killed from outside or by its own injected crash: SIGKILL either way.
-  EXPECT_EQ(a.wait(), a_inject.empty() && kill_a_after_ms < 0 ? 0 : 128 + SIGKILL);
+  // Killed from outside or by its own injected crash: SIGKILL either way; a frozen and continued
+  // one finishes the run as a standby.
+  const bool killed = !a_inject.empty() || (signal_a_after_ms >= 0 && signal == SIGKILL);
+  EXPECT_EQ(a.wait(), killed ? 128 + SIGKILL : 0);
   EXPECT_EQ(b.wait(), b_inject.empty() ? 0 : 128 + SIGKILL);
   for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(run.dir + "/supervisor.log");
   run.rows = read_record(run.dir + "/plant.csv", n, m);
@@ -897,6 +905,35 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
   EXPECT_EQ(std::string(actives.back().controller_id().c_str()), "b");
   EXPECT_EQ(actives.back().reason(), msg::REASON_FAILOVER);
   EXPECT_EQ(actives.back().seq(), static_cast<std::uint64_t>(at));
+}
+
+// SIGSTOP of "a" mid-motion: the same take-over (its DDS threads are frozen too: liveliness
+// lost); SIGCONT 1 s later does not take the machine back — "a" answers again, as a standby,
+// to the end of the run, and the supervisor stays on "b".
+TEST(Supervisor, AFrozenActiveControllerFailsOverAndDoesNotTakeTheMachineBack) {
+  const auto run = run_failover("sup_failover_frozen", 28, "", "", 1500, SIGSTOP);
+  const auto failover = find_event(run.events, msg::REASON_FAILOVER);
+  ASSERT_TRUE(failover) << describe(run.events);
+  const auto at = static_cast<long long>(failover->seq());
+  expect_bumpless_take_over(run, at);
+  const auto actives = recorded<msg::ActiveController>(run.dir + "/run.mcap", "active");
+  ASSERT_FALSE(actives.empty());
+  EXPECT_EQ(std::string(actives.back().controller_id().c_str()), "b");
+  EXPECT_EQ(actives.back().seq(), static_cast<std::uint64_t>(at));
+  // Continued, "a" answered the states again after the take-over, and said it was a standby.
+  const auto a = recorded_efforts(run.dir + "/run.mcap", "a", 3);
+  ASSERT_FALSE(a.empty());
+  EXPECT_GT(static_cast<long long>(a.rbegin()->first), at + 1000) << "a answers again";
+  EXPECT_TRUE(reported(reported_states(run.dir + "/run.mcap", "ctrl.a"), msg::NODE_RUNNING,
+                       msg::NODE_STANDBY));
+  // The supervisor stayed on "b" to the end (its last status), though "a" answered again.
+  std::string detail;
+  for (const auto& x : recorded<msg::NodeStatus>(run.dir + "/run.mcap", "status"))
+    if (std::string_view(x.node().c_str()) == "supervisor") detail = x.detail().c_str();
+  EXPECT_NE(detail.find("active=b"), std::string::npos) << detail;
+  std::printf(
+      "[figure] frozen a: failover at %lld; after SIGCONT a answered up to %llu; final: %s\n", at,
+      static_cast<unsigned long long>(a.rbegin()->first), detail.c_str());
 }
 
 // A crash at a known cycle (inject CRASH: the process kills itself on that state, unanswered):

@@ -297,6 +297,11 @@ int launch_command(const std::vector<std::string_view>& args) {
   pkm::runtime::Reader<pkm::msg::RunResult> results(participant, "result",
                                                     pkm::runtime::TopicKind::kResult);
   std::optional<pkm::msg::RunResult> result;
+  // Who drives at the end (a swap or a failover changes it): the supervisor's announcement.
+  pkm::runtime::Reader<pkm::msg::ActiveController> actives(participant, "active",
+                                                           pkm::runtime::TopicKind::kActive);
+  std::optional<pkm::msg::ActiveController> active;
+  loop.watch(actives);
   loop.watch(statuses);
   loop.watch(events);
   loop.watch(results);
@@ -321,6 +326,7 @@ int launch_command(const std::vector<std::string_view>& args) {
         cycle = std::max<long long>(cycle, static_cast<long long>(ns.cycle()));
     }
     for (pkm::msg::RunResult r; results.take(r);) result = r;
+    for (pkm::msg::ActiveController a; actives.take(a);) active = a;
     pkm::msg::Event ev;
     while (events.take(ev)) {
       event_log.push_back(ev);
@@ -401,6 +407,12 @@ int launch_command(const std::vector<std::string_view>& args) {
   auto stop_category = [](pkm::msg::StopCategory c) {
     return c == pkm::msg::STOP_CAT0 ? 0 : c == pkm::msg::STOP_CAT1 ? 1 : 2;
   };
+  // The controller driving at the end, and since when and why ("" when it is the graph's own).
+  const std::string final_active = active ? active->controller_id().c_str() : id;
+  const char* change = !active                                         ? ""
+                       : active->reason() == pkm::msg::REASON_FAILOVER ? "failover"
+                       : active->reason() == pkm::msg::REASON_SWAP     ? "swap"
+                                                                       : "";
   auto node_status = [&](const std::string& name) -> const pkm::msg::NodeStatus* {
     const auto it = status.find(name);
     return it == status.end() ? nullptr : &it->second;
@@ -430,7 +442,11 @@ int launch_command(const std::vector<std::string_view>& args) {
           static_cast<unsigned long long>(event_log[i].cycle()),
           static_cast<int>(event_log[i].reason()), static_cast<int>(event_log[i].stop()),
           event_log[i].text().c_str());
-    std::printf("], \"stop\": ");
+    std::printf("], \"active\": {\"controller\": \"%s\", \"since\": %llu, \"by\": \"%s\"}",
+                final_active.c_str(),
+                active && *change ? static_cast<unsigned long long>(active->seq()) : 0ull,
+                *change ? change : "graph");
+    std::printf(", \"stop\": ");
     if (final_stop)
       std::printf(
           "{\"node\": \"%s\", \"cycle\": %llu, \"seq\": %llu, \"reason\": %d, "
@@ -448,6 +464,9 @@ int launch_command(const std::vector<std::string_view>& args) {
                 interrupted  ? "interrupted"
                 : final_stop ? "STOPPED"
                              : "finished");
+    if (*change)
+      std::printf("  active at the end: %s (%s at cycle %llu)\n", final_active.c_str(), change,
+                  static_cast<unsigned long long>(active->seq()));
     if (final_stop)
       std::printf("  stopped: category %d by %s at cycle %llu: %s\n",
                   stop_category(final_stop->stop()), final_stop->node().c_str(),

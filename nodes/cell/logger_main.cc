@@ -112,8 +112,29 @@ int main(int argc, char** argv) {
   };
   auto last_flush = std::chrono::steady_clock::now();
   log.info("cycle 0: recording to {}", path);
-  node.set_state(msg::NODE_RUNNING, path);
+  // Recording once every writer of the loop is matched on this side too (the plant waits for
+  // it): a writer of another vendor may match our reader before our reader knows it, and its
+  // best-effort states until then are lost — measured once: the first 885 of 2 401 states.
+  const auto& graph = node.graph();
+  const auto count = [&](config::NodeKind kind) {
+    return static_cast<int>(graph.nodes_of(kind).size());
+  };
+  const int plants = count(config::PLANT_SERVER), supervisors = count(config::SUPERVISOR),
+            controllers = count(config::CONTROLLER), trajectories = count(config::TRAJECTORY);
+  auto matched_all = [&] {
+    return state.reader.core().matched() >= plants &&
+           command.reader.core().matched() >= supervisors &&
+           effort.reader.core().matched() >= controllers &&
+           setpoint.reader.core().matched() >= trajectories;
+  };
+  bool recording = false;
+  node.set_state(msg::NODE_STARTING, "matching the loop's writers");
   while (!loop.stopped() && last_state < samples) {
+    if (!recording && matched_all()) {
+      recording = true;
+      node.set_state(msg::NODE_RUNNING, path);
+      log.info("cycle {}: every writer of the loop matched: recording", last_state + 1);
+    }
     loop.wait(20ms);
     take_states();
     record(setpoint, sp, [](const msg::Setpoint&) { return std::int64_t{0}; });

@@ -146,5 +146,18 @@ TEST(StartGate, OpensOnceTheSupervisorAndEveryControllerAreReadyAndSaysWhoItWait
   EXPECT_FALSE(gate.open());
 }
 
+// With a logger in the graph, the run also waits until it records (running: its readers matched
+// the loop's writers), so that the recording starts at cycle 0.
+TEST(StartGate, WaitsForEveryLoggerToRecord) {
+  StartGate gate("supervisor", {"ctrl"}, {"logger"});
+  gate.on_status(status_of("supervisor", msg::NODE_READY));
+  gate.on_status(status_of("ctrl", msg::NODE_STANDBY));  // a standby is in the loop
+  EXPECT_EQ(gate.waiting_for(), "logger 'logger'");
+  gate.on_status(status_of("logger", msg::NODE_STARTING));  // still matching the writers
+  EXPECT_FALSE(gate.open());
+  gate.on_status(status_of("logger", msg::NODE_RUNNING));
+  EXPECT_TRUE(gate.open());
+}
+
 }  // namespace
 }  // namespace pkm::plant_server
