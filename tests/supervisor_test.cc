@@ -783,13 +783,15 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
 
 // Issue 13 through the real processes (lockstep): two controllers of the same law, "a" active
 // and "b" its hot standby (`supervisor { failover: ["b"] }`), each perhaps with a fault of its
-// own (`inject`); with `signal_a_after_ms` ≥ 0, `signal` (kill -9, or SIGSTOP and SIGCONT 1 s
-// later) to "a" that long after the run started.
+// own (`inject`); with `signal_a_after_ms` ≥ 0, `signal` (kill -9, or SIGSTOP and SIGCONT 3 s
+// later: longer than lockstep takes to call a silent controller lost, 2 s) to "a" that long after
+// the run started.
 struct FailoverRun {
   std::string dir, scenario;
   std::vector<Row> rows;
   std::vector<msg::Event> events;
   std::vector<msg::RunResult> results;
+  std::int64_t signal_ns = 0;  // when "a" was signalled (CLOCK_MONOTONIC, as Event.stamp_ns)
 };
 
 FailoverRun run_failover(const std::string& name, int slot, const std::string& a_inject,
@@ -829,8 +831,11 @@ FailoverRun run_failover(const std::string& name, int slot, const std::string& a
     (void)supervisor_running(graph, 20);  // mid-run is measured from here
     std::this_thread::sleep_for(std::chrono::milliseconds(signal_a_after_ms));
     a.signal(signal);
+    run.signal_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch())
+                        .count();
     if (signal == SIGSTOP) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+      std::this_thread::sleep_for(std::chrono::milliseconds(3000));
       a.signal(SIGCONT);
     }
   }
@@ -887,6 +892,8 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
   const auto run = run_failover("sup_failover", 22, "", "", 1500);
   const auto failover = find_event(run.events, msg::REASON_FAILOVER);
   ASSERT_TRUE(failover) << describe(run.events);
+  std::printf("[figure] lockstep: the take-over %.2f s after kill -9 (wall time)\n",
+              static_cast<double>(failover->stamp_ns() - run.signal_ns) * 1e-9);
   EXPECT_NE(std::string(failover->text()).find("controller 'a' lost"), std::string::npos);
   EXPECT_NE(std::string(failover->text()).find("failover to 'b'"), std::string::npos);
   const auto at = static_cast<long long>(failover->seq());
@@ -908,12 +915,14 @@ TEST(Supervisor, AKilledActiveControllerFailsOverToTheStandbyWithoutAStop) {
 }
 
 // SIGSTOP of "a" mid-motion: the same take-over (its DDS threads are frozen too: liveliness
-// lost); SIGCONT 1 s later does not take the machine back — "a" answers again, as a standby,
+// lost); SIGCONT 3 s later does not take the machine back — "a" answers again, as a standby,
 // to the end of the run, and the supervisor stays on "b".
 TEST(Supervisor, AFrozenActiveControllerFailsOverAndDoesNotTakeTheMachineBack) {
-  const auto run = run_failover("sup_failover_frozen", 28, "", "", 1500, SIGSTOP);
+  const auto run = run_failover("sup_failover_frozen", 28, "", "", 1000, SIGSTOP);
   const auto failover = find_event(run.events, msg::REASON_FAILOVER);
   ASSERT_TRUE(failover) << describe(run.events);
+  std::printf("[figure] lockstep: the take-over %.2f s after SIGSTOP (wall time)\n",
+              static_cast<double>(failover->stamp_ns() - run.signal_ns) * 1e-9);
   const auto at = static_cast<long long>(failover->seq());
   expect_bumpless_take_over(run, at);
   const auto actives = recorded<msg::ActiveController>(run.dir + "/run.mcap", "active");
@@ -923,7 +932,8 @@ TEST(Supervisor, AFrozenActiveControllerFailsOverAndDoesNotTakeTheMachineBack) {
   // Continued, "a" answered the states again after the take-over, and said it was a standby.
   const auto a = recorded_efforts(run.dir + "/run.mcap", "a", 3);
   ASSERT_FALSE(a.empty());
-  EXPECT_GT(static_cast<long long>(a.rbegin()->first), at + 1000) << "a answers again";
+  // (frozen before the take-over, its answers to later states came after SIGCONT)
+  EXPECT_GT(static_cast<long long>(a.rbegin()->first), at + 100) << "a answers again";
   EXPECT_TRUE(reported(reported_states(run.dir + "/run.mcap", "ctrl.a"), msg::NODE_RUNNING,
                        msg::NODE_STANDBY));
   // The supervisor stayed on "b" to the end (its last status), though "a" answered again.

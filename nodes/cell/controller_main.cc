@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
                                   (active ? ", active" : ", standby"));
   };
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
+  // … or the plant gone: its state writer unmatched after it was there (a controller frozen past
+  // the run's end, or a plant that died) — never waiting forever for a state.
+  bool plant_seen = false, plant_gone = false;
   // The cycle: run by this thread after a wake-up (setpoints, requests, the 5 ms timeout) and,
   // where the backend can (Cyclone), by the DDS thread that delivered a state — the effort leaves
   // without waking this thread (NodeLoop::run).
@@ -182,7 +185,14 @@ int main(int argc, char** argv) {
     report_progress();
     node.set_cycle(static_cast<std::uint64_t>(last_seq + 1), last_seq);
     (void)node.poll();
-    return last_seq < samples - 1 && !plant_done;
+    const int plants = states.core().matched();
+    plant_seen = plant_seen || plants > 0;
+    if (plant_seen && plants == 0 && !plant_gone) {
+      plant_gone = true;
+      log.warn("cycle {}: the plant's state writer is gone: ending without its end-of-run notice",
+               last_seq + 1);
+    }
+    return last_seq < samples - 1 && !plant_done && !plant_gone;
   });
   std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
   node.set_state(msg::NODE_STOPPED, "setpoint underruns " + std::to_string(underruns));
