@@ -1,7 +1,7 @@
 # deploy/: how a graph maps onto cell machines — each host's DDS configuration (both vendors) and
 # its systemd bundle. Pure text generation; the nodes and pkmctl use it, no DDS here.
 pkm_add_library(pkm_deploy
-  SOURCES src/dds_config.cc src/bundle.cc
+  SOURCES src/dds_config.cc src/bundle.cc src/security.cc
   PUBLIC_DEPS pkm_scenarios
   TEST test/deploy_test.cc)
 install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/graphs)

@@ -59,13 +59,16 @@ inline int private_domain(int slot) {
 /// plant_server).
 /// The topic prefix also names the backend (PKM_DDS_BACKEND, the /cyclone twins of these
 /// tests): a test and its twin running at once on one domain never share a topic.
+/// `dds_extra`: more fields of the graph's `dds { }` (e.g. its security directory).
 inline std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
-                               const std::string& prefix, const std::string& extra = {}) {
+                               const std::string& prefix, const std::string& extra = {},
+                               const std::string& dds_extra = {}) {
   const std::string path = dir + "/graph.pbtxt";
   const char* backend = std::getenv("PKM_DDS_BACKEND");
   const std::string topics = prefix + (backend && *backend ? std::string(backend) + "/" : "");
   std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
-                      << "dds { domain: " << domain << " prefix: \"" << topics << "\" }\n"
+                      << "dds { domain: " << domain << " prefix: \"" << topics << "\" " << dds_extra
+                      << " }\n"
                       << extra << "\n";
   return path;
 }

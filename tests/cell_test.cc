@@ -141,13 +141,22 @@ void check_recording(const std::string& path, bool complete, int min_states) {
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
                                bool watch_loopback = false, int lost = 0,
                                const std::string& graph_extra = {},
-                               const std::function<std::string(const std::string&)>& on_host = {}) {
+                               const std::function<std::string(const std::string&)>& on_host = {},
+                               bool secure = false) {
   const std::string scenario =
       scenario_file.front() == '/' ? scenario_file : kData + "/" + scenario_file;
   const std::string dir =
       ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
   std::filesystem::create_directories(dir);
-  const std::string graph = write_graph(dir, scenario, domain, "t/", graph_extra);
+  // Secure: the graph's PKI, made for it by `pkmctl security init` (DDS Security, issue 14).
+  const std::string graph =
+      write_graph(dir, scenario, domain, "t/", graph_extra, secure ? "security: \"pki\"" : "");
+  if (secure) {
+    std::filesystem::remove_all(dir + "/pki");
+    const std::string init = run(std::string(PKMCTL) + " security init " + graph + " --out " + dir +
+                                 "/pki 2>&1; echo exit $?");
+    ASSERT_NE(init.find("exit 0"), std::string::npos) << init;
+  }
   // In-process reference: controller 0 of the graph's scenario.
   const auto s = pkm::scenarios::Graph::load(graph).scenario();
   const auto reference = s.run(dir + "/in_process");
@@ -364,6 +373,17 @@ TEST(DistributedCell, MixedVendorsInOneGraphEqualInProcess) {
                                 " }\n"
                                 "node { name: \"logger\" kind: LOGGER backend: " +
                                 home + " }\n");
+}
+
+// Issue 14: the main job's Delta with DDS Security on every participant (authentication,
+// access control, signed topics; one vendor per run: this one's) equals the in-process run per
+// sample, its recording complete.
+TEST(DistributedCell, ASecureCellEqualsInProcess) {
+  if (this_and_other_backend().first == "FASTDDS")
+    GTEST_SKIP() << "Fast DDS 2.9 secure cell: every endpoint matches, but the readers report the "
+                    "nodes' reliable status samples lost and the plant never starts (issue 14, "
+                    "open); Cyclone's runs";
+  expect_same_as_in_process("small_delta.pbtxt", 3, 100 + getpid() % 20, false, 0, "", {}, true);
 }
 
 std::mutex launch_mutex;

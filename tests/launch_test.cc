@@ -5,14 +5,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -33,11 +36,13 @@ std::string run(const std::string& command, int* status = nullptr) {
   return out;
 }
 
-// The /cyclone twin of a test (PKM_DDS_BACKEND=cyclone) may run at the same time: other domains.
+// A domain per test of this file, fixed (each test is its own process under ctest: a pid-derived
+// domain let two of them meet on one domain and prefix, and the second launch was refused —
+// seen in CI); the /cyclone twin of a test, which may run at the same time, on others.
 int domain(int offset) {
   const char* backend = std::getenv("PKM_DDS_BACKEND");
-  const int twin = backend && std::string(backend) == "cyclone" ? 60 : 0;
-  return 120 + twin + (static_cast<int>(getpid()) * 3 + offset) % 40;
+  const int twin = backend && std::string(backend) == "cyclone" ? 40 : 0;
+  return 120 + twin + offset;
 }
 
 TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
@@ -113,6 +118,56 @@ TEST(Launch, ARunThatFailedOverSaysWhoDroveAtTheEnd) {
       << out;
   EXPECT_NE(out.find("\"stop\": null"), std::string::npos) << out;
   EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+}
+
+// Issue 14: `pkmctl security init` makes the cell's PKI with openssl — two CAs, a certificate
+// and key per node and for the operator, the governance and each identity's permissions signed —
+// and openssl itself checks it: every certificate verifies against the identity CA and not
+// against the permissions CA, every document's signature verifies against the permissions CA
+// and not against the identity CA, and what was signed is the document. A second init into the
+// same directory is refused.
+TEST(PkmctlSecurity, InitMakesTwoCasSignedDocumentsAndOpensslVerifiesThem) {
+  const std::string dir = ::testing::TempDir() + "/security_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  const std::string graph = std::string(PKM_GRAPH_DIR) + "/exp6_delta_failover.pbtxt";
+  int status = -1;
+  std::string out =
+      run(kPkmctl + " security init " + graph + " --out " + dir + " --days 30", &status);
+  ASSERT_EQ(status, 0) << out;
+  const std::vector<std::string> identities = {"trajectory", "ctrl.arise", "ctrl.arise.standby",
+                                               "supervisor", "logger",     "plant",
+                                               "operator"};
+  for (const auto& id : identities) {
+    const std::string cert = dir + "/" + id + "/cert.pem";
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + id + "/key.pem")) << id;
+    std::string v = run("openssl verify -CAfile " + dir + "/identity_ca.pem " + cert, &status);
+    EXPECT_EQ(status, 0) << id << ": " << v;
+    v = run("openssl verify -CAfile " + dir + "/permissions_ca.pem " + cert, &status);
+    EXPECT_NE(status, 0) << id << ": an identity must not verify against the permissions CA";
+    v = run("openssl x509 -noout -subject -in " + cert, &status);
+    EXPECT_NE(v.find("CN = exp6_delta_failover." + id), std::string::npos) << v;
+    const std::string p7s = dir + "/" + id + "/permissions.p7s";
+    v = run("openssl smime -verify -text -in " + p7s + " -CAfile " + dir +
+                "/permissions_ca.pem -out " + dir + "/" + id + "/verified.xml",
+            &status);
+    EXPECT_EQ(status, 0) << id << ": " << v;
+    std::ifstream a(dir + "/" + id + "/verified.xml"), b(dir + "/" + id + "/permissions.xml");
+    std::string signed_text((std::istreambuf_iterator<char>(a)), {});
+    const std::string document((std::istreambuf_iterator<char>(b)), {});
+    // S/MIME text signs the canonical form (CRLF line ends).
+    signed_text.erase(std::remove(signed_text.begin(), signed_text.end(), '\r'), signed_text.end());
+    EXPECT_EQ(signed_text, document) << id;
+    (void)run("openssl smime -verify -text -in " + p7s + " -CAfile " + dir + "/identity_ca.pem",
+              &status);
+    EXPECT_NE(status, 0) << id << ": permissions must not verify against the identity CA";
+  }
+  (void)run("openssl smime -verify -text -in " + dir + "/governance.p7s -CAfile " + dir +
+                "/permissions_ca.pem -out /dev/null",
+            &status);
+  EXPECT_EQ(status, 0);
+  out = run(kPkmctl + " security init " + graph + " --out " + dir, &status);
+  EXPECT_NE(status, 0) << out;
+  EXPECT_NE(out.find("holds a PKI already"), std::string::npos) << out;
 }
 
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {

@@ -1,5 +1,6 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc
-  operator_command.cc deploy_command.cc cell_target.cc inspect_command.cc monitor_command.cc)
+  operator_command.cc deploy_command.cc cell_target.cc inspect_command.cc monitor_command.cc
+  security_command.cc)
 target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_deploy pkm_recording pkm_plant_loop
                       $<BUILD_INTERFACE:pkm_warnings>)
 add_dependencies(pkmctl plant_server trajectory controller supervisor logger)

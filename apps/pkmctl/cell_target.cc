@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 
+#include "pkm/deploy/security.h"
 #include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
@@ -25,7 +26,11 @@ pkm::runtime::ParticipantConfig CellTarget::participant(const std::string& name)
           pkm::runtime::parse_backend(dds.backend),
           dds.profile_xml,
           false,
-          pkm::deploy::participant_user_data(graph ? graph->name() : "", name, "tool", host)};
+          pkm::deploy::participant_user_data(graph ? graph->name() : "", name, "tool", host),
+          dds.security_dir.empty()
+              ? pkm::runtime::SecurityFiles{}
+              : pkm::runtime::SecurityFiles::in(dds.security_dir,
+                                                std::string(pkm::deploy::kOperatorIdentity))};
 }
 
 CellTarget parse_cell_target(std::vector<std::string_view>& args) {

@@ -17,7 +17,7 @@ namespace pkmctl {
 struct CellTarget {
   int domain = 0;
   std::string prefix = "cell/";
-  pkm::deploy::DdsConfig dds{"", "", "", "pkm_loopback", false};
+  pkm::deploy::DdsConfig dds{"", "", "", "pkm_loopback", false, ""};
   std::string host;  ///< the graph's host pkmctl runs as ("" without hosts)
   std::optional<pkm::scenarios::Graph> graph;
   std::string supervisor = "supervisor";

@@ -12,6 +12,7 @@ int stop_command(const std::vector<std::string_view>& args);
 int reset_command(const std::vector<std::string_view>& args);
 int swap_command(const std::vector<std::string_view>& args);
 int deploy_command(const std::vector<std::string_view>& args);
+int security_command(const std::vector<std::string_view>& args);
 int topics_command(const std::vector<std::string_view>& args);
 int echo_command(const std::vector<std::string_view>& args);
 int monitor_command(const std::vector<std::string_view>& args);

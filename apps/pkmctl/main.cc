@@ -31,6 +31,10 @@ constexpr const char* kUsage =
     "  deploy GRAPH --out DIR [--root /opt/pkm-cell] [--bin DIR]\n"
     "                                  one bundle per host of a multi-host graph: its DDS\n"
     "                                  configuration, the graph, systemd units, install.sh\n"
+    "  security init GRAPH --out DIR [--days N]\n"
+    "                                  the cell's PKI (openssl): identity and permissions CAs,\n"
+    "                                  a certificate per node and for the operator, the signed\n"
+    "                                  governance and per-identity permissions (DDS Security)\n"
     "  status [--graph G [--host H] | --domain D --prefix P] [--json]\n"
     "                                  every node's state, cycle, deadline misses and events\n"
     "  stop [--category 0|1|2] [--graph G [--host H] | --domain D --prefix P]\n"
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
     if (args[0] == "reset") return pkmctl::reset_command(rest);
     if (args[0] == "swap") return pkmctl::swap_command(rest);
     if (args[0] == "deploy") return pkmctl::deploy_command(rest);
+    if (args[0] == "security") return pkmctl::security_command(rest);
     if (args[0] == "topics") return pkmctl::topics_command(rest);
     if (args[0] == "echo") return pkmctl::echo_command(rest);
     if (args[0] == "monitor") return pkmctl::monitor_command(rest);

@@ -82,6 +82,7 @@ DdsConfig dds_config(const scenarios::Graph& graph, const pkm::config::HostSpec*
   DdsConfig c;
   c.backend = backend.empty() ? graph.backend() : backend;
   c.statistics = graph.spec().dds().statistics();
+  c.security_dir = graph.spec().dds().security();
   if (!host) {
     c.profile_file = graph.profile_file();
     c.profile_name = graph.profile_name();

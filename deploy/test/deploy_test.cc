@@ -3,7 +3,9 @@
 // role, real-time settings, `systemd-analyze verify`).
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 
@@ -11,6 +13,7 @@
 
 #include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
+#include "pkm/deploy/security.h"
 #include "pkm/scenarios/text_proto.h"
 
 namespace {
@@ -258,6 +261,89 @@ TEST(MultiHostGraph, FailoverNamesStandbysOfTheGraph) {
   expect_error(nodes + "supervisor { failover: [\"a\"] }", 8,
                "'a' is the active controller, not a standby");
   expect_error(nodes + "supervisor { failover: [\"b\", \"b\"] }", 8, "'b' is listed twice");
+}
+
+// Issue 14: who may write and read what, for the main job's graph. Only the plant writes the
+// state, only controllers the effort, only the supervisor the command, only the operator the
+// requests; every node reads requests and writes its status; the logger and the operator read
+// everything; nothing else is granted.
+TEST(SecurityGrants, OnlyTheLoopsOwnWriterMayWriteEachTopic) {
+  const auto graph = Graph::load(std::string(PKM_GRAPH_DIR) + "/exp6_delta_failover.pbtxt");
+  const auto grants = pkm::deploy::security_grants(graph);
+  ASSERT_EQ(grants.size(), graph.nodes().size() + 1);
+  auto has = [](const std::vector<std::string>& v, const std::string& t) {
+    return std::find(v.begin(), v.end(), t) != v.end();
+  };
+  std::map<std::string, std::set<std::string>> writers;  // topic -> identities
+  for (const auto& g : grants) {
+    for (const auto& t : g.publish) writers[t].insert(g.identity);
+    EXPECT_EQ(g.subject, "CN=" + graph.name() + "." + g.identity);
+    if (g.identity != "operator") {
+      EXPECT_TRUE(has(g.publish, "status")) << g.identity;
+      EXPECT_TRUE(has(g.subscribe, "request") || has(g.subscribe, "*")) << g.identity;
+    }
+  }
+  std::set<std::string> controllers;
+  for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER)) controllers.insert(n.name);
+  ASSERT_EQ(controllers.size(), 2u);
+  const auto one = [&](pkm::config::NodeKind kind) {
+    return std::set<std::string>{graph.nodes_of(kind).front().name};
+  };
+  EXPECT_EQ(writers["state"], one(pkm::config::PLANT_SERVER));
+  EXPECT_EQ(writers["result"], one(pkm::config::PLANT_SERVER));
+  EXPECT_EQ(writers["effort"], controllers);
+  EXPECT_EQ(writers["command"], one(pkm::config::SUPERVISOR));
+  EXPECT_EQ(writers["active"], one(pkm::config::SUPERVISOR));
+  EXPECT_EQ(writers["setpoint"], one(pkm::config::TRAJECTORY));
+  EXPECT_EQ(writers["request"], std::set<std::string>{"operator"});
+  // Readers: a controller reads the state but not the command; the plant the command but not
+  // an effort; the operator and the logger everything.
+  for (const auto& g : grants) {
+    if (controllers.count(g.identity)) {
+      EXPECT_TRUE(has(g.subscribe, "state"));
+      EXPECT_FALSE(has(g.subscribe, "command"));
+    }
+    if (g.identity == graph.nodes_of(pkm::config::PLANT_SERVER).front().name) {
+      EXPECT_TRUE(has(g.subscribe, "command"));
+      EXPECT_FALSE(has(g.subscribe, "effort"));
+    }
+    if (g.identity == "operator" ||
+        g.identity == graph.nodes_of(pkm::config::LOGGER).front().name) {
+      EXPECT_EQ(g.subscribe, std::vector<std::string>{"*"});
+    }
+  }
+}
+
+// The documents say it: the governance protects every topic of the graph's domain and prefix
+// (requests and replies encrypted), the permissions allow the grants on that domain within their
+// validity and deny the rest.
+TEST(SecurityDocuments, GovernanceAndPermissionsForTheGraphsDomainAndPrefix) {
+  const auto graph = Graph::load(std::string(PKM_GRAPH_DIR) + "/exp6_delta_failover.pbtxt");
+  const std::string prefix = graph.prefix(), domain = std::to_string(graph.domain());
+  const std::string governance = pkm::deploy::governance_xml(graph);
+  EXPECT_NE(governance.find("<id>" + domain + "</id>"), std::string::npos);
+  EXPECT_NE(governance.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  EXPECT_NE(governance.find("<enable_join_access_control>true"), std::string::npos);
+  EXPECT_NE(governance.find("<topic_expression>" + prefix + "request</topic_expression>"),
+            std::string::npos);
+  EXPECT_NE(governance.find("<topic_expression>" + prefix + "*</topic_expression>"),
+            std::string::npos);
+  EXPECT_EQ(governance.find("<enable_write_access_control>false"), std::string::npos);
+  EXPECT_EQ(governance.find("<data_protection_kind>NONE"), std::string::npos);
+  const auto grants = pkm::deploy::security_grants(graph);
+  const auto& plant = *std::find_if(grants.begin(), grants.end(), [&](const auto& g) {
+    return g.identity == graph.nodes_of(pkm::config::PLANT_SERVER).front().name;
+  });
+  const std::string p =
+      pkm::deploy::permissions_xml(graph, plant, "2026-12-21T00:00:00", "2027-12-21T00:00:00");
+  EXPECT_NE(p.find("<subject_name>" + plant.subject + "</subject_name>"), std::string::npos);
+  EXPECT_NE(p.find("<not_before>2026-12-21T00:00:00</not_before>"), std::string::npos);
+  EXPECT_NE(p.find("<not_after>2027-12-21T00:00:00</not_after>"), std::string::npos);
+  EXPECT_NE(p.find("<topic>" + prefix + "state</topic>"), std::string::npos);
+  EXPECT_LT(p.find("<publish>"), p.find("<topic>" + prefix + "state</topic>"));
+  EXPECT_LT(p.find("<topic>" + prefix + "state</topic>"), p.find("<subscribe>"));
+  EXPECT_NE(p.find("<default>DENY</default>"), std::string::npos);
+  EXPECT_EQ(p.find("effort"), std::string::npos) << "the plant has nothing to do with efforts";
 }
 
 }  // namespace

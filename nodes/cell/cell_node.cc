@@ -145,7 +145,9 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
       spec_.name, dds.profile_file, dds.profile_name, options_.domain.value_or(graph_->domain()),
       prefix_, period, runtime::parse_backend(dds.backend), dds.profile_xml, dds.statistics,
       deploy::participant_user_data(graph_->name(), spec_.name,
-                                    std::string(scenarios::to_string(spec_.kind)), spec_.host)});
+                                    std::string(scenarios::to_string(spec_.kind)), spec_.host),
+      dds.security_dir.empty() ? runtime::SecurityFiles{}
+                               : runtime::SecurityFiles::in(dds.security_dir, spec_.name)});
   status_writer_ = std::make_unique<runtime::Writer<msg::NodeStatus>>(*participant_, "status",
                                                                       runtime::TopicKind::kStatus);
   event_writer_ = std::make_unique<runtime::Writer<msg::Event>>(*participant_, "events",

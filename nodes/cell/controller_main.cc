@@ -6,6 +6,7 @@
 // a standby and computes every state all the same, so that it can take over (swap, failover).
 #include <signal.h>
 
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -84,8 +85,11 @@ int main(int argc, char** argv) {
                                   (active ? ", active" : ", standby"));
   };
   bool plant_done = false;  // the plant's end-of-run state (seq = samples), also after a fault
-  // … or the plant gone: its state writer unmatched after it was there (a controller frozen past
-  // the run's end, or a plant that died) — never waiting forever for a state.
+  // … or the plant gone: no state (a lockstep plant re-sends its state every 20 ms while it
+  // waits) for kPlantGone after one came — a controller frozen past the run's end, a plant that
+  // died. Not its writer unmatched: a partition that heals unmatches it for a while.
+  constexpr auto kPlantGone = std::chrono::seconds(5);
+  auto last_state = std::chrono::steady_clock::now();
   bool plant_seen = false, plant_gone = false;
   // The cycle: run by this thread after a wake-up (setpoints, requests, the 5 ms timeout) and,
   // where the backend can (Cyclone), by the DDS thread that delivered a state — the effort leaves
@@ -117,6 +121,8 @@ int main(int argc, char** argv) {
     }
     bool repeated = false;
     while (states.take(incoming)) {
+      plant_seen = true;
+      last_state = std::chrono::steady_clock::now();
       if (incoming.robot_id() != robot || incoming.actuator_count() != n) {
         // A plant of another robot on our topics: never answer it (a wrong-robot effort could
         // drive the wrong machine), and say so once.
@@ -185,12 +191,10 @@ int main(int argc, char** argv) {
     report_progress();
     node.set_cycle(static_cast<std::uint64_t>(last_seq + 1), last_seq);
     (void)node.poll();
-    const int plants = states.core().matched();
-    plant_seen = plant_seen || plants > 0;
-    if (plant_seen && plants == 0 && !plant_gone) {
+    if (plant_seen && !plant_gone && std::chrono::steady_clock::now() - last_state > kPlantGone) {
       plant_gone = true;
-      log.warn("cycle {}: the plant's state writer is gone: ending without its end-of-run notice",
-               last_seq + 1);
+      log.warn("cycle {}: no state from the plant for {} s: ending without its end-of-run notice",
+               last_seq + 1, kPlantGone.count());
     }
     return last_seq < samples - 1 && !plant_done && !plant_gone;
   });

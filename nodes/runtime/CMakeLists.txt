@@ -4,14 +4,25 @@
 pkm_add_library(pkm_runtime
   SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/fastdds_backend.cc
     src/cyclone_backend.cc src/node_loop.cc src/message_traits.cc src/realtime.cc
+    src/security_check.cc
   PUBLIC_DEPS pkm_msgs)
 target_compile_definitions(pkm_runtime PRIVATE
   PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml"
   PKM_DEFAULT_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml")
+# Cyclone's DDS Security plugins (Debian 12: beside libddsc in libddsc0debian/, not on the
+# loader's path): their directory, for the participant's security properties.
+find_library(PKM_CYCLONE_SECURITY_AUTH dds_security_auth
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian REQUIRED)
+get_filename_component(PKM_CYCLONE_SECURITY_DIR "${PKM_CYCLONE_SECURITY_AUTH}" DIRECTORY)
+target_compile_definitions(pkm_runtime PRIVATE
+  PKM_CYCLONE_SECURITY_DIR="${PKM_CYCLONE_SECURITY_DIR}")
 find_package(Threads REQUIRED)
 # Cyclone DDS: the backend copies between idlc's C types of the same IDL (pkm_msgs_c) and the
 # pkm::msg classes (message_traits.cc).
 target_link_libraries(pkm_runtime PUBLIC Threads::Threads PRIVATE pkm_msgs_c)
+# libcrypto checks a participant's DDS Security files before the vendor gets them.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(pkm_runtime PRIVATE OpenSSL::Crypto)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml
   DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/dds)

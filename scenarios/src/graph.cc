@@ -175,6 +175,20 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   if (spec.host_size() > 0 && !spec.dds().profile_file().empty())
     fail({{"dds", -1}}, "profile_file", -1,
          "a graph with hosts generates every host's DDS configuration; drop profile_file");
+  if (!spec.dds().security().empty()) {
+    // Resolved here; its files are checked by each node as it starts (it may not exist yet:
+    // `pkmctl security init GRAPH` makes it).
+    fs::path p = spec.dds().security();
+    if (p.is_relative()) p = path.parent_path() / p;
+    spec.mutable_dds()->set_security(fs::absolute(p).lexically_normal().string());
+    // Secure handshakes between Fast DDS 2.9 and Cyclone 0.10 do not complete (deploy/dds/
+    // README.md): a secure graph runs one vendor.
+    for (int i = 0; i < spec.node_size(); ++i)
+      if (spec.node(i).backend() != pkm::config::DDS_BACKEND_DEFAULT &&
+          spec.node(i).backend() != spec.dds().backend())
+        fail({{"node", i}}, "backend", -1,
+             "a secure graph (dds.security) runs one DDS vendor: the graph's own");
+  }
   Graph g(spec, std::move(scenario), path);
   g.hosts_.assign(spec.host().begin(), spec.host().end());
   std::set<std::string> names;

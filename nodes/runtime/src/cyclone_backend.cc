@@ -137,6 +137,33 @@ std::unique_ptr<dds_qos_t, QosDeleter> make_qos(const TopicQos& t) {
   return q;
 }
 
+// DDS Security's builtin plugins, configured by participant QoS properties; Debian 12 installs
+// the plugin libraries beside libddsc, outside the loader's path (PKM_CYCLONE_SECURITY_DIR).
+void add_security(const SecurityFiles& s, dds_qos_t* qos) {
+  auto file = [](const std::string& path) { return "file:" + path; };
+  auto library = [](const char* name) {
+    return std::string(PKM_CYCLONE_SECURITY_DIR) + "/lib" + name + ".so";
+  };
+  const std::pair<std::string, std::string> props[] = {
+      {"dds.sec.auth.library.path", library("dds_security_auth")},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.auth.identity_ca", file(s.identity_ca)},
+      {"dds.sec.auth.identity_certificate", file(s.certificate)},
+      {"dds.sec.auth.private_key", file(s.private_key)},
+      {"dds.sec.access.library.path", library("dds_security_ac")},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.access.permissions_ca", file(s.permissions_ca)},
+      {"dds.sec.access.governance", file(s.governance)},
+      {"dds.sec.access.permissions", file(s.permissions)},
+      {"dds.sec.crypto.library.path", library("dds_security_crypto")},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+  };
+  for (const auto& [name, value] : props) dds_qset_prop(qos, name.c_str(), value.c_str());
+}
+
 // A participant on config's domain (the domain made from its configuration first), named and
 // with its USER_DATA: who it is, for `pkmctl topics` and other tools (DCPSParticipant).
 dds_entity_t create_participant(const ParticipantConfig& config, const std::string& who) {
@@ -146,6 +173,7 @@ dds_entity_t create_participant(const ParticipantConfig& config, const std::stri
   dds_qset_entity_name(qos.get(), config.node_name.c_str());
   if (!config.user_data.empty())
     dds_qset_userdata(qos.get(), config.user_data.data(), config.user_data.size());
+  if (config.security.enabled()) add_security(config.security, qos.get());
   const dds_entity_t participant =
       dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos.get(), nullptr);
   if (participant < 0) {

@@ -146,6 +146,7 @@ struct FastDdsParticipant final : Participant::Impl {
     // DCPSParticipant topic carries it).
     qos.name(config.node_name);
     qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
+    if (config.security.enabled()) add_security(config.security, qos);
     participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos);
     if (!participant)
       throw RuntimeError(who + "cannot create a participant from profile '" + config.profile_name +
@@ -155,6 +156,22 @@ struct FastDdsParticipant final : Participant::Impl {
     subscriber = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     if (!publisher || !subscriber)
       throw RuntimeError(who + "cannot create the publisher/subscriber");
+  }
+  // DDS Security's builtin plugins, configured by participant properties (Fast DDS 2.9 is built
+  // with security on Debian 12).
+  static void add_security(const SecurityFiles& s, DomainParticipantQos& qos) {
+    auto& p = qos.properties().properties();
+    auto file = [](const std::string& path) { return "file://" + path; };  // file:///abs/path
+    p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(s.identity_ca));
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.certificate));
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
+    p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                   file(s.permissions_ca));
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
+    p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   // The statistics topics Fast DDS Monitor shows (graph dds.statistics). The per-sample latency
   // topics are left out: they would cost the loop a write per sample.

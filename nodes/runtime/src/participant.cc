@@ -8,6 +8,7 @@
 
 #include "backend.h"
 #include "pkm/runtime/realtime.h"
+#include "security_check.h"
 
 #ifndef PKM_DEFAULT_DDS_PROFILE
 #define PKM_DEFAULT_DDS_PROFILE "deploy/dds/fastdds_loopback.xml"
@@ -92,6 +93,8 @@ void resolve_participant_config(ParticipantConfig& config) {
   if (config.profile_xml.empty() && !std::filesystem::exists(config.profile_file))
     throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +
                        config.profile_file + " does not exist");
+  // Fail closed, and say which file and why, before the vendor sees them.
+  if (config.security.enabled()) check_security_files(config.security, who);
 }
 
 std::string hex(const unsigned char* v, int n) {

@@ -23,6 +23,7 @@ struct DdsConfig {
   std::string profile_xml;   ///< the generated configuration (a graph with hosts), or ""
   std::string profile_name;  ///< Fast DDS participant profile
   bool statistics = false;   ///< Fast DDS statistics topics (graph dds.statistics)
+  std::string security_dir;  ///< DDS Security (graph dds.security, absolute), or "" (none)
 };
 
 /// The Fast DDS participant profile generated for a host.

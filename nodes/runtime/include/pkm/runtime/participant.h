@@ -31,6 +31,22 @@ enum class DdsBackend {
 /// "fastdds", "cyclone", or "" (kDefault); anything else: RuntimeError naming the valid ones.
 DdsBackend parse_backend(std::string_view name);
 
+/// DDS Security (OMG builtin plugins: PKI-DH authentication, permissions access control,
+/// AES-GCM-GMAC cryptography) for one identity: absolute paths of its files, as `pkmctl security
+/// init` writes them (deploy/security.h). No certificate: a participant without security.
+struct SecurityFiles {
+  std::string identity_ca, certificate, private_key;
+  std::string permissions_ca, governance, permissions;  ///< the documents: their .p7s
+  bool enabled() const { return !certificate.empty(); }
+  /// The files of `identity` in a directory made by `pkmctl security init`: the CAs and the
+  /// governance at its top, the identity's certificate, key and permissions in DIR/<identity>/.
+  static SecurityFiles in(const std::string& dir, const std::string& identity) {
+    const std::string own = dir + "/" + identity + "/";
+    return {dir + "/identity_ca.pem",    own + "cert.pem",        own + "key.pem",
+            dir + "/permissions_ca.pem", dir + "/governance.p7s", own + "permissions.p7s"};
+  }
+};
+
 struct ParticipantConfig {
   std::string node_name;  ///< for events and logs
   /// Fast DDS: the XML profiles file; Cyclone: its XML configuration. Empty: $PKM_DDS_PROFILE
@@ -48,6 +64,7 @@ struct ParticipantConfig {
   /// The participant's USER_DATA, seen by every other participant's discovery: pkm-cell's nodes
   /// say who they are (`pkmctl topics` tells them from foreign participants).
   std::string user_data = {};
+  SecurityFiles security = {};
 };
 
 /// A status change of one endpoint, as the node loop reports it.
