@@ -376,14 +376,77 @@ TEST(DistributedCell, MixedVendorsInOneGraphEqualInProcess) {
 }
 
 // Issue 14: the main job's Delta with DDS Security on every participant (authentication,
-// access control, signed topics; one vendor per run: this one's) equals the in-process run per
-// sample, its recording complete.
+// access control, signed and encrypted topics; one vendor per run: this one's) equals the
+// in-process run per sample, its recording complete.
 TEST(DistributedCell, ASecureCellEqualsInProcess) {
-  if (this_and_other_backend().first == "FASTDDS")
-    GTEST_SKIP() << "Fast DDS 2.9 secure cell: every endpoint matches, but the readers report the "
-                    "nodes' reliable status samples lost and the plant never starts (issue 14, "
-                    "open); Cyclone's runs";
   expect_same_as_in_process("small_delta.pbtxt", 3, 100 + getpid() % 20, false, 0, "", {}, true);
+}
+
+// Issue 14, a clear refusal: a node whose DDS Security files are missing, expired, not issued by
+// the cell's identity CA, or whose key is not its certificate's exits (2) with one line naming the
+// file and why — before the vendor sees them (each vendor alone logs something of its own, or
+// nothing, and fails to create the participant).
+TEST(DistributedCell, ANodeWithABadCertificateRefusesToStartNamingTheFileAndWhy) {
+  const std::string dir = test_dir("bad_certificates");
+  const std::string graph = write_graph(dir, kData + "/small_delta.pbtxt", private_domain(11),
+                                        "bad_certs/", "", "security: \"pki\"");
+  // As the nodes name it: the graph's folder, normalised.
+  const std::string pki = (std::filesystem::path(dir) / "pki").lexically_normal().string(),
+                    own = pki + "/controller";
+  ASSERT_NE(run(std::string(PKMCTL) + " security init " + graph + " --out " + pki +
+                " >/dev/null 2>&1; echo exit $?")
+                .find("exit 0"),
+            std::string::npos);
+  auto start = [&] {  // the controller node alone: its participant is made first
+    return run("timeout 20 " + kBin + "/controller --graph " + graph + " 2>&1; echo exit $?");
+  };
+  auto expect_refusal = [&](const std::string& out, const std::string& file,
+                            const std::string& why) {
+    EXPECT_NE(out.find("exit 2"), std::string::npos) << out;
+    EXPECT_NE(out.find("DDS Security: " + file + ": " + why), std::string::npos) << out;
+  };
+  auto save = [&](const std::string& f) { std::filesystem::copy_file(f, f + ".good"); };
+  auto restore = [&](const std::string& f) {
+    std::filesystem::copy_file(f + ".good", f, std::filesystem::copy_options::overwrite_existing);
+  };
+  for (const char* f : {"/cert.pem", "/key.pem", "/permissions.p7s"}) save(own + f);
+  // Missing.
+  std::filesystem::remove(own + "/cert.pem");
+  expect_refusal(start(), own + "/cert.pem", "no such file");
+  restore(own + "/cert.pem");
+  // Another identity's key.
+  std::filesystem::copy_file(pki + "/logger/key.pem", own + "/key.pem",
+                             std::filesystem::copy_options::overwrite_existing);
+  expect_refusal(start(), own + "/key.pem", "is not the key of " + own + "/cert.pem");
+  restore(own + "/key.pem");
+  // Issued by another CA (the permissions CA signs documents, not identities).
+  const std::string openssl = "cd " + own + " && openssl ";
+  ASSERT_NE(
+      run(openssl + "req -new -key key.pem -subj /CN=x -out x.csr && " + "openssl x509 -req " +
+          "-in x.csr -CA ../permissions_ca.pem -CAkey ../permissions_ca.key -set_serial 7 " +
+          "-days 30 -out cert.pem 2>&1; echo exit $?")
+          .find("exit 0"),
+      std::string::npos);
+  expect_refusal(start(), own + "/cert.pem", "not issued by " + pki + "/identity_ca.pem");
+  // Expired: issued by the identity CA for a day in 2020 (`openssl ca`, which takes dates).
+  std::ofstream(own + "/ca.cnf") << "[ca]\ndefault_ca = d\n[d]\ndatabase = index.txt\n"
+                                    "new_certs_dir = .\nserial = serial\ndefault_md = sha256\n"
+                                    "policy = p\n[p]\ncommonName = supplied\n";
+  ASSERT_NE(run(openssl + "req -new -key key.pem -subj /CN=bad_certs.controller -out e.csr && " +
+                "touch index.txt && echo 1000 > serial && openssl ca -batch -notext -config " +
+                "ca.cnf -cert ../identity_ca.pem -keyfile ../identity_ca.key -in e.csr -out " +
+                "cert.pem -startdate 20200101000000Z -enddate 20200102000000Z 2>&1; echo exit $?")
+                .find("exit 0"),
+            std::string::npos);
+  expect_refusal(start(), own + "/cert.pem", "expired on Jan  2 00:00:00 2020 GMT");
+  restore(own + "/cert.pem");
+  // Permissions signed by someone else (the identity CA).
+  ASSERT_NE(run(openssl + "smime -sign -text -in permissions.xml -out permissions.p7s -signer " +
+                "../identity_ca.pem -inkey ../identity_ca.key 2>&1; echo exit $?")
+                .find("exit 0"),
+            std::string::npos);
+  expect_refusal(start(), own + "/permissions.p7s",
+                 "its signature does not verify against " + pki + "/permissions_ca.pem");
 }
 
 std::mutex launch_mutex;

@@ -98,7 +98,7 @@ std::string governance_xml(const scenarios::Graph& graph) {
          "      <liveliness_protection_kind>SIGN</liveliness_protection_kind>\n"
          "      <rtps_protection_kind>NONE</rtps_protection_kind>\n"
          "      <topic_access_rules>\n";
-  auto rule = [&](const std::string& expression, const char* protection) {
+  auto rule = [&](const std::string& expression, const char* metadata, const char* data) {
     out << "        <topic_rule>\n"
            "          <topic_expression>"
         << expression
@@ -108,21 +108,22 @@ std::string governance_xml(const scenarios::Graph& graph) {
            "          <enable_read_access_control>true</enable_read_access_control>\n"
            "          <enable_write_access_control>true</enable_write_access_control>\n"
            "          <metadata_protection_kind>"
-        << protection
+        << metadata
         << "</metadata_protection_kind>\n"
            "          <data_protection_kind>"
-        << protection
+        << data
         << "</data_protection_kind>\n"
            "        </topic_rule>\n";
   };
-  // The operator's requests and the nodes' replies: encrypted (rare and small: it costs nothing).
-  // Every other topic of the cell: signed (the loop's samples stay readable on the wire; no one
-  // without a permission can write or read them). Any other topic: access controlled too, so that
-  // nothing is granted by default.
-  rule(prefix + "request", "ENCRYPT");
-  rule(prefix + "reply", "ENCRYPT");
-  rule(prefix + "*", "SIGN");
-  rule("*", "SIGN");
+  // The operator's requests and the nodes' replies: all encrypted (rare and small). Every other
+  // topic of the cell: submessages signed, data encrypted — AES-GCM authenticates as it encrypts,
+  // at about GMAC's cost; and data SIGN does not work on Debian 12's Fast DDS 2.9 (its readers
+  // fail "Error decoding encoded payload" on every sample: measured, deploy/dds/README.md). Any
+  // other topic: access controlled too, so that nothing is granted by default.
+  rule(prefix + "request", "ENCRYPT", "ENCRYPT");
+  rule(prefix + "reply", "ENCRYPT", "ENCRYPT");
+  rule(prefix + "*", "SIGN", "ENCRYPT");
+  rule("*", "SIGN", "ENCRYPT");
   out << "      </topic_access_rules>\n"
          "    </domain_rule>\n"
          "  </domain_access_rules>\n"

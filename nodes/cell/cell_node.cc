@@ -141,13 +141,18 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   const double period = realtime() ? dt_ : 1.0;
   // Its host's DDS configuration (loopback without hosts; deploy/) and its own backend.
   const auto dds = deploy::dds_config(*graph_, spec_);
-  participant_ = std::make_unique<runtime::Participant>(runtime::ParticipantConfig{
-      spec_.name, dds.profile_file, dds.profile_name, options_.domain.value_or(graph_->domain()),
-      prefix_, period, runtime::parse_backend(dds.backend), dds.profile_xml, dds.statistics,
-      deploy::participant_user_data(graph_->name(), spec_.name,
-                                    std::string(scenarios::to_string(spec_.kind)), spec_.host),
-      dds.security_dir.empty() ? runtime::SecurityFiles{}
-                               : runtime::SecurityFiles::in(dds.security_dir, spec_.name)});
+  try {  // a participant that cannot be made (its DDS Security files, its profile): a clear end
+    participant_ = std::make_unique<runtime::Participant>(runtime::ParticipantConfig{
+        spec_.name, dds.profile_file, dds.profile_name, options_.domain.value_or(graph_->domain()),
+        prefix_, period, runtime::parse_backend(dds.backend), dds.profile_xml, dds.statistics,
+        deploy::participant_user_data(graph_->name(), spec_.name,
+                                      std::string(scenarios::to_string(spec_.kind)), spec_.host),
+        dds.security_dir.empty() ? runtime::SecurityFiles{}
+                                 : runtime::SecurityFiles::in(dds.security_dir, spec_.name)});
+  } catch (const std::exception& e) {
+    log_->critical("cycle 0: {}", e.what());
+    std::exit(2);
+  }
   status_writer_ = std::make_unique<runtime::Writer<msg::NodeStatus>>(*participant_, "status",
                                                                       runtime::TopicKind::kStatus);
   event_writer_ = std::make_unique<runtime::Writer<msg::Event>>(*participant_, "events",

@@ -36,8 +36,8 @@ std::string security_subject(const scenarios::Graph& graph, std::string_view ide
 
 /// The domain governance: the graph's domain; unauthenticated participants refused, join access
 /// controlled; discovery and liveliness protected; every topic of the graph's prefix access
-/// controlled for reading and writing, its metadata and data signed (the operator's requests and
-/// the nodes' replies also encrypted: small and rare); every other topic denied.
+/// controlled for reading and writing, its submessages signed and its data encrypted (AES-GCM,
+/// authenticated; requests and replies wholly encrypted); every other topic denied.
 std::string governance_xml(const scenarios::Graph& graph);
 
 /// The permissions of one identity, valid from `not_before` to `not_after` (DDS Security's
