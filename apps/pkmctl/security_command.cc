@@ -85,12 +85,12 @@ void make_key(const fs::path& log, const fs::path& key, const std::string& step)
 void make_ca(const fs::path& log, const fs::path& dir, const std::string& name,
              const std::string& subject, int days, const std::string& usage) {
   make_key(log, dir / (name + "_ca.key"), name + " CA key");
-  openssl(log,
-          {"req", "-x509", "-new", "-key", (dir / (name + "_ca.key")).string(), "-sha256", "-days",
-           std::to_string(days), "-subj", "/" + subject, "-addext",
-           "basicConstraints=critical,CA:TRUE", "-addext", "keyUsage=critical," + usage,
-           "-out", (dir / (name + "_ca.pem")).string()},
-          name + " CA certificate");
+  openssl(
+      log,
+      {"req", "-x509", "-new", "-key", (dir / (name + "_ca.key")).string(), "-sha256", "-days",
+       std::to_string(days), "-subj", "/" + subject, "-addext", "basicConstraints=critical,CA:TRUE",
+       "-addext", "keyUsage=critical," + usage, "-out", (dir / (name + "_ca.pem")).string()},
+      name + " CA certificate");
 }
 
 }  // namespace

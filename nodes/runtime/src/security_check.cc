@@ -18,27 +18,21 @@
 namespace pkm::runtime {
 namespace {
 
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
+// One deleter for every libcrypto (and stdio) handle: its own free function.
+template <auto Free>
+struct Deleter {
+  template <class T>
+  void operator()(T* p) const {
+    Free(p);
+  }
 };
-struct X509Free {
-  void operator()(X509* x) const { X509_free(x); }
-};
-struct KeyFree {
-  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
-};
-struct StoreFree {
-  void operator()(X509_STORE* s) const { X509_STORE_free(s); }
-};
-struct StoreCtxFree {
-  void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); }
-};
-struct BioFree {
-  void operator()(BIO* b) const { BIO_free(b); }
-};
-struct Pkcs7Free {
-  void operator()(PKCS7* p) const { PKCS7_free(p); }
-};
+using FileCloser = Deleter<std::fclose>;
+using X509Free = Deleter<X509_free>;
+using KeyFree = Deleter<EVP_PKEY_free>;
+using StoreFree = Deleter<X509_STORE_free>;
+using StoreCtxFree = Deleter<X509_STORE_CTX_free>;
+using BioFree = Deleter<BIO_free>;
+using Pkcs7Free = Deleter<PKCS7_free>;
 
 [[noreturn]] void refuse(const std::string& who, const std::string& file, const std::string& why) {
   throw RuntimeError(who + "DDS Security: " + file + ": " + why);
