@@ -362,6 +362,15 @@ inline std::string operator_reset(Cell& cell, const std::string& state, int& sta
   return pkmctl("reset --graph " + cell.graph, &status);
 }
 
+// The detail of `node`'s last status in a recording ("" if it has none), e.g. the supervisor's
+// "active=b (end of run)".
+inline std::string last_status_detail(const std::string& mcap, const std::string& node) {
+  std::string detail;
+  for (const auto& x : recorded<msg::NodeStatus>(mcap, "status"))
+    if (node == x.node().c_str()) detail = x.detail().c_str();
+  return detail;
+}
+
 inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
                                                  const std::string& text) {
   for (const auto& e : events)

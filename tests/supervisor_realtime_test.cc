@@ -323,9 +323,7 @@ bool standby_takes_over(int signal, int slot, int attempt) {
   const double fault_free = largest_step(ff), added = added_step(rows, ff, at - 5, at + 50);
   EXPECT_LE(added, fault_free) << "the take-over adds more than a fault-free step";
   // Still on the standby at the end: the supervisor's last status says so.
-  std::string detail;
-  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
-    if (std::string_view(x.node().c_str()) == "supervisor") detail = x.detail().c_str();
+  const std::string detail = last_status_detail(cell.dir + "/run.mcap", "supervisor");
   EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
   std::printf(
       "[figure] %s at cycle %lld: failover at %lld, RMSE_T %.2f× the in-process run, largest step "
@@ -697,12 +695,10 @@ bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
   // Healed, the old controller answers again (its status in the logger's recording goes on) but
   // the supervisor stays on the standby, on the other host.
   unsigned long long controller_cycle = 0;
-  std::string detail;
-  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status")) {
+  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
     if (std::string_view(x.node().c_str()) == "controller")
       controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
-    if (std::string_view(x.node().c_str()) == "supervisor") detail = x.detail().c_str();
-  }
+  const std::string detail = last_status_detail(cell.dir + "/run.mcap", "supervisor");
   EXPECT_GT(controller_cycle, static_cast<unsigned long long>(at) + 1000)
       << "the controller is back after the heal";
   EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;

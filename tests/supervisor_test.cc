@@ -937,9 +937,7 @@ TEST(Supervisor, AFrozenActiveControllerFailsOverAndDoesNotTakeTheMachineBack) {
   EXPECT_TRUE(reported(reported_states(run.dir + "/run.mcap", "ctrl.a"), msg::NODE_RUNNING,
                        msg::NODE_STANDBY));
   // The supervisor stayed on "b" to the end (its last status), though "a" answered again.
-  std::string detail;
-  for (const auto& x : recorded<msg::NodeStatus>(run.dir + "/run.mcap", "status"))
-    if (std::string_view(x.node().c_str()) == "supervisor") detail = x.detail().c_str();
+  const std::string detail = last_status_detail(run.dir + "/run.mcap", "supervisor");
   EXPECT_NE(detail.find("active=b"), std::string::npos) << detail;
   std::printf(
       "[figure] frozen a: failover at %lld; after SIGCONT a answered up to %llu; final: %s\n", at,
