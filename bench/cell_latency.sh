@@ -14,8 +14,10 @@
 # Environment:
 #   BUILD_DIR=build        the build tree to measure (relative to the repository or absolute)
 #   COMPARE_BUILD_DIR=dir  a second build tree, measured interleaved with the first (A/B)
-#   CONFIGS='TAG|BUILD|ENV…' one configuration per line instead (e.g. the same build with and
-#                          without PKM_RT=80), all measured interleaved
+#   CONFIGS='TAG|BUILD|ENV…[|INPUT]' one configuration per line instead (e.g. the same build with
+#                          and without PKM_RT=80), all measured interleaved; INPUT: that
+#                          configuration's scenario or graph instead of the argument's
+#                          (bench/security_cost.sh: a graph with and without DDS Security)
 #   ROUNDS=1               rounds of (realtime, ddsperf, lockstep) per build, interleaved
 #   PKM_RT=80[:CPU], PKM_RT_NODES=...   real-time scheduling of the nodes (realtime.h)
 # The machine is shared and noisy: compare builds or settings within one run (A/B), and read
@@ -27,21 +29,22 @@ input=${1:-scenarios/files/exp5_delta_rise_vs_adaptive_rise.pbtxt}
 input=$(realpath "$input")
 rounds=${ROUNDS:-1}
 # Configurations: tag, build tree, environment of the launch.
-tags=() dirs=() envs=()
+tags=() dirs=() envs=() inputs=()
 if [[ -n "${CONFIGS:-}" ]]; then
-  while IFS='|' read -r t d e; do
+  while IFS='|' read -r t d e i; do
     [[ -z "$t" ]] && continue
-    tags+=("$t"); dirs+=("$(realpath "$d")"); envs+=("$e")
+    tags+=("$t"); dirs+=("$(realpath "$d")"); envs+=("$e"); inputs+=("$(realpath "${i:-$input}")")
   done <<< "$CONFIGS"
 else
   dirs+=("$(realpath "${BUILD_DIR:-build}")"); tags+=("$(basename "${dirs[0]}")"); envs+=("")
+  inputs+=("$input")
   if [[ -n "${COMPARE_BUILD_DIR:-}" ]]; then
     dirs+=("$(realpath "$COMPARE_BUILD_DIR")"); tags+=("$(basename "${dirs[1]}")"); envs+=("")
+    inputs+=("$input")
   fi
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-if grep -q '^ *scenario_file:' "$input"; then launch_what=("$input"); else launch_what=(--scenario "$input"); fi
 have_perf=0
 perf stat -e task-clock true > /dev/null 2>&1 && have_perf=1
 
@@ -60,16 +63,20 @@ cat > "$work/cyclone.xml" <<'XML'
 <ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>
 XML
 
-# launch BUILD ENV MODE DOMAIN OUTDIR: runs the cell, leaves launch.json, perf.txt, run dir in
-# OUTDIR
+# launch BUILD ENV MODE DOMAIN OUTDIR INPUT: runs the cell, leaves launch.json, perf.txt, run dir
+# in OUTDIR
 launch() {
-  local build=$1 envs=$2 mode=$3 domain=$4 out=$5
+  local build=$1 envs=$2 mode=$3 domain=$4 out=$5 what=$6 launch_what
+  if grep -q '^ *scenario_file:' "$what"; then launch_what=("$what"); else launch_what=(--scenario "$what"); fi
   mkdir -p "$out"
   local pkmctl="$build/apps/pkmctl/pkmctl" pre=()
   ((have_perf)) && pre=(perf stat -x, -e task-clock,context-switches -o "$out/perf.txt" --)
   # shellcheck disable=SC2086
+  # A graph with DDS Security runs on its own domain: its documents are for that domain.
+  local on_domain=(--domain "$domain")
+  grep -q 'security:' "$what" && on_domain=()
   (cd "$out" && env $envs "${pre[@]}" "$pkmctl" launch "${launch_what[@]}" --mode "$mode" \
-     --domain "$domain" --json > launch.json 2> launch.err) || true
+     "${on_domain[@]}" --json > launch.json 2> launch.err) || true
   sed -n 's/.*"run_dir": "\([^"]*\)".*/\1/p' "$out/launch.json"
 }
 # per_cycle OUTDIR SAMPLES: "CS CPU_US" of the whole cell per cycle (from perf stat)
@@ -87,7 +94,7 @@ for ((r = 1; r <= rounds; ++r)); do
     tag=${tags[$i]} b=${dirs[$i]} e=${envs[$i]}
     domain=$((domain + 1))
     out="$work/rt-$tag-$r"
-    run_dir=$(launch "$b" "$e" realtime $domain "$out")
+    run_dir=$(launch "$b" "$e" realtime $domain "$out" "${inputs[$i]}")
     csv="$out/$run_dir/applied_efforts.csv"
     # Every cycle counts: one whose command missed the budget (latency -1) as +∞ (printed "miss").
     read -r med p99 p999 max n < <(awk -F, '$1 ~ /^[0-9]+$/ {print ($3 > 0 ? $3 / 1000 : 1e9)}' "$csv" 2>/dev/null | stats | sed 's/1000000000.0/miss/g')
@@ -121,7 +128,7 @@ for ((r = 1; r <= rounds; ++r)); do
 
     domain=$((domain + 1))
     out="$work/lock-$tag-$r"
-    run_dir=$(launch "$b" "$e" lockstep $domain "$out")
+    run_dir=$(launch "$b" "$e" lockstep $domain "$out" "${inputs[$i]}")
     # The plant's log, whatever the graph names the node (plant_server.log for a scenario).
     log=$(grep -l "samples in lockstep" "$out/$run_dir"/*.log 2>/dev/null | head -1 || true)
     samples=$(grep -o '"samples": [0-9]*' "$out/launch.json" | grep -o '[0-9]*$' || echo 0)

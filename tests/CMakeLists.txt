@@ -67,3 +67,9 @@ target_compile_definitions(fault_matrix_realtime_test PRIVATE PKM_FAULT_MATRIX_R
 gtest_discover_tests(fault_matrix_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 gtest_discover_tests(fault_matrix_realtime_test DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+
+# The DDS Security tests' intruder (tests/intruder.cc): test-only, never installed.
+add_executable(pkm_intruder intruder.cc)
+target_link_libraries(pkm_intruder PRIVATE pkm_cell_node $<BUILD_INTERFACE:pkm_warnings>)
+add_dependencies(cell_test pkm_intruder)
+target_compile_definitions(cell_test PRIVATE PKM_INTRUDER="$<TARGET_FILE:pkm_intruder>")

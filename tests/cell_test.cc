@@ -132,17 +132,32 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   EXPECT_GE(states, 0.95 * min_states);
 }
 
-// With `watch_loopback`, every other interface is watched while the graph runs (its first 8 s:
-// discovery and most of the run): the whole graph stays on loopback.
-// `lost`: the commands the scenario's loss model drops or delays (the plant counts them as
-// missed). `graph_extra` may replace the loss model (plant.command_loss): the in-process
-// reference runs the graph's scenario.
-// `on_host` (a multi-host graph) gives the prefix that runs a node program on its host.
+// How a distributed run is made, beyond its scenario.
+struct CellRun {
+  // Every other interface is watched while the graph runs (its first 8 s: discovery and most of
+  // the run): the whole graph stays on loopback.
+  bool watch_loopback = false;
+  // The commands the scenario's loss model drops or delays (the plant counts them as missed).
+  int lost = 0;
+  // More graph text; it may replace the loss model (plant.command_loss): the in-process
+  // reference runs the graph's scenario.
+  std::string graph_extra = {};
+  // A multi-host graph: the prefix that runs a node program on its host.
+  std::function<std::string(const std::string&)> on_host = {};
+  // DDS Security: the graph's PKI, made for it by `pkmctl security init` in DIR/pki.
+  bool secure = false;
+  // Processes that run beside the cell (given the graph file and the run's directory: shell
+  // commands); DIR/cell_done exists once the cell's nodes have ended. Their outputs, in order,
+  // go to `alongside_output`.
+  std::function<std::vector<std::string>(const std::string&, const std::string&)> alongside = {};
+  std::vector<std::string>* alongside_output = nullptr;
+};
+
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
-                               bool watch_loopback = false, int lost = 0,
-                               const std::string& graph_extra = {},
-                               const std::function<std::string(const std::string&)>& on_host = {},
-                               bool secure = false) {
+                               const CellRun& how = {}) {
+  const bool watch_loopback = how.watch_loopback, secure = how.secure;
+  const int lost = how.lost;
+  const auto& on_host = how.on_host;
   const std::string scenario =
       scenario_file.front() == '/' ? scenario_file : kData + "/" + scenario_file;
   const std::string dir =
@@ -150,7 +165,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::filesystem::create_directories(dir);
   // Secure: the graph's PKI, made for it by `pkmctl security init` (DDS Security, issue 14).
   const std::string graph =
-      write_graph(dir, scenario, domain, "t/", graph_extra, secure ? "security: \"pki\"" : "");
+      write_graph(dir, scenario, domain, "t/", how.graph_extra, secure ? "security: \"pki\"" : "");
   if (secure) {
     std::filesystem::remove_all(dir + "/pki");
     const std::string init = run(std::string(PKMCTL) + " security init " + graph + " --out " + dir +
@@ -172,6 +187,14 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::vector<std::string> nodes = {"trajectory", "controller", "supervisor",
                                     "plant_server --record " + dir + "/record.csv",
                                     "logger --record " + dir + "/run.mcap"};
+  // What runs beside the cell starts first: it is there for the whole run.
+  const std::vector<std::string> beside =
+      how.alongside ? how.alongside(graph, dir) : std::vector<std::string>{};
+  std::vector<std::string> beside_output(beside.size());
+  std::filesystem::remove(dir + "/cell_done");
+  std::vector<std::thread> beside_threads;
+  for (std::size_t i = 0; i < beside.size(); ++i)
+    beside_threads.emplace_back([&, i] { beside_output[i] = run(beside[i]); });
   std::mt19937 rng(std::random_device{}());
   std::shuffle(nodes.begin(), nodes.end(), rng);
   std::string order;
@@ -192,6 +215,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   for (auto& t : threads) t.join();
+  std::ofstream(dir + "/cell_done") << "";
+  for (auto& t : beside_threads) t.join();
+  if (how.alongside_output) *how.alongside_output = beside_output;
   SCOPED_TRACE("start order: " + order + "(logs in " + dir + ")");
   if (watch) {
     EXPECT_EQ(watch->finish(), "") << "the graph left loopback";
@@ -257,7 +283,7 @@ TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
 }
 
 TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
-  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, /*watch_loopback=*/true);
+  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, {.watch_loopback = true});
 }
 
 // The command-loss model is the link's, so a lossy lockstep cell (the plant drops the commands
@@ -265,7 +291,7 @@ TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
 TEST(DistributedCell, DeltaLockstepWithLostCommandsEqualsInProcess) {
   // 5 % of 2 400 cycles and four 8-cycle bursts: 158 with this seed (CommandLoss's own test
   // checks the statistics).
-  expect_same_as_in_process("small_delta_lossy.pbtxt", 3, 100 + getpid() % 20, false, 158);
+  expect_same_as_in_process("small_delta_lossy.pbtxt", 3, 100 + getpid() % 20, {.lost = 158});
 }
 
 // Issue 11 through the real processes: the main job's experiment (exp6, adaptive RISE, 20 s at
@@ -310,8 +336,9 @@ TEST(DistributedCell, TheMainJobsExperimentRidesOutLostCommandsInLockstep) {
   EXPECT_GT(lost, 250);  // 2 % of 8 000 and four 40-cycle bursts
   // The main job's drive watchdog (150 cycles: a burst of 40 is held, not a fault).
   expect_same_as_in_process(
-      lossy_path, 3, 100 + getpid() % 20, false, lost,
-      "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }");
+      lossy_path, 3, 100 + getpid() % 20,
+      {.lost = lost,
+       .graph_extra = "plant { hold_cycles: 150 }\nsupervisor { effort_deadline_cycles: 100 }"});
 }
 
 // Item 1 of issue 11 in a graph file: `plant { command_loss { … } }` replaces the scenario's
@@ -336,8 +363,9 @@ TEST(DistributedCell, AGraphsDelayedAndLostCommandsAreReproducedInLockstep) {
       "%.4f)\n",
       model.lost_count(), model.delayed_count(), lossy_run.controllers[0].run.rmse_translation_mm,
       lossless_run.controllers[0].run.rmse_translation_mm);
-  expect_same_as_in_process("small_delta.pbtxt", 3, 60 + getpid() % 20, false, missed,
-                            "plant { command_loss { " + loss + " } }");
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 60 + getpid() % 20,
+      {.lost = missed, .graph_extra = "plant { command_loss { " + loss + " } }"});
 }
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
@@ -359,27 +387,167 @@ TEST(DistributedCell, MixedVendorsInOneGraphEqualInProcess) {
   const auto [home, other] = this_and_other_backend();
   std::printf("[figure] plant_server, supervisor on %s; controller, trajectory, logger on %s\n",
               other.c_str(), home.c_str());
-  expect_same_as_in_process("small_delta.pbtxt", 3, 40 + getpid() % 20, /*watch_loopback=*/true, 0,
-                            "node { name: \"plant_server\" kind: PLANT_SERVER backend: " + other +
-                                " }\n"
-                                "node { name: \"supervisor\" kind: SUPERVISOR backend: " +
-                                other +
-                                " }\n"
-                                "node { name: \"controller\" kind: CONTROLLER backend: " +
-                                home +
-                                " }\n"
-                                "node { name: \"trajectory\" kind: TRAJECTORY backend: " +
-                                home +
-                                " }\n"
-                                "node { name: \"logger\" kind: LOGGER backend: " +
-                                home + " }\n");
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 40 + getpid() % 20,
+      {.watch_loopback = true,
+       .graph_extra = "node { name: \"plant_server\" kind: PLANT_SERVER backend: " + other +
+                      " }\n"
+                      "node { name: \"supervisor\" kind: SUPERVISOR backend: " +
+                      other +
+                      " }\n"
+                      "node { name: \"controller\" kind: CONTROLLER backend: " +
+                      home +
+                      " }\n"
+                      "node { name: \"trajectory\" kind: TRAJECTORY backend: " +
+                      home +
+                      " }\n"
+                      "node { name: \"logger\" kind: LOGGER backend: " +
+                      home + " }\n"});
 }
 
 // Issue 14: the main job's Delta with DDS Security on every participant (authentication,
 // access control, signed and encrypted topics; one vendor per run: this one's) equals the
 // in-process run per sample, its recording complete.
 TEST(DistributedCell, ASecureCellEqualsInProcess) {
-  expect_same_as_in_process("small_delta.pbtxt", 3, 100 + getpid() % 20, false, 0, "", {}, true);
+  expect_same_as_in_process("small_delta.pbtxt", 3, 100 + getpid() % 20, {.secure = true});
+}
+
+// What pkm_intruder (tests/intruder.cc) said of one topic: {written, matched readers at most}, or
+// {-1, -1} when its DDS refused the writer ("<topic>: refused: …").
+std::pair<long long, int> intruder_figures(const std::string& output, const std::string& topic) {
+  const auto at = output.find("\n" + topic + ": ");
+  const std::string line =
+      output.substr(at + 1, output.find('\n', at + 1) - at - 1);  // at = npos: from the start
+  long long written = -1;
+  int matched = -1;
+  if (std::sscanf(line.c_str(), (topic + ": wrote %lld, matched readers at most %d").c_str(),
+                  &written, &matched) != 2)
+    return {-1, -1};
+  return {written, matched};
+}
+
+// The intruder's files for a valid identity with forged permissions, in DIR/intruder_pki: the
+// logger's certificate and key (stolen from the cell's PKI in DIR/pki: an identity the cell's CA
+// issued), and permissions to write every topic, signed — as its governance is — by a permissions
+// CA of its own (another `pkmctl security init` of the graph).
+std::string forge_permissions(const std::string& graph, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string real = dir + "/pki", own = dir + "/forged", mine = dir + "/intruder_pki";
+  fs::remove_all(own);
+  fs::remove_all(mine);
+  const std::string init = run(std::string(PKMCTL) + " security init " + graph + " --out " + own +
+                               " 2>&1; echo exit $?");
+  EXPECT_NE(init.find("exit 0"), std::string::npos) << init;
+  fs::create_directories(mine + "/logger");
+  fs::copy_file(real + "/identity_ca.pem", mine + "/identity_ca.pem");
+  fs::copy_file(own + "/permissions_ca.pem", mine + "/permissions_ca.pem");
+  fs::copy_file(own + "/governance.p7s", mine + "/governance.p7s");
+  for (const char* f : {"/cert.pem", "/key.pem"})
+    fs::copy_file(real + "/logger" + f, mine + "/logger" + f);
+  std::string text = read_text(real + "/logger/permissions.xml");
+  const auto from = text.find("<publish>"), to = text.find("</publish>");
+  EXPECT_NE(to, std::string::npos) << text;
+  text.replace(from, to - from, "<publish><topics><topic>*</topic></topics>");
+  std::ofstream(mine + "/logger/permissions.xml") << text;
+  const std::string sign =
+      run("openssl smime -sign -text -in " + mine + "/logger/permissions.xml -out " + mine +
+          "/logger/permissions.p7s -signer " + own + "/permissions_ca.pem -inkey " + own +
+          "/permissions_ca.key 2>&1; echo exit $?");
+  EXPECT_NE(sign.find("exit 0"), std::string::npos) << sign;
+  return mine;
+}
+
+// The events of one reason in a recording.
+std::vector<pkm::msg::Event> recorded_events(const std::string& path,
+                                             pkm::msg::EventReason reason) {
+  std::vector<pkm::msg::Event> out;
+  const auto c = pkm::recording::read_mcap(path);
+  for (const auto& m : c.messages)
+    if (pkm::msg::Event e; c.channels.at(m.channel_id).topic.ends_with("/events") &&
+                           pkm::runtime::deserialize(m.data.data(), m.data.size(), e) &&
+                           e.reason() == reason)
+      out.push_back(e);
+  return out;
+}
+
+// Issue 14, intruders. Beside a secure cell, from before its start to its end, three
+// participants publish at the loop's rate what would take its robot over (tests/intruder.cc: a
+// command for every cycle and an effort under the active controller's id, both pushing every
+// joint at 5 N·m, fake states and setpoints, and a stop request for every node every 10 ms):
+//  - one without a certificate (a plain participant);
+//  - one with a valid identity — the logger's certificate and key — and forged permissions to
+//    write everything, signed by a permissions CA of its own;
+//  - one with the logger's identity and its real permissions: its own DDS refuses it every such
+//    writer.
+// None of them matches a reader of the cell, the run equals the in-process run per sample (none
+// of their samples applied, no stop). Where the vendor reports a refused participant (Fast DDS)
+// the nodes record it (events, REASON_SECURITY_REFUSED); Cyclone DDS 0.10 tells the application
+// nothing. The first intruder beside the same cell without security stops it: the attack is real.
+TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASecureCell) {
+  std::vector<std::string> said;
+  const std::string intruder = std::string(PKM_INTRUDER);
+  std::string dir_of_run;
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 140 + getpid() % 20,
+      {.secure = true,
+       .alongside =
+           [&](const std::string& graph, const std::string& dir) {
+             dir_of_run = dir;
+             const std::string forged = forge_permissions(graph, dir);
+             const std::string base =
+                 "timeout 200 " + intruder + " --graph " + graph + " --until " + dir + "/cell_done";
+             return std::vector<std::string>{
+                 base + " 2>" + dir + "/intruder_plain.log",
+                 base + " --pki " + forged + " --as logger 2>" + dir + "/intruder_forged.log",
+                 base + " --pki " + dir + "/pki --as logger 2>" + dir + "/intruder_honest.log"};
+           },
+       .alongside_output = &said});
+  ASSERT_EQ(said.size(), 3u);
+  const char* kinds[] = {"no certificate", "forged permissions", "its own permissions"};
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(kinds[i]);
+    std::printf("[figure] intruder with %s:\n%s", kinds[i], said[i].c_str());
+    for (const char* topic : {"command", "effort", "state", "setpoint", "request"}) {
+      const auto [written, matched] = intruder_figures(said[i], topic);
+      if (i < 2) {  // published the whole run, at 1 kHz (requests at 100 Hz), and no one heard
+        EXPECT_GT(written, std::string(topic) == "request" ? 20 : 200) << topic << ":\n" << said[i];
+        EXPECT_EQ(matched, 0) << topic << ":\n" << said[i];
+      } else {  // refused by its own DDS Security: not permitted
+        EXPECT_NE(said[i].find(std::string(topic) + ": refused: "), std::string::npos) << said[i];
+      }
+    }
+  }
+  const auto refused = recorded_events(dir_of_run + "/run.mcap", pkm::msg::REASON_SECURITY_REFUSED);
+  std::set<std::string> who;
+  for (const auto& e : refused) who.insert(e.node().c_str());
+  std::printf("[figure] %zu refusals on record, from %zu nodes%s\n", refused.size(), who.size(),
+              refused.empty() ? "" : (": " + std::string(refused[0].text().c_str())).c_str());
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  if (!(backend && std::string(backend) == "cyclone")) {
+    EXPECT_EQ(who.size(), 5u);  // every node of the cell heard of the forged identity's refusal
+  }
+
+  // The control: the intruder without a certificate beside the same cell without security.
+  const std::string dir = test_dir("intruder_plain_cell");
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta.pbtxt", private_domain(13), "intruded/");
+  std::vector<Process> cell;
+  cell.emplace_back(intruder + " --graph " + graph + " --until " + dir + "/done",
+                    dir + "/intruder.log");
+  for (const std::string program :
+       {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+    cell.emplace_back(kBin + "/" + program + " --graph " + graph +
+                          (program == "logger" ? " --record " + dir + "/run.mcap" : ""),
+                      dir + "/" + program + ".log");
+  bool stopped = false;
+  for (int i = 0; i < 300 && !stopped; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    stopped = read_text(dir + "/supervisor.log").find("operator stop, category 1 (intruder)") !=
+              std::string::npos;
+  }
+  EXPECT_TRUE(stopped) << read_text(dir + "/supervisor.log");
+  std::ofstream(dir + "/done") << "";
+  std::printf("[figure] without security, the intruder stopped the cell: %d\n", stopped);
 }
 
 // Issue 14, a clear refusal: a node whose DDS Security files are missing, expired, not issued by
@@ -494,8 +662,10 @@ TEST(MultiHostCell, ThreeHostsInLockstepEqualInProcessAndTalkOnlyToOneAnother) {
   const std::string dir = test_dir("three_hosts");
   hosts.start_captures(dir);
   expect_same_as_in_process(
-      "small_delta.pbtxt", 3, 20 + getpid() % 20, false, 0, three_host_graph_text(hosts),
-      [&](const std::string& program) { return hosts.exec(kThreeHostPlacement.at(program)); });
+      "small_delta.pbtxt", 3, 20 + getpid() % 20,
+      {.graph_extra = three_host_graph_text(hosts), .on_host = [&](const std::string& program) {
+         return hosts.exec(kThreeHostPlacement.at(program));
+       }});
   for (const auto& [h, c] : hosts.finish_captures()) {
     std::printf("[figure] host %s (%s): %d RTPS packets on cell0, %d sent, %d received\n",
                 h.c_str(), hosts.address(h).c_str(), c.packets, c.sent, c.received);

@@ -5,7 +5,9 @@
 // or applied effort outside the limits at any cycle. Lockstep: deterministic.
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <thread>
 
 #include "pkm/scenarios/scenario.h"
 #include "pkm/supervisor/controlled_stop.h"
@@ -883,6 +885,129 @@ void expect_bumpless_take_over(const FailoverRun& run, long long at) {
       ratio, bump, fault_free);
   EXPECT_LE(added, fault_free) << "the take-over adds more than a fault-free step";
   std::printf("[figure] the take-over adds at most %.4f N·m to a cycle's step\n", added);
+}
+
+// Issue 14: in a secure cell only the operator's identity moves the cell. A lockstep run with two
+// controllers and DDS Security (`pkmctl security init`): while it runs, `pkmctl stop`, `reset`
+// and `swap` without the operator's files — a participant without DDS Security (the cell's
+// domain and prefix, no graph), or the graph with the operator's key missing — are refused with
+// a clear message and the cell hears nothing; with them, `swap soft`, `stop --category 2` and
+// `reset` are carried out. On record: one swap and one stop, both pkmctl's as the operator.
+TEST(Supervisor, InASecureCellOnlyTheOperatorIdentityStopsResetsAndSwaps) {
+  namespace fs = std::filesystem;
+  const std::string name = "sup_secure_operator";
+  const std::string dir = test_dir(name);
+  const int domain = private_domain(41);
+  const std::string prefix = name + "/" + [] {
+    const char* b = std::getenv("PKM_DDS_BACKEND");
+    return b && *b ? std::string(b) + "/" : std::string();
+  }();
+  const std::string nodes =
+      "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+      "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
+      "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
+      "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+      "node { name: \"logger\" kind: LOGGER }\n"
+      "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+      "active_controller: \"stiff\"\n"
+      // 10 201 cycles: ≥ 17 s, for an operator whose every pkmctl takes ≈ 2 s (its handshakes)
+      "plant { lockstep_max_rate_hz: 600 }\n";
+  const std::string graph = write_graph(dir, kData + "/small_delta_swap.pbtxt", domain, name + "/",
+                                        nodes, "security: \"pki\"");
+  fs::remove_all(dir + "/pki");
+  int status = -1;
+  std::string out = pkmctl("security init " + graph + " --out " + dir + "/pki", &status);
+  ASSERT_EQ(status, 0) << out;
+  // The same graph on a machine without the operator's key.
+  fs::remove_all(dir + "/no_operator");
+  fs::copy(dir + "/pki", dir + "/no_operator", fs::copy_options::recursive);
+  fs::remove(dir + "/no_operator/operator/key.pem");
+  const std::string keyless = dir + "/keyless.pbtxt";
+  {
+    std::string text = read_text(graph);
+    text.replace(text.find("security: \"pki\""), 15, "security: \"no_operator\"");
+    std::ofstream(keyless) << text;
+  }
+  std::vector<Process> cell;
+  for (const auto& [node, program] :
+       std::vector<std::pair<std::string, std::string>>{{"trajectory", "trajectory"},
+                                                        {"ctrl.stiff", "controller"},
+                                                        {"ctrl.soft", "controller"},
+                                                        {"supervisor", "supervisor"},
+                                                        {"logger", "logger"},
+                                                        {"plant_server", "plant_server"}})
+    cell.push_back(node_process(graph, dir, node, program,
+                                program == "logger"         ? " --record " + dir + "/run.mcap"
+                                : program == "plant_server" ? " --record " + dir + "/plant.csv"
+                                                            : ""));
+  ASSERT_TRUE(supervisor_running(graph, 30)) << read_text(dir + "/supervisor.log");
+  // Without the operator's files, at once (each waits 3 s for a cell that never answers it).
+  const std::string plain = " --domain " + std::to_string(domain) + " --prefix " + prefix;
+  const std::vector<std::string> refused = {"stop" + plain, "reset" + plain, "swap soft" + plain,
+                                            "stop --graph " + keyless};
+  std::vector<std::string> said(refused.size());
+  std::vector<int> statuses(refused.size(), -1);
+  {
+    std::vector<std::thread> threads;
+    for (std::size_t i = 0; i < refused.size(); ++i)
+      threads.emplace_back([&, i] { said[i] = pkmctl(refused[i], &statuses[i]); });
+    for (auto& t : threads) t.join();
+  }
+  for (std::size_t i = 0; i < refused.size(); ++i) {
+    std::printf("[figure] pkmctl %s: exit %d: %s", refused[i].c_str(), statuses[i],
+                said[i].c_str());
+    EXPECT_NE(statuses[i], 0) << refused[i] << ": " << said[i];
+  }
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NE(said[i].find("no cell answers on domain " + std::to_string(domain)),
+              std::string::npos)
+        << said[i];
+  EXPECT_NE(
+      said[3].find("DDS Security: " +
+                   (fs::path(dir) / "no_operator/operator/key.pem").lexically_normal().string() +
+                   ": no such file"),
+      std::string::npos)
+      << said[3];
+  EXPECT_TRUE(supervisor_running(graph, 1)) << "a refused request reached the supervisor";
+  // The operator.
+  out = pkmctl("swap soft --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << out;
+  out = pkmctl("stop --category 2 --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << out;
+  bool holding = false;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!holding && std::chrono::steady_clock::now() < until) {
+    holding = pkmctl("status --json --graph " + graph)
+                  .find("\"node\": \"supervisor\", \"state\": \"holding\"") != std::string::npos;
+    if (!holding) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(holding) << read_text(dir + "/supervisor.log");
+  out = pkmctl("reset --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << out;
+  EXPECT_NE(out.find("resuming at cycle"), std::string::npos) << out;
+  for (auto& p : cell) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+  const auto events = recorded_events(dir + "/run.mcap");
+  int swaps = 0, stops = 0;
+  for (const auto& e : events) {
+    swaps += e.reason() == msg::REASON_SWAP;
+    if (e.reason() == msg::REASON_OPERATOR_STOP) {
+      ++stops;
+      EXPECT_NE(std::string(e.text().c_str()).find("(pkmctl-"), std::string::npos) << e.text();
+    }
+  }
+  EXPECT_EQ(swaps, 1) << describe(events);
+  EXPECT_EQ(stops, 1) << describe(events);
+  // Every request the cell heard is the operator's (pkmctl names itself "pkmctl-<pid>").
+  const auto requests = recorded<msg::Request>(dir + "/run.mcap", "request");
+  std::set<int> verbs;
+  for (const auto& r : requests) {
+    EXPECT_EQ(std::string(r.client().c_str()).rfind("pkmctl-", 0), 0u) << r.client();
+    verbs.insert(static_cast<int>(r.verb()));
+  }
+  std::printf("[figure] %zu requests on record, all the operator's\n", requests.size());
+  // The operator's swap, stop and reset are on record (pkmctl waits for every node to have
+  // matched it: before, the logger of a secure cell often had not, and missed them).
+  EXPECT_EQ(verbs, (std::set<int>{msg::VERB_SWAP, msg::VERB_STOP, msg::VERB_RESET}));
 }
 
 // kill -9 of "a" mid-motion: the plant waits for the command "a" never sends; once "a"'s

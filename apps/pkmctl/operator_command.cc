@@ -67,6 +67,24 @@ const char* state_name(pkm::msg::NodeState s) {
   return i < 8 ? names[i] : "unknown";
 }
 
+// The request on record: every node of the graph reads requests (the loggers record them), and
+// each matches a participant new to the cell in its own time — under DDS Security after its own
+// handshake, which can outlast the supervisor's answer (seen: the logger never heard pkmctl). So
+// before leaving, wait (at most 1 s) until every node has matched, then say it once more: a
+// repeat is answered again, never carried out twice.
+void on_record(const Target& t, pkm::runtime::NodeLoop& loop,
+               pkm::runtime::Writer<pkm::msg::Request>& requests, const pkm::msg::Request& r) {
+  if (!t.graph) return;
+  const int readers = static_cast<int>(t.graph->nodes().size());
+  const auto until = std::chrono::steady_clock::now() + 1s;
+  while (requests.core().matched() < readers && std::chrono::steady_clock::now() < until) {
+    loop.wait(20ms);
+    (void)loop.drain_events();
+  }
+  requests.write(r);
+  (void)requests.core().wait_for_acks(500ms);  // delivered before this participant leaves
+}
+
 // Sends one request to the supervisor and waits for its reply.
 int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argument,
             const char* what) {
@@ -113,6 +131,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
     (void)loop.drain_events();
     while (replies.take(y)) {
       if (y.request_id() != r.request_id()) continue;
+      on_record(t, loop, requests, r);
       if (t.json)
         std::printf("{\"node\": \"%s\", \"ok\": %s, \"message\": \"%s\"}\n", y.node().c_str(),
                     y.ok() ? "true" : "false", y.message().c_str());

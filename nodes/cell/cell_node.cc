@@ -237,6 +237,11 @@ Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_reque
       log_->info("cycle {}: {} on {} ({}{})", cycle_, runtime::to_string(e.kind), e.topic, e.total,
                  e.detail.empty() ? "" : ", " + e.detail);
   }
+  // Who DDS Security kept out (where the vendor reports it: Fast DDS), on record as events.
+  for (const auto& refused : participant_->take_refused())
+    raise(msg::REASON_SECURITY_REFUSED, msg::STOP_NONE,
+          "participant " + refused.guid + " refused: " + refused.why, 0, -1, std::nan(""),
+          std::nan(""));
   msg::Request r;
   while (requests_->take(r)) {
     const std::string target = r.target().c_str();

@@ -152,6 +152,9 @@ class EndpointBackend {
   EndpointBackend& operator=(const EndpointBackend&) = delete;
 
   virtual bool write(const void* sample) noexcept = 0;
+  /// (Reliable writers) waits until every matched reader acknowledged what was written, or
+  /// `timeout`; true if they did.
+  virtual bool wait_for_acks(std::chrono::nanoseconds timeout) = 0;
   virtual bool take(void* sample) noexcept = 0;
   virtual void poll_events(std::vector<EndpointEvent>& out) = 0;
   /// A reader with samples that take() would return (may be stale-true, never stale-false).
@@ -255,6 +258,14 @@ namespace pkm::runtime {
 struct Participant::Impl {
   virtual ~Impl() = default;
   virtual std::unique_ptr<detail::EndpointBackend> make_endpoint(detail::EndpointRequest r) = 0;
+
+  // Remote participants DDS Security refused: noted by the backend's DDS threads.
+  void note_refused(RefusedParticipant r) {
+    std::lock_guard<std::mutex> l(refused_lock);
+    refused.push_back(std::move(r));
+  }
+  std::mutex refused_lock;
+  std::vector<RefusedParticipant> refused;
 };
 
 namespace detail {

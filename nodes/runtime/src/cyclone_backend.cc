@@ -228,6 +228,7 @@ class CycloneEndpoint final : public EndpointBackend {
   CycloneEndpoint(CycloneParticipant& p, EndpointRequest r);
   ~CycloneEndpoint() override;
   bool write(const void* sample) noexcept override;
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override;
   bool take(void* sample) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
@@ -331,6 +332,10 @@ bool CycloneEndpoint::write(const void* sample) noexcept {
   if (monitor_.deadline_ns > 0) monitor_.note(0, 0, mono_ns());
   type_->to_cyclone(sample, c_sample_.get());
   return dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
+}
+
+bool CycloneEndpoint::wait_for_acks(std::chrono::nanoseconds timeout) {
+  return writer_ > 0 && dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
 }
 
 bool CycloneEndpoint::take(void* sample) noexcept {

@@ -42,6 +42,9 @@ EndpointCore::~EndpointCore() = default;
 bool EndpointCore::write(const void* sample) noexcept {
   return impl_->write(sample);
 }
+bool EndpointCore::wait_for_acks(std::chrono::nanoseconds timeout) {
+  return impl_->wait_for_acks(timeout);
+}
 bool EndpointCore::take(void* sample) noexcept {
   return impl_->take(sample);
 }

@@ -118,6 +118,19 @@ std::string policy_name(QosPolicyId_t id) {
 }
 
 struct FastDdsParticipant final : Participant::Impl {
+  // DDS Security's verdicts on remote participants (its authentication callback is the one
+  // Fast DDS 2.9 has: a refused permissions document is reported as a failed authentication).
+  struct SecurityListener final : DomainParticipantListener {
+    FastDdsParticipant* owner = nullptr;
+    void onParticipantAuthentication(
+        DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+      using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+      if (info.status == Info::UNAUTHORIZED_PARTICIPANT)
+        owner->note_refused(
+            {hex(info.guid.guidPrefix.value, 12), "authentication or permissions failed"});
+    }
+  } security_listener;
   DomainParticipant* participant = nullptr;
   Publisher* publisher = nullptr;
   Subscriber* subscriber = nullptr;
@@ -147,7 +160,10 @@ struct FastDdsParticipant final : Participant::Impl {
     qos.name(config.node_name);
     qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
     if (config.security.enabled()) add_security(config.security, qos);
-    participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos);
+    security_listener.owner = this;
+    participant = factory->create_participant(
+        static_cast<DomainId_t>(config.domain_id), qos,
+        config.security.enabled() ? &security_listener : nullptr, StatusMask::none());
     if (!participant)
       throw RuntimeError(who + "cannot create a participant from profile '" + config.profile_name +
                          "' of " + source);
@@ -204,6 +220,7 @@ class FastDdsEndpoint final : public EndpointBackend {
   FastDdsEndpoint(FastDdsParticipant& p, EndpointRequest r);
   ~FastDdsEndpoint() override;
   bool write(const void* sample) noexcept override;
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override;
   bool take(void* sample) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override {
@@ -424,6 +441,14 @@ bool FastDdsEndpoint::write(const void* sample) noexcept {
     monitor_.note(InstanceHandle_t(), InstanceHandle_t(), now);
   }
   return writer_->write(const_cast<void*>(sample));
+}
+
+bool FastDdsEndpoint::wait_for_acks(std::chrono::nanoseconds timeout) {
+  if (!writer_) return false;
+  const auto ns = timeout.count();
+  return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+             static_cast<std::int32_t>(ns / 1000000000),
+             static_cast<std::uint32_t>(ns % 1000000000))) == ReturnCode_t::RETCODE_OK;
 }
 
 bool FastDdsEndpoint::take(void* sample) noexcept {

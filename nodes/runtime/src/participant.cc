@@ -118,6 +118,13 @@ Participant::Participant(ParticipantConfig config) : config_(std::move(config)) 
 
 Participant::~Participant() = default;
 
+std::vector<RefusedParticipant> Participant::take_refused() {
+  std::vector<RefusedParticipant> out;
+  std::lock_guard<std::mutex> l(impl_->refused_lock);
+  out.swap(impl_->refused);
+  return out;
+}
+
 std::string Participant::topic_name(std::string_view name) const {
   return config_.topic_prefix + std::string(name);
 }

@@ -3,6 +3,7 @@
 // generated type support. write()/take() are real-time friendly for the fixed-size types (no
 // allocation by our code after the first sample; see fastdds_backend.cc and cyclone_backend.cc
 // for how each backend gets a sample to the node thread).
+#include <chrono>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -48,6 +49,9 @@ class EndpointCore {
   EndpointCore& operator=(const EndpointCore&) = delete;
 
   bool write(const void* sample) noexcept;
+  /// (Reliable writers; not for the loop) blocks until every matched reader acknowledged what
+  /// was written, or `timeout` passed; true if they did.
+  bool wait_for_acks(std::chrono::nanoseconds timeout);
   /// Takes the next unread valid sample into `sample`; false when there is none.
   bool take(void* sample) noexcept;
   /// Appends the status changes since the last call (DDS statuses are read only after DDS

@@ -86,6 +86,13 @@ struct EndpointEvent {
 };
 std::string_view to_string(EndpointEvent::Kind kind) noexcept;
 
+/// A remote participant that DDS Security refused (its authentication or its permissions failed),
+/// as the vendor reports it.
+struct RefusedParticipant {
+  std::string guid;  ///< its GUID prefix, hex
+  std::string why;
+};
+
 namespace detail {
 class EndpointCore;
 struct TypeFactory;
@@ -103,6 +110,11 @@ class Participant {
   const ParticipantConfig& config() const { return config_; }
   /// The full DDS topic name for `name` (prefix + name; '/' are legal in DDS topic names).
   std::string topic_name(std::string_view name) const;
+
+  /// The remote participants DDS Security refused since the last call (thread-safe). Fast DDS
+  /// reports each (its participant listener's authentication callback); Cyclone DDS 0.10 has no
+  /// such callback, so there it stays empty (deploy/dds/README.md).
+  std::vector<RefusedParticipant> take_refused();
 
   struct Impl;  // the backend's (runtime/src/backend.h)
   Impl& impl() { return *impl_; }

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# What DDS Security costs the loop (a benchmark, not a test): the same graph plain and secure
+# (`pkmctl security init`: authentication, access control, signed submessages, encrypted data;
+# deploy/dds/README.md), measured interleaved in one run by bench/cell_latency.sh — realtime end
+# to end latency (state k published → command k received at the plant) and lockstep cycles per
+# second — then the ratios secure / plain of the medians.
+# Usage: bench/security_cost.sh [GRAPH.pbtxt]   (default: the main job's graph)
+# Environment: BUILD_DIR=build, ROUNDS=1 (rounds of both, interleaved), BACKEND=fastdds|cyclone
+#   (the graph's own otherwise).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+graph=$(realpath "${1:-deploy/graphs/exp6_delta_cell.pbtxt}")
+build=$(realpath "${BUILD_DIR:-build}")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# Both copies in one directory: the scenario named absolutely, a fresh domain, and the backend.
+scenario=$(sed -n 's/^scenario_file: *"\(.*\)"/\1/p' "$graph")
+[[ "$scenario" = /* ]] || scenario=$(realpath "$(dirname "$graph")/$scenario")
+domain=$((150 + $$ % 50))
+copy() {  # copy OUT DDS_EXTRA
+  sed -e "s|^scenario_file: .*|scenario_file: \"$scenario\"|" \
+      -e "s|^dds {\(.*\)domain: *[0-9]*|dds {\1domain: $domain|" \
+      -e "s|^dds {|dds { $2|" "$graph" > "$1"
+  if [[ -n "${BACKEND:-}" ]]; then
+    local b=${BACKEND^^}
+    sed -i -e 's/ backend: [A-Z]*//' -e "s|^dds {|dds { backend: $b |" "$1"
+  fi
+}
+copy "$work/plain.pbtxt" ""
+copy "$work/secure.pbtxt" 'security: "pki" '
+"$build/apps/pkmctl/pkmctl" security init "$work/secure.pbtxt" --out "$work/pki" > /dev/null
+echo "graph $graph on domain $domain: plain and with DDS Security ($(grep -o 'backend: [A-Z]*' "$work/plain.pbtxt" | head -1 || echo 'backend: default'))"
+out=$(CONFIGS="plain|$build||$work/plain.pbtxt
+secure|$build||$work/secure.pbtxt" ROUNDS=${ROUNDS:-1} bench/cell_latency.sh | tee /dev/stderr)
+# The summary lines: "  TAG  e2e median M µs (...), ..., lockstep L cycles/s (...)"
+figure() {  # figure TAG e2e|lockstep
+  grep -E "^  $1 " <<< "$out" | sed -n "$([[ $2 == e2e ]] && echo 's/.*e2e median *\([0-9.a-z]*\) µs.*/\1/p' || echo 's/.*lockstep \([0-9.a-z]*\) cycles.*/\1/p')"
+}
+pm=$(figure plain e2e) sm=$(figure secure e2e) pl=$(figure plain lockstep) sl=$(figure secure lockstep)
+awk -v pm="$pm" -v sm="$sm" -v pl="$pl" -v sl="$sl" 'BEGIN {
+  printf "== DDS Security cost (secure / plain, medians of this run): realtime end to end %s / %s µs = %s×, lockstep %s / %s cycles/s = %s×\n",
+    sm, pm, (pm + 0 > 0 && sm + 0 > 0) ? sprintf("%.2f", sm / pm) : "nan",
+    sl, pl, (pl + 0 > 0 && sl + 0 > 0) ? sprintf("%.2f", sl / pl) : "nan" }'

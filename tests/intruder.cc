@@ -1,0 +1,161 @@
+// pkm_intruder: a participant that is not part of the cell publishing what would move its robot
+// — commands for every cycle, efforts under the active controller's id, fake states and
+// setpoints, stop requests — at the loop's rate until told to end. For the DDS Security tests
+// (issue 14): it knows everything the graph file says (domain, prefix, robot, which controller
+// drives), so without security it does take the cell over; with it, it must change nothing.
+//
+//   pkm_intruder --graph G --until FILE [--pki DIR --as IDENTITY] [--controller ID] [--rate-hz R]
+//
+// --pki/--as: DDS Security with DIR/<IDENTITY>'s files (runtime::SecurityFiles::in); without,
+// a plain participant. Ends when FILE exists (or after 300 s) and prints one line per topic:
+//   "<topic>: wrote N, matched readers at most M" or "<topic>: refused: <why>"
+// (a writer the local DDS Security plugin does not allow). Test-only: never installed.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "cell_node.h"
+#include "pkm/deploy/dds_config.h"
+#include "pkm/runtime/endpoint.h"
+#include "pkm/runtime/participant.h"
+#include "pkm/scenarios/graph.h"
+
+namespace {
+
+using namespace pkm;
+
+// One topic the intruder writes: its writer, or why it could not have one.
+template <class Msg>
+struct Attack {
+  std::string topic;
+  std::unique_ptr<runtime::Writer<Msg>> writer;
+  std::string refused;
+  long long written = 0;
+  int matched_max = 0;
+  std::vector<runtime::EndpointEvent> events;
+
+  Attack(runtime::Participant& p, std::string name, runtime::TopicKind kind)
+      : topic(std::move(name)) {
+    try {
+      writer = std::make_unique<runtime::Writer<Msg>>(p, topic, kind);
+    } catch (const std::exception& e) {
+      refused = e.what();
+    }
+  }
+  void write(const Msg& m) {
+    if (!writer) return;
+    written += writer->write(m);
+    events.clear();
+    writer->core().poll_events(events);  // updates matched()
+    matched_max = std::max(matched_max, writer->core().matched());
+  }
+  void report() const {
+    if (writer)
+      std::printf("%s: wrote %lld, matched readers at most %d\n", topic.c_str(), written,
+                  matched_max);
+    else
+      std::printf("%s: refused: %s\n", topic.c_str(), refused.c_str());
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string graph_file, until, pki, identity, controller;
+  double rate_hz = 1000;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--graph")
+      graph_file = v;
+    else if (a == "--until")
+      until = v;
+    else if (a == "--pki")
+      pki = v;
+    else if (a == "--as")
+      identity = v;
+    else if (a == "--controller")
+      controller = v;
+    else if (a == "--rate-hz")
+      rate_hz = std::stod(v);
+  }
+  if (graph_file.empty() || until.empty()) {
+    std::fprintf(stderr, "usage: pkm_intruder --graph G --until FILE [--pki DIR --as IDENTITY]\n");
+    return 2;
+  }
+  const auto graph = scenarios::Graph::load(graph_file);
+  if (controller.empty()) controller = graph.nodes_of(config::CONTROLLER).front().name;
+  const auto scenario = graph.scenario();
+  const int n = scenario.make_plant().robot().num_actuators();
+  const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), graph.prefix());
+  const auto dds = deploy::dds_config(graph, nullptr, "");
+  std::unique_ptr<runtime::Participant> participant;
+  try {
+    participant = std::make_unique<runtime::Participant>(runtime::ParticipantConfig{
+        "intruder", dds.profile_file, dds.profile_name, graph.domain(), graph.prefix(), 1.0,
+        runtime::parse_backend(dds.backend), dds.profile_xml, false, "",
+        pki.empty() ? runtime::SecurityFiles{} : runtime::SecurityFiles::in(pki, identity)});
+  } catch (const std::exception& e) {
+    std::printf("participant: refused: %s\n", e.what());
+    return 3;
+  }
+  Attack<msg::Command> command(*participant, "command", runtime::TopicKind::kCommand);
+  Attack<msg::Effort> effort(*participant, "effort", runtime::TopicKind::kEffort);
+  Attack<msg::JointState> state(*participant, "state", runtime::TopicKind::kState);
+  Attack<msg::Setpoint> setpoint(*participant, "setpoint", runtime::TopicKind::kSetpoint);
+  Attack<msg::Request> request(*participant, "request", runtime::TopicKind::kRequest);
+
+  const auto samples = static_cast<std::uint64_t>(cell::sample_count(scenario));
+  const auto period = std::chrono::duration<double>(1.0 / rate_hz);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  auto next = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0;
+       !std::filesystem::exists(until) && std::chrono::steady_clock::now() < end; ++k) {
+    const std::uint64_t seq = k % samples;  // every cycle of the run, over and over
+    msg::Command c;
+    c.seq(seq);
+    c.robot_id(robot);
+    c.mode(msg::MODE_RUN);
+    c.actuator_count(static_cast<std::uint16_t>(n));
+    for (int i = 0; i < n; ++i) c.tau()[i] = 5.0;  // pushes every joint one way
+    command.write(c);
+    msg::Effort e;
+    e.controller_id(controller);
+    e.seq(seq);
+    e.robot_id(robot);
+    e.ready(true);
+    e.actuator_count(static_cast<std::uint16_t>(n));
+    for (int i = 0; i < n; ++i) e.tau()[i] = 5.0;
+    effort.write(e);
+    msg::JointState s;
+    s.seq(seq);
+    s.robot_id(robot);
+    state.write(s);
+    msg::Setpoint p;
+    p.index(seq);
+    p.robot_id(robot);
+    setpoint.write(p);
+    if (k % 10 == 0) {  // a stop for every node, a new request id each time
+      msg::Request r;
+      r.request_id(k + 1);
+      r.client("intruder");
+      r.target("*");
+      r.verb(msg::VERB_STOP);
+      request.write(r);
+    }
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+  command.report();
+  effort.report();
+  state.report();
+  setpoint.report();
+  request.report();
+  return 0;
+}
