@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# What DDS Security costs the loop (a benchmark, not a test): the same graph plain and secure
-# (`pkmctl security init`: authentication, access control, signed submessages, encrypted data;
-# deploy/dds/README.md), measured interleaved in one run by bench/cell_latency.sh — realtime end
-# to end latency (state k published → command k received at the plant) and lockstep cycles per
-# second — then the ratios secure / plain of the medians.
+# What DDS Security costs the loop (a benchmark, not a test): the same graph plain, secure
+# (`pkmctl security init`: authentication, access control, every submessage signed, the data of
+# every topic but the loop's four encrypted; deploy/dds/README.md) and secure with the loop's data
+# encrypted too (`--encrypt-loop`), measured interleaved in one run by bench/cell_latency.sh —
+# realtime end to end latency (state k published → command k received at the plant) and lockstep
+# cycles per second — then the ratios to plain of the medians.
 # Usage: bench/security_cost.sh [GRAPH.pbtxt]   (default: the main job's graph)
 # Environment: BUILD_DIR=build, ROUNDS=1 (rounds of both, interleaved), BACKEND=fastdds|cyclone
 #   (the graph's own otherwise).
@@ -28,16 +29,23 @@ copy() {  # copy OUT DDS_EXTRA
 }
 copy "$work/plain.pbtxt" ""
 copy "$work/secure.pbtxt" 'security: "pki" '
+copy "$work/encrypted.pbtxt" 'security: "pki_encrypted" '
 "$build/apps/pkmctl/pkmctl" security init "$work/secure.pbtxt" --out "$work/pki" > /dev/null
+"$build/apps/pkmctl/pkmctl" security init "$work/encrypted.pbtxt" --out "$work/pki_encrypted" \
+  --encrypt-loop > /dev/null
 echo "graph $graph on domain $domain: plain and with DDS Security ($(grep -o 'backend: [A-Z]*' "$work/plain.pbtxt" | head -1 || echo 'backend: default'))"
 out=$(CONFIGS="plain|$build||$work/plain.pbtxt
-secure|$build||$work/secure.pbtxt" ROUNDS=${ROUNDS:-1} bench/cell_latency.sh | tee /dev/stderr)
+secure|$build||$work/secure.pbtxt
+encrypted|$build||$work/encrypted.pbtxt" ROUNDS=${ROUNDS:-1} bench/cell_latency.sh | tee /dev/stderr)
 # The summary lines: "  TAG  e2e median M µs (...), ..., lockstep L cycles/s (...)"
 figure() {  # figure TAG e2e|lockstep
   grep -E "^  $1 " <<< "$out" | sed -n "$([[ $2 == e2e ]] && echo 's/.*e2e median *\([0-9.a-z]*\) µs.*/\1/p' || echo 's/.*lockstep \([0-9.a-z]*\) cycles.*/\1/p')"
 }
-pm=$(figure plain e2e) sm=$(figure secure e2e) pl=$(figure plain lockstep) sl=$(figure secure lockstep)
-awk -v pm="$pm" -v sm="$sm" -v pl="$pl" -v sl="$sl" 'BEGIN {
-  printf "== DDS Security cost (secure / plain, medians of this run): realtime end to end %s / %s µs = %s×, lockstep %s / %s cycles/s = %s×\n",
-    sm, pm, (pm + 0 > 0 && sm + 0 > 0) ? sprintf("%.2f", sm / pm) : "nan",
-    sl, pl, (pl + 0 > 0 && sl + 0 > 0) ? sprintf("%.2f", sl / pl) : "nan" }'
+pm=$(figure plain e2e) pl=$(figure plain lockstep)
+echo "== DDS Security cost (to plain: medians of this run; plain: realtime end to end $pm µs, lockstep $pl cycles/s)"
+for tag in secure encrypted; do
+  awk -v tag="$tag" -v pm="$pm" -v sm="$(figure $tag e2e)" -v pl="$pl" -v sl="$(figure $tag lockstep)" 'BEGIN {
+    printf "  %-9s realtime end to end %s µs = %s× plain, lockstep %s cycles/s = %s× plain\n", tag,
+      sm, (pm + 0 > 0 && sm + 0 > 0) ? sprintf("%.2f", sm / pm) : "nan",
+      sl, (pl + 0 > 0 && sl + 0 > 0) ? sprintf("%.2f", sl / pl) : "nan" }'
+done

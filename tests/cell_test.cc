@@ -144,8 +144,10 @@ struct CellRun {
   std::string graph_extra = {};
   // A multi-host graph: the prefix that runs a node program on its host.
   std::function<std::string(const std::string&)> on_host = {};
-  // DDS Security: the graph's PKI, made for it by `pkmctl security init` in DIR/pki.
+  // DDS Security: the graph's PKI, made for it by `pkmctl security init` in DIR/pki, with these
+  // options.
   bool secure = false;
+  std::string security_init = {};
   // Processes that run beside the cell (given the graph file and the run's directory: shell
   // commands); DIR/cell_done exists once the cell's nodes have ended. Their outputs, in order,
   // go to `alongside_output`.
@@ -169,7 +171,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   if (secure) {
     std::filesystem::remove_all(dir + "/pki");
     const std::string init = run(std::string(PKMCTL) + " security init " + graph + " --out " + dir +
-                                 "/pki 2>&1; echo exit $?");
+                                 "/pki " + how.security_init + " 2>&1; echo exit $?");
     ASSERT_NE(init.find("exit 0"), std::string::npos) << init;
   }
   // In-process reference: controller 0 of the graph's scenario.
@@ -490,6 +492,7 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
   expect_same_as_in_process(
       "small_delta.pbtxt", 3, 140 + getpid() % 20,
       {.secure = true,
+       .security_init = "--encrypt-loop",  // the default's loop is only signed: both are run
        .alongside =
            [&](const std::string& graph, const std::string& dir) {
              dir_of_run = dir;

@@ -1,4 +1,5 @@
-// pkmctl security init GRAPH --out DIR [--days N]: the cell's PKI and DDS Security documents.
+// pkmctl security init GRAPH --out DIR [--days N] [--encrypt-loop]: the cell's PKI and DDS Security
+// documents.
 // Two certificate authorities — identities and permissions, never one for both (a shared CA lets
 // a permissions document pass as an identity: CVE-2023-24010) —, one key and certificate per
 // node and for the operator (pkmctl), the governance (deploy/security.h) and each identity's
@@ -98,9 +99,10 @@ void make_ca(const fs::path& log, const fs::path& dir, const std::string& name,
 int security_command(const std::vector<std::string_view>& args) {
   if (args.empty() || args[0] != "init")
     throw pkm::scenarios::ConfigError(
-        "security takes 'init GRAPH --out DIR [--days N]' (see pkmctl help)");
+        "security takes 'init GRAPH --out DIR [--days N] [--encrypt-loop]' (see pkmctl help)");
   std::string file, out;
   int days = 365;
+  bool encrypt_loop = false;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -109,6 +111,8 @@ int security_command(const std::vector<std::string_view>& args) {
     };
     if (a == "--out") {
       out = value();
+    } else if (a == "--encrypt-loop") {
+      encrypt_loop = true;
     } else if (a == "--days") {
       const std::string v = value();
       char* end = nullptr;
@@ -146,7 +150,7 @@ int security_command(const std::vector<std::string_view>& args) {
          (dir / "permissions_ca.pem").string(), "-inkey", (dir / "permissions_ca.key").string()},
         step);
   };
-  write(dir / "governance.xml", pkm::deploy::governance_xml(graph));
+  write(dir / "governance.xml", pkm::deploy::governance_xml(graph, encrypt_loop));
   sign(dir / "governance.xml", dir / "governance.p7s", "governance signature");
   // A distinct serial for each certificate of the identity CA.
   auto serial = static_cast<unsigned long long>(

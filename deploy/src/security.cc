@@ -74,14 +74,16 @@ std::vector<TopicGrants> security_grants(const scenarios::Graph& graph) {
   return out;
 }
 
-std::string governance_xml(const scenarios::Graph& graph) {
+std::string governance_xml(const scenarios::Graph& graph, bool encrypt_loop) {
   const std::string prefix = graph.prefix();
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<!-- pkm-cell governance for graph '"
       << graph.name()
       << "' (pkmctl security init): every topic of the cell authenticated, access controlled and "
-         "signed; requests and replies encrypted. -->\n"
+         "signed; "
+      << (encrypt_loop ? "all data encrypted" : "all data but the loop's encrypted")
+      << ". -->\n"
          "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
          "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
          "omg_shared_ca_governance.xsd\">\n"
@@ -115,13 +117,20 @@ std::string governance_xml(const scenarios::Graph& graph) {
         << "</data_protection_kind>\n"
            "        </topic_rule>\n";
   };
-  // The operator's requests and the nodes' replies: all encrypted (rare and small). Every other
-  // topic of the cell: submessages signed, data encrypted — AES-GCM authenticates as it encrypts,
-  // at about GMAC's cost; and data SIGN does not work on Debian 12's Fast DDS 2.9 (its readers
-  // fail "Error decoding encoded payload" on every sample: measured, deploy/dds/README.md). Any
-  // other topic: access controlled too, so that nothing is granted by default.
+  // The first rule that matches a topic applies. The operator's requests and the nodes' replies:
+  // all encrypted (rare and small). The loop's four topics: submessages signed — a reader
+  // accepts a sample only from a writer whose permissions it checked, and only unaltered — but
+  // their data (joint states, efforts, references) in the clear unless `encrypt_loop`: encrypting
+  // it cost the main job's lockstep loop 15 % (Cyclone) to 25 % (Fast DDS) more on top of the
+  // signatures (bench/security_cost.sh, deploy/dds/README.md). Data SIGN (without the submessage
+  // signature) does not work on Debian 12's Fast DDS 2.9: its readers fail "Error decoding
+  // encoded payload" on every sample. Every other topic of the cell: signed and encrypted (AES-GCM
+  // authenticates as it encrypts). Any other topic: access controlled too, so that nothing is
+  // granted by default.
   rule(prefix + "request", "ENCRYPT", "ENCRYPT");
   rule(prefix + "reply", "ENCRYPT", "ENCRYPT");
+  for (const char* loop_topic : {"state", "setpoint", "effort", "command"})
+    rule(prefix + loop_topic, "SIGN", encrypt_loop ? "ENCRYPT" : "NONE");
   rule(prefix + "*", "SIGN", "ENCRYPT");
   rule("*", "SIGN", "ENCRYPT");
   out << "      </topic_access_rules>\n"

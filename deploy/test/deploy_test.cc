@@ -329,7 +329,23 @@ TEST(SecurityDocuments, GovernanceAndPermissionsForTheGraphsDomainAndPrefix) {
   EXPECT_NE(governance.find("<topic_expression>" + prefix + "*</topic_expression>"),
             std::string::npos);
   EXPECT_EQ(governance.find("<enable_write_access_control>false"), std::string::npos);
-  EXPECT_EQ(governance.find("<data_protection_kind>NONE"), std::string::npos);
+  // The loop's four topics signed, their data in the clear; every other topic's data encrypted;
+  // with encrypt_loop, all of it.
+  auto data_protection = [&](const std::string& xml, const std::string& topic) {
+    const auto at = xml.find("<topic_expression>" + prefix + topic + "</topic_expression>");
+    if (at == std::string::npos) return std::string("no rule");
+    const auto from = xml.find("<data_protection_kind>", at) + 22;
+    return xml.substr(from, xml.find('<', from) - from);
+  };
+  for (const char* topic : {"state", "setpoint", "effort", "command"}) {
+    EXPECT_EQ(data_protection(governance, topic), "NONE") << topic;
+    EXPECT_EQ(data_protection(pkm::deploy::governance_xml(graph, true), topic), "ENCRYPT") << topic;
+  }
+  EXPECT_EQ(data_protection(governance, "*"), "ENCRYPT");
+  EXPECT_EQ(data_protection(governance, "request"), "ENCRYPT");
+  EXPECT_EQ(governance.find("<metadata_protection_kind>NONE"), std::string::npos);
+  EXPECT_EQ(pkm::deploy::governance_xml(graph, true).find("<data_protection_kind>NONE"),
+            std::string::npos);
   const auto grants = pkm::deploy::security_grants(graph);
   const auto& plant = *std::find_if(grants.begin(), grants.end(), [&](const auto& g) {
     return g.identity == graph.nodes_of(pkm::config::PLANT_SERVER).front().name;

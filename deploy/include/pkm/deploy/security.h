@@ -36,9 +36,11 @@ std::string security_subject(const scenarios::Graph& graph, std::string_view ide
 
 /// The domain governance: the graph's domain; unauthenticated participants refused, join access
 /// controlled; discovery and liveliness protected; every topic of the graph's prefix access
-/// controlled for reading and writing, its submessages signed and its data encrypted (AES-GCM,
-/// authenticated; requests and replies wholly encrypted); every other topic denied.
-std::string governance_xml(const scenarios::Graph& graph);
+/// controlled for reading and writing and its submessages signed; its data encrypted (AES-GCM,
+/// authenticated; requests and replies wholly encrypted) but for the loop's state, setpoint,
+/// effort and command unless `encrypt_loop` (what encrypting those costs: bench/security_cost.sh);
+/// every other topic access controlled, so denied to all.
+std::string governance_xml(const scenarios::Graph& graph, bool encrypt_loop = false);
 
 /// The permissions of one identity, valid from `not_before` to `not_after` (DDS Security's
 /// "YYYY-MM-DDThh:mm:ss", UTC): allow its grants on the graph's domain, deny the rest.
