@@ -121,8 +121,9 @@ std::string governance_xml(const scenarios::Graph& graph, bool encrypt_loop) {
   // all encrypted (rare and small). The loop's four topics: submessages signed — a reader
   // accepts a sample only from a writer whose permissions it checked, and only unaltered — but
   // their data (joint states, efforts, references) in the clear unless `encrypt_loop`: encrypting
-  // it cost the main job's lockstep loop 15 % (Cyclone) to 25 % (Fast DDS) more on top of the
-  // signatures (bench/security_cost.sh, deploy/dds/README.md). Data SIGN (without the submessage
+  // it too cost the main job's loop another 10–15 % of CPU per realtime cycle on Cyclone and 16 %
+  // of its lockstep rate on Fast DDS, on top of the signatures (bench/security_cost.sh,
+  // deploy/dds/README.md). Data SIGN (without the submessage
   // signature) does not work on Debian 12's Fast DDS 2.9: its readers fail "Error decoding
   // encoded payload" on every sample. Every other topic of the cell: signed and encrypted (AES-GCM
   // authenticates as it encrypts). Any other topic: access controlled too, so that nothing is
