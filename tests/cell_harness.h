@@ -60,12 +60,17 @@ inline int private_domain(int slot) {
 /// The topic prefix also names the backend (PKM_DDS_BACKEND, the /cyclone twins of these
 /// tests): a test and its twin running at once on one domain never share a topic.
 /// `dds_extra`: more fields of the graph's `dds { }` (e.g. its security directory).
+/// The topic prefix write_graph gives a graph of `prefix`.
+inline std::string graph_topic_prefix(const std::string& prefix) {
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  return prefix + (backend && *backend ? std::string(backend) + "/" : "");
+}
+
 inline std::string write_graph(const std::string& dir, const std::string& scenario, int domain,
                                const std::string& prefix, const std::string& extra = {},
                                const std::string& dds_extra = {}) {
   const std::string path = dir + "/graph.pbtxt";
-  const char* backend = std::getenv("PKM_DDS_BACKEND");
-  const std::string topics = prefix + (backend && *backend ? std::string(backend) + "/" : "");
+  const std::string topics = graph_topic_prefix(prefix);
   std::ofstream(path) << "scenario_file: \"" << scenario << "\"\n"
                       << "dds { domain: " << domain << " prefix: \"" << topics << "\" " << dds_extra
                       << " }\n"

@@ -170,6 +170,21 @@ TEST(PkmctlSecurity, InitMakesTwoCasSignedDocumentsAndOpensslVerifiesThem) {
   EXPECT_NE(out.find("holds a PKI already"), std::string::npos) << out;
 }
 
+// A secure graph's documents are for its domain and prefix: `pkmctl launch` on another is
+// refused before any node starts (every participant would be refused by its DDS Security).
+TEST(PkmctlSecurity, ASecureGraphOnAnotherDomainOrPrefixIsRefusedBeforeAnythingStarts) {
+  const std::string graph = ::testing::TempDir() + "/secure_elsewhere.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << PKM_SCENARIO_DIR
+                       << "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt\"\n"
+                          "dds { domain: 5 prefix: \"secure/\" security: \"pki\" }\n";
+  for (const std::string other : {" --domain 6", " --prefix elsewhere/"}) {
+    int status = -1;
+    const std::string out = run(kPkmctl + " launch " + graph + other + " 2>&1", &status);
+    EXPECT_NE(status, 0) << out;
+    EXPECT_NE(out.find("are for domain 5 and prefix 'secure/'"), std::string::npos) << out;
+  }
+}
+
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   const std::string d = std::to_string(domain(1));
   const pid_t first = fork();

@@ -640,20 +640,23 @@ struct SwapRun {
   long long at = -1;                                         // the swap's cycle
 };
 
+// The nodes of a cell with two controllers: "stiff" (active) and the standby "soft".
+const std::string kStiffAndSoft =
+    "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+    "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
+    "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
+    "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+    "node { name: \"logger\" kind: LOGGER }\n"
+    "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
+    "active_controller: \"stiff\"\n";
+
 SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor) {
   const std::string dir = test_dir(name);
   const auto robot = pkm::robots::make_robot("delta");
   const int n = robot.num_actuators(), m = robot.num_dof();
-  const std::string graph = write_graph(
-      dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
-      "node { name: \"trajectory\" kind: TRAJECTORY }\n"
-      "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
-      "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
-      "node { name: \"supervisor\" kind: SUPERVISOR }\n"
-      "node { name: \"logger\" kind: LOGGER }\n"
-      "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
-      "active_controller: \"stiff\"\n" +
-          kOperatorPace + "\n" + supervisor);
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
+                  kStiffAndSoft + kOperatorPace + "\n" + supervisor);
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
     return node_process(graph, dir, node_name, program, extra);
@@ -898,18 +901,9 @@ TEST(Supervisor, InASecureCellOnlyTheOperatorIdentityStopsResetsAndSwaps) {
   const std::string name = "sup_secure_operator";
   const std::string dir = test_dir(name);
   const int domain = private_domain(41);
-  const std::string prefix = name + "/" + [] {
-    const char* b = std::getenv("PKM_DDS_BACKEND");
-    return b && *b ? std::string(b) + "/" : std::string();
-  }();
+  const std::string prefix = graph_topic_prefix(name + "/");
   const std::string nodes =
-      "node { name: \"trajectory\" kind: TRAJECTORY }\n"
-      "node { name: \"ctrl.stiff\" kind: CONTROLLER controller: 0 controller_id: \"stiff\" }\n"
-      "node { name: \"ctrl.soft\" kind: CONTROLLER controller: 1 controller_id: \"soft\" }\n"
-      "node { name: \"supervisor\" kind: SUPERVISOR }\n"
-      "node { name: \"logger\" kind: LOGGER }\n"
-      "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
-      "active_controller: \"stiff\"\n"
+      kStiffAndSoft +
       // 10 201 cycles: ≥ 17 s, for an operator whose every pkmctl takes ≈ 2 s (its handshakes)
       "plant { lockstep_max_rate_hz: 600 }\n";
   const std::string graph = write_graph(dir, kData + "/small_delta_swap.pbtxt", domain, name + "/",

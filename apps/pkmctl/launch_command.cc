@@ -208,6 +208,15 @@ int launch_command(const std::vector<std::string_view>& args) {
   const auto& scenario = graph.scenario();
   const int dds_domain = domain.value_or(graph.domain());
   const std::string dds_prefix = prefix.value_or(graph.prefix());
+  // A secure graph's DDS Security documents name its domain and its topics: on another, every
+  // participant would be refused.
+  if (!graph.spec().dds().security().empty() &&
+      (dds_domain != graph.domain() || dds_prefix != graph.prefix()))
+    throw pkm::scenarios::ConfigError(
+        "--domain/--prefix: the DDS Security documents of this graph (" +
+        graph.spec().dds().security() + ") are for domain " + std::to_string(graph.domain()) +
+        " and prefix '" + graph.prefix() +
+        "': for another, copy the graph, change its dds { } and run pkmctl security init on it");
   if (mode && *mode != "lockstep" && *mode != "realtime")
     throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *mode + "'");
   // This host: the graph's host named by --host or like this machine (a graph with hosts), else
