@@ -482,9 +482,10 @@ std::vector<pkm::msg::Event> recorded_events(const std::string& path,
 //  - one with the logger's identity and its real permissions: its own DDS refuses it every such
 //    writer.
 // None of them matches a reader of the cell, the run equals the in-process run per sample (none
-// of their samples applied, no stop). Where the vendor reports a refused participant (Fast DDS)
-// the nodes record it (events, REASON_SECURITY_REFUSED); Cyclone DDS 0.10 tells the application
-// nothing. The first intruder beside the same cell without security stops it: the attack is real.
+// of their samples applied, no stop). Each node records the participant its DDS refused (events,
+// REASON_SECURITY_REFUSED): the forged identity (a participant without DDS Security is ignored,
+// unreported, by both vendors). The first intruder beside the same cell without security stops
+// it: the attack is real.
 TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASecureCell) {
   std::vector<std::string> said;
   const std::string intruder = std::string(PKM_INTRUDER);
@@ -525,10 +526,9 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
   for (const auto& e : refused) who.insert(e.node().c_str());
   std::printf("[figure] %zu refusals on record, from %zu nodes%s\n", refused.size(), who.size(),
               refused.empty() ? "" : (": " + std::string(refused[0].text().c_str())).c_str());
-  const char* backend = std::getenv("PKM_DDS_BACKEND");
-  if (!(backend && std::string(backend) == "cyclone")) {
-    EXPECT_EQ(who.size(), 5u);  // every node of the cell heard of the forged identity's refusal
-  }
+  // Every node of the cell refused the forged identity, and says so (Fast DDS: its callback;
+  // Cyclone: its log).
+  EXPECT_EQ(who.size(), 5u);
 
   // The control: the intruder without a certificate beside the same cell without security.
   const std::string dir = test_dir("intruder_plain_cell");

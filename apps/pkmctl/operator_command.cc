@@ -67,22 +67,27 @@ const char* state_name(pkm::msg::NodeState s) {
   return i < 8 ? names[i] : "unknown";
 }
 
-// The request on record: every node of the graph reads requests (the loggers record them), and
-// each matches a participant new to the cell in its own time — under DDS Security after its own
-// handshake, which can outlast the supervisor's answer (seen: the logger never heard pkmctl). So
-// before leaving, wait (at most 1 s) until every node has matched, then say it once more: a
-// repeat is answered again, never carried out twice.
+// The request on record: every node of the graph reads requests, a logger twice (its recorder),
+// and each matches a participant new to the cell in its own time — under DDS Security after its
+// own handshake, which can outlast the supervisor's answer (seen: the logger never heard pkmctl).
+// Unless every reader had matched when the request was last written, wait (at most 2 s) until
+// they have, and say it once more to those that came since: a repeat is answered again, never
+// carried out twice. Requests are volatile: a reader matched after a write never gets it.
 void on_record(const Target& t, pkm::runtime::NodeLoop& loop,
-               pkm::runtime::Writer<pkm::msg::Request>& requests, const pkm::msg::Request& r) {
+               pkm::runtime::Writer<pkm::msg::Request>& requests, const pkm::msg::Request& r,
+               int matched_at_write) {
   if (!t.graph) return;
-  const int readers = static_cast<int>(t.graph->nodes().size());
-  const auto until = std::chrono::steady_clock::now() + 1s;
+  const int readers =
+      static_cast<int>(t.graph->nodes().size() + t.graph->nodes_of(pkm::config::LOGGER).size());
+  if (matched_at_write >= readers) return;
+  const auto until = std::chrono::steady_clock::now() + 2s;
   while (requests.core().matched() < readers && std::chrono::steady_clock::now() < until) {
     loop.wait(20ms);
     (void)loop.drain_events();
   }
+  if (requests.core().matched() == matched_at_write) return;
   requests.write(r);
-  (void)requests.core().wait_for_acks(500ms);  // delivered before this participant leaves
+  (void)requests.core().wait_for_acks(200ms);  // delivered before this participant leaves
 }
 
 // Sends one request to the supervisor and waits for its reply.
@@ -119,11 +124,13 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
   r.at_seq(t.at_cycle);
   const auto until = std::chrono::steady_clock::now() + 3s;
   auto resend = std::chrono::steady_clock::now();
+  int matched_at_write = 0;  // readers the request had when it was last written
   pkm::msg::Reply y;
   while (std::chrono::steady_clock::now() < until) {
     // Until answered: a request written while the supervisor's reader is still matching is
     // lost (volatile topic); the supervisor answers a repeat without acting twice.
     if (std::chrono::steady_clock::now() >= resend) {
+      matched_at_write = requests.core().matched();
       requests.write(r);
       resend += 250ms;
     }
@@ -131,7 +138,7 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
     (void)loop.drain_events();
     while (replies.take(y)) {
       if (y.request_id() != r.request_id()) continue;
-      on_record(t, loop, requests, r);
+      on_record(t, loop, requests, r, matched_at_write);
       if (t.json)
         std::printf("{\"node\": \"%s\", \"ok\": %s, \"message\": \"%s\"}\n", y.node().c_str(),
                     y.ok() ? "true" : "false", y.message().c_str());

@@ -259,11 +259,14 @@ struct Participant::Impl {
   virtual ~Impl() = default;
   virtual std::unique_ptr<detail::EndpointBackend> make_endpoint(detail::EndpointRequest r) = 0;
 
-  // Remote participants DDS Security refused: noted by the backend's DDS threads.
+  // Remote participants DDS Security refused: noted by the backend's DDS threads. The flag keeps
+  // take_refused() lock-free when there is nothing (a node polls every cycle).
   void note_refused(RefusedParticipant r) {
     std::lock_guard<std::mutex> l(refused_lock);
     refused.push_back(std::move(r));
+    any_refused.store(true, std::memory_order_release);
   }
+  std::atomic<bool> any_refused{false};
   std::mutex refused_lock;
   std::vector<RefusedParticipant> refused;
 };

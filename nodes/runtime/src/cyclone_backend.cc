@@ -20,6 +20,8 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <string>
+#include <string_view>
 #include <thread>
 
 #include "backend.h"
@@ -184,8 +186,49 @@ dds_entity_t create_participant(const ParticipantConfig& config, const std::stri
   return participant;
 }
 
+struct CycloneParticipant;
+
+// Who DDS Security refused, as Cyclone 0.10 says it: it has no callback for it, only its log
+// ("fsm: Could not get remote participant <guid> permissions from plugin: …"). A secure
+// participant installs this process-wide log sink (once); it writes every message to stderr as
+// the default sink does, and turns those naming a remote participant's failed permissions,
+// authentication or handshake into refusals of every secure participant of the process.
+class RefusalLog {
+ public:
+  static RefusalLog& instance() {
+    static RefusalLog log;
+    return log;
+  }
+  void add(CycloneParticipant* p) {
+    std::lock_guard<std::mutex> l(lock_);
+    if (!installed_) {
+      dds_set_log_sink(&RefusalLog::sink, this);
+      installed_ = true;
+    }
+    participants_.push_back(p);
+  }
+  void remove(CycloneParticipant* p) {
+    std::lock_guard<std::mutex> l(lock_);
+    participants_.erase(std::remove(participants_.begin(), participants_.end(), p),
+                        participants_.end());
+  }
+
+ private:
+  static void sink(void* self, const dds_log_data_t* d) {
+    std::fwrite(d->message, 1, d->size, stderr);
+    if (d->size == 0 || d->message[d->size - 1] != '\n') std::fputc('\n', stderr);
+    static_cast<RefusalLog*>(self)->note(d);
+  }
+  void note(const dds_log_data_t* d);
+
+  std::mutex lock_;
+  bool installed_ = false;
+  std::vector<CycloneParticipant*> participants_;
+};
+
 struct CycloneParticipant final : Participant::Impl {
   int domain_id = 0;
+  bool secure = false;
   dds_entity_t participant = 0;
   struct TopicEntry {
     dds_entity_t handle;
@@ -193,11 +236,19 @@ struct CycloneParticipant final : Participant::Impl {
   };
   std::map<std::string, TopicEntry> topics;  // by full name
 
-  explicit CycloneParticipant(const ParticipantConfig& config) : domain_id(config.domain_id) {
+  explicit CycloneParticipant(const ParticipantConfig& config)
+      : domain_id(config.domain_id), secure(config.security.enabled()) {
     const std::string who = "node " + config.node_name + ": ";
-    participant = create_participant(config, who);
+    if (secure) RefusalLog::instance().add(this);  // before: the handshakes start at creation
+    try {
+      participant = create_participant(config, who);
+    } catch (...) {
+      if (secure) RefusalLog::instance().remove(this);
+      throw;
+    }
   }
   ~CycloneParticipant() override {
+    if (secure) RefusalLog::instance().remove(this);
     dds_delete(participant);
     Domains::instance().release(domain_id);
   }
@@ -222,6 +273,29 @@ struct CycloneParticipant final : Participant::Impl {
 
   std::unique_ptr<EndpointBackend> make_endpoint(EndpointRequest r) override;
 };
+
+void RefusalLog::note(const dds_log_data_t* d) {
+  const std::string_view text(d->message, d->size);  // the message, without the log's header
+  const auto at = text.find("remote participant ");
+  if (at == std::string_view::npos) return;
+  const bool permissions = text.find("permissions") != std::string_view::npos;
+  const bool handshake = text.find("andshake") != std::string_view::npos;
+  if (!permissions && !handshake && text.find("uthenticat") == std::string_view::npos) return;
+  const auto from = at + 19;
+  const std::string guid(text.substr(from, text.find(' ', from) - from));
+  // What failed, and the last clause of the plugin's reason ("… Verify error: self-signed
+  // certificate").
+  const std::string_view line = text.substr(0, text.find_first_of("\r\n"));
+  const auto last = line.rfind(": ");
+  std::string why = permissions ? "permissions failed"
+                    : handshake ? "handshake failed"
+                                : "authentication failed";
+  if (last != std::string_view::npos) why += " (" + std::string(line.substr(last + 2)) + ")";
+  std::lock_guard<std::mutex> l(lock_);
+  // Every secure participant of the process (a node has one): the message's domid is not
+  // reliable on Debian 12's Cyclone (seen: text bytes).
+  for (auto* p : participants_) p->note_refused({guid, why});
+}
 
 class CycloneEndpoint final : public EndpointBackend {
  public:

@@ -120,6 +120,7 @@ Participant::~Participant() = default;
 
 std::vector<RefusedParticipant> Participant::take_refused() {
   std::vector<RefusedParticipant> out;
+  if (!impl_->any_refused.exchange(false, std::memory_order_acquire)) return out;
   std::lock_guard<std::mutex> l(impl_->refused_lock);
   out.swap(impl_->refused);
   return out;

@@ -34,6 +34,13 @@ LoopPacing::CycleStart LoopPacing::begin_cycle(long long k) noexcept {
   if (pace_s_ <= 0 || k <= 0) return s;
   cycle_start_ = run_start_ + nanoseconds(static_cast<long long>(k * pace_s_ * 1e9));
   const auto now = clock_.now();
+  // Lockstep has no clock to keep: a late cycle (the graph waited, e.g. for a failover) moves
+  // the grid, so the cycles after it still run no faster than the cap — catching up would race
+  // through them, faster than an operator or a test acting in wall time expects.
+  if (!realtime_ && now > cycle_start_) {
+    run_start_ += now - cycle_start_;
+    cycle_start_ = now;
+  }
   if (realtime_ && now - cycle_start_ > period_) {
     ++clock_slips_;
     s.slipped = true;

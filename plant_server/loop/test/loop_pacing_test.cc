@@ -128,10 +128,18 @@ TEST(LoopPacing, CappedLockstepRunsNoFasterThanItsCapAndNeverSlips) {
     (void)pacing.begin_cycle(k);
     EXPECT_EQ(clock.t, start + k * 500ms) << k;
   }
-  clock.t += 10s;  // a slow cycle: no slip in lockstep, the next ones catch up
+  // A slow cycle (the graph waited 10 s): no slip in lockstep, and the next ones do not race to
+  // catch up (before, cycles 12 to 30 started at once): still at most the cap.
+  clock.t += 10s;
+  const auto late = clock.t;
   EXPECT_FALSE(pacing.begin_cycle(11).slipped);
+  EXPECT_EQ(pacing.cycle_start(), late);
+  for (int k = 12; k <= 20; ++k) {
+    clock.t += 10ms;
+    EXPECT_FALSE(pacing.begin_cycle(k).slipped);
+    EXPECT_EQ(clock.t, late + (k - 11) * 500ms) << k;
+  }
   EXPECT_EQ(pacing.clock_slips(), 0);
-  EXPECT_EQ(pacing.cycle_start(), start + 11 * 500ms);
 }
 
 TEST(LoopPacing, TheGridStartsWhenCycleZerosCommandArrives) {

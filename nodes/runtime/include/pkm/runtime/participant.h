@@ -111,9 +111,11 @@ class Participant {
   /// The full DDS topic name for `name` (prefix + name; '/' are legal in DDS topic names).
   std::string topic_name(std::string_view name) const;
 
-  /// The remote participants DDS Security refused since the last call (thread-safe). Fast DDS
-  /// reports each (its participant listener's authentication callback); Cyclone DDS 0.10 has no
-  /// such callback, so there it stays empty (deploy/dds/README.md).
+  /// The remote participants DDS Security refused since the last call (thread-safe; no lock and
+  /// no allocation when there are none), as each vendor reports them: Fast DDS by its participant
+  /// listener's authentication callback; Cyclone DDS 0.10, which has no such callback, in its log
+  /// (a process-wide log sink reads it; deploy/dds/README.md). Neither reports a participant
+  /// without DDS Security: it is ignored.
   std::vector<RefusedParticipant> take_refused();
 
   struct Impl;  // the backend's (runtime/src/backend.h)
