@@ -283,25 +283,25 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
 int SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
   msg::Setpoint sp;
   int foreign = 0;
-  while (reader.take(sp)) {
-    if (sp.robot_id() != robot_id_) {
-      ++foreign;
-      continue;
-    }
-    if (sp.index() >= static_cast<std::uint64_t>(samples_)) continue;
-    // A re-sent setpoint of an older reference never replaces its re-timed one.
-    if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) continue;
-    segment_at_[sp.index()] = sp.segment();
-    auto& c = samples_at_[sp.index()];
-    c.time_s = sp.time_s();
-    for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
-      c.position[a] = sp.xd()[a];
-      c.velocity[a] = sp.xd_dot()[a];
-      c.acceleration[a] = sp.xd_ddot()[a];
-    }
-    have_[sp.index()] = true;
-  }
+  while (reader.take(sp)) foreign += !add(sp);
   return foreign;
+}
+
+bool SetpointBuffer::add(const msg::Setpoint& sp) {
+  if (sp.robot_id() != robot_id_) return false;
+  if (sp.index() >= static_cast<std::uint64_t>(samples_)) return true;
+  // A re-sent setpoint of an older reference never replaces its re-timed one.
+  if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) return true;
+  segment_at_[sp.index()] = sp.segment();
+  auto& c = samples_at_[sp.index()];
+  c.time_s = sp.time_s();
+  for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
+    c.position[a] = sp.xd()[a];
+    c.velocity[a] = sp.xd_dot()[a];
+    c.acceleration[a] = sp.xd_ddot()[a];
+  }
+  have_[sp.index()] = true;
+  return true;
 }
 
 int SetpointBuffer::take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest) {

@@ -144,6 +144,8 @@ class SetpointBuffer {
   /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered);
   /// returns how many were another robot's.
   int take_all(runtime::Reader<msg::Setpoint>& reader);
+  /// One setpoint; false if it is another robot's (refused).
+  bool add(const msg::Setpoint& setpoint);
   bool has(long long k) const {
     return k >= 0 && k < samples_ && have_[k] &&
            (k < resume_from_ || segment_at_[k] >= resume_segment_);
