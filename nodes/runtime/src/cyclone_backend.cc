@@ -207,10 +207,18 @@ class RefusalLog {
     }
     participants_.push_back(p);
   }
+  // The last one gone, Cyclone's own sink again (set outside the lock: dds_set_log_sink waits
+  // for every thread, and one may be in sink() waiting for the lock).
   void remove(CycloneParticipant* p) {
-    std::lock_guard<std::mutex> l(lock_);
-    participants_.erase(std::remove(participants_.begin(), participants_.end(), p),
-                        participants_.end());
+    bool last = false;
+    {
+      std::lock_guard<std::mutex> l(lock_);
+      participants_.erase(std::remove(participants_.begin(), participants_.end(), p),
+                          participants_.end());
+      last = participants_.empty() && installed_;
+      if (last) installed_ = false;
+    }
+    if (last) dds_set_log_sink(nullptr, nullptr);
   }
 
  private:
