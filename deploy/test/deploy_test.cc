@@ -2,6 +2,7 @@
 // graph's addresses, its own as the only interface), and its systemd bundle (restart policies by
 // role, real-time settings, `systemd-analyze verify`).
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <fstream>
@@ -42,8 +43,12 @@ std::set<std::string> addresses_in(const std::string& text) {
   return out;
 }
 
+// A folder of this process's own: CTest runs this file's tests as concurrent processes, which
+// once shared one file here and read each other's graphs (25 of 60 pairs failed side by side).
 std::string error_of(const std::string& graph_text) {
-  const std::string path = ::testing::TempDir() + "/deploy_bad_graph.pbtxt";
+  const std::string dir = ::testing::TempDir() + "/deploy_test_" + std::to_string(getpid());
+  fs::create_directories(dir);
+  const std::string path = dir + "/deploy_bad_graph.pbtxt";
   std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n" << graph_text;
   try {
     (void)Graph::load(path);
