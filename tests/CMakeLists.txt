@@ -14,12 +14,16 @@ foreach(t cell_test supervisor_test supervisor_realtime_test)
   add_dependencies(${t} plant_server trajectory controller supervisor logger)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/nodes/runtime/test)
   set(_serial OFF)
+  set(_ledger "")
   if(t STREQUAL supervisor_realtime_test)  # real deadlines: nothing else on the CPUs
     set(_serial ON)
+    set(_ledger realtime_ledger)
   endif()
-  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial})
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial}
+    FIXTURES_REQUIRED "${_ledger}")
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
-    PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial} ENVIRONMENT PKM_DDS_BACKEND=cyclone)
+    PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial} ENVIRONMENT PKM_DDS_BACKEND=cyclone
+    FIXTURES_REQUIRED "${_ledger}")
 endforeach()
 target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
 foreach(t cell_test supervisor_test supervisor_realtime_test)
@@ -66,7 +70,20 @@ endforeach()
 target_compile_definitions(fault_matrix_realtime_test PRIVATE PKM_FAULT_MATRIX_REALTIME=1)
 gtest_discover_tests(fault_matrix_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 gtest_discover_tests(fault_matrix_realtime_test DISCOVERY_TIMEOUT 30
-  PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+  PROPERTIES TIMEOUT 300 RUN_SERIAL ON FIXTURES_REQUIRED realtime_ledger)
+
+# The realtime suites' ledger (tests/run_timeline.h): every run that injects a fault into a
+# running cell is classified from its recording, checked or disturbed (a host stall reacted to
+# before the fault) — never run again. The ledger starts empty; the last test prints the count.
+set(pkm_run_ledger ${CMAKE_CURRENT_BINARY_DIR}/realtime_runs.ledger)
+foreach(t supervisor_realtime_test fault_matrix_realtime_test)
+  target_compile_definitions(${t} PRIVATE PKM_RUN_LEDGER="${pkm_run_ledger}")
+endforeach()
+add_test(NAME realtime.ledger_start COMMAND ${CMAKE_COMMAND} -E rm -f ${pkm_run_ledger})
+set_tests_properties(realtime.ledger_start PROPERTIES FIXTURES_SETUP realtime_ledger)
+add_test(NAME realtime.disturbed_runs COMMAND ${CMAKE_COMMAND} -DLEDGER=${pkm_run_ledger}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/disturbed_runs.cmake)
+set_tests_properties(realtime.disturbed_runs PROPERTIES FIXTURES_CLEANUP realtime_ledger)
 
 # The DDS Security tests' intruder (tests/intruder.cc): test-only, never installed.
 add_executable(pkm_intruder intruder.cc)

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "run_timeline.h"
 #include "supervisor_harness.h"
 
 namespace {
@@ -353,21 +354,20 @@ long long last_fresh_run(const std::vector<pkm::cell::testing::Row>& rows, long 
 // What a row expects of a fault that needs no reaction: no stop (rejections on record allowed).
 const std::string kNoStop = "(no stop)";
 
-// One realtime run: node `who` gets `signal` 2 s in (SIGSTOP: SIGCONT 0.4 s later). False when
-// a watchdog had fired before the signal (a host stall: nothing to say about the fault).
-bool signalled(const std::string& id, const std::string& fault, const std::string& defect,
-               const std::string& who, int signal, const std::string& expect, int slot,
-               int attempt) {
-  Cell cell("fm_" + id + "_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt", kRealtime,
-            "", slot, kLoopCpu);
-  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
+// One realtime run: node `who` gets `signal` 2 s in (SIGSTOP: SIGCONT 0.4 s later). Disturbed
+// (counted, not run again, its row not written) when the recording shows a stop before the
+// signal: a watchdog on a host stall, nothing to say about the fault; the limits still hold.
+void signalled(const std::string& id, const std::string& fault, const std::string& defect,
+               const std::string& who, int signal, const std::string& expect, int slot) {
+  Cell cell("fm_" + id, kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   Process* target = who == "controller"   ? &*cell.controller
                     : who == "trajectory" ? &cell.nodes[0]
                     : who == "supervisor" ? &cell.nodes[1]
                     : who == "logger"     ? &cell.nodes[2]
-                                          : &cell.nodes[3];                  // the plant
-  const auto signalled_at = static_cast<long long>(cell.rows().size());  // flushed every 50
+                                          : &cell.nodes[3];  // the plant
+  const auto signalled_ns = steady_now_ns();
   target->signal(signal);
   if (signal == SIGSTOP) {
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
@@ -376,12 +376,15 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  for (const auto& e : events)
-    if (e.stop() != msg::STOP_NONE && static_cast<long long>(e.seq()) + 50 < signalled_at) {
-      std::printf("[figure] attempt %d disturbed before the signal:\n%s", attempt,
-                  describe(events).c_str());
-      return false;
-    }
+  const long long signalled_at = RunTimeline(cell.dir + "/run.mcap").seq_at(signalled_ns);
+  if (const auto early = stop_before(events, signalled_at)) {
+    note_run(true, "stopped at cycle " + std::to_string(early->seq()) + " (" +
+                       early->text().c_str() + "), before the signal at cycle " +
+                       std::to_string(signalled_at));
+    expect_within(rows, limits_of(cell));
+    return;
+  }
+  note_run(false, "signal at cycle " + std::to_string(signalled_at));
   MatrixRow r{fault, defect, "", "—"};
   measure(rows, limits_of(cell), r);
   long long fault_cycle = -1;
@@ -415,14 +418,6 @@ bool signalled(const std::string& id, const std::string& fault, const std::strin
   else
     EXPECT_NE(r.reaction.find(expect), std::string::npos) << r.reaction << "\n" << describe(events);
   expect_within_limits(r);
-  return true;
-}
-
-void expect_signalled(const std::string& id, const std::string& fault, const std::string& defect,
-                      const std::string& who, int signal, const std::string& expect, int slot) {
-  if (signalled(id, fault, defect, who, signal, expect, slot, 1)) return;
-  EXPECT_TRUE(signalled(id, fault, defect, who, signal, expect, slot, 2))
-      << "two runs in a row disturbed by host stalls";
 }
 
 // A controller whose forward kinematics fails (its state corrupted from kAt on): it answers
@@ -443,51 +438,50 @@ TEST(FaultMatrixRealtime, ControllerWithoutKinematics) {
 }
 
 TEST(FaultMatrixRealtime, KilledController) {
-  expect_signalled("20_kill_controller", "kill -9 of the active controller", "—", "controller",
-                   SIGKILL, "supervisor: category 1 (controller 'c0' lost", 60);
+  signalled("20_kill_controller", "kill -9 of the active controller", "—", "controller", SIGKILL,
+            "supervisor: category 1 (controller 'c0' lost", 60);
 }
 
 TEST(FaultMatrixRealtime, FrozenController) {
-  expect_signalled("21_stop_controller", "SIGSTOP of the active controller (0.4 s)", "—",
-                   "controller", SIGSTOP, "supervisor: category 1 (controller 'c0' lost", 61);
+  signalled("21_stop_controller", "SIGSTOP of the active controller (0.4 s)", "—", "controller",
+            SIGSTOP, "supervisor: category 1 (controller 'c0' lost", 61);
 }
 
 TEST(FaultMatrixRealtime, KilledSupervisor) {
-  expect_signalled("22_kill_supervisor", "kill -9 of the supervisor", "1", "supervisor", SIGKILL,
-                   "plant_server: category 0", 62);
+  signalled("22_kill_supervisor", "kill -9 of the supervisor", "1", "supervisor", SIGKILL,
+            "plant_server: category 0", 62);
 }
 
 TEST(FaultMatrixRealtime, FrozenSupervisor) {
-  expect_signalled("23_stop_supervisor", "SIGSTOP of the supervisor (0.4 s), then SIGCONT", "1",
-                   "supervisor", SIGSTOP, "torque stays off", 63);
+  signalled("23_stop_supervisor", "SIGSTOP of the supervisor (0.4 s), then SIGCONT", "1",
+            "supervisor", SIGSTOP, "torque stays off", 63);
 }
 
 TEST(FaultMatrixRealtime, FrozenTrajectory) {
-  expect_signalled("26_stop_trajectory", "SIGSTOP of the trajectory node (0.4 s)", "—",
-                   "trajectory", SIGSTOP, kNoStop, 66);
+  signalled("26_stop_trajectory", "SIGSTOP of the trajectory node (0.4 s)", "—", "trajectory",
+            SIGSTOP, kNoStop, 66);
 }
 
 TEST(FaultMatrixRealtime, FrozenLogger) {
-  expect_signalled("27_stop_logger", "SIGSTOP of the logger (0.4 s)", "—", "logger", SIGSTOP,
-                   kNoStop, 67);
+  signalled("27_stop_logger", "SIGSTOP of the logger (0.4 s)", "—", "logger", SIGSTOP, kNoStop, 67);
 }
 
 TEST(FaultMatrixRealtime, KilledPlant) {
-  expect_signalled("28_kill_plant", "kill -9 of the plant (the simulated drives with it)", "—",
-                   "plant_server", SIGKILL, "supervisor: category 0 (plant lost", 68);
+  signalled("28_kill_plant", "kill -9 of the plant (the simulated drives with it)", "—",
+            "plant_server", SIGKILL, "supervisor: category 0 (plant lost", 68);
 }
 
 // Frozen longer than the drives may hold a torque (0.4 s, hold_cycles 50 = 0.1 s): on waking the
 // drives find the supervisor's lease lapsed and remove torque, latched. Safe; the event blames
 // the supervisor, though the stall was the plant's own (its clock slips tell).
 TEST(FaultMatrixRealtime, FrozenPlant) {
-  expect_signalled("29_stop_plant", "SIGSTOP of the plant (0.4 s)", "—", "plant_server", SIGSTOP,
-                   "plant_server: category 0", 69);
+  signalled("29_stop_plant", "SIGSTOP of the plant (0.4 s)", "—", "plant_server", SIGSTOP,
+            "plant_server: category 0", 69);
 }
 
 TEST(FaultMatrixRealtime, KilledTrajectory) {
-  expect_signalled("24_kill_trajectory", "kill -9 of the trajectory node", "—", "trajectory",
-                   SIGKILL, "", 64);
+  signalled("24_kill_trajectory", "kill -9 of the trajectory node", "—", "trajectory", SIGKILL, "",
+            64);
 }
 
 #endif

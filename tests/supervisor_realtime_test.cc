@@ -7,6 +7,7 @@
 
 #include "netns_hosts.h"
 #include "pkm/scenarios/scenario.h"
+#include "run_timeline.h"
 #include "supervisor_harness.h"
 
 namespace {
@@ -34,30 +35,37 @@ const std::string kRealtimeShortHold =
     "-0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: " +
     std::to_string(kDriveHold) + " }";
 
-// One run: the controller is signalled 2 s into the run. Returns false, asserting nothing, when
-// the run was disturbed before the signal — a watchdog fired while every node was alive (this VM
-// stalls whole vCPUs for up to ~100 ms: bench/periodic_loop_bench), which says nothing about the
-// reaction under test.
-bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
-  Cell cell("sup_rt_" + std::to_string(signal) + "_" + std::to_string(attempt),
-            kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
-  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
+// The controller is signalled 2 s into the run: the supervisor's controlled stop follows within
+// effort_deadline_cycles of its last answer. Disturbed (counted, not run again) when the recording
+// shows the stop came before the signal — a watchdog that fired on a host stall (this VM stalls
+// whole vCPUs for up to ~100 ms: bench/periodic_loop_bench); what is still checked then is that
+// the stop held every limit and latched to the end.
+void controller_loss_stops_the_robot(int signal, int slot) {
+  Cell cell("sup_rt_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", kRealtime, "",
+            slot, kLoopCpu);
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-  const auto rows_before = cell.rows().size();  // the plant's record so far (flushed every 50)
+  const auto signalled_at = steady_now_ns();
   cell.controller->signal(signal);
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
+  const long long fault = RunTimeline(cell.dir + "/run.mcap").seq_at(signalled_at);
+  expect_within(rows, limits_of(cell));
   const auto lost = find_event_text(events, "' lost:");  // "controller 'c0' lost: …"
-  EXPECT_TRUE(lost) << describe(events) << cell.logs();
-  if (!lost) return true;
-  const bool plant_watchdog = find_event_text(events, "supervisor lost").has_value() ||
-                              find_event_text(events, "drive-side watchdog").has_value();
-  if (plant_watchdog || lost->seq() + 50 < rows_before) {
-    std::printf("[figure] attempt %d disturbed before the %s (host stall):\n%s", attempt,
-                signal == SIGKILL ? "kill" : "freeze", describe(events).c_str());
-    return false;
+  const auto early = stop_before(events, fault);
+  if (early) {
+    note_run(true, "stopped at cycle " + std::to_string(early->seq()) + " (" +
+                       early->text().c_str() + "), before the signal at cycle " +
+                       std::to_string(fault));
+    ASSERT_FALSE(rows.empty());
+    for (double x : rows.back().applied) EXPECT_EQ(x, 0.0) << "the early stop did not latch";
+    return;
   }
+  EXPECT_TRUE(lost) << describe(events) << cell.logs();
+  if (!lost) return;
+  note_run(false, "signal at cycle " + std::to_string(fault) + ", lost at cycle " +
+                      std::to_string(lost->seq()));
   // The controller's last answer: the plant's last fresh command before the reaction (the
   // recording may miss a few efforts: a recorder is not in the loop).
   long long last = -1;
@@ -76,8 +84,6 @@ bool controller_loss_stops_the_robot(int signal, int slot, int attempt) {
   const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(lost->seq()));
   EXPECT_LT(off, rows.size()) << describe(events) << cell.logs();
   EXPECT_LT(off, lost->seq() + 250) << describe(events) << cell.logs();
-  expect_within(rows, limits_of(cell));
-  return true;
 }
 
 // A thousand stale efforts (one state in two, from cycle 1000 on, answered with an effort claiming
@@ -206,43 +212,34 @@ TEST(Supervisor, ALateTrajectoryDelaysTheClockInsteadOfStarvingTheController) {
   expect_within(cell.rows(), limits_of(cell));
 }
 
-// At most one more attempt, and only after a disturbance that is reported.
-void expect_controller_loss_stops_the_robot(int signal, int slot) {
-  if (controller_loss_stops_the_robot(signal, slot, 1)) return;
-  EXPECT_TRUE(controller_loss_stops_the_robot(signal, slot, 2))
-      << "two runs in a row disturbed by host stalls";
-}
-
 TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
-  expect_controller_loss_stops_the_robot(SIGKILL, 9);
+  controller_loss_stops_the_robot(SIGKILL, 9);
 }
 
 TEST(Supervisor, RealtimeFrozenControllerLeadsToAControlledStop) {
-  expect_controller_loss_stops_the_robot(SIGSTOP, 10);
+  controller_loss_stops_the_robot(SIGSTOP, 10);
 }
 
-// A realtime take-over by the standby of a run whose active controller was lost at about
-// `rows_before` (`what` did it): the failover's cycle and the old controller's last answer the
-// plant got. Disturbed (nothing asserted): a host stall had lost the controller before. Failed:
-// reported. Checked: a failover to 'standby' within the watchdog's cycles, no stop, the plant ok.
+// The effort deadline and the failover wait (the graph's default: 20 ms = 10 cycles at 500 Hz) of
+// the take-over tests' graphs.
+constexpr int kShortDeadline = 45, kFailoverAfter = 10;
+
+// A realtime take-over by the standby of a run whose active controller ("controller") was lost
+// by a fault the test injected at state `fault`: the failover's cycle and the old controller's
+// last answer the plant got before it. Every run is checked for what a failover must be — one
+// failover to 'standby', no stop, the plant ok. `checked`: the failover came with the fault, within
+// the watchdog's cycles of the old controller's last answer. `disturbed`: it came before the fault
+// (a silence of the active controller the test did not inject), which the recording shows as the
+// old controller answering again after the failover; nothing is then said of the fault.
 struct TakeOver {
-  enum Result { kOk, kDisturbed, kFailed } result = kFailed;
+  enum Result { kChecked, kDisturbed, kFailed } result = kFailed;
   long long at = -1, last = -1;
 };
 TakeOver check_take_over(int plant_status, const std::vector<Row>& rows,
-                         const std::vector<msg::Event>& events, long long rows_before, int attempt,
-                         const char* what) {
+                         const std::vector<msg::Event>& events, const RunTimeline& timeline,
+                         long long fault, const char* what) {
   TakeOver t;
   const auto failover = find_event(events, msg::REASON_FAILOVER);
-  if (!failover) {
-    const auto lost = find_event_text(events, "' lost:");
-    if (lost && static_cast<long long>(lost->seq()) + 50 < rows_before) {
-      std::printf("[figure] attempt %d disturbed before the %s (host stall):\n%s", attempt, what,
-                  describe(events).c_str());
-      t.result = TakeOver::kDisturbed;
-      return t;
-    }
-  }
   EXPECT_TRUE(failover) << describe(events);
   if (!failover) return t;
   EXPECT_EQ(plant_status, 0);
@@ -251,9 +248,39 @@ TakeOver check_take_over(int plant_status, const std::vector<Row>& rows,
   t.at = static_cast<long long>(failover->seq());
   for (const auto& r : rows)  // the old controller's last answer the plant got
     if (r.fresh && r.mode == 0 && r.k < t.at) t.last = r.k;
-  EXPECT_LE(t.at, t.last + 45 + 10) << "within the watchdog's cycles";
-  t.result = TakeOver::kOk;
+  if (t.at < fault) {
+    note_run(true,
+             "failover at cycle " + std::to_string(t.at) + " (" + failover->text().c_str() +
+                 "), before the " + what + " at cycle " + std::to_string(fault) +
+                 (timeline.answered_after("c0", t.at) ? "; the controller answered again" : ""));
+    t.result = TakeOver::kDisturbed;
+    return t;
+  }
+  note_run(false, std::string(what) + " at cycle " + std::to_string(fault) + ", failover at " +
+                      std::to_string(t.at));
+  EXPECT_LE(t.at, t.last + kShortDeadline + 10) << "within the watchdog's cycles";
+  t.result = TakeOver::kChecked;
   return t;
+}
+
+// The run after a take-over, checked or disturbed: complete, tracking (RMSE_T within 1.5× of the
+// in-process run), still on the standby at the end. Returns the RMSE_T ratio.
+double expect_completed_on_the_standby(const Cell& cell, const std::vector<Row>& rows,
+                                       const pkm::scenarios::Scenario& scenario,
+                                       const pkm::scenarios::ScenarioResult& reference) {
+  EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
+  const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
+  EXPECT_EQ(results.size(), 1u);
+  double ratio = 0;
+  if (!results.empty()) {
+    EXPECT_FALSE(results[0].fault());
+    ratio = results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
+    EXPECT_LE(ratio, 1.5) << scenario.spec().name();
+  }
+  const std::string detail = last_status_detail(cell.dir + "/run.mcap", "supervisor");
+  EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
+  expect_within(rows, limits_of(cell));
+  return ratio;
 }
 
 // Issue 13 in real time: the cell with a hot standby ("standby", the same law as "c0", its own
@@ -261,22 +288,21 @@ TakeOver check_take_over(int plant_status, const std::vector<Row>& rows,
 // into the run: the supervisor fails over within the watchdog's cycles, no stop, the run
 // completes, RMSE_T within 1.5× of the in-process run, and the largest step between consecutive
 // commands around the take-over is no larger than the largest of the run before the fault. A
-// continued controller does not take the machine back. False (nothing asserted) when a host
-// stall had lost the controller before the signal.
-bool standby_takes_over(int signal, int slot, int attempt) {
+// continued controller does not take the machine back.
+void standby_takes_over(int signal, int slot) {
   std::string extra = kRealtimeShortHold;
   extra.replace(extra.find("supervisor { "), 13, "supervisor { failover: [\"standby\"] ");
   extra +=
       "\nnode { name: \"standby\" kind: CONTROLLER controller: 0 controller_id: \"standby\" "
       "cpu: " +
       std::to_string(kLoopCpu) + " }";
-  Cell cell("sup_rt_failover_" + std::to_string(signal) + "_" + std::to_string(attempt),
-            kData + "/small_delta_rt.pbtxt", extra, "", slot, kLoopCpu);
+  Cell cell("sup_rt_failover_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", extra, "",
+            slot, kLoopCpu);
   Process standby(kBin + "/controller --graph " + cell.graph + " --node standby",
                   cell.dir + "/standby.log");
-  if (!start_running(cell)) return true;  // failed (reported)
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-  const auto rows_before = static_cast<long long>(cell.rows().size());
+  const auto signalled_at = steady_now_ns();
   cell.controller->signal(signal);
   if (signal == SIGSTOP) {
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
@@ -286,23 +312,15 @@ bool standby_takes_over(int signal, int slot, int attempt) {
   EXPECT_EQ(standby.wait(), 0);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto take_over =
-      check_take_over(plant_status, rows, events, rows_before, attempt, "signal");
-  if (take_over.result == TakeOver::kDisturbed) return false;
-  if (take_over.result == TakeOver::kFailed) return true;
-  const long long at = take_over.at, last = take_over.last;
-  // Completed, tracking.
+  const RunTimeline timeline(cell.dir + "/run.mcap");
+  const auto take_over = check_take_over(plant_status, rows, events, timeline,
+                                         timeline.seq_at(signalled_at), "signal");
+  if (take_over.result == TakeOver::kFailed) return;
   const auto scenario = pkm::scenarios::Scenario::load(kData + "/small_delta_rt.pbtxt");
   const auto reference = scenario.run(cell.dir + "/in_process");
-  EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
-  const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
-  EXPECT_EQ(results.size(), 1u);
-  double ratio = 0;
-  if (!results.empty()) {
-    EXPECT_FALSE(results[0].fault());
-    ratio = results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
-    EXPECT_LE(ratio, 1.5);
-  }
+  const double ratio = expect_completed_on_the_standby(cell, rows, scenario, reference);
+  if (take_over.result == TakeOver::kDisturbed) return;
+  const long long at = take_over.at, last = take_over.last;
   // The drives' command cycle by cycle (fresh, or the last one held: its law's feedback on their
   // measurement). The take-over follows a few unanswered states, and the standby's first command
   // continues what the drives apply (the supervisor hands over from the held command as the
@@ -322,77 +340,67 @@ bool standby_takes_over(int signal, int slot, int attempt) {
                                      cell.n);
   const double fault_free = largest_step(ff), added = added_step(rows, ff, at - 5, at + 50);
   EXPECT_LE(added, fault_free) << "the take-over adds more than a fault-free step";
-  // Still on the standby at the end: the supervisor's last status says so.
-  const std::string detail = last_status_detail(cell.dir + "/run.mcap", "supervisor");
-  EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
   std::printf(
       "[figure] %s at cycle %lld: failover at %lld, RMSE_T %.2f× the in-process run, largest step "
       "around the take-over %.4f (before the fault %.4f, in-process run's largest %.4f), adds at "
-      "most %.4f to a cycle's step, final: %s\n",
-      signal == SIGKILL ? "killed" : "frozen", last, at, ratio, bump, before, fault_free, added,
-      detail.c_str());
-  expect_within(rows, limits_of(cell));
-  return true;
-}
-
-void expect_standby_takes_over(int signal, int slot) {
-  if (standby_takes_over(signal, slot, 1)) return;
-  EXPECT_TRUE(standby_takes_over(signal, slot, 2)) << "two runs in a row disturbed by host stalls";
+      "most %.4f to a cycle's step\n",
+      signal == SIGKILL ? "killed" : "frozen", last, at, ratio, bump, before, fault_free, added);
 }
 
 TEST(Supervisor, RealtimeKilledControllerFailsOverToTheStandby) {
-  expect_standby_takes_over(SIGKILL, 14);
+  standby_takes_over(SIGKILL, 14);
 }
 
 TEST(Supervisor, RealtimeFrozenControllerFailsOverAndDoesNotTakeTheMachineBack) {
-  expect_standby_takes_over(SIGSTOP, 15);
+  standby_takes_over(SIGSTOP, 15);
 }
 
-// One run: the supervisor is killed 2 s into the run; false (nothing asserted) when a watchdog
-// had fired before, with every node alive (a host stall, as above).
-bool killed_supervisor_makes_the_plant_remove_torque(int attempt) {
-  Cell cell("sup_rt_kill_sup_" + std::to_string(attempt), kData + "/small_delta_rt.pbtxt",
-            kRealtimeShortHold, "", 11, kLoopCpu);
-  if (!start_running(cell)) return true;  // failed (reported): not a disturbance to retry
+// The supervisor is killed 2 s into the run: the drives remove torque within hold_cycles of its
+// last command, and it stays off. Disturbed (counted) when the supervisor had stopped before it
+// was killed (a watchdog on a host stall): torque is off then already, and must stay off.
+void killed_supervisor_makes_the_plant_remove_torque() {
+  Cell cell("sup_rt_kill_sup", kData + "/small_delta_rt.pbtxt", kRealtimeShortHold, "", 11,
+            kLoopCpu);
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  const auto killed_at = steady_now_ns();
   cell.nodes[1].signal(SIGKILL);  // trajectory, supervisor, logger, plant_server
   cell.finish(30);
   const auto rows = cell.rows();
+  const long long fault = RunTimeline(cell.dir + "/run.mcap").seq_at(killed_at);
   std::size_t last_fresh = 0;
   for (std::size_t k = 0; k < rows.size(); ++k)
     if (rows[k].fresh && rows[k].mode >= 0) last_fresh = k;
   EXPECT_GT(last_fresh, 500u) << cell.logs();
   EXPECT_GT(rows.size(), last_fresh + kDriveHold + 20) << cell.logs();
-  if (last_fresh <= 500 || rows.size() <= last_fresh + kDriveHold + 20) return true;
-  if (rows[last_fresh].mode != 0) {
-    std::printf(
-        "[figure] attempt %d disturbed: the supervisor had stopped before it was killed\n"
-        "%s",
-        attempt, describe(cell.events()).c_str());
-    return false;
-  }
+  if (last_fresh <= 500 || rows.size() <= last_fresh + kDriveHold + 20) return;
   std::size_t zero_from = rows.size();
   for (std::size_t k = last_fresh + 1; k < rows.size() && zero_from == rows.size(); ++k)
     if (std::all_of(rows[k].applied.begin(), rows[k].applied.end(),
                     [](double x) { return x == 0.0; }))
       zero_from = k;
+  for (std::size_t k = zero_from; k < rows.size(); ++k)
+    for (double x : rows[k].applied) EXPECT_EQ(x, 0.0) << "torque back at cycle " << k;
+  EXPECT_LT(zero_from, rows.size()) << "torque never went off";
+  if (const auto early = stop_before(cell.events(), fault); early || rows[last_fresh].mode != 0) {
+    note_run(true, "the supervisor had stopped before it was killed at cycle " +
+                       std::to_string(fault) +
+                       (early ? std::string(": ") + early->text().c_str() : std::string()));
+    return;
+  }
+  note_run(false, "supervisor killed at cycle " + std::to_string(fault));
   std::printf("[figure] supervisor killed after cycle %zu: torque off %zu cycles later\n",
               last_fresh, zero_from - last_fresh);
   // hold_cycles held, the deciding cycle and the drives' one-sample delay, at most
   EXPECT_LE(zero_from - last_fresh, static_cast<std::size_t>(kDriveHold + 2));
-  for (std::size_t k = zero_from; k < rows.size(); ++k)
-    for (double x : rows[k].applied) EXPECT_EQ(x, 0.0) << "torque back at cycle " << k;
   const std::string plant_log = read_text(cell.dir + "/plant_server.log");
   EXPECT_TRUE(plant_log.find("supervisor lost") != std::string::npos ||
               plant_log.find("drive-side watchdog") != std::string::npos)
       << plant_log;
-  return true;
 }
 
 TEST(Supervisor, RealtimeKilledSupervisorMakesThePlantRemoveTorque) {
-  if (killed_supervisor_makes_the_plant_remove_torque(1)) return;
-  EXPECT_TRUE(killed_supervisor_makes_the_plant_remove_torque(2))
-      << "two runs in a row disturbed by host stalls";
+  killed_supervisor_makes_the_plant_remove_torque();
 }
 
 // The drives' watchdog latches, as a drive's fault state does: a supervisor frozen past
@@ -566,22 +574,21 @@ std::string host_sections(const NetnsHosts& hosts) {
 // controller's host cut off from the drives' host mid-run for 1 s. The supervisor declares the
 // controller lost and makes its controlled stop (category 1, then torque off); healing the link
 // brings the controller back (it answers states again) but not motion: the stop latches until a
-// reset. False (nothing asserted) when a host stall had stopped the run before the cut.
-bool a_partition_stops_the_robot(int attempt) {
+// reset. Disturbed (counted) when a host stall had stopped the run before the cut: the stop must
+// still latch through the partition and its heal.
+void a_partition_stops_the_robot() {
   NetnsHosts hosts({"a", "b", "c"});
-  EXPECT_TRUE(hosts.ok()) << hosts.why();
-  if (!hosts.ok()) return true;
+  ASSERT_TRUE(hosts.ok()) << hosts.why();
   const auto& placement = kThreeHosts;
   const std::string host_text = host_sections(hosts);
   const std::string scenario = twelve_second_scenario();
-  Cell cell("partition_" + std::to_string(attempt), scenario, kRealtimeShortHold + host_text, "",
-            13, kLoopCpu, placement);
+  Cell cell("partition", scenario, kRealtimeShortHold + host_text, "", 13, kLoopCpu, placement);
   cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
   cell.pkmctl_host = "a";  // the operator at the drives' host
   cell.pkmctl_prefix = hosts.exec("a");
-  if (!start_running(cell)) return true;  // failed (reported)
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const auto rows_before = cell.rows().size();
+  const auto cut_at = steady_now_ns();
   hosts.set_link("b", false);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   // A trip's stop is a fault until a reset (a requested stop would say "stopped").
@@ -593,20 +600,26 @@ bool a_partition_stops_the_robot(int attempt) {
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto lost = find_event_text(events, "' lost:");
-  EXPECT_TRUE(lost) << describe(events) << cell.logs();
-  if (!lost) return true;
-  if (lost->seq() + 50 < rows_before) {
-    std::printf("[figure] attempt %d disturbed before the partition (host stall):\n%s", attempt,
-                describe(events).c_str());
-    return false;
-  }
+  const long long cut = RunTimeline(cell.dir + "/run.mcap").seq_at(cut_at);
+  expect_within(rows, limits_of(cell));
   EXPECT_TRUE(stopped_while_cut) << describe(events);
-  EXPECT_STREQ(lost->node().c_str(), "supervisor");
-  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
   // … but motion does not come back: no stop event is cleared, torque stays off to the end.
   EXPECT_NE(status.find("\"node\": \"supervisor\", \"state\": \"fault\""), std::string::npos)
       << status;
+  ASSERT_FALSE(rows.empty());
+  for (double x : rows.back().applied) EXPECT_EQ(x, 0.0) << "torque at the end of the run";
+  if (const auto early = stop_before(events, cut)) {
+    note_run(true, "stopped at cycle " + std::to_string(early->seq()) + " (" +
+                       early->text().c_str() + "), before the cut at cycle " + std::to_string(cut));
+    return;
+  }
+  const auto lost = find_event_text(events, "' lost:");
+  EXPECT_TRUE(lost) << describe(events) << cell.logs();
+  if (!lost) return;
+  note_run(false, "cut at cycle " + std::to_string(cut) + ", lost at cycle " +
+                      std::to_string(lost->seq()));
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
   EXPECT_NE(status.find("fault=controller_lost"), std::string::npos) << status;
   // The controller answers states again after the heal: its own status, as the logger (a
   // participant that was there all along, not a newcomer still discovering) recorded it, goes
@@ -628,31 +641,30 @@ bool a_partition_stops_the_robot(int attempt) {
   for (std::size_t k = off; k < rows.size() && !back; ++k)
     for (double x : rows[k].applied) back |= x != 0.0;
   EXPECT_FALSE(back) << "torque came back without a reset";
-  if (off >= rows.size()) return true;
+  if (off >= rows.size()) return;
   std::printf(
-      "[figure] partition of host b at cycle ≈ %zu: controller lost at cycle %llu (%s), torque "
+      "[figure] partition of host b at cycle %lld: controller lost at cycle %llu (%s), torque "
       "off from cycle %lld to the end (%zu cycles); healed 1 s later, still stopped\n",
-      rows_before, static_cast<unsigned long long>(lost->seq()), lost->text().c_str(), rows[off].k,
+      cut, static_cast<unsigned long long>(lost->seq()), lost->text().c_str(), rows[off].k,
       rows.size() - off);
-  expect_within(rows, limits_of(cell));
-  return true;
 }
 
 TEST(MultiHostCell, APartitionLosesTheControllerAndHealingDoesNotResumeMotion) {
-  if (a_partition_stops_the_robot(1)) return;
-  EXPECT_TRUE(a_partition_stops_the_robot(2)) << "two runs in a row disturbed by host stalls";
+  a_partition_stops_the_robot();
 }
 
 // Issue 13 across hosts: the same partition of the active controller's host b, now with a hot
 // standby on host c (`failover: ["standby"]`). The supervisor hands the machine to the standby
-// within failover_after_cycles of the last answer it got from b — no stop, the run completes and
+// within the watchdog's cycles of the last answer it got from b — no stop, the run completes and
 // tracks (RMSE_T within 1.5× of the in-process run) — and the healed controller, answering again,
-// does not take the machine back. False (nothing asserted) when a host stall had lost the
-// controller before the cut.
-bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
+// does not take the machine back. Issue 25: the active controller also stalls 10 ms on state
+// kStallAt, long before the cut (a start-up stall, injected: the failover default of 3 cycles
+// took the machine from it there). No failover may come with that stall; one before the cut
+// elsewhere is a stall the test did not inject: disturbed, counted.
+constexpr long long kStallAt = 400;
+void a_partition_fails_over_to_the_standby_on_another_host() {
   NetnsHosts hosts({"a", "b", "c"});
-  EXPECT_TRUE(hosts.ok()) << hosts.why();
-  if (!hosts.ok()) return true;
+  ASSERT_TRUE(hosts.ok()) << hosts.why();
   const auto& placement = kThreeHosts;
   std::string extra = kRealtimeShortHold + host_sections(hosts);
   extra.replace(extra.find("supervisor { "), 13, "supervisor { failover: [\"standby\"] ");
@@ -660,16 +672,17 @@ bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
       "\nnode { name: \"standby\" kind: CONTROLLER controller: 0 controller_id: \"standby\" "
       "host: \"c\" }";
   const std::string scenario = twelve_second_scenario();
-  Cell cell("partition_failover_" + std::to_string(attempt), scenario, extra, "", 16, kLoopCpu,
+  Cell cell("partition_failover", scenario, extra,
+            "kind: STALL at_cycle: " + std::to_string(kStallAt) + " value: 0.01", 16, kLoopCpu,
             placement);
   cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
   cell.pkmctl_host = "a";
   cell.pkmctl_prefix = hosts.exec("a");
   Process standby(hosts.exec("c") + kBin + "/controller --graph " + cell.graph + " --node standby",
                   cell.dir + "/standby.log");
-  if (!start_running(cell)) return true;  // failed (reported)
+  if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const auto rows_before = static_cast<long long>(cell.rows().size());
+  const auto cut_at = steady_now_ns();
   hosts.set_link("b", false);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   hosts.set_link("b", true);
@@ -677,44 +690,37 @@ bool a_partition_fails_over_to_the_standby_on_another_host(int attempt) {
   EXPECT_EQ(standby.wait(), 0);
   const auto rows = cell.rows();
   const auto events = cell.events();
-  const auto take_over =
-      check_take_over(plant_status, rows, events, rows_before, attempt, "partition");
-  if (take_over.result == TakeOver::kDisturbed) return false;
-  if (take_over.result == TakeOver::kFailed) return true;
-  const long long at = take_over.at, last = take_over.last;
-  EXPECT_GE(at, rows_before - 50) << "the failover came with the cut";
-  const auto reference = pkm::scenarios::Scenario::load(scenario).run();
-  EXPECT_EQ(static_cast<int>(rows.size()), reference.controllers[0].run.samples);
-  const auto results = recorded<msg::RunResult>(cell.dir + "/run.mcap", "result");
-  EXPECT_EQ(results.size(), 1u);
-  if (results.empty()) return true;
-  EXPECT_FALSE(results[0].fault());
-  const double ratio =
-      results[0].rmse_translation_mm() / reference.controllers[0].run.rmse_translation_mm;
-  EXPECT_LE(ratio, 1.5);
+  const RunTimeline timeline(cell.dir + "/run.mcap");
+  const long long cut = timeline.seq_at(cut_at);
+  ASSERT_GT(cut, kStallAt + 100) << "the cut came before the stall: the test is wrong";
+  EXPECT_NE(cell.log_of("controller").find("fault injected (STALL)"), std::string::npos);
+  if (const auto f = find_event(events, msg::REASON_FAILOVER)) {
+    EXPECT_FALSE(static_cast<long long>(f->seq()) >= kStallAt &&
+                 static_cast<long long>(f->seq()) <= kStallAt + 5 + kFailoverAfter + 30)
+        << "the failover came with the injected 10 ms stall at cycle " << kStallAt << ":\n"
+        << describe(events);
+  }
+  const auto take_over = check_take_over(plant_status, rows, events, timeline, cut, "partition");
+  if (take_over.result == TakeOver::kFailed) return;
+  const auto loaded = pkm::scenarios::Scenario::load(scenario);
+  const double ratio = expect_completed_on_the_standby(cell, rows, loaded, loaded.run());
   // Healed, the old controller answers again (its status in the logger's recording goes on) but
   // the supervisor stays on the standby, on the other host.
   unsigned long long controller_cycle = 0;
   for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
     if (std::string_view(x.node().c_str()) == "controller")
       controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
-  const std::string detail = last_status_detail(cell.dir + "/run.mcap", "supervisor");
-  EXPECT_GT(controller_cycle, static_cast<unsigned long long>(at) + 1000)
+  EXPECT_GT(controller_cycle, static_cast<unsigned long long>(take_over.at) + 1000)
       << "the controller is back after the heal";
-  EXPECT_NE(detail.find("active=standby"), std::string::npos) << detail;
   std::printf(
-      "[figure] partition of host b at cycle ≈ %lld: its last answer at cycle %lld, failover to "
+      "[figure] partition of host b at cycle %lld: its last answer at cycle %lld, failover to "
       "the standby on host c at %lld, RMSE_T %.2f× the in-process run; healed, the controller "
-      "answered up to cycle %llu, final: %s\n",
-      rows_before, last, at, ratio, controller_cycle, detail.c_str());
-  expect_within(rows, limits_of(cell));
-  return true;
+      "answered up to cycle %llu\n",
+      cut, take_over.last, take_over.at, ratio, controller_cycle);
 }
 
 TEST(MultiHostCell, APartitionOfTheActiveControllersHostFailsOverToAStandbyOnAnother) {
-  if (a_partition_fails_over_to_the_standby_on_another_host(1)) return;
-  EXPECT_TRUE(a_partition_fails_over_to_the_standby_on_another_host(2))
-      << "two runs in a row disturbed by host stalls";
+  a_partition_fails_over_to_the_standby_on_another_host();
 }
 
 }  // namespace

@@ -9,6 +9,8 @@ install(TARGETS pkmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(PKM_BUILD_TESTS)
   # The command line, end to end (each checks output that could be wrong).
   set(data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
+  add_test(NAME pkmctl.every_command_has_help
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/help_test.sh $<TARGET_FILE:pkmctl>)
   add_test(NAME pkmctl.sim_json COMMAND pkmctl sim ${data}/small_delta.pbtxt --json)
   set_tests_properties(pkmctl.sim_json PROPERTIES
     PASS_REGULAR_EXPRESSION "\"label\": \"ARISE\".*\"improvement_pct\": \\{\"translation\": [0-9]")

@@ -29,10 +29,12 @@ int deploy_command(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
+                                        "' (see pkmctl deploy --help)");
   }
   if (file.empty() || out.empty())
-    throw pkm::scenarios::ConfigError("expected a GRAPH file and --out DIR (see pkmctl help)");
+    throw pkm::scenarios::ConfigError(
+        "expected a GRAPH file and --out DIR (see pkmctl deploy --help)");
   const auto graph = pkm::scenarios::Graph::load(file);
   const auto dirs = pkm::deploy::write_bundles(graph, out, options);
   std::printf("%s: %zu hosts\n", graph.name().c_str(), dirs.size());

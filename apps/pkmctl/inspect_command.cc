@@ -62,7 +62,7 @@ int topics_command(const std::vector<std::string_view>& arguments) {
       listen_s = std::stod(std::string(args[++i]));
     else
       throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(args[i]) +
-                                        "' (see pkmctl help)");
+                                        "' (see pkmctl topics --help)");
   }
   pkm::runtime::Discovery discovery(t.participant("pkmctl-topics"));
   discovery.listen(std::chrono::milliseconds(static_cast<int>(listen_s * 1e3)));
@@ -125,7 +125,7 @@ int echo_command(const std::vector<std::string_view>& arguments) {
       topic = args[i];
     else
       throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(args[i]) +
-                                        "' (see pkmctl help)");
+                                        "' (see pkmctl echo --help)");
   }
   if (topic.empty())
     throw pkm::scenarios::ConfigError("echo needs a TOPIC, e.g. pkmctl echo state");

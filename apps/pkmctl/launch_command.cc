@@ -197,11 +197,13 @@ int launch_command(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
+                                        "' (see pkmctl launch --help)");
   }
   if (file.empty() == scenario_file.empty())
     throw pkm::scenarios::ConfigError(
-        "expected a GRAPH file, or --scenario FILE for the default cell (see pkmctl help)");
+        "expected a GRAPH file, or --scenario FILE for the default cell (see pkmctl launch "
+        "--help)");
   // Fail fast, with file:line:column, before any process starts.
   const auto graph = file.empty() ? pkm::scenarios::Graph::for_scenario(scenario_file, controller)
                                   : pkm::scenarios::Graph::load(file);

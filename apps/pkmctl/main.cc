@@ -1,4 +1,7 @@
-// pkmctl — the project's one command-line tool.
+// pkmctl — the project's one command-line tool. Every command is one row of kCommands: its
+// name, its usage (what `pkmctl CMD --help` prints, and its lines of `pkmctl help`) and what
+// runs it; `--help`/`-h` anywhere in a command's arguments prints its usage and exits 0.
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -8,91 +11,146 @@
 #include "commands.h"
 
 namespace {
-constexpr const char* kUsage =
-    "usage: pkmctl <command> [options]\n"
-    "\n"
-    "commands:\n"
-    "  sim FILE [--json] [--csv DIR]   run a scenario file in-process (one law, or a pair "
-    "compared)\n"
-    "  sim --robot R --law L [--trajectory T] [--duration S] [--param NAME=V[,V…]]… [--json]\n"
-    "                                  one law on one robot, on the robot's thesis trajectory\n"
-    "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
-    "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
-    "                                  experiments table in Markdown (the README's)\n"
-    "  sim --markdown --command-loss 'drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2'\n"
-    "                                  [FILES…]  each with and without lost commands: RMSE_T\n"
-    "                                  and its ratio (exit 1 if a run faults or passes 1.5×)\n"
-    "  launch GRAPH [--mode lockstep|realtime] [--domain D] [--prefix P] [--host H] [--json]\n"
-    "                                  start this host's nodes of a graph file (trajectory,\n"
-    "                                  controllers, supervisor, plant_server, logger), show\n"
-    "                                  progress, stop them at the end or on Ctrl-C, summarise\n"
-    "  launch --scenario FILE [--controller I] [options as above]\n"
-    "                                  the default cell of a scenario file\n"
-    "  deploy GRAPH --out DIR [--root /opt/pkm-cell] [--bin DIR]\n"
-    "                                  one bundle per host of a multi-host graph: its DDS\n"
-    "                                  configuration, the graph, systemd units, install.sh\n"
-    "  security init GRAPH --out DIR [--days N] [--encrypt-loop]\n"
-    "                                  the cell's PKI (openssl): identity and permissions CAs,\n"
-    "                                  a certificate per node and for the operator, the signed\n"
-    "                                  governance and per-identity permissions (DDS Security);\n"
-    "                                  --encrypt-loop: the loop's data encrypted too, not only\n"
-    "                                  signed\n"
-    "  status [--graph G [--host H] | --domain D --prefix P] [--json]\n"
-    "                                  every node's state, cycle, deadline misses and events\n"
-    "  stop [--category 0|1|2] [--graph G [--host H] | --domain D --prefix P]\n"
-    "                                  ask the supervisor for a stop (default category 1)\n"
-    "  reset [--graph G [--host H] | --domain D --prefix P]\n"
-    "                                  leave a fault (refused while its cause persists)\n"
-    "  swap ID [--at-cycle N] [--graph G [--host H] | --domain D --prefix P]\n"
-    "                                  make controller_id ID the active controller while the\n"
-    "                                  robot moves (ID must run as a standby: it gets the\n"
-    "                                  states), now or from cycle N on (repeatable in lockstep)\n"
-    "  topics [--graph G [--host H] | --domain D] [--backend fastdds|cyclone] [--json] [--listen "
-    "S]\n"
-    "                                  every participant on the domain (ours: node, kind, host;\n"
-    "                                  foreign ones too), its topics, types and QoS (discovery)\n"
-    "  echo TOPIC [--graph G [--host H] | --domain D --prefix P] [--once] [--timeout S]\n"
-    "                                  decoded samples of a cell topic (state, setpoint, effort,\n"
-    "                                  command, status, events, …), JSON, one per line\n"
-    "  monitor [--graph G [--host H] | --domain D --prefix P] [--once]\n"
-    "                                  live dashboard of a running cell: nodes, mode, cycle\n"
-    "                                  rate, deadline misses, tracking error, efforts against\n"
-    "                                  their limits, newest events (q quits)\n"
-    "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
-    "                                  and the workspace check of every thesis trajectory\n"
-    "  help                            this text\n";
+
+using Args = std::vector<std::string_view>;
+
+int robots(const Args& args) {
+  if (args.size() > 1 || (args.size() == 1 && args[0] != "--json")) {
+    std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");
+    return 2;
+  }
+  return pkmctl::robots_command(args.size() == 1);
+}
+
+struct Command {
+  std::string_view name;
+  const char* usage;  // indented synopsis lines, each followed by what it does
+  int (*run)(const Args&);
+};
+
+constexpr Command kCommands[] = {
+    {"sim",
+     "  sim FILE [--json] [--csv DIR]   run a scenario file in-process (one law, or a pair "
+     "compared)\n"
+     "  sim --robot R --law L [--trajectory T] [--duration S] [--param NAME=V[,V…]]… [--json]\n"
+     "                                  one law on one robot, on the robot's thesis trajectory\n"
+     "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
+     "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
+     "                                  experiments table in Markdown (the README's)\n"
+     "  sim --markdown --command-loss 'drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2'\n"
+     "                                  [FILES…]  each with and without lost commands: RMSE_T\n"
+     "                                  and its ratio (exit 1 if a run faults or passes 1.5×)\n",
+     pkmctl::sim_command},
+    {"launch",
+     "  launch GRAPH [--mode lockstep|realtime] [--domain D] [--prefix P] [--host H] [--json]\n"
+     "                                  start this host's nodes of a graph file (trajectory,\n"
+     "                                  controllers, supervisor, plant_server, logger), show\n"
+     "                                  progress, stop them at the end or on Ctrl-C, summarise\n"
+     "  launch --scenario FILE [--controller I] [options as above]\n"
+     "                                  the default cell of a scenario file\n",
+     pkmctl::launch_command},
+    {"deploy",
+     "  deploy GRAPH --out DIR [--root /opt/pkm-cell] [--bin DIR]\n"
+     "                                  one bundle per host of a multi-host graph: its DDS\n"
+     "                                  configuration, the graph, systemd units, install.sh\n",
+     pkmctl::deploy_command},
+    {"security",
+     "  security init GRAPH --out DIR [--days N] [--encrypt-loop]\n"
+     "                                  the cell's PKI (openssl): identity and permissions CAs,\n"
+     "                                  a certificate per node and for the operator, the signed\n"
+     "                                  governance and per-identity permissions (DDS Security);\n"
+     "                                  --encrypt-loop: the loop's data encrypted too, not only\n"
+     "                                  signed\n",
+     pkmctl::security_command},
+    {"status",
+     "  status [--graph G [--host H] | --domain D --prefix P] [--json]\n"
+     "                                  every node's state, cycle, deadline misses and events\n",
+     pkmctl::status_command},
+    {"stop",
+     "  stop [--category 0|1|2] [--graph G [--host H] | --domain D --prefix P]\n"
+     "                                  ask the supervisor for a stop (default category 1)\n",
+     pkmctl::stop_command},
+    {"reset",
+     "  reset [--graph G [--host H] | --domain D --prefix P]\n"
+     "                                  leave a fault (refused while its cause persists)\n",
+     pkmctl::reset_command},
+    {"swap",
+     "  swap ID [--at-cycle N] [--graph G [--host H] | --domain D --prefix P]\n"
+     "                                  make controller_id ID the active controller while the\n"
+     "                                  robot moves (ID must run as a standby: it gets the\n"
+     "                                  states), now or from cycle N on (repeatable in lockstep)\n",
+     pkmctl::swap_command},
+    {"topics",
+     "  topics [--graph G [--host H] | --domain D] [--backend fastdds|cyclone] [--json]\n"
+     "         [--listen S]             every participant on the domain (ours: node, kind,\n"
+     "                                  host; foreign ones too), its topics, types and QoS\n",
+     pkmctl::topics_command},
+    {"echo",
+     "  echo TOPIC [--graph G [--host H] | --domain D --prefix P] [--once] [--timeout S]\n"
+     "                                  decoded samples of a cell topic (state, setpoint, effort,\n"
+     "                                  command, status, events, …), JSON, one per line\n",
+     pkmctl::echo_command},
+    {"monitor",
+     "  monitor [--graph G [--host H] | --domain D --prefix P] [--once]\n"
+     "                                  live dashboard of a running cell: nodes, mode, cycle\n"
+     "                                  rate, deadline misses, tracking error, efforts against\n"
+     "                                  their limits, newest events (q quits)\n",
+     pkmctl::monitor_command},
+    {"robots",
+     "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
+     "                                  and the workspace check of every thesis trajectory\n",
+     robots},
+};
+
+const Command* find_command(std::string_view name) {
+  for (const auto& c : kCommands)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+void print_usage(std::FILE* out) {
+  std::fputs("usage: pkmctl <command> [options]\n       pkmctl <command> --help\n\ncommands:\n",
+             out);
+  for (const auto& c : kCommands) std::fputs(c.usage, out);
+  std::fputs("  help [COMMAND]                  this text, or one command's usage\n", out);
+}
+
+int print_command_usage(const Command& c) {
+  std::printf("usage: pkmctl %s\n\n%s", std::string(c.name).c_str(), c.usage);
+  return 0;
+}
+
+bool asks_for_help(const Args& args) {
+  return std::any_of(args.begin(), args.end(),
+                     [](std::string_view a) { return a == "--help" || a == "-h"; });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::string_view> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kUsage, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
+  const Args args(argv + 1, argv + argc);
+  if (args.empty()) {
+    print_usage(stderr);
+    return 2;
   }
+  if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
+    if (args.size() > 1)
+      if (const Command* c = find_command(args[1])) return print_command_usage(*c);
+    print_usage(stdout);
+    return args.size() > 1 ? 2 : 0;  // `help NOT_A_COMMAND`: a usage error
+  }
+  const Command* command = find_command(args[0]);
+  if (!command) {
+    std::fprintf(stderr, "pkmctl: unknown command '%s'\n\n", std::string(args[0]).c_str());
+    print_usage(stderr);
+    return 2;
+  }
+  const Args rest(args.begin() + 1, args.end());
+  if (asks_for_help(rest)) return print_command_usage(*command);
   try {
-    if (args[0] == "sim") return pkmctl::sim_command({args.begin() + 1, args.end()});
-    const std::vector<std::string_view> rest(args.begin() + 1, args.end());
-    if (args[0] == "launch") return pkmctl::launch_command(rest);
-    if (args[0] == "status") return pkmctl::status_command(rest);
-    if (args[0] == "stop") return pkmctl::stop_command(rest);
-    if (args[0] == "reset") return pkmctl::reset_command(rest);
-    if (args[0] == "swap") return pkmctl::swap_command(rest);
-    if (args[0] == "deploy") return pkmctl::deploy_command(rest);
-    if (args[0] == "security") return pkmctl::security_command(rest);
-    if (args[0] == "topics") return pkmctl::topics_command(rest);
-    if (args[0] == "echo") return pkmctl::echo_command(rest);
-    if (args[0] == "monitor") return pkmctl::monitor_command(rest);
-    if (args[0] == "robots") {
-      if (args.size() > 2 || (args.size() == 2 && args[1] != "--json")) {
-        std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");
-        return 2;
-      }
-      return pkmctl::robots_command(args.size() == 2);
-    }
+    return command->run(rest);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkmctl %s: %s\n", std::string(args[0]).c_str(), e.what());
     return 1;
   }
-  std::fprintf(stderr, "pkmctl: unknown command '%s'\n\n%s", std::string(args[0]).c_str(), kUsage);
-  return 2;
 }

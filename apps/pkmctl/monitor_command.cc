@@ -211,7 +211,7 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
       once = true;
     else
       throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(a) +
-                                        "' (see pkmctl help)");
+                                        "' (see pkmctl monitor --help)");
   }
   pkm::runtime::Participant participant(t.participant("pkmctl-monitor"));
   using pkm::runtime::TopicKind;

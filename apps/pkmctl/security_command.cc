@@ -99,7 +99,8 @@ void make_ca(const fs::path& log, const fs::path& dir, const std::string& name,
 int security_command(const std::vector<std::string_view>& args) {
   if (args.empty() || args[0] != "init")
     throw pkm::scenarios::ConfigError(
-        "security takes 'init GRAPH --out DIR [--days N] [--encrypt-loop]' (see pkmctl help)");
+        "security takes 'init GRAPH --out DIR [--days N] [--encrypt-loop]' (see pkmctl security "
+        "--help)");
   std::string file, out;
   int days = 365;
   bool encrypt_loop = false;
@@ -124,11 +125,13 @@ int security_command(const std::vector<std::string_view>& args) {
     } else if (!a.empty() && a[0] != '-' && file.empty()) {
       file = a;
     } else {
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
+                                        "' (see pkmctl security --help)");
     }
   }
   if (file.empty() || out.empty())
-    throw pkm::scenarios::ConfigError("expected a GRAPH file and --out DIR (see pkmctl help)");
+    throw pkm::scenarios::ConfigError(
+        "expected a GRAPH file and --out DIR (see pkmctl security --help)");
   const auto graph = pkm::scenarios::Graph::load(file);
   const fs::path dir = fs::absolute(out);
   if (fs::exists(dir / "identity_ca.pem"))

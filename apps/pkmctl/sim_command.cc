@@ -73,7 +73,7 @@ int sim_command(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-')
       files.push_back(a);
     else
-      throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+      throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl sim --help)");
   }
   if (markdown) {  // the experiments table: every file given, or every shipped scenario
     if (files.empty())
@@ -110,7 +110,7 @@ int sim_command(const std::vector<std::string_view>& args) {
     if (!file.empty()) return scenarios::Scenario::load(file);
     if (robot.empty() || law.empty())
       throw scenarios::ConfigError(
-          "expected a scenario FILE, or --robot R --law L (see pkmctl help)");
+          "expected a scenario FILE, or --robot R --law L (see pkmctl sim --help)");
     // Compose the scenario as text so it goes through the one loader and its checks.
     std::ostringstream text;
     text << "name: \"" << robot << "_" << law << "\"\nrobot: \"" << robot << "\"\n"

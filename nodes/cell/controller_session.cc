@@ -1,5 +1,8 @@
 #include "controller_session.h"
 
+#include <chrono>
+#include <thread>
+
 #include "pkm/runtime/qos.h"
 
 namespace pkm::cell {
@@ -95,6 +98,12 @@ ControllerSession::Action ControllerSession::answer() noexcept {
     log_.critical("cycle {}: fault injected (CRASH): killing this process", k);
     log_.flush();
     return Action::kCrash;
+  }
+  if (const double stall_s = fault_.stall_s_at(k); stall_s > 0) {
+    // The injected host stall: this thread off its CPU, the state waiting (not RT, on purpose).
+    std::this_thread::sleep_for(std::chrono::duration<double>(stall_s));
+    log_.warn("cycle {}: fault injected (STALL): stalled {:.1f} ms before answering", k,
+              stall_s * 1e3);
   }
   if (!buffer_.has(k)) {
     if (underruns_++ % 1000 == 0)  // the setpoint is late: an event, not a crash

@@ -30,6 +30,11 @@ bool FaultInjector::crashes_at(long long k) const noexcept {
   return fault_.kind() == Kind::CRASH && k == fault_.at_cycle();
 }
 
+double FaultInjector::stall_s_at(long long k) const noexcept {
+  return fault_.kind() == Kind::STALL && k == fault_.at_cycle() ? std::max(0.0, fault_.value())
+                                                                : 0.0;
+}
+
 bool FaultInjector::alter(long long k, const robots::Kinematics& measured,
                           msg::Effort& e) noexcept {
   if (!applies_at(k)) return false;

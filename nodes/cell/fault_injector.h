@@ -23,6 +23,8 @@ class FaultInjector {
   bool corrupts_state(long long k) const noexcept;
   /// RT. The process must die (SIGKILL, as kill -9) on state k, without answering it.
   bool crashes_at(long long k) const noexcept;
+  /// How long (s) the process stalls before answering state k (STALL at at_cycle; else 0).
+  double stall_s_at(long long k) const noexcept;
   /// RT. Alters `e`, the answer to state k, as the fault says; false if nothing was altered.
   /// `measured`: the kinematics at the measured joints (INTERNAL_FORCE's projector).
   bool alter(long long k, const robots::Kinematics& measured, msg::Effort& e) noexcept;

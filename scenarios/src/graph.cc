@@ -212,6 +212,9 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       fail(at, "inject", -1, "only a controller node injects faults");
     if (s.inject().cycles() < 0) fail({{"node", i}, {"inject", -1}}, "cycles", -1, "expected ≥ 0");
     if (s.inject().every() < 0) fail({{"node", i}, {"inject", -1}}, "every", -1, "expected ≥ 0");
+    if (s.inject().kind() == pkm::config::FaultInjection::STALL &&
+        !(s.inject().value() > 0 && s.inject().value() <= 10))
+      fail({{"node", i}, {"inject", -1}}, "value", -1, "a STALL lasts value seconds, in (0, 10]");
     if (node.name.empty()) node.name = std::string(to_string(s.kind()));
     if (!names.insert(node.name).second)
       fail(at, "name", -1, "node name '" + node.name + "' is used twice");
@@ -508,6 +511,16 @@ int Graph::effort_deadline_cycles() const {
   return spec_.supervisor().effort_deadline_cycles() > 0
              ? spec_.supervisor().effort_deadline_cycles()
              : 5;
+}
+int Graph::failover_after_cycles() const {
+  if (spec_.supervisor().has_failover_after_cycles())
+    return spec_.supervisor().failover_after_cycles();
+  // [issue 25] Not 3 cycles: on a 2-vCPU host an active controller pinned with the loop is 2–4
+  // periods behind a standby a few times a run at 1 kHz, and 3 states (6 ms) at 500 Hz under
+  // load, with nothing lost (bench/failover_stalls.sh); 20 ms costs a take-over about one burst of
+  // 20 held commands (RMSE_T 1.07× for two on the main job, pkmctl sim --command-loss).
+  const long cycles = std::max(1L, std::lround(kDefaultFailoverAfterS * scenario_.rate_hz()));
+  return static_cast<int>(std::min<long>(cycles, effort_deadline_cycles()));
 }
 int Graph::late_effort_cycles() const {
   return spec_.supervisor().has_late_effort_cycles() ? spec_.supervisor().late_effort_cycles()

@@ -52,6 +52,17 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
   const supervisor::SupervisorCore* core_ = nullptr;
 };
 
+// "episodes=E longest=L at=S ge2=… ge3=…": one population of the active controller's silences
+// while a standby answered (bench/failover_stalls.sh reads these lines).
+std::string describe(const supervisor::SilenceHistogram::Population& p) {
+  std::string s = "episodes=" + std::to_string(p.episodes) +
+                  " longest=" + std::to_string(p.longest) + " at=" + std::to_string(p.longest_at);
+  for (std::size_t i = 0; i < p.at_least.size(); ++i)
+    s += " ge" + std::to_string(supervisor::SilenceHistogram::kBounds[i]) + "=" +
+         std::to_string(p.at_least[i]);
+  return s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,5 +146,12 @@ int main(int argc, char** argv) {
       "{}, not forwarded {}, forwarded late {}, future states {}",
       core->seq(), supervisor::to_string(core->mode()), c.rejected, c.saturated, c.shadows,
       c.repeats, c.not_ready, c.unforwarded, c.late_forwarded, c.future_states);
+  if (node.realtime() && graph.nodes_of(config::CONTROLLER).size() > 1) {
+    const auto& s = core->silences();
+    log.info("cycle {}: active controller's silences while a standby answered, first {} cycles: {}",
+             core->seq(), s.startup_cycles(), describe(s.startup()));
+    log.info("cycle {}: active controller's silences while a standby answered, after: {}",
+             core->seq(), describe(s.steady()));
+  }
   return 0;
 }

@@ -130,9 +130,7 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   c.active = graph.active_controller();
   c.failover.assign(graph.spec().supervisor().failover().begin(),
                     graph.spec().supervisor().failover().end());
-  c.failover_after_cycles = spec.has_failover_after_cycles()
-                                ? spec.failover_after_cycles()
-                                : std::min(3, graph.effort_deadline_cycles());
+  c.failover_after_cycles = graph.failover_after_cycles();
   if (spec.has_standby_wait_s()) c.standby_wait_s = spec.standby_wait_s();
   c.torque_pd = graph.scenario().sensors_and_drives().torque_pd;  // what the drives take
   c.reference_horizon_s = graph.scenario().sensors_and_drives().reference_horizon_s;

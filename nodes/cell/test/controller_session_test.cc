@@ -149,6 +149,28 @@ TEST(ControllerSession, AnInjectedCrashLeavesItsStateUnanswered) {
   EXPECT_EQ(rig.session.last_seq(), 2);
 }
 
+// An injected STALL: the state at_cycle is answered `value` seconds late (the thread off its
+// CPU), and answered all the same.
+TEST(ControllerSession, AnInjectedStallAnswersItsStateThatMuchLater) {
+  config::FaultInjection stall;
+  stall.set_kind(config::FaultInjection::STALL);
+  stall.set_at_cycle(2);
+  stall.set_value(0.03);
+  Rig rig(stall);
+  rig.setpoints(kSamples);
+  for (long long k = 0; k < 4; ++k) {
+    rig.session.on_state(rig.state(k), t0);
+    const auto before = std::chrono::steady_clock::now();
+    ASSERT_EQ(rig.session.answer(), Action::kNew);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+    if (k == 2) {
+      EXPECT_GE(took, 0.03);
+    }
+    EXPECT_EQ(rig.session.last_seq(), k);
+  }
+}
+
 TEST(ControllerSession, EndsWithTheRunOrWhenThePlantIsSilentForFiveSeconds) {
   Rig rig;
   rig.setpoints(kSamples);

@@ -104,6 +104,7 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       reentry_cycles_(std::max(1L, std::lround(config_.reentry_s / config_.dt))),
       summary_(std::max(1L, std::lround(0.1 / config_.dt))),
       saturation_summary_(std::max(1L, std::lround(0.1 / config_.dt))),
+      silences_(std::max(1L, std::lround(1.0 / config_.dt))),
       q_(n_),
       q_dot_(n_),
       tau_(n_),
@@ -459,6 +460,14 @@ void SupervisorCore::reject_effort(const msg::Effort& e, const Verdict& v) noexc
   else
     raise(event_reason(v.check), stop, v.actuator, v.value, v.limit, "%s (rejected; %lld in all)",
           text, static_cast<long long>(d.total));
+}
+
+bool SupervisorCore::standby_fresher() const noexcept {
+  for (std::size_t c = 0; c < controllers_.size(); ++c)
+    if (static_cast<int>(c) != active_ && controllers_[c].newest.ready() &&
+        as_seq(controllers_[c].newest.seq()) > last_active_effort_seq_)
+      return true;
+  return false;
 }
 
 int SupervisorCore::healthy_standby(long long fresher_than) const noexcept {
@@ -847,6 +856,7 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
   if (mode_ == Mode::kRunning && seen_active_effort_ && have_state_) {
     if (config_.realtime) {
       const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
+      if (controllers_.size() > 1) silences_.observe(seq(), silent, standby_fresher());
       int standby = -1;
       if (!failover_.empty() && silent >= config_.failover_after_cycles &&
           silent < config_.deadline_cycles &&
@@ -1200,6 +1210,7 @@ void SupervisorCore::finish() noexcept {
       summary_.mark_reported(check);
     }
   }
+  silences_.close();
   if (mode_ == Mode::kRunning || mode_ == Mode::kReady) mode_ = Mode::kStopped;
   out_->mode_changed("end of run");
 }

@@ -77,6 +77,12 @@ class Graph {
   int late_effort_cycles() const;
   /// supervisor.swap_handover_s: τ of a hot swap's hand-over (default 0.05 s; 0: none).
   double swap_handover_s() const;
+  /// Realtime: how long a standby that answers waits for a silent active controller before it
+  /// takes over, by default (the graph does not say) kDefaultFailoverAfterS.
+  static constexpr double kDefaultFailoverAfterS = 0.020;
+  /// supervisor.failover_after_cycles, or kDefaultFailoverAfterS in the scenario's cycles (at
+  /// least 1), at most effort_deadline_cycles (from there on the watchdog's loss fails over).
+  int failover_after_cycles() const;
 
   /// The effective graph as text (defaults filled, paths absolute, `domain`, `prefix` and, if
   /// given, the mode overridden): what pkmctl hands to every node and keeps in the run folder.

@@ -74,6 +74,7 @@
 #include "pkm/supervisor/controlled_stop.h"
 #include "pkm/supervisor/limits.h"
 #include "pkm/supervisor/rejection_summary.h"
+#include "pkm/supervisor/silence_histogram.h"
 
 namespace pkm::supervisor {
 
@@ -131,7 +132,8 @@ struct SupervisorConfig {
   /// force takes over — bumplessly, as a swap does — instead of the stop. None healthy: the stop.
   std::vector<std::string> failover;
   /// Realtime: a standby answering newer states takes over once the active has not answered
-  /// this many (in [1, deadline_cycles]); the stop's watchdog stays at deadline_cycles.
+  /// this many (in [1, deadline_cycles]); the stop's watchdog stays at deadline_cycles. A graph's
+  /// default is 20 ms of cycles (scenarios::Graph::failover_after_cycles, measured there).
   int failover_after_cycles = 3;
   /// Lockstep: how long (wall time, s) a command waits for a standby's answer to its state
   /// before that standby is out of step.
@@ -232,6 +234,9 @@ class SupervisorCore {
   long long seq() const noexcept { return have_state_ ? static_cast<long long>(state_.seq()) : 0; }
   bool have_state() const noexcept { return have_state_; }
   const SupervisorCounts& counts() const noexcept { return counts_; }
+  /// Realtime: the active controller's silences while a standby answered (the first second of
+  /// the clocked run apart), what the failover default is chosen from.
+  const SilenceHistogram& silences() const noexcept { return silences_; }
   const SupervisorConfig& config() const noexcept { return config_; }
 
  private:
@@ -265,6 +270,8 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
+  /// Some controller other than the active one answers a state newer than the active's newest.
+  bool standby_fresher() const noexcept;
   /// The first healthy standby of config.failover (its index), or −1; with `fresher_than` ≥ 0,
   /// only one whose newest effort answers a newer state than that.
   int healthy_standby(long long fresher_than = -1) const noexcept;
@@ -336,6 +343,7 @@ class SupervisorCore {
   long long saturated_streak_ = 0;
   SupervisorCounts counts_;
   RejectionSummary summary_, saturation_summary_;
+  SilenceHistogram silences_;
   // The states a late effort may answer, by seq modulo their count (late_effort_cycles + 1):
   // what its command says it was computed on.
   struct RecentState {

@@ -1,0 +1,21 @@
+# The realtime suites' closing line: how many of their runs were classified as disturbed (a host
+# stall reacted to before the injected fault; tests/run_timeline.h), and which. Fails when no run
+# reached the ledger: the suites ran, so their classification is broken.
+if(NOT EXISTS "${LEDGER}")
+  message(FATAL_ERROR "no realtime run was classified: ${LEDGER} is missing")
+endif()
+file(STRINGS "${LEDGER}" runs)
+list(LENGTH runs total)
+set(disturbed 0)
+foreach(run IN LISTS runs)
+  if(run MATCHES " disturbed ")
+    math(EXPR disturbed "${disturbed} + 1")
+    message("  disturbed: ${run}")
+  elseif(NOT run MATCHES " checked ")
+    message(FATAL_ERROR "a ledger line that is neither checked nor disturbed: ${run}")
+  endif()
+endforeach()
+if(total EQUAL 0)
+  message(FATAL_ERROR "no realtime run was classified: ${LEDGER} is empty")
+endif()
+message("realtime suites: ${disturbed} of ${total} runs classified as disturbed")
