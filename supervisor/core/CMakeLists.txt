@@ -6,6 +6,7 @@ pkm_add_library(pkm_supervisor_core
   SOURCES src/rejection_summary.cc src/supervisor_core.cc
   PUBLIC_DEPS pkm_supervisor_limits pkm_supervisor_stop pkm_controllers pkm_sim pkm_msgs
   TEST test/rejection_summary_test.cc test/supervisor_core_test.cc test/silence_histogram_test.cc
+       test/writer_binding_test.cc
        test/supervisor_core_fuzz_test.cc)
 
 if(PKM_BUILD_TESTS)
