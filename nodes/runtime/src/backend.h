@@ -155,7 +155,9 @@ class EndpointBackend {
   /// (Reliable writers) waits until every matched reader acknowledged what was written, or
   /// `timeout`; true if they did.
   virtual bool wait_for_acks(std::chrono::nanoseconds timeout) = 0;
-  virtual bool take(void* sample) noexcept = 0;
+  /// `writer` (may be null): the sample's writer as a 64-bit id, stable while it is matched
+  /// (the vendor's publication handle), never 0.
+  virtual bool take(void* sample, std::uint64_t* writer) noexcept = 0;
   virtual void poll_events(std::vector<EndpointEvent>& out) = 0;
   /// A reader with samples that take() would return (may be stale-true, never stale-false).
   virtual bool readable() const noexcept = 0;

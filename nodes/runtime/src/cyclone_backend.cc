@@ -311,7 +311,7 @@ class CycloneEndpoint final : public EndpointBackend {
   ~CycloneEndpoint() override;
   bool write(const void* sample) noexcept override;
   bool wait_for_acks(std::chrono::nanoseconds timeout) override;
-  bool take(void* sample) noexcept override;
+  bool take(void* sample, std::uint64_t* writer) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
 
@@ -420,7 +420,7 @@ bool CycloneEndpoint::wait_for_acks(std::chrono::nanoseconds timeout) {
   return writer_ > 0 && dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
 }
 
-bool CycloneEndpoint::take(void* sample) noexcept {
+bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   if (reader_ <= 0) return false;
   // Cleared before asking, so a sample that arrives meanwhile sets it again.
   if (!maybe_data_.exchange(false)) return false;
@@ -430,6 +430,7 @@ bool CycloneEndpoint::take(void* sample) noexcept {
     if (!info.valid_data) continue;  // dispose/unregister notifications
     if (monitor_.active()) monitor_.note(info.instance_handle, info.publication_handle, mono_ns());
     type_->from_cyclone(c_sample_.get(), sample);
+    if (writer) *writer = info.publication_handle;  // a nonzero handle per matched writer
     maybe_data_.store(true);  // there may be more
     return true;
   }

@@ -45,8 +45,8 @@ bool EndpointCore::write(const void* sample) noexcept {
 bool EndpointCore::wait_for_acks(std::chrono::nanoseconds timeout) {
   return impl_->wait_for_acks(timeout);
 }
-bool EndpointCore::take(void* sample) noexcept {
-  return impl_->take(sample);
+bool EndpointCore::take(void* sample, std::uint64_t* writer) noexcept {
+  return impl_->take(sample, writer);
 }
 void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
   impl_->poll_events(out);

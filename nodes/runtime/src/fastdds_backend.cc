@@ -57,6 +57,14 @@ using eprosima::fastrtps::rtps::InstanceHandle_t;
 
 namespace {
 
+// A sample's writer as 64 bits: Fast DDS's publication handle is the writer's 16-byte GUID
+// (participant prefix and entity id); FNV-1a folds it, never to 0.
+std::uint64_t writer_id(const InstanceHandle_t& h) noexcept {
+  std::uint64_t x = 1469598103934665603ull;
+  for (std::size_t i = 0; i < 16; ++i) x = (x ^ static_cast<std::uint8_t>(h.value[i])) * 1099511628211ull;
+  return x == 0 ? 1 : x;
+}
+
 // Keep-last-1 loop topics that are reliable: the newest sample is all that matters, so no
 // heartbeat rides on every sample (each one made the reader answer with an ACKNACK: two more
 // wake-ups per hop); a periodic heartbeat still repairs a lost newest sample.
@@ -221,7 +229,7 @@ class FastDdsEndpoint final : public EndpointBackend {
   ~FastDdsEndpoint() override;
   bool write(const void* sample) noexcept override;
   bool wait_for_acks(std::chrono::nanoseconds timeout) override;
-  bool take(void* sample) noexcept override;
+  bool take(void* sample, std::uint64_t* writer) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override {
     if (!reader_) return false;
@@ -245,6 +253,7 @@ class FastDdsEndpoint final : public EndpointBackend {
   struct Entry {
     void* sample;
     InstanceHandle_t instance;
+    std::uint64_t writer;
   };
   std::vector<Entry> pending_;  // arrival order, at most one per instance
   std::vector<void*> spare_;
@@ -349,7 +358,7 @@ void FastDdsEndpoint::on_data(DataReader* r) noexcept {
       pending_.erase(pending_.begin());
       ++overwritten_;
     }
-    pending_.push_back({s, info.instance_handle});
+    pending_.push_back({s, info.instance_handle, writer_id(info.publication_handle)});
     pending_count_.store(static_cast<int>(pending_.size()));
     s = freed ? freed : spare_sample();
     any = true;
@@ -451,13 +460,14 @@ bool FastDdsEndpoint::wait_for_acks(std::chrono::nanoseconds timeout) {
              static_cast<std::uint32_t>(ns % 1000000000))) == ReturnCode_t::RETCODE_OK;
 }
 
-bool FastDdsEndpoint::take(void* sample) noexcept {
+bool FastDdsEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   if (!reader_) return false;
   if (pretake_) {
     if (pending_count_.load() == 0) return false;
     QuickLock l(lock_);
     if (pending_.empty()) return false;
     void* from = pending_.front().sample;
+    if (writer) *writer = pending_.front().writer;
     pending_.erase(pending_.begin());
     pending_count_.store(static_cast<int>(pending_.size()));
     type_->move_sample(sample, from);
@@ -472,6 +482,7 @@ bool FastDdsEndpoint::take(void* sample) noexcept {
   SampleInfo info;
   while (reader_->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK)
     if (info.valid_data) {  // skip dispose/unregister notifications
+      if (writer) *writer = writer_id(info.publication_handle);
       if (monitor_.active()) {
         const std::int64_t now = mono_ns();
         QuickLock l(lock_);

@@ -2,11 +2,16 @@
 // pkm::runtime on the loopback profile, and reports what it saw on stdout.
 //   runtime_probe publish|subscribe --domain D --prefix P --count N [--kind state|setpoint]
 //                 [--linger MS]   (subscribe: keep reporting events MS after the last sample)
+//                 [--tag T]       (publish: q[1] = T, so that a subscriber tells writers apart;
+//                                  subscribe: reports how many writers the samples named, and
+//                                  whether each writer id stood for one tag throughout)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
 
@@ -19,6 +24,7 @@ int main(int argc, char** argv) {
   if (argc < 2) return 2;
   const std::string mode = argv[1];
   int domain = 0, count = 100, linger_ms = 0;
+  double tag = 0;
   std::string prefix = "probe/", kind_name = "setpoint";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -32,6 +38,8 @@ int main(int argc, char** argv) {
       kind_name = argv[i + 1];
     else if (a == "--linger")
       linger_ms = std::atoi(argv[i + 1]);
+    else if (a == "--tag")
+      tag = std::atof(argv[i + 1]);
   }
   const TopicKind kind = kind_name == "state" ? TopicKind::kState : TopicKind::kSetpoint;
   NodeLoop loop;
@@ -62,6 +70,7 @@ int main(int argc, char** argv) {
       s.seq(static_cast<uint64_t>(k));
       s.actuator_count(3);
       s.q()[0] = 1e-3 * k;
+      s.q()[1] = tag;
       s.q()[2] = -2.5;
       if (!writer.write(s)) std::printf("write failed at %d\n", k);
       std::this_thread::sleep_for(1ms);
@@ -78,8 +87,22 @@ int main(int argc, char** argv) {
   bool in_order = true, values_ok = true;
   const auto give_up = std::chrono::steady_clock::now() + 20s;
   pkm::msg::JointState s;
+  std::vector<std::pair<std::uint64_t, double>> writers;  // id → the tag its samples carry
+  bool writers_consistent = true, writers_nonzero = true;
+  auto note_writer = [&](std::uint64_t id, double t) {
+    writers_nonzero = writers_nonzero && id != 0;
+    for (const auto& [w, wt] : writers)
+      if (w == id) {
+        writers_consistent = writers_consistent && wt == t;
+        return;
+      }
+    for (const auto& [w, wt] : writers) writers_consistent = writers_consistent && wt != t;
+    writers.emplace_back(id, t);
+  };
+  std::uint64_t writer = 0;
   while (received < count && std::chrono::steady_clock::now() < give_up && loop.wait(200ms)) {
-    while (reader.take(s)) {
+    while (reader.take(s, writer)) {
+      note_writer(writer, s.q()[1]);
       const long long seq = static_cast<long long>(s.seq());
       in_order = in_order && seq > last;
       values_ok =
@@ -96,6 +119,8 @@ int main(int argc, char** argv) {
   }
   std::printf("received %d last %lld in_order %d values_ok %d\n", received, last, in_order,
               values_ok);
+  std::printf("writers %zu consistent %d nonzero %d\n", writers.size(), writers_consistent,
+              writers_nonzero);
   std::fflush(stdout);
   return received > 0 ? 0 : 1;
 }

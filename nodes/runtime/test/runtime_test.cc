@@ -150,6 +150,24 @@ TEST_P(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
       << subscriber_output;
 }
 
+// Issue 26: a reader learns which writer sent each sample — a 64-bit id, never 0, the same for
+// every sample of one writer and different between writers (two publisher processes, each
+// tagging its samples): what the supervisor binds controller ids to.
+TEST_P(Runtime, EachSampleNamesItsWriter) {
+  const std::string common = " --domain " + std::to_string(test_domain(7)) + " --prefix t7/";
+  std::string subscriber_output;
+  std::thread sub([&] { subscriber_output = run(probe("subscribe" + common + " --count 400")); });
+  std::string a, b;
+  std::thread pa([&] { a = run(probe("publish" + common + " --count 200 --tag 1")); });
+  b = run(probe("publish" + common + " --count 200 --tag 2"));
+  pa.join();
+  sub.join();
+  EXPECT_NE(a.find("published 200"), std::string::npos) << a;
+  EXPECT_NE(b.find("published 200"), std::string::npos) << b;
+  EXPECT_NE(subscriber_output.find("writers 2 consistent 1 nonzero 1"), std::string::npos)
+      << subscriber_output;
+}
+
 // Every interface but loopback, watched while two nodes discover each other and exchange data:
 // any UDP packet there means a profile fell back to defaults (dds-notes.md).
 TEST_P(Runtime, StaysOnLoopback) {

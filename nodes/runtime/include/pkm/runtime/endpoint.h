@@ -52,8 +52,10 @@ class EndpointCore {
   /// (Reliable writers; not for the loop) blocks until every matched reader acknowledged what
   /// was written, or `timeout` passed; true if they did.
   bool wait_for_acks(std::chrono::nanoseconds timeout);
-  /// Takes the next unread valid sample into `sample`; false when there is none.
-  bool take(void* sample) noexcept;
+  /// Takes the next unread valid sample into `sample`; false when there is none. `writer` (may
+  /// be null): which writer sent it, a 64-bit id that is stable while that writer is matched and
+  /// differs between writers (the vendor's publication handle), never 0.
+  bool take(void* sample, std::uint64_t* writer = nullptr) noexcept;
   /// Appends the status changes since the last call (DDS statuses are read only after DDS
   /// signalled a change; deadline and liveliness of loop topics are checked here, see qos.h).
   void poll_events(std::vector<EndpointEvent>& out);
@@ -95,6 +97,8 @@ class Reader {
               history_depth, deadline_s) {}
   /// RT-friendly. Takes the next sample; false when none is waiting.
   bool take(Msg& sample) noexcept { return core_.take(&sample); }
+  /// RT-friendly. The same, and which writer sent it (EndpointCore::take).
+  bool take(Msg& sample, std::uint64_t& writer) noexcept { return core_.take(&sample, &writer); }
   detail::EndpointCore& core() { return core_; }
 
  private:
