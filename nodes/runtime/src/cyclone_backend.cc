@@ -431,7 +431,7 @@ bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
     if (monitor_.active()) monitor_.note(info.instance_handle, info.publication_handle, mono_ns());
     type_->from_cyclone(c_sample_.get(), sample);
     if (writer) *writer = info.publication_handle;  // a nonzero handle per matched writer
-    maybe_data_.store(true);  // there may be more
+    maybe_data_.store(true);                        // there may be more
     return true;
   }
   return false;

@@ -61,7 +61,8 @@ namespace {
 // (participant prefix and entity id); FNV-1a folds it, never to 0.
 std::uint64_t writer_id(const InstanceHandle_t& h) noexcept {
   std::uint64_t x = 1469598103934665603ull;
-  for (std::size_t i = 0; i < 16; ++i) x = (x ^ static_cast<std::uint8_t>(h.value[i])) * 1099511628211ull;
+  for (std::size_t i = 0; i < 16; ++i)
+    x = (x ^ static_cast<std::uint8_t>(h.value[i])) * 1099511628211ull;
   return x == 0 ? 1 : x;
 }
 
