@@ -105,6 +105,7 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       summary_(std::max(1L, std::lround(0.1 / config_.dt))),
       saturation_summary_(std::max(1L, std::lround(0.1 / config_.dt))),
       silences_(std::max(1L, std::lround(1.0 / config_.dt))),
+      binding_(static_cast<int>(config_.controllers.size())),
       q_(n_),
       q_dot_(n_),
       tau_(n_),
@@ -672,6 +673,7 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   state_ns_ = now_ns;
   have_state_ = true;
   new_state_ = true;
+  if (s.seq() >= 1) binding_.start();  // the clocked run: a second writer is foreign from now on
   RecentState& r = recent_[s.seq() % recent_.size()];
   r.seq = as_seq(s.seq());
   r.stamp_ns = s.stamp_ns();
@@ -691,8 +693,28 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   if (early_ && early_->seq() <= state_.seq()) early_.reset();
 }
 
-void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns) noexcept {
+void SupervisorCore::foreign_effort(const msg::Effort& e, std::uint64_t writer) noexcept {
+  ++counts_.foreign;
+  record(e, "foreign_writer", msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
+         counts_.foreign);
+  if (foreign_event_at_ >= 0 && seq() - foreign_event_at_ < std::lround(0.1 / config_.dt)) return;
+  foreign_event_at_ = seq();
+  const int c = controller_index(e.controller_id().c_str());
+  raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "an effort under '%s' from writer %016llx, not its own (%016llx): refused (%lld in all)",
+        e.controller_id().c_str(), static_cast<unsigned long long>(writer),
+        static_cast<unsigned long long>(binding_.writer_of(c)), counts_.foreign);
+}
+
+void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns,
+                               std::uint64_t writer) noexcept {
   now_ns_ = now_ns;
+  // [issue 26] Before anything of it is looked at: is it from its id's own writer?
+  if (const int c = controller_index(effort.controller_id().c_str());
+      writer != 0 && c >= 0 && binding_.on_effort(c, writer) == WriterBinding::Verdict::kForeign) {
+    foreign_effort(effort, writer);
+    return;
+  }
   const bool from_active =
       std::strcmp(effort.controller_id().c_str(), controllers_[active_].id.c_str()) == 0;
   // An effort for another robot, or of another size, answers no state of ours: never kept for

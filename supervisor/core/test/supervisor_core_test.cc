@@ -879,5 +879,53 @@ TEST(SupervisorCore, AResetKeepsTheRateLimitFromWhatTheDrivesApply) {
   EXPECT_LE(std::abs(tau0(rig.last())), rate * rig.config.dt * (1 + 1e-9));
 }
 
+// Issue 26: each controller id answers from one writer. "a" answers from writer 1; from cycle 10
+// on another writer (7) sends an in-limit effort under "a" for every state, before a's own: none
+// of them is applied (every command is a's), each is on record as foreign_writer, and the events
+// summarise them (at most one per 100 ms). Writer 1 gone, a new process's writer (2) is a's again.
+TEST(SupervisorCore, AnotherWriterUnderTheActiveIdIsRefusedAndOnRecord) {
+  CoreRig rig(/*realtime=*/false);
+  auto& core = rig.make();
+  constexpr std::uint64_t kOwn = 1, kIntruder = 7, kRestarted = 2;
+  for (long long k = 0; k < 200; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    if (k >= 10) core.on_effort(rig.effort("a", k, 1.5), rig.now(k), kIntruder);
+    core.on_effort(rig.effort("a", k, 0.5), rig.now(k), kOwn);
+    core.step(rig.link(k));
+    ASSERT_DOUBLE_EQ(tau0(rig.last()), 0.5) << "an intruder's effort was applied at cycle " << k;
+  }
+  EXPECT_EQ(core.counts().foreign, 190);
+  EXPECT_EQ(rig.out.rejections_of("foreign_writer"), 190);
+  int events = 0;
+  for (const auto& e : rig.out.events) events += e.reason == msg::REASON_FOREIGN_WRITER;
+  const long long per_100ms = std::lround(0.1 / rig.config.dt);
+  EXPECT_GE(events, 1);
+  EXPECT_LE(events, 190 / per_100ms + 1) << rig.out.events_text();
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+  EXPECT_EQ(core.writer_conflict().controller, -1) << "after the start it is no conflict";
+  // The controller restarted: its old writer gone, the new one answers under "a".
+  core.on_writer_gone(kOwn);
+  for (long long k = 200; k < 210; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    core.on_effort(rig.effort("a", k, 0.25), rig.now(k), kRestarted);
+    core.step(rig.link(k));
+  }
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 0.25) << "the restarted controller drives again";
+  EXPECT_EQ(core.counts().foreign, 190);
+}
+
+// Before the run two writers under one id are the gate's conflict (the process does not start
+// the cell and names both); the binding stays with the first.
+TEST(SupervisorCore, TwoWritersUnderOneIdBeforeTheRunAreAConflict) {
+  CoreRig rig(/*realtime=*/false);
+  auto& core = rig.make();
+  core.on_state(rig.state(0), rig.now(0));
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 1);
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 9);
+  EXPECT_EQ(core.writer_conflict().controller, 0);
+  EXPECT_EQ(core.writer_conflict().first, 1u);
+  EXPECT_EQ(core.writer_conflict().second, 9u);
+}
+
 }  // namespace
 }  // namespace pkm::supervisor

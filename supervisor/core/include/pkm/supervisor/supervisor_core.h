@@ -75,6 +75,7 @@
 #include "pkm/supervisor/limits.h"
 #include "pkm/supervisor/rejection_summary.h"
 #include "pkm/supervisor/silence_histogram.h"
+#include "pkm/supervisor/writer_binding.h"
 
 namespace pkm::supervisor {
 
@@ -182,6 +183,7 @@ struct SupervisorCounts {
   long long old_reference = 0;   ///< the active's efforts on a reference a resume replaced
   long long late_forwarded = 0;  ///< forwarded for an older state than the newest (realtime)
   long long failovers = 0;       ///< automatic take-overs by a standby
+  long long foreign = 0;         ///< efforts under an id from another writer than its own
   std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
 };
 
@@ -198,8 +200,14 @@ class SupervisorCore {
 
   /// RT. A state from the plant (another robot's are ignored). `now_ns`: the process's clock.
   void on_state(const msg::JointState& state, std::int64_t now_ns) noexcept;
-  /// RT. An effort from any controller.
-  void on_effort(const msg::Effort& effort, std::int64_t now_ns) noexcept;
+  /// RT. An effort from any controller. `writer`: the DDS writer it came from (runtime
+  /// Reader::take(msg, writer)); each controller id answers from one writer only (WriterBinding:
+  /// another one's efforts under it are refused, on record). 0: not known (no binding checked).
+  void on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer = 0) noexcept;
+  /// RT. A writer is gone (unmatched): the ids bound to it answer from a new one again.
+  void on_writer_gone(std::uint64_t writer) noexcept { binding_.on_writer_gone(writer); }
+  /// Two writers for one controller id before the run (the cell must not start), if any.
+  const WriterBinding::Conflict& writer_conflict() const noexcept { return binding_.conflict(); }
   /// RT. After the states and efforts that arrived: the watchdog, then this state's command.
   /// False once the plant's end-of-run state has arrived.
   bool step(const SupervisorLink& link) noexcept;
@@ -270,6 +278,8 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
+  /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
+  void foreign_effort(const msg::Effort& e, std::uint64_t writer) noexcept;
   /// Some controller other than the active one answers a state newer than the active's newest.
   bool standby_fresher() const noexcept;
   /// The first healthy standby of config.failover (its index), or −1; with `fresher_than` ≥ 0,
@@ -344,6 +354,8 @@ class SupervisorCore {
   SupervisorCounts counts_;
   RejectionSummary summary_, saturation_summary_;
   SilenceHistogram silences_;
+  WriterBinding binding_;
+  long long foreign_event_at_ = -1;  // the seq of the last foreign-writer event
   // The states a late effort may answer, by seq modulo their count (late_effort_cycles + 1):
   // what its command says it was computed on.
   struct RecentState {
