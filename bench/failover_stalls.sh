@@ -53,17 +53,7 @@ for line in open(sys.argv[2]):
 print(f"run {sys.argv[3]}: {outcome}")
 PY
 done | tee "$work/all.txt"
-rate=$(python3 - "$graph" "$pkmctl" <<'PY'
-import os, re, subprocess, sys
-g = open(sys.argv[1]).read()
-s = open(re.search(r'scenario_file:\s*"([^"]+)"', g).group(1)).read()
-m = re.search(r'^rate_hz:\s*([0-9.]+)', s, re.M)
-if m: print(m.group(1)); sys.exit()
-robot = re.search(r'^robot:\s*"([^"]+)"', s, re.M).group(1)
-out = subprocess.run([sys.argv[2], "robots"], capture_output=True, text=True).stdout
-print(re.search(r'^' + robot + r':.*control rate ([0-9.]+) Hz', out, re.M).group(1))
-PY
-)
+rate=$(python3 bench/graph_rate.py "$graph" "$pkmctl")
 python3 - "$work/all.txt" "$rate" <<'PY'
 import re, sys
 rate = float(sys.argv[2])

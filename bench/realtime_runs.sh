@@ -21,20 +21,7 @@ bin=$(realpath "${BUILD_DIR:-build}")
 pkmctl=$bin/apps/pkmctl/pkmctl
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-rate=$(python3 - "$graph" "$pkmctl" <<'PY'
-import os, re, subprocess, sys
-graph, pkmctl = sys.argv[1], sys.argv[2]
-g = open(graph).read()
-scenario = os.path.join(os.path.dirname(graph), re.search(r'scenario_file:\s*"([^"]+)"', g).group(1))
-s = open(scenario).read()
-m = re.search(r'^rate_hz:\s*([0-9.]+)', s, re.M)
-if m:
-    print(m.group(1)); sys.exit()
-robot = re.search(r'^robot:\s*"([^"]+)"', s, re.M).group(1)
-out = subprocess.run([pkmctl, "robots"], capture_output=True, text=True).stdout
-print(re.search(r'^' + robot + r':.*control rate ([0-9.]+) Hz', out, re.M).group(1))
-PY
-)
+rate=$(python3 bench/graph_rate.py "$graph" "$pkmctl")
 
 floor() {
   "$bin/bench/periodic_loop_bench" --rate "$rate" --seconds 10 2>&1 || echo "periodic_loop_bench failed"

@@ -371,6 +371,14 @@ inline std::string last_status_detail(const std::string& mcap, const std::string
   return detail;
 }
 
+// The highest cycle node `node` reported in its recorded statuses (0: none).
+inline unsigned long long last_recorded_cycle(const std::string& mcap, const std::string& node) {
+  unsigned long long cycle = 0;
+  for (const auto& x : recorded<msg::NodeStatus>(mcap, "status"))
+    if (node == x.node().c_str()) cycle = std::max<unsigned long long>(cycle, x.cycle());
+  return cycle;
+}
+
 inline std::optional<msg::Event> find_event_text(const std::vector<msg::Event>& events,
                                                  const std::string& text) {
   for (const auto& e : events)

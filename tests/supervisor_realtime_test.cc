@@ -626,10 +626,8 @@ void a_partition_stops_the_robot() {
   // on past the stop. (Asked of a new `pkmctl status` 1.5 s after the heal, the controller on the
   // other host was missing once under CI load: a newcomer's discovery across hosts, not the
   // controller, is what that measured.)
-  unsigned long long controller_cycle = 0;
-  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
-    if (std::string_view(x.node().c_str()) == "controller")
-      controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
+  const unsigned long long controller_cycle =
+      last_recorded_cycle(cell.dir + "/run.mcap", "controller");
   EXPECT_GT(controller_cycle, lost->seq() + 1000) << "the controller is back after the heal";
   std::printf(
       "[figure] after the heal: the controller answered states up to cycle %llu, the supervisor "
@@ -706,10 +704,8 @@ void a_partition_fails_over_to_the_standby_on_another_host() {
   const double ratio = expect_completed_on_the_standby(cell, rows, loaded, loaded.run());
   // Healed, the old controller answers again (its status in the logger's recording goes on) but
   // the supervisor stays on the standby, on the other host.
-  unsigned long long controller_cycle = 0;
-  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status"))
-    if (std::string_view(x.node().c_str()) == "controller")
-      controller_cycle = std::max<unsigned long long>(controller_cycle, x.cycle());
+  const unsigned long long controller_cycle =
+      last_recorded_cycle(cell.dir + "/run.mcap", "controller");
   EXPECT_GT(controller_cycle, static_cast<unsigned long long>(take_over.at) + 1000)
       << "the controller is back after the heal";
   std::printf(

@@ -63,6 +63,61 @@ std::string describe(const supervisor::SilenceHistogram::Population& p) {
   return s;
 }
 
+// The run's end in the log: what became of the efforts, and (realtime, with standbys) how far
+// the active controller fell behind them.
+void log_summary(cell::Node& node, const supervisor::SupervisorCore& core) {
+  auto& log = node.log();
+  const auto& c = core.counts();
+  log.info(
+      "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
+      "{}, not forwarded {}, forwarded late {}, future states {}",
+      core.seq(), supervisor::to_string(core.mode()), c.rejected, c.saturated, c.shadows, c.repeats,
+      c.not_ready, c.unforwarded, c.late_forwarded, c.future_states);
+  if (node.realtime() && node.graph().nodes_of(config::CONTROLLER).size() > 1) {
+    const auto& s = core.silences();
+    log.info("cycle {}: active controller's silences while a standby answered, first {} cycles: {}",
+             core.seq(), s.startup_cycles(), describe(s.startup()));
+    log.info("cycle {}: active controller's silences while a standby answered, after: {}",
+             core.seq(), describe(s.steady()));
+  }
+}
+
+// The core from the graph, into `core`; false (said in the log) when the configuration is
+// invalid.
+bool make_core(std::optional<supervisor::SupervisorCore>& core, cell::Node& node,
+               const robots::ParallelRobot& robot, NodeOutputs& outputs) {
+  try {
+    core.emplace(robot,
+                 supervisor::make_supervisor_config(node.graph(), robot, node.robot_id(),
+                                                    node.samples(), node.dt()),
+                 outputs);
+    return true;
+  } catch (const std::exception& e) {
+    node.log().critical("cycle 0: {}: bad supervisor configuration: {}",
+                        node.graph().path().string(), e.what());
+    return false;
+  }
+}
+
+// Until the plant reads our commands and the active controller publishes: what arrives before
+// is dropped, requests are answered.
+template <class OnRequest>
+void wait_for_the_loop(cell::Node& node, runtime::Writer<msg::Command>& commands,
+                       runtime::Reader<msg::Effort>& efforts,
+                       runtime::Reader<msg::JointState>& states, const OnRequest& on_request) {
+  msg::JointState state;
+  msg::Effort effort;
+  while (!node.loop().stopped() &&
+         (commands.core().matched() == 0 || efforts.core().matched() == 0)) {
+    node.loop().wait(20ms);
+    while (states.take(state)) {
+    }
+    while (efforts.take(effort)) {
+    }
+    (void)node.poll(on_request);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,15 +146,7 @@ int main(int argc, char** argv) {
 
   NodeOutputs outputs(node, commands, rejections, resumes, actives);
   std::optional<supervisor::SupervisorCore> core;
-  try {
-    core.emplace(robot,
-                 supervisor::make_supervisor_config(graph, robot, node.robot_id(), node.samples(),
-                                                    node.dt()),
-                 outputs);
-  } catch (const std::exception& e) {
-    log.critical("cycle 0: {}: bad supervisor configuration: {}", graph.path().string(), e.what());
-    return 2;
-  }
+  if (!make_core(core, node, robot, outputs)) return 2;
   outputs.attach(*core);
   outputs.active(core->active_record());  // transient-local: who drives, for every controller
   auto link = [&](const cell::Node::Health& h) {
@@ -115,21 +162,14 @@ int main(int argc, char** argv) {
   // Ready once the plant reads our commands and the active controller publishes.
   log.info("cycle 0: active controller '{}', effort deadline {} cycles", core->active(),
            deadline_cycles);
-  msg::JointState state;
-  msg::Effort effort;
-  while (!loop.stopped() && (commands.core().matched() == 0 || efforts.core().matched() == 0)) {
-    loop.wait(20ms);
-    while (states.take(state)) {
-    }
-    while (efforts.take(effort)) {
-    }
-    (void)node.poll(on_request);
-  }
+  wait_for_the_loop(node, commands, efforts, states, on_request);
   outputs.mode_changed("");
 
   // The cycle: run by this thread after a wake-up (requests, the 5 ms timeout) and, where the
   // backend can (Cyclone), by the DDS thread that delivered a state or an effort — the command
   // leaves without waking this thread (NodeLoop::run).
+  msg::JointState state;
+  msg::Effort effort;
   loop.run(5ms, [&] {
     if (core->done()) return false;
     while (states.take(state)) core->on_state(state, cell::now_ns());
@@ -140,18 +180,6 @@ int main(int argc, char** argv) {
   });
   core->finish();
   std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
-  const auto& c = core->counts();
-  log.info(
-      "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
-      "{}, not forwarded {}, forwarded late {}, future states {}",
-      core->seq(), supervisor::to_string(core->mode()), c.rejected, c.saturated, c.shadows,
-      c.repeats, c.not_ready, c.unforwarded, c.late_forwarded, c.future_states);
-  if (node.realtime() && graph.nodes_of(config::CONTROLLER).size() > 1) {
-    const auto& s = core->silences();
-    log.info("cycle {}: active controller's silences while a standby answered, first {} cycles: {}",
-             core->seq(), s.startup_cycles(), describe(s.startup()));
-    log.info("cycle {}: active controller's silences while a standby answered, after: {}",
-             core->seq(), describe(s.steady()));
-  }
+  log_summary(node, *core);
   return 0;
 }

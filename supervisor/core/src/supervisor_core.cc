@@ -693,30 +693,47 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   if (early_ && early_->seq() <= state_.seq()) early_.reset();
 }
 
-void SupervisorCore::foreign_effort(const msg::Effort& e, std::uint64_t writer) noexcept {
+void SupervisorCore::foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept {
   ++counts_.foreign;
   record(e, "foreign_writer", msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
          counts_.foreign);
   if (foreign_event_at_ >= 0 && seq() - foreign_event_at_ < std::lround(0.1 / config_.dt)) return;
   foreign_event_at_ = seq();
-  const int c = controller_index(e.controller_id().c_str());
   raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
         "an effort under '%s' from writer %016llx, not its own (%016llx): refused (%lld in all)",
         e.controller_id().c_str(), static_cast<unsigned long long>(writer),
         static_cast<unsigned long long>(binding_.writer_of(c)), counts_.foreign);
 }
 
+// Controller c's newest effort (for a swap or a failover) is `effort` if it is newer; a standby
+// out of step in lockstep that answers the current state is in step again. True when `effort`
+// is a re-sent answer: the controller answers a state the plant re-sent (lockstep recovery, the
+// start handshake) with the effort it already sent for it.
+bool SupervisorCore::keep_newest(int c, const msg::Effort& effort) noexcept {
+  msg::Effort& prev = controllers_[c].newest;
+  const bool resent = prev.ready() && effort.ready() && effort.seq() == prev.seq() &&
+                      effort.segment() == prev.segment();
+  if (!prev.ready() || effort.seq() >= prev.seq()) prev = effort;
+  if (!config_.realtime && !in_step_[c] && c != active_ && have_state_ &&
+      effort.seq() >= state_.seq()) {
+    in_step_[c] = 1;
+    raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+          "standby '%s' answers the current state again: in step", controllers_[c].id.c_str());
+  }
+  return resent;
+}
+
 void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns,
                                std::uint64_t writer) noexcept {
   now_ns_ = now_ns;
+  const int index = controller_index(effort.controller_id().c_str());  // −1: not the graph's
   // [issue 26] Before anything of it is looked at: is it from its id's own writer?
-  if (const int c = controller_index(effort.controller_id().c_str());
-      writer != 0 && c >= 0 && binding_.on_effort(c, writer) == WriterBinding::Verdict::kForeign) {
-    foreign_effort(effort, writer);
+  if (writer != 0 && index >= 0 &&
+      binding_.on_effort(index, writer) == WriterBinding::Verdict::kForeign) {
+    foreign_effort(effort, index, writer);
     return;
   }
-  const bool from_active =
-      std::strcmp(effort.controller_id().c_str(), controllers_[active_].id.c_str()) == 0;
+  const bool from_active = index == active_;  // the graph's ids are unique
   // An effort for another robot, or of another size, answers no state of ours: never kept for
   // a swap, and from the active controller a trip (default category 0).
   if (effort.robot_id() != config_.robot_id || effort.actuator_count() != n_) {
@@ -731,22 +748,7 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns,
   // silent shadow look fresh for a swap.
   const long long newest = have_state_ ? as_seq(state_.seq()) : -1;
   const bool future = claimed > newest + kMaxLead || claimed < 0;
-  // A re-sent answer: the controller answers a state the plant re-sent (lockstep recovery, the
-  // start handshake) with the effort it already sent for it.
-  bool resent = false;
-  if (const int c = controller_index(effort.controller_id().c_str()); c >= 0 && !future) {
-    msg::Effort& prev = controllers_[c].newest;
-    resent = prev.ready() && effort.ready() && effort.seq() == prev.seq() &&
-             effort.segment() == prev.segment();
-    if (!prev.ready() || effort.seq() >= prev.seq()) prev = effort;
-    // Lockstep: a standby out of step that answers the current state is in step again.
-    if (!config_.realtime && !in_step_[c] && c != active_ && have_state_ &&
-        effort.seq() >= state_.seq()) {
-      in_step_[c] = 1;
-      raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
-            "standby '%s' answers the current state again: in step", controllers_[c].id.c_str());
-    }
-  }
+  const bool resent = index >= 0 && !future && keep_newest(index, effort);
   if (!from_active) {
     ++counts_.shadows;  // a shadow controller: recorded by the logger, never forwarded
     return;
@@ -866,6 +868,33 @@ void SupervisorCore::complete_reset() noexcept {
   set_mode(Mode::kRunning, "reset");
 }
 
+// The realtime watchdog, in the plant's cycles: a standby that answers takes over after
+// failover_after_cycles unanswered states; silent for deadline_cycles, or none of its efforts
+// forwarded for as long, the controller is lost.
+void SupervisorCore::realtime_watchdog(const SupervisorLink& link) noexcept {
+  const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
+  if (controllers_.size() > 1) silences_.observe(seq(), silent, standby_fresher());
+  int standby = -1;
+  if (!failover_.empty() && silent >= config_.failover_after_cycles &&
+      silent < config_.deadline_cycles &&
+      (standby = healthy_standby(last_active_effort_seq_)) >= 0) {
+    char why[96];
+    std::snprintf(why, sizeof why, "no effort for %lld cycles, a standby answers", silent);
+    fail_over(standby, why);
+  } else if (silent >= config_.deadline_cycles)
+    controller_lost(link.liveliness_lost > 0
+                        ? "liveliness lost, no effort for %lld cycles (deadline %lld)"
+                    : dds_flagged_ ? "deadline missed, no effort for %lld cycles (deadline %lld)"
+                                   : "no effort for %lld cycles (deadline %lld)",
+                    silent, config_.deadline_cycles);
+  else if (const long long unusable = as_seq(state_.seq()) - last_forward_at_;
+           unusable >= config_.deadline_cycles)
+    controller_lost(
+        "none of its efforts forwarded for %lld cycles (its newest answers a "
+        "state %lld cycles old)",
+        unusable, silent);
+}
+
 bool SupervisorCore::step(const SupervisorLink& link) noexcept {
   now_ns_ = link.now_ns;
   const bool new_state = new_state_, repeated_state = repeated_state_;
@@ -876,30 +905,10 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
   // clock: a lost liveliness or deadline confirmed by as long a silence.
   dds_flagged_ = dds_flagged_ || link.deadline_missed > 0 || link.liveliness_lost > 0;
   if (mode_ == Mode::kRunning && seen_active_effort_ && have_state_) {
-    if (config_.realtime) {
-      const long long silent = as_seq(state_.seq()) - last_active_effort_seq_;
-      if (controllers_.size() > 1) silences_.observe(seq(), silent, standby_fresher());
-      int standby = -1;
-      if (!failover_.empty() && silent >= config_.failover_after_cycles &&
-          silent < config_.deadline_cycles &&
-          (standby = healthy_standby(last_active_effort_seq_)) >= 0) {
-        char why[96];
-        std::snprintf(why, sizeof why, "no effort for %lld cycles, a standby answers", silent);
-        fail_over(standby, why);
-      } else if (silent >= config_.deadline_cycles)
-        controller_lost(
-            link.liveliness_lost > 0 ? "liveliness lost, no effort for %lld cycles (deadline %lld)"
-            : dds_flagged_           ? "deadline missed, no effort for %lld cycles (deadline %lld)"
-                                     : "no effort for %lld cycles (deadline %lld)",
-            silent, config_.deadline_cycles);
-      else if (const long long unusable = as_seq(state_.seq()) - last_forward_at_;
-               unusable >= config_.deadline_cycles)
-        controller_lost(
-            "none of its efforts forwarded for %lld cycles (its newest answers a "
-            "state %lld cycles old)",
-            unusable, silent);
-    } else if (dds_flagged_ && static_cast<double>(now_ns_ - last_active_effort_ns_) >=
-                                   config_.deadline_cycles * config_.dt * 1e9) {
+    if (config_.realtime)
+      realtime_watchdog(link);
+    else if (dds_flagged_ && static_cast<double>(now_ns_ - last_active_effort_ns_) >=
+                                 config_.deadline_cycles * config_.dt * 1e9) {
       controller_lost("liveliness lost, no effort for %lld periods (deadline %lld)",
                       config_.deadline_cycles, config_.deadline_cycles);
     }

@@ -279,7 +279,11 @@ class SupervisorCore {
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
   /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
-  void foreign_effort(const msg::Effort& e, std::uint64_t writer) noexcept;
+  void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
+  /// on_effort(): keeps controller c's newest effort; true for a re-sent answer.
+  bool keep_newest(int c, const msg::Effort& effort) noexcept;
+  /// step(), realtime: failover or the controller-lost stop, in the plant's cycles.
+  void realtime_watchdog(const SupervisorLink& link) noexcept;
   /// Some controller other than the active one answers a state newer than the active's newest.
   bool standby_fresher() const noexcept;
   /// The first healthy standby of config.failover (its index), or −1; with `fresher_than` ≥ 0,
