@@ -38,7 +38,8 @@ target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
   PKM_TEST_DATA_DIR="${pkm_test_data}"
   PKM_CYCLONE_LOOPBACK="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml"
   PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files"
-  PKM_GRAPH_DIR="${PROJECT_SOURCE_DIR}/deploy/graphs")
+  PKM_GRAPH_DIR="${PROJECT_SOURCE_DIR}/deploy/graphs"
+  PKM_NODE_BIN="$<TARGET_FILE_DIR:trajectory>")
 add_dependencies(launch_test pkmctl)
 gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
 gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone

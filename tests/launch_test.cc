@@ -343,3 +343,58 @@ TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
 }
 
 }  // namespace
+
+// `pkmctl status` asked before the cell is up (or, in a secure cell, while its handshakes are
+// still running): it waits for the cell to answer, then for every node of the graph, and names
+// the graph's nodes that never report. It listened a fixed 1.5 s, and in CI a secure cell's
+// supervisor was not among the nodes it heard.
+TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
+  const std::string dir = ::testing::TempDir() + "/status_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string graph = dir + "/graph.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                       << "dds { domain: " << domain(8) << " prefix: \"status_wait/\" }\n"
+                       << "plant { lockstep_max_rate_hz: 600 }\n";
+  int status = -1;
+  std::string early;
+  std::thread asked([&] { early = run(kPkmctl + " status --json --graph " + graph, &status); });
+  std::this_thread::sleep_for(2s);  // longer than the old window
+  int launched = -1;
+  const std::string launch = run("cd " + dir + " && " + kPkmctl + " launch " + graph, &launched);
+  asked.join();
+  EXPECT_EQ(launched, 0) << launch;
+  EXPECT_EQ(status, 0) << early;
+  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+    EXPECT_NE(early.find(std::string("{\"node\": \"") + node + "\""), std::string::npos) << early;
+  EXPECT_NE(early.find("\"absent\": []"), std::string::npos) << early;
+
+  // One node up, waiting for the others: the rest are absent.
+  const std::string node = "exec " + std::string(PKM_NODE_BIN) + "/trajectory --graph " + graph +
+                           " --node trajectory > " + dir + "/trajectory.log 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", node.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_GT(pid, 0);
+  const std::string partial = run(kPkmctl + " status --json --graph " + graph, &status);
+  kill(pid, SIGINT);
+  int exited = -1;
+  ASSERT_EQ(waitpid(pid, &exited, 0), pid);  // gone before the next question
+  EXPECT_EQ(status, 0) << partial;
+  EXPECT_NE(partial.find("{\"node\": \"trajectory\""), std::string::npos) << partial;
+  EXPECT_NE(
+      partial.find("\"absent\": [\"controller\", \"supervisor\", \"logger\", \"plant_server\"]"),
+      std::string::npos)
+      << partial;
+
+  // Nothing up: said after --wait, exit 1.
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string none = run(kPkmctl + " status --wait 1 --graph " + graph, &status);
+  EXPECT_EQ(status, 1) << none;
+  EXPECT_NE(none.find("no node reports on domain " + std::to_string(domain(8)) +
+                      " with prefix 'status_wait/' within 1 s"),
+            std::string::npos)
+      << none;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 4s);
+}

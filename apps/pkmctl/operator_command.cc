@@ -3,6 +3,7 @@
 // resets and controller swaps out).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
 
@@ -28,9 +30,10 @@ struct Target : CellTarget {
   int category = 1;
   bool json = false;
   std::uint64_t at_cycle = 0;  // swap: from this state on (0: now)
+  double wait_s = 5.0;         // status: how long to wait for the first node's report
 };
 
-enum class Takes { kNothing, kCategory, kAtCycle };
+enum class Takes { kNothing, kCategory, kAtCycle, kWait };
 
 Target parse(std::vector<std::string_view> args, Takes takes = Takes::kNothing) {
   Target t;
@@ -47,6 +50,13 @@ Target parse(std::vector<std::string_view> args, Takes takes = Takes::kNothing) 
       if (v.empty() || *end != '\0' || v[0] == '-' || n == 0)
         throw pkm::scenarios::ConfigError("--at-cycle must be a cycle number > 0, not '" + v + "'");
       t.at_cycle = n;
+    } else if (takes == Takes::kWait && a == "--wait") {
+      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      const std::string v(args[++i]);
+      char* end = nullptr;
+      t.wait_s = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(t.wait_s > 0 && t.wait_s <= 600))
+        throw pkm::scenarios::ConfigError("--wait must be seconds in (0, 600], not '" + v + "'");
     } else if (takes == Takes::kCategory && a == "--category") {
       if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
@@ -153,29 +163,37 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
   return 1;
 }
 
-}  // namespace
-
-int status_command(const std::vector<std::string_view>& args) {
-  const Target t = parse(args);
+// Every node's latest status. A cell answers once pkmctl's participant joined it — under DDS
+// Security after a handshake with each node, which on a loaded host outlasted a fixed listening
+// window (seen in CI: the supervisor's status missing) — so wait up to `--wait` for the first
+// node, then until every node of the graph has reported, at most 1.5 s more.
+std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
   pkm::runtime::NodeLoop loop;
   pkm::runtime::Participant participant(t.participant());
   // Status is transient-local, keep-last 1 per node: a late reader gets every node's latest.
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);
   loop.watch(statuses);
+  const std::size_t expected = t.graph ? t.graph->nodes().size() : 0;
   std::map<std::string, pkm::msg::NodeStatus> latest;
-  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  auto until = std::chrono::steady_clock::now() +
+               std::chrono::milliseconds(static_cast<int>(t.wait_s * 1e3));
+  bool first = true;
   pkm::msg::NodeStatus s;
-  while (std::chrono::steady_clock::now() < until) {
+  while (std::chrono::steady_clock::now() < until && (expected == 0 || latest.size() < expected)) {
     loop.wait(50ms);
     (void)loop.drain_events();
     while (statuses.take(s)) latest[s.node().c_str()] = s;
+    if (first && !latest.empty()) {
+      first = false;
+      until = std::min(until, std::chrono::steady_clock::now() + 1500ms);
+    }
   }
-  if (latest.empty()) {
-    std::fprintf(stderr, "pkmctl status: no node reports on domain %d with prefix '%s'\n", t.domain,
-                 t.prefix.c_str());
-    return 1;
-  }
+  return latest;
+}
+
+void print_statuses(const Target& t, const std::map<std::string, pkm::msg::NodeStatus>& latest,
+                    const std::vector<std::string>& absent) {
   if (t.json)
     std::printf("{\"nodes\": [");
   else
@@ -197,7 +215,32 @@ int status_command(const std::vector<std::string_view>& args) {
                   x.detail().c_str());
     first = false;
   }
-  if (t.json) std::printf("]}\n");
+  if (t.json) {
+    std::printf("], \"absent\": [");
+    for (std::size_t i = 0; i < absent.size(); ++i)
+      std::printf("%s\"%s\"", i ? ", " : "", absent[i].c_str());
+    std::printf("]}\n");
+  } else {
+    for (const auto& name : absent) std::printf("%-16s %-9s\n", name.c_str(), "absent");
+  }
+}
+
+}  // namespace
+
+int status_command(const std::vector<std::string_view>& args) {
+  const Target t = parse(args, Takes::kWait);
+  const auto latest = latest_statuses(t);
+  if (latest.empty()) {
+    std::fprintf(stderr,
+                 "pkmctl status: no node reports on domain %d with prefix '%s' within %g s\n",
+                 t.domain, t.prefix.c_str(), t.wait_s);
+    return 1;
+  }
+  std::vector<std::string> absent;  // the graph's nodes that did not report
+  if (t.graph)
+    for (const auto& n : t.graph->nodes())
+      if (!latest.count(n.name)) absent.push_back(n.name);
+  print_statuses(t, latest, absent);
   return 0;
 }
 
