@@ -163,6 +163,25 @@ class EndpointBackend {
   virtual bool readable() const noexcept = 0;
 
   int matched() const { return matched_; }
+  /// (Readers) a writer that was matched and is not any more (it left, or its lease ran out):
+  /// its id, as take() named its samples; false when none left since the last call. Lock-free
+  /// while no writer left (a node asks every cycle).
+  bool take_gone_writer(std::uint64_t& writer) noexcept {
+    if (!any_gone_.load(std::memory_order_acquire)) return false;
+    std::lock_guard<std::mutex> l(writers_lock_);
+    if (gone_.empty()) return false;
+    writer = gone_.front();
+    gone_.erase(gone_.begin());
+    any_gone_.store(!gone_.empty(), std::memory_order_release);
+    return true;
+  }
+  /// (Readers; not for the loop) the GUID of a matched writer, 32 hex digits (its first 24:
+  /// the participant's GUID prefix); "" if unknown.
+  virtual std::string writer_guid(std::uint64_t writer) const {
+    std::lock_guard<std::mutex> l(writers_lock_);
+    const auto it = guids_.find(writer);
+    return it == guids_.end() ? std::string() : it->second;
+  }
   void attach(const std::shared_ptr<LoopSignal>& signal, Wake wake) {
     if (wake == Wake::kInline && !runs_inline()) wake = Wake::kOnData;
     wake_.store(wake);
@@ -240,6 +259,23 @@ class EndpointBackend {
       monitor.lease_ns = static_cast<std::int64_t>(r.qos.liveliness_lease_s * 1e9);
   }
 
+  /// In a listener (DDS thread): a writer matched (`guid`: "" when the backend looks it up on
+  /// demand) or gone.
+  void note_writer_matched(std::uint64_t writer, std::string guid) {
+    if (guid.empty()) return;
+    std::lock_guard<std::mutex> l(writers_lock_);
+    guids_[writer] = std::move(guid);
+  }
+  void note_writer_gone(std::uint64_t writer) {
+    {
+      std::lock_guard<std::mutex> l(writers_lock_);
+      gone_.push_back(writer);
+      guids_.erase(writer);
+      any_gone_.store(true, std::memory_order_release);
+    }
+    notify();
+  }
+
   const std::string topic_;
   // Last totals reported.
   int deadline_ = 0, liveliness_ = 0, incompatible_ = 0, lost_ = 0;
@@ -250,6 +286,10 @@ class EndpointBackend {
   std::atomic<LoopSignal*> signal_{nullptr};
   std::vector<std::shared_ptr<LoopSignal>> signals_;  // keeps every attached signal alive
   std::atomic<Wake> wake_{Wake::kOnData};
+  mutable std::mutex writers_lock_;  // gone_ and guids_, shared with the DDS threads
+  std::vector<std::uint64_t> gone_;
+  std::map<std::uint64_t, std::string> guids_;
+  std::atomic<bool> any_gone_{false};
 };
 
 }  // namespace pkm::runtime::detail

@@ -314,6 +314,15 @@ class CycloneEndpoint final : public EndpointBackend {
   bool take(void* sample, std::uint64_t* writer) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
+  // The matched writer's built-in publication data has its GUID (the key).
+  std::string writer_guid(std::uint64_t writer) const override {
+    if (reader_ <= 0) return {};
+    dds_builtintopic_endpoint_t* w = dds_get_matched_publication_data(reader_, writer);
+    if (!w) return {};
+    std::string guid = hex(w->key.v, 16);
+    dds_builtintopic_free_endpoint(w);
+    return guid;
+  }
 
  protected:
   // Cyclone calls listeners with no entity lock held (the reader's own take works in it), in the
@@ -380,8 +389,13 @@ CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
       e->maybe_data_.store(true);
       e->notify_data();
     });
-    dds_lset_subscription_matched(listener, [](dds_entity_t, dds_subscription_matched_status_t,
-                                               void* a) { self(a)->on_status(); });
+    // Each match or unmatch calls it once (the status' changes are reset after the call).
+    dds_lset_subscription_matched(listener,
+                                  [](dds_entity_t, dds_subscription_matched_status_t m, void* a) {
+                                    if (m.current_count_change < 0)
+                                      self(a)->note_writer_gone(m.last_publication_handle);
+                                    self(a)->on_status();
+                                  });
     dds_lset_requested_deadline_missed(
         listener, [](dds_entity_t, dds_requested_deadline_missed_status_t, void* a) {
           self(a)->on_status();

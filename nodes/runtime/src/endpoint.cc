@@ -51,6 +51,12 @@ bool EndpointCore::take(void* sample, std::uint64_t* writer) noexcept {
 void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
   impl_->poll_events(out);
 }
+bool EndpointCore::take_gone_writer(std::uint64_t& writer) noexcept {
+  return impl_->take_gone_writer(writer);
+}
+std::string EndpointCore::writer_guid(std::uint64_t writer) const {
+  return impl_->writer_guid(writer);
+}
 int EndpointCore::matched() const {
   return impl_->matched();
 }

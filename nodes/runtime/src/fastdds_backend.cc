@@ -292,8 +292,15 @@ class FastDdsEndpoint final : public EndpointBackend {
       CallbackScope c(*e);
       if (c.live) e->on_data(r);
     }
-    void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus&) override {
-      status();
+    void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& m) override {
+      CallbackScope c(*e);
+      if (!c.live) return;
+      const std::uint64_t id = writer_id(m.last_publication_handle);
+      if (m.current_count_change > 0)
+        e->note_writer_matched(id, hex(m.last_publication_handle.value, 16));
+      else if (m.current_count_change < 0)
+        e->note_writer_gone(id);
+      e->on_status();
     }
     void on_requested_deadline_missed(DataReader*, const RequestedDeadlineMissedStatus&) override {
       status();

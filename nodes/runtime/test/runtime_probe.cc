@@ -5,9 +5,13 @@
 //                 [--tag T]       (publish: q[1] = T, so that a subscriber tells writers apart;
 //                                  subscribe: reports how many writers the samples named, and
 //                                  whether each writer id stood for one tag throughout)
+//                 [--gone N]      (subscribe: then waits until N writers are reported gone, and
+//                                  reports how many of them had sent samples, and how many
+//                                  distinct participants the writers' GUIDs name)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <set>
 #include <string>
 #include <thread>
 #include <utility>
@@ -23,7 +27,7 @@ using namespace std::chrono_literals;
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
   const std::string mode = argv[1];
-  int domain = 0, count = 100, linger_ms = 0;
+  int domain = 0, count = 100, linger_ms = 0, gone = 0;
   double tag = 0;
   std::string prefix = "probe/", kind_name = "setpoint";
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
       linger_ms = std::atoi(argv[i + 1]);
     else if (a == "--tag")
       tag = std::atof(argv[i + 1]);
+    else if (a == "--gone")
+      gone = std::atoi(argv[i + 1]);
   }
   const TopicKind kind = kind_name == "state" ? TopicKind::kState : TopicKind::kSetpoint;
   NodeLoop loop;
@@ -88,6 +94,7 @@ int main(int argc, char** argv) {
   const auto give_up = std::chrono::steady_clock::now() + 20s;
   pkm::msg::JointState s;
   std::vector<std::pair<std::uint64_t, double>> writers;  // id → the tag its samples carry
+  std::set<std::string> prefixes;                         // their participants' GUID prefixes
   bool writers_consistent = true, writers_nonzero = true;
   auto note_writer = [&](std::uint64_t id, double t) {
     writers_nonzero = writers_nonzero && id != 0;
@@ -98,6 +105,7 @@ int main(int argc, char** argv) {
       }
     for (const auto& [w, wt] : writers) writers_consistent = writers_consistent && wt != t;
     writers.emplace_back(id, t);
+    prefixes.insert(reader.core().writer_guid(id).substr(0, 24));  // "" if unknown
   };
   std::uint64_t writer = 0;
   while (received < count && std::chrono::steady_clock::now() < give_up && loop.wait(200ms)) {
@@ -116,6 +124,20 @@ int main(int argc, char** argv) {
   while (std::chrono::steady_clock::now() < linger_until && loop.wait(10ms)) {
     while (reader.take(s)) ++received;
     note_events();
+  }
+  if (gone > 0) {
+    int reported = 0, known = 0;
+    const auto until = std::chrono::steady_clock::now() + 15s;
+    std::uint64_t id = 0;
+    while (reported < gone && std::chrono::steady_clock::now() < until) {
+      loop.wait(50ms);
+      while (reader.core().take_gone_writer(id)) {
+        ++reported;
+        for (const auto& [w, wt] : writers) known += w == id;
+      }
+    }
+    std::printf("gone %d known %d participants %zu%s\n", reported, known, prefixes.size(),
+                prefixes.count("") ? " (a GUID unknown)" : "");
   }
   std::printf("received %d last %lld in_order %d values_ok %d\n", received, last, in_order,
               values_ok);

@@ -152,11 +152,14 @@ TEST_P(Runtime, LoopTopicsReportDeadlineMissesAndLivelinessWithoutDdsTimers) {
 
 // Issue 26: a reader learns which writer sent each sample — a 64-bit id, never 0, the same for
 // every sample of one writer and different between writers (two publisher processes, each
-// tagging its samples): what the supervisor binds controller ids to.
+// tagging its samples): what the supervisor binds controller ids to. When a writer leaves, the
+// reader is told under that id (a controller restarted may bind its id again), and a matched
+// writer's GUID names its participant (the start gate's refusal names both writers of an id).
 TEST_P(Runtime, EachSampleNamesItsWriter) {
   const std::string common = " --domain " + std::to_string(test_domain(7)) + " --prefix t7/";
   std::string subscriber_output;
-  std::thread sub([&] { subscriber_output = run(probe("subscribe" + common + " --count 400")); });
+  std::thread sub(
+      [&] { subscriber_output = run(probe("subscribe" + common + " --count 400 --gone 2")); });
   std::string a, b;
   std::thread pa([&] { a = run(probe("publish" + common + " --count 200 --tag 1")); });
   b = run(probe("publish" + common + " --count 200 --tag 2"));
@@ -165,6 +168,10 @@ TEST_P(Runtime, EachSampleNamesItsWriter) {
   EXPECT_NE(a.find("published 200"), std::string::npos) << a;
   EXPECT_NE(b.find("published 200"), std::string::npos) << b;
   EXPECT_NE(subscriber_output.find("writers 2 consistent 1 nonzero 1"), std::string::npos)
+      << subscriber_output;
+  // Both publishers exited: both reported gone, under the ids their samples had; their GUIDs
+  // (while matched) named two participants.
+  EXPECT_NE(subscriber_output.find("gone 2 known 2 participants 2\n"), std::string::npos)
       << subscriber_output;
 }
 

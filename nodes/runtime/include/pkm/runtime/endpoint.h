@@ -5,6 +5,7 @@
 // for how each backend gets a sample to the node thread).
 #include <chrono>
 #include <memory>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -61,6 +62,12 @@ class EndpointCore {
   void poll_events(std::vector<EndpointEvent>& out);
   const std::string& topic() const { return topic_; }
   int matched() const;
+  /// (Readers) a writer that was matched and no longer is (it left, or its lease expired), as
+  /// take() named it; false when none left since the last call. RT-friendly while none left.
+  bool take_gone_writer(std::uint64_t& writer) noexcept;
+  /// (Readers; not for the loop) a matched writer's GUID, 32 hex digits, the first 24 its
+  /// participant's GUID prefix (as Discovery names participants); "" if unknown.
+  std::string writer_guid(std::uint64_t writer) const;
 
   /// NodeLoop::watch(): data and status changes of this endpoint notify `signal` from now on
   /// (status changes always; data as `wake` says).
