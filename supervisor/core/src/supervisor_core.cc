@@ -705,6 +705,23 @@ void SupervisorCore::foreign_effort(const msg::Effort& e, int c, std::uint64_t w
         static_cast<unsigned long long>(binding_.writer_of(c)), counts_.foreign);
 }
 
+void SupervisorCore::refuse_start(const msg::Effort& e, int c) noexcept {
+  ++counts_.foreign;
+  record(e, kWriterConflict.data(), msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
+         counts_.foreign);
+  if (start_refused_) return;
+  start_refused_ = true;
+  const auto& k = binding_.conflict();
+  raise(msg::REASON_FOREIGN_WRITER, msg::STOP_CAT0, -1, std::nan(""), std::nan(""),
+        "two writers under controller id '%s' before the start (%016llx and %016llx): the cell "
+        "does not start; a reset is refused until one of them is gone",
+        controllers_[c].id.c_str(), static_cast<unsigned long long>(k.first),
+        static_cast<unsigned long long>(k.second));
+  fault_ = true;
+  fault_cause_ = kWriterConflict;
+  torque_off("two writers for one controller id");
+}
+
 // Controller c's newest effort (for a swap or a failover) is `effort` if it is newer; a standby
 // out of step in lockstep that answers the current state is in step again. True when `effort`
 // is a re-sent answer: the controller answers a state the plant re-sent (lockstep recovery, the
@@ -730,7 +747,10 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns,
   // [issue 26] Before anything of it is looked at: is it from its id's own writer?
   if (writer != 0 && index >= 0 &&
       binding_.on_effort(index, writer) == WriterBinding::Verdict::kForeign) {
-    foreign_effort(effort, index, writer);
+    if (binding_.conflict().controller == index)
+      refuse_start(effort, index);
+    else
+      foreign_effort(effort, index, writer);
     return;
   }
   const bool from_active = index == active_;  // the graph's ids are unique
@@ -1119,6 +1139,9 @@ std::string SupervisorCore::reset_refusal(const SupervisorLink& link) {
   if (resuming_) return "a reset is under way: resuming at cycle " + std::to_string(resume_at_);
   if (resetting_) return "a reset is under way: waiting for the drives' fault reset";
   if (mode_ == Mode::kStopping) return "a stop is under way";
+  if (const auto& k = binding_.conflict(); k.controller >= 0)
+    return "two writers under controller id '" + controllers_[k.controller].id +
+           "': one of them must go first";
   // From torque off, re-entry only from standstill (the brakes hold it; a platform still moving
   // has no pose to re-enter from).
   if (mode_ == Mode::kStopped && have_state_) {

@@ -11,7 +11,9 @@
 //   3. a hold never commands torque on a state that drifted beyond its bound;
 //   4. the real-time calls allocate nothing (where allocations are counted);
 //   5. commands leave in seq order, none for a state older than late_effort_cycles (realtime),
-//      each carrying the measurement of the state it answers.
+//      each carrying the measurement of the state it answers;
+//   6. no effort of an intruder — another writer under an id its own writer holds — is ever
+//      applied (each id's writer restarts now and then: gone, a new one).
 // PKM_FUZZ_SEED=… reproduces a run; PKM_FUZZ_STEPS=… changes its length (default 10⁶ calls per
 // robot).
 #include <cmath>
@@ -53,6 +55,7 @@ struct Checked : SupervisorOutputs {
   bool latched = false;  // stopped, no reset accepted since
   bool have_previous = false;
   msg::Command previous;
+  double intruder_marker = 0;  // the intruder's tau[0], exactly (a genuine effort never has it)
   long long commands = 0, run_commands = 0, violations = 0;
   std::string first_violation;
 
@@ -92,6 +95,7 @@ struct Checked : SupervisorOutputs {
         fail("a drive command outside its contract at actuator " + std::to_string(i));
     if (c.mode() == msg::MODE_RUN) {
       ++run_commands;
+      if (c.tau()[0] == intruder_marker) fail("an intruder's effort was applied");
       for (int i = 0; i < n; ++i)  // no effort the drives can reach breaks the effort limit
         if (std::max(-c.tau_min()[i], c.tau_max()[i]) > limits->effort_max[i] * (1 + 1e-9))
           fail("the drive box leaves the effort limit at actuator " + std::to_string(i));
@@ -181,7 +185,7 @@ class CoreFuzzer {
   }
   Checked checked;
   long long performed = 0, cores = 0, stops = 0, holds = 0, resets = 0, resumed = 0,
-            allocations = 0, late_forwarded = 0, failovers = 0;
+            allocations = 0, late_forwarded = 0, failovers = 0, foreign = 0, refused_starts = 0;
 
  private:
   bool chance(double p) { return std::uniform_real_distribution<double>(0, 1)(rng_) < p; }
@@ -283,6 +287,11 @@ class CoreFuzzer {
     bool reset_accepted = false;
     msg::Effort effort;
     const char* ids[] = {"a", "b", "zz"};
+    // Each id's own writer (a new one after a restart) and whether it wrote since; an intruder.
+    std::uint64_t own[] = {1, 2, 3}, next_writer = 4;
+    bool bound[] = {false, false, false};
+    constexpr std::uint64_t kIntruder = 99;
+    out.intruder_marker = 0.0123456789 * robot_.effort_limits()[0];
     // Half the cores are calm (faults 20 times rarer, steady efforts): their stops reach
     // standstill, holds and resumes happen.
     const bool calm = chance(0.5);
@@ -373,7 +382,22 @@ class CoreFuzzer {
         effort.horizon_s(chance(0.5) ? 0.0 : uniform(0, 0.1));
         if (chance(0.005 * fault)) effort.kp()[integer(0, n_ - 1)] = -1.0;
         if (chance(0.005 * fault)) effort.qd_dot_h()[integer(0, n_ - 1)] = std::nan("");
-        rt([&] { core.on_effort(effort, now); });
+        const std::string_view named = effort.controller_id().c_str();
+        const int id = named == "a" ? 0 : named == "b" ? 1 : 2;
+        // An intruder under an id its own writer holds (before that, a plain cell cannot tell
+        // who is genuine: writer_binding.h).
+        const bool intrude = bound[id] && chance(0.01 * fault);
+        if (intrude) effort.tau()[0] = out.intruder_marker;
+        const std::uint64_t writer = intrude ? kIntruder : own[id];
+        bound[id] = bound[id] || !intrude;
+        rt([&] { core.on_effort(effort, now, writer); });
+        if (chance(0.0005)) {  // a controller restarted: its writer gone, a new one
+          const int c = static_cast<int>(integer(0, 2));
+          rt([&] { core.on_writer_gone(own[c]); });
+          own[c] = next_writer++;
+          bound[c] = false;
+        }
+        if (chance(0.002)) rt([&] { core.on_writer_gone(kIntruder); });
       } else if (pick < (calm ? 0.998 : 0.97)) {  // a step of the loop
         SupervisorLink link{now, chance(0.02 * fault) ? 0 : 1, chance(0.01 * fault) ? 1 : 0,
                             chance(0.005 * fault) ? 1 : 0};
@@ -424,6 +448,8 @@ class CoreFuzzer {
     }
     late_forwarded += core.counts().late_forwarded;
     failovers += core.counts().failovers;
+    foreign += core.counts().foreign;
+    refused_starts += core.fault_cause() == kWriterConflict;
     return std::max(call, 1LL);
   }
 
@@ -451,11 +477,14 @@ TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
   EXPECT_GT(fuzz.holds, 0);
   EXPECT_GT(fuzz.late_forwarded, 20) << "late efforts forwarded for their own state";
   EXPECT_GT(fuzz.failovers, 0) << "automatic take-overs by a standby (3–12 per run seen)";
+  EXPECT_GT(fuzz.foreign, 100) << "intruders' efforts refused";
   std::printf(
       "%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed, %lld late "
-      "forwarded, %lld failovers\n",
+      "forwarded, %lld failovers, %lld intruders' efforts refused, %lld cores ended by a writer "
+      "conflict\n",
       std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
-      fuzz.resets, fuzz.resumed, fuzz.late_forwarded, fuzz.failovers);
+      fuzz.resets, fuzz.resumed, fuzz.late_forwarded, fuzz.failovers, fuzz.foreign,
+      fuzz.refused_starts);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,

@@ -914,8 +914,9 @@ TEST(SupervisorCore, AnotherWriterUnderTheActiveIdIsRefusedAndOnRecord) {
   EXPECT_EQ(core.counts().foreign, 190);
 }
 
-// Before the run two writers under one id are the gate's conflict (the process does not start
-// the cell and names both); the binding stays with the first.
+// Before the run two writers under one id are the gate's conflict: the cell does not start (the
+// process names both participants), torque off and latched, every effort of either on record, a
+// reset refused until one of them is gone; the binding stays with the first.
 TEST(SupervisorCore, TwoWritersUnderOneIdBeforeTheRunAreAConflict) {
   CoreRig rig(/*realtime=*/false);
   auto& core = rig.make();
@@ -925,6 +926,31 @@ TEST(SupervisorCore, TwoWritersUnderOneIdBeforeTheRunAreAConflict) {
   EXPECT_EQ(core.writer_conflict().controller, 0);
   EXPECT_EQ(core.writer_conflict().first, 1u);
   EXPECT_EQ(core.writer_conflict().second, 9u);
+  // The cell does not start: torque off, latched, on record, one event (a stop).
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(core.fault_cause(), kWriterConflict);
+  int stops = 0;
+  for (const auto& e : rig.out.events)
+    stops += e.reason == msg::REASON_FOREIGN_WRITER && e.stop == msg::STOP_CAT0;
+  EXPECT_EQ(stops, 1) << rig.out.events_text();
+  for (long long k = 0; k < 20; ++k) {
+    core.on_state(rig.state(k), rig.now(k));
+    core.on_effort(rig.effort("a", k, 0.5), rig.now(k), 1);
+    core.on_effort(rig.effort("a", k, 0.5), rig.now(k), 9);
+    core.step(rig.link(k));
+    ASSERT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF) << "cycle " << k;
+  }
+  EXPECT_EQ(rig.out.rejections_of(kWriterConflict.data()), 21);
+  for (const auto& e : rig.out.events) stops -= e.reason == msg::REASON_FOREIGN_WRITER;
+  EXPECT_EQ(stops, 0) << "one event, not one per effort: " << rig.out.events_text();
+  const auto refused = core.request(msg::VERB_RESET, "", "test", rig.link(20));
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.message, "two writers under controller id 'a': one of them must go first");
+  // The second writer gone: the conflict is over, a reset resumes with the first.
+  core.on_writer_gone(9);
+  EXPECT_EQ(core.writer_conflict().controller, -1);
+  const auto reset = core.request(msg::VERB_RESET, "", "test", rig.link(20));
+  EXPECT_TRUE(reset.ok) << reset.message;
 }
 
 }  // namespace

@@ -88,6 +88,8 @@ inline constexpr std::string_view kControllerLost = "controller_lost";
 inline constexpr std::string_view kDriveFault = "drive_fault";
 /// … and the plant gone silent (no state for plant_timeout_s).
 inline constexpr std::string_view kPlantLost = "plant_lost";
+/// … and two writers for one controller id before the run: the cell does not start.
+inline constexpr std::string_view kWriterConflict = "writer_conflict";
 
 /// The event reason a check is reported with.
 msg::EventReason event_reason(Check check) noexcept;
@@ -206,7 +208,8 @@ class SupervisorCore {
   void on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer = 0) noexcept;
   /// RT. A writer is gone (unmatched): the ids bound to it answer from a new one again.
   void on_writer_gone(std::uint64_t writer) noexcept { binding_.on_writer_gone(writer); }
-  /// Two writers for one controller id before the run (the cell must not start), if any.
+  /// Two writers for one controller id before the run, if any: the cell does not start (torque
+  /// off, latched; a reset is refused while both are there).
   const WriterBinding::Conflict& writer_conflict() const noexcept { return binding_.conflict(); }
   /// RT. After the states and efforts that arrived: the watchdog, then this state's command.
   /// False once the plant's end-of-run state has arrived.
@@ -280,6 +283,8 @@ class SupervisorCore {
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
   /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
   void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
+  /// The gate's conflict: the cell does not start (once; the efforts stay on record).
+  void refuse_start(const msg::Effort& e, int c) noexcept;
   /// on_effort(): keeps controller c's newest effort; true for a re-sent answer.
   bool keep_newest(int c, const msg::Effort& effort) noexcept;
   /// step(), realtime: failover or the controller-lost stop, in the plant's cycles.
@@ -360,6 +365,7 @@ class SupervisorCore {
   SilenceHistogram silences_;
   WriterBinding binding_;
   long long foreign_event_at_ = -1;  // the seq of the last foreign-writer event
+  bool start_refused_ = false;       // the gate's conflict was raised
   // The states a late effort may answer, by seq modulo their count (late_effort_cycles + 1):
   // what its command says it was computed on.
   struct RecentState {
