@@ -553,6 +553,109 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
   std::printf("[figure] without security, the intruder stopped the cell: %d\n", stopped);
 }
 
+// Issue 26: a plain cell (no DDS Security) where another process claims the active
+// controller's id once the run is under way (tests/intruder.cc --answer-states 50: an in-limit,
+// ready effort under that id for every state from cycle 50 on, as soon as the state is out —
+// before the genuine controller's, on this host). The supervisor accepts each id from its own
+// writer only: the run equals the in-process run per sample, and every intruding effort is on
+// record as refused (foreign_writer), with events but no stop. Before the binding such an
+// intruder ended the main job in a workspace trip.
+TEST(DistributedCell, AnotherProcessUnderTheActiveIdIsRefusedAndTheRunIsUndisturbed) {
+  std::vector<std::string> said;
+  std::string dir_of_run;
+  expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20,
+                            {.alongside =
+                                 [&](const std::string& graph, const std::string& dir) {
+                                   dir_of_run = dir;
+                                   return std::vector<std::string>{
+                                       "timeout 200 " + std::string(PKM_INTRUDER) + " --graph " +
+                                       graph + " --until " + dir + "/cell_done --answer-states 50"};
+                                 },
+                             .alongside_output = &said});
+  ASSERT_EQ(said.size(), 1u);
+  const auto [written, matched] = intruder_figures(said[0], "effort");
+  std::printf("[figure] intruder: %s", said[0].c_str());
+  EXPECT_GT(written, 1000) << said[0];
+  EXPECT_GE(matched, 1) << said[0] << "the supervisor heard it";
+  long long refused = 0;
+  const auto c = pkm::recording::read_mcap(dir_of_run + "/run.mcap");
+  for (const auto& m : c.messages)
+    if (pkm::msg::Rejection r; c.channels.at(m.channel_id).topic.ends_with("/rejections") &&
+                               pkm::runtime::deserialize(m.data.data(), m.data.size(), r) &&
+                               std::string(r.check().c_str()) == "foreign_writer")
+      ++refused;
+  const auto events = recorded_events(dir_of_run + "/run.mcap", pkm::msg::REASON_FOREIGN_WRITER);
+  std::printf("[figure] %lld intruding efforts refused on record, %zu events%s\n", refused,
+              events.size(), events.empty() ? "" : (": " + std::string(events[0].text())).c_str());
+  EXPECT_GE(refused, written * 9 / 10)
+      << "nearly every one it wrote (the last may be after the end)";
+  EXPECT_LE(refused, written);
+  ASSERT_FALSE(events.empty());
+  for (const auto& e : events) EXPECT_EQ(e.stop(), pkm::msg::STOP_NONE) << e.text();
+}
+
+// Issue 26: the same process from before the start (it answers state 0 under the active id,
+// again every 10 ms while the plant waits): two writers under one id at the start gate. The cell
+// does not start — no command with torque reaches the plant — and the supervisor names both
+// participants in an event.
+TEST(DistributedCell, TwoWritersUnderOneIdAtTheStartAndTheCellDoesNotStart) {
+  const std::string dir = test_dir("writer_conflict");
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta.pbtxt", private_domain(14), "conflict/",
+                  // ≥ 4 s of torque-off cycles: the participants are named (by discovery, in
+                  // ≈ 0.1–0.5 s) and recorded well before the run ends
+                  "plant { lockstep_max_rate_hz: 600 }\n");
+  std::vector<Process> cell;
+  cell.emplace_back(std::string(PKM_INTRUDER) + " --graph " + graph + " --until " + dir +
+                        "/done --answer-states 0",
+                    dir + "/intruder.log");
+  auto start = [&](const std::string& program) {
+    cell.emplace_back("timeout 150 " + kBin + "/" + program + " --graph " + graph +
+                          (program == "logger" ? " --record " + dir + "/run.mcap" : ""),
+                      dir + "/" + program + ".log");
+  };
+  // The intruder is there before the cell: the supervisor has matched its writer before the
+  // controller's exists (on a loaded host discovery may take longer than the start: then it is
+  // an intruder after the start, the other test).
+  start("supervisor");
+  bool heard = false;
+  for (int i = 0; i < 200 && !heard; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    heard = read_text(dir + "/supervisor.log").find("/effort (1)") != std::string::npos;
+  }
+  ASSERT_TRUE(heard) << read_text(dir + "/supervisor.log");
+  for (const std::string program : {"trajectory", "controller", "logger", "plant_server"})
+    start(program);
+  for (std::size_t i = 1; i < cell.size(); ++i) (void)cell[i].wait();
+  std::ofstream(dir + "/done") << "";
+  (void)cell[0].wait();
+  const auto events = recorded_events(dir + "/run.mcap", pkm::msg::REASON_FOREIGN_WRITER);
+  bool refused_start = false, intruder_named = false, controller_named = false;
+  for (const auto& e : events) {
+    const std::string text = e.text().c_str();
+    refused_start |=
+        e.stop() == pkm::msg::STOP_CAT0 && text.find("does not start") != std::string::npos;
+    intruder_named |= text.find("written by participant 'intruder' (") != std::string::npos;
+    controller_named |= text.find(
+                            "written by participant 'controller' (pkm-cell node controller "
+                            "on host ") != std::string::npos;
+    std::printf("[figure] event: %s\n", text.c_str());
+  }
+  EXPECT_TRUE(refused_start) << read_text(dir + "/supervisor.log");
+  EXPECT_TRUE(intruder_named && controller_named) << read_text(dir + "/supervisor.log");
+  long long commands = 0, with_torque = 0;
+  const auto c = pkm::recording::read_mcap(dir + "/run.mcap");
+  for (const auto& m : c.messages)
+    if (pkm::msg::Command k; c.channels.at(m.channel_id).topic.ends_with("/command") &&
+                             pkm::runtime::deserialize(m.data.data(), m.data.size(), k)) {
+      ++commands;
+      with_torque += k.mode() == pkm::msg::MODE_RUN;
+    }
+  std::printf("[figure] %lld commands on record, %lld with torque\n", commands, with_torque);
+  EXPECT_GT(commands, 0);
+  EXPECT_EQ(with_torque, 0) << "the cell started";
+}
+
 // Issue 14, a clear refusal: a node whose DDS Security files are missing, expired, not issued by
 // the cell's identity CA, or whose key is not its certificate's exits (2) with one line naming the
 // file and why — before the vendor sees them (each vendor alone logs something of its own, or

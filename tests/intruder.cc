@@ -5,6 +5,13 @@
 // drives), so without security it does take the cell over; with it, it must change nothing.
 //
 //   pkm_intruder --graph G --until FILE [--pki DIR --as IDENTITY] [--controller ID] [--rate-hz R]
+//   pkm_intruder --graph G --until FILE --answer-states FROM [--controller ID] [--tau T]
+//
+// --answer-states FROM (issue 26): efforts only, as a controller would send them — one for each
+// state of seq ≥ FROM the cell's plant publishes, at once, ready, in limits (T N·m on every
+// actuator, default 2), under the controller id ID (default the active one) — and, while the
+// plant waits at seq 0, one every 10 ms: a process that believes it is that controller. Prints
+// "effort: wrote N, matched readers at most M, states S".
 //
 // --pki/--as: DDS Security with DIR/<IDENTITY>'s files (runtime::SecurityFiles::in); without,
 // a plain participant. Ends when FILE exists (or after 300 s) and prints one line per topic:
@@ -23,6 +30,7 @@
 #include "cell_node.h"
 #include "pkm/deploy/dds_config.h"
 #include "pkm/runtime/endpoint.h"
+#include "pkm/runtime/node_loop.h"
 #include "pkm/runtime/participant.h"
 #include "pkm/scenarios/graph.h"
 
@@ -64,11 +72,46 @@ struct Attack {
   }
 };
 
+// --answer-states: efforts under `controller` for each state from seq `from` on.
+int answer_states(runtime::Participant& participant, const std::string& controller,
+                  std::uint64_t robot, int n, std::uint64_t from, double tau,
+                  const std::string& until) {
+  Attack<msg::Effort> effort(participant, "effort", runtime::TopicKind::kEffort);
+  runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
+  runtime::NodeLoop loop;
+  loop.watch(states);
+  msg::Effort e;
+  e.controller_id(controller);
+  e.robot_id(robot);
+  e.ready(true);
+  e.actuator_count(static_cast<std::uint16_t>(n));
+  for (int i = 0; i < n; ++i) e.tau()[i] = tau;
+  msg::JointState s;
+  long long answered = -1, seen = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while (!std::filesystem::exists(until) && std::chrono::steady_clock::now() < end) {
+    loop.wait(std::chrono::milliseconds(10));
+    bool any = false;
+    while (states.take(s)) any = true, ++seen;
+    if (!any && answered != 0) continue;  // the plant waiting at 0: say it again
+    if (s.seq() < from || (any && static_cast<long long>(s.seq()) == answered && s.seq() != 0))
+      continue;
+    e.seq(s.seq());
+    e.stamp_ns(s.stamp_ns());
+    effort.write(e);
+    answered = static_cast<long long>(s.seq());
+  }
+  std::printf("effort: wrote %lld, matched readers at most %d, states %lld\n", effort.written,
+              effort.matched_max, seen);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string graph_file, until, pki, identity, controller;
-  double rate_hz = 1000;
+  double rate_hz = 1000, tau = 2.0;
+  long long answer_from = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--graph")
@@ -83,13 +126,19 @@ int main(int argc, char** argv) {
       controller = v;
     else if (a == "--rate-hz")
       rate_hz = std::stod(v);
+    else if (a == "--answer-states")
+      answer_from = std::stoll(v);
+    else if (a == "--tau")
+      tau = std::stod(v);
   }
   if (graph_file.empty() || until.empty()) {
     std::fprintf(stderr, "usage: pkm_intruder --graph G --until FILE [--pki DIR --as IDENTITY]\n");
     return 2;
   }
   const auto graph = scenarios::Graph::load(graph_file);
-  if (controller.empty()) controller = graph.nodes_of(config::CONTROLLER).front().name;
+  if (controller.empty())
+    controller = answer_from >= 0 ? graph.active_controller()
+                                  : graph.nodes_of(config::CONTROLLER).front().name;
   const auto scenario = graph.scenario();
   const int n = scenario.make_plant().robot().num_actuators();
   const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), graph.prefix());
@@ -104,6 +153,9 @@ int main(int argc, char** argv) {
     std::printf("participant: refused: %s\n", e.what());
     return 3;
   }
+  if (answer_from >= 0)
+    return answer_states(*participant, controller, robot, n,
+                         static_cast<std::uint64_t>(answer_from), tau, until);
   Attack<msg::Command> command(*participant, "command", runtime::TopicKind::kCommand);
   Attack<msg::Effort> effort(*participant, "effort", runtime::TopicKind::kEffort);
   Attack<msg::JointState> state(*participant, "state", runtime::TopicKind::kState);

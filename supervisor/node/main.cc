@@ -6,6 +6,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_node.h"
+#include "conflict_namer.h"
 #include "pkm/supervisor/supervisor_core.h"
 #include "supervisor_config.h"
 
@@ -118,6 +119,25 @@ void wait_for_the_loop(cell::Node& node, runtime::Writer<msg::Command>& commands
   }
 }
 
+// The start gate's conflict (two writers under one controller id): the participants named, in
+// the log and as an event, once discovery found them (never blocking the cycle).
+void name_conflict(cell::Node& node, const supervisor::SupervisorCore& core,
+                   supervisor::ConflictNamer& namer) {
+  const auto& conflict = core.writer_conflict();
+  if (conflict.controller < 0) return;
+  namer.ask(core.config().controllers[conflict.controller], conflict.first, conflict.second);
+  const std::string& id = core.config().controllers[conflict.controller];
+  if (std::array<std::string, 2> who; namer.take_answer(who)) {
+    node.log().critical(
+        "cycle {}: controller id '{}' is written by {} and by {}: the cell does not start; stop "
+        "the process that should not write under it, then reset",
+        core.seq(), id, who[0], who[1]);
+    for (const auto& w : who)  // an event each: the event text is short (idl: string<128>)
+      node.raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, "'" + id + "' written by " + w,
+                 static_cast<std::uint64_t>(std::max(core.seq(), 0LL)));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -170,15 +190,21 @@ int main(int argc, char** argv) {
   // leaves without waking this thread (NodeLoop::run).
   msg::JointState state;
   msg::Effort effort;
+  std::uint64_t writer = 0;  // [issue 26] each controller id answers from its own writer
+  supervisor::ConflictNamer namer(participant.config(), efforts.core());
   loop.run(5ms, [&] {
     if (core->done()) return false;
+    while (efforts.core().take_gone_writer(writer)) core->on_writer_gone(writer);
     while (states.take(state)) core->on_state(state, cell::now_ns());
-    while (efforts.take(effort)) core->on_effort(effort, cell::now_ns());
+    while (efforts.take(effort, writer)) core->on_effort(effort, cell::now_ns(), writer);
+    name_conflict(node, *core, namer);
     node.set_cycle(static_cast<std::uint64_t>(core->seq()), core->have_state() ? core->seq() : -1);
     const auto health = node.poll(on_request, "effort");
     return core->step(link(health));
   });
   core->finish();
+  namer.wait_for_answer(3s);  // a conflict's participants, named before the node ends
+  name_conflict(node, *core, namer);
   std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
   log_summary(node, *core);
   return 0;

@@ -611,6 +611,8 @@ struct FastDdsDiscovery final : DiscoveryImpl, DomainParticipantListener {
       throw RuntimeError(who + "no participant profile '" + config.profile_name + "'");
     qos.name(config.node_name);
     qos.user_data().data_vec().assign(config.user_data.begin(), config.user_data.end());
+    // In a secure cell, discovery hears only authenticated participants: as the node it serves.
+    if (config.security.enabled()) FastDdsParticipant::add_security(config.security, qos);
     participant = factory->create_participant(static_cast<DomainId_t>(config.domain_id), qos, this);
     if (!participant) throw RuntimeError(who + "cannot create a discovery participant");
     std::lock_guard<std::mutex> l(m);

@@ -118,7 +118,8 @@ SupervisorCore::SupervisorCore(const robots::ParallelRobot& robot, SupervisorCon
       held_q_(n_),
       held_q_dot_(n_),
       held_effort_(n_),
-      X_(robot.num_dof()) {
+      X_(robot.num_dof()),
+      answered_X_(robot.num_dof()) {
   if (!(config_.sustained_saturation_s > 0) || !std::isfinite(config_.sustained_saturation_s))
     throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
   if (!(config_.plant_timeout_s > 0) || !std::isfinite(config_.plant_timeout_s))
@@ -208,8 +209,7 @@ void SupervisorCore::set_mode(Mode mode, std::string_view why) noexcept {
 void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law,
                           bool saturated) noexcept {
   // The state the command answers: the newest, or (a late effort) the one its law saw.
-  const RecentState* late =
-      law && law->seq() != state_.seq() ? recent(as_seq(law->seq())) : nullptr;
+  const RecentState* late = answered_state(law);
   command_.seq(late ? static_cast<std::uint64_t>(late->seq) : state_.seq());
   command_.state_stamp_ns(late ? late->stamp_ns : state_.stamp_ns());
   command_.mode(mode);
@@ -255,7 +255,8 @@ void SupervisorCore::send(msg::CommandMode mode, const JointVector& tau, const m
 
 // The box a torque + PD command stays in, whatever the drives measure over a hold: the effort
 // limits, and on a redundant robot with internal-force bounds a band ±δ about tau narrow enough
-// that no effort in it breaks them. With A = I − R at the state's pose [4.47] and f = A tau:
+// that no effort in it breaks them. With A = I − R [4.47] at the pose of the state the command
+// answers (where the checker judged tau: a late effort's own state) and f = A tau:
 //   ‖A Γ‖₂ ≤ ‖f‖₂ + ‖A‖_F ‖Γ − tau‖₂ ≤ ‖f‖₂ + ‖A‖_F δ √n,
 //   |(A Γ)_j| ≤ |f_j| + δ Σ_i |A_ji|,
 // so δ is the largest that keeps both within their bounds (0 when tau itself is at one).
@@ -264,7 +265,7 @@ void SupervisorCore::drive_box(const JointVector& tau) noexcept {
   double delta = std::numeric_limits<double>::infinity();
   if (robot_->is_redundant() && (std::isfinite(lim.internal_force_norm_max) ||
                                  std::isfinite(lim.internal_force_component_max))) {
-    const JointMatrix& a = checker_.internal_force_projector();
+    const JointMatrix& a = checker_.effort_internal_force_projector();
     const JointVector f = a * tau;
     if (std::isfinite(lim.internal_force_norm_max)) {
       const double gain = a.norm() * std::sqrt(static_cast<double>(n_));
@@ -317,6 +318,11 @@ const SupervisorCore::RecentState* SupervisorCore::recent(long long k) const noe
   if (k < 0) return nullptr;
   const RecentState& r = recent_[static_cast<std::size_t>(k) % recent_.size()];
   return r.seq == k ? &r : nullptr;
+}
+
+const SupervisorCore::RecentState* SupervisorCore::answered_state(
+    const msg::Effort* law) const noexcept {
+  return law && law->seq() != state_.seq() ? recent(as_seq(law->seq())) : nullptr;
 }
 
 bool SupervisorCore::late_but_usable(long long claimed) const noexcept {
@@ -678,6 +684,7 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   r.seq = as_seq(s.seq());
   r.stamp_ns = s.stamp_ns();
   for (int i = 0; i < n_; ++i) r.q[i] = s.q()[i], r.q_dot[i] = s.qdot()[i];
+  for (int i = 0; i < X_.size(); ++i) r.x[i] = s.x()[i];
   // An effort not commanded yet: realtime still forwards it, late, within its bound; else it
   // was never commanded.
   if (pending_ && !late_but_usable(as_seq(pending_->seq()))) {
@@ -713,8 +720,7 @@ void SupervisorCore::refuse_start(const msg::Effort& e, int c) noexcept {
   start_refused_ = true;
   const auto& k = binding_.conflict();
   raise(msg::REASON_FOREIGN_WRITER, msg::STOP_CAT0, -1, std::nan(""), std::nan(""),
-        "two writers under controller id '%s' before the start (%016llx and %016llx): the cell "
-        "does not start; a reset is refused until one of them is gone",
+        "two writers under '%s' at the start (%016llx, %016llx): the cell does not start",
         controllers_[c].id.c_str(), static_cast<unsigned long long>(k.first),
         static_cast<unsigned long long>(k.second));
   fault_ = true;
@@ -982,8 +988,20 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
     if (mode_ == Mode::kReady) set_mode(Mode::kRunning, "");
     scheduled_swap();
   }
+  if (start_waits_for_writers(link)) return true;
   if (answered_ != as_seq(state_.seq())) command_cycle();
   return true;
+}
+
+// [issue 26] The start (command 0: the plant's clock waits for it) waits until every matched
+// effort writer has spoken, so that two writers under one id meet at the gate — the cell does not
+// start — and not in the clocked run. Bounded: a writer that never speaks does not hold the cell
+// for more than kWriterGateS. Only where writers are known (the node passes them).
+bool SupervisorCore::start_waits_for_writers(const SupervisorLink& link) const noexcept {
+  constexpr double kWriterGateS = 2.0;
+  if (binding_.started() || as_seq(state_.seq()) != 0 || binding_.writers_seen() == 0) return false;
+  const double waited_s = static_cast<double>(now_ns_ - first_state_ns_) * 1e-9;
+  return binding_.writers_seen() < link.effort_writers && waited_s < kWriterGateS;
 }
 
 // This state's command, by mode.
@@ -1011,8 +1029,14 @@ void SupervisorCore::command_cycle() noexcept {
     // decays too); without one, the offset is zero and the effort passes unchanged.
     handover_.apply(static_cast<double>(handed_at_ >= 0 ? k - handed_at_ : 1) * config_.dt, tau_);
     handed_at_ = k;
-    const auto& r = checker_.check_effort(pending_->seq(), tau_, out_tau_,
-                                          static_cast<std::uint64_t>(late_allowance()));
+    // Judged at the pose of the state its command answers (send()): a late effort's own, not the
+    // newest — the internal force (I − R)Γ moves with R at the pose [4.47].
+    const auto allowance = static_cast<std::uint64_t>(late_allowance());
+    const RecentState* late = answered_state(&*pending_);
+    for (int i = 0; late && i < answered_X_.size(); ++i) answered_X_[i] = late->x[i];
+    const auto& r =
+        late ? checker_.check_effort_at(answered_X_, pending_->seq(), tau_, out_tau_, allowance)
+             : checker_.check_effort(pending_->seq(), tau_, out_tau_, allowance);
     if (r.tripped) {
       const msg::Effort rejected = *pending_;
       pending_.reset();

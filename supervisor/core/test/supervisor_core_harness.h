@@ -3,6 +3,7 @@
 // efforts as the plant and a controller send them, and outputs kept in vectors.
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pkm/robots/catalogue.h"
@@ -50,11 +51,13 @@ struct Recorded : SupervisorOutputs {
   }
 };
 
-/// A Delta cell in lockstep (or realtime) with controller "a" (active); tests with a standby add
-/// "b" to config.controllers (in lockstep every controller of the graph is waited for).
+/// A Delta cell (or another robot of the catalogue) in lockstep (or realtime) with controller "a"
+/// (active); tests with a standby add "b" to config.controllers (in lockstep every controller of
+/// the graph is waited for).
 struct CoreRig {
-  explicit CoreRig(bool realtime = false, double handover_s = 0.0)
-      : robot(robots::make_robot("delta")),
+  explicit CoreRig(bool realtime = false, double handover_s = 0.0,
+                   std::string_view robot_name = "delta")
+      : robot(robots::make_robot(robot_name)),
         n(robot.num_actuators()),
         home(robot.home_pose()),
         q_home(robot.inverse_geometry(home)) {

@@ -460,6 +460,65 @@ TEST(SupervisorCore, ALateEffortIsTheCommandForItsOwnState) {
   EXPECT_EQ(lockstep.last().seq(), 9u);
 }
 
+// A late effort is judged at the pose of the state it answers — the one its command names (seq,
+// q_at) and the drives' box is about — not at the newest state's: the internal force (I − R)Γ
+// moves with R at the pose [4.47]. Dual-V, realtime: states 10 and 11 at two poses, then an
+// effort for state 10 free of internal force at state 11's pose only. Before: it was judged at
+// state 11's pose and left for state 10 unbounded there (‖(I − R)Γ‖ far over the bound), and so
+// did its drive box.
+TEST(SupervisorCore, ALateEffortIsBoundedAtThePoseOfItsOwnState) {
+  CoreRig rig(/*realtime=*/true, 0.0, "dual_v");
+  rig.config.late_effort_cycles = 3;
+  rig.config.deadline_cycles = 10;
+  const double bound = 0.5;
+  rig.config.limits.internal_force_norm_max = bound;
+  rig.config.limits.internal_force_action = Action::kSaturate;
+  auto& core = rig.make();
+  const auto& d = rig.robot.description();
+  const PoseVector own = rig.robot.pose_from_offset(0.4 * d.workspace_max);
+  const PoseVector newest = rig.robot.pose_from_offset(0.4 * d.workspace_min);
+  auto at = [&](long long k, const PoseVector& X) {
+    msg::JointState s = rig.state(k);
+    const JointVector q = rig.robot.inverse_geometry(X);
+    for (int i = 0; i < rig.n; ++i) s.q()[i] = q[i];
+    for (int i = 0; i < X.size(); ++i) s.x()[i] = X[i];
+    return s;
+  };
+  auto internal_projector = [&](const PoseVector& X) {  // A = I − R at X [4.47]
+    JointMatrix R;
+    rig.robot.internal_force_projector(
+        rig.robot.kinematics_from_pose(X, PoseVector::Zero(X.size())), R);
+    return JointMatrix(JointMatrix::Identity(rig.n, rig.n) - R);
+  };
+  const JointMatrix a_own = internal_projector(own), a_newest = internal_projector(newest);
+  for (int k = 0; k < 10; ++k) rig.cycle(k, 0.0);
+  core.on_state(at(10, own), rig.now(10));
+  core.step(rig.link(10));
+  core.on_state(at(11, newest), rig.now(11));
+  core.step(rig.link(11));
+  // Within the effort limits, no internal force at the newest pose, much at its own state's.
+  const JointVector tau =
+      (JointMatrix::Identity(rig.n, rig.n) - a_newest) * (0.3 * rig.robot.effort_limits());
+  ASSERT_LT((a_newest * tau).norm(), 1e-9);
+  ASSERT_GT((a_own * tau).norm(), 10 * bound);
+  msg::Effort late = rig.effort("a", 10, 0.0);
+  for (int i = 0; i < rig.n; ++i) late.tau()[i] = tau[i];
+  core.on_effort(late, rig.now(11));
+  core.step(rig.link(11));
+  const msg::Command& c = rig.last();
+  ASSERT_EQ(c.seq(), 10u);
+  ASSERT_EQ(c.mode(), msg::MODE_RUN);
+  JointVector sent(rig.n);
+  for (int i = 0; i < rig.n; ++i) sent[i] = c.tau()[i];
+  EXPECT_LE((a_own * sent).norm(), bound * (1 + 1e-9)) << "at the pose of the state it answers";
+  for (int corner = 0; corner < (1 << rig.n); ++corner) {  // the box the drives may reach
+    for (int i = 0; i < rig.n; ++i) sent[i] = (corner >> i) & 1 ? c.tau_max()[i] : c.tau_min()[i];
+    EXPECT_LE((a_own * sent).norm(), bound * (1 + 1e-9)) << "drive box corner " << corner;
+  }
+  EXPECT_EQ(core.counts().late_forwarded, 1);
+  EXPECT_EQ(core.mode(), Mode::kRunning);
+}
+
 // A controller that keeps answering, but later than late_effort_cycles (CPU-starved), has none
 // of its efforts forwarded: it is as lost as a silent one, and the configured stop comes before
 // the drives' own watchdog. Measured before: efforts 23–51 cycles late, all rejected as stale,
@@ -951,6 +1010,46 @@ TEST(SupervisorCore, TwoWritersUnderOneIdBeforeTheRunAreAConflict) {
   EXPECT_EQ(core.writer_conflict().controller, -1);
   const auto reset = core.request(msg::VERB_RESET, "", "test", rig.link(20));
   EXPECT_TRUE(reset.ok) << reset.message;
+}
+
+}  // namespace
+}  // namespace pkm::supervisor
+
+namespace pkm::supervisor {
+namespace {
+
+// The gate holds the start (command 0) until every matched effort writer has spoken: a second
+// writer under "a" that is slower than a's own still meets it there — the cell does not start —
+// instead of being merely refused once the run has begun. A matched writer that never speaks
+// holds the start for 2 s at most.
+TEST(SupervisorCore, TheStartWaitsForEveryMatchedWriterToSpeak) {
+  CoreRig rig(/*realtime=*/false);
+  auto& core = rig.make();
+  SupervisorLink three = rig.link(0);
+  three.effort_writers = 2;  // a's own writer, and another
+  core.on_state(rig.state(0), rig.now(0));
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 1);
+  core.step(three);
+  EXPECT_TRUE(rig.out.commands.empty()) << "started before the second writer spoke";
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 9);
+  core.step(three);
+  EXPECT_EQ(core.fault_cause(), kWriterConflict);
+  ASSERT_FALSE(rig.out.commands.empty());
+  EXPECT_EQ(rig.out.commands.back().mode(), msg::MODE_TORQUE_OFF);
+
+  CoreRig quiet(/*realtime=*/false);
+  auto& started = quiet.make();
+  started.on_state(quiet.state(0), quiet.now(0));
+  started.on_effort(quiet.effort("a", 0, 0.5), quiet.now(0), 1);
+  SupervisorLink link = quiet.link(0);
+  link.effort_writers = 2;  // the other never speaks
+  started.step(link);
+  EXPECT_TRUE(quiet.out.commands.empty());
+  link.now_ns = quiet.now(0) + 2'100'000'000;
+  started.on_state(quiet.state(0), link.now_ns);  // the plant re-sends it while it waits
+  started.step(link);
+  ASSERT_FALSE(quiet.out.commands.empty()) << "a silent writer held the start for good";
+  EXPECT_EQ(quiet.out.commands.back().mode(), msg::MODE_RUN);
 }
 
 }  // namespace

@@ -283,6 +283,7 @@ class SupervisorCore {
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
   /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
   void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
+  bool start_waits_for_writers(const SupervisorLink& link) const noexcept;
   /// The gate's conflict: the cell does not start (once; the efforts stay on record).
   void refuse_start(const msg::Effort& e, int c) noexcept;
   /// on_effort(): keeps controller c's newest effort; true for a re-sent answer.
@@ -368,13 +369,17 @@ class SupervisorCore {
   bool start_refused_ = false;       // the gate's conflict was raised
   // The states a late effort may answer, by seq modulo their count (late_effort_cycles + 1):
   // what its command says it was computed on.
+  // Its pose too: a late effort is judged at it (command_cycle).
   struct RecentState {
     long long seq = -1;
     std::int64_t stamp_ns = 0;
     std::array<double, kMaxActuators> q{}, q_dot{};
+    std::array<double, kMaxDof> x{};
   };
   std::vector<RecentState> recent_;
   const RecentState* recent(long long seq) const noexcept;
+  /// The older state a command on `law` answers (a late effort: its own), or null: the newest.
+  const RecentState* answered_state(const msg::Effort* law) const noexcept;
   long long last_forward_at_ = -1;      // the newest state's seq when its effort was last forwarded
   std::optional<msg::Effort> pending_;  // the active controller's effort to command next (for
                                         // the current state, or realtime a late one)
@@ -389,6 +394,7 @@ class SupervisorCore {
   sim::TorquePdCommand held_;  // the last command as the drives hold it (drives_effort)
   JointVector held_q_, held_q_dot_, held_effort_;
   PoseVector X_;
+  PoseVector answered_X_;  // a late effort's state's pose, for its checks
   robots::Kinematics k_measured_;
 };
 

@@ -12,6 +12,8 @@
 // writes under an id before the start and alone — that is what DDS Security's identities are for.
 //
 // Pure and RT: fixed storage for the graph's controllers, no allocation after construction.
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -34,6 +36,7 @@ class WriterBinding {
   /// also remembered as the gate's conflict (the first one).
   Verdict on_effort(int c, Writer w) noexcept {
     if (c < 0 || c >= static_cast<int>(bound_.size()) || w == 0) return Verdict::kForeign;
+    if (!started_) note_seen(w);
     Writer& b = bound_[static_cast<std::size_t>(c)];
     if (b == 0 || b == w) {
       b = w;
@@ -48,6 +51,10 @@ class WriterBinding {
     if (w == 0) return;
     for (Writer& b : bound_)
       if (b == w) b = 0;
+    const auto end = seen_.begin() + seen_count_;
+    if (const auto it = std::find(seen_.begin(), end, w); it != end) {
+      *it = seen_[static_cast<std::size_t>(--seen_count_)];
+    }
     if (conflict_.controller >= 0 && (conflict_.first == w || conflict_.second == w)) {
       const Writer other = conflict_.first == w ? conflict_.second : conflict_.first;
       const int c = conflict_.controller;
@@ -60,11 +67,22 @@ class WriterBinding {
   bool started() const noexcept { return started_; }
   /// The gate's first conflict (two writers for one id), if any.
   const Conflict& conflict() const noexcept { return conflict_; }
+  /// Distinct writers whose efforts came before start() (and are not gone): the gate holds the
+  /// start until every matched writer has spoken.
+  int writers_seen() const noexcept { return seen_count_; }
   /// The writer bound to controller `c` (0: none yet).
   Writer writer_of(int c) const noexcept { return bound_[static_cast<std::size_t>(c)]; }
 
  private:
+  void note_seen(Writer w) noexcept {
+    const auto end = seen_.begin() + seen_count_;
+    if (std::find(seen_.begin(), end, w) == end && seen_count_ < static_cast<int>(seen_.size()))
+      seen_[static_cast<std::size_t>(seen_count_++)] = w;
+  }
+
   std::vector<Writer> bound_;
+  std::array<Writer, 16> seen_{};  // more writers than that on one topic: counted as 16
+  int seen_count_ = 0;
   Conflict conflict_;
   bool started_ = false;
 };
