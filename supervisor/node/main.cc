@@ -53,6 +53,33 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
   const supervisor::SupervisorCore* core_ = nullptr;
 };
 
+// What the supervisor reads and writes.
+struct SupervisorTopics {
+  // Deep enough that efforts arriving together (a stalled pass, a re-send) are each judged, and
+  // each rejection recorded. The DEADLINE of effort_deadline_cycles periods (realtime) and the
+  // LIVELINESS are the watchdog's DDS half.
+  runtime::Reader<msg::Effort> efforts;
+  runtime::Reader<msg::JointState> states;
+  runtime::Writer<msg::Command> commands;
+  runtime::Writer<msg::Rejection> rejections;
+  runtime::Writer<msg::Resume> resumes;
+  runtime::Writer<msg::ActiveController> actives;
+
+  SupervisorTopics(cell::Node& node, int deadline_cycles)
+      : efforts(node.participant(), "effort", runtime::TopicKind::kEffort, 64,
+                node.realtime() ? deadline_cycles * node.dt() : 0.0),
+        states(node.participant(), "state", runtime::TopicKind::kState),
+        commands(node.participant(), "command", runtime::TopicKind::kCommand),
+        rejections(node.participant(), "rejections", runtime::TopicKind::kRejection),
+        resumes(node.participant(), "resume", runtime::TopicKind::kResume),
+        actives(node.participant(), "active", runtime::TopicKind::kActive) {
+    // The command leaves from the DDS thread that delivered the state or effort (NodeLoop::run).
+    node.loop().watch(efforts, runtime::NodeLoop::Wake::kInline);
+    node.loop().watch(states, runtime::NodeLoop::Wake::kInline);
+    node.loop().watch(commands);
+  }
+};
+
 // "episodes=E longest=L at=S ge2=… ge3=…": one population of the active controller's silences
 // while a standby answered (bench/failover_stalls.sh reads these lines).
 std::string describe(const supervisor::SilenceHistogram::Population& p) {
@@ -146,23 +173,9 @@ int main(int argc, char** argv) {
   auto& loop = node.loop();
   const auto& graph = node.graph();
   const auto robot = robots::make_robot(node.scenario().spec().robot());
-  auto& participant = node.participant();
   const int deadline_cycles = graph.effort_deadline_cycles();
-  // Deep enough that efforts arriving together (a stalled pass, a re-send) are each judged, and
-  // each rejection recorded. The DEADLINE of effort_deadline_cycles periods (realtime) and the
-  // LIVELINESS are the watchdog's DDS half.
-  runtime::Reader<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort, 64,
-                                       node.realtime() ? deadline_cycles * node.dt() : 0.0);
-  runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
-  runtime::Writer<msg::Command> commands(participant, "command", runtime::TopicKind::kCommand);
-  runtime::Writer<msg::Rejection> rejections(participant, "rejections",
-                                             runtime::TopicKind::kRejection);
-  runtime::Writer<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);
-  runtime::Writer<msg::ActiveController> actives(participant, "active",
-                                                 runtime::TopicKind::kActive);
-  loop.watch(efforts, runtime::NodeLoop::Wake::kInline);  // the command leaves from the DDS thread
-  loop.watch(states, runtime::NodeLoop::Wake::kInline);
-  loop.watch(commands);
+  SupervisorTopics topics(node, deadline_cycles);
+  auto& [efforts, states, commands, rejections, resumes, actives] = topics;
 
   NodeOutputs outputs(node, commands, rejections, resumes, actives);
   std::optional<supervisor::SupervisorCore> core;
@@ -191,7 +204,7 @@ int main(int argc, char** argv) {
   msg::JointState state;
   msg::Effort effort;
   std::uint64_t writer = 0;  // [issue 26] each controller id answers from its own writer
-  supervisor::ConflictNamer namer(participant.config(), efforts.core());
+  supervisor::ConflictNamer namer(node.participant().config(), efforts.core());
   loop.run(5ms, [&] {
     if (core->done()) return false;
     while (efforts.core().take_gone_writer(writer)) core->on_writer_gone(writer);
