@@ -553,6 +553,18 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
   std::printf("[figure] without security, the intruder stopped the cell: %d\n", stopped);
 }
 
+// The efforts a recording holds as refused for coming from another writer than their id's.
+long long foreign_rejections(const std::string& path) {
+  long long refused = 0;
+  const auto c = pkm::recording::read_mcap(path);
+  for (const auto& m : c.messages)
+    if (pkm::msg::Rejection r; c.channels.at(m.channel_id).topic.ends_with("/rejections") &&
+                               pkm::runtime::deserialize(m.data.data(), m.data.size(), r) &&
+                               std::string(r.check().c_str()) == "foreign_writer")
+      ++refused;
+  return refused;
+}
+
 // Issue 26: a plain cell (no DDS Security) where another process claims the active
 // controller's id once the run is under way (tests/intruder.cc --answer-states 50: an in-limit,
 // ready effort under that id for every state from cycle 50 on, as soon as the state is out —
@@ -577,13 +589,7 @@ TEST(DistributedCell, AnotherProcessUnderTheActiveIdIsRefusedAndTheRunIsUndistur
   std::printf("[figure] intruder: %s", said[0].c_str());
   EXPECT_GT(written, 1000) << said[0];
   EXPECT_GE(matched, 1) << said[0] << "the supervisor heard it";
-  long long refused = 0;
-  const auto c = pkm::recording::read_mcap(dir_of_run + "/run.mcap");
-  for (const auto& m : c.messages)
-    if (pkm::msg::Rejection r; c.channels.at(m.channel_id).topic.ends_with("/rejections") &&
-                               pkm::runtime::deserialize(m.data.data(), m.data.size(), r) &&
-                               std::string(r.check().c_str()) == "foreign_writer")
-      ++refused;
+  const long long refused = foreign_rejections(dir_of_run + "/run.mcap");
   const auto events = recorded_events(dir_of_run + "/run.mcap", pkm::msg::REASON_FOREIGN_WRITER);
   std::printf("[figure] %lld intruding efforts refused on record, %zu events%s\n", refused,
               events.size(), events.empty() ? "" : (": " + std::string(events[0].text())).c_str());
@@ -592,6 +598,32 @@ TEST(DistributedCell, AnotherProcessUnderTheActiveIdIsRefusedAndTheRunIsUndistur
   EXPECT_LE(refused, written);
   ASSERT_FALSE(events.empty());
   for (const auto& e : events) EXPECT_EQ(e.stop(), pkm::msg::STOP_NONE) << e.text();
+}
+
+// Issue 26, in a secure cell: DDS Security's permissions are per topic, so an identity allowed to
+// write `effort` — here the controller's own, stolen: its certificate and key — may write under
+// any controller id. The writer binding refuses it all the same while the genuine controller
+// runs: the run equals the in-process run per sample.
+TEST(DistributedCell, AStolenControllerKeyUnderTheActiveIdIsRefusedInASecureCell) {
+  std::vector<std::string> said;
+  std::string dir_of_run;
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 180 + getpid() % 20,
+      {.secure = true,
+       .alongside =
+           [&](const std::string& graph, const std::string& dir) {
+             dir_of_run = dir;
+             return std::vector<std::string>{
+                 "timeout 200 " + std::string(PKM_INTRUDER) + " --graph " + graph + " --until " +
+                 dir + "/cell_done --answer-states 50 --pki " + dir + "/pki --as controller"};
+           },
+       .alongside_output = &said});
+  ASSERT_EQ(said.size(), 1u);
+  const auto [written, matched] = intruder_figures(said[0], "effort");
+  std::printf("[figure] intruder with the controller's key: %s", said[0].c_str());
+  EXPECT_GT(written, 1000) << said[0];
+  EXPECT_GE(matched, 1) << said[0] << "its permissions let it write efforts";
+  EXPECT_GE(foreign_rejections(dir_of_run + "/run.mcap"), written * 9 / 10);
 }
 
 // Issue 26: the same process from before the start (it answers state 0 under the active id,
