@@ -1004,6 +1004,17 @@ bool SupervisorCore::start_waits_for_writers(const SupervisorLink& link) const n
   return binding_.writers_seen() < link.effort_writers && waited_s < kWriterGateS;
 }
 
+// The checks of the pending effort (tau_ → out_tau_) at the pose of the state its command answers
+// (send()): a late effort's own, not the newest — the internal force (I − R)Γ moves with R at the
+// pose [4.47], and the drive box is built on the projector it was judged with.
+const CheckResult& SupervisorCore::check_pending() noexcept {
+  const auto allowance = static_cast<std::uint64_t>(late_allowance());
+  const RecentState* late = answered_state(&*pending_);
+  if (!late) return checker_.check_effort(pending_->seq(), tau_, out_tau_, allowance);
+  for (int i = 0; i < answered_X_.size(); ++i) answered_X_[i] = late->x[i];
+  return checker_.check_effort_at(answered_X_, pending_->seq(), tau_, out_tau_, allowance);
+}
+
 // This state's command, by mode.
 void SupervisorCore::command_cycle() noexcept {
   if (mode_ == Mode::kReady) return;
@@ -1029,14 +1040,7 @@ void SupervisorCore::command_cycle() noexcept {
     // decays too); without one, the offset is zero and the effort passes unchanged.
     handover_.apply(static_cast<double>(handed_at_ >= 0 ? k - handed_at_ : 1) * config_.dt, tau_);
     handed_at_ = k;
-    // Judged at the pose of the state its command answers (send()): a late effort's own, not the
-    // newest — the internal force (I − R)Γ moves with R at the pose [4.47].
-    const auto allowance = static_cast<std::uint64_t>(late_allowance());
-    const RecentState* late = answered_state(&*pending_);
-    for (int i = 0; late && i < answered_X_.size(); ++i) answered_X_[i] = late->x[i];
-    const auto& r =
-        late ? checker_.check_effort_at(answered_X_, pending_->seq(), tau_, out_tau_, allowance)
-             : checker_.check_effort(pending_->seq(), tau_, out_tau_, allowance);
+    const auto& r = check_pending();
     if (r.tripped) {
       const msg::Effort rejected = *pending_;
       pending_.reset();

@@ -17,6 +17,8 @@
 // PKM_FUZZ_SEED=… reproduces a run; PKM_FUZZ_STEPS=… changes its length (default 10⁶ calls per
 // robot).
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 
@@ -59,11 +61,26 @@ struct Checked : SupervisorOutputs {
   long long commands = 0, run_commands = 0, violations = 0;
   std::string first_violation;
 
-  void fail(const std::string& what) {
-    if (violations++ == 0)
-      first_violation = what + " (seq " + std::to_string(state ? state->seq() : 0) + ", mode " +
-                        to_string(core->mode()) + ")";
+  // printf-style into a fixed buffer, so that finding a violation inside a real-time call
+  // allocates nothing there; the first one's message does, and that is the fuzz's own, not
+  // counted (not_counted) — every other allocation in the call still is.
+  void fail(const char* format, ...) __attribute__((format(printf, 2, 3))) {
+    if (violations++ > 0) return;
+    char what[200];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(what, sizeof what, format, args);
+    va_end(args);
+#ifdef PKM_COUNT_ALLOCATIONS
+    const testing::AllocationScope scope;
+#endif
+    first_violation = std::string(what) + " (seq " + std::to_string(state ? state->seq() : 0) +
+                      ", mode " + to_string(core->mode()) + ")";
+#ifdef PKM_COUNT_ALLOCATIONS
+    not_counted += static_cast<long long>(scope.allocations());
+#endif
   }
+  long long not_counted = 0;  // allocations of fail() itself
   // The genuine states sent, by seq modulo their count: what a command's q_at must be.
   struct Sent {
     long long seq = -1;
@@ -79,7 +96,7 @@ struct Checked : SupervisorOutputs {
     if (const Sent& st = sent[c.seq() % sent.size()]; st.seq == static_cast<long long>(c.seq()))
       for (int i = 0; i < n; ++i)
         if (!(c.q_at()[i] == st.q[i]) && !std::isnan(st.q[i]))
-          fail("a command's q_at is not its state's measurement at actuator " + std::to_string(i));
+          fail("a command's q_at is not its state's measurement at actuator %d", i);
     if (c.mode() == msg::MODE_RUN &&
         core->seq() - static_cast<long long>(c.seq()) >
             (core->config().realtime ? core->config().late_effort_cycles : 0))
@@ -92,22 +109,22 @@ struct Checked : SupervisorOutputs {
                          c.qd_ddot_h()[i]) ||
           !(c.tau_min()[i] <= c.tau()[i] && c.tau()[i] <= c.tau_max()[i]) ||
           (c.mode() != msg::MODE_RUN && (c.tau_min()[i] != 0 || c.tau_max()[i] != 0)))
-        fail("a drive command outside its contract at actuator " + std::to_string(i));
+        fail("a drive command outside its contract at actuator %d", i);
     if (c.mode() == msg::MODE_RUN) {
       ++run_commands;
       if (c.tau()[0] == intruder_marker) fail("an intruder's effort was applied");
       for (int i = 0; i < n; ++i)  // no effort the drives can reach breaks the effort limit
         if (std::max(-c.tau_min()[i], c.tau_max()[i]) > limits->effort_max[i] * (1 + 1e-9))
-          fail("the drive box leaves the effort limit at actuator " + std::to_string(i));
+          fail("the drive box leaves the effort limit at actuator %d", i);
       if (latched) fail("torque after a latched stop without a reset");
       for (int i = 0; i < n; ++i) {
         if (std::abs(c.tau()[i]) > limits->effort_max[i] * (1 + 1e-9))
-          fail("effort limit broken at actuator " + std::to_string(i));
+          fail("effort limit broken at actuator %d", i);
         // From what the drives applied: the previous command's effort, zero after torque off.
         const double base = previous.mode() == msg::MODE_RUN ? previous.tau()[i] : 0.0;
         if (have_previous && previous.seq() != c.seq() &&
             std::abs(c.tau()[i] - base) > limits->effort_rate_max[i] * dt * (1 + 1e-9) + 1e-12)
-          fail("rate limit broken at actuator " + std::to_string(i));
+          fail("rate limit broken at actuator %d", i);
       }
       if (core->mode() == Mode::kHolding && !state_corrupt && state && c.seq() == state->seq()) {
         PoseVector X(robot->num_dof());
@@ -132,7 +149,7 @@ struct Checked : SupervisorOutputs {
           for (int i = 0; i < n; ++i) tau[i] = c.tau()[i];
           const double internal = ((JointMatrix::Identity(n, n) - R) * tau).norm();
           if (internal > limits->internal_force_norm_max * (1 + 1e-6) + 1e-9)
-            fail("internal force bound broken: " + std::to_string(internal));
+            fail("internal force bound broken: %f", internal);
           // The worst case over the hold: ‖(I − R)Γ‖ is convex, so its largest over the box is
           // at a corner; every corner within the bound.
           for (int corner = 0; corner < (1 << n); ++corner) {
@@ -140,8 +157,7 @@ struct Checked : SupervisorOutputs {
               tau[i] = (corner >> i) & 1 ? c.tau_max()[i] : c.tau_min()[i];
             const double worst = ((JointMatrix::Identity(n, n) - R) * tau).norm();
             if (worst > limits->internal_force_norm_max * (1 + 1e-6) + 1e-9)
-              fail("a corner of the drive box breaks the internal force bound: " +
-                   std::to_string(worst));
+              fail("a corner of the drive box breaks the internal force bound: %f", worst);
           }
         }
       }
@@ -250,11 +266,13 @@ class CoreFuzzer {
   template <typename Call>
   void rt(Call&& call) {
 #ifdef PKM_COUNT_ALLOCATIONS
+    const long long not_counted = checked.not_counted;
     const testing::AllocationScope scope;
     in_rt = true;
     call();
     in_rt = false;
-    allocations += static_cast<long long>(scope.allocations());
+    allocations +=
+        static_cast<long long>(scope.allocations()) - (checked.not_counted - not_counted);
 #else
     call();
 #endif

@@ -463,9 +463,9 @@ TEST(SupervisorCore, ALateEffortIsTheCommandForItsOwnState) {
 // A late effort is judged at the pose of the state it answers — the one its command names (seq,
 // q_at) and the drives' box is about — not at the newest state's: the internal force (I − R)Γ
 // moves with R at the pose [4.47]. Dual-V, realtime: states 10 and 11 at two poses, then an
-// effort for state 10 free of internal force at state 11's pose only. Before: it was judged at
-// state 11's pose and left for state 10 unbounded there (‖(I − R)Γ‖ far over the bound), and so
-// did its drive box.
+// effort for state 10 free of internal force at state 11's pose only. Measured before: judged at
+// state 11's pose, it left as state 10's command with ‖(I − R)Γ‖ = 10.05 there (bound 0.5), and
+// every corner of its drive box about as far over.
 TEST(SupervisorCore, ALateEffortIsBoundedAtThePoseOfItsOwnState) {
   CoreRig rig(/*realtime=*/true, 0.0, "dual_v");
   rig.config.late_effort_cycles = 3;

@@ -271,8 +271,8 @@ LimitChecker::LimitChecker(const robots::ParallelRobot& robot, Limits limits, do
   internal_force_bounded_ = redundant_ && (std::isfinite(l.internal_force_norm_max) ||
                                            std::isfinite(l.internal_force_component_max));
   zero_rate_ = PoseVector::Zero(robot.num_dof());
-  projector_ = JointMatrix::Identity(n_, n_);
-  internal_projector_ = JointMatrix::Zero(n_, n_);
+  projector_ = answered_projector_ = JointMatrix::Identity(n_, n_);
+  internal_projector_ = answered_internal_projector_ = JointMatrix::Zero(n_, n_);
   last_output_ = JointVector::Zero(n_);
   effort_ = JointVector::Zero(n_);
   internal_ = JointVector::Zero(n_);
@@ -286,6 +286,7 @@ void LimitChecker::reset() noexcept {
   effort_seq_ = 0;
   has_last_output_ = false;
   last_output_.setZero(n_);
+  at_answered_pose_ = false;
 }
 
 bool LimitChecker::set_last_output(const JointVector& applied) noexcept {
@@ -343,20 +344,27 @@ const CheckResult& LimitChecker::check_state(std::uint64_t seq, const JointVecto
 
   if (check_input(X, robot_->num_dof(), Input::kPose, r)) {
     check_workspace(X, r);
-    // Jm, Jm⁺ once per cycle; the rate does not matter for R, hence Ẋ = 0.
-    r.geometry = robot_->try_kinematics_from_pose(X, zero_rate_, kinematics_, nullptr, true);
-    if (r.geometry == GeometryStatus::kOk && redundant_) {
-      robot_->internal_force_projector(kinematics_, projector_);  // R = (Jm⁺)ᵀJmᵀ [4.47]
-      internal_projector_ = JointMatrix::Identity(n_, n_) - projector_;
-      // Jm⁺ passed the rank test, so R is finite; checked anyway: every bound relies on it.
-      if (!internal_projector_.allFinite()) r.geometry = GeometryStatus::kSingular;
-    }
+    // Jm, Jm⁺ once per cycle.
+    r.geometry = kinematics_at(X, kinematics_, projector_, internal_projector_);
     if (r.geometry == GeometryStatus::kOk)
       has_kinematics_ = true;
     else
       r.add({Check::kGeometry, -1, kNaN, kNaN, true, Input::kPose});
   }
   return r;
+}
+
+GeometryStatus LimitChecker::kinematics_at(const PoseVector& X, robots::Kinematics& k,
+                                           JointMatrix& R, JointMatrix& A) const noexcept {
+  // The rate does not matter for R, hence Ẋ = 0.
+  GeometryStatus status = robot_->try_kinematics_from_pose(X, zero_rate_, k, nullptr, true);
+  if (status == GeometryStatus::kOk && redundant_) {
+    robot_->internal_force_projector(k, R);  // R = (Jm⁺)ᵀJmᵀ [4.47]
+    A = JointMatrix::Identity(n_, n_) - R;
+    // Jm⁺ passed the rank test, so R is finite; checked anyway: every bound relies on it.
+    if (!A.allFinite()) status = GeometryStatus::kSingular;
+  }
+  return status;
 }
 
 void LimitChecker::check_workspace(const PoseVector& X, CheckResult& r) const noexcept {
@@ -383,7 +391,7 @@ void LimitChecker::check_workspace(const PoseVector& X, CheckResult& r) const no
 double LimitChecker::check_internal_force(JointVector& effort, bool may_saturate,
                                           CheckResult& r) noexcept {
   const Limits& l = limits_;
-  internal_.noalias() = internal_projector_ * effort;  // Γint = (I − R)Γ [4.47]
+  internal_.noalias() = effort_internal_force_projector() * effort;  // Γint = (I − R)Γ [4.47]
   const double norm = internal_.norm();
   const bool saturate = may_saturate && l.internal_force_action == Action::kSaturate;
   double scale = 1.0;
@@ -401,6 +409,21 @@ double LimitChecker::check_internal_force(JointVector& effort, bool may_saturate
   // (Jmᵀ(I − R) = 0). A NaN scale (NaN norm) leaves Γ as is; the final verification trips it.
   if (saturate && scale < 1.0) effort -= (1.0 - scale * (1.0 - kInternalForceMargin)) * internal_;
   return norm;
+}
+
+bool LimitChecker::saturate_effort(JointVector& effort, CheckResult& r) noexcept {
+  const Limits& l = limits_;
+  const bool trip_on_effort = l.effort_action == Action::kTrip;
+  bool changed = false;
+  for (int i = 0; i < n_; ++i)
+    if (violates(std::abs(effort[i]), l.effort_max[i])) {
+      r.add({Check::kEffortLimit, i, effort[i], l.effort_max[i], trip_on_effort, Input::kEffort});
+      if (!trip_on_effort) {
+        effort[i] = std::clamp(effort[i], -l.effort_max[i], l.effort_max[i]);
+        changed = true;
+      }
+    }
+  return changed;
 }
 
 bool LimitChecker::saturate_rate(JointVector& effort, CheckResult& r) noexcept {
@@ -445,7 +468,7 @@ double LimitChecker::verify_output(const JointVector& effort, CheckResult& r) no
       fail_output(Check::kEffortRate, i, (effort[i] - last_output_[i]) / dt_, l.effort_rate_max[i]);
   }
   if (!redundant_) return 0.0;
-  internal_.noalias() = internal_projector_ * effort;
+  internal_.noalias() = effort_internal_force_projector() * effort;
   const double norm = internal_.norm();
   if (internal_force_bounded_) {
     if (violates(norm, l.internal_force_norm_max))
@@ -469,6 +492,25 @@ const CheckResult& LimitChecker::trip(CheckResult& r, JointVector& out) noexcept
 const CheckResult& LimitChecker::check_effort(std::uint64_t effort_seq, const JointVector& tau,
                                               JointVector& out,
                                               std::uint64_t late_cycles) noexcept {
+  at_answered_pose_ = false;
+  return judge_effort(effort_seq, tau, out, late_cycles);
+}
+
+const CheckResult& LimitChecker::check_effort_at(const PoseVector& X_at, std::uint64_t effort_seq,
+                                                 const JointVector& tau, JointVector& out,
+                                                 std::uint64_t late_cycles) noexcept {
+  // A = I − R where the command answers [4.47]: R moves with the pose, and a late effort's state
+  // is not the last checked one. The last state's kinematics stay for the next check_effort.
+  at_answered_pose_ = true;
+  has_answered_kinematics_ = X_at.size() == robot_->num_dof() && X_at.allFinite() &&
+                             kinematics_at(X_at, answered_kinematics_, answered_projector_,
+                                           answered_internal_projector_) == GeometryStatus::kOk;
+  return judge_effort(effort_seq, tau, out, late_cycles);
+}
+
+const CheckResult& LimitChecker::judge_effort(std::uint64_t effort_seq, const JointVector& tau,
+                                              JointVector& out,
+                                              std::uint64_t late_cycles) noexcept {
   CheckResult& r = effort_result_;
   r.clear();
   r.internal_force_in = r.internal_force_out = kNaN;
@@ -487,7 +529,10 @@ const CheckResult& LimitChecker::check_effort(std::uint64_t effort_seq, const Jo
   }
 
   // 2. validity. The seq was acceptable, so it advances whatever the content.
-  if (!has_kinematics_) r.add({Check::kNoState, -1, kNaN, kNaN, true, Input::kNone});
+  if (!has_kinematics_)
+    r.add({Check::kNoState, -1, kNaN, kNaN, true, Input::kNone});
+  else if (at_answered_pose_ && !has_answered_kinematics_)  // no R where the command applies
+    r.add({Check::kGeometry, -1, kNaN, kNaN, true, Input::kPose});
   check_input(tau, n_, Input::kEffort, r);
   effort_seq_ = effort_seq;
   has_effort_seq_ = true;
@@ -497,7 +542,7 @@ const CheckResult& LimitChecker::check_effort(std::uint64_t effort_seq, const Jo
   // 3.–4. projection [4.48] and internal-force bounds.
   r.internal_force_in = 0.0;
   if (redundant_) {
-    internal_.noalias() = internal_projector_ * effort_;
+    internal_.noalias() = effort_internal_force_projector() * effort_;
     r.internal_force_in = internal_.norm();
     if (limits_.project_internal_forces) effort_ -= internal_;  // Γ* = RΓ = Γ − (I − R)Γ
     if (internal_force_bounded_) check_internal_force(effort_, true, r);
@@ -510,17 +555,7 @@ const CheckResult& LimitChecker::check_effort(std::uint64_t effort_seq, const Jo
   }
 
   // 5. effort limit, per actuator as the drives clamp.
-  const Limits& l = limits_;
-  const bool trip_on_effort = l.effort_action == Action::kTrip;
-  bool saturated = false;
-  for (int i = 0; i < n_; ++i)
-    if (violates(std::abs(effort_[i]), l.effort_max[i])) {
-      r.add({Check::kEffortLimit, i, effort_[i], l.effort_max[i], trip_on_effort, Input::kEffort});
-      if (!trip_on_effort) {
-        effort_[i] = std::clamp(effort_[i], -l.effort_max[i], l.effort_max[i]);
-        saturated = true;
-      }
-    }
+  bool saturated = saturate_effort(effort_, r);
   if (r.tripped) return trip(r, out);
 
   // 6. rate limit from the last output.

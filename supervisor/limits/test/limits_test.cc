@@ -572,6 +572,8 @@ TEST_P(LimitCheckerTest, RealTimeCallsAllocateNothing) {
     trips += c.check_effort(seq, big, out).tripped;
     trips += c.check_effort(seq, nan, out).tripped;
     trips += c.check_effort(seq - 1, tau_, out).tripped;
+    trips += c.check_effort_at(X_, seq - 1, big, out, 1).tripped;  // a late one, at its pose
+    trips += c.check_effort_at(far, seq, tau_, out).tripped;
     trips += c.check_state(seq, q_, q_dot_, far).tripped;
     trips += c.check_effort(seq, tau_, out).tripped;
     c.set_last_output(tau_);
@@ -767,6 +769,47 @@ TEST_P(InternalForceTest, ClampingThatCreatesInternalForceTrips) {
   EXPECT_EQ(trip.check, Check::kInternalForce);
   EXPECT_EQ(trip.input, Input::kEffort);
   EXPECT_GT(trip.value, tight.internal_force_norm_max);
+}
+
+// A late effort (it answers state 1, the last checked state is 2, at another pose) is judged by
+// check_effort_at at its own state's pose: R moves with the pose [4.47]. The last state's
+// kinematics stay for the next check_effort; no kinematics at the given pose is a trip.
+TEST_P(InternalForceTest, ALateEffortIsJudgedAtThePoseOfItsOwnState) {
+  Limits l = default_limits(robot_);
+  l.internal_force_norm_max = bound();
+  l.internal_force_action = Action::kSaturate;
+  LimitChecker c = make_after_state(l, 1);
+  const PoseVector Y = robot_.pose_from_offset(0.3 * robot_.description().workspace_min);
+  ASSERT_FALSE(c.check_state(2, robot_.inverse_geometry(Y), JointVector::Zero(n_), Y).tripped);
+  const JointMatrix a_newest = c.internal_force_projector();
+  ASSERT_GT((a_newest - internal_projector_).norm(), 1e-3) << "R differs between the poses";
+  const JointVector tau = tau_ + 3.0 * bound() * internal_direction();  // internal at X_
+  JointVector out;
+  const CheckResult& r = c.check_effort_at(X_, 1, tau, out, 1);
+  EXPECT_FALSE(r.tripped);
+  ASSERT_GE(r.count, 1);
+  EXPECT_EQ(r.verdicts[0].check, Check::kInternalForce);
+  EXPECT_NEAR(r.internal_force_in, 3.0 * bound(), 1e-9 * bound());
+  EXPECT_LE((internal_projector_ * out).norm(), bound()) << "bounded where it answers";
+  EXPECT_LT((c.effort_internal_force_projector() - internal_projector_).norm(), 1e-9);
+  EXPECT_EQ(c.internal_force_projector(), a_newest) << "the last state's kinematics stay";
+
+  c.check_effort(2, tau_, out);
+  EXPECT_EQ(c.effort_internal_force_projector(), a_newest);
+
+  PoseVector nowhere = X_;
+  nowhere[0] = kNaN;
+  const CheckResult& lost = c.check_effort_at(nowhere, 2, tau_, out, 1);
+  EXPECT_TRUE(lost.tripped);
+  EXPECT_FALSE(lost.rejected);
+  EXPECT_TRUE(all_zero(out, n_));
+  ASSERT_GE(lost.first_trip, 0);
+  EXPECT_EQ(lost.verdicts[lost.first_trip].check, Check::kGeometry);
+  EXPECT_EQ(lost.verdicts[lost.first_trip].input, Input::kPose);
+  // Too late for its bound: rejected on its seq first, whatever its pose.
+  const CheckResult& stale = c.check_effort_at(nowhere, 0, tau_, out, 1);
+  EXPECT_TRUE(stale.rejected);
+  EXPECT_EQ(stale.find(Check::kGeometry), nullptr);
 }
 
 INSTANTIATE_TEST_SUITE_P(limits, InternalForceTest, ::testing::Values("dual_v", "arrow"),

@@ -23,7 +23,8 @@
 // Late efforts (realtime): an effort of the active controller that comes after newer states,
 // but no more than `late_effort_cycles` after its own and newer than every command sent, is
 // still forwarded — as the command for its own state (its seq, the measurement it was computed
-// on), after the same checks. The drives run it at its age on their own fresh measurement
+// on), after the same checks, at that state's pose (the internal-force bound moves with R [4.47],
+// and so does its drive box). The drives run it at its age on their own fresh measurement
 // (torque + PD), which beats holding an older command; the plant takes it when its cycle's own
 // command did not come. Older ones are stale: rejected, recorded, never applied. Commands leave
 // in increasing seq.
@@ -311,6 +312,8 @@ class SupervisorCore {
   void begin_resume() noexcept;
   void complete_reset() noexcept;
   void command_cycle() noexcept;
+  /// command_cycle(): the pending effort's checks, at the pose of the state it answers.
+  const CheckResult& check_pending() noexcept;
   void run_stop() noexcept;
   bool drive_fault() const noexcept;
   std::string reset_refusal(const SupervisorLink& link);

@@ -8,10 +8,13 @@
 //   check_state(seq, q, q̇, X)   the measured state the efforts answer; computes Jm, Jm⁺ and the
 //                                internal-force projector R = (Jm⁺)ᵀJmᵀ [4.47] at X, once
 //   check_effort(seq, Γ, out)    Γ → the command `out` to apply, or a trip
+//   check_effort_at(X, seq, Γ, out)  the same for a late effort, judged at the pose X of the
+//                                older state it answers (R moves with the pose)
 //
 // The promise of check_effort, whatever its input: either the result is not tripped and `out` is
 // finite, within the effort limits, within the rate limits from the last output and within the
-// internal-force bounds at the last state's pose; or the result is tripped and `out` is all zeros.
+// internal-force bounds at the pose it is judged at (the last state's, or check_effort_at's X); or
+// the result is tripped and `out` is all zeros.
 // The last step of check_effort verifies this on `out` itself (defence in depth), so a bug in the
 // saturation steps becomes a trip, never a bad command.
 //
@@ -215,7 +218,8 @@ class LimitChecker {
   ///     kOutOfOrderSeq. Either: rejected (dropped unread, state unchanged). Equal seqs are
   ///     accepted (a controller answering the same state again), and so is an effort answering a
   ///     state newer than the last checked one (realtime mode can deliver it first); its checks use
-  ///     the last checked state's kinematics. seq is a 64-bit counter that never wraps in practice
+  ///     the last checked state's kinematics (a late one's belong at its own pose:
+  ///     check_effort_at). seq is a 64-bit counter that never wraps in practice
   ///     (10 kHz for 58 million years): a wrap is a jump back in time and is rejected.
   ///  2. validity: no kinematics (kNoState), wrong size, non-finite entries → trip.
   ///  3. projection Γ ← RΓ [4.48] when project_internal_forces.
@@ -234,6 +238,17 @@ class LimitChecker {
   const CheckResult& check_effort(std::uint64_t effort_seq, const JointVector& tau,
                                   JointVector& out, std::uint64_t late_cycles = 0) noexcept;
 
+  /// RT. check_effort for an effort that answers an older state than the last checked one (a late
+  /// effort, forwarded as the command for its own state: `late_cycles`), at that state's pose
+  /// `X_at`, which the caller kept: the internal-force stages (3, 4, 7, 8) use A = I − R at X_at
+  /// [4.47], the pose of the state the command answers, since R moves with the pose — at the last
+  /// state's pose a late effort's internal force is not bounded. No kinematics at X_at (wrong
+  /// size, non-finite, unreachable, singular): a kGeometry trip (after the seq stage, as kNoState).
+  /// The last state's kinematics stay those of the next check_effort.
+  const CheckResult& check_effort_at(const PoseVector& X_at, std::uint64_t effort_seq,
+                                     const JointVector& tau, JointVector& out,
+                                     std::uint64_t late_cycles = 0) noexcept;
+
   /// RT. Forgets the last seqs, the last output and the kinematics (a new run).
   void reset() noexcept;
   /// RT. The effort actually applied, when it did not come from check_effort (a controlled stop,
@@ -250,8 +265,19 @@ class LimitChecker {
   bool has_kinematics() const noexcept { return has_kinematics_; }
   /// I − R at the last checked state's pose [4.47] (n×n; zeros on non-redundant robots).
   const JointMatrix& internal_force_projector() const noexcept { return internal_projector_; }
+  /// I − R at the pose the last check_effort / check_effort_at judged at [4.47]: the one a
+  /// command built from its `out` must be bounded with (a torque + PD command's effort box).
+  const JointMatrix& effort_internal_force_projector() const noexcept {
+    return at_answered_pose_ ? answered_internal_projector_ : internal_projector_;
+  }
 
  private:
+  /// Kinematics at X (Ẋ = 0) into `k`, R and A = I − R [4.47] (A = 0 on non-redundant robots).
+  robots::GeometryStatus kinematics_at(const PoseVector& X, robots::Kinematics& k, JointMatrix& R,
+                                       JointMatrix& A) const noexcept;
+  /// check_effort's stages, at effort_internal_force_projector()'s pose.
+  const CheckResult& judge_effort(std::uint64_t effort_seq, const JointVector& tau,
+                                  JointVector& out, std::uint64_t late_cycles) noexcept;
   /// Adds kWrongSize / kNonFinite verdicts for `v`; true when it is usable.
   template <typename Vector>
   bool check_input(const Vector& v, int expected_size, Input input, CheckResult& r) noexcept;
@@ -259,6 +285,8 @@ class LimitChecker {
   /// Internal-force bounds on Γ; scales its internal part when `may_saturate` and the action
   /// says so. Returns ‖(I − R)Γ‖₂ before any scaling.
   double check_internal_force(JointVector& effort, bool may_saturate, CheckResult& r) noexcept;
+  /// Step 5; true when it changed `effort`.
+  bool saturate_effort(JointVector& effort, CheckResult& r) noexcept;
   /// Step 6; true when it changed `effort`.
   bool saturate_rate(JointVector& effort, CheckResult& r) noexcept;
   /// Step 8: every bound on `effort` as it will be applied. Returns ‖(I − R)Γ‖₂.
@@ -282,6 +310,12 @@ class LimitChecker {
   PoseVector zero_rate_;
   JointMatrix projector_;           // R [4.47]
   JointMatrix internal_projector_;  // I − R
+
+  // check_effort_at: the pose of the older state the effort answers, and whether it is in use.
+  bool at_answered_pose_ = false;
+  bool has_answered_kinematics_ = false;
+  robots::Kinematics answered_kinematics_;
+  JointMatrix answered_projector_, answered_internal_projector_;
 
   // The effort stream.
   bool has_effort_seq_ = false;
