@@ -89,5 +89,7 @@ set_tests_properties(realtime.disturbed_runs PROPERTIES FIXTURES_CLEANUP realtim
 # The DDS Security tests' intruder (tests/intruder.cc): test-only, never installed.
 add_executable(pkm_intruder intruder.cc)
 target_link_libraries(pkm_intruder PRIVATE pkm_cell_node $<BUILD_INTERFACE:pkm_warnings>)
-add_dependencies(cell_test pkm_intruder)
-target_compile_definitions(cell_test PRIVATE PKM_INTRUDER="$<TARGET_FILE:pkm_intruder>")
+foreach(t cell_test supervisor_test)
+  add_dependencies(${t} pkm_intruder)
+  target_compile_definitions(${t} PRIVATE PKM_INTRUDER="$<TARGET_FILE:pkm_intruder>")
+endforeach()

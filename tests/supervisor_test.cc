@@ -890,6 +890,61 @@ void expect_bumpless_take_over(const FailoverRun& run, long long at) {
   std::printf("[figure] the take-over adds at most %.4f N·m to a cycle's step\n", added);
 }
 
+// Issue 26, DDS Security: an id answers for its own identity. A secure cell with two controllers
+// ("stiff" active, "soft" its standby); from before the start, a process with soft's identity —
+// its certificate and key, stolen; its permissions let it write efforts — answers every state
+// under "stiff" (tests/intruder.cc --answer-states 0). The supervisor knows each id's identity
+// from its node's certificate (the GUID prefix carries the subject's hash, both vendors): the
+// intruder's efforts are refused as foreign_identity — not even a conflict at the start gate —
+// and the run ends as it would without it (ok, no stop, no writer conflict).
+TEST(Supervisor, InASecureCellAnotherControllersKeyCannotWriteUnderTheActiveId) {
+  const std::string name = "sup_secure_identity";
+  const std::string dir = test_dir(name);
+  const int domain = private_domain(43);
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta_swap.pbtxt", domain, name + "/",
+                  kStiffAndSoft + "plant { lockstep_max_rate_hz: 1000 }\n", "security: \"pki\"");
+  std::filesystem::remove_all(dir + "/pki");
+  int status = -1;
+  const std::string out = pkmctl("security init " + graph + " --out " + dir + "/pki", &status);
+  ASSERT_EQ(status, 0) << out;
+  std::filesystem::remove(dir + "/done");
+  Process intruder(std::string(PKM_INTRUDER) + " --graph " + graph + " --until " + dir +
+                       "/done --answer-states 0 --controller stiff --pki " + dir +
+                       "/pki --as ctrl.soft",
+                   dir + "/intruder.log");
+  std::vector<Process> cell;
+  for (const auto& [node, program] :
+       std::vector<std::pair<std::string, std::string>>{{"supervisor", "supervisor"},
+                                                        {"trajectory", "trajectory"},
+                                                        {"ctrl.stiff", "controller"},
+                                                        {"ctrl.soft", "controller"},
+                                                        {"logger", "logger"},
+                                                        {"plant_server", "plant_server"}})
+    cell.push_back(node_process(graph, dir, node, program,
+                                program == "logger" ? " --record " + dir + "/run.mcap" : ""));
+  for (auto& p : cell) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+  std::ofstream(dir + "/done") << "";
+  (void)intruder.wait();
+  const std::string said = read_text(dir + "/intruder.log.out");
+  std::printf("[figure] intruder with soft's key: %s", said.c_str());
+  long long identity = 0, conflict = 0, foreign = 0;
+  for (const auto& r : recorded<msg::Rejection>(dir + "/run.mcap", "rejections")) {
+    const std::string check = r.check().c_str();
+    identity += check == "foreign_identity";
+    conflict += check == "writer_conflict";
+    foreign += check == "foreign_writer";
+  }
+  std::printf(
+      "[figure] refused: %lld foreign_identity, %lld writer_conflict, %lld foreign_writer\n",
+      identity, conflict, foreign);
+  EXPECT_GT(identity, 1000);
+  EXPECT_EQ(conflict, 0);
+  const auto results = recorded<msg::RunResult>(dir + "/run.mcap", "result");
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_FALSE(results[0].fault()) << describe(recorded_events(dir + "/run.mcap"));
+}
+
 // Issue 14: in a secure cell only the operator's identity moves the cell. A lockstep run with two
 // controllers and DDS Security (`pkmctl security init`): while it runs, `pkmctl stop`, `reset`
 // and `swap` without the operator's files — a participant without DDS Security (the cell's

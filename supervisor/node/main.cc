@@ -209,7 +209,8 @@ int main(int argc, char** argv) {
     if (core->done()) return false;
     while (efforts.core().take_gone_writer(writer)) core->on_writer_gone(writer);
     while (states.take(state)) core->on_state(state, cell::now_ns());
-    while (efforts.take(effort, writer)) core->on_effort(effort, cell::now_ns(), writer);
+    while (efforts.take(effort, writer))
+      core->on_effort(effort, cell::now_ns(), writer, efforts.core().participant_key(writer));
     name_conflict(node, *core, namer);
     node.set_cycle(static_cast<std::uint64_t>(core->seq()), core->have_state() ? core->seq() : -1);
     const auto health = node.poll(on_request, "effort");

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pkm/deploy/dds_config.h"
+#include "pkm/runtime/participant.h"
+
 namespace pkm::supervisor {
 namespace {
 
@@ -125,8 +128,15 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
       spec.has_sustained_saturation_s() ? spec.sustained_saturation_s() : 0.2;
   if (spec.resume().has_lead_s()) c.resume_lead_s = spec.resume().lead_s();
   if (spec.resume().has_reentry_s()) c.reentry_s = spec.resume().reentry_s();
-  for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER))
+  for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER)) {
     c.controllers.push_back(n.controller_id);
+    // DDS Security: the id answers for its node's identity only. Its certificate must be on the
+    // supervisor's host too (public; fails closed when missing).
+    if (const auto dir = deploy::dds_config(graph, n).security_dir; !dir.empty())
+      c.controller_keys.push_back(
+          runtime::identity_participant_key(runtime::SecurityFiles::in(dir, n.name).certificate,
+                                            "controller '" + n.controller_id + "': "));
+  }
   c.active = graph.active_controller();
   c.failover.assign(graph.spec().supervisor().failover().begin(),
                     graph.spec().supervisor().failover().end());

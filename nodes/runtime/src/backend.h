@@ -175,6 +175,15 @@ class EndpointBackend {
     any_gone_.store(!gone_.empty(), std::memory_order_release);
     return true;
   }
+  /// (Readers) RT, lock-free: the first 48 bits of a matched writer's GUID prefix, its
+  /// participant key — under DDS Security, bit 1 and 47 bits of SHA-256 of the participant's
+  /// certificate subject (DDS Security 1.1 §9.3.3) —, 0 if unknown.
+  std::uint64_t participant_key(std::uint64_t writer) const noexcept {
+    for (const auto& k : keys_)
+      if (k.writer.load(std::memory_order_acquire) == writer && writer != 0)
+        return k.key.load(std::memory_order_relaxed);
+    return 0;
+  }
   /// (Readers; not for the loop) the GUID of a matched writer, 32 hex digits (its first 24:
   /// the participant's GUID prefix); "" if unknown.
   virtual std::string writer_guid(std::uint64_t writer) const {
@@ -266,7 +275,25 @@ class EndpointBackend {
     std::lock_guard<std::mutex> l(writers_lock_);
     guids_[writer] = std::move(guid);
   }
+  /// In a listener (DDS thread): a matched writer's GUID (16 bytes): its participant key, kept.
+  void note_participant_key(std::uint64_t writer, const unsigned char* guid) {
+    std::uint64_t key = 0;
+    for (int i = 0; i < 6; ++i) key = (key << 8) | guid[i];
+    std::lock_guard<std::mutex> l(writers_lock_);  // one writer of the table at a time
+    KeySlot* free = nullptr;
+    for (auto& k : keys_) {
+      const std::uint64_t w = k.writer.load(std::memory_order_relaxed);
+      if (w == writer) return;
+      if (w == 0 && !free) free = &k;
+    }
+    if (!free) free = &keys_[next_key_slot_++ % keys_.size()];  // more writers than slots
+    free->writer.store(0, std::memory_order_release);
+    free->key.store(key, std::memory_order_relaxed);
+    free->writer.store(writer, std::memory_order_release);
+  }
   void note_writer_gone(std::uint64_t writer) {
+    for (auto& k : keys_)
+      if (k.writer.load(std::memory_order_relaxed) == writer) k.writer.store(0);
     {
       std::lock_guard<std::mutex> l(writers_lock_);
       gone_.push_back(writer);
@@ -290,6 +317,11 @@ class EndpointBackend {
   std::vector<std::uint64_t> gone_;
   std::map<std::uint64_t, std::string> guids_;
   std::atomic<bool> any_gone_{false};
+  struct KeySlot {
+    std::atomic<std::uint64_t> writer{0}, key{0};
+  };
+  std::array<KeySlot, 32> keys_{};  // participant keys of the matched writers
+  std::size_t next_key_slot_ = 0;
 };
 
 }  // namespace pkm::runtime::detail

@@ -390,12 +390,19 @@ CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
       e->notify_data();
     });
     // Each match or unmatch calls it once (the status' changes are reset after the call).
-    dds_lset_subscription_matched(listener,
-                                  [](dds_entity_t, dds_subscription_matched_status_t m, void* a) {
-                                    if (m.current_count_change < 0)
-                                      self(a)->note_writer_gone(m.last_publication_handle);
-                                    self(a)->on_status();
-                                  });
+    dds_lset_subscription_matched(
+        listener, [](dds_entity_t reader, dds_subscription_matched_status_t m, void* a) {
+          if (m.current_count_change < 0) self(a)->note_writer_gone(m.last_publication_handle);
+          if (m.current_count_change > 0) {
+            // Listeners run with no entity lock held: the matched writer's data may be read.
+            if (dds_builtintopic_endpoint_t* w =
+                    dds_get_matched_publication_data(reader, m.last_publication_handle)) {
+              self(a)->note_participant_key(m.last_publication_handle, w->key.v);
+              dds_builtintopic_free_endpoint(w);
+            }
+          }
+          self(a)->on_status();
+        });
     dds_lset_requested_deadline_missed(
         listener, [](dds_entity_t, dds_requested_deadline_missed_status_t, void* a) {
           self(a)->on_status();

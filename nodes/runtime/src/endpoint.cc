@@ -54,6 +54,9 @@ void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
 bool EndpointCore::take_gone_writer(std::uint64_t& writer) noexcept {
   return impl_->take_gone_writer(writer);
 }
+std::uint64_t EndpointCore::participant_key(std::uint64_t writer) const noexcept {
+  return impl_->participant_key(writer);
+}
 std::string EndpointCore::writer_guid(std::uint64_t writer) const {
   return impl_->writer_guid(writer);
 }

@@ -296,9 +296,10 @@ class FastDdsEndpoint final : public EndpointBackend {
       CallbackScope c(*e);
       if (!c.live) return;
       const std::uint64_t id = writer_id(m.last_publication_handle);
-      if (m.current_count_change > 0)
+      if (m.current_count_change > 0) {
+        e->note_participant_key(id, m.last_publication_handle.value);
         e->note_writer_matched(id, hex(m.last_publication_handle.value, 16));
-      else if (m.current_count_change < 0)
+      } else if (m.current_count_change < 0)
         e->note_writer_gone(id);
       e->on_status();
     }

@@ -120,4 +120,16 @@ void check_security_files(const SecurityFiles& s, const std::string& who) {
   ERR_clear_error();
 }
 
+std::uint64_t identity_participant_key(const std::string& certificate_file,
+                                       const std::string& who) {
+  const auto cert = certificate(who, certificate_file);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (!X509_NAME_digest(X509_get_subject_name(cert.get()), EVP_sha256(), md, &length) || length < 6)
+    refuse(who, certificate_file, "cannot hash its subject name");
+  std::uint64_t key = 0x80u | (md[0] >> 1);  // bit 1, then the hash's first 47 bits
+  for (int i = 1; i < 6; ++i) key = (key << 8) | ((md[i - 1] << 7 | md[i] >> 1) & 0xffu);
+  return key;
+}
+
 }  // namespace pkm::runtime

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   pkm::msg::JointState s;
   std::vector<std::pair<std::uint64_t, double>> writers;  // id → the tag its samples carry
   std::set<std::string> prefixes;                         // their participants' GUID prefixes
+  bool keys_consistent = true;
   bool writers_consistent = true, writers_nonzero = true;
   auto note_writer = [&](std::uint64_t id, double t) {
     writers_nonzero = writers_nonzero && id != 0;
@@ -105,7 +106,12 @@ int main(int argc, char** argv) {
       }
     for (const auto& [w, wt] : writers) writers_consistent = writers_consistent && wt != t;
     writers.emplace_back(id, t);
-    prefixes.insert(reader.core().writer_guid(id).substr(0, 24));  // "" if unknown
+    const std::string guid = reader.core().writer_guid(id);
+    prefixes.insert(guid.substr(0, 24));  // "" if unknown
+    // The participant key: the GUID prefix's first 48 bits.
+    keys_consistent =
+        keys_consistent && guid.size() == 32 &&
+        reader.core().participant_key(id) == std::strtoull(guid.substr(0, 12).c_str(), nullptr, 16);
   };
   std::uint64_t writer = 0;
   while (received < count && std::chrono::steady_clock::now() < give_up && loop.wait(200ms)) {
@@ -136,8 +142,8 @@ int main(int argc, char** argv) {
         for (const auto& [w, wt] : writers) known += w == id;
       }
     }
-    std::printf("gone %d known %d participants %zu%s\n", reported, known, prefixes.size(),
-                prefixes.count("") ? " (a GUID unknown)" : "");
+    std::printf("gone %d known %d participants %zu%s keys %d\n", reported, known, prefixes.size(),
+                prefixes.count("") ? " (a GUID unknown)" : "", keys_consistent);
   }
   std::printf("received %d last %lld in_order %d values_ok %d\n", received, last, in_order,
               values_ok);

@@ -171,7 +171,7 @@ TEST_P(Runtime, EachSampleNamesItsWriter) {
       << subscriber_output;
   // Both publishers exited: both reported gone, under the ids their samples had; their GUIDs
   // (while matched) named two participants.
-  EXPECT_NE(subscriber_output.find("gone 2 known 2 participants 2\n"), std::string::npos)
+  EXPECT_NE(subscriber_output.find("gone 2 known 2 participants 2 keys 1\n"), std::string::npos)
       << subscriber_output;
 }
 

@@ -728,6 +728,19 @@ void SupervisorCore::refuse_start(const msg::Effort& e, int c) noexcept {
   torque_off("two writers for one controller id");
 }
 
+void SupervisorCore::foreign_identity(const msg::Effort& e, int c,
+                                      std::uint64_t writer_key) noexcept {
+  ++counts_.foreign;
+  record(e, "foreign_identity", msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
+         counts_.foreign);
+  if (foreign_event_at_ >= 0 && seq() - foreign_event_at_ < std::lround(0.1 / config_.dt)) return;
+  foreign_event_at_ = seq();
+  raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+        "an effort under '%s' from identity %012llx, not its own (%012llx): refused (%lld)",
+        e.controller_id().c_str(), static_cast<unsigned long long>(writer_key),
+        static_cast<unsigned long long>(config_.controller_keys[c]), counts_.foreign);
+}
+
 // Controller c's newest effort (for a swap or a failover) is `effort` if it is newer; a standby
 // out of step in lockstep that answers the current state is in step again. True when `effort`
 // is a re-sent answer: the controller answers a state the plant re-sent (lockstep recovery, the
@@ -746,10 +759,16 @@ bool SupervisorCore::keep_newest(int c, const msg::Effort& effort) noexcept {
   return resent;
 }
 
-void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns,
-                               std::uint64_t writer) noexcept {
+void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer,
+                               std::uint64_t writer_key) noexcept {
   now_ns_ = now_ns;
   const int index = controller_index(effort.controller_id().c_str());  // −1: not the graph's
+  // [issue 26] DDS Security: only the id's own identity, whoever else is bound or gone.
+  if (writer != 0 && index >= 0 && index < static_cast<int>(config_.controller_keys.size()) &&
+      config_.controller_keys[index] != 0 && writer_key != config_.controller_keys[index]) {
+    foreign_identity(effort, index, writer_key);
+    return;
+  }
   // [issue 26] Before anything of it is looked at: is it from its id's own writer?
   if (writer != 0 && index >= 0 &&
       binding_.on_effort(index, writer) == WriterBinding::Verdict::kForeign) {

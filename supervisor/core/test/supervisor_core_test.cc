@@ -1054,3 +1054,30 @@ TEST(SupervisorCore, TheStartWaitsForEveryMatchedWriterToSpeak) {
 
 }  // namespace
 }  // namespace pkm::supervisor
+
+namespace pkm::supervisor {
+namespace {
+
+// DDS Security: an id answers for its own identity only. "a"'s identity is key 0xa; an effort
+// under "a" from a participant of another identity (key 0xb: another controller's stolen key) is
+// refused and on record — also while "a"'s id is free (no writer bound yet), and without taking
+// the binding — and one from a writer whose key is not known yet (0) as well: fail closed.
+TEST(SupervisorCore, AnEffortUnderAnIdFromAnotherIdentityIsRefused) {
+  CoreRig rig(/*realtime=*/false);
+  rig.config.controller_keys = {0xa};
+  auto& core = rig.make();
+  core.on_state(rig.state(0), rig.now(0));
+  core.on_effort(rig.effort("a", 0, 0.9), rig.now(0), 7, 0xb);
+  core.on_effort(rig.effort("a", 0, 0.9), rig.now(0), 8, 0);
+  core.step(rig.link(0));
+  EXPECT_TRUE(rig.out.commands.empty()) << "an effort of another identity answered state 0";
+  EXPECT_EQ(rig.out.rejections_of("foreign_identity"), 2);
+  EXPECT_EQ(core.writer_conflict().controller, -1) << "refused before the binding";
+  core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 1, 0xa);
+  core.step(rig.link(0));
+  ASSERT_FALSE(rig.out.commands.empty());
+  EXPECT_DOUBLE_EQ(tau0(rig.last()), 0.5);
+}
+
+}  // namespace
+}  // namespace pkm::supervisor

@@ -65,6 +65,11 @@ class EndpointCore {
   /// (Readers) a writer that was matched and no longer is (it left, or its lease expired), as
   /// take() named it; false when none left since the last call. RT-friendly while none left.
   bool take_gone_writer(std::uint64_t& writer) noexcept;
+  /// (Readers) RT, lock-free: the first 48 bits of a matched writer's GUID prefix (0: not
+  /// known yet). Under DDS Security both vendors derive them from the participant's identity
+  /// certificate — bit 1, then SHA-256 of its subject name (DDS Security 1.1 §9.3.3; measured,
+  /// deploy/dds/README.md) —, so they say which identity wrote a sample.
+  std::uint64_t participant_key(std::uint64_t writer) const noexcept;
   /// (Readers; not for the loop) a matched writer's GUID, 32 hex digits, the first 24 its
   /// participant's GUID prefix (as Discovery names participants); "" if unknown.
   std::string writer_guid(std::uint64_t writer) const;

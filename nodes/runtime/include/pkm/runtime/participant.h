@@ -6,6 +6,7 @@
 // changes (deadline missed, liveliness, incompatible QoS, matching) are surfaced as events that
 // the node loop drains; node code never sees a vendor type.
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,12 @@ struct SecurityFiles {
             dir + "/permissions_ca.pem", dir + "/governance.p7s", own + "permissions.p7s"};
   }
 };
+
+/// The participant key (first 48 bits of the GUID prefix) that DDS Security gives a participant
+/// authenticated with the certificate in `certificate_file`: bit 1, then the first 47 bits of
+/// SHA-256 of the certificate's subject name, DER (DDS Security 1.1 §9.3.3). RuntimeError naming
+/// the file when it cannot be read (`who`: the message prefix).
+std::uint64_t identity_participant_key(const std::string& certificate_file, const std::string& who);
 
 struct ParticipantConfig {
   std::string node_name;  ///< for events and logs

@@ -129,7 +129,11 @@ struct SupervisorConfig {
   /// stop's commands carry its profile's reference at t + H, exact (the profile is known).
   double reference_horizon_s = 0.08;
   std::vector<std::string> controllers;  ///< every controller id of the graph
-  std::string active;                    ///< the one active at start
+  /// DDS Security: per controller id, the participant key of the one identity that may write
+  /// its efforts (runtime::identity_participant_key of its node's certificate); empty, or 0 for
+  /// an id: any identity (a plain cell: the writer binding alone).
+  std::vector<std::uint64_t> controller_keys;
+  std::string active;  ///< the one active at start
   /// Hot standbys, in order: when the active controller is lost (silent for the watchdog's
   /// cycles, only too late or not-ready answers, liveliness lost, or a non-finite effort), the
   /// first one that answers the current states with finite, ready efforts on the reference in
@@ -206,7 +210,10 @@ class SupervisorCore {
   /// RT. An effort from any controller. `writer`: the DDS writer it came from (runtime
   /// Reader::take(msg, writer)); each controller id answers from one writer only (WriterBinding:
   /// another one's efforts under it are refused, on record). 0: not known (no binding checked).
-  void on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer = 0) noexcept;
+  /// `writer_key`: the writer's participant key (runtime participant_key; 0: not known), checked
+  /// against the id's identity where the configuration names one.
+  void on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer = 0,
+                 std::uint64_t writer_key = 0) noexcept;
   /// RT. A writer is gone (unmatched): the ids bound to it answer from a new one again.
   void on_writer_gone(std::uint64_t writer) noexcept { binding_.on_writer_gone(writer); }
   /// Two writers for one controller id before the run, if any: the cell does not start (torque
@@ -284,6 +291,8 @@ class SupervisorCore {
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
   /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
   void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
+  /// An effort under id `c` from a participant of another identity (DDS Security): refused.
+  void foreign_identity(const msg::Effort& e, int c, std::uint64_t writer_key) noexcept;
   bool start_waits_for_writers(const SupervisorLink& link) const noexcept;
   /// The gate's conflict: the cell does not start (once; the efforts stay on record).
   void refuse_start(const msg::Effort& e, int c) noexcept;
