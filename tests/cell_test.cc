@@ -553,6 +553,13 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
   std::printf("[figure] without security, the intruder stopped the cell: %d\n", stopped);
 }
 
+// How many efforts the supervisor refused as foreign (its log's summary line), -1 if not said.
+long long foreign_refused(const std::string& dir) {
+  const std::string log = read_text(dir + "/supervisor.log");
+  const auto at = log.rfind(", foreign ");
+  return at == std::string::npos ? -1 : std::atoll(log.c_str() + at + 10);
+}
+
 // The efforts a recording holds as refused for coming from another writer than their id's.
 long long foreign_rejections(const std::string& path) {
   long long refused = 0;
@@ -593,8 +600,10 @@ TEST(DistributedCell, AnotherProcessUnderTheActiveIdIsRefusedAndTheRunIsUndistur
   const auto events = recorded_events(dir_of_run + "/run.mcap", pkm::msg::REASON_FOREIGN_WRITER);
   std::printf("[figure] %lld intruding efforts refused on record, %zu events%s\n", refused,
               events.size(), events.empty() ? "" : (": " + std::string(events[0].text())).c_str());
-  EXPECT_GE(refused, written * 9 / 10)
-      << "nearly every one it wrote (the last may be after the end)";
+  // Every one that reached the supervisor is refused and on record. `effort` is a reliable
+  // keep-last-1 topic (the newest sample is what matters): DDS need not deliver every one.
+  EXPECT_EQ(refused, foreign_refused(dir_of_run)) << "refusals lost from the record";
+  EXPECT_GE(refused, written / 2);
   EXPECT_LE(refused, written);
   ASSERT_FALSE(events.empty());
   for (const auto& e : events) EXPECT_EQ(e.stop(), pkm::msg::STOP_NONE) << e.text();
@@ -623,7 +632,13 @@ TEST(DistributedCell, AStolenControllerKeyUnderTheActiveIdIsRefusedInASecureCell
   std::printf("[figure] intruder with the controller's key: %s", said[0].c_str());
   EXPECT_GT(written, 1000) << said[0];
   EXPECT_GE(matched, 1) << said[0] << "its permissions let it write efforts";
-  EXPECT_GE(foreign_rejections(dir_of_run + "/run.mcap"), written * 9 / 10);
+  // Every one that reached the supervisor is refused and on record (under the suite's load, 1701
+  // of 2314 written were on record once; alone, nearly all: see foreign_refused).
+  const long long refused = foreign_rejections(dir_of_run + "/run.mcap");
+  std::printf("[figure] refused on record %lld, by the supervisor %lld\n", refused,
+              foreign_refused(dir_of_run));
+  EXPECT_EQ(refused, foreign_refused(dir_of_run)) << "refusals lost from the record";
+  EXPECT_GE(refused, written / 2);
 }
 
 // Issue 26: the same process from before the start (it answers state 0 under the active id,
@@ -686,6 +701,29 @@ TEST(DistributedCell, TwoWritersUnderOneIdAtTheStartAndTheCellDoesNotStart) {
   std::printf("[figure] %lld commands on record, %lld with torque\n", commands, with_torque);
   EXPECT_GT(commands, 0);
   EXPECT_EQ(with_torque, 0) << "the cell started";
+}
+
+// Issue 26, failing closed: in a secure cell the supervisor binds each controller id to its node's
+// identity from the node's certificate; without it on its host, it does not start (exit 2),
+// naming the controller and the file.
+TEST(DistributedCell, ASecureSupervisorWithoutAControllersCertificateRefusesToStart) {
+  const std::string dir = test_dir("no_controller_cert");
+  const std::string graph = write_graph(dir, kData + "/small_delta.pbtxt", private_domain(15),
+                                        "no_cert/", "", "security: \"pki\"");
+  const std::string pki = (std::filesystem::path(dir) / "pki").lexically_normal().string();
+  std::filesystem::remove_all(pki);
+  ASSERT_NE(run(std::string(PKMCTL) + " security init " + graph + " --out " + pki +
+                " >/dev/null 2>&1; echo exit $?")
+                .find("exit 0"),
+            std::string::npos);
+  std::filesystem::remove(pki + "/controller/cert.pem");
+  const std::string out =
+      run("timeout 20 " + kBin + "/supervisor --graph " + graph + " 2>&1; echo exit $?");
+  EXPECT_NE(out.find("exit 2"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad supervisor configuration: controller 'c0': DDS Security: " + pki +
+                     "/controller/cert.pem: no such file"),
+            std::string::npos)
+      << out;
 }
 
 // Issue 14, a clear refusal: a node whose DDS Security files are missing, expired, not issued by

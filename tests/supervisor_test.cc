@@ -890,30 +890,38 @@ void expect_bumpless_take_over(const FailoverRun& run, long long at) {
   std::printf("[figure] the take-over adds at most %.4f N·m to a cycle's step\n", added);
 }
 
-// Issue 26, DDS Security: an id answers for its own identity. A secure cell with two controllers
-// ("stiff" active, "soft" its standby); from before the start, a process with soft's identity —
-// its certificate and key, stolen; its permissions let it write efforts — answers every state
-// under "stiff" (tests/intruder.cc --answer-states 0). The supervisor knows each id's identity
-// from its node's certificate (the GUID prefix carries the subject's hash, both vendors): the
-// intruder's efforts are refused as foreign_identity — not even a conflict at the start gate —
-// and the run ends as it would without it (ok, no stop, no writer conflict).
-TEST(Supervisor, InASecureCellAnotherControllersKeyCannotWriteUnderTheActiveId) {
-  const std::string name = "sup_secure_identity";
+// Issue 26, DDS Security: an id answers for its own identity. A secure lockstep cell with two
+// controllers ("stiff" active, "soft" its standby) and a swap to soft at cycle 6000, run twice:
+// undisturbed, and with a process holding soft's identity — its certificate and key, stolen; its
+// permissions let it write efforts — that answers every state under "stiff" from before the start
+// (tests/intruder.cc --answer-states 0). The supervisor knows each id's identity from its node's
+// certificate (the GUID prefix carries the subject's hash, both vendors): every one of the
+// intruder's efforts is refused as foreign_identity — not even a conflict at the start gate —,
+// soft's own efforts still shadow, the swap to soft is carried out, and the drives apply exactly
+// what they applied undisturbed.
+struct IdentityRun {
+  std::vector<Row> rows;
+  long long identity = 0, conflict = 0, swaps = 0, shadows = -1;
+  bool fault = true;
+  std::string intruder;
+};
+
+IdentityRun run_identity_cell(const std::string& name, int slot, bool intruded) {
   const std::string dir = test_dir(name);
-  const int domain = private_domain(43);
   const std::string graph =
-      write_graph(dir, kData + "/small_delta_swap.pbtxt", domain, name + "/",
+      write_graph(dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
                   kStiffAndSoft + "plant { lockstep_max_rate_hz: 1000 }\n", "security: \"pki\"");
   std::filesystem::remove_all(dir + "/pki");
-  int status = -1;
-  const std::string out = pkmctl("security init " + graph + " --out " + dir + "/pki", &status);
-  ASSERT_EQ(status, 0) << out;
   std::filesystem::remove(dir + "/done");
-  Process intruder(std::string(PKM_INTRUDER) + " --graph " + graph + " --until " + dir +
-                       "/done --answer-states 0 --controller stiff --pki " + dir +
-                       "/pki --as ctrl.soft",
-                   dir + "/intruder.log");
+  int status = -1;
+  const std::string init = pkmctl("security init " + graph + " --out " + dir + "/pki", &status);
+  EXPECT_EQ(status, 0) << init;
   std::vector<Process> cell;
+  if (intruded)
+    cell.emplace_back(std::string(PKM_INTRUDER) + " --graph " + graph + " --until " + dir +
+                          "/done --answer-states 0 --controller stiff --pki " + dir +
+                          "/pki --as ctrl.soft",
+                      dir + "/intruder.log");
   for (const auto& [node, program] :
        std::vector<std::pair<std::string, std::string>>{{"supervisor", "supervisor"},
                                                         {"trajectory", "trajectory"},
@@ -922,27 +930,54 @@ TEST(Supervisor, InASecureCellAnotherControllersKeyCannotWriteUnderTheActiveId) 
                                                         {"logger", "logger"},
                                                         {"plant_server", "plant_server"}})
     cell.push_back(node_process(graph, dir, node, program,
-                                program == "logger" ? " --record " + dir + "/run.mcap" : ""));
-  for (auto& p : cell) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+                                program == "logger"         ? " --record " + dir + "/run.mcap"
+                                : program == "plant_server" ? " --record " + dir + "/plant.csv"
+                                                            : ""));
+  IdentityRun r;
+  EXPECT_TRUE(supervisor_running(graph, 30)) << read_text(dir + "/supervisor.log");
+  const std::string swap = pkmctl("swap soft --at-cycle 6000 --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << swap;
+  for (std::size_t i = intruded ? 1 : 0; i < cell.size(); ++i)
+    EXPECT_EQ(cell[i].wait(), 0) << read_text(dir + "/supervisor.log");
   std::ofstream(dir + "/done") << "";
-  (void)intruder.wait();
-  const std::string said = read_text(dir + "/intruder.log.out");
-  std::printf("[figure] intruder with soft's key: %s", said.c_str());
-  long long identity = 0, conflict = 0, foreign = 0;
-  for (const auto& r : recorded<msg::Rejection>(dir + "/run.mcap", "rejections")) {
-    const std::string check = r.check().c_str();
-    identity += check == "foreign_identity";
-    conflict += check == "writer_conflict";
-    foreign += check == "foreign_writer";
+  if (intruded) (void)cell[0].wait(), r.intruder = read_text(dir + "/intruder.log.out");
+  for (const auto& x : recorded<msg::Rejection>(dir + "/run.mcap", "rejections")) {
+    r.identity += std::string(x.check().c_str()) == "foreign_identity";
+    r.conflict += std::string(x.check().c_str()) == "writer_conflict";
   }
-  std::printf(
-      "[figure] refused: %lld foreign_identity, %lld writer_conflict, %lld foreign_writer\n",
-      identity, conflict, foreign);
-  EXPECT_GT(identity, 1000);
-  EXPECT_EQ(conflict, 0);
+  for (const auto& e : recorded_events(dir + "/run.mcap"))
+    r.swaps += e.reason() == msg::REASON_SWAP;
   const auto results = recorded<msg::RunResult>(dir + "/run.mcap", "result");
-  ASSERT_EQ(results.size(), 1u);
-  EXPECT_FALSE(results[0].fault()) << describe(recorded_events(dir + "/run.mcap"));
+  r.fault = results.size() != 1 || results[0].fault();
+  const std::string log = read_text(dir + "/supervisor.log");
+  if (const auto at = log.find("shadow efforts "); at != std::string::npos)
+    r.shadows = std::atoll(log.c_str() + at + 15);
+  r.rows = read_record(dir + "/plant.csv", 3, 3);
+  return r;
+}
+
+TEST(Supervisor, InASecureCellAnotherControllersKeyCannotWriteUnderTheActiveId) {
+  const IdentityRun plain = run_identity_cell("sup_identity_undisturbed", 43, false);
+  const IdentityRun intruded = run_identity_cell("sup_identity_intruded", 44, true);
+  std::printf("[figure] intruder with soft's key: %s", intruded.intruder.c_str());
+  std::printf(
+      "[figure] refused %lld as foreign_identity, %lld writer_conflict; soft shadowed %lld "
+      "efforts, %lld swap(s); undisturbed: %lld shadowed, %lld swap(s)\n",
+      intruded.identity, intruded.conflict, intruded.shadows, intruded.swaps, plain.shadows,
+      plain.swaps);
+  EXPECT_GT(intruded.identity, 1000);
+  EXPECT_EQ(intruded.conflict, 0);
+  EXPECT_FALSE(plain.fault);
+  EXPECT_FALSE(intruded.fault);
+  EXPECT_EQ(plain.swaps, 1);
+  EXPECT_EQ(intruded.swaps, 1);
+  EXPECT_GT(intruded.shadows, 1000) << "soft's own efforts shadow";
+  ASSERT_EQ(plain.rows.size(), intruded.rows.size());
+  ASSERT_FALSE(plain.rows.empty());
+  long long differ = 0;
+  for (std::size_t k = 0; k < plain.rows.size(); ++k)
+    differ += plain.rows[k].applied != intruded.rows[k].applied;
+  EXPECT_EQ(differ, 0) << "cycles whose applied efforts differ from the undisturbed run's";
 }
 
 // Issue 14: in a secure cell only the operator's identity moves the cell. A lockstep run with two

@@ -98,9 +98,9 @@ void log_summary(cell::Node& node, const supervisor::SupervisorCore& core) {
   const auto& c = core.counts();
   log.info(
       "cycle {}: done ({}), rejected {}, saturated {}, shadow efforts {}, re-sent {}, not ready "
-      "{}, not forwarded {}, forwarded late {}, future states {}",
+      "{}, not forwarded {}, forwarded late {}, future states {}, foreign {}",
       core.seq(), supervisor::to_string(core.mode()), c.rejected, c.saturated, c.shadows, c.repeats,
-      c.not_ready, c.unforwarded, c.late_forwarded, c.future_states);
+      c.not_ready, c.unforwarded, c.late_forwarded, c.future_states, c.foreign);
   if (node.realtime() && node.graph().nodes_of(config::CONTROLLER).size() > 1) {
     const auto& s = core.silences();
     log.info("cycle {}: active controller's silences while a standby answered, first {} cycles: {}",
