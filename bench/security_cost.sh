@@ -7,7 +7,8 @@
 # cycles per second — then the ratios to plain of the medians.
 # Usage: bench/security_cost.sh [GRAPH.pbtxt]   (default: the main job's graph)
 # Environment: BUILD_DIR=build, ROUNDS=1 (rounds of both, interleaved), BACKEND=fastdds|cyclone
-#   (the graph's own otherwise).
+#   (the graph's own otherwise), COMPARE_BUILD_DIR=dir: another build tree (before a change),
+#   measured interleaved with the same graphs, its tags suffixed "-before".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 graph=$(realpath "${1:-deploy/graphs/exp6_delta_cell.pbtxt}")
@@ -34,18 +35,30 @@ copy "$work/encrypted.pbtxt" 'security: "pki_encrypted" '
 "$build/apps/pkmctl/pkmctl" security init "$work/encrypted.pbtxt" --out "$work/pki_encrypted" \
   --encrypt-loop > /dev/null
 echo "graph $graph on domain $domain: plain and with DDS Security ($(grep -o 'backend: [A-Z]*' "$work/plain.pbtxt" | head -1 || echo 'backend: default'))"
-out=$(CONFIGS="plain|$build||$work/plain.pbtxt
+configs="plain|$build||$work/plain.pbtxt
 secure|$build||$work/secure.pbtxt
-encrypted|$build||$work/encrypted.pbtxt" ROUNDS=${ROUNDS:-1} bench/cell_latency.sh | tee /dev/stderr)
+encrypted|$build||$work/encrypted.pbtxt"
+suffixes=("")
+if [[ -n "${COMPARE_BUILD_DIR:-}" ]]; then
+  before=$(realpath "$COMPARE_BUILD_DIR")
+  configs+="
+plain-before|$before||$work/plain.pbtxt
+secure-before|$before||$work/secure.pbtxt
+encrypted-before|$before||$work/encrypted.pbtxt"
+  suffixes+=("-before")
+fi
+out=$(CONFIGS="$configs" ROUNDS=${ROUNDS:-1} bench/cell_latency.sh | tee /dev/stderr)
 # The summary lines: "  TAG  e2e median M µs (...), ..., lockstep L cycles/s (...)"
 figure() {  # figure TAG e2e|lockstep
   grep -E "^  $1 " <<< "$out" | sed -n "$([[ $2 == e2e ]] && echo 's/.*e2e median *\([0-9.a-z]*\) µs.*/\1/p' || echo 's/.*lockstep \([0-9.a-z]*\) cycles.*/\1/p')"
 }
-pm=$(figure plain e2e) pl=$(figure plain lockstep)
-echo "== DDS Security cost (to plain: medians of this run; plain: realtime end to end $pm µs, lockstep $pl cycles/s)"
-for tag in secure encrypted; do
-  awk -v tag="$tag" -v pm="$pm" -v sm="$(figure $tag e2e)" -v pl="$pl" -v sl="$(figure $tag lockstep)" 'BEGIN {
-    printf "  %-9s realtime end to end %s µs = %s× plain, lockstep %s cycles/s = %s× plain\n", tag,
-      sm, (pm + 0 > 0 && sm + 0 > 0) ? sprintf("%.2f", sm / pm) : "nan",
-      sl, (pl + 0 > 0 && sl + 0 > 0) ? sprintf("%.2f", sl / pl) : "nan" }'
+for suffix in "${suffixes[@]}"; do
+  pm=$(figure "plain$suffix" e2e) pl=$(figure "plain$suffix" lockstep)
+  echo "== DDS Security cost${suffix:+ (${BUILD_DIR:-build}: this build; -before: ${COMPARE_BUILD_DIR:-})} (to plain$suffix: medians of this run; plain$suffix: realtime end to end $pm µs, lockstep $pl cycles/s)"
+  for tag in "secure$suffix" "encrypted$suffix"; do
+    awk -v tag="$tag" -v pm="$pm" -v sm="$(figure $tag e2e)" -v pl="$pl" -v sl="$(figure $tag lockstep)" 'BEGIN {
+      printf "  %-16s realtime end to end %s µs = %s× plain, lockstep %s cycles/s = %s× plain\n", tag,
+        sm, (pm + 0 > 0 && sm + 0 > 0) ? sprintf("%.2f", sm / pm) : "nan",
+        sl, (pl + 0 > 0 && sl + 0 > 0) ? sprintf("%.2f", sl / pl) : "nan" }'
+  done
 done

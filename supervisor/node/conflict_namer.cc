@@ -42,7 +42,8 @@ void ConflictNamer::wait_for_answer(std::chrono::milliseconds timeout) const {
 
 // "participant 'ctrl.arise' (pkm-cell node … on host b, GUID …)", or what is known of it.
 std::string ConflictNamer::describe(const std::string& guid,
-                                    const std::vector<runtime::DiscoveredParticipant>& known) {
+                                    const std::vector<runtime::DiscoveredParticipant>& known,
+                                    bool secure) {
   if (guid.empty()) return "a writer that is gone";
   const std::string prefix = guid.substr(0, 24);
   for (const auto& p : known) {
@@ -53,7 +54,9 @@ std::string ConflictNamer::describe(const std::string& guid,
       return it == fields.end() ? std::string("?") : it->second;
     };
     std::string s = "participant '" + (p.name.empty() ? std::string("(no name)") : p.name) + "'";
-    if (fields.empty()) return s + " (" + p.vendor + ", not a pkm-cell node, GUID " + prefix + ")";
+    // Under DDS Security the GUID's first bytes are the identity's hash, not the vendor id.
+    const std::string vendor = secure ? std::string() : p.vendor + ", ";
+    if (fields.empty()) return s + " (" + vendor + "not a pkm-cell node, GUID " + prefix + ")";
     return s + " (pkm-cell node " + field("node") + " on host " + field("host") + ", GUID " +
            prefix + ")";
   }
@@ -84,7 +87,8 @@ void ConflictNamer::work() {
   } catch (const std::exception&) {
     // Without discovery: the GUIDs alone.
   }
-  answer_ = {describe(guids[0], known), describe(guids[1], known)};
+  const bool secure = config_.security.enabled();
+  answer_ = {describe(guids[0], known, secure), describe(guids[1], known, secure)};
   int asked = 1;
   phase_.compare_exchange_strong(asked, 2);
 }

@@ -38,7 +38,8 @@ class ConflictNamer {
  private:
   void work();
   static std::string describe(const std::string& guid,
-                              const std::vector<runtime::DiscoveredParticipant>& known);
+                              const std::vector<runtime::DiscoveredParticipant>& known,
+                              bool secure);
 
   runtime::ParticipantConfig config_;
   const runtime::detail::EndpointCore& efforts_;

@@ -759,25 +759,30 @@ bool SupervisorCore::keep_newest(int c, const msg::Effort& effort) noexcept {
   return resent;
 }
 
+// [issue 26] Before anything of an effort is looked at: is it from its id's own identity (DDS
+// Security: whoever else is bound or gone), and from the writer bound to its id? Refused (on
+// record) when not. Writer 0: not known, not checked (tests of the rest).
+bool SupervisorCore::from_its_own_writer(const msg::Effort& effort, int index, std::uint64_t writer,
+                                         std::uint64_t writer_key) noexcept {
+  if (writer == 0 || index < 0) return true;
+  if (index < static_cast<int>(config_.controller_keys.size()) &&
+      config_.controller_keys[index] != 0 && writer_key != config_.controller_keys[index]) {
+    foreign_identity(effort, index, writer_key);
+    return false;
+  }
+  if (binding_.on_effort(index, writer) == WriterBinding::Verdict::kBound) return true;
+  if (binding_.conflict().controller == index)
+    refuse_start(effort, index);
+  else
+    foreign_effort(effort, index, writer);
+  return false;
+}
+
 void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns, std::uint64_t writer,
                                std::uint64_t writer_key) noexcept {
   now_ns_ = now_ns;
   const int index = controller_index(effort.controller_id().c_str());  // −1: not the graph's
-  // [issue 26] DDS Security: only the id's own identity, whoever else is bound or gone.
-  if (writer != 0 && index >= 0 && index < static_cast<int>(config_.controller_keys.size()) &&
-      config_.controller_keys[index] != 0 && writer_key != config_.controller_keys[index]) {
-    foreign_identity(effort, index, writer_key);
-    return;
-  }
-  // [issue 26] Before anything of it is looked at: is it from its id's own writer?
-  if (writer != 0 && index >= 0 &&
-      binding_.on_effort(index, writer) == WriterBinding::Verdict::kForeign) {
-    if (binding_.conflict().controller == index)
-      refuse_start(effort, index);
-    else
-      foreign_effort(effort, index, writer);
-    return;
-  }
+  if (!from_its_own_writer(effort, index, writer, writer_key)) return;
   const bool from_active = index == active_;  // the graph's ids are unique
   // An effort for another robot, or of another size, answers no state of ours: never kept for
   // a swap, and from the active controller a trip (default category 0).

@@ -290,6 +290,8 @@ class SupervisorCore {
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
   /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
+  bool from_its_own_writer(const msg::Effort& e, int c, std::uint64_t writer,
+                           std::uint64_t writer_key) noexcept;
   void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
   /// An effort under id `c` from a participant of another identity (DDS Security): refused.
   void foreign_identity(const msg::Effort& e, int c, std::uint64_t writer_key) noexcept;
