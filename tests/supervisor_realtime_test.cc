@@ -594,18 +594,33 @@ void a_partition_stops_the_robot() {
   // A trip's stop is a fault until a reset (a requested stop would say "stopped").
   const bool stopped_while_cut = wait_for_supervisor(cell, "fault", 2);
   hosts.set_link("b", true);
+  const auto healed_at = steady_now_ns();
   // Healed: the controller hears the plant again (its status advances) …
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  const std::string status = pkmctl_on(cell, "status --json");
   cell.finish(30);
   const auto rows = cell.rows();
   const auto events = cell.events();
   const long long cut = RunTimeline(cell.dir + "/run.mcap").seq_at(cut_at);
   expect_within(rows, limits_of(cell));
   EXPECT_TRUE(stopped_while_cut) << describe(events);
-  // … but motion does not come back: no stop event is cleared, torque stays off to the end.
-  EXPECT_NE(status.find("\"node\": \"supervisor\", \"state\": \"fault\""), std::string::npos)
-      << status;
+  // … but motion does not come back: no stop event is cleared, torque stays off to the end. The
+  // supervisor's statuses after the heal, as the logger recorded them (a participant there all
+  // along: a new `pkmctl status` 1.5 s after the heal missed the supervisor, on both vendors in
+  // one suite run — a newcomer's discovery after a heal, not the supervisor, is what it measured).
+  const long long healed = RunTimeline(cell.dir + "/run.mcap").seq_at(healed_at);
+  int after_heal = 0, faulted = 0, lost_cause = 0;
+  for (const auto& x : recorded<msg::NodeStatus>(cell.dir + "/run.mcap", "status")) {
+    if (std::string(x.node().c_str()) != "supervisor" ||
+        static_cast<long long>(x.cycle()) <= healed)
+      continue;
+    ++after_heal;
+    faulted += x.state() == msg::NODE_FAULT;
+    lost_cause +=
+        std::string(x.detail().c_str()).find("fault=controller_lost") != std::string::npos;
+  }
+  EXPECT_GT(after_heal, 0) << "no supervisor status recorded after the heal (cycle " << healed
+                           << ")";
+  EXPECT_EQ(faulted, after_heal) << "the supervisor left its fault without a reset";
   ASSERT_FALSE(rows.empty());
   for (double x : rows.back().applied) EXPECT_EQ(x, 0.0) << "torque at the end of the run";
   if (const auto early = stop_before(events, cut)) {
@@ -620,7 +635,7 @@ void a_partition_stops_the_robot() {
                       std::to_string(lost->seq()));
   EXPECT_STREQ(lost->node().c_str(), "supervisor");
   EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
-  EXPECT_NE(status.find("fault=controller_lost"), std::string::npos) << status;
+  EXPECT_EQ(lost_cause, after_heal) << "the supervisor's fault is not the lost controller";
   // The controller answers states again after the heal: its own status, as the logger (a
   // participant that was there all along, not a newcomer still discovering) recorded it, goes
   // on past the stop. (Asked of a new `pkmctl status` 1.5 s after the heal, the controller on the
