@@ -650,6 +650,23 @@ const std::string kStiffAndSoft =
     "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
     "active_controller: \"stiff\"\n";
 
+// The nodes of a kStiffAndSoft graph as processes, appended to `cell`: the logger records to
+// DIR/run.mcap, the plant to DIR/plant.csv.
+void start_stiff_and_soft(std::vector<Process>& cell, const std::string& graph,
+                          const std::string& dir) {
+  for (const auto& [node, program] :
+       std::vector<std::pair<std::string, std::string>>{{"supervisor", "supervisor"},
+                                                        {"trajectory", "trajectory"},
+                                                        {"ctrl.stiff", "controller"},
+                                                        {"ctrl.soft", "controller"},
+                                                        {"logger", "logger"},
+                                                        {"plant_server", "plant_server"}})
+    cell.push_back(node_process(graph, dir, node, program,
+                                program == "logger"         ? " --record " + dir + "/run.mcap"
+                                : program == "plant_server" ? " --record " + dir + "/plant.csv"
+                                                            : ""));
+}
+
 SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor) {
   const std::string dir = test_dir(name);
   const auto robot = pkm::robots::make_robot("delta");
@@ -922,17 +939,7 @@ IdentityRun run_identity_cell(const std::string& name, int slot, bool intruded) 
                           "/done --answer-states 0 --controller stiff --pki " + dir +
                           "/pki --as ctrl.soft",
                       dir + "/intruder.log");
-  for (const auto& [node, program] :
-       std::vector<std::pair<std::string, std::string>>{{"supervisor", "supervisor"},
-                                                        {"trajectory", "trajectory"},
-                                                        {"ctrl.stiff", "controller"},
-                                                        {"ctrl.soft", "controller"},
-                                                        {"logger", "logger"},
-                                                        {"plant_server", "plant_server"}})
-    cell.push_back(node_process(graph, dir, node, program,
-                                program == "logger"         ? " --record " + dir + "/run.mcap"
-                                : program == "plant_server" ? " --record " + dir + "/plant.csv"
-                                                            : ""));
+  start_stiff_and_soft(cell, graph, dir);
   IdentityRun r;
   EXPECT_TRUE(supervisor_running(graph, 30)) << read_text(dir + "/supervisor.log");
   const std::string swap = pkmctl("swap soft --at-cycle 6000 --graph " + graph, &status);
@@ -1013,17 +1020,7 @@ TEST(Supervisor, InASecureCellOnlyTheOperatorIdentityStopsResetsAndSwaps) {
     std::ofstream(keyless) << text;
   }
   std::vector<Process> cell;
-  for (const auto& [node, program] :
-       std::vector<std::pair<std::string, std::string>>{{"trajectory", "trajectory"},
-                                                        {"ctrl.stiff", "controller"},
-                                                        {"ctrl.soft", "controller"},
-                                                        {"supervisor", "supervisor"},
-                                                        {"logger", "logger"},
-                                                        {"plant_server", "plant_server"}})
-    cell.push_back(node_process(graph, dir, node, program,
-                                program == "logger"         ? " --record " + dir + "/run.mcap"
-                                : program == "plant_server" ? " --record " + dir + "/plant.csv"
-                                                            : ""));
+  start_stiff_and_soft(cell, graph, dir);
   ASSERT_TRUE(supervisor_running(graph, 30)) << read_text(dir + "/supervisor.log");
   // Without the operator's files, at once (each waits 3 s for a cell that never answers it).
   const std::string plain = " --domain " + std::to_string(domain) + " --prefix " + prefix;

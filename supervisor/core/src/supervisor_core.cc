@@ -700,16 +700,18 @@ void SupervisorCore::on_state(const msg::JointState& s, std::int64_t now_ns) noe
   if (early_ && early_->seq() <= state_.seq()) early_.reset();
 }
 
-void SupervisorCore::foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept {
+// An effort under controller c's id that is not its own: refused, on record as `check`, an event
+// at most every 100 ms. `what` names the source (a writer, an identity): `got`, not `own`.
+void SupervisorCore::refuse_foreign(const msg::Effort& e, const char* check, const char* what,
+                                    std::uint64_t got, std::uint64_t own) noexcept {
   ++counts_.foreign;
-  record(e, "foreign_writer", msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
-         counts_.foreign);
+  record(e, check, msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""), counts_.foreign);
   if (foreign_event_at_ >= 0 && seq() - foreign_event_at_ < std::lround(0.1 / config_.dt)) return;
   foreign_event_at_ = seq();
   raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
-        "an effort under '%s' from writer %016llx, not its own (%016llx): refused (%lld in all)",
-        e.controller_id().c_str(), static_cast<unsigned long long>(writer),
-        static_cast<unsigned long long>(binding_.writer_of(c)), counts_.foreign);
+        "an effort under '%s' from %s %llx, not its own (%llx): refused (%lld in all)",
+        e.controller_id().c_str(), what, static_cast<unsigned long long>(got),
+        static_cast<unsigned long long>(own), counts_.foreign);
 }
 
 void SupervisorCore::refuse_start(const msg::Effort& e, int c) noexcept {
@@ -726,19 +728,6 @@ void SupervisorCore::refuse_start(const msg::Effort& e, int c) noexcept {
   fault_ = true;
   fault_cause_ = kWriterConflict;
   torque_off("two writers for one controller id");
-}
-
-void SupervisorCore::foreign_identity(const msg::Effort& e, int c,
-                                      std::uint64_t writer_key) noexcept {
-  ++counts_.foreign;
-  record(e, "foreign_identity", msg::REASON_FOREIGN_WRITER, -1, std::nan(""), std::nan(""),
-         counts_.foreign);
-  if (foreign_event_at_ >= 0 && seq() - foreign_event_at_ < std::lround(0.1 / config_.dt)) return;
-  foreign_event_at_ = seq();
-  raise(msg::REASON_FOREIGN_WRITER, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
-        "an effort under '%s' from identity %012llx, not its own (%012llx): refused (%lld)",
-        e.controller_id().c_str(), static_cast<unsigned long long>(writer_key),
-        static_cast<unsigned long long>(config_.controller_keys[c]), counts_.foreign);
 }
 
 // Controller c's newest effort (for a swap or a failover) is `effort` if it is newer; a standby
@@ -767,14 +756,15 @@ bool SupervisorCore::from_its_own_writer(const msg::Effort& effort, int index, s
   if (writer == 0 || index < 0) return true;
   if (index < static_cast<int>(config_.controller_keys.size()) &&
       config_.controller_keys[index] != 0 && writer_key != config_.controller_keys[index]) {
-    foreign_identity(effort, index, writer_key);
+    refuse_foreign(effort, "foreign_identity", "identity", writer_key,
+                   config_.controller_keys[index]);
     return false;
   }
   if (binding_.on_effort(index, writer) == WriterBinding::Verdict::kBound) return true;
   if (binding_.conflict().controller == index)
     refuse_start(effort, index);
   else
-    foreign_effort(effort, index, writer);
+    refuse_foreign(effort, "foreign_writer", "writer", writer, binding_.writer_of(index));
   return false;
 }
 
@@ -817,6 +807,15 @@ void SupervisorCore::on_effort(const msg::Effort& effort, std::int64_t now_ns, s
     // the watchdog runs from the first effort of the clocked run.
     if (claimed >= 1) seen_active_effort_ = true;
   }
+  file_active_effort(effort, claimed, newest, future, on_reference, resent);
+}
+
+// Where an effort of the active controller goes: rejected or recorded (future, old reference,
+// not ready, repeated, stale, late beyond its bound), kept for this state's command (or the
+// next state's, early), or forwarded late within its bound.
+void SupervisorCore::file_active_effort(const msg::Effort& effort, long long claimed,
+                                        long long newest, bool future, bool on_reference,
+                                        bool resent) noexcept {
   if (future) {
     reject_effort(effort, {Check::kFutureSeq, -1, static_cast<double>(claimed),
                            static_cast<double>(newest + kMaxLead), true, Input::kSeq});

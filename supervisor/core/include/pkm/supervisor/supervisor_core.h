@@ -289,12 +289,13 @@ class SupervisorCore {
               double value, double limit, long long count) noexcept;
   void not_forwarded(const msg::Effort& e, std::string_view why, long long& count) noexcept;
   void controller_lost(const char* why_format, long long a, long long b) noexcept;
-  /// An effort under a bound id from another writer: refused, on record, an event per 100 ms.
+  /// False (refused, on record) for an effort from another identity or writer than its id's.
   bool from_its_own_writer(const msg::Effort& e, int c, std::uint64_t writer,
                            std::uint64_t writer_key) noexcept;
-  void foreign_effort(const msg::Effort& e, int c, std::uint64_t writer) noexcept;
-  /// An effort under id `c` from a participant of another identity (DDS Security): refused.
-  void foreign_identity(const msg::Effort& e, int c, std::uint64_t writer_key) noexcept;
+  void refuse_foreign(const msg::Effort& e, const char* check, const char* what, std::uint64_t got,
+                      std::uint64_t own) noexcept;
+  void file_active_effort(const msg::Effort& effort, long long claimed, long long newest,
+                          bool future, bool on_reference, bool resent) noexcept;
   bool start_waits_for_writers(const SupervisorLink& link) const noexcept;
   /// The gate's conflict: the cell does not start (once; the efforts stay on record).
   void refuse_start(const msg::Effort& e, int c) noexcept;
