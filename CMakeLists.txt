@@ -59,6 +59,7 @@ add_subdirectory(deploy)
 add_subdirectory(nodes/runtime)
 add_subdirectory(nodes/cell)
 add_subdirectory(plant_server)
+add_subdirectory(nodes/host)
 add_subdirectory(apps/pkmctl)
 if(PKM_BUILD_TESTS)
   add_subdirectory(tests)  # the system tests

@@ -39,7 +39,8 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 struct Child {
-  std::string name;
+  std::string name;                // the node, or the process hosting several (graph `process`)
+  std::vector<std::string> nodes;  // the nodes it runs
   pid_t pid = -1;
   int status = -1;  // exit code, or 128 + signal
   bool done = false;
@@ -166,6 +167,45 @@ Latency latency_percentiles(const fs::path& csv) {
   return l;
 }
 
+// What to start on this host: a node alone as its own executable, the nodes of a graph `process`
+// as one pkm_process; the plant's process last, so the others are there when it starts (any
+// order works). `args`: everything after --graph GRAPH.
+struct ProcessToStart {
+  std::string name, program;
+  std::vector<std::string> nodes, args;
+};
+std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& graph,
+                                               const std::string& host, const fs::path& run_dir) {
+  std::vector<ProcessToStart> out;
+  auto record = [&](const pkm::scenarios::GraphNode& n) -> std::string {
+    if (n.kind == pkm::config::LOGGER && graph.spec().logger().path().empty())
+      return (run_dir / "run.mcap").string();
+    if (n.kind == pkm::config::PLANT_SERVER) return (run_dir / "applied_efforts.csv").string();
+    return "";
+  };
+  for (const auto& n : graph.nodes()) {
+    if (!(n.host.empty() || n.host == host)) continue;
+    const auto* p = graph.process_of(n.name);
+    const std::string name = p ? p->name : n.name;
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& s) { return s.name == name; });
+    if (it == out.end()) {
+      out.push_back({name, p ? "pkm_process" : std::string(pkm::scenarios::to_string(n.kind)), {},
+                     p ? std::vector<std::string>{"--process", name}
+                       : std::vector<std::string>{"--node", n.name}});
+      it = out.end() - 1;
+    }
+    it->nodes.push_back(n.name);
+    if (const auto path = record(n); !path.empty())
+      it->args.insert(it->args.end(), {"--record", p ? n.name + "=" + path : path});
+  }
+  std::stable_partition(out.begin(), out.end(), [&](const ProcessToStart& s) {
+    for (const auto& n : s.nodes)
+      if (graph.node(n).kind == pkm::config::PLANT_SERVER) return false;
+    return true;
+  });
+  return out;
+}
+
 }  // namespace
 
 int launch_command(const std::vector<std::string_view>& args) {
@@ -262,26 +302,10 @@ int launch_command(const std::vector<std::string_view>& args) {
   }
   const auto effective = pkm::scenarios::Graph::load(graph_path);
   const bool realtime = effective.realtime();
-  struct Spec {
-    std::string name, program;
-    std::vector<std::string> extra;
-  };
-  std::vector<Spec> specs;
+  auto specs = processes_to_start(effective, host, run_dir);
   const pkm::scenarios::GraphNode* plant = nullptr;
-  for (const auto& n : effective.nodes()) {
-    if (!(n.host.empty() || n.host == host)) continue;
-    Spec s{n.name, std::string(pkm::scenarios::to_string(n.kind)), {}};
-    if (n.kind == pkm::config::LOGGER && effective.spec().logger().path().empty())
-      s.extra = {"--record", (run_dir / "run.mcap").string()};
-    if (n.kind == pkm::config::PLANT_SERVER) {
-      plant = &n;
-      s.extra = {"--record", (run_dir / "applied_efforts.csv").string()};
-    }
-    specs.push_back(s);
-  }
-  // The plant last, so the others are there when it starts (any order works).
-  std::stable_partition(specs.begin(), specs.end(),
-                        [](const Spec& s) { return s.program != "plant_server"; });
+  for (const auto& n : effective.nodes())
+    if (n.kind == pkm::config::PLANT_SERVER && (n.host.empty() || n.host == host)) plant = &n;
   const std::string id = effective.active_controller();
   // pkmctl's own participant watches the nodes' statuses (5 Hz) for progress, not the 1 kHz
   // state: a reader of the state costs the plant a send and this host a wake-up every cycle.
@@ -289,10 +313,11 @@ int launch_command(const std::vector<std::string_view>& args) {
   loop.handle_shutdown_signals();
   std::vector<Child> children;
   for (const auto& s : specs) {
-    std::vector<std::string> a = {"--graph", graph_path.string(), "--node", s.name};
-    a.insert(a.end(), s.extra.begin(), s.extra.end());
-    children.push_back({s.name, spawn(dir / s.program, a, run_dir / (s.name + ".out"),
-                                      run_dir / (s.name + ".log"))});
+    std::vector<std::string> a = {"--graph", graph_path.string()};
+    a.insert(a.end(), s.args.begin(), s.args.end());
+    children.push_back({s.name, s.nodes,
+                        spawn(dir / s.program, a, run_dir / (s.name + ".out"),
+                              run_dir / (s.name + ".log"))});
   }
   CellTarget target;
   target.domain = dds_domain;
@@ -351,8 +376,9 @@ int launch_command(const std::vector<std::string_view>& args) {
     for (const auto& [name, s] : status) total += s.deadline_misses();
     return total;
   };
-  auto plant_child = std::find_if(children.begin(), children.end(),
-                                  [&](const Child& c) { return plant && c.name == plant->name; });
+  auto plant_child = std::find_if(children.begin(), children.end(), [&](const Child& c) {
+    return plant && std::count(c.nodes.begin(), c.nodes.end(), plant->name);
+  });
   while (true) {
     loop.wait(100ms);
     take();
@@ -434,16 +460,19 @@ int launch_command(const std::vector<std::string_view>& args) {
         "\"interrupted\": %s, \"ok\": %s, \"nodes\": [",
         graph.name().c_str(), scenario.spec().name().c_str(), realtime ? "realtime" : "lockstep",
         run_dir.c_str(), interrupted ? "true" : "false", ok ? "true" : "false");
-    for (std::size_t i = 0; i < children.size(); ++i) {
-      const auto* s = node_status(children[i].name);
-      std::printf(
-          "%s{\"node\": \"%s\", \"exit\": %d, \"state\": \"%s\", \"cycles\": %llu, "
-          "\"deadline_misses\": %llu, \"events\": %llu}",
-          i ? ", " : "", children[i].name.c_str(), children[i].status,
-          s ? state_name(s->state()) : "unknown", s ? (unsigned long long)s->cycle() : 0ull,
-          s ? (unsigned long long)s->deadline_misses() : 0ull,
-          s ? (unsigned long long)s->events() : 0ull);
-    }
+    const char* sep = "";
+    for (const auto& c : children)
+      for (const auto& n : c.nodes) {  // a composed process's nodes share its exit code
+        const auto* s = node_status(n);
+        std::printf(
+            "%s{\"node\": \"%s\", \"process\": \"%s\", \"exit\": %d, \"state\": \"%s\", "
+            "\"cycles\": %llu, \"deadline_misses\": %llu, \"events\": %llu}",
+            sep, n.c_str(), c.name.c_str(), c.status, s ? state_name(s->state()) : "unknown",
+            s ? (unsigned long long)s->cycle() : 0ull,
+            s ? (unsigned long long)s->deadline_misses() : 0ull,
+            s ? (unsigned long long)s->events() : 0ull);
+        sep = ", ";
+      }
     std::printf("], \"events\": [");
     for (std::size_t i = 0; i < event_log.size(); ++i)
       std::printf(
@@ -484,13 +513,16 @@ int launch_command(const std::vector<std::string_view>& args) {
                   static_cast<unsigned long long>(final_stop->seq()), final_stop->text().c_str());
     std::printf("  %-14s %5s  %-9s %8s %9s %7s\n", "node", "exit", "state", "cycles", "deadline",
                 "events");
-    for (const auto& c : children) {
-      const auto* s = node_status(c.name);
-      std::printf("  %-14s %5d  %-9s %8llu %9llu %7llu\n", c.name.c_str(), c.status,
-                  s ? state_name(s->state()) : "unknown", s ? (unsigned long long)s->cycle() : 0ull,
-                  s ? (unsigned long long)s->deadline_misses() : 0ull,
-                  s ? (unsigned long long)s->events() : 0ull);
-    }
+    for (const auto& c : children)
+      for (const auto& n : c.nodes) {
+        const auto* s = node_status(n);
+        std::printf("  %-14s %5d  %-9s %8llu %9llu %7llu%s\n", n.c_str(), c.status,
+                    s ? state_name(s->state()) : "unknown",
+                    s ? (unsigned long long)s->cycle() : 0ull,
+                    s ? (unsigned long long)s->deadline_misses() : 0ull,
+                    s ? (unsigned long long)s->events() : 0ull,
+                    c.name == n ? "" : ("  (in process " + c.name + ")").c_str());
+      }
     for (const auto& e : event_log)
       std::printf("  event: %s, cycle %llu: %s\n", e.node().c_str(),
                   static_cast<unsigned long long>(e.cycle()), e.text().c_str());

@@ -5,9 +5,15 @@ add_library(pkm_cell_node STATIC cell_node.cc fault_injector.cc controller_cycle
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
+# The node kinds of this folder as components (component.h): run alone by their executables,
+# or several in one process by nodes/host's pkm_process.
+add_library(pkm_cell_components STATIC trajectory_component.cc controller_component.cc
+                                       logger_component.cc)
+target_link_libraries(pkm_cell_components PUBLIC pkm_cell_node PRIVATE pkm_recording
+                      $<BUILD_INTERFACE:pkm_warnings>)
 foreach(node trajectory controller logger)
   add_executable(${node} ${node}_main.cc)
-  target_link_libraries(${node} PRIVATE pkm_cell_node pkm_recording $<BUILD_INTERFACE:pkm_warnings>)
+  target_link_libraries(${node} PRIVATE pkm_cell_components $<BUILD_INTERFACE:pkm_warnings>)
   install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 

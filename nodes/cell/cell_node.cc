@@ -89,6 +89,7 @@ void Node::apply_scheduling(pkm::config::NodeKind kind) {
   // The priorities by role are the deployment's (the systemd units carry the same).
   o.priority = realtime() ? deploy::realtime_priority(kind) : 0;
   o.cpu = spec_.cpu;
+  o.this_thread_only = composed_;  // a component: its thread (and the DDS threads it makes)
   const int cpus = static_cast<int>(std::thread::hardware_concurrency());
   if (o.cpu >= cpus) {
     log_->warn("cycle 0: the graph pins this node to CPU {}, this host has {}: not pinned", o.cpu,
@@ -111,7 +112,7 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
   loop_.handle_shutdown_signals();
   options_ = parse_options(argc, argv, program, extra_usage);
   try {
-    graph_ = std::make_unique<scenarios::Graph>(scenarios::Graph::load(options_.graph));
+    graph_ = std::make_shared<const scenarios::Graph>(scenarios::Graph::load(options_.graph));
     if (options_.node.empty()) {  // the one node of this kind, if there is only one
       const auto of_kind = graph_->nodes_of(kind);
       if (of_kind.size() != 1)
@@ -120,6 +121,22 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
                                      " nodes: say which with --node NAME");
       options_.node = of_kind.front().name;
     }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    std::exit(2);
+  }
+  start(kind, program);
+}
+
+Node::Node(const NodeLaunch& launch, pkm::config::NodeKind kind, const char* program)
+    : options_(launch.options), graph_(launch.graph), composed_(launch.composed) {
+  start(kind, program);
+}
+
+// What both constructors share once the graph is loaded: the node's spec, logger, scheduling,
+// participant and the topics every node has.
+void Node::start(pkm::config::NodeKind kind, const char* program) {
+  try {
     spec_ = graph_->node(options_.node);
     if (spec_.kind != kind)
       throw scenarios::ConfigError(options_.graph + ": node '" + spec_.name + "' is a " +

@@ -40,6 +40,15 @@ struct NodeOptions {
 /// Parses the options; --help prints `usage` and exits 0, a bad option exits 2 naming it.
 NodeOptions parse_options(int argc, char** argv, const char* program, const char* usage);
 
+/// How a process starts one of its nodes: the node's options and the graph (loaded once per
+/// process). `composed`: the node is one component of a process hosting several (nodes/host):
+/// the host handles the shutdown signals, and the node's scheduling applies to its own thread.
+struct NodeLaunch {
+  NodeOptions options;
+  std::shared_ptr<const scenarios::Graph> graph;
+  bool composed = false;
+};
+
 /// 64-bit FNV-1a of the robot and prefix: a node of another robot is detected, not obeyed.
 std::uint64_t robot_id(const std::string& robot, const std::string& prefix);
 
@@ -52,6 +61,9 @@ class Node {
   /// message on a bad option, graph file (file:line:column) or node name.
   Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
        const char* extra_usage = "");
+  /// Starts node `launch.options.node` (of kind `kind`) in a process that already loaded the
+  /// graph; exits 2 with a clear message when the node is not one of kind `kind`.
+  Node(const NodeLaunch& launch, pkm::config::NodeKind kind, const char* program);
   ~Node();
 
   const NodeOptions& options() const { return options_; }
@@ -66,6 +78,9 @@ class Node {
   double dt() const { return dt_; }
   int samples() const { return samples_; }  ///< duration × rate + 1
   bool realtime() const { return graph_->realtime(); }
+  /// One of several components of its process (nodes/host): its cycle must not run in another
+  /// component's thread (a law stuck in its compute would stall the plant's).
+  bool composed() const { return composed_; }
   const std::string& prefix() const { return prefix_; }
   std::uint64_t robot_id() const { return robot_id_; }
 
@@ -111,9 +126,11 @@ class Node {
  private:
   void publish_status();
   void apply_scheduling(pkm::config::NodeKind kind);
+  void start(pkm::config::NodeKind kind, const char* program);
   runtime::NodeLoop loop_;  // first: blocks the shutdown signals before any thread exists
   NodeOptions options_;
-  std::unique_ptr<scenarios::Graph> graph_;
+  std::shared_ptr<const scenarios::Graph> graph_;
+  bool composed_ = false;
   scenarios::GraphNode spec_;
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<runtime::Participant> participant_;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include <google/protobuf/text_format.h>
@@ -419,7 +420,66 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
                " s at " + std::to_string(static_cast<int>(g.scenario_.rate_hz())) + " Hz)");
   }
   g.spec_ = spec;
+  g.validate_processes(path, file);
   return g;
+}
+
+// The `process` sections: named once (not like a node either), each node in at most one, all of
+// one process's nodes on one host (a process runs on one machine).
+void Graph::validate_processes(const fs::path& path, const TextProtoFile* file) {
+  auto fail = [&](const Path& at, const std::string& field, int index, const std::string& what) {
+    if (file) file->fail(at, field, index, what);
+    throw ConfigError(path.string() + ": process." + field + ": " + what);
+  };
+  std::set<std::string> names;
+  std::map<std::string, std::string> owner;  // node → process
+  for (int i = 0; i < spec_.process_size(); ++i) {
+    const auto& p = spec_.process(i);
+    const Path at = {{"process", i}};
+    if (p.name().empty() || p.name().find_first_of(" /\t") != std::string::npos)
+      fail(at, "name", -1, "expected a process name (no spaces or slashes)");
+    if (!names.insert(p.name()).second)
+      fail(at, "name", -1, "process name '" + p.name() + "' is used twice");
+    if (std::any_of(nodes_.begin(), nodes_.end(), [&](const GraphNode& n) { return n.name == p.name(); }))
+      fail(at, "name", -1, "'" + p.name() + "' names a node: a process needs a name of its own");
+    if (p.node().empty()) fail(at, "node", -1, "expected the nodes the process hosts");
+    GraphProcess process{p.name(), {}, {}};
+    for (int j = 0; j < p.node_size(); ++j) {
+      const auto it = std::find_if(nodes_.begin(), nodes_.end(),
+                                   [&](const GraphNode& n) { return n.name == p.node(j); });
+      if (it == nodes_.end()) {
+        std::vector<std::string_view> valid;
+        for (const auto& n : nodes_) valid.push_back(n.name);
+        fail(at, "node", j, "no node '" + p.node(j) + "' in the graph; expected one of: " + join(valid));
+      }
+      if (const auto [o, fresh] = owner.emplace(p.node(j), p.name()); !fresh)
+        fail(at, "node", j, "node '" + p.node(j) + "' is already in process '" + o->second + "'");
+      if (j > 0 && it->host != process.host)
+        fail(at, "node", j,
+             "node '" + p.node(j) + "' runs on host '" + it->host + "', the process's other nodes on '" +
+                 process.host + "': a process runs on one host");
+      process.host = it->host;
+    }
+    for (const auto& n : nodes_)  // in the graph's order: the host starts them so
+      if (owner.count(n.name) && owner[n.name] == p.name()) process.nodes.push_back(n.name);
+    processes_.push_back(process);
+  }
+}
+
+const GraphProcess* Graph::process_of(std::string_view node) const {
+  for (const auto& p : processes_)
+    if (std::find(p.nodes.begin(), p.nodes.end(), node) != p.nodes.end()) return &p;
+  return nullptr;
+}
+
+const GraphProcess& Graph::process(std::string_view name) const {
+  for (const auto& p : processes_)
+    if (p.name == name) return p;
+  std::vector<std::string_view> names;
+  for (const auto& p : processes_) names.push_back(p.name);
+  throw ConfigError(path_.string() + ": no process '" + std::string(name) + "' in the graph" +
+                    (names.empty() ? std::string(" (it has no process sections)")
+                                   : "; expected one of: " + join(names)));
 }
 
 std::string Graph::name() const {

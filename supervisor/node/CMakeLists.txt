@@ -1,7 +1,11 @@
 # The supervisor process: a thin shell that moves DDS messages in and out of SupervisorCore.
 # Built beside the other node executables (pkmctl and the system tests find them together).
-add_executable(supervisor main.cc supervisor_config.cc conflict_namer.cc)
-target_link_libraries(supervisor PRIVATE pkm_supervisor_core pkm_cell_node
+add_library(pkm_supervisor_component STATIC supervisor_component.cc supervisor_config.cc
+                                            conflict_namer.cc)  # component.h; nodes/host too
+target_include_directories(pkm_supervisor_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pkm_supervisor_component PUBLIC pkm_cell_node PRIVATE pkm_supervisor_core
                       $<BUILD_INTERFACE:pkm_warnings>)
+add_executable(supervisor main.cc)
+target_link_libraries(supervisor PRIVATE pkm_supervisor_component $<BUILD_INTERFACE:pkm_warnings>)
 set_target_properties(supervisor PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
 install(TARGETS supervisor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -41,7 +41,9 @@ std::string apply_realtime_scheduling(const RealtimeOptions& o) {
   sched_param param{};
   param.sched_priority = o.priority;
   // The calling thread first (every thread created from now on inherits it), then the others.
-  for (pid_t tid : threads_of_this_process()) {
+  const std::vector<pid_t> threads =
+      o.this_thread_only ? std::vector<pid_t>{0} : threads_of_this_process();
+  for (pid_t tid : threads) {
     if (o.priority > 0 && sched_setscheduler(tid, SCHED_FIFO, &param) != 0) {
       fail("SCHED_FIFO " + std::to_string(o.priority) + " (thread " + std::to_string(tid) + ")");
       break;

@@ -24,6 +24,13 @@ struct GraphNode {
   std::string backend;                 ///< "fastdds", "cyclone", or "" (the graph's)
 };
 
+/// Nodes composed into one process (graph `process` sections; nodes/host).
+struct GraphProcess {
+  std::string name;
+  std::vector<std::string> nodes;  ///< in the graph's node order
+  std::string host;                ///< its nodes' host ("" = the launching host)
+};
+
 /// This machine's name (gethostname): the host a node or tool without a graph host runs as.
 std::string machine_name();
 
@@ -51,6 +58,12 @@ class Graph {
   const GraphNode& node(std::string_view name) const;
   /// The nodes of one kind, in file order.
   std::vector<GraphNode> nodes_of(pkm::config::NodeKind kind) const;
+  /// The graph's composed processes, in file order.
+  const std::vector<GraphProcess>& processes() const { return processes_; }
+  /// The process hosting node `node`, or nullptr when it runs alone.
+  const GraphProcess* process_of(std::string_view node) const;
+  /// The process called `name`; throws ConfigError listing the graph's processes.
+  const GraphProcess& process(std::string_view name) const;
   /// controller_id the supervisor forwards.
   const std::string& active_controller() const { return active_controller_; }
 
@@ -93,12 +106,14 @@ class Graph {
   Graph(pkm::config::Graph spec, Scenario scenario, std::filesystem::path path);
   static Graph validate(pkm::config::Graph spec, const std::filesystem::path& path,
                         const class TextProtoFile* file);
+  void validate_processes(const std::filesystem::path& path, const class TextProtoFile* file);
   pkm::config::Graph spec_;
   Scenario scenario_;
   std::filesystem::path path_;
   std::vector<GraphNode> nodes_;
   std::string active_controller_;
   std::vector<pkm::config::HostSpec> hosts_;
+  std::vector<GraphProcess> processes_;
 };
 
 }  // namespace pkm::scenarios

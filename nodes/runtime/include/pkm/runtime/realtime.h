@@ -19,9 +19,12 @@ struct RealtimeOptions {
   int priority = 80;  ///< SCHED_FIFO priority 1..99; 0 = leave the policy alone (affinity only)
   int cpu = -1;       ///< pin every thread to this CPU; -1 = leave the affinity alone
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  /// Only the calling thread (and the threads it creates later): one component of a process
+  /// hosting several (nodes/host), each at its own role's priority.
+  bool this_thread_only = false;
 };
 
-/// Applies `options` to every thread of the process and, by inheritance, to every thread it
+/// Applies `options` to every thread of the process (or the calling one: this_thread_only) and, by inheritance, to every thread it
 /// creates later. Returns "" on success, else what failed (the process keeps running as it was
 /// for that step).
 std::string apply_realtime_scheduling(const RealtimeOptions& options);
