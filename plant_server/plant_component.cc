@@ -3,8 +3,8 @@
 // is re-sent), so a run is deterministic; realtime, it must arrive by 90 % of the period.
 #include <cstdio>
 
-#include "plant_component.h"
 #include "pkm/plant_server/plant_run.h"
+#include "plant_component.h"
 #include "plant_messages.h"
 #include "plant_topics.h"
 
@@ -148,4 +148,6 @@ static int run_plant_server(cell::Node& node) {
   return fault || k < samples ? 1 : 0;
 }
 
-const pkm::cell::Component pkm::plant_server::kPlantServer{pkm::config::PLANT_SERVER, "plant_server", "[--record CSV] [--state-readers N]", run_plant_server};
+const pkm::cell::Component pkm::plant_server::kPlantServer{
+    pkm::config::PLANT_SERVER, "plant_server", "[--record CSV] [--state-readers N]",
+    run_plant_server};

@@ -189,7 +189,9 @@ std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& grap
     const std::string name = p ? p->name : n.name;
     auto it = std::find_if(out.begin(), out.end(), [&](const auto& s) { return s.name == name; });
     if (it == out.end()) {
-      out.push_back({name, p ? "pkm_process" : std::string(pkm::scenarios::to_string(n.kind)), {},
+      out.push_back({name,
+                     p ? "pkm_process" : std::string(pkm::scenarios::to_string(n.kind)),
+                     {},
                      p ? std::vector<std::string>{"--process", name}
                        : std::vector<std::string>{"--node", n.name}});
       it = out.end() - 1;
@@ -315,9 +317,9 @@ int launch_command(const std::vector<std::string_view>& args) {
   for (const auto& s : specs) {
     std::vector<std::string> a = {"--graph", graph_path.string()};
     a.insert(a.end(), s.args.begin(), s.args.end());
-    children.push_back({s.name, s.nodes,
-                        spawn(dir / s.program, a, run_dir / (s.name + ".out"),
-                              run_dir / (s.name + ".log"))});
+    children.push_back(
+        {s.name, s.nodes,
+         spawn(dir / s.program, a, run_dir / (s.name + ".out"), run_dir / (s.name + ".log"))});
   }
   CellTarget target;
   target.domain = dds_domain;

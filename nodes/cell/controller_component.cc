@@ -35,7 +35,7 @@ static int run_controller(cell::Node& node) {
                                                  runtime::TopicKind::kActive);
   loop.watch(resumes);
   loop.watch(actives);
-  loop.watch(setpoints, runtime::Wake::kOnTimeout);      // taken every cycle: no wake-up per sample
+  loop.watch(setpoints, runtime::Wake::kOnTimeout);  // taken every cycle: no wake-up per sample
   // Alone, the effort leaves from the DDS thread that delivered the state. Composed with the plant
   // that thread is the plant's own (the vendors deliver within a process in the writer's
   // thread): a law stuck in its compute would stall the drives' loop, so its own thread wakes.
@@ -77,4 +77,5 @@ static int run_controller(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "controller", "", run_controller};
+const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "controller", "",
+                                                  run_controller};

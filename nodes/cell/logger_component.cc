@@ -176,4 +176,5 @@ static int run_logger(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kLogger{pkm::config::LOGGER, "logger", "[--record FILE.mcap]", run_logger};
+const pkm::cell::Component pkm::cell::kLogger{pkm::config::LOGGER, "logger", "[--record FILE.mcap]",
+                                              run_logger};

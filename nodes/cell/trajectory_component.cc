@@ -112,4 +112,5 @@ static int run_trajectory(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "trajectory", "", run_trajectory};
+const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "trajectory", "",
+                                                  run_trajectory};

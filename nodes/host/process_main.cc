@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
   const auto options = pkm::host::parse_process_options(argc, argv);
   std::vector<pkm::cell::NodeLaunch> launches;
   try {  // fail fast, with file:line:column, before any component starts
-    const auto graph = std::make_shared<const pkm::scenarios::Graph>(
-        pkm::scenarios::Graph::load(options.graph));
+    const auto graph =
+        std::make_shared<const pkm::scenarios::Graph>(pkm::scenarios::Graph::load(options.graph));
     launches = pkm::host::launches_of(options, graph);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pkm_process: %s\n", e.what());

@@ -440,7 +440,8 @@ void Graph::validate_processes(const fs::path& path, const TextProtoFile* file) 
       fail(at, "name", -1, "expected a process name (no spaces or slashes)");
     if (!names.insert(p.name()).second)
       fail(at, "name", -1, "process name '" + p.name() + "' is used twice");
-    if (std::any_of(nodes_.begin(), nodes_.end(), [&](const GraphNode& n) { return n.name == p.name(); }))
+    if (std::any_of(nodes_.begin(), nodes_.end(),
+                    [&](const GraphNode& n) { return n.name == p.name(); }))
       fail(at, "name", -1, "'" + p.name() + "' names a node: a process needs a name of its own");
     if (p.node().empty()) fail(at, "node", -1, "expected the nodes the process hosts");
     GraphProcess process{p.name(), {}, {}};
@@ -450,14 +451,16 @@ void Graph::validate_processes(const fs::path& path, const TextProtoFile* file) 
       if (it == nodes_.end()) {
         std::vector<std::string_view> valid;
         for (const auto& n : nodes_) valid.push_back(n.name);
-        fail(at, "node", j, "no node '" + p.node(j) + "' in the graph; expected one of: " + join(valid));
+        fail(at, "node", j,
+             "no node '" + p.node(j) + "' in the graph; expected one of: " + join(valid));
       }
       if (const auto [o, fresh] = owner.emplace(p.node(j), p.name()); !fresh)
         fail(at, "node", j, "node '" + p.node(j) + "' is already in process '" + o->second + "'");
       if (j > 0 && it->host != process.host)
         fail(at, "node", j,
-             "node '" + p.node(j) + "' runs on host '" + it->host + "', the process's other nodes on '" +
-                 process.host + "': a process runs on one host");
+             "node '" + p.node(j) + "' runs on host '" + it->host +
+                 "', the process's other nodes on '" + process.host +
+                 "': a process runs on one host");
       process.host = it->host;
     }
     for (const auto& n : nodes_)  // in the graph's order: the host starts them so

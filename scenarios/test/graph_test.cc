@@ -225,3 +225,49 @@ TEST(Graph, ANodesCpuIsKeptAndUnsetMeansNotPinned) {
 }
 
 }  // namespace
+
+namespace {
+// Issue 27: a graph's `process` sections, each error at the line of the section that has it.
+TEST(Graph, ProcessesNameTheirNodesOnceOnOneHost) {
+  const std::string nodes =
+      "node { kind: TRAJECTORY }\nnode { name: \"c\" kind: CONTROLLER }\n"
+      "node { kind: SUPERVISOR }\nnode { kind: LOGGER }\nnode { kind: PLANT_SERVER }\n";
+  const std::string ok_text = nodes + "process { name: \"loop\" node: [\"plant_server\", \"c\"] }";
+  EXPECT_EQ(error_of_text("process_ok", ok_text), "(no error)");
+  const auto unknown =
+      error_of_text("process_unknown", nodes + "\nprocess { name: \"loop\" node: [\"plant\"] }");
+  EXPECT_NE(unknown.find("process_unknown.pbtxt:8:24:"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find(
+                "no node 'plant' in the graph; expected one of: trajectory, c, supervisor, logger, "
+                "plant_server"),
+            std::string::npos)
+      << unknown;
+  const auto twice = error_of_text(
+      "process_twice",
+      nodes + "process { name: \"a\" node: [\"c\"] }\nprocess { name: \"b\" node: [\"c\"] }");
+  EXPECT_NE(twice.find("process_twice.pbtxt:8:"), std::string::npos) << twice;
+  EXPECT_NE(twice.find("node 'c' is already in process 'a'"), std::string::npos) << twice;
+  const auto same_name =
+      error_of_text("process_name", nodes + "process { name: \"logger\" node: [\"c\"] }");
+  EXPECT_NE(same_name.find("'logger' names a node"), std::string::npos) << same_name;
+  const auto empty = error_of_text("process_empty", nodes + "process { name: \"p\" }");
+  EXPECT_NE(empty.find("expected the nodes the process hosts"), std::string::npos) << empty;
+}
+
+TEST(Graph, AProcessKnowsItsNodesInTheGraphsOrder) {
+  const std::string path = ::testing::TempDir() + "/process_order.pbtxt";
+  std::ofstream(path)
+      << "scenario_file: \"" << kData << "/small_delta_rt.pbtxt\"\n"
+      << "node { kind: TRAJECTORY }\nnode { name: \"c\" kind: CONTROLLER }\n"
+         "node { kind: SUPERVISOR }\nnode { kind: LOGGER }\n"
+         "node { kind: PLANT_SERVER }\n"
+         "process { name: \"loop\" node: [\"plant_server\", \"c\", \"supervisor\"] }\n";
+  const auto g = Graph::load(path);
+  ASSERT_EQ(g.processes().size(), 1u);
+  EXPECT_EQ(g.processes()[0].nodes, (std::vector<std::string>{"c", "supervisor", "plant_server"}));
+  ASSERT_NE(g.process_of("supervisor"), nullptr);
+  EXPECT_EQ(g.process_of("supervisor")->name, "loop");
+  EXPECT_EQ(g.process_of("logger"), nullptr);
+  EXPECT_THROW((void)g.process("nope"), ConfigError);
+}
+}  // namespace

@@ -5,9 +5,9 @@
 // core's; see supervisor_core.h for the modes, the checks and the watchdog.
 #include <pkm/msg/pkm_msgs.h>
 
-#include "supervisor_component.h"
 #include "conflict_namer.h"
 #include "pkm/supervisor/supervisor_core.h"
+#include "supervisor_component.h"
 #include "supervisor_config.h"
 
 using namespace pkm;
@@ -223,4 +223,5 @@ static int run_supervisor(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::supervisor::kSupervisor{pkm::config::SUPERVISOR, "supervisor", "", run_supervisor};
+const pkm::cell::Component pkm::supervisor::kSupervisor{pkm::config::SUPERVISOR, "supervisor", "",
+                                                        run_supervisor};

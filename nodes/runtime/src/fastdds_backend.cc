@@ -444,7 +444,9 @@ FastDdsEndpoint::~FastDdsEndpoint() {
   closing_.store(true);
   if (writer_) writer_->set_listener(nullptr);
   if (reader_) reader_->set_listener(nullptr);
-  while (callbacks_.load() != 0) std::this_thread::yield();
+  // Sleep, not yield: the listener call may be in a thread of lower SCHED_FIFO priority on this
+  // CPU, which a yield never lets run (node_loop.cc, run()).
+  while (callbacks_.load() != 0) std::this_thread::sleep_for(std::chrono::microseconds(50));
   if (writer_) participant_.publisher->delete_datawriter(writer_);
   if (reader_) participant_.subscriber->delete_datareader(reader_);
   for (auto& e : pending_) type_->delete_sample(e.sample);

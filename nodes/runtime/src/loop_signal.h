@@ -14,6 +14,7 @@
 #include <ctime>
 #include <exception>
 #include <functional>
+#include <thread>
 
 namespace pkm::runtime::detail {
 
@@ -63,6 +64,16 @@ struct LoopSignal {
       dispatch();
     else
       notify();
+  }
+
+  /// Ends the inline cycles: none starts after this returns, and the one in progress (in any
+  /// thread) has ended. It sleeps, never yields, while it waits: the cycle in progress may be in
+  /// a thread of lower SCHED_FIFO priority on this CPU (a composed process: the controller's
+  /// thread runs the supervisor's cycle), which a yield never lets run — the waiting thread spun
+  /// at 95 % of the CPU and its process never ended (test: loop_signal_test, ACloseWaits…).
+  void close() noexcept {
+    active.store(false);
+    while (busy.load()) std::this_thread::sleep_for(std::chrono::microseconds(50));
   }
 
   void dispatch() noexcept {

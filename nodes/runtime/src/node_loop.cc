@@ -50,8 +50,7 @@ void NodeLoop::run(std::chrono::nanoseconds timeout, const std::function<bool()>
   }
   // No cycle may start once we return (the node tears down what it uses): close, then wait for
   // one in progress in a DDS thread.
-  s.active.store(false);
-  while (s.busy.load()) std::this_thread::yield();
+  s.close();
   s.cycle = nullptr;
   if (s.error) std::rethrow_exception(s.error);
 }

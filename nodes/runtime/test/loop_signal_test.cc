@@ -2,7 +2,12 @@
 // threads as DDS receive threads and the node thread would: the cycle never runs concurrently
 // with itself, every dispatch is followed by a cycle that started after it, and an exception
 // thrown by the cycle ends the loop instead of escaping into a DDS thread.
+#include <sched.h>
+
 #include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <stdexcept>
 #include <thread>
@@ -112,3 +117,58 @@ TEST(LoopSignal, NothingRunsWhenTheLoopIsNotRunningAndAThrowEndsIt) {
 }
 
 }  // namespace
+
+// close() waits for a cycle in progress in a thread of lower SCHED_FIFO priority on the same CPU
+// (in a composed process the controller's thread runs the supervisor's cycle). It used to
+// yield, which never lets a lower priority run: the closing thread spun and never returned.
+TEST(LoopSignal, ACloseWaitsForACycleInALowerPriorityThreadOnItsCpu) {
+  auto realtime = [](int priority) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(0, &one);
+    sched_param p{};
+    p.sched_priority = priority;
+    // The priority first: a thread moved to CPU 0 at SCHED_OTHER waits behind one spinning there.
+    return sched_setscheduler(0, SCHED_FIFO, &p) == 0 &&
+           sched_setaffinity(0, sizeof one, &one) == 0;
+  };
+  {  // needs CAP_SYS_NICE: try it in a throwaway thread
+    bool can = false;
+    std::thread([&] { can = realtime(1); }).join();
+    if (!can) GTEST_SKIP() << "no SCHED_FIFO here";
+  }
+  LoopSignal signal;
+  std::atomic<bool> inside{false}, closed{false};
+  const std::function<bool()> cycle = [&] {
+    inside.store(true);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(20);
+    while (std::chrono::steady_clock::now() < until) asm volatile("" ::: "memory");
+    return true;
+  };
+  signal.cycle = &cycle;
+  signal.active.store(true);
+  std::thread low([&] {
+    (void)realtime(10);
+    signal.dispatch();
+  });
+  std::thread high([&] {
+    (void)realtime(20);
+    while (!inside.load()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    signal.close();  // preempts `low` mid-cycle, on its CPU
+    closed.store(true);
+  });
+  // The watchdog: this thread is not realtime, so it runs on the other CPU (or in the 5 % the
+  // kernel keeps for others) — a spinning close() would leave the test hanging here.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!closed.load() && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!closed.load()) {
+    ADD_FAILURE() << "close() did not return within 5 s: it spins while a lower-priority thread "
+                     "holds the cycle";
+    std::fflush(nullptr);
+    std::_Exit(1);  // the spinning thread cannot be joined
+  }
+  high.join();
+  low.join();
+  EXPECT_FALSE(signal.busy.load());
+}
