@@ -11,7 +11,7 @@ foreach(t cell_test supervisor_test supervisor_realtime_test)
                         $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(${t} PRIVATE PKM_CELL_BIN_DIR="${pkm_cell_bin}"
                              PKM_TEST_DATA_DIR="${pkm_test_data}")
-  add_dependencies(${t} plant_server trajectory controller supervisor logger)
+  add_dependencies(${t} plant_server trajectory controller supervisor logger pkm_process)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/nodes/runtime/test)
   set(_serial OFF)
   set(_ledger "")
@@ -93,3 +93,8 @@ foreach(t cell_test supervisor_test)
   add_dependencies(${t} pkm_intruder)
   target_compile_definitions(${t} PRIVATE PKM_INTRUDER="$<TARGET_FILE:pkm_intruder>")
 endforeach()
+
+# pkm_process: its process's nodes checked before any starts (file:line:column).
+add_test(NAME cell.unknown_process COMMAND pkm_process --graph ${graph} --process drive_loop)
+set_tests_properties(cell.unknown_process PROPERTIES
+  PASS_REGULAR_EXPRESSION "no process 'drive_loop' in the graph \\(it has no process sections\\)")

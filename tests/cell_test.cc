@@ -153,7 +153,37 @@ struct CellRun {
   // go to `alongside_output`.
   std::function<std::vector<std::string>(const std::string&, const std::string&)> alongside = {};
   std::vector<std::string>* alongside_output = nullptr;
+  // Nodes composed into one process (graph `process { name: "composed" }`, pkm_process); the
+  // default graph's nodes are named after their kinds.
+  std::vector<std::string> composed = {};
 };
+
+// The graph text of a `process` section named "composed" hosting `nodes`.
+std::string composed_section(const std::vector<std::string>& nodes) {
+  std::string list;
+  for (const auto& n : nodes) list += (list.empty() ? "\"" : ", \"") + n + "\"";
+  return "process { name: \"composed\" node: [" + list + "] }\n";
+}
+
+// The processes of a cell run: one command line (program, then its options) per process.
+std::vector<std::string> cell_commands(const std::string& dir,
+                                       const std::vector<std::string>& composed) {
+  const std::vector<std::pair<std::string, std::string>> nodes = {
+      {"trajectory", ""},
+      {"controller", ""},
+      {"supervisor", ""},
+      {"plant_server", dir + "/record.csv"},
+      {"logger", dir + "/run.mcap"}};
+  std::vector<std::string> commands;
+  std::string host = "pkm_process --process composed";
+  for (const auto& [name, record] : nodes) {
+    const bool in = std::count(composed.begin(), composed.end(), name) > 0;
+    if (in && !record.empty()) host += " --record " + name + "=" + record;
+    if (!in) commands.push_back(name + (record.empty() ? "" : " --record " + record));
+  }
+  if (!composed.empty()) commands.push_back(host);
+  return commands;
+}
 
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
                                const CellRun& how = {}) {
@@ -167,7 +197,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   std::filesystem::create_directories(dir);
   // Secure: the graph's PKI, made for it by `pkmctl security init` (DDS Security, issue 14).
   const std::string graph =
-      write_graph(dir, scenario, domain, "t/", how.graph_extra, secure ? "security: \"pki\"" : "");
+      write_graph(dir, scenario, domain, "t/",
+                  how.graph_extra + (how.composed.empty() ? "" : composed_section(how.composed)),
+                  secure ? "security: \"pki\"" : "");
   if (secure) {
     std::filesystem::remove_all(dir + "/pki");
     const std::string init = run(std::string(PKMCTL) + " security init " + graph + " --out " + dir +
@@ -186,9 +218,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     watch = std::make_unique<pkm::testing::LoopbackWatch>(8);
     ASSERT_TRUE(watch->ok()) << watch->why();
   }
-  std::vector<std::string> nodes = {"trajectory", "controller", "supervisor",
-                                    "plant_server --record " + dir + "/record.csv",
-                                    "logger --record " + dir + "/run.mcap"};
+  std::vector<std::string> nodes = cell_commands(dir, how.composed);
   // What runs beside the cell starts first: it is there for the whole run.
   const std::vector<std::string> beside =
       how.alongside ? how.alongside(graph, dir) : std::vector<std::string>{};
@@ -209,7 +239,9 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     const std::string program = node.substr(0, node.find(' '));
     const std::string command = "timeout 150 " + (on_host ? on_host(program) : std::string()) +
                                 kBin + "/" + node + common + " 2>" + dir + "/" + program + ".log";
-    const bool is_plant = node.rfind("plant_server", 0) == 0;
+    const bool is_plant = node.rfind("plant_server", 0) == 0 ||
+                          (node.rfind("pkm_process", 0) == 0 &&
+                           std::count(how.composed.begin(), how.composed.end(), "plant_server"));
     threads.emplace_back([&, command, is_plant] {
       const std::string out = run(command);
       if (is_plant) plant_output = out;
@@ -247,6 +279,49 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   EXPECT_FALSE(results[0].fault());
   EXPECT_EQ(results[0].missed_commands(), lost);
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
+}
+
+// How many messages the recording holds per topic (the name after the prefix).
+std::map<std::string, int> recorded_counts(const std::string& path) {
+  std::map<std::string, int> counts;
+  const auto c = pkm::recording::read_mcap(path);
+  for (const auto& m : c.messages) {
+    const auto& topic = c.channels.at(m.channel_id).topic;
+    ++counts[topic.substr(topic.rfind('/') + 1)];
+  }
+  return counts;
+}
+
+std::string cell_dir(int domain) {
+  return ::testing::TempDir() + "/cell_" + std::to_string(getpid()) + "_" + std::to_string(domain);
+}
+
+// Issue 27: the loop (plant, supervisor, controller) composed into one process, each node a
+// component in its own thread: lockstep still equals the in-process run to the bit, and the
+// recording of a logger in another process is the separate layout's, topic by topic — every
+// sample between the components also went out on DDS.
+TEST(ComposedCell, TheComposedLoopEqualsInProcessAndRecordsWhatTheSeparateLayoutDoes) {
+  const int separate = 120 + getpid() % 20, composed = separate + 20;
+  expect_same_as_in_process("small_delta.pbtxt", 3, separate);
+  expect_same_as_in_process("small_delta.pbtxt", 3, composed,
+                            {.composed = {"plant_server", "supervisor", "controller"}});
+  const auto a = recorded_counts(cell_dir(separate) + "/run.mcap");
+  const auto b = recorded_counts(cell_dir(composed) + "/run.mcap");
+  std::string figures;
+  for (const auto& [topic, n] : a)
+    figures += topic + " " + std::to_string(n) + "/" +
+               std::to_string(b.count(topic) ? b.at(topic) : 0) + " ";
+  std::printf("[figure] recorded per topic, separate/composed: %s\n", figures.c_str());
+  for (const char* topic : {"setpoint", "effort", "command", "result", "active", "state"})
+    EXPECT_EQ(a.count(topic) ? a.at(topic) : -1, b.count(topic) ? b.at(topic) : -2) << topic;
+}
+
+// All five nodes in one process: nothing crosses a process, and the run is still the
+// in-process one, recorded whole.
+TEST(ComposedCell, AllFiveNodesInOneProcessEqualInProcess) {
+  expect_same_as_in_process(
+      "small_delta.pbtxt", 3, 80 + getpid() % 20,
+      {.composed = {"trajectory", "controller", "supervisor", "plant_server", "logger"}});
 }
 
 // The run waits for the logger to record: started 1.5 s after every other node, the logger still
