@@ -342,6 +342,56 @@ TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
   cell.join();
 }
 
+// Issue 27, nothing hidden: in a cell whose loop (plant, supervisor, controller) is one process,
+// `pkmctl topics` still shows each of its nodes as a participant with its own writers, `pkmctl
+// echo` decodes the state the plant sends its neighbours in-process, and the launch reports
+// every node with the process that hosted it.
+TEST(PkmctlTools, AComposedCellShowsEveryNodeAndItsTopics) {
+  const int domain = ::domain(9);
+  const std::string dir = ::testing::TempDir() + "/composed_tools_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string graph = dir + "/graph.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+                       << "dds { domain: " << domain << " prefix: \"ctools/\" }\n"
+                       << "plant { lockstep_max_rate_hz: 300 }\n"
+                       << "process { name: \"drive_loop\" node: [\"plant_server\", \"supervisor\", "
+                          "\"controller\"] }\n";
+  const std::string at = " --graph " + graph;
+  std::string launch;
+  std::thread cell(
+      [&] { launch = run("cd " + dir + " && " + kPkmctl + " launch --json " + graph); });
+  bool running = false;
+  for (int i = 0; i < 50 && !running; ++i) {
+    std::this_thread::sleep_for(200ms);
+    running = run(kPkmctl + " status --json" + at)
+                  .find("\"node\": \"plant_server\", \"state\": \"running\"") != std::string::npos;
+  }
+  ASSERT_TRUE(running);
+  int status = -1;
+  const std::string topics = run(kPkmctl + " topics --json" + at, &status);
+  EXPECT_EQ(status, 0) << topics;
+  for (const auto& [node, writes] :
+       std::vector<std::pair<std::string, std::string>>{{"plant_server", "state"},
+                                                        {"supervisor", "command"},
+                                                        {"controller", "effort"},
+                                                        {"trajectory", "setpoint"}}) {
+    const std::regex entry("\"name\": \"" + node +
+                           "\", \"pkm\": true, [^\\]]*\\[[^\\]]*\\{\"writes\": \"ctools/" + writes +
+                           "\"");
+    EXPECT_TRUE(std::regex_search(topics, entry)) << node << " writes " << writes << "\n" << topics;
+  }
+  const std::string state = run(kPkmctl + " echo state --once" + at, &status);
+  EXPECT_EQ(status, 0) << state;
+  EXPECT_NE(state.find("\"actuator_count\": 3, \"pose_count\": 3"), std::string::npos) << state;
+  cell.join();
+  for (const char* node : {"plant_server", "supervisor", "controller"})
+    EXPECT_NE(launch.find(std::string("{\"node\": \"") + node +
+                          "\", \"process\": \"drive_loop\", \"exit\": 0, \"state\": \"stopped\""),
+              std::string::npos)
+        << launch;
+  EXPECT_NE(launch.find("\"ok\": true"), std::string::npos) << launch;
+}
+
 }  // namespace
 
 // `pkmctl status` asked before the cell is up (or, in a secure cell, while its handshakes are
