@@ -77,15 +77,20 @@ struct Cell {
   std::string pkmctl_host, pkmctl_prefix;
 
   /// `loop_cpu` ≥ 0: the loop's nodes (controller, supervisor, plant_server) pinned to it.
+  /// `composed`: the loop (plant_server, supervisor, controller) is one process, `drive_loop`
+  /// (pkm_process; its log drive_loop.log holds the three nodes' lines).
+  bool composed = false;
+
   Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
        const std::string& inject = {}, int slot = 0, int loop_cpu = -1,
-       const std::map<std::string, std::string>& placement = {})
+       const std::map<std::string, std::string>& placement = {}, bool compose_loop = false)
       : dir(test_dir(name)),
         scenario(scenario_file),
         robot(pkm::robots::make_robot(robot_of(scenario_file))),
         n(robot.num_actuators()),
         m(robot.num_dof()),
-        dt(0) {
+        dt(0),
+        composed(compose_loop) {
     const std::string cpu = loop_cpu >= 0 ? " cpu: " + std::to_string(loop_cpu) : "";
     auto host = [&](const std::string& program) {
       const auto it = placement.find(program);
@@ -105,7 +110,12 @@ struct Cell {
         " }\n"
         "node { name: \"plant_server\" kind: PLANT_SERVER" +
         cpu + host("plant_server") + " }\n";
-    graph = write_graph(dir, scenario_file, private_domain(slot), name + "/", nodes_text + extra);
+    const std::string process =
+        composed ? "process { name: \"drive_loop\" node: [\"plant_server\", \"supervisor\", "
+                   "\"controller\"] }\n"
+                 : "";
+    graph = write_graph(dir, scenario_file, private_domain(slot), name + "/",
+                        nodes_text + process + extra);
   }
   static std::string robot_of(const std::string& scenario_file) {
     const std::string text = read_text(scenario_file);
@@ -119,6 +129,7 @@ struct Cell {
   /// Starts every node; the trajectory `trajectory_delay_ms` after the others when > 0 (nodes on
   /// several hosts start in any order).
   void start(int trajectory_delay_ms = 0) {
+    if (composed) return start_composed();
     controller.emplace(node("controller"), dir + "/controller.log");
     if (trajectory_delay_ms <= 0) nodes.emplace_back(node("trajectory"), dir + "/trajectory.log");
     nodes.emplace_back(node("supervisor"), dir + "/supervisor.log");
@@ -129,6 +140,15 @@ struct Cell {
       std::this_thread::sleep_for(std::chrono::milliseconds(trajectory_delay_ms));
       late_trajectory.emplace(node("trajectory"), dir + "/trajectory.log");
     }
+  }
+  /// The composed layout: the trajectory and the logger alone, then the drive loop's process
+  /// (last: finish() waits for the plant's process).
+  void start_composed() {
+    nodes.emplace_back(node("trajectory"), dir + "/trajectory.log");
+    nodes.emplace_back(node("logger", " --record " + dir + "/run.mcap"), dir + "/logger.log");
+    nodes.emplace_back(kBin + "/pkm_process --graph " + graph +
+                           " --process drive_loop --record plant_server=" + dir + "/plant.csv",
+                       dir + "/drive_loop.log");
   }
   /// Waits for the plant (at most `timeout_s`), then the others; kills whatever is left.
   int finish(double timeout_s) {
@@ -179,8 +199,12 @@ struct Cell {
     return recorded<msg::Rejection>(dir + "/run.mcap", "rejections");
   }
   /// The text of node `name`'s log.
-  std::string log_of(const std::string& name) const { return read_text(dir + "/" + name + ".log"); }
+  std::string log_of(const std::string& name) const {
+    const bool in_loop = name == "plant_server" || name == "supervisor" || name == "controller";
+    return read_text(dir + "/" + (composed && in_loop ? "drive_loop" : name) + ".log");
+  }
   std::string logs() const {
+    if (composed) return "drive_loop:\n" + read_text(dir + "/drive_loop.log");
     return "supervisor:\n" + read_text(dir + "/supervisor.log") + "plant:\n" +
            read_text(dir + "/plant_server.log");
   }
@@ -215,6 +239,14 @@ inline std::size_t first_torque_off(const std::vector<Row>& rows, std::size_t fr
 
 inline pkm::JointVector limits_of(const Cell& c) {
   return c.robot.effort_limits();
+}
+
+/// The cycles of the cell's run: its scenario's duration × rate + 1.
+inline long long sample_count_of(const Cell& c) {
+  const auto s = pkm::scenarios::Scenario::load(c.scenario);
+  return static_cast<long long>(
+             std::floor(s.make_trajectory()->duration_s() * s.rate_hz() + 1e-9)) +
+         1;
 }
 
 // pkmctl as an operator would use it; its exit status in `status`.

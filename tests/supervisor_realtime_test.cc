@@ -212,6 +212,71 @@ TEST(Supervisor, ALateTrajectoryDelaysTheClockInsteadOfStarvingTheController) {
   expect_within(cell.rows(), limits_of(cell));
 }
 
+// Issue 27: a controller composed with the plant and the supervisor (one process, drive_loop)
+// fails alone. Its cycle throwing (inject THROW) or stuck in its compute (inject STALL, 2 s) at
+// cycle 1000 is a lost controller to the supervisor, as a killed one in its own process is: the
+// controlled stop within effort_deadline_cycles, and the drive loop's cycle goes on (the plant
+// gets the supervisor's command every cycle: no drive-side watchdog). Disturbed (counted) when
+// a host stall stopped the run before the fault.
+void a_composed_controller_fails_alone(const std::string& inject, int slot) {
+  constexpr long long kFaultAt = 1000;
+  Cell cell("composed_" + std::to_string(slot), kData + "/small_delta_rt.pbtxt", kRealtime,
+            inject + " at_cycle: " + std::to_string(kFaultAt), slot, kLoopCpu, {},
+            /*compose_loop=*/true);
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  if (!backend || std::string(backend) != "cyclone") {
+    // Realtime, a composed process runs Cyclone only: Fast DDS 2.9's participants at different
+    // SCHED_FIFO priorities on one CPU livelocked in one process. Refused, clearly, at once.
+    cell.start();
+    EXPECT_EQ(cell.nodes.back().wait(), 2);
+    EXPECT_NE(cell.log_of("controller").find("a realtime composed process runs Cyclone DDS only"),
+              std::string::npos)
+        << cell.logs();
+    cell.finish(1);
+    return;
+  }
+  if (!start_running(cell)) return;  // failed (reported)
+  const int plant_status = cell.finish(40);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  expect_within(rows, limits_of(cell));
+  if (const auto early = stop_before(events, kFaultAt)) {
+    note_run(true, std::string("stopped before the fault: ") + early->text().c_str());
+    return;
+  }
+  note_run(false, inject + " in a composed controller");
+  const auto lost = find_event_text(events, "' lost:");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT1);
+  EXPECT_GE(static_cast<long long>(lost->seq()), kFaultAt);
+  EXPECT_LE(static_cast<long long>(lost->seq()), kFaultAt + kDeadlineCycles + 10);
+  std::printf("[figure] %s at cycle %lld in the composed controller: lost at cycle %llu\n",
+              inject.c_str(), kFaultAt, static_cast<unsigned long long>(lost->seq()));
+  // The plant ran every cycle of the run, each answered by the supervisor (its stop's commands).
+  ASSERT_EQ(static_cast<long long>(rows.size()), sample_count_of(cell));
+  int fresh = 0;
+  for (auto k = static_cast<std::size_t>(kFaultAt); k < rows.size(); ++k) fresh += rows[k].fresh;
+  EXPECT_GE(fresh, 0.95 * static_cast<double>(rows.size() - kFaultAt));
+  const std::string log = cell.log_of("plant_server");
+  EXPECT_EQ(log.find("supervisor lost"), std::string::npos) << log;
+  EXPECT_EQ(log.find("drive-side watchdog"), std::string::npos) << log;
+  EXPECT_LT(first_torque_off(rows, static_cast<std::size_t>(lost->seq())), rows.size());
+  if (inject.find("THROW") != std::string::npos) {
+    EXPECT_NE(log.find("[controller] [critical] cycle"), std::string::npos) << log;
+    EXPECT_NE(log.find("the component failed: fault injected (THROW)"), std::string::npos) << log;
+    EXPECT_EQ(plant_status, 1) << "the process reports its failed component";
+  }
+}
+
+TEST(Supervisor, AComposedControllerThatThrowsStopsAloneAndTheRobotStops) {
+  a_composed_controller_fails_alone("kind: THROW", 21);
+}
+
+TEST(Supervisor, AComposedControllerStuckInItsComputeDoesNotStallTheDriveLoop) {
+  a_composed_controller_fails_alone("kind: STALL value: 2", 22);
+}
+
 TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
   controller_loss_stops_the_robot(SIGKILL, 9);
 }

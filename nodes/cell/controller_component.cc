@@ -8,6 +8,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <stdexcept>
 
 #include <pkm/msg/pkm_msgs.h>
 
@@ -62,6 +63,9 @@ static int run_controller(cell::Node& node) {
       case cell::ControllerSession::Action::kCrash:
         ::raise(SIGKILL);
         break;
+      case cell::ControllerSession::Action::kThrow:
+        throw std::runtime_error("fault injected (THROW) on state " +
+                                 std::to_string(session.last_seq()));
       case cell::ControllerSession::Action::kNone:
         break;
     }

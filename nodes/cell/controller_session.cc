@@ -99,6 +99,10 @@ ControllerSession::Action ControllerSession::answer() noexcept {
     log_.flush();
     return Action::kCrash;
   }
+  if (fault_.throws_at(k)) {
+    log_.critical("cycle {}: fault injected (THROW): the controller's cycle throws", k);
+    return Action::kThrow;
+  }
   if (const double stall_s = fault_.stall_s_at(k); stall_s > 0) {
     // The injected host stall: this thread off its CPU, the state waiting (not RT, on purpose).
     std::this_thread::sleep_for(std::chrono::duration<double>(stall_s));

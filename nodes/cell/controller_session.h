@@ -53,6 +53,7 @@ class ControllerSession {
     kRepeat,  ///< write effort() again: the plant re-sent the state it answers
     kNew,     ///< write sent(): the answer to a new state (altered if a fault is injected)
     kCrash,   ///< die now (SIGKILL, as kill -9), the state unanswered: the injected CRASH
+    kThrow,   ///< throw out of the cycle, the state unanswered: the injected THROW
   };
   /// RT. What this cycle writes, after the states taken.
   Action answer() noexcept;

@@ -30,6 +30,10 @@ bool FaultInjector::crashes_at(long long k) const noexcept {
   return fault_.kind() == Kind::CRASH && k == fault_.at_cycle();
 }
 
+bool FaultInjector::throws_at(long long k) const noexcept {
+  return fault_.kind() == Kind::THROW && k == fault_.at_cycle();
+}
+
 double FaultInjector::stall_s_at(long long k) const noexcept {
   return fault_.kind() == Kind::STALL && k == fault_.at_cycle() ? std::max(0.0, fault_.value())
                                                                 : 0.0;

@@ -23,6 +23,8 @@ class FaultInjector {
   bool corrupts_state(long long k) const noexcept;
   /// RT. The process must die (SIGKILL, as kill -9) on state k, without answering it.
   bool crashes_at(long long k) const noexcept;
+  /// RT. The controller's cycle must throw on state k (THROW).
+  bool throws_at(long long k) const noexcept;
   /// How long (s) the process stalls before answering state k (STALL at at_cycle; else 0).
   double stall_s_at(long long k) const noexcept;
   /// RT. Alters `e`, the answer to state k, as the fault says; false if nothing was altered.

@@ -5,6 +5,8 @@
 #include <cstdlib>
 
 #include "pkm/deploy/bundle.h"
+#include "pkm/deploy/dds_config.h"
+#include "pkm/runtime/participant.h"
 
 namespace pkm::host {
 namespace {
@@ -50,9 +52,30 @@ ProcessOptions parse_process_options(int argc, char** argv) {
   return o;
 }
 
+std::string why_not_composed(const scenarios::Graph& graph,
+                             const scenarios::GraphProcess& process) {
+  if (!graph.realtime()) return {};
+  for (const auto& name : process.nodes) {
+    const auto& node = graph.node(name);
+    auto backend = runtime::parse_backend(deploy::dds_config(graph, node).backend);
+    if (backend == runtime::DdsBackend::kDefault) {
+      const char* env = std::getenv("PKM_DDS_BACKEND");
+      backend = runtime::parse_backend(env ? env : "");
+    }
+    if (backend != runtime::DdsBackend::kCyclone)
+      return "process '" + process.name + "': node '" + name +
+             "' uses Fast DDS, and a realtime composed process runs Cyclone DDS only (Fast DDS "
+             "2.9's participants in one process at different SCHED_FIFO priorities livelocked: "
+             "nodes/host/README.md); give the graph dds { backend: CYCLONE }";
+  }
+  return {};
+}
+
 std::vector<cell::NodeLaunch> launches_of(const ProcessOptions& options,
                                           const std::shared_ptr<const scenarios::Graph>& graph) {
   const auto& process = graph->process(options.process);
+  if (const auto why = why_not_composed(*graph, process); !why.empty())
+    throw scenarios::ConfigError(options.graph + ": " + why);
   for (const auto& [node, path] : options.record)
     if (std::find(process.nodes.begin(), process.nodes.end(), node) == process.nodes.end())
       throw scenarios::ConfigError("--record " + node + "=…: process '" + process.name +
