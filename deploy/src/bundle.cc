@@ -155,6 +155,12 @@ std::vector<fs::path> write_bundles(const scenarios::Graph& graph, const fs::pat
     throw scenarios::ConfigError(graph.path().string() +
                                  ": no host sections: a deployment needs to know which machine "
                                  "runs which node (host { name address } and node { host })");
+  // Fails closed: one unit per node would start a composed node twice (alone and in its process).
+  if (!graph.processes().empty())
+    throw scenarios::ConfigError(graph.path().string() + ": process '" +
+                                 graph.processes().front().name +
+                                 "': pkmctl deploy writes one unit per node and cannot deploy a "
+                                 "composed process yet; run it with pkmctl launch");
   std::vector<fs::path> dirs;
   for (const auto& h : graph.hosts()) {
     const fs::path dir = out / h.name();

@@ -235,6 +235,28 @@ TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
   EXPECT_EQ(units, 5 + 3);  // one service per node, one target per host
 }
 
+// Issue 27: a graph with composed processes is refused, not deployed as one unit per node (which
+// would start each composed node a second time, alone).
+TEST(Bundle, AGraphWithAComposedProcessIsRefused) {
+  const std::string path = ::testing::TempDir() + "/composed_hosts.pbtxt";
+  std::ofstream(path)
+      << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
+      << "host { name: \"a\" address: \"127.0.0.1\" }\n"
+      << "node { kind: TRAJECTORY host: \"a\" }\nnode { kind: CONTROLLER host: \"a\" }\n"
+      << "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n"
+      << "node { kind: PLANT_SERVER host: \"a\" }\n"
+      << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
+  const auto g = Graph::load(path);
+  try {
+    (void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/composed_out", {});
+    ADD_FAILURE() << "deployed";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot deploy a composed process yet"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/composed_out/a"));
+}
+
 TEST(Bundle, AGraphWithoutHostsIsNoDeployment) {
   const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
   EXPECT_THROW((void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/none", {}),
