@@ -78,19 +78,22 @@ struct Cell {
 
   /// `loop_cpu` ≥ 0: the loop's nodes (controller, supervisor, plant_server) pinned to it.
   /// `composed`: the loop (plant_server, supervisor, controller) is one process, `drive_loop`
-  /// (pkm_process; its log drive_loop.log holds the three nodes' lines).
-  bool composed = false;
+  /// (pkm_process; its log drive_loop.log holds the three nodes' lines); `inline_controllers`:
+  /// the controller's cycle in the plant's thread.
+  bool composed = false, inline_controllers = false;
 
   Cell(const std::string& name, const std::string& scenario_file, const std::string& extra,
        const std::string& inject = {}, int slot = 0, int loop_cpu = -1,
-       const std::map<std::string, std::string>& placement = {}, bool compose_loop = false)
+       const std::map<std::string, std::string>& placement = {}, bool compose_loop = false,
+       bool inline_loop = false)
       : dir(test_dir(name)),
         scenario(scenario_file),
         robot(pkm::robots::make_robot(robot_of(scenario_file))),
         n(robot.num_actuators()),
         m(robot.num_dof()),
         dt(0),
-        composed(compose_loop) {
+        composed(compose_loop),
+        inline_controllers(inline_loop) {
     const std::string cpu = loop_cpu >= 0 ? " cpu: " + std::to_string(loop_cpu) : "";
     auto host = [&](const std::string& program) {
       const auto it = placement.find(program);
@@ -112,7 +115,8 @@ struct Cell {
         cpu + host("plant_server") + " }\n";
     const std::string process =
         composed ? "process { name: \"drive_loop\" node: [\"plant_server\", \"supervisor\", "
-                   "\"controller\"] }\n"
+                   "\"controller\"]" +
+                       std::string(inline_controllers ? " inline_controllers: true" : "") + " }\n"
                  : "";
     graph = write_graph(dir, scenario_file, private_domain(slot), name + "/",
                         nodes_text + process + extra);

@@ -277,6 +277,49 @@ TEST(Supervisor, AComposedControllerStuckInItsComputeDoesNotStallTheDriveLoop) {
   a_composed_controller_fails_alone("kind: STALL value: 2", 22);
 }
 
+// The same stall in a controller that runs inline, in the plant's thread (process
+// inline_controllers): the drive loop's thread waits for the law — the price that graph chose.
+// Neither watchdog goes with it: the supervisor's own thread, seeing no state for 2 s, stops
+// the run (category 0, "plant lost"), and the drives, their supervisor gone, remove torque
+// until the end (latched); the stalled law's effort never reaches them.
+TEST(Supervisor, AnInlineControllerStuckInItsComputeIsAStopWithTorqueOff) {
+  constexpr long long kFaultAt = 1000;
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  if (!backend || std::string(backend) != "cyclone")
+    GTEST_SKIP() << "a realtime composed process runs Cyclone only";
+  Cell cell("composed_inline", kData + "/small_delta_rt.pbtxt", kRealtime,
+            "kind: STALL value: 2 at_cycle: " + std::to_string(kFaultAt), 23, kLoopCpu, {},
+            /*compose_loop=*/true, /*inline_loop=*/true);
+  if (!start_running(cell)) return;  // failed (reported)
+  cell.finish(40);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  expect_within(rows, limits_of(cell));
+  if (const auto early = stop_before(events, kFaultAt)) {
+    note_run(true, std::string("stopped before the stall: ") + early->text().c_str());
+    return;
+  }
+  note_run(false, "STALL in an inline controller");
+  const auto lost = find_event_text(events, "plant lost");
+  ASSERT_TRUE(lost) << describe(events) << cell.logs();
+  EXPECT_STREQ(lost->node().c_str(), "supervisor");
+  EXPECT_EQ(lost->stop(), msg::STOP_CAT0);
+  EXPECT_EQ(static_cast<long long>(lost->seq()), kFaultAt);
+  // Torque off (by the drives: the commands stopped with the supervisor) from then on.
+  std::size_t off = static_cast<std::size_t>(kFaultAt);
+  while (off < rows.size() && !std::all_of(rows[off].applied.begin(), rows[off].applied.end(),
+                                           [](double x) { return x == 0.0; }))
+    ++off;
+  ASSERT_LT(off, rows.size()) << describe(events);
+  EXPECT_LE(static_cast<long long>(off), kFaultAt + kHoldCycles + 10) << describe(events);
+  for (std::size_t k = off; k < rows.size(); ++k)
+    for (double x : rows[k].applied) ASSERT_EQ(x, 0.0) << "torque back at cycle " << k;
+  std::printf(
+      "[figure] a 2 s stall of an inline controller at cycle %lld: the supervisor's stop "
+      "at cycle %llu, torque off from cycle %zu to the end\n",
+      kFaultAt, static_cast<unsigned long long>(lost->seq()), off);
+}
+
 TEST(Supervisor, RealtimeKilledControllerLeadsToAControlledStop) {
   controller_loss_stops_the_robot(SIGKILL, 9);
 }

@@ -40,7 +40,10 @@ static int run_controller(cell::Node& node) {
   // Alone, the effort leaves from the DDS thread that delivered the state. Composed with the plant
   // that thread is the plant's own (the vendors deliver within a process in the writer's
   // thread): a law stuck in its compute would stall the drives' loop, so its own thread wakes.
-  loop.watch(states, node.composed() ? runtime::Wake::kOnData : runtime::Wake::kInline);
+  // Unless the process says its controllers run inline (graph process.inline_controllers).
+  const auto* process = node.graph().process_of(node.name());
+  const bool own_thread = node.composed() && !(process && process->inline_controllers);
+  loop.watch(states, own_thread ? runtime::Wake::kOnData : runtime::Wake::kInline);
   loop.watch(efforts);
   msg::Resume resume;
   msg::JointState state;

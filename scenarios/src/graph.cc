@@ -444,7 +444,7 @@ void Graph::validate_processes(const fs::path& path, const TextProtoFile* file) 
                     [&](const GraphNode& n) { return n.name == p.name(); }))
       fail(at, "name", -1, "'" + p.name() + "' names a node: a process needs a name of its own");
     if (p.node().empty()) fail(at, "node", -1, "expected the nodes the process hosts");
-    GraphProcess process{p.name(), {}, {}};
+    GraphProcess process{p.name(), {}, {}, p.inline_controllers()};
     for (int j = 0; j < p.node_size(); ++j) {
       const auto it = std::find_if(nodes_.begin(), nodes_.end(),
                                    [&](const GraphNode& n) { return n.name == p.node(j); });

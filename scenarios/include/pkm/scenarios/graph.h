@@ -29,6 +29,7 @@ struct GraphProcess {
   std::string name;
   std::vector<std::string> nodes;  ///< in the graph's node order
   std::string host;                ///< its nodes' host ("" = the launching host)
+  bool inline_controllers = false;  ///< its controllers' cycles run in the plant's thread
 };
 
 /// This machine's name (gethostname): the host a node or tool without a graph host runs as.
