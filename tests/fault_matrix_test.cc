@@ -357,12 +357,18 @@ const std::string kNoStop = "(no stop)";
 // One realtime run: node `who` gets `signal` 2 s in (SIGSTOP: SIGCONT 0.4 s later). Disturbed
 // (counted, not run again, its row not written) when the recording shows a stop before the
 // signal: a watchdog on a host stall, nothing to say about the fault; the limits still hold.
+// `who` "drive_loop": the composed layout's process (plant, supervisor, controller in one).
 void signalled(const std::string& id, const std::string& fault, const std::string& defect,
                const std::string& who, int signal, const std::string& expect, int slot) {
-  Cell cell("fm_" + id, kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu);
+  const bool composed = who == "drive_loop";
+  // A realtime composed process runs Cyclone only (nodes/host/README.md): these rows do.
+  if (composed) setenv("PKM_DDS_BACKEND", "cyclone", 1);
+  Cell cell("fm_" + id, kData + "/small_delta_rt.pbtxt", kRealtime, "", slot, kLoopCpu, {},
+            composed);
   if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-  Process* target = who == "controller"   ? &*cell.controller
+  Process* target = composed              ? &cell.nodes.back()
+                    : who == "controller" ? &*cell.controller
                     : who == "trajectory" ? &cell.nodes[0]
                     : who == "supervisor" ? &cell.nodes[1]
                     : who == "logger"     ? &cell.nodes[2]
@@ -398,6 +404,17 @@ void signalled(const std::string& id, const std::string& fault, const std::strin
     fault_cycle = last_fresh_run(rows, first_stop);
   }
   react(cell, fault_cycle, r);
+  if (composed && signal == SIGKILL) {
+    // Nothing is left to stop the robot or to say so: the plant (the simulated drives) went
+    // with the process. The recording, another process's, ends where the loop did.
+    ASSERT_FALSE(rows.empty());
+    EXPECT_LE(static_cast<long long>(rows.back().k), signalled_at + 50);
+    r.reaction =
+        "the loop's process is gone with the simulated drives: the plant's record ends at "
+        "cycle " +
+        std::to_string(rows.back().k) + " (signalled at " + std::to_string(signalled_at) +
+        "); real drives: their own watchdog";
+  }
   if (who == "plant_server" && signal == SIGKILL &&
       r.reaction.find("plant lost") != std::string::npos)
     r.cycles = "— (the plant's clock died with it: the supervisor's bound, 2 s without a state)";
@@ -477,6 +494,19 @@ TEST(FaultMatrixRealtime, KilledPlant) {
 TEST(FaultMatrixRealtime, FrozenPlant) {
   signalled("29_stop_plant", "SIGSTOP of the plant (0.4 s)", "—", "plant_server", SIGSTOP,
             "plant_server: category 0", 69);
+}
+
+// Issue 27, the composed layout: the plant, the supervisor and the controller in one process,
+// which fails as one.
+TEST(FaultMatrixRealtime, KilledComposedDriveLoop) {
+  signalled("30_kill_drive_loop",
+            "kill -9 of the composed drive loop (plant, supervisor, controller; Cyclone)", "—",
+            "drive_loop", SIGKILL, "the loop's process is gone", 70);
+}
+
+TEST(FaultMatrixRealtime, FrozenComposedDriveLoop) {
+  signalled("31_stop_drive_loop", "SIGSTOP of the composed drive loop (0.4 s; Cyclone)", "—",
+            "drive_loop", SIGSTOP, "category 0", 71);
 }
 
 TEST(FaultMatrixRealtime, KilledTrajectory) {

@@ -346,6 +346,14 @@ inline Process node_process(const std::string& graph, const std::string& dir,
                  dir + "/" + name + ".log");
 }
 
+/// The drive loop's process of a graph with `process { name: "drive_loop" … }`: the plant records
+/// to DIR/plant.csv; its log is DIR/drive_loop.log.
+inline Process drive_loop_process(const std::string& graph, const std::string& dir) {
+  return Process(kBin + "/pkm_process --graph " + graph +
+                     " --process drive_loop --record plant_server=" + dir + "/plant.csv",
+                 dir + "/drive_loop.log");
+}
+
 // Polls `pkmctl status` of `graph` until its supervisor runs (at most `timeout_s`).
 inline bool supervisor_running(const std::string& graph, double timeout_s) {
   const auto until = std::chrono::steady_clock::now() +

@@ -667,24 +667,35 @@ void start_stiff_and_soft(std::vector<Process>& cell, const std::string& graph,
                                                             : ""));
 }
 
-SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor) {
+// `composed`: that controller ("ctrl.stiff" or "ctrl.soft") runs in one process with the plant
+// and the supervisor (drive_loop), the other alone.
+SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor,
+                 const std::string& composed = {}) {
   const std::string dir = test_dir(name);
   const auto robot = pkm::robots::make_robot("delta");
   const int n = robot.num_actuators(), m = robot.num_dof();
-  const std::string graph =
-      write_graph(dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
-                  kStiffAndSoft + kOperatorPace + "\n" + supervisor);
+  const std::string graph = write_graph(
+      dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
+      kStiffAndSoft + kOperatorPace + "\n" + supervisor +
+          (composed.empty() ? std::string()
+                            : "\nprocess { name: \"drive_loop\" node: [\"plant_server\", "
+                              "\"supervisor\", \"" +
+                                  composed + "\"] }\n"));
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
     return node_process(graph, dir, node_name, program, extra);
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
-  nodes.push_back(node("ctrl.stiff", "controller", ""));
-  nodes.push_back(node("ctrl.soft", "controller", ""));
-  nodes.push_back(node("supervisor", "supervisor", ""));
+  for (const char* c : {"ctrl.stiff", "ctrl.soft"})
+    if (composed != c) nodes.push_back(node(c, "controller", ""));
   nodes.push_back(node("logger", "logger", " --record " + dir + "/run.mcap"));
-  nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
+  if (composed.empty()) {
+    nodes.push_back(node("supervisor", "supervisor", ""));
+    nodes.push_back(node("plant_server", "plant_server", " --record " + dir + "/plant.csv"));
+  } else {
+    nodes.push_back(drive_loop_process(graph, dir));
+  }
   // A swap to a controller that is not in the graph is refused, before anything moves.
   int status = -1;
   std::string out;
@@ -700,7 +711,9 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("swap to 'soft' at cycle " + std::to_string(kSwapAt)), std::string::npos)
       << out;
-  for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log");
+  for (auto& p : nodes)
+    EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log")
+                           << read_text(dir + "/drive_loop.log");
   SwapRun run;
   run.rows = read_record(dir + "/plant.csv", n, m);
   const auto events = recorded_events(dir + "/run.mcap");
@@ -803,6 +816,24 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
   EXPECT_GT(c.checked, 100);
 }
 
+// Issue 27: a hot swap between a controller composed with the plant and the supervisor (one
+// process, drive_loop) and one in a process of its own, both ways: bumpless as between two
+// separate ones, to the bit of the separate run (lockstep: the same command at every cycle).
+TEST(Supervisor, AHotSwapBetweenAComposedAndASeparateControllerWorksBothWays) {
+  const auto separate = run_swap("sup_swap_separate", 29, "");
+  const auto from_composed = run_swap("sup_swap_from_composed", 30, "", "ctrl.stiff");
+  const auto to_composed = run_swap("sup_swap_to_composed", 31, "", "ctrl.soft");
+  for (const auto* run : {&from_composed, &to_composed}) {
+    const auto d = compare_commands(separate.rows, run->rows);
+    std::printf("[figure] swap %s: %lld of %lld commands differ from the separate layout's\n",
+                run == &from_composed ? "composed -> separate" : "separate -> composed",
+                d.differing, d.cycles);
+    EXPECT_EQ(run->at, separate.at);
+    EXPECT_EQ(run->rows.size(), separate.rows.size());
+    EXPECT_EQ(d.differing, 0) << "first at cycle " << d.first;
+  }
+}
+
 // Issue 13 through the real processes (lockstep): two controllers of the same law, "a" active
 // and "b" its hot standby (`supervisor { failover: ["b"] }`), each perhaps with a fault of its
 // own (`inject`); with `signal_a_after_ms` ≥ 0, `signal` (kill -9, or SIGSTOP and SIGCONT 3 s
@@ -816,9 +847,10 @@ struct FailoverRun {
   std::int64_t signal_ns = 0;  // when "a" was signalled (CLOCK_MONOTONIC, as Event.stamp_ns)
 };
 
+// `compose_a`: "a" runs in one process with the plant and the supervisor (drive_loop).
 FailoverRun run_failover(const std::string& name, int slot, const std::string& a_inject,
                          const std::string& b_inject, int signal_a_after_ms = -1,
-                         int signal = SIGKILL) {
+                         int signal = SIGKILL, bool compose_a = false) {
   FailoverRun run;
   run.dir = test_dir(name);
   run.scenario = kData + "/small_delta_swap.pbtxt";
@@ -838,17 +870,23 @@ FailoverRun run_failover(const std::string& name, int slot, const std::string& a
                       "node { name: \"plant_server\" kind: PLANT_SERVER }\n"
                       "active_controller: \"a\"\n"
                       "supervisor { failover: [\"b\"] effort_deadline_cycles: 20 }\n"
-                      "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n");
+                      "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n" +
+                      (compose_a ? "process { name: \"drive_loop\" node: [\"plant_server\", "
+                                   "\"supervisor\", \"ctrl.a\"] }\n"
+                                 : ""));
   auto node = [&](const std::string& node_name, const std::string& program,
                   const std::string& extra) {
     return node_process(graph, run.dir, node_name, program, extra);
   };
   std::vector<Process> nodes;
   nodes.push_back(node("trajectory", "trajectory", ""));
-  nodes.push_back(node("supervisor", "supervisor", ""));
   nodes.push_back(node("logger", "logger", " --record " + run.dir + "/run.mcap"));
-  nodes.push_back(node("plant_server", "plant_server", " --record " + run.dir + "/plant.csv"));
-  Process a = node("ctrl.a", "controller", ""), b = node("ctrl.b", "controller", "");
+  if (!compose_a) {
+    nodes.push_back(node("supervisor", "supervisor", ""));
+    nodes.push_back(node("plant_server", "plant_server", " --record " + run.dir + "/plant.csv"));
+  }
+  Process a = compose_a ? drive_loop_process(graph, run.dir) : node("ctrl.a", "controller", "");
+  Process b = node("ctrl.b", "controller", "");
   if (signal_a_after_ms >= 0) {
     (void)supervisor_running(graph, 20);  // mid-run is measured from here
     std::this_thread::sleep_for(std::chrono::milliseconds(signal_a_after_ms));
@@ -864,7 +902,11 @@ FailoverRun run_failover(const std::string& name, int slot, const std::string& a
   // Killed from outside or by its own injected crash: SIGKILL either way; a frozen and continued
   // one finishes the run as a standby.
   const bool killed = !a_inject.empty() || (signal_a_after_ms >= 0 && signal == SIGKILL);
-  EXPECT_EQ(a.wait(), killed ? 128 + SIGKILL : 0);
+  // Composed, "a" throws and stops alone: its process runs the loop to the end, and says so.
+  EXPECT_EQ(a.wait(), compose_a ? 1
+                      : killed  ? 128 + SIGKILL
+                                : 0)
+      << read_text(run.dir + "/drive_loop.log");
   EXPECT_EQ(b.wait(), b_inject.empty() ? 0 : 128 + SIGKILL);
   for (auto& p : nodes) EXPECT_EQ(p.wait(), 0) << read_text(run.dir + "/supervisor.log");
   run.rows = read_record(run.dir + "/plant.csv", n, m);
@@ -1170,6 +1212,24 @@ TEST(Supervisor, ACrashAtAKnownCycleFailsOverTheSameWayInEveryRun) {
       d.differing, d.cycles, d.worst);
   EXPECT_EQ(run.rows.size(), again.rows.size());
   EXPECT_EQ(d.differing, 0) << "first at cycle " << d.first;
+}
+
+// Issue 27: the active controller composed with the plant and the supervisor (drive_loop), its
+// standby in a process of its own: the composed one's cycle throws (inject THROW) at a known
+// cycle, it stops alone, and the standby takes over at exactly that state, bumpless, the loop
+// never leaving its process.
+TEST(Supervisor, AComposedActiveControllerFailsOverToASeparateStandby) {
+  constexpr long long kThrow = 3000;
+  const auto run =
+      run_failover("sup_failover_composed", 32, "kind: THROW at_cycle: " + std::to_string(kThrow),
+                   "", -1, SIGKILL, /*compose_a=*/true);
+  const auto failover = find_event(run.events, msg::REASON_FAILOVER);
+  ASSERT_TRUE(failover) << describe(run.events) << read_text(run.dir + "/drive_loop.log");
+  EXPECT_EQ(static_cast<long long>(failover->seq()), kThrow);
+  expect_bumpless_take_over(run, kThrow);
+  EXPECT_NE(
+      read_text(run.dir + "/drive_loop.log").find("the component failed: fault injected (THROW)"),
+      std::string::npos);
 }
 
 // The standby dies first (it falls out of step: an event, not waited for), then the active one:

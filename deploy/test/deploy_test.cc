@@ -235,26 +235,35 @@ TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
   EXPECT_EQ(units, 5 + 3);  // one service per node, one target per host
 }
 
-// Issue 27: a graph with composed processes is refused, not deployed as one unit per node (which
-// would start each composed node a second time, alone).
-TEST(Bundle, AGraphWithAComposedProcessIsRefused) {
+// Issue 27: a graph's composed process is one unit (pkm_process --process NAME), its nodes have
+// none of their own; its threads set their own priorities (the unit allows the highest).
+TEST(Bundle, AComposedProcessIsOneUnit) {
   const std::string path = ::testing::TempDir() + "/composed_hosts.pbtxt";
-  std::ofstream(path)
-      << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\n"
-      << "host { name: \"a\" address: \"127.0.0.1\" }\n"
-      << "node { kind: TRAJECTORY host: \"a\" }\nnode { kind: CONTROLLER host: \"a\" }\n"
-      << "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n"
-      << "node { kind: PLANT_SERVER host: \"a\" }\n"
-      << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
+  std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\nmode: REALTIME\n"
+                      << "host { name: \"a\" address: \"127.0.0.1\" }\n"
+                      << "node { kind: TRAJECTORY host: \"a\" }\n"
+                      << "node { kind: CONTROLLER host: \"a\" }\n"
+                      << "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n"
+                      << "node { kind: PLANT_SERVER host: \"a\" }\n"
+                      << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
   const auto g = Graph::load(path);
-  try {
-    (void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/composed_out", {});
-    ADD_FAILURE() << "deployed";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot deploy a composed process yet"), std::string::npos)
-        << e.what();
-  }
-  EXPECT_FALSE(std::filesystem::exists(::testing::TempDir() + "/composed_out/a"));
+  const auto files = pkm::deploy::host_bundle(g, g.hosts()[0], {});
+  std::vector<std::string> units;
+  std::string loop;
+  for (const auto& f : files)
+    if (const std::string p = f.path.string(); p.rfind("systemd/", 0) == 0 && p.ends_with(".service")) {
+      units.push_back(p);
+      if (p.find("-loop.service") != std::string::npos) loop = f.text;
+    }
+  EXPECT_EQ(units.size(), 4u) << "trajectory, controller, logger, and the process";
+  ASSERT_FALSE(loop.empty());
+  EXPECT_NE(loop.find("/pkm_process --graph "), std::string::npos) << loop;
+  EXPECT_NE(loop.find(" --process loop\n"), std::string::npos) << loop;
+  EXPECT_NE(loop.find("LimitRTPRIO=80"), std::string::npos) << loop;
+  EXPECT_EQ(loop.find("CPUSchedulingPolicy"), std::string::npos) << loop;
+  EXPECT_NE(loop.find("Restart=no"), std::string::npos) << loop;
+  for (const auto& u : units) EXPECT_EQ(u.find("-plant_server.service"), std::string::npos) << u;
+  EXPECT_EQ(pkm::deploy::unit_name(g, g.node("supervisor")), "pkm-" + g.name() + "-loop.service");
 }
 
 TEST(Bundle, AGraphWithoutHostsIsNoDeployment) {

@@ -43,6 +43,7 @@ struct BundleFile {
 int realtime_priority(pkm::config::NodeKind kind);
 
 /// systemd unit names.
+/// The systemd service that runs `node`: its own, or its graph process's.
 std::string unit_name(const scenarios::Graph& graph, const scenarios::GraphNode& node);
 std::string target_name(const scenarios::Graph& graph, const pkm::config::HostSpec& host);
 
