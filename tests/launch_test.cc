@@ -384,11 +384,12 @@ TEST(PkmctlTools, AComposedCellShowsEveryNodeAndItsTopics) {
   EXPECT_EQ(status, 0) << state;
   EXPECT_NE(state.find("\"actuator_count\": 3, \"pose_count\": 3"), std::string::npos) << state;
   cell.join();
-  for (const char* node : {"plant_server", "supervisor", "controller"})
-    EXPECT_NE(launch.find(std::string("{\"node\": \"") + node +
-                          "\", \"process\": \"drive_loop\", \"exit\": 0, \"state\": \"stopped\""),
-              std::string::npos)
-        << launch;
+  for (const char* node : {"plant_server", "supervisor", "controller"}) {
+    const std::regex entry(
+        std::string("\\{\"node\": \"") + node +
+        "\", \"exit\": 0, \"state\": \"stopped\"[^}]*\"process\": \"drive_loop\"\\}");
+    EXPECT_TRUE(std::regex_search(launch, entry)) << node << "\n" << launch;
+  }
   EXPECT_NE(launch.find("\"ok\": true"), std::string::npos) << launch;
 }
 

@@ -467,12 +467,12 @@ int launch_command(const std::vector<std::string_view>& args) {
       for (const auto& n : c.nodes) {  // a composed process's nodes share its exit code
         const auto* s = node_status(n);
         std::printf(
-            "%s{\"node\": \"%s\", \"process\": \"%s\", \"exit\": %d, \"state\": \"%s\", "
-            "\"cycles\": %llu, \"deadline_misses\": %llu, \"events\": %llu}",
-            sep, n.c_str(), c.name.c_str(), c.status, s ? state_name(s->state()) : "unknown",
+            "%s{\"node\": \"%s\", \"exit\": %d, \"state\": \"%s\", \"cycles\": %llu, "
+            "\"deadline_misses\": %llu, \"events\": %llu, \"process\": \"%s\"}",
+            sep, n.c_str(), c.status, s ? state_name(s->state()) : "unknown",
             s ? (unsigned long long)s->cycle() : 0ull,
             s ? (unsigned long long)s->deadline_misses() : 0ull,
-            s ? (unsigned long long)s->events() : 0ull);
+            s ? (unsigned long long)s->events() : 0ull, c.name.c_str());
         sep = ", ";
       }
     std::printf("], \"events\": [");
