@@ -1,5 +1,7 @@
 #include "pkm/plant_server/cycle_record.h"
 
+#include <array>
+#include <charconv>
 #include <cstdio>
 
 namespace pkm::plant_server {
@@ -10,17 +12,34 @@ CycleRecord::CycleRecord(const std::string& path, int n, int m) : out_(path) {
     for (int i = 0; i < n; ++i) out_ << ',' << col << i;
   for (int i = 0; i < m; ++i) out_ << ",X" << i;
   out_ << '\n';
-  out_.precision(17);
 }
+
+namespace {
+// One field of a row: ',' and `x` in the shortest form that reads back to the same double
+// (std::to_chars) — on the drive loop's thread every cycle, where printf's %.17g (what an
+// ostream at precision 17 does) was a few µs of a 10 kHz cycle (perf: printf_fp, hack_digit).
+template <class T>
+char* field(char* at, char* end, T x) {
+  *at++ = ',';
+  return std::to_chars(at, end, x).ptr;
+}
+}  // namespace
 
 void CycleRecord::add(long long k, bool fresh, std::int64_t latency_ns, int mode,
                       const JointVector& commanded, const JointVector& applied,
                       const PoseVector& X) {
-  out_ << k << ',' << (fresh ? 1 : 0) << ',' << latency_ns << ',' << mode;
-  for (int i = 0; i < commanded.size(); ++i) out_ << ',' << commanded[i];
-  for (int i = 0; i < applied.size(); ++i) out_ << ',' << applied[i];
-  for (int i = 0; i < X.size(); ++i) out_ << ',' << X[i];
-  out_ << '\n';
+  // At most 4 + 2·kMaxActuators + kMaxDof fields of at most 25 characters: no allocation.
+  std::array<char, 1024> row;
+  char* const end = row.data() + row.size() - 1;
+  char* at = std::to_chars(row.data(), end, k).ptr;
+  at = field(at, end, fresh ? 1 : 0);
+  at = field(at, end, latency_ns);
+  at = field(at, end, mode);
+  for (int i = 0; i < commanded.size(); ++i) at = field(at, end, commanded[i]);
+  for (int i = 0; i < applied.size(); ++i) at = field(at, end, applied[i]);
+  for (int i = 0; i < X.size(); ++i) at = field(at, end, X[i]);
+  *at++ = '\n';
+  out_.write(row.data(), at - row.data());
   if (k % 50 == 0) out_.flush();
 }
 

@@ -90,6 +90,9 @@ TEST(PlantRun, RecordsAndScoresEveryCycleAndCountsTheHeldOnes) {
   EXPECT_EQ(back[1], "1");
   EXPECT_DOUBLE_EQ(std::stod(back[4]), 5 * 0.01 * robot.effort_limits()[0]);
   EXPECT_EQ(std::stod(split(lines[1])[10]), robot.home_pose()[0]);  // the true pose at cycle 0
+  // Every number reads back to the very double recorded (the shortest exact form).
+  const JointVector commanded = 0.01 * robot.effort_limits() * 5;  // as the loop computed it
+  EXPECT_EQ(std::stod(back[4]), commanded[0]);
 }
 
 // A cycle waits for its setpoint without holding up the drives; scored late, in cycle order, the
