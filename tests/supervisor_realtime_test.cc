@@ -212,6 +212,21 @@ TEST(Supervisor, ALateTrajectoryDelaysTheClockInsteadOfStarvingTheController) {
   expect_within(cell.rows(), limits_of(cell));
 }
 
+// Realtime, a composed process runs Cyclone only (Fast DDS 2.9's participants at different
+// SCHED_FIFO priorities on one CPU livelocked in one process): on Fast DDS the cell's composed
+// process is refused at once, saying why — checked, and true (the test has nothing more to run).
+bool refused_unless_cyclone(Cell& cell) {
+  const char* backend = std::getenv("PKM_DDS_BACKEND");
+  if (backend && std::string(backend) == "cyclone") return false;
+  cell.start();
+  EXPECT_EQ(cell.nodes.back().wait(), 2);
+  EXPECT_NE(cell.log_of("controller").find("a realtime composed process runs Cyclone DDS only"),
+            std::string::npos)
+      << cell.logs();
+  cell.finish(1);
+  return true;
+}
+
 // Issue 27: a controller composed with the plant and the supervisor (one process, drive_loop)
 // fails alone. Its cycle throwing (inject THROW) or stuck in its compute (inject STALL, 2 s) at
 // cycle 1000 is a lost controller to the supervisor, as a killed one in its own process is: the
@@ -223,18 +238,7 @@ void a_composed_controller_fails_alone(const std::string& inject, int slot) {
   Cell cell("composed_" + std::to_string(slot), kData + "/small_delta_rt.pbtxt", kRealtime,
             inject + " at_cycle: " + std::to_string(kFaultAt), slot, kLoopCpu, {},
             /*compose_loop=*/true);
-  const char* backend = std::getenv("PKM_DDS_BACKEND");
-  if (!backend || std::string(backend) != "cyclone") {
-    // Realtime, a composed process runs Cyclone only: Fast DDS 2.9's participants at different
-    // SCHED_FIFO priorities on one CPU livelocked in one process. Refused, clearly, at once.
-    cell.start();
-    EXPECT_EQ(cell.nodes.back().wait(), 2);
-    EXPECT_NE(cell.log_of("controller").find("a realtime composed process runs Cyclone DDS only"),
-              std::string::npos)
-        << cell.logs();
-    cell.finish(1);
-    return;
-  }
+  if (refused_unless_cyclone(cell)) return;
   if (!start_running(cell)) return;  // failed (reported)
   const int plant_status = cell.finish(40);
   const auto rows = cell.rows();
@@ -284,12 +288,10 @@ TEST(Supervisor, AComposedControllerStuckInItsComputeDoesNotStallTheDriveLoop) {
 // until the end (latched); the stalled law's effort never reaches them.
 TEST(Supervisor, AnInlineControllerStuckInItsComputeIsAStopWithTorqueOff) {
   constexpr long long kFaultAt = 1000;
-  const char* backend = std::getenv("PKM_DDS_BACKEND");
-  if (!backend || std::string(backend) != "cyclone")
-    GTEST_SKIP() << "a realtime composed process runs Cyclone only";
   Cell cell("composed_inline", kData + "/small_delta_rt.pbtxt", kRealtime,
             "kind: STALL value: 2 at_cycle: " + std::to_string(kFaultAt), 23, kLoopCpu, {},
             /*compose_loop=*/true, /*inline_loop=*/true);
+  if (refused_unless_cyclone(cell)) return;
   if (!start_running(cell)) return;  // failed (reported)
   cell.finish(40);
   const auto rows = cell.rows();
