@@ -239,19 +239,21 @@ TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
 // none of their own; its threads set their own priorities (the unit allows the highest).
 TEST(Bundle, AComposedProcessIsOneUnit) {
   const std::string path = ::testing::TempDir() + "/composed_hosts.pbtxt";
-  std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\nmode: REALTIME\n"
-                      << "host { name: \"a\" address: \"127.0.0.1\" }\n"
-                      << "node { kind: TRAJECTORY host: \"a\" }\n"
-                      << "node { kind: CONTROLLER host: \"a\" }\n"
-                      << "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n"
-                      << "node { kind: PLANT_SERVER host: \"a\" }\n"
-                      << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
+  std::ofstream(path)
+      << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\nmode: REALTIME\n"
+      << "host { name: \"a\" address: \"127.0.0.1\" }\n"
+      << "node { kind: TRAJECTORY host: \"a\" }\n"
+      << "node { kind: CONTROLLER host: \"a\" }\n"
+      << "node { kind: SUPERVISOR host: \"a\" }\nnode { kind: LOGGER host: \"a\" }\n"
+      << "node { kind: PLANT_SERVER host: \"a\" }\n"
+      << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
   const auto g = Graph::load(path);
   const auto files = pkm::deploy::host_bundle(g, g.hosts()[0], {});
   std::vector<std::string> units;
   std::string loop;
   for (const auto& f : files)
-    if (const std::string p = f.path.string(); p.rfind("systemd/", 0) == 0 && p.ends_with(".service")) {
+    if (const std::string p = f.path.string();
+        p.rfind("systemd/", 0) == 0 && p.ends_with(".service")) {
       units.push_back(p);
       if (p.find("-loop.service") != std::string::npos) loop = f.text;
     }

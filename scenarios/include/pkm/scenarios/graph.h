@@ -27,8 +27,8 @@ struct GraphNode {
 /// Nodes composed into one process (graph `process` sections; nodes/host).
 struct GraphProcess {
   std::string name;
-  std::vector<std::string> nodes;  ///< in the graph's node order
-  std::string host;                ///< its nodes' host ("" = the launching host)
+  std::vector<std::string> nodes;   ///< in the graph's node order
+  std::string host;                 ///< its nodes' host ("" = the launching host)
   bool inline_controllers = false;  ///< its controllers' cycles run in the plant's thread
 };
 

@@ -24,9 +24,9 @@ struct RealtimeOptions {
   bool this_thread_only = false;
 };
 
-/// Applies `options` to every thread of the process (or the calling one: this_thread_only) and, by inheritance, to every thread it
-/// creates later. Returns "" on success, else what failed (the process keeps running as it was
-/// for that step).
+/// Applies `options` to every thread of the process (or the calling one: this_thread_only) and, by
+/// inheritance, to every thread it creates later. Returns "" on success, else what failed (the
+/// process keeps running as it was for that step).
 std::string apply_realtime_scheduling(const RealtimeOptions& options);
 /// Shorthand: SCHED_FIFO `priority`, pinned to `cpu` (-1: not pinned).
 std::string apply_realtime_scheduling(int priority, int cpu = -1);
