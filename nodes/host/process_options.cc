@@ -57,11 +57,8 @@ std::string why_not_composed(const scenarios::Graph& graph,
   if (!graph.realtime()) return {};
   for (const auto& name : process.nodes) {
     const auto& node = graph.node(name);
-    auto backend = runtime::parse_backend(deploy::dds_config(graph, node).backend);
-    if (backend == runtime::DdsBackend::kDefault) {
-      const char* env = std::getenv("PKM_DDS_BACKEND");
-      backend = runtime::parse_backend(env ? env : "");
-    }
+    const auto backend =
+        runtime::resolve_backend(runtime::parse_backend(deploy::dds_config(graph, node).backend));
     if (backend != runtime::DdsBackend::kCyclone)
       return "process '" + process.name + "': node '" + name +
              "' uses Fast DDS, and a realtime composed process runs Cyclone DDS only (Fast DDS "

@@ -72,17 +72,24 @@ DdsBackend parse_backend(std::string_view name) {
                      "'; valid backends: fastdds, cyclone");
 }
 
+DdsBackend resolve_backend(DdsBackend backend) {
+  if (backend != DdsBackend::kDefault) return backend;
+  const char* env = std::getenv("PKM_DDS_BACKEND");
+  try {
+    backend = parse_backend(env ? env : "");
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(std::string("PKM_DDS_BACKEND: ") + e.what());
+  }
+  return backend == DdsBackend::kDefault ? DdsBackend::kFastDds : backend;
+}
+
 namespace detail {
 void resolve_participant_config(ParticipantConfig& config) {
   const std::string who = "node " + config.node_name + ": ";
-  if (config.backend == DdsBackend::kDefault) {
-    const char* env = std::getenv("PKM_DDS_BACKEND");
-    try {
-      config.backend = parse_backend(env ? env : "");
-    } catch (const RuntimeError& e) {
-      throw RuntimeError(who + "PKM_DDS_BACKEND: " + e.what());
-    }
-    if (config.backend == DdsBackend::kDefault) config.backend = DdsBackend::kFastDds;
+  try {
+    config.backend = resolve_backend(config.backend);
+  } catch (const RuntimeError& e) {
+    throw RuntimeError(who + e.what());
   }
   const bool cyclone = config.backend == DdsBackend::kCyclone;
   if (config.profile_xml.empty() && config.profile_file.empty()) {

@@ -31,6 +31,9 @@ enum class DdsBackend {
 };
 /// "fastdds", "cyclone", or "" (kDefault); anything else: RuntimeError naming the valid ones.
 DdsBackend parse_backend(std::string_view name);
+/// The vendor a participant of `backend` gets: kDefault resolved ($PKM_DDS_BACKEND, else Fast
+/// DDS); RuntimeError on a bad $PKM_DDS_BACKEND.
+DdsBackend resolve_backend(DdsBackend backend);
 
 /// DDS Security (OMG builtin plugins: PKI-DH authentication, permissions access control,
 /// AES-GCM-GMAC cryptography) for one identity: absolute paths of its files, as `pkmctl security
