@@ -10,6 +10,7 @@
 
 #include "cell_node.h"
 #include "plant_messages.h"
+#include "setpoint_stream.h"
 
 namespace pkm::plant_server {
 
@@ -87,7 +88,7 @@ struct PlantTopics {
 
   runtime::Writer<msg::JointState> states;
   runtime::Reader<msg::Command> commands;
-  runtime::Reader<msg::Setpoint> setpoints;
+  runtime::Reader<msg::SetpointBatch> setpoints;
   runtime::Reader<msg::NodeStatus> statuses;
   runtime::Reader<msg::Resume> resumes;
   runtime::Writer<msg::RunResult> result;

@@ -88,8 +88,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
       ++states;
     } else if (topic.ends_with("setpoint")) {
-      msg::Setpoint x;
-      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.pose_count() == 4;
+      msg::SetpointBatch x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.count() > 0 &&
+           x.count() <= msg::MAX_SETPOINT_BATCH && x.samples()[0].pose_count() == 4;
     } else if (topic.ends_with("effort")) {
       msg::Effort x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;

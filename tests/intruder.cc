@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
   Attack<msg::Command> command(*participant, "command", runtime::TopicKind::kCommand);
   Attack<msg::Effort> effort(*participant, "effort", runtime::TopicKind::kEffort);
   Attack<msg::JointState> state(*participant, "state", runtime::TopicKind::kState);
-  Attack<msg::Setpoint> setpoint(*participant, "setpoint", runtime::TopicKind::kSetpoint);
+  Attack<msg::SetpointBatch> setpoint(*participant, "setpoint", runtime::TopicKind::kSetpoint);
   Attack<msg::Request> request(*participant, "request", runtime::TopicKind::kRequest);
 
   const auto samples = static_cast<std::uint64_t>(cell::sample_count(scenario));
@@ -188,9 +188,11 @@ int main(int argc, char** argv) {
     s.seq(seq);
     s.robot_id(robot);
     state.write(s);
-    msg::Setpoint p;
-    p.index(seq);
+    msg::SetpointBatch p;
     p.robot_id(robot);
+    p.count(1);
+    p.samples()[0].index(seq);
+    p.samples()[0].robot_id(robot);
     setpoint.write(p);
     if (k % 10 == 0) {  // a stop for every node, a new request id each time
       msg::Request r;

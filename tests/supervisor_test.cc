@@ -501,13 +501,17 @@ RecordedReference recorded_reference(const std::string& mcap) {
   const auto c = pkm::recording::read_mcap(mcap);
   for (const auto& m : c.messages) {
     if (!c.channels.at(m.channel_id).topic.ends_with("/setpoint")) continue;
-    msg::Setpoint sp;
-    if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), sp)) continue;
-    auto [it, fresh] = out.by_index.try_emplace(sp.index());
-    if (!fresh && sp.segment() < it->second.segment) continue;
-    it->second.segment = sp.segment();
-    for (int a = 0; a < 4; ++a)
-      it->second.xd[a] = sp.xd()[a], it->second.xd_dot[a] = sp.xd_dot()[a];
+    msg::SetpointBatch batch;
+    if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), batch)) continue;
+    for (std::uint32_t i = 0; i < std::min<std::uint32_t>(batch.count(), msg::MAX_SETPOINT_BATCH);
+         ++i) {
+      const auto& sp = batch.samples()[i];
+      auto [it, fresh] = out.by_index.try_emplace(sp.index());
+      if (!fresh && sp.segment() < it->second.segment) continue;
+      it->second.segment = sp.segment();
+      for (int a = 0; a < 4; ++a)
+        it->second.xd[a] = sp.xd()[a], it->second.xd_dot[a] = sp.xd_dot()[a];
+    }
   }
   return out;
 }

@@ -79,8 +79,9 @@ struct Dashboard {
     }
     n.status = s;
   }
-  void add(const pkm::msg::Setpoint& s) {
-    setpoints[s.index()] = s;
+  void add(const pkm::msg::SetpointBatch& b) {
+    const auto n = std::min<std::uint32_t>(b.count(), pkm::msg::MAX_SETPOINT_BATCH);
+    for (std::uint32_t i = 0; i < n; ++i) setpoints[b.samples()[i].index()] = b.samples()[i];
     while (setpoints.size() > 4000) setpoints.erase(setpoints.begin());
   }
   void add(const pkm::msg::JointState& s) {
@@ -218,7 +219,8 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status", TopicKind::kStatus);
   pkm::runtime::Reader<pkm::msg::Event> events(participant, "events", TopicKind::kEvent);
   pkm::runtime::Reader<pkm::msg::JointState> states(participant, "state", TopicKind::kState);
-  pkm::runtime::Reader<pkm::msg::Setpoint> setpoints(participant, "setpoint", TopicKind::kSetpoint);
+  pkm::runtime::Reader<pkm::msg::SetpointBatch> setpoints(participant, "setpoint",
+                                                          TopicKind::kSetpoint);
   pkm::runtime::Reader<pkm::msg::Command> commands(participant, "command", TopicKind::kCommand);
   pkm::runtime::NodeLoop loop;
   loop.handle_shutdown_signals();
@@ -239,7 +241,7 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
     (void)loop.drain_events();
     pkm::msg::NodeStatus s;
     while (statuses.take(s)) board.add(s);
-    pkm::msg::Setpoint sp;
+    pkm::msg::SetpointBatch sp;
     while (setpoints.take(sp)) board.add(sp);
     pkm::msg::JointState st;
     while (states.take(st)) board.add(st);

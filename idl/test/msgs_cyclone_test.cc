@@ -58,6 +58,12 @@ void compare_c(const pkm_msg_Setpoint& c, const Setpoint& cpp) {
   EQ_ARR(xd_ddot);
   EQ(segment);
 }
+void compare_c(const pkm_msg_SetpointBatch& c, const SetpointBatch& cpp) {
+  EQ(robot_id);
+  EQ(count);
+  EQ(reserved);
+  for (int i = 0; i < MAX_SETPOINT_BATCH; ++i) compare_c(c.samples[i], cpp.samples()[i]);
+}
 void compare_c(const pkm_msg_Effort& c, const Effort& cpp) {
   EQ_STR(controller_id);
   EQ(seq);
@@ -238,6 +244,7 @@ void expect_wire_compatible(const CppType& in, const dds_topic_descriptor_t& des
 
 PKM_INTEROP_TEST(JointState, make_joint_state)
 PKM_INTEROP_TEST(Setpoint, make_setpoint)
+PKM_INTEROP_TEST(SetpointBatch, make_setpoint_batch)
 PKM_INTEROP_TEST(Effort, make_effort)
 PKM_INTEROP_TEST(Command, make_command)
 PKM_INTEROP_TEST(NodeStatus, make_node_status)
@@ -255,7 +262,7 @@ TEST(MsgsCycloneInterop, KeysAgree) {
   ASSERT_EQ(pkm_msg_NodeStatus_desc.m_nkeys, 1u);
   EXPECT_STREQ(pkm_msg_NodeStatus_desc.m_keys[0].m_name, "node");
   for (const dds_topic_descriptor_t* d :
-       {&pkm_msg_JointState_desc, &pkm_msg_Setpoint_desc, &pkm_msg_Command_desc,
+       {&pkm_msg_JointState_desc, &pkm_msg_SetpointBatch_desc, &pkm_msg_Command_desc,
         &pkm_msg_Event_desc, &pkm_msg_Rejection_desc, &pkm_msg_RunResult_desc, &pkm_msg_Resume_desc,
         &pkm_msg_ActiveController_desc, &pkm_msg_Request_desc, &pkm_msg_Reply_desc}) {
     EXPECT_EQ(d->m_nkeys, 0u) << d->m_typename;
@@ -266,6 +273,7 @@ TEST(MsgsCycloneInterop, ConstantsAgree) {
   EXPECT_EQ(pkm_msg_MAX_ACTUATORS, MAX_ACTUATORS);
   EXPECT_EQ(pkm_msg_MAX_POSE, MAX_POSE);
   EXPECT_EQ(pkm_msg_MAX_ESTIMATES, MAX_ESTIMATES);
+  EXPECT_EQ(pkm_msg_MAX_SETPOINT_BATCH, MAX_SETPOINT_BATCH);
   EXPECT_EQ(pkm_msg_MSG_SCHEMA_VERSION, MSG_SCHEMA_VERSION);
   EXPECT_EQ(static_cast<int>(pkm_msg_MODE_TORQUE_OFF), static_cast<int>(MODE_TORQUE_OFF));
   EXPECT_EQ(static_cast<int>(pkm_msg_REASON_INTERNAL_ERROR),

@@ -134,6 +134,23 @@ inline void compare(const Setpoint& a, const Setpoint& b, Diff& d) {
 }
 constexpr int kSetpointFields = 13;
 
+// Consecutive setpoints of distinct seeds (s + 2i: every member differs between batch seeds).
+inline SetpointBatch make_setpoint_batch(int s) {
+  SetpointBatch m;
+  m.robot_id(u64(s, 1));
+  m.count(static_cast<uint32_t>(s + 2));
+  m.reserved(static_cast<uint32_t>(u64(s, 3)));
+  for (int i = 0; i < MAX_SETPOINT_BATCH; ++i) m.samples()[i] = make_setpoint(s + 2 * i);
+  return m;
+}
+inline void compare(const SetpointBatch& a, const SetpointBatch& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("count", a.count(), b.count());
+  d.check("reserved", a.reserved(), b.reserved());
+  d.check("samples", a.samples(), b.samples());
+}
+constexpr int kSetpointBatchFields = 4;
+
 inline Effort make_effort(int s) {
   Effort m;
   m.controller_id(str(s, "ctrl", 32));  // at the bound

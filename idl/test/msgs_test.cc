@@ -77,6 +77,7 @@ void expect_all_fields_differ(const T& a, const T& b, int fields_in_idl) {
 
 PKM_ROUND_TRIP_TEST(JointState, make_joint_state, pkm_test::kJointStateFields)
 PKM_ROUND_TRIP_TEST(Setpoint, make_setpoint, pkm_test::kSetpointFields)
+PKM_ROUND_TRIP_TEST(SetpointBatch, make_setpoint_batch, pkm_test::kSetpointBatchFields)
 PKM_ROUND_TRIP_TEST(Effort, make_effort, pkm_test::kEffortFields)
 PKM_ROUND_TRIP_TEST(Command, make_command, pkm_test::kCommandFields)
 PKM_ROUND_TRIP_TEST(NodeStatus, make_node_status, pkm_test::kNodeStatusFields)
@@ -92,6 +93,7 @@ TEST(MsgsTypeNames, RegisteredNamesAreModuleScoped) {
   // Same names as Cyclone's idlc descriptors; -typeros2 would give "pkm::msg::dds_::X_".
   EXPECT_STREQ(JointStatePubSubType().getName(), "pkm::msg::JointState");
   EXPECT_STREQ(SetpointPubSubType().getName(), "pkm::msg::Setpoint");
+  EXPECT_STREQ(SetpointBatchPubSubType().getName(), "pkm::msg::SetpointBatch");
   EXPECT_STREQ(EffortPubSubType().getName(), "pkm::msg::Effort");
   EXPECT_STREQ(CommandPubSubType().getName(), "pkm::msg::Command");
   EXPECT_STREQ(NodeStatusPubSubType().getName(), "pkm::msg::NodeStatus");
@@ -169,7 +171,7 @@ TEST(MsgsKeys, NodeStatusInstanceIsTheNodeName) {
 TEST(MsgsKeys, StreamTopicsAreUnkeyed) {
   // One instance per topic: adding @key to these would change history/QoS semantics.
   EXPECT_FALSE(JointStatePubSubType().m_isGetKeyDefined);
-  EXPECT_FALSE(SetpointPubSubType().m_isGetKeyDefined);
+  EXPECT_FALSE(SetpointBatchPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(CommandPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(EventPubSubType().m_isGetKeyDefined);
   EXPECT_FALSE(RejectionPubSubType().m_isGetKeyDefined);
@@ -194,20 +196,22 @@ TEST(MsgsSize, JointStateIsFixedSizeAndUnderItsBound) {
 
 // Every type has a finite maximum wire size and a sample of it always fits in m_typeSize.
 template <class PubSub, class T>
-void expect_max_size_holds(const T& sample) {
+void expect_max_size_holds(const T& sample, std::uint32_t expected_bound = 2048) {
   PubSub type;
   T copy = sample;
   const std::uint32_t max_wire =
       kEncapsulation + static_cast<std::uint32_t>(T::getMaxCdrSerializedSize());
   EXPECT_GE(type.m_typeSize, max_wire);
   EXPECT_LE(type.getSerializedSizeProvider(&copy)(), max_wire);
-  EXPECT_LE(type.m_typeSize, 2048u) << "larger than expected for " << type.getName();
+  EXPECT_LE(type.m_typeSize, expected_bound) << "larger than expected for " << type.getName();
 }
 
 TEST(MsgsSize, EveryTypeHasABoundedWireSize) {
   // make(1) fills every string to its bound, so these are the largest samples.
   expect_max_size_holds<JointStatePubSubType>(pkm_test::make_joint_state(1));
   expect_max_size_holds<SetpointPubSubType>(pkm_test::make_setpoint(1));
+  // A batch is one UDP datagram of Fast DDS (no fragmentation below ~64 KB).
+  expect_max_size_holds<SetpointBatchPubSubType>(pkm_test::make_setpoint_batch(1), 8192);
   expect_max_size_holds<EffortPubSubType>(pkm_test::make_effort(1));
   expect_max_size_holds<CommandPubSubType>(pkm_test::make_command(1));
   expect_max_size_holds<NodeStatusPubSubType>(pkm_test::make_node_status(1));
@@ -225,13 +229,13 @@ TEST(MsgsSize, HotTypesAreBoundedAndPlain) {
   // (idl-parser 1.4.0) reports every struct holding an ENUM as unbounded (Command,
   // NodeStatus, Event, Request), although their size is fixed; the types below have none.
   EXPECT_TRUE(JointStatePubSubType().is_bounded());
-  EXPECT_TRUE(SetpointPubSubType().is_bounded());
+  EXPECT_TRUE(SetpointBatchPubSubType().is_bounded());
   EXPECT_TRUE(EffortPubSubType().is_bounded());
   EXPECT_TRUE(ReplyPubSubType().is_bounded());
   // is_plain(): memory layout == wire layout, eligible for zero-copy loans between Fast DDS
   // processes. Strings (and, in 2.3.0, enums) make a type non-plain.
   EXPECT_TRUE(JointStatePubSubType().is_plain());
-  EXPECT_TRUE(SetpointPubSubType().is_plain());
+  EXPECT_TRUE(SetpointBatchPubSubType().is_plain());
 }
 
 TEST(MsgsRobustness, TruncatedPayloadIsRejected) {

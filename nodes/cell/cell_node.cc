@@ -297,52 +297,6 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
              request.client().c_str(), ok ? "done" : "refused", message);
 }
 
-int SetpointBuffer::take_all(runtime::Reader<msg::Setpoint>& reader) {
-  msg::Setpoint sp;
-  int foreign = 0;
-  while (reader.take(sp)) foreign += !add(sp);
-  return foreign;
-}
-
-bool SetpointBuffer::add(const msg::Setpoint& sp) {
-  if (sp.robot_id() != robot_id_) return false;
-  if (sp.index() >= static_cast<std::uint64_t>(samples_)) return true;
-  // A re-sent setpoint of an older reference never replaces its re-timed one.
-  if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) return true;
-  segment_at_[sp.index()] = sp.segment();
-  auto& c = samples_at_[sp.index()];
-  c.time_s = sp.time_s();
-  for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
-    c.position[a] = sp.xd()[a];
-    c.velocity[a] = sp.xd_dot()[a];
-    c.acceleration[a] = sp.xd_ddot()[a];
-  }
-  have_[sp.index()] = true;
-  return true;
-}
-
-int SetpointBuffer::take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest) {
-  int taken = 0;
-  for (msg::Resume r; reader.take(r);) {
-    if (r.robot_id() != robot_id_) continue;
-    resume_segment_ = r.segment();
-    resume_from_ = static_cast<long long>(r.resume_seq());
-    newest = r;
-    ++taken;
-  }
-  return taken;
-}
-
-bool SetpointBuffer::holds_window(int window) const {
-  int first = 0;
-  while (first < samples_ && !have_[first]) ++first;
-  if (first == samples_) return false;
-  const int end = std::min(samples_, first + window);
-  for (int k = first; k < end; ++k)
-    if (!have_[k]) return false;
-  return true;
-}
-
 int sample_count(const scenarios::Scenario& s) {
   const auto trajectory = s.make_trajectory();
   return static_cast<int>(std::floor(trajectory->duration_s() * s.rate_hz() + 1e-9)) + 1;

@@ -149,46 +149,6 @@ class Node {
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 
-/// The setpoints of a run by index, as they arrive from the trajectory node (preallocated). A
-/// reset re-times the reference from its resume cycle on (msg::Resume): a setpoint of a newer
-/// segment replaces the one of its index, and after resume() an index from the resume cycle on
-/// is held only once its setpoint of that segment is.
-class SetpointBuffer {
- public:
-  /// The setpoints of robot `robot_id` (another robot's are refused: never a reference).
-  SetpointBuffer(int samples, std::uint64_t robot_id)
-      : samples_(samples), robot_id_(robot_id), have_(samples, false) {}
-  /// Takes every waiting setpoint from `reader` (an untaken one keeps the wait-set triggered);
-  /// returns how many were another robot's.
-  int take_all(runtime::Reader<msg::Setpoint>& reader);
-  /// One setpoint; false if it is another robot's (refused).
-  bool add(const msg::Setpoint& setpoint);
-  bool has(long long k) const {
-    return k >= 0 && k < samples_ && have_[k] &&
-           (k < resume_from_ || segment_at_[k] >= resume_segment_);
-  }
-  /// Takes every waiting resume (msg::Resume) of this robot: from each one's cycle on, only
-  /// setpoints of its segment (or newer) are references. Returns how many; `newest` the last.
-  int take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest);
-  /// The segment of the setpoint held for k (has(k)).
-  std::uint32_t segment(long long k) const { return segment_at_[k]; }
-  /// Holds the trajectory's first window: `window` setpoints (fewer at the run's end) from the
-  /// first it holds on, without a gap. A controller started with the cell holds 0 … window − 1,
-  /// one joining later the streamed backlog (the topic's history is twice the window).
-  bool holds_window(int window) const;
-  const trajectory::CartesianSample& at(long long k) const { return samples_at_[k]; }
-
- private:
-  int samples_;
-  std::uint64_t robot_id_;
-  std::vector<bool> have_;
-  std::vector<std::uint32_t> segment_at_ = std::vector<std::uint32_t>(samples_, 0);
-  std::uint32_t resume_segment_ = 0;
-  long long resume_from_ = 0;
-  std::vector<trajectory::CartesianSample> samples_at_ =
-      std::vector<trajectory::CartesianSample>(samples_);
-};
-
 /// Number of samples of the scenario's run: duration × rate + 1.
 int sample_count(const scenarios::Scenario& s);
 

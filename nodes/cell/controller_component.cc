@@ -28,7 +28,8 @@ static int run_controller(cell::Node& node) {
                                    node.graph().active_controller() == id},
                                   node.log());
   auto& participant = node.participant();
-  runtime::Reader<msg::Setpoint> setpoints(participant, "setpoint", runtime::TopicKind::kSetpoint);
+  runtime::Reader<msg::SetpointBatch> setpoints(participant, "setpoint",
+                                                runtime::TopicKind::kSetpoint);
   runtime::Reader<msg::JointState> states(participant, "state", runtime::TopicKind::kState);
   runtime::Writer<msg::Effort> efforts(participant, "effort", runtime::TopicKind::kEffort);
   runtime::Reader<msg::Resume> resumes(participant, "resume", runtime::TopicKind::kResume);

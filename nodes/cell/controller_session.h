@@ -16,6 +16,7 @@
 
 #include "cell_node.h"
 #include "controller_cycle.h"
+#include "setpoint_stream.h"
 #include "fault_injector.h"
 
 namespace pkm::cell {

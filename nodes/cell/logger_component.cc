@@ -42,8 +42,8 @@ static int run_logger(cell::Node& node) {
   };
   Channel<msg::JointState> state(participant, "state", runtime::TopicKind::kState, writer,
                                  schema(runtime::type_name<msg::JointState>()));
-  Channel<msg::Setpoint> setpoint(participant, "setpoint", runtime::TopicKind::kSetpoint, writer,
-                                  schema(runtime::type_name<msg::Setpoint>()));
+  Channel<msg::SetpointBatch> setpoint(participant, "setpoint", runtime::TopicKind::kSetpoint,
+                                       writer, schema(runtime::type_name<msg::SetpointBatch>()));
   Channel<msg::Effort> effort(participant, "effort", runtime::TopicKind::kEffort, writer,
                               schema(runtime::type_name<msg::Effort>()));
   Channel<msg::Command> command(participant, "command", runtime::TopicKind::kCommand, writer,
@@ -88,7 +88,7 @@ static int run_logger(cell::Node& node) {
     }
   };
   msg::JointState st;
-  msg::Setpoint sp;
+  msg::SetpointBatch sp;
   msg::Effort ef;
   msg::Command cm;
   msg::NodeStatus ns;
@@ -136,7 +136,7 @@ static int run_logger(cell::Node& node) {
     }
     loop.wait(20ms);
     take_states();
-    record(setpoint, sp, [](const msg::Setpoint&) { return std::int64_t{0}; });
+    record(setpoint, sp, [](const msg::SetpointBatch&) { return std::int64_t{0}; });
     record(effort, ef, [](const msg::Effort& e) { return e.stamp_ns(); });
     record(command, cm, [](const msg::Command& c) { return c.supervisor_stamp_ns(); });
     record(status, ns, [](const msg::NodeStatus& x) { return x.stamp_ns(); });

@@ -4,11 +4,14 @@
 // cycle a send, a receive-thread wake-up and a context switch or two for nothing, and the window
 // (runtime::kSetpointWindow) is many status periods long. A reset re-times the reference (the
 // supervisor's resume, trajectory/retimed_reference.h): the setpoints from its resume cycle on
-// are streamed again, re-timed, as the resume's segment.
+// are streamed again, re-timed, as the resume's segment. The stream goes out in batches
+// (SetpointBatcher: whole blocks of MAX_SETPOINT_BATCH indices, so a window's edge never cuts
+// one and the same run makes the same batches).
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_components.h"
 #include "pkm/trajectory/retimed_reference.h"
+#include "setpoint_stream.h"
 
 using namespace pkm;
 using namespace std::chrono_literals;
@@ -21,8 +24,14 @@ static int run_trajectory(cell::Node& node) {
   const auto model = robots::make_robot(scenario.spec().robot());
   const int n = model.num_actuators(), samples = node.samples();
   const double dt = node.dt();
-  runtime::Writer<msg::Setpoint> setpoints(node.participant(), "setpoint",
-                                           runtime::TopicKind::kSetpoint);
+  runtime::Writer<msg::SetpointBatch> setpoints(node.participant(), "setpoint",
+                                                runtime::TopicKind::kSetpoint);
+  cell::SetpointBatcher batcher(node.robot_id());
+  auto write = [&](const msg::SetpointBatch& b) {
+    if (!setpoints.write(b))
+      log.warn("cycle {}: setpoints {} … {} not written", b.samples()[0].index(),
+               b.samples()[0].index(), b.samples()[b.count() - 1].index());
+  };
   runtime::Reader<msg::NodeStatus> statuses(node.participant(), "status",
                                             runtime::TopicKind::kStatus);
   runtime::Reader<msg::Resume> resumes(node.participant(), "resume", runtime::TopicKind::kResume);
@@ -43,7 +52,8 @@ static int run_trajectory(cell::Node& node) {
            scenario.rate_hz());
   node.set_state(msg::NODE_RUNNING, std::string(trajectory->name()));
   while (!loop.stopped()) {
-    while (published < samples && published <= last_state + runtime::kSetpointWindow) {
+    while (published < samples &&
+           (published <= last_state + runtime::kSetpointWindow || batcher.has_open_batch())) {
       const auto s = reference.sample(published);
       sp.index(static_cast<std::uint64_t>(published));
       sp.time_s(s.time_s);
@@ -63,7 +73,7 @@ static int run_trajectory(cell::Node& node) {
           sp.qd_dot()[i] = ref.q_dot[i];
           sp.qd_ddot()[i] = ref.q_ddot[i];
         }
-      if (!setpoints.write(sp)) log.warn("cycle {}: setpoint not written", published);
+      batcher.add(sp, write);
       ++published;
     }
     loop.wait(20ms);

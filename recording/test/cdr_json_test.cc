@@ -17,7 +17,7 @@ using pkm::recording::IdlTypes;
 TEST(CdrJson, AStateDecodesByFieldNameFromTheIdlAlone) {
   const IdlTypes types(pkm::recording::message_idl());
   EXPECT_TRUE(types.has_struct("pkm::msg::JointState"));
-  EXPECT_EQ(types.structs().size(), 12u);
+  EXPECT_EQ(types.structs().size(), 13u);
   pkm::msg::JointState s;
   s.seq(1234567890123ull);
   s.stamp_ns(-5);
@@ -68,6 +68,20 @@ TEST(CdrJson, StringsEnumsAndKeysOfAnEvent) {
   EXPECT_NE(json.find("\"text\": \"controller \\\"c0\\\" lost\""), std::string::npos) << json;
 }
 
+TEST(CdrJson, ABatchShowsEverySetpointInIt) {
+  const IdlTypes types(pkm::recording::message_idl());
+  pkm::msg::SetpointBatch b;
+  b.count(2);
+  b.samples()[1].index(4711);
+  b.samples()[1].xd()[2] = 0.25;
+  std::vector<std::uint8_t> bytes;
+  ASSERT_TRUE(pkm::runtime::serialize(b, bytes));
+  const std::string json = types.to_json("pkm::msg::SetpointBatch", bytes.data(), bytes.size());
+  EXPECT_NE(json.find("\"count\": 2"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"index\": 4711"), std::string::npos) << json;
+  EXPECT_NE(json.find("0.25"), std::string::npos) << json;
+}
+
 TEST(CdrJson, EveryMessageTypeDecodesToTheEnd) {
   const IdlTypes types(pkm::recording::message_idl());
   std::vector<std::uint8_t> bytes;
@@ -80,6 +94,7 @@ TEST(CdrJson, EveryMessageTypeDecodesToTheEnd) {
     EXPECT_FALSE(json.empty()) << name << ": " << error;
   };
   check(pkm::msg::Setpoint{});
+  check(pkm::msg::SetpointBatch{});
   check(pkm::msg::Effort{});
   check(pkm::msg::Command{});
   check(pkm::msg::NodeStatus{});

@@ -26,6 +26,19 @@ template <class T, std::size_t N>
 void copy_member(std::array<T, N>& d, const T (&s)[N]) {
   std::copy(s, s + N, d.begin());
 }
+template <class Msg>
+struct Cyclone;  // the C type and descriptor of Msg, and the copies member by member
+// Arrays of structs (SetpointBatch.samples): element by element through the struct's copies.
+template <class C, class Msg, std::size_t N>
+requires std::is_class_v<Msg>
+void copy_member(C (&d)[N], const std::array<Msg, N>& s) {
+  for (std::size_t i = 0; i < N; ++i) Cyclone<Msg>::to(s[i], d[i]);
+}
+template <class Msg, class C, std::size_t N>
+requires std::is_class_v<Msg>
+void copy_member(std::array<Msg, N>& d, const C (&s)[N]) {
+  for (std::size_t i = 0; i < N; ++i) Cyclone<Msg>::from(s[i], d[i]);
+}
 template <std::size_t N>
 void copy_member(char (&d)[N + 1], const eprosima::fastrtps::fixed_string<N>& s) {
   const std::size_t n = std::min<std::size_t>(s.size(), N);
@@ -47,6 +60,7 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_Setpoint(M) \
   M(index) M(time_s) M(robot_id) M(actuator_count) M(pose_count) M(flags) M(qd) M(qd_dot) \
   M(qd_ddot) M(xd) M(xd_dot) M(xd_ddot) M(segment)
+#define PKM_MEMBERS_SetpointBatch(M) M(robot_id) M(count) M(reserved) M(samples)
 #define PKM_MEMBERS_Effort(M) \
   M(controller_id) M(seq) M(state_stamp_ns) M(stamp_ns) M(compute_ns) M(robot_id) \
   M(actuator_count) M(estimate_count) M(ready) M(tau) M(estimates) M(segment) M(kp) M(kd) \
@@ -73,8 +87,6 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 // clang-format on
 
-template <class Msg>
-struct Cyclone;  // the C type and descriptor of Msg
 #define PKM_CYCLONE_TYPE(Msg)                                                           \
   template <>                                                                           \
   struct Cyclone<msg::Msg> {                                                            \
@@ -87,6 +99,7 @@ struct Cyclone;  // the C type and descriptor of Msg
 #define PKM_FROM_C(member) copy_member(m.member(), c.member);
 PKM_CYCLONE_TYPE(JointState)
 PKM_CYCLONE_TYPE(Setpoint)
+PKM_CYCLONE_TYPE(SetpointBatch)
 PKM_CYCLONE_TYPE(Effort)
 PKM_CYCLONE_TYPE(Command)
 PKM_CYCLONE_TYPE(NodeStatus)
@@ -174,6 +187,7 @@ bool deserialize_with(const std::uint8_t* data, std::size_t size, Msg& out) {
   }
 PKM_TYPE_SUPPORT(JointState)
 PKM_TYPE_SUPPORT(Setpoint)
+PKM_TYPE_SUPPORT(SetpointBatch)
 PKM_TYPE_SUPPORT(Effort)
 PKM_TYPE_SUPPORT(Command)
 PKM_TYPE_SUPPORT(NodeStatus)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <pkm/msg/pkm_msgs.h>
+
 namespace pkm::runtime {
 
 std::string_view to_string(TopicKind kind) noexcept {
@@ -46,10 +48,11 @@ TopicQos qos_for(TopicKind kind, double period_s) {
     case TopicKind::kState:
       return {Reliability::kBestEffort, Durability::kVolatile, 1, deadline, lease};
     case TopicKind::kSetpoint:
-      // Streamed ahead (at most kSetpointWindow samples ahead of the plant): a controller that
-      // joins late gets the backlog; the depth is twice the window so nothing a reader still
-      // needs is ever overwritten.
-      return {Reliability::kReliable, Durability::kTransientLocal, 2 * kSetpointWindow, 0.0, 0.0};
+      // Streamed ahead (at most kSetpointWindow setpoints ahead of the plant, in batches of
+      // MAX_SETPOINT_BATCH): a controller that joins late gets the backlog; the depth (in
+      // batches) holds twice the window so nothing a reader still needs is ever overwritten.
+      return {Reliability::kReliable, Durability::kTransientLocal,
+              2 * kSetpointWindow / msg::MAX_SETPOINT_BATCH + 2, 0.0, 0.0};
     case TopicKind::kEffort:
     case TopicKind::kCommand:
       // Reliable (latest sample): best effort made lockstep ~1.3× faster, but on this VM the

@@ -41,7 +41,7 @@ using pkm::testing::run;
 template <class Msg>
 Msg through_cyclone(const Msg& in) {
   const auto type = pkm::runtime::make_type_support<Msg>();
-  alignas(16) unsigned char c_sample[4096] = {};
+  alignas(16) unsigned char c_sample[8192] = {};  // > the largest C type (SetpointBatch)
   type->to_cyclone(&in, c_sample);
   Msg out;
   type->from_cyclone(c_sample, &out);
@@ -60,7 +60,7 @@ void expect_survives_cyclone_copy(Msg (*make)(int), const char* name) {
 TEST(CycloneTypes, EveryMemberOfEveryMessageSurvivesTheCopy) {
   using namespace pkm_test;
   expect_survives_cyclone_copy(make_joint_state, "JointState");
-  expect_survives_cyclone_copy(make_setpoint, "Setpoint");
+  expect_survives_cyclone_copy(make_setpoint_batch, "SetpointBatch");
   expect_survives_cyclone_copy(make_effort, "Effort");
   expect_survives_cyclone_copy(make_command, "Command");
   expect_survives_cyclone_copy(make_node_status, "NodeStatus");

@@ -14,7 +14,7 @@ namespace pkm::runtime {
 template <class F>
 void for_each_cell_topic(F&& f) {
   f(std::type_identity<msg::JointState>{}, std::string_view("state"), TopicKind::kState);
-  f(std::type_identity<msg::Setpoint>{}, std::string_view("setpoint"), TopicKind::kSetpoint);
+  f(std::type_identity<msg::SetpointBatch>{}, std::string_view("setpoint"), TopicKind::kSetpoint);
   f(std::type_identity<msg::Effort>{}, std::string_view("effort"), TopicKind::kEffort);
   f(std::type_identity<msg::Command>{}, std::string_view("command"), TopicKind::kCommand);
   f(std::type_identity<msg::NodeStatus>{}, std::string_view("status"), TopicKind::kStatus);

@@ -10,6 +10,7 @@
 namespace pkm::msg {
 class JointState;
 class Setpoint;
+class SetpointBatch;
 class Effort;
 class Command;
 class NodeStatus;
@@ -48,6 +49,8 @@ template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::JointState>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Setpoint>();
+template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::SetpointBatch>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Effort>();
 template <>
@@ -89,6 +92,7 @@ bool deserialize(const std::uint8_t* data, std::size_t size, Msg& out);
   bool deserialize<msg::Msg>(const std::uint8_t*, std::size_t, msg::Msg&);
 PKM_DECLARE_MESSAGE(JointState)
 PKM_DECLARE_MESSAGE(Setpoint)
+PKM_DECLARE_MESSAGE(SetpointBatch)
 PKM_DECLARE_MESSAGE(Effort)
 PKM_DECLARE_MESSAGE(Command)
 PKM_DECLARE_MESSAGE(NodeStatus)
