@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -283,13 +284,31 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
 }
 
 // How many messages the recording holds per topic (the name after the prefix).
+// Per topic, what the recording holds: the loop's topics by distinct cycle (a state the lockstep
+// plant re-sent after 20 ms without a command, and the effort and command that answered it
+// again, are the same cycle: on a loaded machine the separate layout re-sends more), the others
+// by message.
 std::map<std::string, int> recorded_counts(const std::string& path) {
   std::map<std::string, int> counts;
+  std::map<std::string, std::set<std::uint64_t>> cycles;
   const auto c = pkm::recording::read_mcap(path);
   for (const auto& m : c.messages) {
-    const auto& topic = c.channels.at(m.channel_id).topic;
-    ++counts[topic.substr(topic.rfind('/') + 1)];
+    const auto& full = c.channels.at(m.channel_id).topic;
+    const std::string topic = full.substr(full.rfind('/') + 1);
+    auto seq_of = [&](auto sample) -> std::optional<std::uint64_t> {
+      if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), sample)) return std::nullopt;
+      return sample.seq();
+    };
+    std::optional<std::uint64_t> seq;
+    if (topic == "state") seq = seq_of(pkm::msg::JointState{});
+    if (topic == "effort") seq = seq_of(pkm::msg::Effort{});
+    if (topic == "command") seq = seq_of(pkm::msg::Command{});
+    if (seq)
+      cycles[topic].insert(*seq);
+    else
+      ++counts[topic];
   }
+  for (const auto& [topic, seqs] : cycles) counts[topic] = static_cast<int>(seqs.size());
   return counts;
 }
 

@@ -185,6 +185,33 @@ TEST(PkmctlSecurity, ASecureGraphOnAnotherDomainOrPrefixIsRefusedBeforeAnythingS
   }
 }
 
+// A realtime composed process on Fast DDS is refused by `pkmctl launch` before any process
+// starts (pkm_process would refuse it; the other nodes would have run without it), and leaves no
+// run folder.
+TEST(Launch, ARealtimeComposedProcessOnFastDdsIsRefusedBeforeAnythingStarts) {
+  const std::string graph = ::testing::TempDir() + "/refused_composed_loop.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kScenarios
+                       << "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt\"\nmode: REALTIME\n"
+                          "dds { backend: FASTDDS }\n"
+                          "node { name: \"trajectory\" kind: TRAJECTORY }\n"
+                          "node { name: \"ctrl.arise\" kind: CONTROLLER controller: 1 }\n"
+                          "node { name: \"supervisor\" kind: SUPERVISOR }\n"
+                          "node { name: \"plant\" kind: PLANT_SERVER }\n"
+                          "node { name: \"logger\" kind: LOGGER }\n"
+                          "process { name: \"loop\" node: [\"plant\", \"supervisor\"] }\n";
+  int status = -1;
+  const std::string out =
+      run(kPkmctl + " launch " + graph + " --domain " + std::to_string(domain(11)), &status);
+  EXPECT_EQ(status, 1) << out;  // pkmctl's exit code for a configuration it refuses
+  EXPECT_NE(out.find("process 'loop': node 'supervisor' uses Fast DDS, and a realtime composed "
+                     "process runs Cyclone DDS only"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("exit  state"), std::string::npos) << "nodes ran: " << out;
+  for (const auto& e : std::filesystem::directory_iterator("runs"))
+    EXPECT_NE(e.path().filename().string().rfind("refused_composed_loop-", 0), 0u) << e.path();
+}
+
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   const std::string d = std::to_string(domain(1));
   const pid_t first = fork();

@@ -210,6 +210,21 @@ std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& grap
 
 }  // namespace
 
+// Before anything starts: a composed process of this host that pkm_process would refuse (a
+// realtime one on Fast DDS) fails the launch, leaving no run folder behind.
+void refuse_what_cannot_compose(const pkm::scenarios::Graph& graph, const std::string& host,
+                                const fs::path& run_dir, const std::string& graph_file) {
+  const bool cyclone = pkm::runtime::resolve_backend(pkm::runtime::DdsBackend::kDefault) ==
+                       pkm::runtime::DdsBackend::kCyclone;
+  for (const auto& p : graph.processes()) {
+    if (!(p.host.empty() || p.host == host)) continue;
+    if (const auto why = pkm::deploy::why_not_composed(graph, p, cyclone); !why.empty()) {
+      fs::remove_all(run_dir);
+      throw pkm::scenarios::ConfigError(graph_file + ": " + why);
+    }
+  }
+}
+
 int launch_command(const std::vector<std::string_view>& args) {
   std::string file, scenario_file, host;
   std::optional<std::string> prefix, mode;
@@ -304,6 +319,7 @@ int launch_command(const std::vector<std::string_view>& args) {
   }
   const auto effective = pkm::scenarios::Graph::load(graph_path);
   const bool realtime = effective.realtime();
+  refuse_what_cannot_compose(effective, host, run_dir, file.empty() ? scenario_file : file);
   auto specs = processes_to_start(effective, host, run_dir);
   const pkm::scenarios::GraphNode* plant = nullptr;
   for (const auto& n : effective.nodes())

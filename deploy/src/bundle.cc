@@ -196,6 +196,10 @@ std::vector<fs::path> write_bundles(const scenarios::Graph& graph, const fs::pat
     throw scenarios::ConfigError(graph.path().string() +
                                  ": no host sections: a deployment needs to know which machine "
                                  "runs which node (host { name address } and node { host })");
+  // With hosts every node's backend is explicit (dds_config resolves it): no default is used.
+  for (const auto& p : graph.processes())
+    if (const auto why = why_not_composed(graph, p, false); !why.empty())
+      throw scenarios::ConfigError(graph.path().string() + ": " + why);
   std::vector<fs::path> dirs;
   for (const auto& h : graph.hosts()) {
     const fs::path dir = out / h.name();

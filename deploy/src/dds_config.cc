@@ -121,3 +121,21 @@ std::map<std::string, std::string> parse_user_data(const std::string& user_data)
 }
 
 }  // namespace pkm::deploy
+
+namespace pkm::deploy {
+
+std::string why_not_composed(const scenarios::Graph& graph, const scenarios::GraphProcess& process,
+                             bool default_is_cyclone) {
+  if (!graph.realtime()) return {};
+  for (const auto& name : process.nodes) {
+    const std::string backend = dds_config(graph, graph.node(name)).backend;
+    if (backend == "cyclone" || (backend.empty() && default_is_cyclone)) continue;
+    return "process '" + process.name + "': node '" + name +
+           "' uses Fast DDS, and a realtime composed process runs Cyclone DDS only (Fast DDS "
+           "2.9's participants in one process at different SCHED_FIFO priorities livelocked: "
+           "nodes/host/README.md); give the graph dds { backend: CYCLONE }";
+  }
+  return {};
+}
+
+}  // namespace pkm::deploy

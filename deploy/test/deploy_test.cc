@@ -268,6 +268,38 @@ TEST(Bundle, AComposedProcessIsOneUnit) {
   EXPECT_EQ(pkm::deploy::unit_name(g, g.node("supervisor")), "pkm-" + g.name() + "-loop.service");
 }
 
+// A realtime composed process on Fast DDS would be refused by pkm_process on its host: the
+// deployment refuses it here, before any bundle is written.
+TEST(Bundle, ARealtimeComposedProcessOnFastDdsIsNoDeployment) {
+  for (const std::string backend : {"FASTDDS", "CYCLONE"}) {
+    const std::string path = ::testing::TempDir() + "/composed_" + backend + ".pbtxt";
+    std::ofstream(path) << "scenario_file: \"" << kData << "/small_delta.pbtxt\"\nmode: REALTIME\n"
+                        << "dds { backend: " << backend << " }\n"
+                        << "host { name: \"a\" address: \"127.0.0.1\" }\n"
+                        << "node { kind: TRAJECTORY host: \"a\" }\n"
+                        << "node { kind: CONTROLLER host: \"a\" }\n"
+                        << "node { kind: SUPERVISOR host: \"a\" }\n"
+                        << "node { kind: PLANT_SERVER host: \"a\" }\n"
+                        << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
+    const auto g = Graph::load(path);
+    const std::string out = ::testing::TempDir() + "/bundles_" + backend;
+    fs::remove_all(out);
+    if (backend == "CYCLONE") {
+      EXPECT_EQ(pkm::deploy::write_bundles(g, out, {}).size(), 1u);
+      continue;
+    }
+    try {
+      (void)pkm::deploy::write_bundles(g, out, {});
+      ADD_FAILURE() << "a realtime composed process on Fast DDS was deployed";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("process 'loop': node 'plant_server' uses Fast DDS"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 TEST(Bundle, AGraphWithoutHostsIsNoDeployment) {
   const auto g = Graph::load(kData + "/small_delta_cell.pbtxt");
   EXPECT_THROW((void)pkm::deploy::write_bundles(g, ::testing::TempDir() + "/none", {}),

@@ -4,6 +4,27 @@
 
 namespace pkm::cell {
 
+void encode(const trajectory::CartesianSample& sample, msg::Setpoint& setpoint) {
+  setpoint.time_s(sample.time_s);
+  setpoint.pose_count(4);
+  for (int a = 0; a < 4; ++a) {
+    setpoint.xd()[a] = sample.position[a];
+    setpoint.xd_dot()[a] = sample.velocity[a];
+    setpoint.xd_ddot()[a] = sample.acceleration[a];
+  }
+}
+
+trajectory::CartesianSample decode(const msg::Setpoint& setpoint) {
+  trajectory::CartesianSample c;
+  c.time_s = setpoint.time_s();
+  for (int a = 0; a < 4; ++a) {
+    c.position[a] = setpoint.xd()[a];
+    c.velocity[a] = setpoint.xd_dot()[a];
+    c.acceleration[a] = setpoint.xd_ddot()[a];
+  }
+  return c;
+}
+
 SetpointBatcher::SetpointBatcher(std::uint64_t robot_id) {
   batch_.robot_id(robot_id);
 }
@@ -35,13 +56,7 @@ bool SetpointBuffer::add(const msg::Setpoint& sp) {
   // A re-sent setpoint of an older reference never replaces its re-timed one.
   if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) return true;
   segment_at_[sp.index()] = sp.segment();
-  auto& c = samples_at_[sp.index()];
-  c.time_s = sp.time_s();
-  for (int a = 0; a < 4; ++a) {  // the trajectory's own offsets (x, y, z, α)
-    c.position[a] = sp.xd()[a];
-    c.velocity[a] = sp.xd_dot()[a];
-    c.acceleration[a] = sp.xd_ddot()[a];
-  }
+  samples_at_[sp.index()] = decode(sp);
   have_[sp.index()] = true;
   return true;
 }

@@ -12,6 +12,12 @@
 
 namespace pkm::cell {
 
+/// The reference sample in a setpoint: xd, xd_dot, xd_ddot are the trajectory's own offsets
+/// (x, y, z, α) from the robot's home, time_s its time, pose_count 4 — so that every reader
+/// derives the same joints. The one encoding: the trajectory writes it, SetpointBuffer reads it.
+void encode(const trajectory::CartesianSample& sample, msg::Setpoint& setpoint);
+trajectory::CartesianSample decode(const msg::Setpoint& setpoint);
+
 /// Cuts consecutive setpoints into msg::SetpointBatch samples at multiples of
 /// MAX_SETPOINT_BATCH of their index: a batch ends at such a block's last index, at the run's
 /// last setpoint (SETPOINT_FLAG_LAST) or when a setpoint does not follow the previous one (a

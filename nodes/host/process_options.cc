@@ -52,26 +52,12 @@ ProcessOptions parse_process_options(int argc, char** argv) {
   return o;
 }
 
-std::string why_not_composed(const scenarios::Graph& graph,
-                             const scenarios::GraphProcess& process) {
-  if (!graph.realtime()) return {};
-  for (const auto& name : process.nodes) {
-    const auto& node = graph.node(name);
-    const auto backend =
-        runtime::resolve_backend(runtime::parse_backend(deploy::dds_config(graph, node).backend));
-    if (backend != runtime::DdsBackend::kCyclone)
-      return "process '" + process.name + "': node '" + name +
-             "' uses Fast DDS, and a realtime composed process runs Cyclone DDS only (Fast DDS "
-             "2.9's participants in one process at different SCHED_FIFO priorities livelocked: "
-             "nodes/host/README.md); give the graph dds { backend: CYCLONE }";
-  }
-  return {};
-}
-
 std::vector<cell::NodeLaunch> launches_of(const ProcessOptions& options,
                                           const std::shared_ptr<const scenarios::Graph>& graph) {
   const auto& process = graph->process(options.process);
-  if (const auto why = why_not_composed(*graph, process); !why.empty())
+  const bool cyclone =
+      runtime::resolve_backend(runtime::DdsBackend::kDefault) == runtime::DdsBackend::kCyclone;
+  if (const auto why = deploy::why_not_composed(*graph, process, cyclone); !why.empty())
     throw scenarios::ConfigError(options.graph + ": " + why);
   for (const auto& [node, path] : options.record)
     if (std::find(process.nodes.begin(), process.nodes.end(), node) == process.nodes.end())

@@ -26,10 +26,4 @@ ProcessOptions parse_process_options(int argc, char** argv);
 std::vector<cell::NodeLaunch> launches_of(const ProcessOptions& options,
                                           const std::shared_ptr<const scenarios::Graph>& graph);
 
-/// "" when the process may run as composed, else why not: realtime, no node of it may use
-/// Fast DDS 2.9 — several of its participants in one process at different SCHED_FIFO
-/// priorities on one CPU livelocked there (one of the supervisor's Fast DDS threads at 87 % of
-/// the CPU, the cell never started; its lockstep composition runs). Cyclone only, realtime.
-std::string why_not_composed(const scenarios::Graph& graph, const scenarios::GraphProcess& process);
-
 }  // namespace pkm::host
