@@ -279,6 +279,7 @@ TEST(Bundle, ARealtimeComposedProcessOnFastDdsIsNoDeployment) {
                         << "node { kind: TRAJECTORY host: \"a\" }\n"
                         << "node { kind: CONTROLLER host: \"a\" }\n"
                         << "node { kind: SUPERVISOR host: \"a\" }\n"
+                        << "node { kind: LOGGER host: \"a\" }\n"
                         << "node { kind: PLANT_SERVER host: \"a\" }\n"
                         << "process { name: \"loop\" node: [\"plant_server\", \"supervisor\"] }\n";
     const auto g = Graph::load(path);
@@ -292,7 +293,7 @@ TEST(Bundle, ARealtimeComposedProcessOnFastDdsIsNoDeployment) {
       (void)pkm::deploy::write_bundles(g, out, {});
       ADD_FAILURE() << "a realtime composed process on Fast DDS was deployed";
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("process 'loop': node 'plant_server' uses Fast DDS"),
+      EXPECT_NE(std::string(e.what()).find("process 'loop': node 'supervisor' uses Fast DDS"),
                 std::string::npos)
           << e.what();
     }
