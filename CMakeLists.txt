@@ -24,6 +24,7 @@ find_package(Protobuf REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)  # pkmctl's JSON output
 if(PKM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

@@ -76,6 +76,11 @@ inline msg::RunResult to_result(const RunTotals& r, std::uint64_t id, std::int64
   m.missed_commands(r.missed_commands);
   m.clock_slips(r.clock_slips);
   m.slipped_ms(r.slipped_ms);
+  m.latency_count(r.latency.count);
+  m.latency_median_us(r.latency.median_us);
+  m.latency_p99_us(r.latency.p99_us);
+  m.latency_p999_us(r.latency.p999_us);
+  m.latency_max_us(r.latency.max_us);
   m.fault(r.fault);
   return m;
 }

@@ -25,6 +25,7 @@
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_harness.h"
+#include "launch_json.h"
 #include "loopback_watch.h"
 #include "netns_hosts.h"
 #include "pkm/recording/mcap.h"
@@ -968,18 +969,21 @@ TEST(MultiHostCell, EachHostsLaunchStartsItsPartAndJoinsTheRest) {
     });
   for (auto& t : launches) t.join();
   const auto reference = pkm::scenarios::Graph::load(graph).scenario().run();
-  char rmse[64];
-  std::snprintf(rmse, sizeof rmse, "\"rmse_translation_mm\": %.17g",
-                reference.controllers[0].run.rmse_translation_mm);
   for (const auto& [h, o] : out) {
     SCOPED_TRACE("host " + h);
     EXPECT_NE(o.find("exit 0"), std::string::npos) << o;
-    EXPECT_NE(o.find(rmse), std::string::npos) << o;
-    for (const auto& [program, host] : kThreeHostPlacement)
-      EXPECT_EQ(o.find("{\"node\": \"" + program + "\", \"exit\": 0") != std::string::npos,
-                host == h)
+    const auto report = pkm_test::launch_report(o);
+    ASSERT_TRUE(report.is_object()) << o;
+    // Every host reports the plant's result, wherever the plant runs (a typed message).
+    EXPECT_EQ(report["plant"]["rmse_translation_mm"].get<double>(),
+              reference.controllers[0].run.rmse_translation_mm)
+        << o;
+    for (const auto& [program, host] : kThreeHostPlacement) {
+      const auto n = pkm_test::node_of(report, program);
+      EXPECT_EQ(n.is_object() && n["exit"] == 0, host == h)
           << program << " runs on host " << host << " only:\n"
           << o;
+    }
   }
 }
 

@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "launch_json.h"
+
 namespace {
 
 using namespace std::chrono_literals;
@@ -52,13 +54,22 @@ TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
               "/small_delta.pbtxt --json --domain " + std::to_string(domain(0)),
           &status);
   EXPECT_EQ(status, 0) << out;
-  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"})
-    EXPECT_NE(
-        out.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0, \"state\": \"stopped\""),
-        std::string::npos)
-        << out;
-  EXPECT_NE(out.find("\"latency_us\": {\"count\": 2401"), std::string::npos) << out;
-  EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out;
+  EXPECT_EQ(report["ok"], true) << out;
+  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"}) {
+    const auto n = pkm_test::node_of(report, node);
+    ASSERT_TRUE(n.is_object()) << node << "\n" << out;
+    EXPECT_EQ(n["exit"], 0) << node;
+    EXPECT_EQ(n["state"], "stopped") << node;
+  }
+  // The latency comes from the plant's typed result (it could be on another host).
+  EXPECT_EQ(report["latency_us"]["count"], 2401) << out;
+  EXPECT_GT(report["latency_us"]["median"].get<double>(), 0.0) << out;
+  EXPECT_LE(report["latency_us"]["median"].get<double>(),
+            report["latency_us"]["p99"].get<double>());
+  EXPECT_LE(report["latency_us"]["p99"].get<double>(), report["latency_us"]["max"].get<double>());
+  EXPECT_EQ(report["plant"]["samples"], 2401) << out;
 }
 
 // A run that ended in a stop is not ok, whatever the exit codes: the summary names the stop.
@@ -76,10 +87,13 @@ TEST(Launch, ARunThatEndedInAStopIsNotOk) {
                                   " --json --domain " + std::to_string(domain(2)),
                               &status);
   EXPECT_EQ(status, 1) << out;
-  EXPECT_NE(out.find("\"ok\": false"), std::string::npos) << out;
-  EXPECT_NE(out.find("\"stop\": {\"node\": \"supervisor\""), std::string::npos) << out;
-  EXPECT_NE(out.find("\"seq\": 500, \"reason\": 6, \"category\": 0"), std::string::npos)
-      << out;  // REASON_NON_FINITE, category 0
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out;
+  EXPECT_EQ(report["ok"], false) << out;
+  EXPECT_EQ(report["stop"]["node"], "supervisor") << out;
+  EXPECT_EQ(report["stop"]["seq"], 500) << out;
+  EXPECT_EQ(report["stop"]["reason"], 6) << out;  // REASON_NON_FINITE
+  EXPECT_EQ(report["stop"]["category"], 0) << out;
   // The same run in words.
   const std::string text = run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " +
                                    graph + " --domain " + std::to_string(domain(3)),
@@ -110,14 +124,15 @@ TEST(Launch, ARunThatFailedOverSaysWhoDroveAtTheEnd) {
                                   " --json --domain " + std::to_string(domain(4)),
                               &status);
   EXPECT_EQ(status, 1) << out;
-  EXPECT_NE(out.find("\"ok\": false"), std::string::npos) << out;
-  EXPECT_NE(out.find("{\"node\": \"ctrl.a\", \"exit\": 137"), std::string::npos) << out;
-  EXPECT_NE(out.find("{\"node\": \"ctrl.b\", \"exit\": 0"), std::string::npos) << out;
-  EXPECT_NE(out.find("\"active\": {\"controller\": \"b\", \"since\": 1000, \"by\": \"failover\"}"),
-            std::string::npos)
-      << out;
-  EXPECT_NE(out.find("\"stop\": null"), std::string::npos) << out;
-  EXPECT_NE(out.find("\"samples\": 2401"), std::string::npos) << out;
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out;
+  EXPECT_EQ(report["ok"], false) << out;
+  EXPECT_EQ(pkm_test::node_of(report, "ctrl.a")["exit"], 137) << out;
+  EXPECT_EQ(pkm_test::node_of(report, "ctrl.b")["exit"], 0) << out;
+  const nlohmann::json active = {{"controller", "b"}, {"since", 1000}, {"by", "failover"}};
+  EXPECT_EQ(report["active"], active) << out;
+  EXPECT_TRUE(report["stop"].is_null()) << out;
+  EXPECT_EQ(report["plant"]["samples"], 2401) << out;
 }
 
 // Issue 14: `pkmctl security init` makes the cell's PKI with openssl — two CAs, a certificate
@@ -246,9 +261,12 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   std::printf("[figure] launch stopped %.3f s after SIGINT\n", stop_s);
   EXPECT_LT(stop_s, 2.0);
   EXPECT_EQ(WEXITSTATUS(first_status), 1);  // interrupted is not a success
-  const std::string report = run("cat " + ::testing::TempDir() + "/first_launch.json");
-  EXPECT_NE(report.find("\"interrupted\": true"), std::string::npos) << report;
-  EXPECT_NE(report.find("{\"node\": \"plant_server\", \"exit\": "), std::string::npos) << report;
+  const std::string text = run("cat " + ::testing::TempDir() + "/first_launch.json");
+  const auto report = pkm_test::launch_report(text);
+  ASSERT_TRUE(report.is_object()) << text;
+  EXPECT_EQ(report["interrupted"], true) << text;
+  EXPECT_EQ(report["ok"], false) << text;
+  EXPECT_TRUE(pkm_test::node_of(report, "plant_server")["exit"].is_number()) << text;
   EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
 }
 
@@ -411,13 +429,15 @@ TEST(PkmctlTools, AComposedCellShowsEveryNodeAndItsTopics) {
   EXPECT_EQ(status, 0) << state;
   EXPECT_NE(state.find("\"actuator_count\": 3, \"pose_count\": 3"), std::string::npos) << state;
   cell.join();
+  const auto report = pkm_test::launch_report(launch);
+  ASSERT_TRUE(report.is_object()) << launch;
   for (const char* node : {"plant_server", "supervisor", "controller"}) {
-    const std::regex entry(
-        std::string("\\{\"node\": \"") + node +
-        "\", \"exit\": 0, \"state\": \"stopped\"[^}]*\"process\": \"drive_loop\"\\}");
-    EXPECT_TRUE(std::regex_search(launch, entry)) << node << "\n" << launch;
+    const auto n = pkm_test::node_of(report, node);
+    EXPECT_EQ(n["exit"], 0) << node << "\n" << launch;
+    EXPECT_EQ(n["state"], "stopped") << node;
+    EXPECT_EQ(n["process"], "drive_loop") << node;
   }
-  EXPECT_NE(launch.find("\"ok\": true"), std::string::npos) << launch;
+  EXPECT_EQ(report["ok"], true) << launch;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // deadlines are real time.
 #include <fstream>
 
+#include "launch_json.h"
 #include "netns_hosts.h"
 #include "pkm/scenarios/scenario.h"
 #include "run_timeline.h"
@@ -539,6 +540,7 @@ TEST(Supervisor, TheDrivesWatchdogLatchesUntilAReset) {
   const auto learned = find_event_text(events, "the drives removed torque");
   const auto back = find_event_text(events, ": running (segment");  // the resume cycle
   ASSERT_TRUE(latched && learned && back) << describe(events) << cell.logs();
+  EXPECT_EQ(back->reason(), msg::REASON_RESUMED) << describe(events);
   EXPECT_STREQ(learned->node().c_str(), "supervisor");
   EXPECT_NE(std::string(back->text().c_str()).find("reset by pkmctl"), std::string::npos)
       << describe(events);
@@ -634,26 +636,25 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
                   "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
   int status = -1;
   const std::string out = pkmctl("launch " + graph + " --json", &status);
-  const std::string json = out.substr(out.find("{\"graph\""));
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out;
   // Completion and a true report are what this checks. Whether realtime holds on this host is
   // issue 11's: a run that a watchdog stopped (a starved trajectory or controller) must say so
   // (exit 1, the stop named), and still complete.
-  const auto stop = json.find("\"stop\": {");
-  EXPECT_EQ(status, stop == std::string::npos ? 0 : 1) << out;
-  if (stop != std::string::npos)
-    std::printf("[figure] the run ended in a stop: %s\n",
-                json.substr(stop, json.find('}', stop) - stop + 1).c_str());
+  EXPECT_EQ(status, report["stop"].is_null() ? 0 : 1) << out;
+  if (!report["stop"].is_null())
+    std::printf("[figure] the run ended in a stop: %s\n", report["stop"].dump().c_str());
   for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"}) {
-    const auto at = json.find(std::string("{\"node\": \"") + node + "\", \"exit\": 0, ");
-    ASSERT_NE(at, std::string::npos) << node << "\n" << json;
-    const auto misses = json.find("\"deadline_misses\": ", at);
-    ASSERT_NE(misses, std::string::npos);
-    std::printf("[figure] %s: %s\n", node, json.substr(at, json.find('}', at) - at + 1).c_str());
+    const auto n = pkm_test::node_of(report, node);
+    ASSERT_TRUE(n.is_object()) << node << "\n" << out;
+    EXPECT_EQ(n["exit"], 0) << node;
+    EXPECT_TRUE(n["deadline_misses"].is_number()) << node;
+    std::printf("[figure] %s: %s\n", node, n.dump().c_str());
   }
   // 10 s of whole pick-and-place passes (1.2 s each): 9 passes, 10.8 s, 10 801 samples.
-  EXPECT_NE(json.find("\"samples\": 10801"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"latency_us\": {\"count\": "), std::string::npos) << json;
-  std::printf("[figure] %s\n", json.substr(json.find("\"latency_us\"")).c_str());
+  EXPECT_EQ(report["plant"]["samples"], 10801) << out;
+  EXPECT_GT(report["latency_us"]["count"].get<long long>(), 0) << out;
+  std::printf("[figure] latency_us %s\n", report["latency_us"].dump().c_str());
 }
 
 // The three hosts of the partition tests: the drives' (plant_server, supervisor), the active

@@ -1,12 +1,18 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc
   operator_command.cc deploy_command.cc cell_target.cc inspect_command.cc monitor_command.cc
-  security_command.cc)
+  security_command.cc launch_report.cc)
 target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_deploy pkm_recording pkm_plant_loop
-                      $<BUILD_INTERFACE:pkm_warnings>)
+                      nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
 add_dependencies(pkmctl plant_server trajectory controller supervisor logger)
 install(TARGETS pkmctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(PKM_BUILD_TESTS)
+  # The launch's report, pure (typed messages in, JSON and text out).
+  add_executable(launch_report_test test/launch_report_test.cc launch_report.cc)
+  target_include_directories(launch_report_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(launch_report_test PRIVATE pkm_msgs nlohmann_json::nlohmann_json
+                        GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  gtest_discover_tests(launch_report_test DISCOVERY_TIMEOUT 30)
   # The command line, end to end (each checks output that could be wrong).
   set(data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
   add_test(NAME pkmctl.every_command_has_help

@@ -24,10 +24,9 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
-#include "pkm/plant_server/cycle_record.h"
-
 #include "cell_target.h"
 #include "commands.h"
+#include "launch_report.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/text_proto.h"
@@ -99,74 +98,6 @@ void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
   }
 }
 
-const char* state_name(pkm::msg::NodeState s) {
-  switch (s) {
-    case pkm::msg::NODE_STARTING:
-      return "starting";
-    case pkm::msg::NODE_READY:
-      return "ready";
-    case pkm::msg::NODE_RUNNING:
-      return "running";
-    case pkm::msg::NODE_STANDBY:
-      return "standby";
-    case pkm::msg::NODE_HOLDING:
-      return "holding";
-    case pkm::msg::NODE_STOPPING:
-      return "stopping";
-    case pkm::msg::NODE_STOPPED:
-      return "stopped";
-    case pkm::msg::NODE_FAULT:
-      return "fault";
-  }
-  return "unknown";
-}
-
-// End-to-end latency (plant: state k published → command k received) from the plant's record.
-struct Latency {
-  std::size_t count = 0;
-  double median = 0, p99 = 0, p999 = 0, max = 0;  // µs
-  std::string json() const {
-    if (!count) return "null";
-    char b[200];
-    std::snprintf(b, sizeof b,
-                  "{\"count\": %zu, \"median\": %.1f, \"p99\": %.1f, \"p99_9\": %.1f, "
-                  "\"max\": %.1f}",
-                  count, median, p99, p999, max);
-    return b;
-  }
-  std::string text() const {
-    if (!count) return "(no record)";
-    char b[200];
-    std::snprintf(b, sizeof b, "median %.0f µs, p99 %.0f µs, p99.9 %.0f µs, max %.0f µs (%zu)",
-                  median, p99, p999, max, count);
-    return b;
-  }
-};
-
-Latency latency_percentiles(const fs::path& csv) {
-  std::ifstream in(csv);
-  std::vector<double> us;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] < '0' || line[0] > '9') continue;  // the header
-    const auto a = line.find(','), b = line.find(',', a + 1), c = line.find(',', b + 1);
-    if (a == std::string::npos || b == std::string::npos) continue;
-    const double ns = std::atof(line.substr(b + 1, c - b - 1).c_str());
-    if (ns >= 0) us.push_back(ns / 1e3);
-  }
-  Latency l;
-  if (us.empty()) return l;
-  std::sort(us.begin(), us.end());
-  auto at = [&](double q) {
-    return us[std::min(us.size() - 1, static_cast<std::size_t>(q * us.size()))];
-  };
-  l.count = us.size();
-  l.median = at(0.5);
-  l.p99 = at(0.99);
-  l.p999 = at(0.999);
-  l.max = us.back();
-  return l;
-}
-
 // What to start on this host: a node alone as its own executable, the nodes of a graph `process`
 // as one pkm_process; the plant's process last, so the others are there when it starts (any
 // order works). `args`: everything after --graph GRAPH.
@@ -208,8 +139,6 @@ std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& grap
   return out;
 }
 
-}  // namespace
-
 // Before anything starts: a composed process of this host that pkm_process would refuse (a
 // realtime one on Fast DDS) fails the launch, leaving no run folder behind.
 void refuse_what_cannot_compose(const pkm::scenarios::Graph& graph, const std::string& host,
@@ -225,12 +154,16 @@ void refuse_what_cannot_compose(const pkm::scenarios::Graph& graph, const std::s
   }
 }
 
-int launch_command(const std::vector<std::string_view>& args) {
+struct LaunchOptions {
   std::string file, scenario_file, host;
   std::optional<std::string> prefix, mode;
   std::optional<int> domain;
   int controller = 0;
   bool json = false;
+};
+
+LaunchOptions parse_launch_options(const std::vector<std::string_view>& args) {
+  LaunchOptions o;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -238,317 +171,292 @@ int launch_command(const std::vector<std::string_view>& args) {
       return std::string(args[++i]);
     };
     if (a == "--domain")
-      domain = std::stoi(value());
+      o.domain = std::stoi(value());
     else if (a == "--prefix")
-      prefix = value();
+      o.prefix = value();
     else if (a == "--scenario")
-      scenario_file = value();
+      o.scenario_file = value();
     else if (a == "--controller")
-      controller = std::stoi(value());
+      o.controller = std::stoi(value());
     else if (a == "--host")
-      host = value();
+      o.host = value();
     else if (a == "--json")
-      json = true;
+      o.json = true;
     else if (a == "--mode")
-      mode = value();
-    else if (!a.empty() && a[0] != '-' && file.empty())
-      file = a;
+      o.mode = value();
+    else if (!a.empty() && a[0] != '-' && o.file.empty())
+      o.file = a;
     else
       throw pkm::scenarios::ConfigError("unexpected argument '" + a +
                                         "' (see pkmctl launch --help)");
   }
-  if (file.empty() == scenario_file.empty())
+  if (o.file.empty() == o.scenario_file.empty())
     throw pkm::scenarios::ConfigError(
         "expected a GRAPH file, or --scenario FILE for the default cell (see pkmctl launch "
         "--help)");
+  if (o.mode && *o.mode != "lockstep" && *o.mode != "realtime")
+    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *o.mode + "'");
+  return o;
+}
+
+// The graph as asked for, where it runs: its DDS domain and prefix (the options override the
+// graph's), and this host (the graph's host named by --host or like this machine, else this
+// machine; its nodes are those naming it, or every node of a graph without hosts).
+struct LaunchPlan {
+  pkm::scenarios::Graph graph;
+  int domain = 0;
+  std::string prefix, host;
+  bool graph_host = false;  // the host is one of the graph's
+};
+
+LaunchPlan plan_launch(const LaunchOptions& o) {
   // Fail fast, with file:line:column, before any process starts.
-  const auto graph = file.empty() ? pkm::scenarios::Graph::for_scenario(scenario_file, controller)
-                                  : pkm::scenarios::Graph::load(file);
-  const auto& scenario = graph.scenario();
-  const int dds_domain = domain.value_or(graph.domain());
-  const std::string dds_prefix = prefix.value_or(graph.prefix());
+  LaunchPlan p{o.file.empty() ? pkm::scenarios::Graph::for_scenario(o.scenario_file, o.controller)
+                              : pkm::scenarios::Graph::load(o.file),
+               0, "", "", false};
+  const auto& g = p.graph;
+  p.domain = o.domain.value_or(g.domain());
+  p.prefix = o.prefix.value_or(g.prefix());
   // A secure graph's DDS Security documents name its domain and its topics: on another, every
   // participant would be refused.
-  if (!graph.spec().dds().security().empty() &&
-      (dds_domain != graph.domain() || dds_prefix != graph.prefix()))
+  if (!g.spec().dds().security().empty() && (p.domain != g.domain() || p.prefix != g.prefix()))
     throw pkm::scenarios::ConfigError(
         "--domain/--prefix: the DDS Security documents of this graph (" +
-        graph.spec().dds().security() + ") are for domain " + std::to_string(graph.domain()) +
-        " and prefix '" + graph.prefix() +
+        g.spec().dds().security() + ") are for domain " + std::to_string(g.domain()) +
+        " and prefix '" + g.prefix() +
         "': for another, copy the graph, change its dds { } and run pkmctl security init on it");
-  if (mode && *mode != "lockstep" && *mode != "realtime")
-    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *mode + "'");
-  // This host: the graph's host named by --host or like this machine (a graph with hosts), else
-  // this machine; its nodes are those naming it (or none, without hosts).
-  const auto* this_host = graph.this_host(host);
-  if (this_host) host = this_host->name();
-  if (host.empty()) host = pkm::scenarios::machine_name();
-  // One cell per domain and prefix on this host: two plants must never fight over the topics.
-  // (The host is in the name: hosts simulated as network namespaces share /tmp.)
-  const fs::path lock_path =
-      fs::temp_directory_path() /
-      ("pkm-cell-" + std::to_string(dds_domain) + "-" +
-       std::to_string(std::hash<std::string>{}(dds_prefix + "@" + host)) + ".lock");
-  const int lock = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (lock < 0 || flock(lock, LOCK_EX | LOCK_NB) != 0) {
-    std::ifstream holder(lock_path);
-    std::string pid;
-    std::getline(holder, pid);
-    std::fprintf(
-        stderr,
-        "pkmctl launch: a cell is already running on domain %d with prefix '%s' (pkmctl pid %s); "
-        "stop it or choose another --domain/--prefix\n",
-        dds_domain, dds_prefix.c_str(), pid.c_str());
-    return 2;
-  }
-  (void)ftruncate(lock, 0);
-  const std::string me = std::to_string(getpid()) + "\n";
-  (void)write(lock, me.data(), me.size());
+  const auto* this_host = g.this_host(o.host);
+  p.graph_host = this_host != nullptr;
+  p.host = this_host ? this_host->name() : o.host;
+  if (p.host.empty()) p.host = pkm::scenarios::machine_name();
+  return p;
+}
 
-  const fs::path dir = node_dir();
+// One cell per domain and prefix on this host: two plants must never fight over the topics.
+// (The host is in the name: hosts simulated as network namespaces share /tmp.) Held while the
+// object lives; `holder` names the pkmctl that has it when it is not ours.
+class CellLock {
+ public:
+  CellLock(int domain, const std::string& prefix, const std::string& host) {
+    const fs::path path = fs::temp_directory_path() /
+                          ("pkm-cell-" + std::to_string(domain) + "-" +
+                           std::to_string(std::hash<std::string>{}(prefix + "@" + host)) + ".lock");
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0 || flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      std::ifstream in(path);
+      std::getline(in, holder);
+      if (fd_ >= 0) close(fd_);
+      fd_ = -1;
+      return;
+    }
+    (void)ftruncate(fd_, 0);
+    const std::string me = std::to_string(getpid()) + "\n";
+    (void)write(fd_, me.data(), me.size());
+  }
+  ~CellLock() {
+    if (fd_ >= 0) close(fd_);
+  }
+  CellLock(const CellLock&) = delete;
+  CellLock& operator=(const CellLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+  std::string holder;
+
+ private:
+  int fd_ = -1;
+};
+
+// The run's folder: the effective graph (defaults filled, overrides applied) is what every node
+// reads, and it stays there next to the recording and the logs.
+fs::path make_run_folder(const LaunchPlan& p, const std::optional<std::string>& mode) {
   const auto stamp = std::chrono::system_clock::now().time_since_epoch() / 1ms;
-  const fs::path run_dir = fs::path("runs") / (graph.name() + "-" + std::to_string(stamp));
+  const fs::path run_dir = fs::path("runs") / (p.graph.name() + "-" + std::to_string(stamp));
   fs::create_directories(run_dir);
-  // The effective graph (defaults filled, overrides applied) is what every node reads, and it
-  // stays in the run folder next to the recording.
-  const fs::path graph_path = fs::absolute(run_dir / "graph.pbtxt");
-  {
-    std::optional<pkm::config::LoopMode> loop_mode;
-    if (mode) loop_mode = *mode == "realtime" ? pkm::config::REALTIME : pkm::config::LOCKSTEP;
-    std::ofstream(graph_path) << graph.effective_text(dds_domain, dds_prefix, loop_mode);
+  std::optional<pkm::config::LoopMode> loop_mode;
+  if (mode) loop_mode = *mode == "realtime" ? pkm::config::REALTIME : pkm::config::LOCKSTEP;
+  std::ofstream(run_dir / "graph.pbtxt") << p.graph.effective_text(p.domain, p.prefix, loop_mode);
+  return run_dir;
+}
+
+// What pkmctl watches of a running cell: every node's status (5 Hz: the run's progress is the
+// plant's), the events, the plant's result and who drives — not the 1 kHz state (a reader of it
+// costs the plant a send and this host a wake-up every cycle).
+class RunWatch {
+ public:
+  /// `loop` handles the shutdown signals already: the participant's threads, made here, must
+  /// inherit them blocked (else SIGINT kills pkmctl in one of them instead of stopping the run).
+  RunWatch(pkm::runtime::NodeLoop& node_loop, const pkm::runtime::ParticipantConfig& config,
+           const pkm::scenarios::Graph& graph, bool print_events)
+      : loop(node_loop),
+        participant_(config),
+        statuses_(participant_, "status", pkm::runtime::TopicKind::kStatus),
+        events_(participant_, "events", pkm::runtime::TopicKind::kEvent),
+        results_(participant_, "result", pkm::runtime::TopicKind::kResult),
+        actives_(participant_, "active", pkm::runtime::TopicKind::kActive),
+        print_events_(print_events) {
+    for (const auto& n : graph.nodes_of(pkm::config::PLANT_SERVER)) plants_.insert(n.name);
+    loop.watch(statuses_), loop.watch(events_), loop.watch(results_), loop.watch(actives_);
   }
-  const auto effective = pkm::scenarios::Graph::load(graph_path);
-  const bool realtime = effective.realtime();
-  refuse_what_cannot_compose(effective, host, run_dir, file.empty() ? scenario_file : file);
-  auto specs = processes_to_start(effective, host, run_dir);
-  const pkm::scenarios::GraphNode* plant = nullptr;
-  for (const auto& n : effective.nodes())
-    if (n.kind == pkm::config::PLANT_SERVER && (n.host.empty() || n.host == host)) plant = &n;
-  const std::string id = effective.active_controller();
-  // pkmctl's own participant watches the nodes' statuses (5 Hz) for progress, not the 1 kHz
-  // state: a reader of the state costs the plant a send and this host a wake-up every cycle.
-  pkm::runtime::NodeLoop loop;
-  loop.handle_shutdown_signals();
-  std::vector<Child> children;
-  for (const auto& s : specs) {
-    std::vector<std::string> a = {"--graph", graph_path.string()};
-    a.insert(a.end(), s.args.begin(), s.args.end());
-    children.push_back(
-        {s.name, s.nodes,
-         spawn(dir / s.program, a, run_dir / (s.name + ".out"), run_dir / (s.name + ".log"))});
+  void take() {
+    for (pkm::msg::NodeStatus s; statuses_.take(s);) {
+      status[s.node().c_str()] = s;
+      if (plants_.count(s.node().c_str()) && s.state() != pkm::msg::NODE_STARTING &&
+          s.state() != pkm::msg::NODE_READY)
+        cycle = std::max<long long>(cycle, static_cast<long long>(s.cycle()));
+    }
+    for (pkm::msg::RunResult r; results_.take(r);) result = r;
+    for (pkm::msg::ActiveController a; actives_.take(a);) active = a;
+    for (pkm::msg::Event e; events_.take(e);) {
+      events.push_back(e);
+      if (print_events_)
+        std::fprintf(stderr, "%sevent: %s, cycle %llu: %s\n", isatty(2) ? "\r" : "",
+                     e.node().c_str(), static_cast<unsigned long long>(e.cycle()),
+                     e.text().c_str());
+    }
   }
-  CellTarget target;
-  target.domain = dds_domain;
-  target.prefix = dds_prefix;
-  target.host = this_host ? host : "";
-  target.dds = pkm::deploy::dds_config(effective, effective.this_host(target.host), "");
-  pkm::runtime::Participant participant(target.participant());
-  pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
-                                                      pkm::runtime::TopicKind::kStatus);
-  pkm::runtime::Reader<pkm::msg::Event> events(participant, "events",
-                                               pkm::runtime::TopicKind::kEvent);
-  // The plant's account of the run: a typed message, so that a plant on another host reports too.
-  pkm::runtime::Reader<pkm::msg::RunResult> results(participant, "result",
-                                                    pkm::runtime::TopicKind::kResult);
-  std::optional<pkm::msg::RunResult> result;
-  // Who drives at the end (a swap or a failover changes it): the supervisor's announcement.
-  pkm::runtime::Reader<pkm::msg::ActiveController> actives(participant, "active",
-                                                           pkm::runtime::TopicKind::kActive);
-  std::optional<pkm::msg::ActiveController> active;
-  loop.watch(actives);
-  loop.watch(statuses);
-  loop.watch(events);
-  loop.watch(results);
-  const double rate = scenario.rate_hz();
-  const int samples =
-      static_cast<int>(std::floor(scenario.make_trajectory()->duration_s() * rate + 1e-9)) + 1;
-  const auto start = std::chrono::steady_clock::now();
-  long long cycle = -1;
-  std::map<std::string, pkm::msg::NodeStatus> status;  // latest per node
-  std::set<std::string> plants;                        // whose status cycle is the run's progress
-  for (const auto& n : effective.nodes_of(pkm::config::PLANT_SERVER)) plants.insert(n.name);
-  std::vector<pkm::msg::Event> event_log;
-  bool interrupted = false;
-  auto last_print = start;
-  const bool tty = isatty(2);
-  auto take = [&] {
-    pkm::msg::NodeStatus ns;
-    while (statuses.take(ns)) {
-      status[ns.node().c_str()] = ns;
-      if (plants.count(ns.node().c_str()) && ns.state() != pkm::msg::NODE_STARTING &&
-          ns.state() != pkm::msg::NODE_READY)
-        cycle = std::max<long long>(cycle, static_cast<long long>(ns.cycle()));
-    }
-    for (pkm::msg::RunResult r; results.take(r);) result = r;
-    for (pkm::msg::ActiveController a; actives.take(a);) active = a;
-    pkm::msg::Event ev;
-    while (events.take(ev)) {
-      event_log.push_back(ev);
-      if (!json)
-        std::fprintf(stderr, "%sevent: %s, cycle %llu: %s\n", tty ? "\r" : "", ev.node().c_str(),
-                     static_cast<unsigned long long>(ev.cycle()), ev.text().c_str());
-    }
-  };
-  auto misses = [&] {
+  unsigned long long deadline_misses() const {
     unsigned long long total = 0;
     for (const auto& [name, s] : status) total += s.deadline_misses();
     return total;
-  };
-  auto plant_child = std::find_if(children.begin(), children.end(), [&](const Child& c) {
-    return plant && std::count(c.nodes.begin(), c.nodes.end(), plant->name);
+  }
+  pkm::runtime::NodeLoop& loop;
+  long long cycle = -1;
+  std::map<std::string, pkm::msg::NodeStatus> status;  // the newest per node
+  std::vector<pkm::msg::Event> events;
+  std::optional<pkm::msg::RunResult> result;
+  std::optional<pkm::msg::ActiveController> active;
+
+ private:
+  pkm::runtime::Participant participant_;
+  pkm::runtime::Reader<pkm::msg::NodeStatus> statuses_;
+  pkm::runtime::Reader<pkm::msg::Event> events_;
+  pkm::runtime::Reader<pkm::msg::RunResult> results_;
+  pkm::runtime::Reader<pkm::msg::ActiveController> actives_;
+  std::set<std::string> plants_;
+  bool print_events_;
+};
+
+// Progress until the run is over — the plant's process ended (or, with the plant on another
+// host, its last cycle came or every process ended) — or Ctrl-C/SIGTERM (every process stopped
+// within 2 s). Returns whether it was interrupted.
+bool watch_until_over(RunWatch& w, std::vector<Child>& children, const std::string& plant,
+                      const pkm::scenarios::Graph& graph, bool quiet) {
+  const double rate = graph.scenario().rate_hz();
+  const long long samples = static_cast<long long>(
+      std::floor(graph.scenario().make_trajectory()->duration_s() * rate + 1e-9) + 1);
+  const auto plant_child = std::find_if(children.begin(), children.end(), [&](const Child& c) {
+    return std::count(c.nodes.begin(), c.nodes.end(), plant) > 0;
   });
+  const auto start = std::chrono::steady_clock::now();
+  auto last_print = start;
+  const bool tty = isatty(2);
   while (true) {
-    loop.wait(100ms);
-    take();
-    (void)loop.drain_events();
+    w.loop.wait(100ms);
+    w.take();
+    (void)w.loop.drain_events();
     reap(children);
     const auto now = std::chrono::steady_clock::now();
-    // Progress: rewritten in place on a terminal, a line every 2 s into a log.
-    if (!json && now - last_print > (tty ? 500ms : 2000ms)) {
+    if (!quiet && now - last_print > (tty ? 500ms : 2000ms)) {  // in place on a terminal
       const double s = std::chrono::duration<double>(now - start).count();
       std::fprintf(stderr,
-                   "%s%s: cycle %lld of %d, %.0f cycles/s, %.1f s simulated in %.1f s, %llu "
+                   "%s%s: cycle %lld of %lld, %.0f cycles/s, %.1f s simulated in %.1f s, %llu "
                    "deadline misses%s",
-                   tty ? "\r" : "", graph.name().c_str(), cycle, samples, cycle / std::max(s, 1e-9),
-                   cycle / rate, s, misses(), tty ? "   " : "\n");
+                   tty ? "\r" : "", graph.name().c_str(), w.cycle, samples,
+                   w.cycle / std::max(s, 1e-9), w.cycle / rate, s, w.deadline_misses(),
+                   tty ? "   " : "\n");
       last_print = now;
     }
-    if (loop.stopped()) {  // Ctrl-C / SIGTERM: stop every node within 2 s
-      interrupted = true;
+    if (w.loop.stopped()) {
       stop_all(children, 1500ms);
-      break;
+      return true;
     }
-    // The plant finished (or failed), or, with the plant on another host, the run is over.
-    const bool over = plant_child != children.end() ? plant_child->done
-                                                    : (cycle >= samples || all_done(children));
-    if (over) {  // the others end with it
-      const auto until = std::chrono::steady_clock::now() + 3s;
+    if (plant_child != children.end() ? plant_child->done
+                                      : (w.cycle >= samples || all_done(children))) {
+      const auto until = std::chrono::steady_clock::now() + 3s;  // the others end with it
       while (!all_done(children) && std::chrono::steady_clock::now() < until) {
         std::this_thread::sleep_for(20ms);
         reap(children);
-        take();
+        w.take();
       }
       stop_all(children, 1s);
-      break;
+      return false;
     }
   }
-  const auto drain_until = std::chrono::steady_clock::now() + 200ms;  // the final statuses
-  while (std::chrono::steady_clock::now() < drain_until) {
-    loop.wait(20ms);
-    take();
+}
+
+// `graph` as asked for (its name), `realtime` as it runs (--mode).
+RunReport make_report(RunWatch& w, const std::vector<Child>& children,
+                      const pkm::scenarios::Graph& graph, bool realtime, const fs::path& run_dir,
+                      bool interrupted) {
+  RunReport r;
+  r.graph = graph.name();
+  r.scenario = graph.scenario().spec().name();
+  r.robot = graph.scenario().spec().robot();
+  r.run_dir = run_dir.string();
+  r.controller = graph.active_controller();
+  r.realtime = realtime;
+  r.interrupted = interrupted;
+  for (const auto& c : children)
+    for (const auto& n : c.nodes) {  // a composed process's nodes share its exit code
+      const auto it = w.status.find(n);
+      r.nodes.push_back(
+          {n, c.name, c.status, it == w.status.end() ? std::nullopt : std::optional(it->second)});
+    }
+  r.events = w.events;
+  r.result = w.result;
+  r.active = w.active;
+  return r;
+}
+
+}  // namespace
+
+int launch_command(const std::vector<std::string_view>& args) {
+  const auto options = parse_launch_options(args);
+  const auto plan = plan_launch(options);
+  // Ctrl-C and SIGTERM stop the run (every process within 2 s), from here on in every thread.
+  pkm::runtime::NodeLoop loop;
+  loop.handle_shutdown_signals();
+  CellLock lock(plan.domain, plan.prefix, plan.host);
+  if (!lock.held()) {
+    std::fprintf(stderr,
+                 "pkmctl launch: a cell is already running on domain %d with prefix '%s' (pkmctl "
+                 "pid %s); stop it or choose another --domain/--prefix\n",
+                 plan.domain, plan.prefix.c_str(), lock.holder.c_str());
+    return 2;
   }
-  if (!json && tty) std::fprintf(stderr, "\n");
-  std::string summary = "null";  // no result: the plant died before its end
-  if (result) {                  // as the plant prints it (one format: plant_server's result_line)
-    summary = pkm::plant_server::result_line(
-        {static_cast<int>(result->samples()), result->rmse_translation_mm(),
-         result->rmse_rotation_deg(), result->rmse_joint(), result->missed_commands(),
-         result->clock_slips(), result->slipped_ms(), result->fault()});
-    while (!summary.empty() && summary.back() == '\n') summary.pop_back();
+  const fs::path run_dir = make_run_folder(plan, options.mode);
+  const fs::path graph_path = fs::absolute(run_dir / "graph.pbtxt");
+  const auto effective = pkm::scenarios::Graph::load(graph_path);
+  refuse_what_cannot_compose(effective, plan.host, run_dir,
+                             options.file.empty() ? options.scenario_file : options.file);
+  std::string plant;
+  for (const auto& n : effective.nodes_of(pkm::config::PLANT_SERVER))
+    if (n.host.empty() || n.host == plan.host) plant = n.name;
+  std::vector<Child> children;
+  for (const auto& s : processes_to_start(effective, plan.host, run_dir)) {
+    std::vector<std::string> a = {"--graph", graph_path.string()};
+    a.insert(a.end(), s.args.begin(), s.args.end());
+    children.push_back({s.name, s.nodes,
+                        spawn(node_dir() / s.program, a, run_dir / (s.name + ".out"),
+                              run_dir / (s.name + ".log"))});
   }
-  const auto latency = latency_percentiles(run_dir / "applied_efforts.csv");
-  // How the run ended: a stop (trip, watchdog, operator) that no reset cleared is the run's end,
-  // whatever the exit codes say (a supervisor that stopped the robot exits 0).
-  const pkm::msg::Event* final_stop = nullptr;
-  for (const auto& e : event_log) {
-    if (e.stop() != pkm::msg::STOP_NONE && !final_stop) final_stop = &e;
-    if (e.stop() == pkm::msg::STOP_NONE && e.reason() == pkm::msg::REASON_NONE &&
-        std::string_view(e.text().c_str()).starts_with("reset by ") &&
-        std::string_view(e.text().c_str()).find(": running") != std::string_view::npos)
-      final_stop = nullptr;  // reset, and its resume cycle reached: running again
-  }
-  bool ok = !interrupted && !final_stop;
-  for (const auto& c : children) ok = ok && c.status == 0;
-  auto stop_category = [](pkm::msg::StopCategory c) {
-    return c == pkm::msg::STOP_CAT0 ? 0 : c == pkm::msg::STOP_CAT1 ? 1 : 2;
-  };
-  // The controller driving at the end, and since when and why ("" when it is the graph's own).
-  const std::string final_active = active ? active->controller_id().c_str() : id;
-  const char* change = !active                                         ? ""
-                       : active->reason() == pkm::msg::REASON_FAILOVER ? "failover"
-                       : active->reason() == pkm::msg::REASON_SWAP     ? "swap"
-                                                                       : "";
-  auto node_status = [&](const std::string& name) -> const pkm::msg::NodeStatus* {
-    const auto it = status.find(name);
-    return it == status.end() ? nullptr : &it->second;
-  };
-  if (json) {
-    std::printf(
-        "{\"graph\": \"%s\", \"scenario\": \"%s\", \"mode\": \"%s\", \"run_dir\": \"%s\", "
-        "\"interrupted\": %s, \"ok\": %s, \"nodes\": [",
-        graph.name().c_str(), scenario.spec().name().c_str(), realtime ? "realtime" : "lockstep",
-        run_dir.c_str(), interrupted ? "true" : "false", ok ? "true" : "false");
-    const char* sep = "";
-    for (const auto& c : children)
-      for (const auto& n : c.nodes) {  // a composed process's nodes share its exit code
-        const auto* s = node_status(n);
-        std::printf(
-            "%s{\"node\": \"%s\", \"exit\": %d, \"state\": \"%s\", \"cycles\": %llu, "
-            "\"deadline_misses\": %llu, \"events\": %llu, \"process\": \"%s\"}",
-            sep, n.c_str(), c.status, s ? state_name(s->state()) : "unknown",
-            s ? (unsigned long long)s->cycle() : 0ull,
-            s ? (unsigned long long)s->deadline_misses() : 0ull,
-            s ? (unsigned long long)s->events() : 0ull, c.name.c_str());
-        sep = ", ";
-      }
-    std::printf("], \"events\": [");
-    for (std::size_t i = 0; i < event_log.size(); ++i)
-      std::printf(
-          "%s{\"node\": \"%s\", \"cycle\": %llu, \"reason\": %d, \"stop\": %d, "
-          "\"text\": \"%s\"}",
-          i ? ", " : "", event_log[i].node().c_str(),
-          static_cast<unsigned long long>(event_log[i].cycle()),
-          static_cast<int>(event_log[i].reason()), static_cast<int>(event_log[i].stop()),
-          event_log[i].text().c_str());
-    std::printf("], \"active\": {\"controller\": \"%s\", \"since\": %llu, \"by\": \"%s\"}",
-                final_active.c_str(),
-                active && *change ? static_cast<unsigned long long>(active->seq()) : 0ull,
-                *change ? change : "graph");
-    std::printf(", \"stop\": ");
-    if (final_stop)
-      std::printf(
-          "{\"node\": \"%s\", \"cycle\": %llu, \"seq\": %llu, \"reason\": %d, "
-          "\"category\": %d, \"text\": \"%s\"}",
-          final_stop->node().c_str(), static_cast<unsigned long long>(final_stop->cycle()),
-          static_cast<unsigned long long>(final_stop->seq()),
-          static_cast<int>(final_stop->reason()), stop_category(final_stop->stop()),
-          final_stop->text().c_str());
-    else
-      std::printf("null");
-    std::printf(", \"latency_us\": %s, \"plant\": %s}\n", latency.json().c_str(), summary.c_str());
-  } else {
-    std::printf("cell %s (%s, %s, active controller %s): %s\n", graph.name().c_str(),
-                scenario.spec().robot().c_str(), realtime ? "realtime" : "lockstep", id.c_str(),
-                interrupted  ? "interrupted"
-                : final_stop ? "STOPPED"
-                             : "finished");
-    if (*change)
-      std::printf("  active at the end: %s (%s at cycle %llu)\n", final_active.c_str(), change,
-                  static_cast<unsigned long long>(active->seq()));
-    if (final_stop)
-      std::printf("  stopped: category %d by %s at cycle %llu: %s\n",
-                  stop_category(final_stop->stop()), final_stop->node().c_str(),
-                  static_cast<unsigned long long>(final_stop->seq()), final_stop->text().c_str());
-    std::printf("  %-14s %5s  %-9s %8s %9s %7s\n", "node", "exit", "state", "cycles", "deadline",
-                "events");
-    for (const auto& c : children)
-      for (const auto& n : c.nodes) {
-        const auto* s = node_status(n);
-        std::printf("  %-14s %5d  %-9s %8llu %9llu %7llu%s\n", n.c_str(), c.status,
-                    s ? state_name(s->state()) : "unknown",
-                    s ? (unsigned long long)s->cycle() : 0ull,
-                    s ? (unsigned long long)s->deadline_misses() : 0ull,
-                    s ? (unsigned long long)s->events() : 0ull,
-                    c.name == n ? "" : ("  (in process " + c.name + ")").c_str());
-      }
-    for (const auto& e : event_log)
-      std::printf("  event: %s, cycle %llu: %s\n", e.node().c_str(),
-                  static_cast<unsigned long long>(e.cycle()), e.text().c_str());
-    std::printf("  plant: %s\n  state→command latency: %s\n  logs: %s\n", summary.c_str(),
-                latency.text().c_str(), run_dir.c_str());
-  }
-  close(lock);
-  return ok ? 0 : 1;
+  CellTarget target;
+  target.domain = plan.domain;
+  target.prefix = plan.prefix;
+  target.host = plan.graph_host ? plan.host : "";
+  target.dds = pkm::deploy::dds_config(effective, effective.this_host(target.host), "");
+  RunWatch watch(loop, target.participant(), effective, !options.json);
+  const bool interrupted = watch_until_over(watch, children, plant, plan.graph, options.json);
+  for (const auto until = std::chrono::steady_clock::now() + 200ms;  // the final statuses
+       std::chrono::steady_clock::now() < until;)
+    watch.loop.wait(20ms), watch.take();
+  if (!options.json && isatty(2)) std::fprintf(stderr, "\n");
+  const auto report =
+      make_report(watch, children, plan.graph, effective.realtime(), run_dir, interrupted);
+  if (options.json)
+    std::printf("%s\n", to_json(report).dump(2).c_str());
+  else
+    print_text(report, stdout);
+  return ok(report) ? 0 : 1;
 }
 
 }  // namespace pkmctl

@@ -154,6 +154,11 @@ void compare_c(const pkm_msg_RunResult& c, const RunResult& cpp) {
   EQ(missed_commands);
   EQ(clock_slips);
   EQ(slipped_ms);
+  EQ(latency_count);
+  EQ(latency_median_us);
+  EQ(latency_p99_us);
+  EQ(latency_p999_us);
+  EQ(latency_max_us);
   EQ(fault);
 }
 void compare_c(const pkm_msg_Resume& c, const Resume& cpp) {

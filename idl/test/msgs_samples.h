@@ -342,6 +342,11 @@ inline RunResult make_run_result(int s) {
   m.missed_commands(i64(s, 7));
   m.clock_slips(i64(s, 8));
   m.slipped_ms(dbl(s, 9));
+  m.latency_count(i64(s, 10));
+  m.latency_median_us(dbl(s, 11));
+  m.latency_p99_us(dbl(s, 12));
+  m.latency_p999_us(dbl(s, 13));
+  m.latency_max_us(dbl(s, 14));
   m.fault(s % 2 == 1);
   return m;
 }
@@ -355,9 +360,14 @@ inline void compare(const RunResult& a, const RunResult& b, Diff& d) {
   d.check("missed_commands", a.missed_commands(), b.missed_commands());
   d.check("clock_slips", a.clock_slips(), b.clock_slips());
   d.check("slipped_ms", a.slipped_ms(), b.slipped_ms());
+  d.check("latency_count", a.latency_count(), b.latency_count());
+  d.check("latency_median_us", a.latency_median_us(), b.latency_median_us());
+  d.check("latency_p99_us", a.latency_p99_us(), b.latency_p99_us());
+  d.check("latency_p999_us", a.latency_p999_us(), b.latency_p999_us());
+  d.check("latency_max_us", a.latency_max_us(), b.latency_max_us());
   d.check("fault", a.fault(), b.fault());
 }
-constexpr int kRunResultFields = 10;
+constexpr int kRunResultFields = 15;
 
 inline Resume make_resume(int s) {
   Resume m;

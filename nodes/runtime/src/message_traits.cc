@@ -79,7 +79,8 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
   M(actuator) M(controller_id) M(check)
 #define PKM_MEMBERS_RunResult(M) \
   M(robot_id) M(stamp_ns) M(samples) M(rmse_translation_mm) M(rmse_rotation_deg) M(rmse_joint) \
-  M(missed_commands) M(clock_slips) M(slipped_ms) M(fault)
+  M(missed_commands) M(clock_slips) M(slipped_ms) M(latency_count) M(latency_median_us) \
+  M(latency_p99_us) M(latency_p999_us) M(latency_max_us) M(fault)
 #define PKM_MEMBERS_Resume(M) \
   M(robot_id) M(segment) M(pause_seq) M(resume_seq) M(reentry_cycles) M(pose_count) M(x_from)
 #define PKM_MEMBERS_ActiveController(M) M(robot_id) M(seq) M(reason) M(controller_id)

@@ -18,6 +18,7 @@ DriveEvents PlantRun::arrive(const Arrival& arrival) noexcept {
                                                    : drives_.no_command(arrival.supervisor_lost);
   missed_ += !arrival.answered;
   late_ += !arrival.answered && arrival.late;
+  if (arrival.answered) latency_.add(arrival.latency_ns);
   // Latched: torque stays off for the rest of the run, the other writer gone or not.
   e.foreign_writer = drives_.command_writers(arrival.command_writers);
   e.command_writers = arrival.command_writers;
@@ -53,7 +54,8 @@ RunTotals PlantRun::totals(bool fault, const LoopPacing& pacing) const {
           missed_,
           pacing.clock_slips(),
           pacing.slipped().count() * 1e-6,
-          fault};
+          fault,
+          latency_.summary()};
 }
 
 }  // namespace pkm::plant_server

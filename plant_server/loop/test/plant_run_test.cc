@@ -171,7 +171,7 @@ TEST(PlantRun, ATrajectoryThatStopsCostsTheScoreNotTheDrives) {
 // pkmctl and the cell's tests parse this line; the RMSEs keep every digit (lockstep runs are
 // compared with in-process ones).
 TEST(ResultLine, IsTheJsonPkmctlParses) {
-  RunTotals t{2401, 0.1, 1.0 / 3, 2.5, 7, 3, 312.3456, false};
+  RunTotals t{2401, 0.1, 1.0 / 3, 2.5, 7, 3, 312.3456, false, {}};
   EXPECT_EQ(result_line(t),
             "{\"samples\": 2401, \"rmse_translation_mm\": 0.10000000000000001, "
             "\"rmse_rotation_deg\": 0.33333333333333331, \"rmse_joint\": 2.5, "

@@ -887,7 +887,7 @@ void SupervisorCore::begin_resume() noexcept {
   resume_.pose_count(state_.pose_count());
   resume_.x_from(state_.x());
   out_->resume(resume_);
-  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+  raise(msg::REASON_RESET, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
         "reset by %.*s: the reference re-enters from the held pose at cycle %lld (paused at "
         "%lld, segment %u)",
         static_cast<int>(reset_by_.size()), reset_by_.data(), resume_at_, pause,
@@ -910,7 +910,7 @@ void SupervisorCore::complete_reset() noexcept {
   fault_cause_ = {};
   resuming_ = false;
   saturated_streak_ = 0;
-  raise(msg::REASON_NONE, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
+  raise(msg::REASON_RESUMED, msg::STOP_NONE, -1, std::nan(""), std::nan(""),
         "reset by %.*s: running (segment %u)", static_cast<int>(reset_by_.size()), reset_by_.data(),
         static_cast<unsigned>(segment_));
   reset_by_.clear();

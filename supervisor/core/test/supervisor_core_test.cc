@@ -285,6 +285,14 @@ TEST(SupervisorCore, AResetReTimesTheReferenceFromItsResumeCycle) {
   for (int k = 10; k < 30; ++k) rig.cycle(k, 0.5);
   ASSERT_TRUE(core.request(msg::VERB_RESET, "", "test", rig.link(29)).ok);
   ASSERT_EQ(rig.out.resumes.size(), 1u);
+  auto events_of = [&](msg::EventReason reason) {
+    std::vector<std::uint64_t> seqs;
+    for (const auto& e : rig.out.events)
+      if (e.reason == reason && e.stop == msg::STOP_NONE) seqs.push_back(e.seq);
+    return seqs;
+  };
+  EXPECT_EQ(events_of(msg::REASON_RESET).size(), 1u);  // typed: pkmctl reads no prose
+  EXPECT_TRUE(events_of(msg::REASON_RESUMED).empty());
   const msg::Resume& r = rig.out.resumes.back();
   EXPECT_EQ(r.robot_id(), testing::kRobotId);
   EXPECT_EQ(r.segment(), 1u);
@@ -315,6 +323,8 @@ TEST(SupervisorCore, AResetReTimesTheReferenceFromItsResumeCycle) {
   ASSERT_EQ(rig.out.commands.size(), commands + 1);
   EXPECT_EQ(rig.last().seq(), static_cast<std::uint64_t>(R));
   EXPECT_EQ(rig.last().mode(), msg::MODE_RUN);
+  EXPECT_EQ(events_of(msg::REASON_RESUMED),
+            std::vector<std::uint64_t>{static_cast<std::uint64_t>(R)});
 }
 
 // A stop while a reset waits for its resume cycle calls the reset off: nothing runs at the

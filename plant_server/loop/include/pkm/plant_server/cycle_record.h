@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "pkm/plant_server/latency_histogram.h"
 #include "pkm/types.h"
 
 namespace pkm::plant_server {
@@ -34,6 +35,7 @@ struct RunTotals {
   long long clock_slips = 0;
   double slipped_ms = 0;
   bool fault = false;
+  LatencySummary latency;  ///< state → command of the cycles answered in time
 };
 
 /// {"samples": …, "rmse_translation_mm": …, …, "fault": …} and a newline; the RMSEs with 17

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pkm/plant_server/cycle_record.h"
+#include "pkm/plant_server/latency_histogram.h"
 #include "pkm/plant_server/loop_pacing.h"
 #include "pkm/plant_server/simulated_drives.h"
 
@@ -80,6 +81,7 @@ class PlantRun {
   std::optional<CycleRecord> record_;
   Arrival last_;
   long long missed_ = 0, late_ = 0;
+  LatencyHistogram latency_;  // of the cycles answered in time
   int window_;
   std::vector<Unscored> unscored_;  // a ring of window_ cycles, by k % window_
   long long applied_ = 0, scored_ = 0, skipped_ = 0;
