@@ -111,11 +111,22 @@ Graph Graph::for_scenario(const fs::path& scenario_file, int controller) {
   return validate(std::move(spec), scenario_file, nullptr);
 }
 
-Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextProtoFile* file) {
-  auto fail = [&](const Path& at, const std::string& field, int index, const std::string& what) {
+namespace {
+
+// A field of the graph file that fails its check: file:line:column from the text when it is at
+// hand (TextProtoFile), else the file and the field.
+struct Fail {
+  const fs::path& path;
+  const TextProtoFile* file;
+  [[noreturn]] void operator()(const Path& at, const std::string& field, int index,
+                               const std::string& what) const {
     if (file) file->fail(at, field, index, what);
     throw ConfigError(path.string() + ": " + field + ": " + what);
-  };
+  }
+};
+
+// The scenario the graph runs, its loss model replaced by the graph's (plant.command_loss).
+Scenario load_scenario(pkm::config::Graph& spec, const fs::path& path, const Fail& fail) {
   if (spec.scenario_file().empty()) fail({}, "scenario_file", -1, "expected a scenario file");
   fs::path scenario_path = spec.scenario_file();
   if (scenario_path.is_relative()) scenario_path = path.parent_path() / scenario_path;
@@ -131,9 +142,11 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     scenario = scenario.with_command_loss(path.string() + ": plant.command_loss", text);
   }
   if (spec.name().empty()) spec.set_name(scenario.spec().name());
-  const auto robot = robots::make_robot(scenario.spec().robot());
-  const int n = robot.num_actuators();
+  return scenario;
+}
 
+// The DDS domain and profile, the plant's pace and hold, and the default cell's nodes.
+void check_dds_and_plant(pkm::config::Graph& spec, const fs::path& path, const Fail& fail) {
   if (spec.dds().domain() < 0 || spec.dds().domain() > 232)
     fail({{"dds", -1}}, "domain", -1, "expected a DDS domain id in [0, 232]");
   if (!spec.dds().profile_file().empty()) {
@@ -157,6 +170,9 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       node->set_name(std::string(to_string(kind)));
     }
   }
+}
+
+void check_hosts_and_security(pkm::config::Graph& spec, const fs::path& path, const Fail& fail) {
   // The cell machines: unique names and IPv4 addresses. Their DDS configurations are generated
   // (deploy/), so a hand-written profile next to them would be a second truth.
   std::set<std::string> host_names, addresses;
@@ -190,10 +206,14 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
         fail({{"node", i}}, "backend", -1,
              "a secure graph (dds.security) runs one DDS vendor: the graph's own");
   }
-  Graph g(spec, std::move(scenario), path);
-  g.hosts_.assign(spec.host().begin(), spec.host().end());
+}
+
+// The nodes: one name each, a host of the graph's (when it has hosts), a controller of the
+// scenario's, sane fault injections.
+std::vector<GraphNode> make_nodes(const pkm::config::Graph& spec, int controllers,
+                                  const Fail& fail) {
+  std::vector<GraphNode> nodes;
   std::set<std::string> names;
-  std::array<int, 6> count{};
   for (int i = 0; i < spec.node_size(); ++i) {
     const auto& s = spec.node(i);
     const Path at = {{"node", i}};
@@ -220,16 +240,17 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     if (!names.insert(node.name).second)
       fail(at, "name", -1, "node name '" + node.name + "' is used twice");
     if (node.host == "localhost") node.host.clear();
-    if (spec.host_size() > 0 && !g.host(node.host)) {
+    if (spec.host_size() > 0 &&
+        std::none_of(spec.host().begin(), spec.host().end(),
+                     [&](const auto& h) { return h.name() == node.host; })) {
       std::vector<std::string_view> valid;
-      for (const auto& h : g.hosts_) valid.push_back(h.name());
+      for (const auto& h : spec.host()) valid.push_back(h.name());
       fail(at, "host", -1,
            (node.host.empty() ? std::string("expected the node's host")
                               : "no host '" + node.host + "' in the graph") +
                " (a graph with hosts places every node); expected one of: " + join(valid));
     }
     if (s.kind() == pkm::config::CONTROLLER) {
-      const int controllers = g.scenario_.spec().controller_size();
       if (s.controller() < 0 || s.controller() >= controllers)
         fail(at, "controller", -1,
              "expected a controller index in [0, " + std::to_string(controllers - 1) +
@@ -238,9 +259,16 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
       if (node.controller_id.size() > 32)
         fail(at, "controller_id", -1, "expected at most 32 characters");
     }
-    ++count[s.kind()];
-    g.nodes_.push_back(node);
+    nodes.push_back(node);
   }
+  return nodes;
+}
+
+// The kinds a cell needs, and the only path to the drives on one host.
+void check_kinds_and_drive_path(const pkm::config::Graph& spec, const std::vector<GraphNode>& nodes,
+                                const Fail& fail) {
+  std::array<int, 6> count{};
+  for (const auto& node : nodes) ++count[node.kind];
   for (auto kind : {pkm::config::PLANT_SERVER, pkm::config::TRAJECTORY, pkm::config::SUPERVISOR,
                     pkm::config::LOGGER})
     if (count[kind] != 1)
@@ -251,8 +279,12 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   // The only path to the drives never crosses the network: no partition can separate the
   // drives from their safety checks (a lost supervisor is the drives' watchdog's to handle).
   {
-    const auto plant = g.nodes_of(pkm::config::PLANT_SERVER).front();
-    const auto supervisor = g.nodes_of(pkm::config::SUPERVISOR).front();
+    auto first = [&](NodeKind kind) {
+      return *std::find_if(nodes.begin(), nodes.end(),
+                           [&](const auto& n) { return n.kind == kind; });
+    };
+    const auto plant = first(pkm::config::PLANT_SERVER);
+    const auto supervisor = first(pkm::config::SUPERVISOR);
     if (plant.host != supervisor.host) {
       int at = 0;
       while (spec.node(at).kind() != pkm::config::SUPERVISOR) ++at;
@@ -261,18 +293,26 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
                "'): the path to the drives must not cross the network");
     }
   }
+}
+
+// The controller that drives from the start (the first controller by default), and the
+// standbys the supervisor fails over to.
+std::string active_controller_of(const pkm::config::Graph& spec,
+                                 const std::vector<GraphNode>& nodes, int effort_deadline,
+                                 const Fail& fail) {
   std::set<std::string> ids;
-  for (const auto& node : g.nodes_)
+  for (const auto& node : nodes)
     if (node.kind == pkm::config::CONTROLLER && !ids.insert(node.controller_id).second)
       fail({}, "node", 0, "controller_id '" + node.controller_id + "' is used twice");
-  g.active_controller_ = spec.active_controller();
-  if (g.active_controller_.empty()) {
-    g.active_controller_ = g.nodes_of(pkm::config::CONTROLLER).front().controller_id;
-  } else if (!ids.count(g.active_controller_)) {
+  std::string active = spec.active_controller();
+  if (active.empty()) {
+    active = std::find_if(nodes.begin(), nodes.end(), [](const auto& n) {
+               return n.kind == pkm::config::CONTROLLER;
+             })->controller_id;
+  } else if (!ids.count(active)) {
     std::vector<std::string_view> valid(ids.begin(), ids.end());
     fail({}, "active_controller", -1,
-         "no controller node has id '" + g.active_controller_ +
-             "'; expected one of: " + join(valid));
+         "no controller node has id '" + active + "'; expected one of: " + join(valid));
   }
 
   // Failover: standbys that exist, are not the active one, once each.
@@ -286,19 +326,23 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
         fail(sat, "failover", i,
              "no controller node has id '" + id + "'; expected one of: " + join(valid));
       }
-      if (id == g.active_controller_)
+      if (id == active)
         fail(sat, "failover", i, "'" + id + "' is the active controller, not a standby");
       if (!standbys.insert(id).second) fail(sat, "failover", i, "'" + id + "' is listed twice");
     }
     if (spec.supervisor().has_failover_after_cycles() &&
         (spec.supervisor().failover_after_cycles() < 1 ||
-         spec.supervisor().failover_after_cycles() > g.effort_deadline_cycles()))
+         spec.supervisor().failover_after_cycles() > effort_deadline))
       fail({{"supervisor", -1}}, "failover_after_cycles", -1,
            "expected a cycle count from 1 to effort_deadline_cycles (" +
-               std::to_string(g.effort_deadline_cycles()) + ")");
+               std::to_string(effort_deadline) + ")");
   }
+  return active;
+}
 
-  // The supervisor's limits: sizes against the robot, signs.
+// The supervisor's limits: sizes against the robot, signs, finite bounds.
+void check_supervisor_limits(const pkm::config::Graph& spec, int n, const TextProtoFile* file,
+                             const Fail& fail) {
   const auto& sup = spec.supervisor();
   const Path at = {{"supervisor", -1}};
   auto positive = [](double v) { return v > 0 && std::isfinite(v); };
@@ -338,6 +382,12 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
   if (!(sup.internal_force_component_max() >= 0 &&
         std::isfinite(sup.internal_force_component_max())))
     fail(at, "internal_force_component_max", -1, "expected a finite bound ≥ 0 (0: off)");
+}
+
+// The trip reactions (known checks, a stop where no effort is safe) and the supervisor's times.
+void check_reactions_and_times(const pkm::config::Graph& spec, const Fail& fail) {
+  const auto& sup = spec.supervisor();
+  const Path at = {{"supervisor", -1}};
   for (int i = 0; i < sup.reaction_size(); ++i) {
     const auto& r = sup.reaction(i);
     const Path rat = {{"supervisor", -1}, {"reaction", i}};
@@ -369,24 +419,32 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
     fail({{"supervisor", -1}, {"resume", -1}}, "reentry_s", -1, "expected a duration in (0, 60] s");
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
+}
+
+// The watchdogs, and the controlled stop's bounds (its window fits the stop's inline buffer).
+void check_watchdogs_and_stop(const pkm::config::Graph& spec, const Scenario& scenario,
+                              const Fail& fail) {
+  const double rate_hz = scenario.rate_hz();
+  const auto& sup = spec.supervisor();
+  const Path at = {{"supervisor", -1}};
   // The watchdogs, bounded and ordered: the drives hold a stale torque for at most 0.5 s, and
   // the supervisor notices a lost controller (and stops as configured) before they give up.
   {
     // (the defaults as hold_cycles() and effort_deadline_cycles() give them: spec_ is not set yet)
     const int hold = spec.plant().hold_cycles() > 0 ? spec.plant().hold_cycles() : 10;
     const int deadline = sup.effort_deadline_cycles() > 0 ? sup.effort_deadline_cycles() : 5;
-    const int hold_max = std::max(2, static_cast<int>(0.5 * g.scenario_.rate_hz()));
+    const int hold_max = std::max(2, static_cast<int>(0.5 * rate_hz));
     if (hold > hold_max)
       fail({{"plant", -1}}, "hold_cycles", -1,
            "expected at most " + std::to_string(hold_max) + " cycles (0.5 s at " +
-               std::to_string(static_cast<int>(g.scenario_.rate_hz())) + " Hz)");
+               std::to_string(static_cast<int>(rate_hz)) + " Hz)");
     if (deadline >= hold)
       fail(at, "effort_deadline_cycles", -1,
            "expected fewer cycles than the plant's hold_cycles (" + std::to_string(hold) +
                "): a lost controller must get the controlled stop before the drives' watchdog "
                "removes torque");
     // A delayed command older than the drives would hold one is never applied.
-    if (const int delay = g.scenario_.spec().plant().drives().command_loss().delay_cycles();
+    if (const int delay = scenario.spec().plant().drives().command_loss().delay_cycles();
         delay > hold)
       fail({{"plant", -1}, {"command_loss", -1}}, "delay_cycles", -1,
            "expected at most the plant's hold_cycles (" + std::to_string(hold) +
@@ -410,15 +468,33 @@ Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextP
            "expected a value ≥ 0 (0: the default)");
   if (stop.standstill_window_s() > 0) {
     // The stop keeps the window's poses inline (supervisor::kMaxStandstillCycles = 1000).
-    const double cycles = stop.standstill_window_s() * g.scenario_.rate_hz();
+    const double cycles = stop.standstill_window_s() * rate_hz;
     if (stop.standstill_cycles() > 0)
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
            "give standstill_cycles or standstill_window_s, not both");
     if (cycles > 1000)
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
-           "expected at most 1000 cycles (" + std::to_string(1000 / g.scenario_.rate_hz()) +
-               " s at " + std::to_string(static_cast<int>(g.scenario_.rate_hz())) + " Hz)");
+           "expected at most 1000 cycles (" + std::to_string(1000 / rate_hz) + " s at " +
+               std::to_string(static_cast<int>(rate_hz)) + " Hz)");
   }
+}
+
+}  // namespace
+
+Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextProtoFile* file) {
+  const Fail fail{path, file};
+  Scenario scenario = load_scenario(spec, path, fail);
+  const int n = robots::make_robot(scenario.spec().robot()).num_actuators();
+  check_dds_and_plant(spec, path, fail);
+  check_hosts_and_security(spec, path, fail);
+  Graph g(spec, std::move(scenario), path);
+  g.hosts_.assign(spec.host().begin(), spec.host().end());
+  g.nodes_ = make_nodes(spec, g.scenario_.spec().controller_size(), fail);
+  check_kinds_and_drive_path(spec, g.nodes_, fail);
+  g.active_controller_ = active_controller_of(spec, g.nodes_, g.effort_deadline_cycles(), fail);
+  check_supervisor_limits(spec, n, file, fail);
+  check_reactions_and_times(spec, fail);
+  check_watchdogs_and_stop(spec, g.scenario_, fail);
   g.spec_ = spec;
   g.validate_processes(path, file);
   return g;
