@@ -318,9 +318,9 @@ std::string cell_dir(int domain) {
 }
 
 // Issue 27: the loop (plant, supervisor, controller) composed into one process, each node a
-// component in its own thread: lockstep still equals the in-process run to the bit, and the
-// recording of a logger in another process is the separate layout's, topic by topic — every
-// sample between the components also went out on DDS.
+// component in its own thread: lockstep still equals the in-process run to the bit, and a logger
+// in another process records the same streams as from the separate layout — every sample between
+// the components also went out on DDS.
 TEST(ComposedCell, TheComposedLoopEqualsInProcessAndRecordsWhatTheSeparateLayoutDoes) {
   const int separate = 120 + getpid() % 20, composed = separate + 20;
   expect_same_as_in_process("small_delta.pbtxt", 3, separate);
@@ -333,8 +333,19 @@ TEST(ComposedCell, TheComposedLoopEqualsInProcessAndRecordsWhatTheSeparateLayout
     figures += topic + " " + std::to_string(n) + "/" +
                std::to_string(b.count(topic) ? b.at(topic) : 0) + " ";
   std::printf("[figure] recorded per topic, separate/composed: %s\n", figures.c_str());
-  for (const char* topic : {"setpoint", "effort", "command", "result", "active", "state"})
-    EXPECT_EQ(a.count(topic) ? a.at(topic) : -1, b.count(topic) ? b.at(topic) : -2) << topic;
+  auto count = [](const std::map<std::string, int>& m, const char* topic) {
+    return m.count(topic) ? m.at(topic) : 0;
+  };
+  // Streams a reader never loses (reliable, deep or transient-local): exactly the same.
+  for (const char* topic : {"setpoint", "result", "active"})
+    EXPECT_EQ(count(a, topic), count(b, topic)) << topic;
+  // The loop's own samples reach a logger in another process through keep-last-1 writers (the
+  // loop needs the newest; LIMITS.md): a logger starved on a loaded machine can miss a few in
+  // either layout (seen once: 8 efforts of 2 401 under the full suite). Both layouts record the
+  // stream, each within 1 % of the run's cycles.
+  constexpr int kCycles = 2401;
+  for (const char* topic : {"state", "effort", "command"})
+    for (const auto* m : {&a, &b}) EXPECT_GE(count(*m, topic), kCycles * 99 / 100) << topic;
 }
 
 // All five nodes in one process: nothing crosses a process, and the run is still the

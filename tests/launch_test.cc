@@ -204,8 +204,9 @@ TEST(PkmctlSecurity, ASecureGraphOnAnotherDomainOrPrefixIsRefusedBeforeAnythingS
 // starts (pkm_process would refuse it; the other nodes would have run without it), and leaves no
 // run folder.
 TEST(Launch, ARealtimeComposedProcessOnFastDdsIsRefusedBeforeAnythingStarts) {
-  const std::string graph = ::testing::TempDir() + "/refused_composed_loop.pbtxt";
-  std::ofstream(graph) << "scenario_file: \"" << kScenarios
+  const std::string name = "refused_composed_loop_" + std::to_string(getpid());
+  const std::string graph = ::testing::TempDir() + "/" + name + ".pbtxt";
+  std::ofstream(graph) << "name: \"" << name << "\"\nscenario_file: \"" << kScenarios
                        << "/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt\"\nmode: REALTIME\n"
                           "dds { backend: FASTDDS }\n"
                           "node { name: \"trajectory\" kind: TRAJECTORY }\n"
@@ -224,7 +225,7 @@ TEST(Launch, ARealtimeComposedProcessOnFastDdsIsRefusedBeforeAnythingStarts) {
       << out;
   EXPECT_EQ(out.find("exit  state"), std::string::npos) << "nodes ran: " << out;
   for (const auto& e : std::filesystem::directory_iterator("runs"))
-    EXPECT_NE(e.path().filename().string().rfind("refused_composed_loop-", 0), 0u) << e.path();
+    EXPECT_NE(e.path().filename().string().rfind(name + "-", 0), 0u) << e.path();
 }
 
 TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {

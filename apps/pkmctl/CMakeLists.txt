@@ -1,6 +1,6 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc
   operator_command.cc deploy_command.cc cell_target.cc inspect_command.cc monitor_command.cc
-  security_command.cc launch_report.cc)
+  security_command.cc launch_report.cc run_folder.cc)
 target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_deploy pkm_recording pkm_plant_loop
                       nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
 add_dependencies(pkmctl plant_server trajectory controller supervisor logger)
@@ -13,6 +13,10 @@ if(PKM_BUILD_TESTS)
   target_link_libraries(launch_report_test PRIVATE pkm_msgs nlohmann_json::nlohmann_json
                         GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(launch_report_test DISCOVERY_TIMEOUT 30)
+  add_executable(run_folder_test test/run_folder_test.cc run_folder.cc)
+  target_include_directories(run_folder_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(run_folder_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  gtest_discover_tests(run_folder_test DISCOVERY_TIMEOUT 30)
   # The command line, end to end (each checks output that could be wrong).
   set(data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
   add_test(NAME pkmctl.every_command_has_help

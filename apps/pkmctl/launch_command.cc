@@ -30,6 +30,7 @@
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/text_proto.h"
+#include "run_folder.h"
 
 namespace pkmctl {
 namespace {
@@ -268,9 +269,8 @@ class CellLock {
 // The run's folder: the effective graph (defaults filled, overrides applied) is what every node
 // reads, and it stays there next to the recording and the logs.
 fs::path make_run_folder(const LaunchPlan& p, const std::optional<std::string>& mode) {
-  const auto stamp = std::chrono::system_clock::now().time_since_epoch() / 1ms;
-  const fs::path run_dir = fs::path("runs") / (p.graph.name() + "-" + std::to_string(stamp));
-  fs::create_directories(run_dir);
+  const fs::path run_dir = claim_run_folder(
+      "runs", p.graph.name(), std::chrono::system_clock::now().time_since_epoch() / 1ms);
   std::optional<pkm::config::LoopMode> loop_mode;
   if (mode) loop_mode = *mode == "realtime" ? pkm::config::REALTIME : pkm::config::LOCKSTEP;
   std::ofstream(run_dir / "graph.pbtxt") << p.graph.effective_text(p.domain, p.prefix, loop_mode);

@@ -36,7 +36,7 @@ constexpr Command kCommands[] = {
      "                                  one law on one robot, on the robot's thesis trajectory\n"
      "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
      "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
-     "                                  experiments table in Markdown (the README's)\n"
+     "                                  experiments table in Markdown (scenarios/README.md's)\n"
      "  sim --markdown --command-loss 'drop_probability: 0.02 burst_cycles: 40 burst_every_s: 2'\n"
      "                                  [FILES…]  each with and without lost commands: RMSE_T\n"
      "                                  and its ratio (exit 1 if a run faults or passes 1.5×)\n",

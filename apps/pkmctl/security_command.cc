@@ -94,16 +94,27 @@ void make_ca(const fs::path& log, const fs::path& dir, const std::string& name,
       name + " CA certificate");
 }
 
-}  // namespace
+// `xml` signed by the permissions CA into `p7s` (S/MIME, as DDS Security reads it).
+void sign(const fs::path& log, const fs::path& dir, const fs::path& xml, const fs::path& p7s,
+          const std::string& step) {
+  openssl(log,
+          {"smime", "-sign", "-text", "-in", xml.string(), "-out", p7s.string(), "-signer",
+           (dir / "permissions_ca.pem").string(), "-inkey", (dir / "permissions_ca.key").string()},
+          step);
+}
 
-int security_command(const std::vector<std::string_view>& args) {
+struct SecurityOptions {
+  std::string file, out;
+  int days = 365;
+  bool encrypt_loop = false;
+};
+
+SecurityOptions parse_security_options(const std::vector<std::string_view>& args) {
   if (args.empty() || args[0] != "init")
     throw pkm::scenarios::ConfigError(
         "security takes 'init GRAPH --out DIR [--days N] [--encrypt-loop]' (see pkmctl security "
         "--help)");
-  std::string file, out;
-  int days = 365;
-  bool encrypt_loop = false;
+  SecurityOptions o;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -111,9 +122,9 @@ int security_command(const std::vector<std::string_view>& args) {
       return std::string(args[++i]);
     };
     if (a == "--out") {
-      out = value();
+      o.out = value();
     } else if (a == "--encrypt-loop") {
-      encrypt_loop = true;
+      o.encrypt_loop = true;
     } else if (a == "--days") {
       const std::string v = value();
       char* end = nullptr;
@@ -121,62 +132,70 @@ int security_command(const std::vector<std::string_view>& args) {
       if (v.empty() || *end != '\0' || d < 1 || d > 36500)
         throw pkm::scenarios::ConfigError("--days must be a number of days from 1 to 36500, not '" +
                                           v + "'");
-      days = static_cast<int>(d);
-    } else if (!a.empty() && a[0] != '-' && file.empty()) {
-      file = a;
+      o.days = static_cast<int>(d);
+    } else if (!a.empty() && a[0] != '-' && o.file.empty()) {
+      o.file = a;
     } else {
       throw pkm::scenarios::ConfigError("unexpected argument '" + a +
                                         "' (see pkmctl security --help)");
     }
   }
-  if (file.empty() || out.empty())
+  if (o.file.empty() || o.out.empty())
     throw pkm::scenarios::ConfigError(
         "expected a GRAPH file and --out DIR (see pkmctl security --help)");
-  const auto graph = pkm::scenarios::Graph::load(file);
-  const fs::path dir = fs::absolute(out);
+  return o;
+}
+
+// One identity of the cell: its key, its certificate from the identity CA (serial `serial`), its
+// permissions signed by the permissions CA — where the nodes look for them
+// (runtime::SecurityFiles::in: one layout).
+void make_identity(const pkm::scenarios::Graph& graph, const pkm::deploy::TopicGrants& g,
+                   const fs::path& dir, const fs::path& log, int days, unsigned long long serial,
+                   const std::string& not_before, const std::string& not_after) {
+  const auto files = pkm::runtime::SecurityFiles::in(dir.string(), g.identity);
+  const fs::path request = fs::path(files.certificate).parent_path() / "request.csr";
+  fs::create_directories(request.parent_path());
+  make_key(log, files.private_key, g.identity + " key");
+  openssl(log,
+          {"req", "-new", "-key", files.private_key, "-subj", "/" + g.subject, "-out",
+           request.string()},
+          g.identity + " certificate request");
+  openssl(log,
+          {"x509", "-req", "-in", request.string(), "-CA", files.identity_ca, "-CAkey",
+           (dir / "identity_ca.key").string(), "-set_serial", std::to_string(serial), "-sha256",
+           "-days", std::to_string(days), "-out", files.certificate},
+          g.identity + " certificate");
+  fs::remove(request);
+  const fs::path xml = fs::path(files.permissions).replace_extension(".xml");
+  write(xml, pkm::deploy::permissions_xml(graph, g, not_before, not_after));
+  sign(log, dir, xml, files.permissions, g.identity + " permissions signature");
+}
+
+}  // namespace
+
+int security_command(const std::vector<std::string_view>& args) {
+  const auto o = parse_security_options(args);
+  const auto graph = pkm::scenarios::Graph::load(o.file);
+  const fs::path dir = fs::absolute(o.out);
   if (fs::exists(dir / "identity_ca.pem"))
     throw std::runtime_error(dir.string() +
                              ": holds a PKI already (identity_ca.pem): refusing to replace it");
   fs::create_directories(dir);
   const fs::path log = dir / "openssl.log";
   const std::string cell = graph.name().empty() ? "pkm-cell" : graph.name();
-  make_ca(log, dir, "identity", "CN=" + cell + " identity CA", days, "keyCertSign,cRLSign");
-  make_ca(log, dir, "permissions", "CN=" + cell + " permissions CA", days,
+  make_ca(log, dir, "identity", "CN=" + cell + " identity CA", o.days, "keyCertSign,cRLSign");
+  make_ca(log, dir, "permissions", "CN=" + cell + " permissions CA", o.days,
           "keyCertSign,cRLSign,digitalSignature");
   const auto now = std::chrono::system_clock::now();
   const std::string not_before = dds_time(now - std::chrono::hours(1));  // clock skew
-  const std::string not_after = dds_time(now + std::chrono::hours(24) * days);
-  auto sign = [&](const fs::path& xml, const fs::path& p7s, const std::string& step) {
-    openssl(
-        log,
-        {"smime", "-sign", "-text", "-in", xml.string(), "-out", p7s.string(), "-signer",
-         (dir / "permissions_ca.pem").string(), "-inkey", (dir / "permissions_ca.key").string()},
-        step);
-  };
-  write(dir / "governance.xml", pkm::deploy::governance_xml(graph, encrypt_loop));
-  sign(dir / "governance.xml", dir / "governance.p7s", "governance signature");
+  const std::string not_after = dds_time(now + std::chrono::hours(24) * o.days);
+  write(dir / "governance.xml", pkm::deploy::governance_xml(graph, o.encrypt_loop));
+  sign(log, dir, dir / "governance.xml", dir / "governance.p7s", "governance signature");
   // A distinct serial for each certificate of the identity CA.
   auto serial = static_cast<unsigned long long>(
       std::chrono::duration_cast<std::chrono::microseconds>(now.time_since_epoch()).count());
   for (const auto& g : pkm::deploy::security_grants(graph)) {
-    // Where the nodes look for them (runtime::SecurityFiles::in): one layout.
-    const auto files = pkm::runtime::SecurityFiles::in(dir.string(), g.identity);
-    const fs::path request = fs::path(files.certificate).parent_path() / "request.csr";
-    fs::create_directories(request.parent_path());
-    make_key(log, files.private_key, g.identity + " key");
-    openssl(log,
-            {"req", "-new", "-key", files.private_key, "-subj", "/" + g.subject, "-out",
-             request.string()},
-            g.identity + " certificate request");
-    openssl(log,
-            {"x509", "-req", "-in", request.string(), "-CA", files.identity_ca, "-CAkey",
-             (dir / "identity_ca.key").string(), "-set_serial", std::to_string(serial++), "-sha256",
-             "-days", std::to_string(days), "-out", files.certificate},
-            g.identity + " certificate");
-    fs::remove(request);
-    const fs::path xml = fs::path(files.permissions).replace_extension(".xml");
-    write(xml, pkm::deploy::permissions_xml(graph, g, not_before, not_after));
-    sign(xml, files.permissions, g.identity + " permissions signature");
+    make_identity(graph, g, dir, log, o.days, serial++, not_before, not_after);
     std::printf("  %-16s %s\n", g.identity.c_str(), g.subject.c_str());
   }
   std::printf(
@@ -184,7 +203,7 @@ int security_command(const std::vector<std::string_view>& args) {
       "governance.p7s, one directory per identity (cert.pem, key.pem, permissions.p7s)\n"
       "  the CAs' keys (identity_ca.key, permissions_ca.key) sign new identities: keep them off "
       "the cell's machines\n",
-      dir.c_str(), cell.c_str(), graph.domain(), days);
+      dir.c_str(), cell.c_str(), graph.domain(), o.days);
   return 0;
 }
 

@@ -38,105 +38,123 @@ int list() {
   return 0;
 }
 
-}  // namespace
+struct SimOptions {
+  bool json = false, markdown = false, list = false;
+  std::vector<std::string> files, params;
+  std::string csv_dir, robot, law, traj, duration, command_loss;
+};
 
-int sim_command(const std::vector<std::string_view>& args) {
-  bool json = false, markdown = false;
-  std::vector<std::string> files;
-  std::string file, csv_dir, robot, law, traj, duration, command_loss;
-  std::vector<std::string> params;
+SimOptions parse_sim_options(const std::vector<std::string_view>& args) {
+  SimOptions o;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
       if (i + 1 >= args.size()) throw scenarios::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
-    if (a == "--list") return list();
-    if (a == "--json")
-      json = true;
+    if (a == "--list")
+      o.list = true;
+    else if (a == "--json")
+      o.json = true;
     else if (a == "--markdown")
-      markdown = true;
+      o.markdown = true;
     else if (a == "--command-loss")
-      command_loss = value();
+      o.command_loss = value();
     else if (a == "--csv")
-      csv_dir = value();
+      o.csv_dir = value();
     else if (a == "--robot")
-      robot = value();
+      o.robot = value();
     else if (a == "--law")
-      law = value();
+      o.law = value();
     else if (a == "--trajectory")
-      traj = value();
+      o.traj = value();
     else if (a == "--duration")
-      duration = value();
+      o.duration = value();
     else if (a == "--param")
-      params.push_back(value());
+      o.params.push_back(value());
     else if (!a.empty() && a[0] != '-')
-      files.push_back(a);
+      o.files.push_back(a);
     else
       throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl sim --help)");
   }
-  if (markdown) {  // the experiments table: every file given, or every shipped scenario
-    if (files.empty())
-      for (const auto& f : scenarios::shipped_scenarios()) files.push_back(f.string());
-    if (!command_loss.empty()) {      // the lost-commands table: each run with and without
-      constexpr double kBound = 1.5;  // issue 11's acceptance: within 1.5× of lossless
-      std::fputs(scenarios::loss_table_header(command_loss, kBound).c_str(), stdout);
-      bool all_ok = true;
-      for (const auto& f : files) {
-        const auto s = scenarios::Scenario::load(f);
-        const auto lossy = s.with_command_loss("--command-loss", command_loss);
-        const auto a = s.run(), b = lossy.run();
-        std::fputs(scenarios::to_loss_table_rows(lossy, a, b, kBound).c_str(), stdout);
-        std::fflush(stdout);
-        for (std::size_t i = 0; i < b.controllers.size(); ++i)
-          all_ok = all_ok && !b.controllers[i].run.plant_fault &&
-                   b.controllers[i].run.rmse_translation_mm <=
-                       kBound * a.controllers[i].run.rmse_translation_mm;
-      }
-      return all_ok ? 0 : 1;
-    }
+  return o;
+}
+
+// The experiments table of every file given (or every shipped scenario); with --command-loss,
+// the lost-commands table: each run with and without, judged against issue 11's 1.5× bound.
+int markdown_tables(SimOptions o) {
+  if (o.files.empty())
+    for (const auto& f : scenarios::shipped_scenarios()) o.files.push_back(f.string());
+  if (o.command_loss.empty()) {
     std::fputs(scenarios::markdown_header().c_str(), stdout);
-    for (const auto& f : files) {
+    for (const auto& f : o.files) {
       const auto s = scenarios::Scenario::load(f);
       std::fputs(scenarios::to_markdown_row(s.run(), s.spec().description()).c_str(), stdout);
       std::fflush(stdout);
     }
     return 0;
   }
-  if (files.size() > 1)
-    throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
-  if (!files.empty()) file = files[0];
-  scenarios::Scenario scenario = [&] {
-    if (!file.empty()) return scenarios::Scenario::load(file);
-    if (robot.empty() || law.empty())
-      throw scenarios::ConfigError(
-          "expected a scenario FILE, or --robot R --law L (see pkmctl sim --help)");
-    // Compose the scenario as text so it goes through the one loader and its checks.
-    std::ostringstream text;
-    text << "name: \"" << robot << "_" << law << "\"\nrobot: \"" << robot << "\"\n"
-         << "trajectory { builtin: \""
-         << (traj.empty() ? std::string(references::thesis_trajectory_for(robot)) : traj) << "\" "
-         << (duration.empty() ? "" : "duration_s: " + duration) << " }\n"
-         << "controller { law: \"" << law << "\"\n";
-    const controllers::ParameterSet starting = controllers::starting_gains(robot, law);
-    if (params.empty())  // no gains given: the tested starting gains of this law on this robot
-      for (const auto& [name, values] : starting.values()) {
-        std::string joined;
-        for (double v : values) joined += (joined.empty() ? "" : ",") + std::to_string(v);
-        params.push_back(name + "=" + joined);
-      }
-    for (const auto& p : params) {
-      const auto eq = p.find('=');
-      if (eq == std::string::npos)
-        throw scenarios::ConfigError("--param expects NAME=V[,V…], got '" + p + "'");
-      text << "  parameter { name: \"" << p.substr(0, eq) << "\" value: [" << p.substr(eq + 1)
-           << "] }\n";
+  constexpr double kBound = 1.5;
+  std::fputs(scenarios::loss_table_header(o.command_loss, kBound).c_str(), stdout);
+  bool all_ok = true;
+  for (const auto& f : o.files) {
+    const auto s = scenarios::Scenario::load(f);
+    const auto lossy = s.with_command_loss("--command-loss", o.command_loss);
+    const auto a = s.run(), b = lossy.run();
+    std::fputs(scenarios::to_loss_table_rows(lossy, a, b, kBound).c_str(), stdout);
+    std::fflush(stdout);
+    for (std::size_t i = 0; i < b.controllers.size(); ++i)
+      all_ok = all_ok && !b.controllers[i].run.plant_fault &&
+               b.controllers[i].run.rmse_translation_mm <=
+                   kBound * a.controllers[i].run.rmse_translation_mm;
+  }
+  return all_ok ? 0 : 1;
+}
+
+// --robot R --law L [--trajectory T] [--duration S] [--param NAME=V,…]: a scenario composed as
+// text, so that it goes through the one loader and its checks; without --param, the law's
+// tested starting gains on that robot.
+scenarios::Scenario composed_scenario(const SimOptions& o) {
+  if (o.robot.empty() || o.law.empty())
+    throw scenarios::ConfigError(
+        "expected a scenario FILE, or --robot R --law L (see pkmctl sim --help)");
+  std::ostringstream text;
+  text << "name: \"" << o.robot << "_" << o.law << "\"\nrobot: \"" << o.robot << "\"\n"
+       << "trajectory { builtin: \""
+       << (o.traj.empty() ? std::string(references::thesis_trajectory_for(o.robot)) : o.traj)
+       << "\" " << (o.duration.empty() ? "" : "duration_s: " + o.duration) << " }\n"
+       << "controller { law: \"" << o.law << "\"\n";
+  std::vector<std::string> params = o.params;
+  const controllers::ParameterSet starting = controllers::starting_gains(o.robot, o.law);
+  if (params.empty())
+    for (const auto& [name, values] : starting.values()) {
+      std::string joined;
+      for (double v : values) joined += (joined.empty() ? "" : ",") + std::to_string(v);
+      params.push_back(name + "=" + joined);
     }
-    text << "}\n";
-    return scenarios::Scenario::parse("<command line>", text.str());
-  }();
-  const auto result = scenario.run(csv_dir);
-  if (json)
+  for (const auto& p : params) {
+    const auto eq = p.find('=');
+    if (eq == std::string::npos)
+      throw scenarios::ConfigError("--param expects NAME=V[,V…], got '" + p + "'");
+    text << "  parameter { name: \"" << p.substr(0, eq) << "\" value: [" << p.substr(eq + 1)
+         << "] }\n";
+  }
+  text << "}\n";
+  return scenarios::Scenario::parse("<command line>", text.str());
+}
+
+}  // namespace
+
+int sim_command(const std::vector<std::string_view>& args) {
+  const auto o = parse_sim_options(args);
+  if (o.list) return list();
+  if (o.markdown) return markdown_tables(o);
+  if (o.files.size() > 1)
+    throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
+  const auto scenario =
+      o.files.empty() ? composed_scenario(o) : scenarios::Scenario::load(o.files[0]);
+  const auto result = scenario.run(o.csv_dir);
+  if (o.json)
     std::printf("%s\n", scenarios::to_json(result).c_str());
   else
     std::fputs(scenarios::to_table(result).c_str(), stdout);

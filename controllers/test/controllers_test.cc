@@ -180,7 +180,9 @@ TEST(Laws, WhatWasNotAppliedIsNotLearntFrom) {
     }
     ASSERT_EQ(once->step(f.input(0.2), 1e-3, once_effort), StepResult::kOk);
     EXPECT_EQ(estimates(*frozen), at_start) << law;
-    if (!at_start.empty()) EXPECT_NE(estimates(*learning), at_start) << law;
+    if (!at_start.empty()) {
+      EXPECT_NE(estimates(*learning), at_start) << law;
+    }
     if (integrates) {  // nothing but the integrators and the estimates carries state
       ++laws;
       EXPECT_LE((frozen_effort - once_effort).norm(), 1e-12 * (1 + once_effort.norm())) << law;

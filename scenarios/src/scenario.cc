@@ -88,15 +88,17 @@ Scenario Scenario::with_command_loss(const std::string& origin,
   return parse(path_.string() + " with command_loss { " + command_loss + " }", text);
 }
 
-Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
-  const auto& spec = s.spec_;
+namespace {
+
+using ScenarioSpec = pkm::config::Scenario;  // the file's message
+
+// The robot, the control rate and the trajectory: known names, sane numbers.
+void check_robot_and_trajectory(const ScenarioSpec& spec, const TextProtoFile& file) {
   // Robot.
   const auto robots_list = robots::robot_names();
   if (std::find(robots_list.begin(), robots_list.end(), spec.robot()) == robots_list.end())
     file.fail({}, "robot", -1,
               "unknown robot '" + spec.robot() + "'; expected one of: " + join(robots_list));
-  const robots::ParallelRobot robot = robots::make_robot(spec.robot());
-  const int n = robot.num_actuators();
   if (spec.rate_hz() < 0 || !std::isfinite(spec.rate_hz()))
     file.fail({}, "rate_hz", -1, "expected a control rate > 0 Hz (or none for the robot's own)");
   // Trajectory.
@@ -108,7 +110,13 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
                   "'; expected one of: " + join(trajectories));
   if (!(spec.trajectory().duration_s() >= 0))
     file.fail({{"trajectory", -1}}, "duration_s", -1, "expected a duration ≥ 0 s");
-  // Plant.
+}
+
+// The plant: per-actuator friction, model errors of known parameters, the payload and its
+// events, the sensors.
+void check_plant(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
+                 const TextProtoFile& file) {
+  const int n = robot.num_actuators();
   const auto& plant = spec.plant();
   for (const char* field : {"viscous_friction", "coulomb_friction"}) {
     const auto& v = std::string(field) == "viscous_friction" ? plant.viscous_friction()
@@ -146,7 +154,12 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   if (sensors.encoder_counts_per_turn() < 0 || sensors.encoder_counts_per_mm() < 0 ||
       sensors.position_noise_std() < 0 || sensors.velocity_filter_hz() < 0)
     file.fail({{"plant", -1}}, "sensors", -1, "expected sensor figures ≥ 0");
-  // Controllers: constructed once here so every parameter error surfaces before any run.
+}
+
+// The controllers: one or a pair, known laws, constructed once here so that every parameter
+// error surfaces before any run.
+void check_controllers(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
+                       const TextProtoFile& file) {
   if (spec.controller_size() < 1 || spec.controller_size() > 2)
     file.fail({}, "controller", 0,
               "expected one controller, or a pair (baseline first, proposed second)");
@@ -162,8 +175,13 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
       file.fail({{"controller", i}}, "parameter", 0, e.what());
     }
   }
-  // The trajectory must be feasible on the robot with the payload, before any motion.
-  // One pass is enough: repetitions revisit the same samples.
+}
+
+// The drives' loss model and horizon, and the trajectory feasible on the robot with its payload
+// (one pass is enough: repetitions revisit the same samples), before any motion.
+void check_drives_and_feasibility(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
+                                  const TextProtoFile& file) {
+  const auto& plant = spec.plant();
   const auto one_pass = trajectory::make_builtin(spec.trajectory().builtin());
   const auto phi = references::parameters_with_payload(
       robot, plant_parameters(robot, plant), plant.payload_mass_kg(), plant.payload_inertia_kgm2());
@@ -180,6 +198,17 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   if (!report.feasible)
     file.fail({{"trajectory", -1}}, "builtin", -1,
               "trajectory infeasible on " + spec.robot() + ": " + report.failure);
+}
+
+}  // namespace
+
+Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
+  const auto& spec = s.spec_;
+  check_robot_and_trajectory(spec, file);
+  const robots::ParallelRobot robot = robots::make_robot(spec.robot());
+  check_plant(spec, robot, file);
+  check_controllers(spec, robot, file);
+  check_drives_and_feasibility(spec, robot, file);
   return s;
 }
 

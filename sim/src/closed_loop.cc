@@ -24,6 +24,26 @@ ClosedLoop::ClosedLoop(robots::PlantDynamics plant,
   if (!(rate_hz_ > 0)) throw std::invalid_argument("ClosedLoop: rate must be > 0");
 }
 
+namespace {
+
+// Lost commands (the scenario's loss model): the drives run the last command that came, at its
+// age, on their own measurement (torque + PD, sim/drive_command.h), as plant_server's do.
+struct LinkedCommand {
+  CommandLink<TorquePdCommand> link;
+  TorquePdCommand command;  // what the drives run
+  long long age = 0;        // cycles since its state
+  /// The command computed for state k, through the link; true when it was lost.
+  bool take(long long k, TorquePdCommand& sent) {  // the link may hand back a delayed one
+    const auto taken = link.take(k, k, /*answered=*/true, /*late=*/false, sent);
+    if (!taken.applied()) return ++age, true;  // the command computed is not the one applied
+    command = sent;
+    age = taken.age;
+    return false;
+  }
+};
+
+}  // namespace
+
 RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   if (!controller_) throw std::logic_error("ClosedLoop::run: a loop runs once");
   const auto& robot = plant_.robot();        // the plant's (true) geometry
@@ -40,11 +60,8 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
   TrackingMetrics metrics(plant_side.plant().robot());
   const bool same_geometry = robots::same_geometry(robot.description(), model.description());
 
-  // Lost commands (the scenario's loss model): the drives run the last command that came, on
-  // their own measurement (torque + PD, sim/drive_command.h), as plant_server's do.
-  CommandLink<TorquePdCommand> link(realism_.command_loss, dt);
-  TorquePdCommand command, sent;
-  long long age = 0;  // cycles since the applied command's state
+  LinkedCommand linked{CommandLink<TorquePdCommand>(realism_.command_loss, dt), {}, 0};
+  TorquePdCommand sent;
   JointVector q, q_dot, effort, drive_out, applied;
   DriveFeedback drives;  // what became of the previous cycle's command
   bool clipped = false;
@@ -76,15 +93,8 @@ RunResult ClosedLoop::run(const std::function<void(const Sample&)>& on_sample) {
                                        horizon_cycles * dt);
     // The command for this state, through the link (lost, delayed, or on time).
     controller_side.drive_command(q, q_dot, effort, !realism_.torque_pd, sent);
-    const auto taken = link.take(k, k, /*answered=*/true, /*late=*/false, sent);
-    const bool lost = !taken.applied();
-    if (lost) {
-      ++age;  // the command computed is not the one applied
-    } else {
-      command = sent;
-      age = taken.age;
-    }
-    (void)drive_effort(command, q, q_dot, static_cast<double>(age) * dt, drive_out);
+    const bool lost = linked.take(k, sent);
+    (void)drive_effort(linked.command, q, q_dot, static_cast<double>(linked.age) * dt, drive_out);
     plant_side.actuate(drive_out, applied, clipped);
     drives = {lost, clipped, &applied};
     metrics.add(setpoint, plant_side.state(), plant_side.truth(), applied, clipped,

@@ -1,6 +1,6 @@
 #pragma once
 // The four robots of the thesis (spec §3), with the geometry we chose where the thesis is silent.
-// Each description's geometry_note says what was chosen; the README's robot table repeats it.
+// Each description's geometry_note says what was chosen; robots/README.md's table repeats it.
 #include <string_view>
 #include <vector>
 

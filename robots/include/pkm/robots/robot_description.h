@@ -97,7 +97,7 @@ struct RobotDescription {
   /// Length that turns a rotation into a comparable displacement for conditioning figures
   /// (κ of Jm·diag(1, …, 1/ℓ)), m.
   double characteristic_length_m = 0.1;
-  std::string geometry_note;  ///< what we chose where the thesis is silent (for the README)
+  std::string geometry_note;  ///< what we chose where the thesis is silent (robots/README.md)
 };
 
 /// True when two descriptions give the same kinematics (chains, platform, axes, home): the

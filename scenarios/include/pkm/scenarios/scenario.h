@@ -83,7 +83,7 @@ std::vector<std::filesystem::path> shipped_scenarios();
 std::string to_json(const ScenarioResult& result);
 /// The human-readable RMSE table.
 std::string to_table(const ScenarioResult& result);
-/// Markdown: the header line(s) and one row per scenario (the README's experiments table).
+/// Markdown: the header line(s) and one row per scenario (scenarios/README.md's experiments table).
 std::string markdown_header();
 std::string to_markdown_row(const ScenarioResult& result, const std::string& description);
 /// Markdown: the lost-commands table (issue 11's acceptance): per scenario and controller, the
