@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -111,44 +112,29 @@ void validate_workspace(const Workspace& w) {
 
 // --- names -----------------------------------------------------------------------------------
 
+// In Check's order: one entry per check, the only place its name is written.
+constexpr std::string_view kCheckNames[] = {"none",
+                                            "wrong_size",
+                                            "non_finite",
+                                            "stale_seq",
+                                            "out_of_order_seq",
+                                            "effort_limit",
+                                            "effort_rate",
+                                            "joint_position",
+                                            "joint_velocity",
+                                            "workspace",
+                                            "internal_force",
+                                            "internal_force_component",
+                                            "geometry",
+                                            "no_state",
+                                            "wrong_robot",
+                                            "future_seq",
+                                            "sustained_saturation"};
+static_assert(std::size(kCheckNames) == kCheckCount, "every Check has its name, in order");
+
 std::string_view to_string(Check check) noexcept {
-  switch (check) {
-    case Check::kNone:
-      return "none";
-    case Check::kWrongSize:
-      return "wrong_size";
-    case Check::kNonFinite:
-      return "non_finite";
-    case Check::kStaleSeq:
-      return "stale_seq";
-    case Check::kOutOfOrderSeq:
-      return "out_of_order_seq";
-    case Check::kEffortLimit:
-      return "effort_limit";
-    case Check::kEffortRate:
-      return "effort_rate";
-    case Check::kJointPosition:
-      return "joint_position";
-    case Check::kJointVelocity:
-      return "joint_velocity";
-    case Check::kWorkspace:
-      return "workspace";
-    case Check::kInternalForce:
-      return "internal_force";
-    case Check::kInternalForceComponent:
-      return "internal_force_component";
-    case Check::kGeometry:
-      return "geometry";
-    case Check::kNoState:
-      return "no_state";
-    case Check::kWrongRobot:
-      return "wrong_robot";
-    case Check::kFutureSeq:
-      return "future_seq";
-    case Check::kSustainedSaturation:
-      return "sustained_saturation";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(check);
+  return i < std::size(kCheckNames) ? kCheckNames[i] : "unknown";
 }
 
 std::string_view to_string(Input input) noexcept {

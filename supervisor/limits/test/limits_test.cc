@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -860,6 +861,19 @@ INSTANTIATE_TEST_SUITE_P(
         std::pair{Check::kWrongRobot, "wrong_robot"}, std::pair{Check::kFutureSeq, "future_seq"},
         std::pair{Check::kSustainedSaturation, "sustained_saturation"}),
     [](const auto& test) { return std::string(test.param.second); });
+
+// Every check counted by kCheckCount has its own name (the tables indexed by check cover them
+// all, whatever order checks are added in).
+TEST(CheckNames, EveryCheckBelowTheCountHasItsOwnName) {
+  std::set<std::string_view> names;
+  for (int c = 0; c < kCheckCount; ++c) {
+    const auto name = to_string(static_cast<Check>(c));
+    EXPECT_NE(name, "unknown") << c;
+    EXPECT_TRUE(names.insert(name).second) << name << " twice";
+  }
+  EXPECT_EQ(to_string(Check::kCount), "unknown");
+  EXPECT_EQ(kCheckCount, static_cast<int>(Check::kSustainedSaturation) + 1);
+}
 
 /// Parameter: how many non-tripping verdicts arrive before three tripping ones.
 class CheckResultOverflowTest : public ::testing::TestWithParam<int> {};

@@ -61,9 +61,12 @@ enum class Check : std::uint8_t {
   /// the graph allows: a controller that asks for more than the drives may give is not tracking.
   /// Judged by the supervisor over cycles.
   kSustainedSaturation,
+  /// Not a check: how many there are. A new check goes above this line, and its name into
+  /// limits.cc's table of names (a static_assert holds the two to the same length).
+  kCount,
 };
 /// How many Check values there are (for tables indexed by check).
-inline constexpr int kCheckCount = static_cast<int>(Check::kSustainedSaturation) + 1;
+inline constexpr int kCheckCount = static_cast<int>(Check::kCount);
 /// Short snake_case name ("effort_limit", "out_of_order_seq", …), for logs and recordings.
 std::string_view to_string(Check check) noexcept;
 
