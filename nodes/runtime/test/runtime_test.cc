@@ -15,6 +15,7 @@
 #include "loopback_watch.h"
 #include "msgs_samples.h"  // idl/test
 #include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/qos.h"
 
 namespace {
 
@@ -73,16 +74,21 @@ TEST(CycloneTypes, EveryMemberOfEveryMessageSurvivesTheCopy) {
   expect_survives_cyclone_copy(make_reply, "Reply");
 }
 
+// A burst within the setpoint topic's history depth (127 batches: twice the streamed window)
+// arrives whole and in order; beyond the depth a keep-last writer may overwrite what a slow
+// reader has not acknowledged (seen with 200 in a clean-clone suite once the depth was counted
+// in batches).
 TEST_P(Runtime, ReliableSamplesCrossProcessesCompleteAndInOrder) {
+  static_assert(2 * pkm::runtime::kSetpointWindow / pkm::msg::MAX_SETPOINT_BATCH + 2 > 100);
   const std::string common =
-      " --domain " + std::to_string(test_domain(1)) + " --prefix t1/ --count 200";
+      " --domain " + std::to_string(test_domain(1)) + " --prefix t1/ --count 100";
   std::string subscriber_output;
   std::thread sub(
       [&] { subscriber_output = run(probe("subscribe" + common + " --kind setpoint")); });
   const std::string publisher_output = run(probe("publish" + common + " --kind setpoint"));
   sub.join();
-  EXPECT_NE(publisher_output.find("published 200"), std::string::npos) << publisher_output;
-  EXPECT_NE(subscriber_output.find("received 200 last 199 in_order 1 values_ok 1"),
+  EXPECT_NE(publisher_output.find("published 100"), std::string::npos) << publisher_output;
+  EXPECT_NE(subscriber_output.find("received 100 last 99 in_order 1 values_ok 1"),
             std::string::npos)
       << subscriber_output;
   EXPECT_NE(subscriber_output.find("event matched"), std::string::npos) << subscriber_output;
@@ -159,14 +165,14 @@ TEST_P(Runtime, EachSampleNamesItsWriter) {
   const std::string common = " --domain " + std::to_string(test_domain(7)) + " --prefix t7/";
   std::string subscriber_output;
   std::thread sub(
-      [&] { subscriber_output = run(probe("subscribe" + common + " --count 400 --gone 2")); });
-  std::string a, b;
-  std::thread pa([&] { a = run(probe("publish" + common + " --count 200 --tag 1")); });
-  b = run(probe("publish" + common + " --count 200 --tag 2"));
+      [&] { subscriber_output = run(probe("subscribe" + common + " --count 200 --gone 2")); });
+  std::string a, b;  // each writer's burst within the history depth (as above)
+  std::thread pa([&] { a = run(probe("publish" + common + " --count 100 --tag 1")); });
+  b = run(probe("publish" + common + " --count 100 --tag 2"));
   pa.join();
   sub.join();
-  EXPECT_NE(a.find("published 200"), std::string::npos) << a;
-  EXPECT_NE(b.find("published 200"), std::string::npos) << b;
+  EXPECT_NE(a.find("published 100"), std::string::npos) << a;
+  EXPECT_NE(b.find("published 100"), std::string::npos) << b;
   EXPECT_NE(subscriber_output.find("writers 2 consistent 1 nonzero 1"), std::string::npos)
       << subscriber_output;
   // Both publishers exited: both reported gone, under the ids their samples had; their GUIDs
