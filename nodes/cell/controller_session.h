@@ -16,8 +16,8 @@
 
 #include "cell_node.h"
 #include "controller_cycle.h"
-#include "setpoint_stream.h"
 #include "fault_injector.h"
+#include "setpoint_stream.h"
 
 namespace pkm::cell {
 
