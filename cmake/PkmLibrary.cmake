@@ -18,7 +18,7 @@ function(pkm_add_library name)
     foreach(test_source ${ARG_TEST})
       get_filename_component(test_name ${test_source} NAME_WE)
       add_executable(${test_name} ${test_source})
-      target_link_libraries(${test_name} PRIVATE ${name} pkm_testing GTest::gtest_main
+      target_link_libraries(${test_name} PRIVATE ${name} pkm_testing pkm_test_main
                             $<BUILD_INTERFACE:pkm_warnings>)
       gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 30)
     endforeach()

@@ -19,7 +19,7 @@ if(PKM_BUILD_TESTS)
   # The process's message mapping (no DDS participant).
   add_executable(plant_messages_test test/plant_messages_test.cc)
   target_include_directories(plant_messages_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(plant_messages_test PRIVATE pkm_plant_drives pkm_plant_loop pkm_msgs GTest::gtest_main
+  target_link_libraries(plant_messages_test PRIVATE pkm_plant_drives pkm_plant_loop pkm_msgs pkm_test_main
                         $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(plant_messages_test DISCOVERY_TIMEOUT 30)
 endif()

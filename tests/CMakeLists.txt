@@ -7,7 +7,7 @@ set(pkm_test_data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
 
 foreach(t cell_test supervisor_test supervisor_realtime_test)
   add_executable(${t} ${t}.cc)
-  target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
+  target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime pkm_test_main
                         nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(${t} PRIVATE PKM_CELL_BIN_DIR="${pkm_cell_bin}"
                              PKM_TEST_DATA_DIR="${pkm_test_data}")
@@ -33,7 +33,7 @@ endforeach()
 
 # pkmctl end to end: launch, and the tools on a running cell (tmux drives the monitor).
 add_executable(launch_test launch_test.cc)
-target_link_libraries(launch_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(launch_test PRIVATE pkm_test_main nlohmann_json::nlohmann_json
                       $<BUILD_INTERFACE:pkm_warnings>)
 target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
   PKM_TEST_DATA_DIR="${pkm_test_data}"
@@ -64,7 +64,7 @@ set_tests_properties(cell.malformed_graph PROPERTIES
 # it runs realtime): each row's fault is also a test above, on both.
 foreach(t fault_matrix_test fault_matrix_realtime_test)
   add_executable(${t} fault_matrix_test.cc)
-  target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime GTest::gtest_main
+  target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime pkm_test_main
                         nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(${t} PRIVATE PKM_CELL_BIN_DIR="${pkm_cell_bin}"
                              PKM_TEST_DATA_DIR="${pkm_test_data}" PKMCTL="$<TARGET_FILE:pkmctl>")

@@ -11,11 +11,11 @@ if(PKM_BUILD_TESTS)
   add_executable(launch_report_test test/launch_report_test.cc launch_report.cc)
   target_include_directories(launch_report_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(launch_report_test PRIVATE pkm_msgs nlohmann_json::nlohmann_json
-                        GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+                        pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(launch_report_test DISCOVERY_TIMEOUT 30)
   add_executable(run_folder_test test/run_folder_test.cc run_folder.cc)
   target_include_directories(run_folder_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(run_folder_test PRIVATE GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_link_libraries(run_folder_test PRIVATE pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(run_folder_test DISCOVERY_TIMEOUT 30)
   # The command line, end to end (each checks output that could be wrong).
   set(data ${PROJECT_SOURCE_DIR}/scenarios/test/data)

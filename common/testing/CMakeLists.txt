@@ -2,3 +2,15 @@
 add_library(pkm_testing STATIC src/allocation_counter.cc)
 target_include_directories(pkm_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pkm_testing PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
+
+# pkm_test_main: the main of every test binary (GoogleTest's, in a private scratch folder that
+# is removed when the run passed). Link it instead of pkm_test_main.
+add_library(pkm_test_main STATIC src/test_main.cc)
+target_link_libraries(pkm_test_main PUBLIC GTest::gtest PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
+
+add_executable(scratch_probe test/scratch_probe.cc)
+target_link_libraries(scratch_probe PRIVATE pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
+add_test(NAME testing.scratch_folder_removed_when_passed_kept_when_failed
+         COMMAND ${CMAKE_COMMAND} -DPROBE=$<TARGET_FILE:scratch_probe>
+                 -DROOT=${CMAKE_CURRENT_BINARY_DIR}/scratch_check -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test/scratch_folder_check.cmake)

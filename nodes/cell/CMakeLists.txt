@@ -22,7 +22,7 @@ if(PKM_BUILD_TESTS)
   foreach(t fault_injector_test controller_cycle_test controller_session_test
             setpoint_stream_test trajectory_stream_test)
     add_executable(${t} test/${t}.cc)
-    target_link_libraries(${t} PRIVATE pkm_cell_node pkm_testing GTest::gtest_main
+    target_link_libraries(${t} PRIVATE pkm_cell_node pkm_testing pkm_test_main
                           $<BUILD_INTERFACE:pkm_warnings>)
     gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30)
   endforeach()

@@ -32,7 +32,7 @@ if(PKM_BUILD_TESTS)
   add_executable(runtime_probe test/runtime_probe.cc)
   target_link_libraries(runtime_probe PRIVATE pkm_runtime $<BUILD_INTERFACE:pkm_warnings>)
   add_executable(runtime_test test/runtime_test.cc)
-  target_link_libraries(runtime_test PRIVATE pkm_runtime GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+  target_link_libraries(runtime_test PRIVATE pkm_runtime pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   target_include_directories(runtime_test PRIVATE ${PROJECT_SOURCE_DIR}/idl/test)
   target_compile_definitions(runtime_test PRIVATE PKM_RUNTIME_PROBE="$<TARGET_FILE:runtime_probe>")
   add_dependencies(runtime_test runtime_probe)
@@ -45,7 +45,7 @@ if(PKM_BUILD_TESTS)
   add_dependencies(runtime_test type_lookup_probe)
   # The inline-cycle dispatch (a private header), without DDS.
   add_executable(loop_signal_test test/loop_signal_test.cc)
-  target_link_libraries(loop_signal_test PRIVATE GTest::gtest_main Threads::Threads
+  target_link_libraries(loop_signal_test PRIVATE pkm_test_main Threads::Threads
                         $<BUILD_INTERFACE:pkm_warnings>)
   target_include_directories(loop_signal_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   gtest_discover_tests(loop_signal_test DISCOVERY_TIMEOUT 30)

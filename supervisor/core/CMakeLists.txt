@@ -35,7 +35,7 @@ if(PKM_BUILD_TESTS)
   target_compile_options(supervisor_core_fuzz_asan_test PRIVATE ${pkm_sanitize})
   target_link_options(supervisor_core_fuzz_asan_test PRIVATE ${pkm_sanitize})
   target_link_libraries(supervisor_core_fuzz_asan_test PRIVATE pkm_controllers pkm_msgs
-                        GTest::gtest_main $<BUILD_INTERFACE:pkm_warnings>)
+                        pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(supervisor_core_fuzz_asan_test TEST_PREFIX "asan." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900)
 endif()

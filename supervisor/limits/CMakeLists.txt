@@ -24,7 +24,7 @@ if(PKM_BUILD_TESTS)
     $<TARGET_PROPERTY:pkm_robots,INTERFACE_INCLUDE_DIRECTORIES>)
   target_compile_options(limits_fuzz_asan_test PRIVATE ${pkm_sanitize})
   target_link_options(limits_fuzz_asan_test PRIVATE ${pkm_sanitize})
-  target_link_libraries(limits_fuzz_asan_test PRIVATE pkm_types GTest::gtest_main
+  target_link_libraries(limits_fuzz_asan_test PRIVATE pkm_types pkm_test_main
                         $<BUILD_INTERFACE:pkm_warnings>)
   # Its own prefix: the same test names as limits_fuzz_test, and ctest names must be unique.
   gtest_discover_tests(limits_fuzz_asan_test TEST_PREFIX "asan." DISCOVERY_TIMEOUT 60)

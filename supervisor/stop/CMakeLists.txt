@@ -12,7 +12,7 @@ if(PKM_BUILD_TESTS)
   # `ctest -R stop` selects them (ctest matches case-sensitively; the gtest suites are CamelCase).
   add_executable(controlled_stop_test test/controlled_stop_test.cc)
   target_link_libraries(controlled_stop_test PRIVATE pkm_supervisor_stop pkm_testing
-                        GTest::gtest_main pkm_sim pkm_scenarios $<BUILD_INTERFACE:pkm_warnings>)
+                        pkm_test_main pkm_sim pkm_scenarios $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(controlled_stop_test PRIVATE
     PKM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios/files"
     PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data")
