@@ -467,24 +467,41 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
     EXPECT_NE(early.find(std::string("{\"node\": \"") + node + "\""), std::string::npos) << early;
   EXPECT_NE(early.find("\"absent\": []"), std::string::npos) << early;
 
-  // One node up, waiting for the others: the rest are absent.
-  const std::string node = "exec " + std::string(PKM_NODE_BIN) + "/trajectory --graph " + graph +
-                           " --node trajectory > " + dir + "/trajectory.log 2>&1";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", node.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+  // Nodes joining one after another (as under DDS Security, one handshake each, on a loaded
+  // host): status waits for every node of the graph, up to --wait, not a window after the first
+  // report (1.5 s: the controller, up 2.5 s after the trajectory, was named absent). The rest are
+  // absent.
+  auto start_node = [&](const std::string& kind) {
+    const std::string command = "exec " + std::string(PKM_NODE_BIN) + "/" + kind + " --graph " +
+                                graph + " --node " + kind + " > " + dir + "/" + kind + ".log 2>&1";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return pid;
+  };
+  const pid_t trajectory = start_node("trajectory");
+  ASSERT_GT(trajectory, 0);
+  std::string partial;
+  std::thread asking(
+      [&] { partial = run(kPkmctl + " status --json --wait 6 --graph " + graph, &status); });
+  std::this_thread::sleep_for(2500ms);
+  const pid_t controller = start_node("controller");
+  ASSERT_GT(controller, 0);
+  asking.join();
+  for (const pid_t pid : {trajectory, controller}) {
+    kill(pid, SIGINT);
+    int exited = -1;
+    ASSERT_EQ(waitpid(pid, &exited, 0), pid);  // gone before the next question
   }
-  ASSERT_GT(pid, 0);
-  const std::string partial = run(kPkmctl + " status --json --graph " + graph, &status);
-  kill(pid, SIGINT);
-  int exited = -1;
-  ASSERT_EQ(waitpid(pid, &exited, 0), pid);  // gone before the next question
   EXPECT_EQ(status, 0) << partial;
   EXPECT_NE(partial.find("{\"node\": \"trajectory\""), std::string::npos) << partial;
-  EXPECT_NE(
-      partial.find("\"absent\": [\"controller\", \"supervisor\", \"logger\", \"plant_server\"]"),
-      std::string::npos)
+  EXPECT_NE(partial.find("{\"node\": \"controller\""), std::string::npos)
+      << "a node that joined 2.5 s after the first was named absent:\n"
+      << partial;
+  EXPECT_NE(partial.find("\"absent\": [\"supervisor\", \"logger\", \"plant_server\"]"),
+            std::string::npos)
       << partial;
 
   // Nothing up: said after --wait, exit 1.

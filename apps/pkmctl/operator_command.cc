@@ -30,7 +30,7 @@ struct Target : CellTarget {
   int category = 1;
   bool json = false;
   std::uint64_t at_cycle = 0;  // swap: from this state on (0: now)
-  double wait_s = 5.0;         // status: how long to wait for the first node's report
+  double wait_s = 5.0;         // status: how long to wait for every node's report
 };
 
 enum class Takes { kNothing, kCategory, kAtCycle, kWait };
@@ -164,9 +164,12 @@ int request(const Target& t, pkm::msg::RequestVerb verb, const std::string& argu
 }
 
 // Every node's latest status. A cell answers once pkmctl's participant joined it — under DDS
-// Security after a handshake with each node, which on a loaded host outlasted a fixed listening
-// window (seen in CI: the supervisor's status missing) — so wait up to `--wait` for the first
-// node, then until every node of the graph has reported, at most 1.5 s more.
+// Security after a handshake with each node, one after another, which on a loaded host outlasted
+// a fixed listening window: first the whole window (seen in CI: the supervisor's status missing),
+// then a window of 1.5 s after the first node's report (seen in the suite: the supervisor's
+// handshake came later). So: wait up to `--wait` until every node of the graph has reported; a
+// node still absent then is named absent. Without a graph (how many nodes is not known): up to
+// 1.5 s after the first report.
 std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
   pkm::runtime::NodeLoop loop;
   pkm::runtime::Participant participant(t.participant());
@@ -184,7 +187,7 @@ std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
     loop.wait(50ms);
     (void)loop.drain_events();
     while (statuses.take(s)) latest[s.node().c_str()] = s;
-    if (first && !latest.empty()) {
+    if (expected == 0 && first && !latest.empty()) {
       first = false;
       until = std::min(until, std::chrono::steady_clock::now() + 1500ms);
     }

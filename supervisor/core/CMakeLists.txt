@@ -3,7 +3,10 @@
 # and which rejections become events (RejectionSummary). No DDS, no I/O, no allocation on the
 # real-time path: fed plain messages, unit-tested and fuzzed directly.
 pkm_add_library(pkm_supervisor_core
-  SOURCES src/rejection_summary.cc src/supervisor_core.cc
+  SOURCES src/core_types.cc src/event_raiser.cc src/plant_states.cc src/rejection_recorder.cc
+          src/resumption.cc src/controller_watchdog.cc src/controller_set.cc
+          src/drive_commands.cc src/stop_machine.cc src/effort_arbiter.cc src/writer_gate.cc
+          src/saturation_watch.cc src/rejection_summary.cc src/supervisor_core.cc
   PUBLIC_DEPS pkm_supervisor_limits pkm_supervisor_stop pkm_controllers pkm_sim pkm_msgs
   TEST test/rejection_summary_test.cc test/supervisor_core_test.cc test/silence_histogram_test.cc
        test/writer_binding_test.cc

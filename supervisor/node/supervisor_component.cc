@@ -35,10 +35,10 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
   }
   void mode_changed(std::string_view why) override {
     if (!core_) return;
-    std::string detail = "active=" + core_->active();
-    if (core_->fault()) detail += " fault=" + std::string(core_->fault_cause());
+    std::string detail = "active=" + core_->controllers().active_id();
+    if (core_->stops().fault()) detail += " fault=" + std::string(core_->stops().fault_cause());
     if (!why.empty()) detail += " (" + std::string(why) + ")";
-    node_.set_state(core_->node_state(), detail);
+    node_.set_state(core_->stops().node_state(), detail);
   }
   void note(std::string_view text) override { node_.log().info("{}", text); }
   void resume(const msg::Resume& r) override { resumes_.write(r); }
@@ -102,7 +102,7 @@ void log_summary(cell::Node& node, const supervisor::SupervisorCore& core) {
       core.seq(), supervisor::to_string(core.mode()), c.rejected, c.saturated, c.shadows, c.repeats,
       c.not_ready, c.unforwarded, c.late_forwarded, c.future_states, c.foreign);
   if (node.realtime() && node.graph().nodes_of(config::CONTROLLER).size() > 1) {
-    const auto& s = core.silences();
+    const auto& s = core.watchdog().silences();
     log.info("cycle {}: active controller's silences while a standby answered, first {} cycles: {}",
              core.seq(), s.startup_cycles(), describe(s.startup()));
     log.info("cycle {}: active controller's silences while a standby answered, after: {}",
@@ -152,8 +152,8 @@ void name_conflict(cell::Node& node, const supervisor::SupervisorCore& core,
                    supervisor::ConflictNamer& namer) {
   const auto& conflict = core.writer_conflict();
   if (conflict.controller < 0) return;
-  namer.ask(core.config().controllers[conflict.controller], conflict.first, conflict.second);
-  const std::string& id = core.config().controllers[conflict.controller];
+  namer.ask(core.controllers().id(conflict.controller), conflict.first, conflict.second);
+  const std::string& id = core.controllers().id(conflict.controller);
   if (std::array<std::string, 2> who; namer.take_answer(who)) {
     node.log().critical(
         "cycle {}: controller id '{}' is written by {} and by {}: the cell does not start; stop "
@@ -180,7 +180,8 @@ static int run_supervisor(cell::Node& node) {
   std::optional<supervisor::SupervisorCore> core;
   if (!make_core(core, node, robot, outputs)) return 2;
   outputs.attach(*core);
-  outputs.active(core->active_record());  // transient-local: who drives, for every controller
+  outputs.active(
+      core->controllers().record());  // transient-local: who drives, for every controller
   auto link = [&](const cell::Node::Health& h) {
     return supervisor::SupervisorLink{cell::now_ns(), efforts.core().matched(), h.deadline_missed,
                                       h.liveliness_lost};
@@ -192,8 +193,8 @@ static int run_supervisor(cell::Node& node) {
   };
 
   // Ready once the plant reads our commands and the active controller publishes.
-  log.info("cycle 0: active controller '{}', effort deadline {} cycles", core->active(),
-           deadline_cycles);
+  log.info("cycle 0: active controller '{}', effort deadline {} cycles",
+           core->controllers().active_id(), deadline_cycles);
   wait_for_the_loop(node, commands, efforts, states, on_request);
   outputs.mode_changed("");
 

@@ -48,6 +48,7 @@ std::uint64_t env_or(const char* name, std::uint64_t otherwise) {
 struct Checked : SupervisorOutputs {
   const robots::ParallelRobot* robot = nullptr;
   const Limits* limits = nullptr;
+  const SupervisorConfig* config = nullptr;
   double dt = 0;
   int n = 0;
   const SupervisorCore* core = nullptr;
@@ -89,17 +90,41 @@ struct Checked : SupervisorOutputs {
     bool corrupt = false;
   };
   std::array<Sent, 64> sent{};
+  // A digest (FNV-1a) of every output in order: two builds of the core that behave the same give
+  // the same digest for one seed (what a refactoring is checked with).
+  std::uint64_t digest = 1469598103934665603ull;
+  void fold(const void* data, std::size_t size) {
+    for (std::size_t i = 0; i < size; ++i)
+      digest = (digest ^ static_cast<const unsigned char*>(data)[i]) * 1099511628211ull;
+  }
+  template <typename T>
+  void fold(const T& value) {
+    fold(&value, sizeof value);
+  }
+  void fold_text(std::string_view text) {
+    fold(text.data(), text.size());
+  }
+  template <typename Array>
+  void fold_first(const Array& a, int count) {
+    for (int i = 0; i < count; ++i) fold(a[i]);
+  }
+  void fold_command(const msg::Command& c) {
+    fold(c.seq()), fold(c.mode()), fold(c.control()), fold(c.horizon_s());
+    for (const auto* a : {&c.tau(), &c.tau_min(), &c.tau_max(), &c.kp(), &c.kd(), &c.qd_dot(),
+                          &c.qd_ddot(), &c.q_at(), &c.qdot_at()})
+      fold_first(*a, n);
+  }
   void command(const msg::Command& c) override {
     ++commands;
+    fold_command(c);
     if (have_previous && c.seq() < previous.seq())
       fail("a command for an older state than one sent");
     if (const Sent& st = sent[c.seq() % sent.size()]; st.seq == static_cast<long long>(c.seq()))
       for (int i = 0; i < n; ++i)
         if (!(c.q_at()[i] == st.q[i]) && !std::isnan(st.q[i]))
           fail("a command's q_at is not its state's measurement at actuator %d", i);
-    if (c.mode() == msg::MODE_RUN &&
-        core->seq() - static_cast<long long>(c.seq()) >
-            (core->config().realtime ? core->config().late_effort_cycles : 0))
+    if (c.mode() == msg::MODE_RUN && core->seq() - static_cast<long long>(c.seq()) >
+                                         (config->realtime ? config->late_effort_cycles : 0))
       fail("a command for a state older than late_effort_cycles");
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(c.tau()[i])) fail("non-finite command");
@@ -130,7 +155,7 @@ struct Checked : SupervisorOutputs {
         PoseVector X(robot->num_dof());
         for (int i = 0; i < X.size(); ++i) X[i] = state->x()[i];
         if ((X.head<3>() - hold_pose.head<3>()).norm() >
-            core->config().hold_drift_max_m * (1 + 1e-9) + 1e-9)
+            config->hold_drift_max_m * (1 + 1e-9) + 1e-9)
           fail("a drifted hold commanded torque");
       }
       // On the pose of the state the command answers (lockstep waits for standbys: the fuzz may
@@ -165,19 +190,32 @@ struct Checked : SupervisorOutputs {
     previous = c;
     have_previous = true;
   }
-  void rejection(const msg::Rejection&) override {}
+  void rejection(const msg::Rejection& r) override {
+    fold(r.seq()), fold(r.state_seq()), fold(r.count()), fold(r.reason()), fold(r.actuator());
+    fold(r.value()), fold(r.limit()), fold_text(r.check().c_str()),
+        fold_text(r.controller_id().c_str());
+  }
   void event(const SupervisorEvent& e) override {
     if (e.text[0] == '\0') fail("an event without text");
+    fold(e.reason), fold(e.stop), fold(e.seq), fold(e.actuator), fold(e.value), fold(e.limit);
+    fold_text(e.text.data());
   }
-  void mode_changed(std::string_view) override {}
-  void note(std::string_view) override {}
+  void mode_changed(std::string_view why) override {
+    fold(core->mode()), fold_text(why);
+  }
+  void note(std::string_view text) override {
+    fold_text(text);
+  }
   void resume(const msg::Resume& r) override {
-    if (r.segment() != core->segment()) fail("a resume announced another segment than the core's");
+    fold(r.segment()), fold(r.pause_seq()), fold(r.resume_seq()), fold(r.reentry_cycles());
+    if (r.segment() != core->resumption().segment())
+      fail("a resume announced another segment than the core's");
     resume_seq = static_cast<long long>(r.resume_seq());
   }
   long long resume_seq = -1;  // of the newest resume announced
   void active(const msg::ActiveController& a) override {
-    if (core->active() != a.controller_id().c_str())
+    fold(a.seq()), fold(a.reason()), fold_text(a.controller_id().c_str());
+    if (core->controllers().active_id() != a.controller_id().c_str())
       fail("an active controller announced that is not the core's");
     if (a.reason() != msg::REASON_SWAP && a.reason() != msg::REASON_FAILOVER)
       fail("an active controller announced without a swap or failover");
@@ -289,7 +327,8 @@ class CoreFuzzer {
     out.n = n_;
     SupervisorCore core(robot_, config, out);
     ++cores;
-    out.limits = &core.config().limits;
+    out.limits = &config.limits;
+    out.config = &config;
     out.core = &core;
     msg::JointState state;
     state.robot_id(kRobotId);
@@ -367,14 +406,15 @@ class CoreFuzzer {
         }
         rt([&] { core.on_state(state, now); });
       } else if (pick < 0.75) {  // an effort
-        effort.controller_id(ids[chance(0.8) ? (core.active() == "a" ? 0 : 1) : integer(0, 2)]);
+        effort.controller_id(
+            ids[chance(0.8) ? (core.controllers().active_id() == "a" ? 0 : 1) : integer(0, 2)]);
         // Mostly a cycle or two either side of the newest state; now and then much later.
         long long claimed = seq + (chance(0.9) ? integer(-3, 2) : integer(-25, 0));
         if (chance(0.01 * fault)) claimed = integer(-5, 1LL << 62);
         effort.seq(static_cast<std::uint64_t>(claimed));
         effort.ready(chance(1 - 0.03 * fault));
         // Mostly on the reference in force; sometimes on one a resume replaced, or a made-up one.
-        effort.segment(chance(1 - 0.05 * fault) ? core.segment()
+        effort.segment(chance(1 - 0.05 * fault) ? core.resumption().segment()
                                                 : static_cast<std::uint32_t>(integer(0, 3)));
         effort.robot_id(chance(0.01 * fault) ? kRobotId + 1 : kRobotId);
         effort.actuator_count(
@@ -467,7 +507,7 @@ class CoreFuzzer {
     late_forwarded += core.counts().late_forwarded;
     failovers += core.counts().failovers;
     foreign += core.counts().foreign;
-    refused_starts += core.fault_cause() == kWriterConflict;
+    refused_starts += core.stops().fault_cause() == kWriterConflict;
     return std::max(call, 1LL);
   }
 
@@ -499,10 +539,10 @@ TEST_P(SupervisorCoreFuzz, EveryCommandIsWithinEveryLimitAndStopsLatch) {
   std::printf(
       "%s: %lld calls, %lld cores, %lld stops, %lld holds, %lld resets, %lld resumed, %lld late "
       "forwarded, %lld failovers, %lld intruders' efforts refused, %lld cores ended by a writer "
-      "conflict\n",
+      "conflict; outputs digest %016llx\n",
       std::string(GetParam()).c_str(), fuzz.performed, fuzz.cores, fuzz.stops, fuzz.holds,
       fuzz.resets, fuzz.resumed, fuzz.late_forwarded, fuzz.failovers, fuzz.foreign,
-      fuzz.refused_starts);
+      fuzz.refused_starts, static_cast<unsigned long long>(c.digest));
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, SupervisorCoreFuzz,

@@ -86,7 +86,7 @@ TEST(SupervisorCore, AnEffortOfAnotherRobotOrSizeIsATorqueOffTrip) {
     EXPECT_EQ(core.mode(), Mode::kStopped) << variant;
     EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
     EXPECT_EQ(rig.out.rejections_of("wrong_robot"), 1);
-    EXPECT_EQ(core.fault_cause(), "wrong_robot");
+    EXPECT_EQ(core.stops().fault_cause(), "wrong_robot");
   }
 }
 
@@ -103,7 +103,7 @@ TEST(SupervisorCore, AnEffortFromTheFutureNeverMovesTheWatchdog) {
   }
   EXPECT_EQ(rig.out.rejections_of("future_seq"), 1);
   EXPECT_NE(core.mode(), Mode::kRunning);
-  EXPECT_EQ(core.fault_cause(), kControllerLost);
+  EXPECT_EQ(core.stops().fault_cause(), kControllerLost);
   EXPECT_EQ(k, 10 + rig.config.deadline_cycles) << "the watchdog fires on time";
 }
 
@@ -168,7 +168,7 @@ TEST(SupervisorCore, SustainedSaturationIsATripAfterItsDuration) {
   }
   EXPECT_EQ(k - (cycles + 1), cycles) << "trips after exactly its duration";
   EXPECT_EQ(core.mode(), Mode::kStopping);
-  EXPECT_EQ(core.fault_cause(), "sustained_saturation");
+  EXPECT_EQ(core.stops().fault_cause(), "sustained_saturation");
 }
 
 // Defect 2: the stop's efforts pass the same checks: with an effort limit below what holding
@@ -214,7 +214,7 @@ TEST(SupervisorCore, ADriveFaultLatchesUntilTheDrivesAreReset) {
   };
   faulted(3);
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  EXPECT_EQ(core.fault_cause(), kDriveFault);
+  EXPECT_EQ(core.stops().fault_cause(), kDriveFault);
   faulted(4);
   EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
   EXPECT_EQ(rig.last().control(), 0) << "no fault reset without a request";
@@ -249,7 +249,7 @@ TEST(SupervisorCore, AResetFromTorqueOffIsRefusedWhileThePlatformMoves) {
   rig.cycle(2, 0.5);  // at rest
   const auto accepted = core.request(msg::VERB_RESET, "", "test", rig.link(2));
   EXPECT_TRUE(accepted.ok) << accepted.message;
-  EXPECT_TRUE(core.resuming());
+  EXPECT_TRUE(core.resumption().resuming());
   rig.cycle(cycle_to_resume(rig, 3, 0.5), 0.5);
   EXPECT_EQ(core.mode(), Mode::kRunning);
 }
@@ -296,7 +296,7 @@ TEST(SupervisorCore, AResetReTimesTheReferenceFromItsResumeCycle) {
   const msg::Resume& r = rig.out.resumes.back();
   EXPECT_EQ(r.robot_id(), testing::kRobotId);
   EXPECT_EQ(r.segment(), 1u);
-  EXPECT_EQ(core.segment(), 1u);
+  EXPECT_EQ(core.resumption().segment(), 1u);
   EXPECT_EQ(r.pause_seq(), 9u) << "the last cycle the controller drove was 9; stopped at 10";
   EXPECT_EQ(r.resume_seq(), 29u + 50u);
   EXPECT_EQ(r.reentry_cycles(), 500u);
@@ -339,7 +339,7 @@ TEST(SupervisorCore, AStopWhileResumingCallsTheResumeOff) {
   const auto R = static_cast<long long>(rig.out.resumes.back().resume_seq());
   rig.cycle(2, 0.5);
   ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(2)).ok);
-  EXPECT_FALSE(core.resuming());
+  EXPECT_FALSE(core.resumption().resuming());
   for (long long k = 3; k <= R + 5; ++k) {
     rig.cycle(k, 0.5);
     ASSERT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF) << k;
@@ -610,7 +610,7 @@ TEST(SupervisorCore, ATripLatchesUntilAResetThatTheCauseAllows) {
   core.on_effort(e, rig.now(1));
   core.step(rig.link(1));
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  EXPECT_EQ(core.fault_cause(), "non_finite");
+  EXPECT_EQ(core.stops().fault_cause(), "non_finite");
   for (int k = 2; k < 10; ++k) {
     rig.cycle(k, 0.5);
     EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
@@ -638,7 +638,7 @@ TEST(SupervisorCore, APlantSilentForItsTimeoutIsLostAndTheRunIsOver) {
   EXPECT_FALSE(core.step(link));
   EXPECT_TRUE(core.done());
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  EXPECT_EQ(core.fault_cause(), kPlantLost);
+  EXPECT_EQ(core.stops().fault_cause(), kPlantLost);
   EXPECT_TRUE(rig.out.has_event("plant lost: no state for 0.6 s (bound 0.5 s) after cycle 9"));
   const auto commands = rig.out.commands.size();
   rig.cycle(10, 0.5);  // a late state changes nothing: the run is over
@@ -679,15 +679,15 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
   auto& core = rig.make();
   run_with_standby(rig, core);
   long long k = 10;
-  for (; k < 40 && core.active() == "a"; ++k) {
+  for (; k < 40 && core.controllers().active_id() == "a"; ++k) {
     core.on_state(rig.state(k), rig.now(k));
     core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
     core.step(rig.link(k));
   }
   EXPECT_EQ(k, 10 + rig.config.failover_after_cycles) << "at failover_after_cycles";
-  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.controllers().active_id(), "b");
   EXPECT_EQ(core.mode(), Mode::kRunning);
-  EXPECT_FALSE(core.fault());
+  EXPECT_FALSE(core.stops().fault());
   EXPECT_EQ(core.counts().failovers, 1);
   ASSERT_TRUE(rig.out.has_event(
       "controller 'a' lost (no effort for 3 cycles, a standby answers): failover to 'b'"))
@@ -708,7 +708,7 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
     core.step(rig.link(k));
     EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0) << k;
   }
-  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.controllers().active_id(), "b");
 }
 
 // … and with every standby silent, the lost controller is the configured stop, as without
@@ -724,7 +724,7 @@ TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
     core.step(rig.link(k));
   }
   EXPECT_NE(core.mode(), Mode::kRunning);
-  EXPECT_TRUE(core.fault());
+  EXPECT_TRUE(core.stops().fault());
   EXPECT_EQ(core.counts().failovers, 0);
   EXPECT_TRUE(rig.out.has_event("controller 'a' lost: no effort for 5 cycles"))
       << rig.out.events_text();
@@ -749,7 +749,7 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   core.on_effort(nan_effort(rig), rig.now(10));
   core.step(rig.link(10));
   EXPECT_EQ(core.mode(), Mode::kRunning) << rig.out.events_text();
-  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.controllers().active_id(), "b");
   EXPECT_EQ(rig.out.rejections_of("non_finite"), 1);
   ASSERT_EQ(rig.last().seq(), 10u);
   EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0);
@@ -781,7 +781,7 @@ TEST(SupervisorCore, InLockstepALostLivelinessFailsOverAndTheWaitingStateIsAnswe
   auto flagged = rig.link(10 + 2 * rig.config.deadline_cycles);
   flagged.liveliness_lost = 1;
   core.step(flagged);
-  EXPECT_EQ(core.active(), "b");
+  EXPECT_EQ(core.controllers().active_id(), "b");
   EXPECT_EQ(core.mode(), Mode::kRunning);
   ASSERT_EQ(rig.out.commands.size(), 11u);
   EXPECT_EQ(rig.last().seq(), 10u);
@@ -844,10 +844,10 @@ TEST(SupervisorCore, InLockstepACommandWaitsForEveryStandbyInStep) {
   auto flagged = at(15, 0.5);
   flagged.liveliness_lost = 1;
   core.step(flagged);
-  EXPECT_EQ(core.active(), "a");
+  EXPECT_EQ(core.controllers().active_id(), "a");
   EXPECT_EQ(core.counts().failovers, 0);
   EXPECT_NE(core.mode(), Mode::kRunning);
-  EXPECT_TRUE(core.fault());
+  EXPECT_TRUE(core.stops().fault());
   EXPECT_TRUE(rig.out.has_event("controller 'a' lost: liveliness lost")) << rig.out.events_text();
 }
 
@@ -863,21 +863,21 @@ TEST(SupervisorCore, ASwapAtANamedCycleTakesEffectAtThatState) {
   auto reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 15);
   ASSERT_TRUE(reply.ok) << reply.message;
   EXPECT_EQ(reply.message, "swap to 'b' at cycle 15");
-  EXPECT_EQ(core.scheduled_swap_at(), 15);
+  EXPECT_EQ(core.controllers().scheduled_at(), 15);
   reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 5);
   EXPECT_FALSE(reply.ok);
   EXPECT_EQ(reply.message, "cycle 5 has passed (the plant is at cycle 9)");
   reply = core.request(msg::VERB_SWAP, "b", "test", rig.link(9), 100);
   EXPECT_FALSE(reply.ok);
-  EXPECT_EQ(core.scheduled_swap_at(), 15) << "a refused request leaves the schedule";
+  EXPECT_EQ(core.controllers().scheduled_at(), 15) << "a refused request leaves the schedule";
   for (long long k = 10; k < 20; ++k) {
     core.on_effort(rig.effort("b", k, 2.0), rig.now(k));
     rig.cycle(k, 0.5);
     ASSERT_EQ(rig.last().seq(), static_cast<std::uint64_t>(k));
     EXPECT_DOUBLE_EQ(tau0(rig.last()), k < 15 ? 0.5 : 2.0) << k;
   }
-  EXPECT_EQ(core.active(), "b");
-  EXPECT_EQ(core.scheduled_swap_at(), -1);
+  EXPECT_EQ(core.controllers().active_id(), "b");
+  EXPECT_EQ(core.controllers().scheduled_at(), -1);
   ASSERT_EQ(rig.out.actives.size(), 1u);
   EXPECT_EQ(rig.out.actives[0].seq(), 15u);
   EXPECT_EQ(rig.out.actives[0].reason(), msg::REASON_SWAP);
@@ -997,7 +997,7 @@ TEST(SupervisorCore, TwoWritersUnderOneIdBeforeTheRunAreAConflict) {
   EXPECT_EQ(core.writer_conflict().second, 9u);
   // The cell does not start: torque off, latched, on record, one event (a stop).
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  EXPECT_EQ(core.fault_cause(), kWriterConflict);
+  EXPECT_EQ(core.stops().fault_cause(), kWriterConflict);
   int stops = 0;
   for (const auto& e : rig.out.events)
     stops += e.reason == msg::REASON_FOREIGN_WRITER && e.stop == msg::STOP_CAT0;
@@ -1043,7 +1043,7 @@ TEST(SupervisorCore, TheStartWaitsForEveryMatchedWriterToSpeak) {
   EXPECT_TRUE(rig.out.commands.empty()) << "started before the second writer spoke";
   core.on_effort(rig.effort("a", 0, 0.5), rig.now(0), 9);
   core.step(three);
-  EXPECT_EQ(core.fault_cause(), kWriterConflict);
+  EXPECT_EQ(core.stops().fault_cause(), kWriterConflict);
   ASSERT_FALSE(rig.out.commands.empty());
   EXPECT_EQ(rig.out.commands.back().mode(), msg::MODE_TORQUE_OFF);
 

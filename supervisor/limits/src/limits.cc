@@ -568,4 +568,39 @@ const CheckResult& LimitChecker::judge_effort(std::uint64_t effort_seq, const Jo
   return r;
 }
 
+// The box a torque + PD command stays in, whatever the drives measure over a hold: the effort
+// limits, and on a redundant robot with internal-force bounds a band ±δ about Γ narrow enough
+// that no effort in it breaks them. With A = I − R [4.47] at the pose Γ was judged at and
+// f = A Γ:
+//   ‖A Γ'‖₂ ≤ ‖f‖₂ + ‖A‖_F ‖Γ' − Γ‖₂ ≤ ‖f‖₂ + ‖A‖_F δ √n,
+//   |(A Γ')_j| ≤ |f_j| + δ Σ_i |A_ji|,
+// so δ is the largest that keeps both within their bounds (0 when Γ itself is at one).
+void LimitChecker::effort_box(const JointVector& tau, JointVector& box_min,
+                              JointVector& box_max) const noexcept {
+  const auto& lim = limits_;
+  double delta = std::numeric_limits<double>::infinity();
+  if (internal_force_bounded_) {
+    const JointMatrix& a = effort_internal_force_projector();
+    const JointVector f = a * tau;
+    if (std::isfinite(lim.internal_force_norm_max)) {
+      const double gain = a.norm() * std::sqrt(static_cast<double>(n_));
+      if (gain > 0) delta = std::min(delta, (lim.internal_force_norm_max - f.norm()) / gain);
+    }
+    if (std::isfinite(lim.internal_force_component_max))
+      for (int j = 0; j < n_; ++j) {
+        const double row = a.row(j).cwiseAbs().sum();
+        if (row > 0)
+          delta = std::min(delta, (lim.internal_force_component_max - std::abs(f[j])) / row);
+      }
+    if (!(delta > 0)) delta = 0.0;  // at a bound (or NaN): Γ alone
+  }
+  for (int i = 0; i < n_; ++i) {
+    box_min[i] = std::max(-lim.effort_max[i], tau[i] - delta);
+    box_max[i] = std::min(lim.effort_max[i], tau[i] + delta);
+    // Γ passed the checks, so it is inside; a rounding hair outside is not a reason to move it
+    box_min[i] = std::min(box_min[i], tau[i]);
+    box_max[i] = std::max(box_max[i], tau[i]);
+  }
+}
+
 }  // namespace pkm::supervisor

@@ -259,6 +259,12 @@ class LimitChecker {
   /// changes nothing when `applied` has the wrong size or a non-finite entry.
   bool set_last_output(const JointVector& applied) noexcept;
 
+  /// RT. The box [box_min, box_max] about an effort `out` that passed check_effort within which
+  /// every effort still keeps the effort limits and (redundant robots) the internal-force bounds
+  /// at the pose `out` was judged at: what a torque + PD command's drives may apply over a hold.
+  void effort_box(const JointVector& out, JointVector& box_min,
+                  JointVector& box_max) const noexcept;
+
   const Limits& limits() const noexcept { return limits_; }
   const robots::ParallelRobot& robot() const noexcept { return *robot_; }
   double dt() const noexcept { return dt_; }
