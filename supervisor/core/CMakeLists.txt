@@ -9,6 +9,7 @@ pkm_add_library(pkm_supervisor_core
           src/saturation_watch.cc src/rejection_summary.cc src/supervisor_core.cc
   PUBLIC_DEPS pkm_supervisor_limits pkm_supervisor_stop pkm_controllers pkm_sim pkm_msgs
   TEST test/rejection_summary_test.cc test/supervisor_core_test.cc test/silence_histogram_test.cc
+       test/supervisor_parts_test.cc
        test/writer_binding_test.cc
        test/supervisor_core_fuzz_test.cc)
 
@@ -16,6 +17,7 @@ if(PKM_BUILD_TESTS)
   # The fuzz counts the real-time calls' allocations through pkm_testing's malloc replacement.
   target_compile_definitions(supervisor_core_fuzz_test PRIVATE PKM_COUNT_ALLOCATIONS=1)
   target_include_directories(supervisor_core_test PRIVATE test)
+  target_include_directories(supervisor_parts_test PRIVATE test)
 
   # The same fuzz under AddressSanitizer + UndefinedBehaviorSanitizer, the supervisor's own code
   # instrumented (the core, the limit checks, the controlled stop: compiled into the executable
