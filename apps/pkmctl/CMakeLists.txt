@@ -40,7 +40,7 @@ if(PKM_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "bad_graph_syntax.pbtxt:2:7: Unknown enumeration value of \"SOMETIMES\"")
   add_test(NAME pkmctl.launch_bad_check_name COMMAND pkmctl launch ${data}/bad_graph_check.pbtxt)
   set_tests_properties(pkmctl.launch_bad_check_name PROPERTIES
-    PASS_REGULAR_EXPRESSION "bad_graph_check.pbtxt:3:[0-9]+: unknown check 'torque_limit'; expected one of: effort_limit")
+    PASS_REGULAR_EXPRESSION "bad_graph_check.pbtxt:3:[0-9]+: unknown check 'torque_limit'; expected one of: wrong_size, non_finite, stale_seq")
   add_test(NAME pkmctl.stop_bad_category COMMAND pkmctl stop --category 3 --domain 231)
   set_tests_properties(pkmctl.stop_bad_category PROPERTIES
     PASS_REGULAR_EXPRESSION "--category must be 0, 1 or 2, not '3'")

@@ -12,6 +12,8 @@
 
 #include "pkm/robots/catalogue.h"
 #include "pkm/scenarios/text_proto.h"
+#include "pkm/supervisor/limits.h"
+#include "pkm/supervisor/settings.h"
 
 namespace pkm::scenarios {
 namespace {
@@ -20,28 +22,20 @@ namespace fs = std::filesystem;
 using pkm::config::NodeKind;
 using Path = std::vector<std::pair<std::string, int>>;
 
-// The checks a trip reaction may name: the supervisor's limit checks plus the watchdog.
-const std::vector<std::string_view> kCheckNames = {"effort_limit",
-                                                   "effort_rate",
-                                                   "joint_position",
-                                                   "joint_velocity",
-                                                   "workspace",
-                                                   "internal_force",
-                                                   "internal_force_component",
-                                                   "non_finite",
-                                                   "stale_seq",
-                                                   "out_of_order_seq",
-                                                   "future_seq",
-                                                   "wrong_size",
-                                                   "wrong_robot",
-                                                   "geometry",
-                                                   "sustained_saturation",
-                                                   "controller_lost"};
-
-// Checks whose reaction must be a stop: after them no effort is safe to keep applying.
-const std::vector<std::string_view> kAlwaysStop = {
-    "non_finite", "wrong_size",      "wrong_robot",         "geometry",
-    "workspace",  "controller_lost", "sustained_saturation"};
+// The checks a trip reaction may name, and those whose reaction must be a stop (after them no
+// effort is safe to keep applying): the supervisor's table of checks plus its watchdog.
+std::vector<std::string_view> reaction_names(bool must_stop_only) {
+  namespace sup = pkm::supervisor;
+  std::vector<std::string_view> names;
+  for (int c = 0; c < sup::kCheckCount; ++c)
+    if (const auto& info = sup::check_info(static_cast<sup::Check>(c));
+        info.configurable && (info.must_stop || !must_stop_only))
+      names.push_back(info.name);
+  names.push_back(sup::kControllerLost);
+  return names;
+}
+const std::vector<std::string_view> kCheckNames = reaction_names(false);
+const std::vector<std::string_view> kAlwaysStop = reaction_names(true);
 
 std::string join(const std::vector<std::string_view>& names) {
   std::string out;
@@ -407,16 +401,17 @@ void check_reactions_and_times(const pkm::config::Graph& spec, const Fail& fail)
   }
   if (sup.swap_handover_s() < 0 || !std::isfinite(sup.swap_handover_s()))
     fail(at, "swap_handover_s", -1, "expected a duration ≥ 0 s");
-  if (sup.has_standby_wait_s() && !(sup.standby_wait_s() > 0 && sup.standby_wait_s() <= 60))
-    fail(at, "standby_wait_s", -1, "expected a duration in (0, 60] s");
-  if (sup.has_sustained_saturation_s() &&
-      !(sup.sustained_saturation_s() > 0 && std::isfinite(sup.sustained_saturation_s())))
-    fail(at, "sustained_saturation_s", -1, "expected a duration > 0 s");
-  if (sup.resume().has_lead_s() && !(sup.resume().lead_s() > 0 && sup.resume().lead_s() <= 5))
-    fail({{"supervisor", -1}, {"resume", -1}}, "lead_s", -1, "expected a duration in (0, 5] s");
-  if (sup.resume().has_reentry_s() &&
-      !(sup.resume().reentry_s() > 0 && sup.resume().reentry_s() <= 60))
-    fail({{"supervisor", -1}, {"resume", -1}}, "reentry_s", -1, "expected a duration in (0, 60] s");
+  namespace sv = pkm::supervisor;
+  const Path resume = {{"supervisor", -1}, {"resume", -1}};
+  auto check = [&](const Path& path, const sv::DurationSetting& setting, bool has, double value) {
+    if (has && !setting.accepts(value))
+      fail(path, std::string(setting.name), -1, setting.expected());
+  };
+  check(at, sv::kStandbyWait, sup.has_standby_wait_s(), sup.standby_wait_s());
+  check(at, sv::kSaturationTripAfter, sup.has_sustained_saturation_s(),
+        sup.sustained_saturation_s());
+  check(resume, sv::kResumeLead, sup.resume().has_lead_s(), sup.resume().lead_s());
+  check(resume, sv::kReentry, sup.resume().has_reentry_s(), sup.resume().reentry_s());
   if (sup.effort_deadline_cycles() < 0)
     fail(at, "effort_deadline_cycles", -1, "expected a cycle count ≥ 1 (0: default 5)");
 }
@@ -467,14 +462,16 @@ void check_watchdogs_and_stop(const pkm::config::Graph& spec, const Scenario& sc
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, field, -1,
            "expected a value ≥ 0 (0: the default)");
   if (stop.standstill_window_s() > 0) {
-    // The stop keeps the window's poses inline (supervisor::kMaxStandstillCycles = 1000).
+    // The stop keeps the window's poses inline (at most kMaxStandstillCycles).
+    const int most = pkm::supervisor::kMaxStandstillCycles;
     const double cycles = stop.standstill_window_s() * rate_hz;
     if (stop.standstill_cycles() > 0)
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
            "give standstill_cycles or standstill_window_s, not both");
-    if (cycles > 1000)
+    if (cycles > most)
       fail({{"supervisor", -1}, {"controlled_stop", -1}}, "standstill_window_s", -1,
-           "expected at most 1000 cycles (" + std::to_string(1000 / rate_hz) + " s at " +
+           "expected at most " + std::to_string(most) + " cycles (" +
+               std::to_string(most / rate_hz) + " s at " +
                std::to_string(static_cast<int>(rate_hz)) + " Hz)");
   }
 }

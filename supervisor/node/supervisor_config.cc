@@ -120,12 +120,10 @@ SupervisorConfig make_supervisor_config(const scenarios::Graph& graph,
   c.realtime = graph.realtime();
   c.deadline_cycles = graph.effort_deadline_cycles();
   c.late_effort_cycles = graph.late_effort_cycles();
-  c.hold_drift_max_m = spec.controlled_stop().hold_drift_max_m() > 0
-                           ? spec.controlled_stop().hold_drift_max_m()
-                           : 0.002;
+  if (spec.controlled_stop().hold_drift_max_m() > 0)
+    c.hold_drift_max_m = spec.controlled_stop().hold_drift_max_m();
   c.swap_handover_s = graph.swap_handover_s();
-  c.sustained_saturation_s =
-      spec.has_sustained_saturation_s() ? spec.sustained_saturation_s() : 0.2;
+  if (spec.has_sustained_saturation_s()) c.sustained_saturation_s = spec.sustained_saturation_s();
   if (spec.resume().has_lead_s()) c.resume_lead_s = spec.resume().lead_s();
   if (spec.resume().has_reentry_s()) c.reentry_s = spec.resume().reentry_s();
   for (const auto& n : graph.nodes_of(pkm::config::CONTROLLER)) {

@@ -3,7 +3,7 @@
 # start()/step() allocate nothing.
 pkm_add_library(pkm_supervisor_stop
   SOURCES src/controlled_stop.cc
-  PUBLIC_DEPS pkm_controllers)
+  PUBLIC_DEPS pkm_controllers pkm_supervisor_limits)
 
 if(PKM_BUILD_TESTS)
   # The test executable as pkm_add_library(... TEST ...) would declare it, plus: the closed-loop

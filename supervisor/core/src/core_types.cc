@@ -49,12 +49,11 @@ msg::EventReason event_reason(Check check) noexcept {
 }
 
 Reactions::Reactions() {
-  by_check.fill(msg::STOP_CAT1);
-  for (Check c : {Check::kNonFinite, Check::kWrongSize, Check::kGeometry, Check::kNoState,
-                  Check::kWrongRobot})
-    by_check[static_cast<int>(c)] = msg::STOP_CAT0;
-  for (Check c : {Check::kStaleSeq, Check::kOutOfOrderSeq, Check::kFutureSeq, Check::kNone})
-    by_check[static_cast<int>(c)] = msg::STOP_NONE;
+  constexpr msg::StopCategory kStops[] = {msg::STOP_CAT0, msg::STOP_CAT1, msg::STOP_CAT2};
+  for (int c = 0; c < kCheckCount; ++c) {
+    const int stop = check_info(static_cast<Check>(c)).default_stop;
+    by_check[c] = stop >= 0 && stop <= 2 ? kStops[stop] : msg::STOP_NONE;
+  }
 }
 
 }  // namespace pkm::supervisor

@@ -20,14 +20,15 @@ Verdict first_trip(const CheckResult& r) noexcept {
 
 // The configuration's timing fields, before any part is built from them.
 SupervisorConfig validated(SupervisorConfig c) {
-  if (!(c.sustained_saturation_s > 0) || !std::isfinite(c.sustained_saturation_s))
-    throw std::invalid_argument("sustained_saturation_s: expected a duration > 0 s");
-  if (!(c.plant_timeout_s > 0) || !std::isfinite(c.plant_timeout_s))
-    throw std::invalid_argument("plant_timeout_s: expected a duration > 0 s");
-  if (!(c.resume_lead_s > 0) || !(c.resume_lead_s <= 5))
-    throw std::invalid_argument("resume lead_s: expected a duration in (0, 5] s");
-  if (!(c.reentry_s > 0) || !(c.reentry_s <= 60))
-    throw std::invalid_argument("resume reentry_s: expected a duration in (0, 60] s");
+  auto require = [](const DurationSetting& setting, double value, std::string_view prefix = "") {
+    if (!setting.accepts(value))
+      throw std::invalid_argument(std::string(prefix) + std::string(setting.name) + ": " +
+                                  setting.expected());
+  };
+  require(kSaturationTripAfter, c.sustained_saturation_s);
+  require(kPlantTimeout, c.plant_timeout_s);
+  require(kResumeLead, c.resume_lead_s, "resume ");
+  require(kReentry, c.reentry_s, "resume ");
   if (c.deadline_cycles < 1)
     throw std::invalid_argument("effort_deadline_cycles: expected a cycle count >= 1");
   if (c.late_effort_cycles < 0 || c.late_effort_cycles > c.deadline_cycles)
@@ -37,8 +38,7 @@ SupervisorConfig validated(SupervisorConfig c) {
   if (c.failover_after_cycles < 1 || c.failover_after_cycles > c.deadline_cycles)
     throw std::invalid_argument(
         "failover_after_cycles: expected a cycle count from 1 to effort_deadline_cycles");
-  if (!(c.standby_wait_s > 0) || !(c.standby_wait_s <= 60))
-    throw std::invalid_argument("standby_wait_s: expected a duration in (0, 60] s");
+  require(kStandbyWait, c.standby_wait_s);
   return c;
 }
 

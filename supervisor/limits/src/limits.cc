@@ -112,29 +112,39 @@ void validate_workspace(const Workspace& w) {
 
 // --- names -----------------------------------------------------------------------------------
 
-// In Check's order: one entry per check, the only place its name is written.
-constexpr std::string_view kCheckNames[] = {"none",
-                                            "wrong_size",
-                                            "non_finite",
-                                            "stale_seq",
-                                            "out_of_order_seq",
-                                            "effort_limit",
-                                            "effort_rate",
-                                            "joint_position",
-                                            "joint_velocity",
-                                            "workspace",
-                                            "internal_force",
-                                            "internal_force_component",
-                                            "geometry",
-                                            "no_state",
-                                            "wrong_robot",
-                                            "future_seq",
-                                            "sustained_saturation"};
-static_assert(std::size(kCheckNames) == kCheckCount, "every Check has its name, in order");
+// In Check's order: one entry per check, the only place its name and reaction are written.
+// Defaults: non-finite, wrong size or robot, no kinematics → category 0 (nothing sensible to
+// brake with); stale, out-of-order and future seqs → no stop (the sample is rejected and
+// recorded, the last command stays); everything else → category 1.
+constexpr CheckInfo kChecks[] = {
+    {"none", false, false, -1},
+    {"wrong_size", true, true, 0},
+    {"non_finite", true, true, 0},
+    {"stale_seq", true, false, -1},
+    {"out_of_order_seq", true, false, -1},
+    {"effort_limit", true, false, 1},
+    {"effort_rate", true, false, 1},
+    {"joint_position", true, false, 1},
+    {"joint_velocity", true, false, 1},
+    {"workspace", true, true, 1},
+    {"internal_force", true, false, 1},
+    {"internal_force_component", true, false, 1},
+    {"geometry", true, true, 0},
+    {"no_state", false, false, 0},
+    {"wrong_robot", true, true, 0},
+    {"future_seq", true, false, -1},
+    {"sustained_saturation", true, true, 1},
+};
+static_assert(std::size(kChecks) == kCheckCount, "every Check has its entry, in order");
+
+const CheckInfo& check_info(Check check) noexcept {
+  static constexpr CheckInfo kUnknown{"unknown", false, true, 0};
+  const auto i = static_cast<std::size_t>(check);
+  return i < std::size(kChecks) ? kChecks[i] : kUnknown;
+}
 
 std::string_view to_string(Check check) noexcept {
-  const auto i = static_cast<std::size_t>(check);
-  return i < std::size(kCheckNames) ? kCheckNames[i] : "unknown";
+  return check_info(check).name;
 }
 
 std::string_view to_string(Input input) noexcept {

@@ -12,15 +12,15 @@
 
 #include "pkm/supervisor/controlled_stop.h"
 #include "pkm/supervisor/limits.h"
+#include "pkm/supervisor/settings.h"
 
 namespace pkm::supervisor {
 
 enum class Mode : std::uint8_t { kReady, kRunning, kStopping, kHolding, kStopped };
 const char* to_string(Mode mode) noexcept;
 
-/// The name a lost controller (watchdog) is reported and configured as, next to Check's.
-inline constexpr std::string_view kControllerLost = "controller_lost";
-/// … and the drives' own latched fault (their watchdog removed torque).
+/// The names a fault is reported as besides the checks' and kControllerLost (limits.h): the
+/// drives' own latched fault (their watchdog removed torque) …
 inline constexpr std::string_view kDriveFault = "drive_fault";
 /// … and the plant gone silent (no state for plant_timeout_s).
 inline constexpr std::string_view kPlantLost = "plant_lost";
@@ -30,10 +30,8 @@ inline constexpr std::string_view kWriterConflict = "writer_conflict";
 /// The event reason a check is reported with.
 msg::EventReason event_reason(Check check) noexcept;
 
-/// Stop category per check. Defaults: non-finite, wrong size or robot, no kinematics → category
-/// 0 (nothing sensible to brake with); stale, out-of-order and future seqs → no stop (the sample
-/// is rejected and recorded, the last command stays); everything else, a lost controller
-/// included → category 1.
+/// Stop category per check: the table's defaults (check_info), a lost controller's category 1,
+/// and what a graph says over them.
 struct Reactions {
   Reactions();
   std::array<msg::StopCategory, kCheckCount> by_check{};
@@ -45,18 +43,18 @@ struct SupervisorConfig {
   Limits limits;
   StopConfig stop1, stop2;  ///< categories 1 and 2
   Reactions reactions;
-  double dt = 0.001;                    ///< control period (s)
-  std::int64_t samples = 0;             ///< states of the run; seq = samples ends it
-  std::uint64_t robot_id = 0;           ///< the robot this cell drives
-  bool realtime = false;                ///< realtime (watchdog in cycles) or lockstep
-  int deadline_cycles = 5;              ///< effort_deadline_cycles
-  int late_effort_cycles = 0;           ///< realtime: an effort this late is still forwarded
-  double hold_drift_max_m = 0.002;      ///< a category-2 hold drifting further: torque off
-  double swap_handover_s = 0.05;        ///< τ of a swap's / a resume's bumpless hand-over
-  double resume_lead_s = 0.2;           ///< a reset's cycle to the first re-timed cycle
-  double reentry_s = 1.0;               ///< the re-entry quintic's duration
-  double sustained_saturation_s = 0.2;  ///< saturated this long without a break: a trip
-  double plant_timeout_s = 2.0;         ///< no state this long (wall time): the plant is lost
+  double dt = 0.001;                         ///< control period (s)
+  std::int64_t samples = 0;                  ///< states of the run; seq = samples ends it
+  std::uint64_t robot_id = 0;                ///< the robot this cell drives
+  bool realtime = false;                     ///< realtime (watchdog in cycles) or lockstep
+  int deadline_cycles = 5;                   ///< effort_deadline_cycles
+  int late_effort_cycles = 0;                ///< realtime: an effort this late is still forwarded
+  double hold_drift_max_m = kHoldDriftMaxM;  ///< a category-2 hold drifting further: torque off
+  double swap_handover_s = 0.05;             ///< τ of a swap's / a resume's bumpless hand-over
+  double resume_lead_s = kResumeLead.default_s;  ///< a reset's cycle to the first re-timed cycle
+  double reentry_s = kReentry.default_s;         ///< the re-entry quintic's duration
+  double sustained_saturation_s = kSaturationTripAfter.default_s;  ///< saturated this long: a trip
+  double plant_timeout_s = kPlantTimeout.default_s;  ///< no state this long: the plant is lost
   /// The drives take torque + PD commands: a controller's command carries its law's PD gains and
   /// reference rates, in a box within which the worst case was checked. False: pure torque.
   bool torque_pd = true;
@@ -80,7 +78,7 @@ struct SupervisorConfig {
   int failover_after_cycles = 3;
   /// Lockstep: how long (wall time, s) a command waits for a standby's answer to its state
   /// before that standby is out of step.
-  double standby_wait_s = 1.0;
+  double standby_wait_s = kStandbyWait.default_s;
 };
 
 /// An event for the process to publish (fixed-size: formatted without allocating).

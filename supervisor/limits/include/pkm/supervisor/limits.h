@@ -70,6 +70,22 @@ inline constexpr int kCheckCount = static_cast<int>(Check::kCount);
 /// Short snake_case name ("effort_limit", "out_of_order_seq", …), for logs and recordings.
 std::string_view to_string(Check check) noexcept;
 
+/// A check's entry in the one table of checks (limits.cc), written once: its name and how the
+/// cell reacts to it. A graph's reactions, the loader's checks of them and the supervisor's
+/// defaults all read it.
+struct CheckInfo {
+  std::string_view name;     ///< snake_case: logs, recordings, a graph's supervisor.reaction
+  bool configurable = true;  ///< a graph's reaction may name it
+  bool must_stop = false;    ///< no reaction "no stop": there is no safe effort to keep applying
+  int default_stop = 1;      ///< the stop category (0, 1, 2) the graph may change; −1: no stop
+                             ///< (the sample is rejected and recorded, the last command stays)
+};
+const CheckInfo& check_info(Check check) noexcept;
+
+/// The name a lost controller (the supervisor's watchdog) is reported and configured as, next
+/// to the checks' (a graph's reaction may name it; it must stop).
+inline constexpr std::string_view kControllerLost = "controller_lost";
+
 /// Which input (or the output) a verdict is about.
 enum class Input : std::uint8_t {
   kNone,

@@ -12,6 +12,7 @@
 #include "pkm/controllers/parameters.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/parallel_robot.h"
+#include "pkm/supervisor/settings.h"
 #include "pkm/trajectory/trajectory.h"
 #include "pkm/types.h"
 
@@ -101,9 +102,8 @@ class StopProfile {
   double duration_s_ = 0;
 };
 
-/// Longest standstill window, in cycles: its poses are kept inline in ControlledStop (32 kB), so
-/// the real-time path never allocates whatever the window.
-inline constexpr int kMaxStandstillCycles = 1000;
+// kMaxStandstillCycles (settings.h), the longest standstill window: its poses are kept inline
+// in ControlledStop (32 kB), so the real-time path never allocates whatever the window.
 
 /// Configuration of a controlled stop (set-up; validated by ControlledStop's constructor).
 struct StopConfig {
