@@ -232,8 +232,12 @@ void Node::raise(msg::EventReason reason, msg::StopCategory stop, const std::str
 Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request,
                         std::string_view watched_topic) {
   Health h;
-  const std::string watched =
-      watched_topic.empty() ? std::string() : participant_->topic_name(watched_topic);
+  // The watched topic's full name, built once (poll runs every cycle: no allocation there).
+  if (watched_topic != watched_topic_) {
+    watched_topic_ = std::string(watched_topic);
+    watched_ = watched_topic.empty() ? std::string() : participant_->topic_name(watched_topic);
+  }
+  const std::string& watched = watched_;
   for (const auto& e : loop_.drain_events()) {
     using K = runtime::EndpointEvent::Kind;
     const bool counted = watched.empty() || e.topic == watched;

@@ -138,6 +138,7 @@ class Node {
   std::unique_ptr<runtime::Writer<msg::Event>> event_writer_;
   std::unique_ptr<runtime::Reader<msg::Request>> requests_;
   std::unique_ptr<runtime::Writer<msg::Reply>> replies_;
+  std::string watched_topic_, watched_;  // poll()'s watched topic, and its full name
   msg::NodeStatus status_;
   std::string prefix_;
   double dt_ = 0;
