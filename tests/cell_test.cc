@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -188,6 +189,37 @@ std::vector<std::string> cell_commands(const std::string& dir,
   return commands;
 }
 
+// Issue 28: the logger records every sample of the reliable topics that was published, the last
+// ones too (its final drain once skipped the setpoints): the setpoint batches the trajectory cut
+// (blocks of 16 indices, MAX_SETPOINT_BATCH), the run's one result, and the events — one log line
+// each where its node published it (Node::publish_event), in the cell's node logs in `dir` (not
+// those of what runs beside it: an intruder's events never reach a secure cell).
+void expect_every_reliable_sample_recorded(const std::string& dir, int samples) {
+  std::map<std::string, int> recorded;
+  const auto c = pkm::recording::read_mcap(dir + "/run.mcap");
+  for (const auto& m : c.messages) {
+    const auto& full = c.channels.at(m.channel_id).topic;
+    ++recorded[full.substr(full.rfind('/') + 1)];
+  }
+  int logged_events = 0;
+  const std::set<std::string> cell = {"trajectory", "controller",   "supervisor",
+                                      "logger",     "plant_server", "pkm_process"};
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".log" || !cell.count(entry.path().stem().string())) continue;
+    std::ifstream in(entry.path());
+    for (std::string line; std::getline(in, line);)
+      logged_events += line.find("] cycle ") != std::string::npos &&
+                       (line.find(": event: ") != std::string::npos ||
+                        line.find(": event (stop category") != std::string::npos);
+  }
+  const int batches = (samples + pkm::msg::MAX_SETPOINT_BATCH - 1) / pkm::msg::MAX_SETPOINT_BATCH;
+  EXPECT_EQ(recorded["setpoint"], batches) << samples << " setpoints";
+  EXPECT_EQ(recorded["result"], 1);
+  EXPECT_EQ(recorded["events"], logged_events);
+  std::printf("[figure] recorded %d setpoint batches of %d, %d events of %d published\n",
+              recorded["setpoint"], batches, recorded["events"], logged_events);
+}
+
 void expect_same_as_in_process(const std::string& scenario_file, int n, int domain,
                                const CellRun& how = {}) {
   const bool watch_loopback = how.watch_loopback, secure = how.secure;
@@ -282,6 +314,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   EXPECT_FALSE(results[0].fault());
   EXPECT_EQ(results[0].missed_commands(), lost);
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
+  expect_every_reliable_sample_recorded(dir, static_cast<int>(ours.size()));
 }
 
 // How many messages the recording holds per topic (the name after the prefix).

@@ -456,7 +456,8 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
                        << "plant { lockstep_max_rate_hz: 600 }\n";
   int status = -1;
   std::string early;
-  std::thread asked([&] { early = run(kPkmctl + " status --json --graph " + graph, &status); });
+  std::thread asked(
+      [&] { early = run(kPkmctl + " status --json --wait 15 --graph " + graph, &status); });
   std::this_thread::sleep_for(2s);  // longer than the old window
   int launched = -1;
   const std::string launch = run("cd " + dir + " && " + kPkmctl + " launch " + graph, &launched);
@@ -490,6 +491,13 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
   const pid_t controller = start_node("controller");
   ASSERT_GT(controller, 0);
   asking.join();
+  // One node asked for: that node alone, not waiting for the absent ones.
+  const auto asked_at = std::chrono::steady_clock::now();
+  const std::string one = run(kPkmctl + " status --json --node controller --graph " + graph);
+  EXPECT_LT(std::chrono::steady_clock::now() - asked_at, 4s) << "waited for the absent nodes";
+  EXPECT_NE(one.find("{\"node\": \"controller\""), std::string::npos) << one;
+  EXPECT_EQ(one.find("\"trajectory\""), std::string::npos) << one;
+  EXPECT_NE(one.find("\"absent\": []"), std::string::npos) << one;
   for (const pid_t pid : {trajectory, controller}) {
     kill(pid, SIGINT);
     int exited = -1;

@@ -329,7 +329,9 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
   const auto until = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
   while (std::chrono::steady_clock::now() < until) {
-    const std::string out = pkmctl_on(cell, "status --json");
+    // The supervisor's report only: status waits for every node it is asked about (up to
+    // --wait), and a node cut off (a partition, a kill) never reports.
+    const std::string out = pkmctl_on(cell, "status --json --node supervisor");
     if (out.find("\"node\": \"supervisor\", \"state\": \"" + state + "\"") != std::string::npos)
       return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -359,7 +361,7 @@ inline bool supervisor_running(const std::string& graph, double timeout_s) {
   const auto until = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
   while (std::chrono::steady_clock::now() < until) {
-    if (pkmctl("status --json --graph " + graph)
+    if (pkmctl("status --json --node supervisor --graph " + graph)
             .find("\"node\": \"supervisor\", \"state\": \"running\"") != std::string::npos)
       return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -371,12 +373,29 @@ inline bool supervisor_running(const std::string& graph, double timeout_s) {
 // its events and logs printed) when it never does. No retry: a realtime start that never ran was
 // the setpoint backlog fighting the loop for its CPU (fixed: the plant's start gate), not a host
 // stall to try again.
+// Every thread of the cell's processes: scheduling class, RT priority, CPU, state, where it
+// waits, CPU share (a start that never runs: which thread held the loop's CPU?).
+inline std::string thread_report(const Cell& cell) {
+  std::string pids;
+  for (const auto& p : cell.nodes)
+    if (p.pid > 0) pids += (pids.empty() ? "" : ",") + std::to_string(p.pid);
+  if (cell.controller && cell.controller->pid > 0)
+    pids += (pids.empty() ? "" : ",") + std::to_string(cell.controller->pid);
+  if (pids.empty()) return {};
+  // The node processes are the children of the `sh -c exec …` the harness forks (often the same
+  // process): their threads, and those of their children.
+  return run("ps -L -o pid,tid,cls,rtprio,psr,stat,wchan:24,pcpu,comm --ppid " + pids + " -p " +
+             pids + " 2>&1");
+}
+
 inline bool start_running(Cell& cell) {
   cell.start();
   if (wait_for_supervisor(cell, "running", 20)) return true;
+  const std::string threads = thread_report(cell);
   cell.finish(30);
   ADD_FAILURE() << "the supervisor was not seen running:\n"
-                << describe(cell.events()) << cell.logs();
+                << describe(cell.events()) << cell.logs() << "threads when it was given up:\n"
+                << threads;
   return false;
 }
 

@@ -63,10 +63,10 @@ constexpr Command kCommands[] = {
      "                                  signed\n",
      pkmctl::security_command},
     {"status",
-     "  status [--graph G [--host H] | --domain D --prefix P] [--json] [--wait S]\n"
+     "  status [--graph G [--host H] | --domain D --prefix P] [--json] [--wait S] [--node N]\n"
      "                                  every node's state, cycle, deadline misses and events;\n"
-     "                                  waits up to S s (5) for the cell to answer, then for the\n"
-     "                                  graph's nodes (those that do not report: absent)\n",
+     "                                  waits up to S s (5) for every node of the graph (or node\n"
+     "                                  N alone) to report; those that do not: absent\n",
      pkmctl::status_command},
     {"stop",
      "  stop [--category 0|1|2] [--graph G [--host H] | --domain D --prefix P]\n"

@@ -31,6 +31,7 @@ struct Target : CellTarget {
   bool json = false;
   std::uint64_t at_cycle = 0;  // swap: from this state on (0: now)
   double wait_s = 5.0;         // status: how long to wait for every node's report
+  std::string node;            // status --node: wait for (and show) this node only
 };
 
 enum class Takes { kNothing, kCategory, kAtCycle, kWait };
@@ -57,6 +58,15 @@ Target parse(std::vector<std::string_view> args, Takes takes = Takes::kNothing) 
       t.wait_s = std::strtod(v.c_str(), &end);
       if (v.empty() || *end != '\0' || !(t.wait_s > 0 && t.wait_s <= 600))
         throw pkm::scenarios::ConfigError("--wait must be seconds in (0, 600], not '" + v + "'");
+    } else if (takes == Takes::kWait && a == "--node") {
+      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      t.node = std::string(args[++i]);
+      if (t.graph) {
+        const auto& nodes = t.graph->nodes();
+        if (std::none_of(nodes.begin(), nodes.end(),
+                         [&](const auto& n) { return n.name == t.node; }))
+          throw pkm::scenarios::ConfigError("--node: the graph has no node '" + t.node + "'");
+      }
     } else if (takes == Takes::kCategory && a == "--category") {
       if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
@@ -177,7 +187,7 @@ std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
   pkm::runtime::Reader<pkm::msg::NodeStatus> statuses(participant, "status",
                                                       pkm::runtime::TopicKind::kStatus);
   loop.watch(statuses);
-  const std::size_t expected = t.graph ? t.graph->nodes().size() : 0;
+  const std::size_t expected = !t.node.empty() ? 1 : t.graph ? t.graph->nodes().size() : 0;
   std::map<std::string, pkm::msg::NodeStatus> latest;
   auto until = std::chrono::steady_clock::now() +
                std::chrono::milliseconds(static_cast<int>(t.wait_s * 1e3));
@@ -186,7 +196,8 @@ std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
   while (std::chrono::steady_clock::now() < until && (expected == 0 || latest.size() < expected)) {
     loop.wait(50ms);
     (void)loop.drain_events();
-    while (statuses.take(s)) latest[s.node().c_str()] = s;
+    while (statuses.take(s))
+      if (t.node.empty() || t.node == s.node().c_str()) latest[s.node().c_str()] = s;
     if (expected == 0 && first && !latest.empty()) {
       first = false;
       until = std::min(until, std::chrono::steady_clock::now() + 1500ms);
@@ -234,15 +245,24 @@ int status_command(const std::vector<std::string_view>& args) {
   const Target t = parse(args, Takes::kWait);
   const auto latest = latest_statuses(t);
   if (latest.empty()) {
-    std::fprintf(stderr,
-                 "pkmctl status: no node reports on domain %d with prefix '%s' within %g s\n",
-                 t.domain, t.prefix.c_str(), t.wait_s);
+    if (!t.node.empty())
+      std::fprintf(stderr,
+                   "pkmctl status: node '%s' does not report on domain %d with prefix '%s' within "
+                   "%g s\n",
+                   t.node.c_str(), t.domain, t.prefix.c_str(), t.wait_s);
+    else
+      std::fprintf(stderr,
+                   "pkmctl status: no node reports on domain %d with prefix '%s' within %g s\n",
+                   t.domain, t.prefix.c_str(), t.wait_s);
     return 1;
   }
   std::vector<std::string> absent;  // the graph's nodes that did not report
-  if (t.graph)
+  if (!t.node.empty()) {
+    if (!latest.count(t.node)) absent.push_back(t.node);
+  } else if (t.graph) {
     for (const auto& n : t.graph->nodes())
       if (!latest.count(n.name)) absent.push_back(n.name);
+  }
   print_statuses(t, latest, absent);
   return 0;
 }

@@ -1,6 +1,6 @@
 # The cell's processes: thin shells around sim::ControllerSide and the runtime (the supervisor's
 # is built from supervisor/node, the plant's from plant_server/, both into this binary dir).
-add_library(pkm_cell_node STATIC cell_node.cc fault_injector.cc controller_cycle.cc
+add_library(pkm_cell_node STATIC cell_node.cc event_queue.cc fault_injector.cc controller_cycle.cc
                                  controller_session.cc setpoint_stream.cc trajectory_stream.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy spdlog::spdlog
@@ -19,7 +19,7 @@ endforeach()
 
 if(PKM_BUILD_TESTS)
   # Unit tests of the nodes' pure parts (no DDS participant). The process-level tests: tests/.
-  foreach(t fault_injector_test controller_cycle_test controller_session_test
+  foreach(t event_queue_test fault_injector_test controller_cycle_test controller_session_test
             setpoint_stream_test trajectory_stream_test)
     add_executable(${t} test/${t}.cc)
     target_link_libraries(${t} PRIVATE pkm_cell_node pkm_testing pkm_test_main

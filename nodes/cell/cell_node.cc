@@ -4,6 +4,9 @@
 #include "pkm/deploy/dds_config.h"
 #include "pkm/runtime/realtime.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -182,9 +185,15 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
   status_.node(spec_.name);
   status_.schema_version(msg::MSG_SCHEMA_VERSION);
   set_state(msg::NODE_STARTING, std::string(program));
+  reporter_ = std::thread([this] { report_events(); });
 }
 
 Node::~Node() {
+  if (reporter_.joinable()) {  // every event raised is published before the node ends
+    reporter_stop_.store(true);
+    event_queue_.wake();
+    reporter_.join();
+  }
   if (participant_) {
     // The final status (cycles, deadline misses, events) outlives the process: transient-local.
     publish_status();
@@ -202,15 +211,19 @@ void Node::publish_status() {
   last_status_ns_ = status_.stamp_ns();
 }
 
-void Node::set_state(msg::NodeState state, const std::string& detail) {
+void Node::set_state(msg::NodeState state, std::string_view detail) {
   status_.state(state);
-  if (!detail.empty()) status_.detail(detail.substr(0, 255));
+  if (!detail.empty()) {
+    char text[256];
+    std::snprintf(text, sizeof text, "%.*s", static_cast<int>(detail.size()), detail.data());
+    status_.detail(text);
+  }
   publish_status();
 }
 
-void Node::raise(msg::EventReason reason, msg::StopCategory stop, const std::string& text,
-                 std::uint64_t seq, int actuator, double value, double limit) {
-  msg::Event e;
+void Node::raise(msg::EventReason reason, msg::StopCategory stop, std::string_view text,
+                 std::uint64_t seq, int actuator, double value, double limit) noexcept {
+  msg::Event e;  // fixed-size fields: built on the stack, copied into the queue
   e.node(spec_.name);
   e.stamp_ns(now_ns());
   e.cycle(cycle_);
@@ -220,13 +233,40 @@ void Node::raise(msg::EventReason reason, msg::StopCategory stop, const std::str
   e.actuator(static_cast<std::int16_t>(actuator));
   e.value(value);
   e.limit(limit);
-  e.text(text.substr(0, 127));
+  char line[128];
+  std::snprintf(line, sizeof line, "%.*s", static_cast<int>(text.size()), text.data());
+  e.text(line);
+  events_.fetch_add(1, std::memory_order_relaxed);
+  (void)event_queue_.push(e);  // full: counted, and the reporter says so
+}
+
+void Node::publish_event(const msg::Event& e) {
   event_writer_->write(e);
-  ++events_;
-  if (stop == msg::STOP_NONE)
-    log_->warn("cycle {}: event: {}", cycle_, text);
+  if (e.stop() == msg::STOP_NONE)
+    log_->warn("cycle {}: event: {}", e.cycle(), e.text().c_str());
   else
-    log_->error("cycle {}: event (stop category {}): {}", cycle_, static_cast<int>(stop) - 1, text);
+    log_->error("cycle {}: event (stop category {}): {}", e.cycle(), static_cast<int>(e.stop()) - 1,
+                e.text().c_str());
+}
+
+void Node::report_events() {
+  // Not real-time: the node's cycle (SCHED_FIFO where the graph says so) goes first.
+  const sched_param normal{0};
+  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  msg::Event e;
+  std::uint32_t rung = 0;
+  std::uint64_t told = 0;
+  for (;;) {
+    const bool last = reporter_stop_.load();
+    while (event_queue_.pop(e)) publish_event(e);
+    if (const auto dropped = event_queue_.dropped(); dropped > told) {
+      log_->error("cycle {}: {} events not published: raised faster than published", cycle_,
+                  dropped - told);
+      told = dropped;
+    }
+    if (last) return;
+    rung = event_queue_.wait(rung);
+  }
 }
 
 Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request,

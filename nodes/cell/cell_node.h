@@ -6,6 +6,7 @@
 // DDS participant, and offers what every node shares — its status, its events, the operator's
 // requests and the runtime's status changes (deadline missed, liveliness) as logged events.
 // The processes are thin shells around sim::PlantSide / ControllerSide and supervisor/.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -13,12 +14,15 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <thread>
 #include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
 
 #include <spdlog/spdlog.h>
 
+#include "event_queue.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
@@ -86,7 +90,8 @@ class Node {
 
   /// Publishes the node's status now (state changes are published at once; the rest every
   /// status period, default 200 ms, from poll()).
-  void set_state(msg::NodeState state, const std::string& detail = {});
+  /// RT but for the status write (fixed-size: `detail`'s first 255 characters; empty: kept).
+  void set_state(msg::NodeState state, std::string_view detail = {});
   void set_status_period(std::chrono::milliseconds period) {
     status_period_ns_ = period.count() * 1'000'000;
   }
@@ -101,12 +106,14 @@ class Node {
   void count_deadline_miss() { ++deadline_misses_; }
   std::uint64_t deadline_misses() const { return deadline_misses_; }
 
-  /// Publishes an event (and logs it): the node, its cycle, the seq concerned, why, the stop it
-  /// leads to, the actuator and the offending value and limit.
-  void raise(msg::EventReason reason, msg::StopCategory stop, const std::string& text,
+  /// RT. Raises an event: the node, its cycle, the seq concerned, why (`text`, its first 127
+  /// characters), the stop it leads to, the actuator and the offending value and limit. Stamped
+  /// now and queued (EventQueue); the node's reporter thread publishes and logs it (at the latest
+  /// when the node ends). Allocates nothing, takes no lock.
+  void raise(msg::EventReason reason, msg::StopCategory stop, std::string_view text,
              std::uint64_t seq = 0, int actuator = -1, double value = std::nan(""),
-             double limit = std::nan(""));
-  std::uint64_t events_raised() const { return events_; }
+             double limit = std::nan("")) noexcept;
+  std::uint64_t events_raised() const { return events_.load(std::memory_order_relaxed); }
 
   /// Handles what every loop iteration must: the runtime's status changes (logged; a missed
   /// DEADLINE or lost liveliness on a watched reader is counted and returned), the periodic
@@ -125,6 +132,9 @@ class Node {
 
  private:
   void publish_status();
+  /// The reporter thread: publishes and logs the queued events until the node ends.
+  void report_events();
+  void publish_event(const msg::Event& event);
   void apply_scheduling(pkm::config::NodeKind kind);
   void start(pkm::config::NodeKind kind, const char* program);
   runtime::NodeLoop loop_;  // first: blocks the shutdown signals before any thread exists
@@ -139,12 +149,16 @@ class Node {
   std::unique_ptr<runtime::Reader<msg::Request>> requests_;
   std::unique_ptr<runtime::Writer<msg::Reply>> replies_;
   std::string watched_topic_, watched_;  // poll()'s watched topic, and its full name
+  EventQueue event_queue_{1024};         // raise() → the reporter thread (publishes, logs)
+  std::atomic<bool> reporter_stop_{false};
+  std::thread reporter_;
   msg::NodeStatus status_;
   std::string prefix_;
   double dt_ = 0;
   int samples_ = 0;
   std::uint64_t robot_id_ = 0;
-  std::uint64_t cycle_ = 0, deadline_misses_ = 0, events_ = 0;
+  std::uint64_t cycle_ = 0, deadline_misses_ = 0;
+  std::atomic<std::uint64_t> events_{0};
   long long last_seq_ = -1;
   std::int64_t last_status_ns_ = 0, status_period_ns_ = 200'000'000;
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)

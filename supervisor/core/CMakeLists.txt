@@ -44,3 +44,19 @@ if(PKM_BUILD_TESTS)
   gtest_discover_tests(supervisor_core_fuzz_asan_test TEST_PREFIX "asan." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900)
 endif()
+
+if(PKM_BUILD_TESTS)
+  # What adding a supervisor check takes: the table of checks and the checker built with one more
+  # check (PKM_TEST_ONLY_CHECK), and the supervisor's default reactions that follow from it.
+  get_target_property(limits_dir pkm_supervisor_limits SOURCE_DIR)
+  add_executable(test_only_check_test test/test_only_check_test.cc ${limits_dir}/src/limits.cc
+                                      src/core_types.cc)
+  target_compile_definitions(test_only_check_test PRIVATE PKM_TEST_ONLY_CHECK=1)
+  target_include_directories(test_only_check_test PRIVATE
+    $<TARGET_PROPERTY:pkm_supervisor_core,INTERFACE_INCLUDE_DIRECTORIES>
+    $<TARGET_PROPERTY:pkm_supervisor_limits,INTERFACE_INCLUDE_DIRECTORIES>
+    $<TARGET_PROPERTY:pkm_supervisor_stop,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(test_only_check_test PRIVATE pkm_robots pkm_controllers pkm_msgs
+                        pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
+  gtest_discover_tests(test_only_check_test DISCOVERY_TIMEOUT 30)
+endif()

@@ -33,12 +33,17 @@ class NodeOutputs final : public supervisor::SupervisorOutputs {
   void event(const supervisor::SupervisorEvent& e) override {
     node_.raise(e.reason, e.stop, e.text.data(), e.seq, e.actuator, e.value, e.limit);
   }
+  // RT (the supervisor's cycle may run on a DDS receive thread): formatted in place.
   void mode_changed(std::string_view why) override {
     if (!core_) return;
-    std::string detail = "active=" + core_->controllers().active_id();
-    if (core_->stops().fault()) detail += " fault=" + std::string(core_->stops().fault_cause());
-    if (!why.empty()) detail += " (" + std::string(why) + ")";
-    node_.set_state(core_->stops().node_state(), detail);
+    const auto& stops = core_->stops();
+    const std::string_view cause = stops.fault() ? stops.fault_cause() : std::string_view();
+    char detail[256];
+    std::snprintf(
+        detail, sizeof detail, "active=%s%s%.*s%s%.*s%s", core_->controllers().active_id().c_str(),
+        cause.empty() ? "" : " fault=", static_cast<int>(cause.size()), cause.data(),
+        why.empty() ? "" : " (", static_cast<int>(why.size()), why.data(), why.empty() ? "" : ")");
+    node_.set_state(stops.node_state(), detail);
   }
   void note(std::string_view text) override { node_.log().info("{}", text); }
   void resume(const msg::Resume& r) override { resumes_.write(r); }

@@ -2,6 +2,7 @@
 // What the SupervisorCore tests and the fuzz share: a Delta at rest at home, its states and
 // efforts as the plant and a controller send them, and outputs kept in vectors.
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,6 +35,14 @@ struct Recorded : SupervisorOutputs {
       if (static_cast<long long>(r.resume_seq()) <= k) s = r.segment();
     return s;
   }
+  /// The first event of `reason` (and, if given, of stop category `stop`), or null.
+  const SupervisorEvent* first(msg::EventReason reason,
+                               std::optional<msg::StopCategory> stop = std::nullopt) const {
+    for (const auto& e : events)
+      if (e.reason == reason && (!stop || e.stop == *stop)) return &e;
+    return nullptr;
+  }
+  /// Prose, for what only the text tells (a person's reading of the event).
   bool has_event(std::string_view text) const {
     for (const auto& e : events)
       if (std::string_view(e.text.data()).find(text) != std::string_view::npos) return true;

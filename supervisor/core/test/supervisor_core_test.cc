@@ -119,7 +119,9 @@ TEST(SupervisorCore, AStateFromTheFutureIsIgnoredAndLaterStatesAreAnswered) {
     EXPECT_EQ(rig.last().seq(), 19u) << "realtime " << realtime;
     EXPECT_EQ(rig.out.commands.size(), 20u);
     EXPECT_EQ(core.counts().future_states, 1);
-    EXPECT_TRUE(rig.out.has_event("a state claims seq 5000"));
+    const auto* e = rig.out.first(msg::REASON_OUT_OF_ORDER_SEQ, msg::STOP_NONE);
+    ASSERT_NE(e, nullptr) << rig.out.events_text();
+    EXPECT_EQ(e->value, 5000);
     EXPECT_EQ(core.mode(), Mode::kRunning);
   }
 }
@@ -183,7 +185,8 @@ TEST(SupervisorCore, AStopThatBreaksTheEffortLimitIsTorqueOff) {
   ASSERT_TRUE(reply.ok);
   for (int k = 1; k < 5; ++k) rig.cycle(k, 0.0);
   EXPECT_EQ(core.mode(), Mode::kStopped);
-  EXPECT_TRUE(rig.out.has_event("the stopping effort fails effort_limit"));
+  EXPECT_NE(rig.out.first(msg::REASON_EFFORT_LIMIT, msg::STOP_CAT0), nullptr)
+      << "the stopping effort fails the effort limit: " << rig.out.events_text();
   for (const auto& c : rig.out.commands)
     for (int i = 0; i < rig.n; ++i) EXPECT_LE(std::abs(c.tau()[i]), 1e-3);
 }
@@ -384,7 +387,10 @@ TEST(SupervisorCore, AHoldThatDriftsIsTorqueOff) {
   core.step(rig.link(k));
   EXPECT_EQ(core.mode(), Mode::kStopped);
   EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
-  EXPECT_TRUE(rig.out.has_event("the hold drifted"));
+  const auto* drift = rig.out.first(msg::REASON_WORKSPACE_LIMIT, msg::STOP_CAT0);
+  ASSERT_NE(drift, nullptr) << rig.out.events_text();
+  EXPECT_EQ(drift->limit, rig.config.hold_drift_max_m);
+  EXPECT_GT(drift->value, drift->limit);
 }
 
 // The watchdog in realtime: silent for deadline_cycles states → the configured stop; in
@@ -399,7 +405,8 @@ TEST(SupervisorCore, TheWatchdogCountsThePlantsCycles) {
     core.step(rig.link(k));
   }
   EXPECT_EQ(k, 10 + rig.config.deadline_cycles);
-  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: no effort for 5 cycles"));
+  EXPECT_NE(rig.out.first(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT1), nullptr)
+      << rig.out.events_text();
 
   CoreRig lockstep(false);
   auto& core2 = lockstep.make();
@@ -639,7 +646,11 @@ TEST(SupervisorCore, APlantSilentForItsTimeoutIsLostAndTheRunIsOver) {
   EXPECT_TRUE(core.done());
   EXPECT_EQ(core.mode(), Mode::kStopped);
   EXPECT_EQ(core.stops().fault_cause(), kPlantLost);
-  EXPECT_TRUE(rig.out.has_event("plant lost: no state for 0.6 s (bound 0.5 s) after cycle 9"));
+  const auto* lost = rig.out.first(msg::REASON_LIVELINESS_LOST, msg::STOP_CAT0);
+  ASSERT_NE(lost, nullptr) << rig.out.events_text();
+  EXPECT_NEAR(lost->value, 0.6, 1e-9);
+  EXPECT_EQ(lost->limit, 0.5);
+  EXPECT_EQ(lost->seq, 9u);
   const auto commands = rig.out.commands.size();
   rig.cycle(10, 0.5);  // a late state changes nothing: the run is over
   EXPECT_EQ(rig.out.commands.size(), commands);
@@ -689,9 +700,10 @@ TEST(SupervisorCore, ALostControllerFailsOverToTheFirstHealthyStandby) {
   EXPECT_EQ(core.mode(), Mode::kRunning);
   EXPECT_FALSE(core.stops().fault());
   EXPECT_EQ(core.counts().failovers, 1);
-  ASSERT_TRUE(rig.out.has_event(
-      "controller 'a' lost (no effort for 3 cycles, a standby answers): failover to 'b'"))
-      << rig.out.events_text();
+  ASSERT_NE(rig.out.first(msg::REASON_FAILOVER), nullptr) << rig.out.events_text();
+  ASSERT_FALSE(rig.out.actives.empty());
+  EXPECT_STREQ(rig.out.actives.back().controller_id().c_str(), "b");
+  EXPECT_EQ(rig.out.actives.back().reason(), msg::REASON_FAILOVER);
   for (const auto& e : rig.out.events) {
     EXPECT_EQ(e.stop, msg::STOP_NONE) << e.text.data();
     if (std::string_view(e.text.data()).find("failover") != std::string_view::npos) {
@@ -726,8 +738,8 @@ TEST(SupervisorCore, WithNoHealthyStandbyALostControllerIsTheConfiguredStop) {
   EXPECT_NE(core.mode(), Mode::kRunning);
   EXPECT_TRUE(core.stops().fault());
   EXPECT_EQ(core.counts().failovers, 0);
-  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: no effort for 5 cycles"))
-      << rig.out.events_text();
+  EXPECT_NE(rig.out.first(msg::REASON_LIVELINESS_LOST), nullptr) << rig.out.events_text();
+  EXPECT_EQ(rig.out.first(msg::REASON_FAILOVER), nullptr) << rig.out.events_text();
 }
 
 // A non-finite effort of the active controller, with a healthy standby: rejected (on record,
@@ -753,8 +765,9 @@ TEST(SupervisorCore, ANonFiniteEffortFailsOverInsteadOfATrip) {
   EXPECT_EQ(rig.out.rejections_of("non_finite"), 1);
   ASSERT_EQ(rig.last().seq(), 10u);
   EXPECT_DOUBLE_EQ(tau0(rig.last()), 2.0);
-  EXPECT_TRUE(rig.out.has_event("controller 'a' lost (a non-finite effort): failover to 'b'"))
-      << rig.out.events_text();
+  EXPECT_NE(rig.out.first(msg::REASON_FAILOVER), nullptr) << rig.out.events_text();
+  ASSERT_FALSE(rig.out.actives.empty());
+  EXPECT_STREQ(rig.out.actives.back().controller_id().c_str(), "b");
   for (int i = 0; i < rig.n; ++i) EXPECT_TRUE(std::isfinite(rig.last().tau()[i]));
 
   CoreRig alone(false);
@@ -823,8 +836,10 @@ TEST(SupervisorCore, InLockstepACommandWaitsForEveryStandbyInStep) {
   rig.cycle(11, 0.5);
   core.step(at(11, 0.6));
   ASSERT_EQ(rig.out.commands.size(), 12u);
-  EXPECT_TRUE(rig.out.has_event("standby 'b' did not answer state 11 within 0.5 s: out of step"))
-      << rig.out.events_text();
+  const auto* late = rig.out.first(msg::REASON_DEADLINE_MISSED, msg::STOP_NONE);
+  ASSERT_NE(late, nullptr) << rig.out.events_text();
+  EXPECT_EQ(late->value, 0.5);
+  EXPECT_EQ(late->seq, 11u);
   rig.cycle(12, 0.5);  // not waited for any more
   EXPECT_EQ(rig.out.commands.size(), 13u);
   // b answers the current state again: in step, waited for.
@@ -848,7 +863,7 @@ TEST(SupervisorCore, InLockstepACommandWaitsForEveryStandbyInStep) {
   EXPECT_EQ(core.counts().failovers, 0);
   EXPECT_NE(core.mode(), Mode::kRunning);
   EXPECT_TRUE(core.stops().fault());
-  EXPECT_TRUE(rig.out.has_event("controller 'a' lost: liveliness lost")) << rig.out.events_text();
+  EXPECT_NE(rig.out.first(msg::REASON_LIVELINESS_LOST), nullptr) << rig.out.events_text();
 }
 
 // A swap at a named cycle (pkmctl swap ID --at-cycle N) takes effect at that state, whenever the
@@ -881,8 +896,10 @@ TEST(SupervisorCore, ASwapAtANamedCycleTakesEffectAtThatState) {
   ASSERT_EQ(rig.out.actives.size(), 1u);
   EXPECT_EQ(rig.out.actives[0].seq(), 15u);
   EXPECT_EQ(rig.out.actives[0].reason(), msg::REASON_SWAP);
-  EXPECT_TRUE(rig.out.has_event("active controller a -> b (scheduled by test)"))
-      << rig.out.events_text();
+  const auto* swap = rig.out.first(msg::REASON_SWAP);
+  ASSERT_NE(swap, nullptr) << rig.out.events_text();
+  EXPECT_EQ(swap->seq, 15u);
+  EXPECT_TRUE(rig.out.has_event("(scheduled by test)")) << "who scheduled it, for the reader";
 }
 
 }  // namespace

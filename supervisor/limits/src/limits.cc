@@ -134,6 +134,9 @@ constexpr CheckInfo kChecks[] = {
     {"wrong_robot", true, true, 0},
     {"future_seq", true, false, -1},
     {"sustained_saturation", true, true, 1},
+#ifdef PKM_TEST_ONLY_CHECK
+    {"test_only", true, false, 1},
+#endif
 };
 static_assert(std::size(kChecks) == kCheckCount, "every Check has its entry, in order");
 
@@ -534,6 +537,12 @@ const CheckResult& LimitChecker::judge_effort(std::uint64_t effort_seq, const Jo
   has_effort_seq_ = true;
   if (r.tripped) return trip(r, out);
   effort_ = tau;  // from here on only effort_ is read: `out` may be `tau`
+#ifdef PKM_TEST_ONLY_CHECK
+  // The test build's check: an effort of exactly 12345 on actuator 0 trips.
+  if (effort_[0] == 12345.0)
+    r.add({Check::kTestOnly, 0, effort_[0], 12345.0, true, Input::kEffort});
+  if (r.tripped) return trip(r, out);
+#endif
 
   // 3.–4. projection [4.48] and internal-force bounds.
   r.internal_force_in = 0.0;

@@ -61,8 +61,13 @@ enum class Check : std::uint8_t {
   /// the graph allows: a controller that asks for more than the drives may give is not tracking.
   /// Judged by the supervisor over cycles.
   kSustainedSaturation,
-  /// Not a check: how many there are. A new check goes above this line, and its name into
-  /// limits.cc's table of names (a static_assert holds the two to the same length).
+#ifdef PKM_TEST_ONLY_CHECK
+  /// Only in the test build that shows what adding a check takes (test/test_only_check_test.cc):
+  /// this entry, its entry in limits.cc's table, and its function there.
+  kTestOnly,
+#endif
+  /// Not a check: how many there are. A new check goes above this line, and its entry into
+  /// limits.cc's table of checks (a static_assert holds the two to the same length).
   kCount,
 };
 /// How many Check values there are (for tables indexed by check).
