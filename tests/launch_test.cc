@@ -491,12 +491,14 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
   const pid_t controller = start_node("controller");
   ASSERT_GT(controller, 0);
   asking.join();
-  // One node asked for: that node alone, not waiting for the absent ones.
+  // One node asked for: that node alone, not waiting for the absent ones, and its latest state —
+  // not the first of the history a late reader gets (the trajectory: starting, then running).
   const auto asked_at = std::chrono::steady_clock::now();
-  const std::string one = run(kPkmctl + " status --json --node controller --graph " + graph);
+  const std::string one = run(kPkmctl + " status --json --node trajectory --graph " + graph);
   EXPECT_LT(std::chrono::steady_clock::now() - asked_at, 4s) << "waited for the absent nodes";
-  EXPECT_NE(one.find("{\"node\": \"controller\""), std::string::npos) << one;
-  EXPECT_EQ(one.find("\"trajectory\""), std::string::npos) << one;
+  EXPECT_NE(one.find("{\"node\": \"trajectory\", \"state\": \"running\""), std::string::npos)
+      << one;
+  EXPECT_EQ(one.find("\"controller\""), std::string::npos) << one;
   EXPECT_NE(one.find("\"absent\": []"), std::string::npos) << one;
   for (const pid_t pid : {trajectory, controller}) {
     kill(pid, SIGINT);

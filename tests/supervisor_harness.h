@@ -41,8 +41,14 @@ std::vector<Msg> recorded(const std::string& mcap, const std::string& topic) {
   return out;
 }
 
+// In the order they were raised (their stamps): each node publishes its events from a reporter
+// thread (cell::EventQueue), so two nodes' events may reach the logger in the other order.
 inline std::vector<msg::Event> recorded_events(const std::string& mcap) {
-  return recorded<msg::Event>(mcap, "events");
+  auto events = recorded<msg::Event>(mcap, "events");
+  std::stable_sort(events.begin(), events.end(), [](const msg::Event& a, const msg::Event& b) {
+    return a.stamp_ns() < b.stamp_ns();
+  });
+  return events;
 }
 
 inline std::optional<msg::Event> find_event(const std::vector<msg::Event>& events,
@@ -356,16 +362,26 @@ inline Process drive_loop_process(const std::string& graph, const std::string& d
                  dir + "/drive_loop.log");
 }
 
-// Polls `pkmctl status` of `graph` until its supervisor runs (at most `timeout_s`).
-inline bool supervisor_running(const std::string& graph, double timeout_s) {
+// Polls `pkmctl status` of `graph` until its supervisor runs (at most `timeout_s`, at least one
+// question); `said`: what the last one answered, timed (for a failure's message).
+inline bool supervisor_running(const std::string& graph, double timeout_s,
+                               std::string* said = nullptr) {
   const auto until = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
-  while (std::chrono::steady_clock::now() < until) {
-    if (pkmctl("status --json --node supervisor --graph " + graph)
-            .find("\"node\": \"supervisor\", \"state\": \"running\"") != std::string::npos)
+  do {
+    const auto asked = std::chrono::steady_clock::now();
+    // Up to 10 s for the supervisor's report: a secure cell's handshakes with a new pkmctl took
+    // longer than 5 s under the suite's load (the supervisor ran; status had not heard it yet).
+    const std::string out = pkmctl("status --json --wait 10 --node supervisor --graph " + graph);
+    if (said)
+      *said = out + " (after " +
+              std::to_string(
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count()) +
+              " s)";
+    if (out.find("\"node\": \"supervisor\", \"state\": \"running\"") != std::string::npos)
       return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  } while (std::chrono::steady_clock::now() < until);
   return false;
 }
 

@@ -1095,7 +1095,9 @@ TEST(Supervisor, InASecureCellOnlyTheOperatorIdentityStopsResetsAndSwaps) {
                    ": no such file"),
       std::string::npos)
       << said[3];
-  EXPECT_TRUE(supervisor_running(graph, 1)) << "a refused request reached the supervisor";
+  std::string said_status;
+  EXPECT_TRUE(supervisor_running(graph, 1, &said_status))
+      << "a refused request reached the supervisor, or status did not see it: " << said_status;
   // The operator.
   out = pkmctl("swap soft --graph " + graph, &status);
   EXPECT_EQ(status, 0) << out;

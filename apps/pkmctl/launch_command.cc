@@ -401,7 +401,11 @@ RunReport make_report(RunWatch& w, const std::vector<Child>& children,
       r.nodes.push_back(
           {n, c.name, c.status, it == w.status.end() ? std::nullopt : std::optional(it->second)});
     }
+  // In the order they were raised: each node publishes its events from a reporter thread, so
+  // two nodes' events may arrive in the other order.
   r.events = w.events;
+  std::stable_sort(r.events.begin(), r.events.end(),
+                   [](const auto& a, const auto& b) { return a.stamp_ns() < b.stamp_ns(); });
   r.result = w.result;
   r.active = w.active;
   return r;

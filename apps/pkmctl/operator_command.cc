@@ -191,13 +191,20 @@ std::map<std::string, pkm::msg::NodeStatus> latest_statuses(const Target& t) {
   std::map<std::string, pkm::msg::NodeStatus> latest;
   auto until = std::chrono::steady_clock::now() +
                std::chrono::milliseconds(static_cast<int>(t.wait_s * 1e3));
-  bool first = true;
+  bool first = true, complete = false;
   pkm::msg::NodeStatus s;
-  while (std::chrono::steady_clock::now() < until && (expected == 0 || latest.size() < expected)) {
+  while (std::chrono::steady_clock::now() < until) {
     loop.wait(50ms);
     (void)loop.drain_events();
     while (statuses.take(s))
       if (t.node.empty() || t.node == s.node().c_str()) latest[s.node().c_str()] = s;
+    // Every node asked for has reported: 150 ms more, for the rest of what a late reader is sent
+    // (transient-local: up to 32 of each node's statuses, oldest first) — else the first of it,
+    // an old state, is what is shown (seen: a running supervisor shown "ready, cycle 0").
+    if (!complete && expected > 0 && latest.size() >= expected) {
+      complete = true;
+      until = std::min(until, std::chrono::steady_clock::now() + 150ms);
+    }
     if (expected == 0 && first && !latest.empty()) {
       first = false;
       until = std::min(until, std::chrono::steady_clock::now() + 1500ms);

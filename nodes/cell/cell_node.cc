@@ -250,9 +250,15 @@ void Node::publish_event(const msg::Event& e) {
 }
 
 void Node::report_events() {
-  // Not real-time: the node's cycle (SCHED_FIFO where the graph says so) goes first.
-  const sched_param normal{0};
-  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
+  // Behind the node's cycle, ahead of the rest of the host: in a realtime node (SCHED_FIFO,
+  // inherited) the lowest FIFO priority — the loop's threads (60 and up) go first, and an event
+  // is not kept waiting behind every ordinary process on a loaded host.
+  int policy = SCHED_OTHER;
+  sched_param param{};
+  if (pthread_getschedparam(pthread_self(), &policy, &param) == 0 && policy != SCHED_OTHER) {
+    param.sched_priority = sched_get_priority_min(SCHED_FIFO);
+    (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  }
   msg::Event e;
   std::uint32_t rung = 0;
   std::uint64_t told = 0;
