@@ -189,18 +189,42 @@ std::vector<std::string> cell_commands(const std::string& dir,
   return commands;
 }
 
+// How many messages the recording holds per topic (the name after the prefix).
+// Per topic, what the recording holds: the loop's topics by distinct cycle (a state the lockstep
+// plant re-sent after 20 ms without a command, and the effort and command that answered it
+// again, are the same cycle: on a loaded machine the separate layout re-sends more), the others
+// by message.
+std::map<std::string, int> recorded_counts(const std::string& path) {
+  std::map<std::string, int> counts;
+  std::map<std::string, std::set<std::uint64_t>> cycles;
+  const auto c = pkm::recording::read_mcap(path);
+  for (const auto& m : c.messages) {
+    const auto& full = c.channels.at(m.channel_id).topic;
+    const std::string topic = full.substr(full.rfind('/') + 1);
+    auto seq_of = [&](auto sample) -> std::optional<std::uint64_t> {
+      if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), sample)) return std::nullopt;
+      return sample.seq();
+    };
+    std::optional<std::uint64_t> seq;
+    if (topic == "state") seq = seq_of(pkm::msg::JointState{});
+    if (topic == "effort") seq = seq_of(pkm::msg::Effort{});
+    if (topic == "command") seq = seq_of(pkm::msg::Command{});
+    if (seq)
+      cycles[topic].insert(*seq);
+    else
+      ++counts[topic];
+  }
+  for (const auto& [topic, seqs] : cycles) counts[topic] = static_cast<int>(seqs.size());
+  return counts;
+}
+
 // Issue 28: the logger records every sample of the reliable topics that was published, the last
 // ones too (its final drain once skipped the setpoints): the setpoint batches the trajectory cut
 // (blocks of 16 indices, MAX_SETPOINT_BATCH), the run's one result, and the events — one log line
 // each where its node published it (Node::publish_event), in the cell's node logs in `dir` (not
 // those of what runs beside it: an intruder's events never reach a secure cell).
 void expect_every_reliable_sample_recorded(const std::string& dir, int samples) {
-  std::map<std::string, int> recorded;
-  const auto c = pkm::recording::read_mcap(dir + "/run.mcap");
-  for (const auto& m : c.messages) {
-    const auto& full = c.channels.at(m.channel_id).topic;
-    ++recorded[full.substr(full.rfind('/') + 1)];
-  }
+  auto recorded = recorded_counts(dir + "/run.mcap");
   int logged_events = 0;
   const std::set<std::string> cell = {"trajectory", "controller",   "supervisor",
                                       "logger",     "plant_server", "pkm_process"};
@@ -315,35 +339,6 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
   EXPECT_EQ(results[0].missed_commands(), lost);
   check_recording(dir + "/run.mcap", /*complete=*/true, static_cast<int>(ours.size()));
   expect_every_reliable_sample_recorded(dir, static_cast<int>(ours.size()));
-}
-
-// How many messages the recording holds per topic (the name after the prefix).
-// Per topic, what the recording holds: the loop's topics by distinct cycle (a state the lockstep
-// plant re-sent after 20 ms without a command, and the effort and command that answered it
-// again, are the same cycle: on a loaded machine the separate layout re-sends more), the others
-// by message.
-std::map<std::string, int> recorded_counts(const std::string& path) {
-  std::map<std::string, int> counts;
-  std::map<std::string, std::set<std::uint64_t>> cycles;
-  const auto c = pkm::recording::read_mcap(path);
-  for (const auto& m : c.messages) {
-    const auto& full = c.channels.at(m.channel_id).topic;
-    const std::string topic = full.substr(full.rfind('/') + 1);
-    auto seq_of = [&](auto sample) -> std::optional<std::uint64_t> {
-      if (!pkm::runtime::deserialize(m.data.data(), m.data.size(), sample)) return std::nullopt;
-      return sample.seq();
-    };
-    std::optional<std::uint64_t> seq;
-    if (topic == "state") seq = seq_of(pkm::msg::JointState{});
-    if (topic == "effort") seq = seq_of(pkm::msg::Effort{});
-    if (topic == "command") seq = seq_of(pkm::msg::Command{});
-    if (seq)
-      cycles[topic].insert(*seq);
-    else
-      ++counts[topic];
-  }
-  for (const auto& [topic, seqs] : cycles) counts[topic] = static_cast<int>(seqs.size());
-  return counts;
 }
 
 std::string cell_dir(int domain) {

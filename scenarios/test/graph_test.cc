@@ -81,7 +81,8 @@ TEST(Graph, MalformedFilesSayWhereAndWhat) {
       << size;
   const auto check = error_of("bad_graph_check.pbtxt");
   EXPECT_NE(check.find("bad_graph_check.pbtxt:3:"), std::string::npos) << check;
-  EXPECT_NE(check.find("unknown check 'torque_limit'; expected one of: wrong_size, non_finite, stale_seq"),
+  EXPECT_NE(check.find(
+                "unknown check 'torque_limit'; expected one of: wrong_size, non_finite, stale_seq"),
             std::string::npos)
       << check;
   const auto cpu = error_of("bad_graph_cpu.pbtxt");

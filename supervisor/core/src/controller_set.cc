@@ -8,11 +8,6 @@
 #include "pkm/supervisor/resumption.h"
 
 namespace pkm::supervisor {
-namespace {
-long long as_seq(std::uint64_t s) noexcept {
-  return static_cast<long long>(s);
-}
-}  // namespace
 
 ControllerSet::ControllerSet(const SupervisorConfig& config, const PlantStates& states,
                              const Resumption& resumption, EventRaiser& events)

@@ -10,11 +10,6 @@
 #include "pkm/supervisor/stop_machine.h"
 
 namespace pkm::supervisor {
-namespace {
-long long as_seq(std::uint64_t s) noexcept {
-  return static_cast<long long>(s);
-}
-}  // namespace
 
 EffortArbiter::EffortArbiter(const SupervisorConfig& config, int actuators, Parts parts)
     : parts_(parts),
@@ -103,7 +98,7 @@ const Verdict* EffortArbiter::classify_late(const msg::Effort& effort, long long
   // Judged, not applied: the rate baseline stays what the drives apply.
   (void)parts_.checker.set_last_output(parts_.commands.applied());
   if (r.tripped) {
-    verdict_ = r.first_trip >= 0 ? r.verdicts[r.first_trip] : Verdict{};
+    verdict_ = r.trip_verdict();
     return &verdict_;
   }
   // Newer than the checker's last state (states not stepped yet), older than ours.

@@ -10,12 +10,6 @@
 #include "pkm/supervisor/resumption.h"
 
 namespace pkm::supervisor {
-namespace {
-// The verdict that made `r` a trip (a blank one if none was stored).
-Verdict first_trip(const CheckResult& r) noexcept {
-  return r.first_trip >= 0 ? r.verdicts[r.first_trip] : Verdict{};
-}
-}  // namespace
 
 StopMachine::StopMachine(const robots::ParallelRobot& robot, const SupervisorConfig& config,
                          Parts parts)
@@ -183,7 +177,7 @@ void StopMachine::run_stop() noexcept {
   tau_ = out_tau_;
   const auto& r = parts_.checker.check_effort(parts_.states.newest().seq(), tau_, out_tau_);
   if (r.tripped) {
-    const Verdict v = first_trip(r);
+    const Verdict v = r.trip_verdict();
     char text[160];
     format_verdict(text, sizeof text, v);
     parts_.events.raise(event_reason(v.check), msg::STOP_CAT0, v.actuator, v.value, v.limit,

@@ -9,15 +9,6 @@
 namespace pkm::supervisor {
 namespace {
 
-long long as_seq(std::uint64_t s) noexcept {
-  return static_cast<long long>(s);
-}
-
-// The verdict that made `r` a trip (a blank one if none was stored).
-Verdict first_trip(const CheckResult& r) noexcept {
-  return r.first_trip >= 0 ? r.verdicts[r.first_trip] : Verdict{};
-}
-
 // The configuration's timing fields, before any part is built from them.
 SupervisorConfig validated(SupervisorConfig c) {
   auto require = [](const DurationSetting& setting, double value, std::string_view prefix = "") {
@@ -340,7 +331,7 @@ bool SupervisorCore::forward() noexcept {
   const auto& r =
       late ? checker_.check_effort_at(answered_X_, pending.seq(), tau_, out_tau_, allowance)
            : checker_.check_effort(pending.seq(), tau_, out_tau_, allowance);
-  if (r.tripped) return rejected(first_trip(r));
+  if (r.tripped) return rejected(r.trip_verdict());
   const msg::Effort law = arbiter_.take_pending();  // fixed-size: its gains and reference go along
   if (const Verdict* sustained = saturation_.observe(r, k))
     stops_.trip(*sustained, config_.reactions.of(Check::kSustainedSaturation));

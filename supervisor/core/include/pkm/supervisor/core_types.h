@@ -127,6 +127,11 @@ struct SupervisorCounts {
   std::array<long long, 5> while_stopped{};  ///< per Mode: efforts not applied in that mode
 };
 
+/// A message's seq as the signed count the core compares (−1: none; never wraps in practice).
+inline long long as_seq(std::uint64_t seq) noexcept {
+  return static_cast<long long>(seq);
+}
+
 /// An operator's request answered: accepted or refused, and why.
 struct SupervisorReply {
   bool ok = false;

@@ -160,6 +160,10 @@ struct CheckResult {
   void clear() noexcept;
   /// The first stored verdict with this check, or nullptr.
   const Verdict* find(Check check) const noexcept;
+  /// The verdict that made the result a trip (a blank one if none was stored).
+  Verdict trip_verdict() const noexcept {
+    return first_trip >= 0 ? verdicts[first_trip] : Verdict{};
+  }
   const Verdict* begin() const noexcept { return verdicts.data(); }
   const Verdict* end() const noexcept { return verdicts.data() + count; }
 };
