@@ -6,14 +6,15 @@
 # See bench/README.md for how to run them and the targets.
 foreach(bench law_step_bench sim_bench)
   add_executable(${bench} ${bench}.cc)
-  target_link_libraries(${bench} PRIVATE pkm_sim benchmark::benchmark
+  target_link_libraries(${bench} PRIVATE pkm_sim pkm_robot_description benchmark::benchmark
     $<BUILD_INTERFACE:pkm_warnings>)
 endforeach()
 
 # supervisor_check_bench  the safety supervisor's LimitChecker::check_state + check_effort per
 #                         cycle on every robot, plus an inverse-geometry baseline.
 add_executable(supervisor_check_bench supervisor_check_bench.cc)
-target_link_libraries(supervisor_check_bench PRIVATE pkm_supervisor_limits benchmark::benchmark
+target_link_libraries(supervisor_check_bench PRIVATE pkm_supervisor_limits pkm_robot_description
+  benchmark::benchmark
   $<BUILD_INTERFACE:pkm_warnings>)
 
 # periodic_loop_bench  the host's floor for a periodic loop: lateness of bare absolute-time

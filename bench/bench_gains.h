@@ -5,6 +5,7 @@
 
 #include "pkm/controllers/starting_gains.h"
 #include "pkm/references/joint_reference.h"
+#include "pkm/robots/catalogue.h"
 
 namespace pkm::bench {
 
@@ -13,7 +14,7 @@ inline const char* thesis_trajectory(std::string_view robot) {
 }
 
 inline controllers::ParameterSet gains(std::string_view robot, std::string_view law) {
-  return controllers::starting_gains(robot, law);
+  return controllers::starting_gains(robots::make_robot(robot), law);
 }
 
 }  // namespace pkm::bench

@@ -8,6 +8,8 @@ target_link_libraries(pkm_types INTERFACE Eigen3::Eigen)
 install(TARGETS pkm_types EXPORT pkm_cellTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+add_subdirectory(config)
+
 if(PKM_BUILD_TESTS)
   add_subdirectory(testing)
 endif()

@@ -30,7 +30,7 @@ endif()
 
 # Configuration schemas (protobuf): scenario files and graph files. One library.
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/proto_gen/pkm/config)
-add_library(pkm_config_proto scenario.proto graph.proto)
+add_library(pkm_config_proto scenario.proto graph.proto robot.proto)
 protobuf_generate(TARGET pkm_config_proto LANGUAGE cpp
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/proto_gen/pkm/config
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,8 +1,8 @@
 # pkm_scenarios: the configuration loader (protobuf text, file:line:column errors) and the
 # thesis experiments as scenario files run through the in-process closed loop.
 pkm_add_library(pkm_scenarios
-  SOURCES src/text_proto.cc src/scenario.cc src/graph.cc
-  PUBLIC_DEPS pkm_sim pkm_config_proto pkm_supervisor_limits
+  SOURCES src/scenario.cc src/graph.cc
+  PUBLIC_DEPS pkm_sim pkm_config_proto pkm_config_loader pkm_robot_description pkm_supervisor_limits
   TEST test/scenario_test.cc test/graph_test.cc)
 target_compile_definitions(pkm_scenarios PRIVATE
   PKM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files")

@@ -23,6 +23,8 @@
 
 #include <gtest/gtest.h>
 
+#include "pkm/robots/catalogue.h"
+
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_harness.h"
@@ -507,6 +509,18 @@ TEST(DistributedCell, AGraphsDelayedAndLostCommandsAreReproducedInLockstep) {
 
 TEST(DistributedCell, DualVLockstepEqualsInProcess) {
   expect_same_as_in_process("small_dual_v.pbtxt", 4, 180 + getpid() % 20);
+}
+
+// Issue 29: one's own robot from a description file — a Delta with longer arms and forearms, a
+// heavier plate and arms, other effort limits, written for this test — runs the main job's law
+// (adaptive RISE) through the real processes, equal to the in-process run per sample.
+TEST(DistributedCell, OnesOwnDeltaFromARobotFileEqualsInProcess) {
+  const auto s = pkm::scenarios::Scenario::load(kData + "/small_my_delta.pbtxt");
+  ASSERT_EQ(s.robot_name(), "my_delta");
+  EXPECT_FALSE(
+      pkm::robots::same_geometry(s.robot_description(), pkm::robots::robot_description("delta")));
+  EXPECT_EQ(s.spec().robot_file(), kData + "/my_delta_robot.pbtxt");  // made absolute
+  expect_same_as_in_process("small_my_delta.pbtxt", 3, private_domain(16));
 }
 
 // The backend of this run (PKM_DDS_BACKEND: the /cyclone twins) and the other one.

@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
                                   : graph.nodes_of(config::CONTROLLER).front().name;
   const auto scenario = graph.scenario();
   const int n = scenario.make_plant().robot().num_actuators();
-  const std::uint64_t robot = cell::robot_id(scenario.spec().robot(), graph.prefix());
+  const std::uint64_t robot = cell::robot_id(scenario.robot_name(), graph.prefix());
   const auto dds = deploy::dds_config(graph, nullptr, "");
   std::unique_ptr<runtime::Participant> participant;
   try {

@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/deploy/security.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
 
@@ -41,7 +41,7 @@ CellTarget parse_cell_target(std::vector<std::string_view>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
     if (a == "--graph")
@@ -59,8 +59,7 @@ CellTarget parse_cell_target(std::vector<std::string_view>& args) {
   }
   args = rest;
   if (backend && *backend != "fastdds" && *backend != "cyclone")
-    throw pkm::scenarios::ConfigError("--backend must be fastdds or cyclone, not '" + *backend +
-                                      "'");
+    throw pkm::config::ConfigError("--backend must be fastdds or cyclone, not '" + *backend + "'");
   if (graph_file) {
     t.graph = pkm::scenarios::Graph::load(*graph_file);
     t.domain = t.graph->domain();
@@ -70,7 +69,7 @@ CellTarget parse_cell_target(std::vector<std::string_view>& args) {
     if (h) t.host = h->name();
     t.dds = pkm::deploy::dds_config(*t.graph, h, backend.value_or(""));
   } else if (host) {
-    throw pkm::scenarios::ConfigError("--host names a host of a graph: give --graph too");
+    throw pkm::config::ConfigError("--host names a host of a graph: give --graph too");
   } else if (backend) {
     t.dds.backend = *backend;
   }

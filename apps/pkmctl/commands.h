@@ -5,6 +5,8 @@
 
 namespace pkmctl {
 int robots_command(bool json);
+int robot_check_command(std::string_view file, bool json);
+int robot_export_command(std::string_view name);
 int sim_command(const std::vector<std::string_view>& args);
 int launch_command(const std::vector<std::string_view>& args);
 int status_command(const std::vector<std::string_view>& args);

@@ -5,8 +5,8 @@
 
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/deploy/bundle.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
 
@@ -17,7 +17,7 @@ int deploy_command(const std::vector<std::string_view>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
     if (a == "--out")
@@ -29,11 +29,10 @@ int deploy_command(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
-                                        "' (see pkmctl deploy --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + a + "' (see pkmctl deploy --help)");
   }
   if (file.empty() || out.empty())
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "expected a GRAPH file and --out DIR (see pkmctl deploy --help)");
   const auto graph = pkm::scenarios::Graph::load(file);
   const auto dirs = pkm::deploy::write_bundles(graph, out, options);

@@ -11,6 +11,7 @@
 
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/recording/cdr_json.h"
 #include "pkm/recording/idl_text.h"
 #include "pkm/runtime/cell_topics.h"
@@ -18,7 +19,6 @@
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/message_traits.h"
 #include "pkm/runtime/node_loop.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
 namespace {
@@ -61,8 +61,8 @@ int topics_command(const std::vector<std::string_view>& arguments) {
     else if (args[i] == "--listen" && i + 1 < args.size())
       listen_s = std::stod(std::string(args[++i]));
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(args[i]) +
-                                        "' (see pkmctl topics --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + std::string(args[i]) +
+                                     "' (see pkmctl topics --help)");
   }
   pkm::runtime::Discovery discovery(t.participant("pkmctl-topics"));
   discovery.listen(std::chrono::milliseconds(static_cast<int>(listen_s * 1e3)));
@@ -124,11 +124,10 @@ int echo_command(const std::vector<std::string_view>& arguments) {
     else if (topic.empty() && !args[i].empty() && args[i][0] != '-')
       topic = args[i];
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(args[i]) +
-                                        "' (see pkmctl echo --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + std::string(args[i]) +
+                                     "' (see pkmctl echo --help)");
   }
-  if (topic.empty())
-    throw pkm::scenarios::ConfigError("echo needs a TOPIC, e.g. pkmctl echo state");
+  if (topic.empty()) throw pkm::config::ConfigError("echo needs a TOPIC, e.g. pkmctl echo state");
   if (topic.rfind(t.prefix, 0) == 0) topic = topic.substr(t.prefix.size());  // a full name
   if (once && timeout_s <= 0) timeout_s = 10;
   const pkm::recording::IdlTypes types(pkm::recording::message_idl());
@@ -165,7 +164,7 @@ int echo_command(const std::vector<std::string_view>& arguments) {
                    topic.c_str(), timeout_s);
   });
   if (status < 0)
-    throw pkm::scenarios::ConfigError("no cell topic '" + topic + "'; expected one of: " + names);
+    throw pkm::config::ConfigError("no cell topic '" + topic + "'; expected one of: " + names);
   return status;
 }
 

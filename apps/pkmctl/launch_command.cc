@@ -27,9 +27,9 @@
 #include "cell_target.h"
 #include "commands.h"
 #include "launch_report.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
-#include "pkm/scenarios/text_proto.h"
 #include "run_folder.h"
 
 namespace pkmctl {
@@ -150,7 +150,7 @@ void refuse_what_cannot_compose(const pkm::scenarios::Graph& graph, const std::s
     if (!(p.host.empty() || p.host == host)) continue;
     if (const auto why = pkm::deploy::why_not_composed(graph, p, cyclone); !why.empty()) {
       fs::remove_all(run_dir);
-      throw pkm::scenarios::ConfigError(graph_file + ": " + why);
+      throw pkm::config::ConfigError(graph_file + ": " + why);
     }
   }
 }
@@ -168,7 +168,7 @@ LaunchOptions parse_launch_options(const std::vector<std::string_view>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
     if (a == "--domain")
@@ -188,15 +188,14 @@ LaunchOptions parse_launch_options(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-' && o.file.empty())
       o.file = a;
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
-                                        "' (see pkmctl launch --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + a + "' (see pkmctl launch --help)");
   }
   if (o.file.empty() == o.scenario_file.empty())
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "expected a GRAPH file, or --scenario FILE for the default cell (see pkmctl launch "
         "--help)");
   if (o.mode && *o.mode != "lockstep" && *o.mode != "realtime")
-    throw pkm::scenarios::ConfigError("--mode must be lockstep or realtime, not '" + *o.mode + "'");
+    throw pkm::config::ConfigError("--mode must be lockstep or realtime, not '" + *o.mode + "'");
   return o;
 }
 
@@ -221,7 +220,7 @@ LaunchPlan plan_launch(const LaunchOptions& o) {
   // A secure graph's DDS Security documents name its domain and its topics: on another, every
   // participant would be refused.
   if (!g.spec().dds().security().empty() && (p.domain != g.domain() || p.prefix != g.prefix()))
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "--domain/--prefix: the DDS Security documents of this graph (" +
         g.spec().dds().security() + ") are for domain " + std::to_string(g.domain()) +
         " and prefix '" + g.prefix() +
@@ -390,7 +389,7 @@ RunReport make_report(RunWatch& w, const std::vector<Child>& children,
   RunReport r;
   r.graph = graph.name();
   r.scenario = graph.scenario().spec().name();
-  r.robot = graph.scenario().spec().robot();
+  r.robot = graph.scenario().robot_name();
   r.run_dir = run_dir.string();
   r.controller = graph.active_controller();
   r.realtime = realtime;

@@ -15,11 +15,17 @@ namespace {
 using Args = std::vector<std::string_view>;
 
 int robots(const Args& args) {
-  if (args.size() > 1 || (args.size() == 1 && args[0] != "--json")) {
-    std::fprintf(stderr, "pkmctl robots: expected no option or --json\n");
+  const bool json = !args.empty() && args.back() == "--json";
+  const Args rest(args.begin(), args.end() - (json ? 1 : 0));
+  if (rest.size() == 2 && rest[0] == "check") return pkmctl::robot_check_command(rest[1], json);
+  if (rest.size() == 2 && rest[0] == "export" && !json)
+    return pkmctl::robot_export_command(rest[1]);
+  if (!rest.empty()) {
+    std::fprintf(stderr,
+                 "pkmctl robots: expected no argument, check FILE or export NAME (see --help)\n");
     return 2;
   }
-  return pkmctl::robots_command(args.size() == 1);
+  return pkmctl::robots_command(json);
 }
 
 struct Command {
@@ -100,7 +106,11 @@ constexpr Command kCommands[] = {
      pkmctl::monitor_command},
     {"robots",
      "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
-     "                                  and the workspace check of every thesis trajectory\n",
+     "                                  and the workspace check of every thesis trajectory\n"
+     "  robots check FILE [--json]      loads one's own robot file and checks it (fields, home,\n"
+     "                                  FK∘IK, mass matrix, conditioning over its workspace);\n"
+     "                                  exit 1 with file:line:column and the field if refused\n"
+     "  robots export NAME              prints a shipped robot's file: the start of one's own\n",
      robots},
 };
 

@@ -21,10 +21,10 @@
 
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/node_loop.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
 namespace {
@@ -211,8 +211,8 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
     if (a == "--once")
       once = true;
     else
-      throw pkm::scenarios::ConfigError("unexpected argument '" + std::string(a) +
-                                        "' (see pkmctl monitor --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + std::string(a) +
+                                     "' (see pkmctl monitor --help)");
   }
   pkm::runtime::Participant participant(t.participant("pkmctl-monitor"));
   using pkm::runtime::TopicKind;
@@ -230,7 +230,7 @@ int monitor_command(const std::vector<std::string_view>& arguments) {
        {&statuses.core(), &events.core(), &states.core(), &setpoints.core(), &commands.core()})
     loop.watch(*core, Wake::kOnTimeout);
   Dashboard board;
-  if (t.graph) board.robot.emplace(pkm::robots::make_robot(t.graph->scenario().spec().robot()));
+  if (t.graph) board.robot.emplace(t.graph->scenario().robot());
   RawTerminal terminal;
   const bool tty = isatty(1);
   const auto started = Clock::now();

@@ -17,9 +17,9 @@
 
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkmctl {
 namespace {
@@ -44,37 +44,37 @@ Target parse(std::vector<std::string_view> args, Takes takes = Takes::kNothing) 
     if (a == "--json") {
       t.json = true;
     } else if (takes == Takes::kAtCycle && a == "--at-cycle") {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
       char* end = nullptr;
       const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
       if (v.empty() || *end != '\0' || v[0] == '-' || n == 0)
-        throw pkm::scenarios::ConfigError("--at-cycle must be a cycle number > 0, not '" + v + "'");
+        throw pkm::config::ConfigError("--at-cycle must be a cycle number > 0, not '" + v + "'");
       t.at_cycle = n;
     } else if (takes == Takes::kWait && a == "--wait") {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
       char* end = nullptr;
       t.wait_s = std::strtod(v.c_str(), &end);
       if (v.empty() || *end != '\0' || !(t.wait_s > 0 && t.wait_s <= 600))
-        throw pkm::scenarios::ConfigError("--wait must be seconds in (0, 600], not '" + v + "'");
+        throw pkm::config::ConfigError("--wait must be seconds in (0, 600], not '" + v + "'");
     } else if (takes == Takes::kWait && a == "--node") {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       t.node = std::string(args[++i]);
       if (t.graph) {
         const auto& nodes = t.graph->nodes();
         if (std::none_of(nodes.begin(), nodes.end(),
                          [&](const auto& n) { return n.name == t.node; }))
-          throw pkm::scenarios::ConfigError("--node: the graph has no node '" + t.node + "'");
+          throw pkm::config::ConfigError("--node: the graph has no node '" + t.node + "'");
       }
     } else if (takes == Takes::kCategory && a == "--category") {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       const std::string v(args[++i]);
       if (v != "0" && v != "1" && v != "2")
-        throw pkm::scenarios::ConfigError("--category must be 0, 1 or 2, not '" + v + "'");
+        throw pkm::config::ConfigError("--category must be 0, 1 or 2, not '" + v + "'");
       t.category = std::stoi(v);
     } else {
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
+      throw pkm::config::ConfigError("unexpected argument '" + a + "' (see pkmctl help)");
     }
   }
   return t;
@@ -285,7 +285,7 @@ int reset_command(const std::vector<std::string_view>& args) {
 
 int swap_command(const std::vector<std::string_view>& args) {
   if (args.empty() || args[0].substr(0, 2) == "--")
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "swap needs the controller_id to make active, e.g. pkmctl swap arise --graph G");
   const std::string id(args[0]);
   return request(parse({args.begin() + 1, args.end()}, Takes::kAtCycle), pkm::msg::VERB_SWAP, id,

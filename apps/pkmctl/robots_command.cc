@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
+#include "pkm/robots/robot_file.h"
 #include "pkm/trajectory/builtin.h"
 
 namespace pkmctl {
@@ -84,6 +85,34 @@ int robots_command(bool json) {
   }
   if (json) std::printf("], \"all_feasible\": %s}\n", all_feasible ? "true" : "false");
   return all_feasible ? 0 : 1;
+}
+
+int robot_check_command(std::string_view file, bool json) {
+  const auto robot = robots::load_robot_file(std::string(file));  // refusals throw: exit 1
+  const auto& d = robot.description;
+  const auto r = robots::check_workspace(d);
+  if (json) {
+    std::printf(
+        "{\"file\": \"%s\", \"name\": \"%s\", \"actuators\": %zu, \"dof\": %zu, \"ok\": true, "
+        "\"poses_checked\": %d, \"worst_condition_number\": %.6g, \"min_transmission\": %.6g, "
+        "\"max_round_trip\": %.3g, \"min_mass_eigenvalue\": %.6g}\n",
+        json_escape(robot.origin).c_str(), d.name.c_str(), d.chains.size(), d.axes.size(), r.poses,
+        r.worst_condition, r.min_transmission, r.max_round_trip, r.min_mass_eigenvalue);
+    return 0;
+  }
+  std::printf("%s: robot '%s', %zu actuators, %zu DOF: ok\n", robot.origin.c_str(), d.name.c_str(),
+              d.chains.size(), d.axes.size());
+  std::printf(
+      "  workspace: %d poses, worst κ %.3g (bound %g), min transmission %.3g (bound %g), "
+      "FK∘IK within %.2g, smallest eigenvalue of M %.4g\n",
+      r.poses, r.worst_condition, d.max_condition_number, r.min_transmission, d.min_transmission,
+      r.max_round_trip, r.min_mass_eigenvalue);
+  return 0;
+}
+
+int robot_export_command(std::string_view name) {
+  std::fputs(robots::shipped_robot_text(name).c_str(), stdout);
+  return 0;
 }
 
 }  // namespace pkmctl

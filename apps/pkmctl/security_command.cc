@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/deploy/security.h"
 #include "pkm/runtime/participant.h"
-#include "pkm/scenarios/text_proto.h"
 
 extern char** environ;
 
@@ -111,14 +111,14 @@ struct SecurityOptions {
 
 SecurityOptions parse_security_options(const std::vector<std::string_view>& args) {
   if (args.empty() || args[0] != "init")
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "security takes 'init GRAPH --out DIR [--days N] [--encrypt-loop]' (see pkmctl security "
         "--help)");
   SecurityOptions o;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw pkm::scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw pkm::config::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
     if (a == "--out") {
@@ -130,18 +130,18 @@ SecurityOptions parse_security_options(const std::vector<std::string_view>& args
       char* end = nullptr;
       const long d = std::strtol(v.c_str(), &end, 10);
       if (v.empty() || *end != '\0' || d < 1 || d > 36500)
-        throw pkm::scenarios::ConfigError("--days must be a number of days from 1 to 36500, not '" +
-                                          v + "'");
+        throw pkm::config::ConfigError("--days must be a number of days from 1 to 36500, not '" +
+                                       v + "'");
       o.days = static_cast<int>(d);
     } else if (!a.empty() && a[0] != '-' && o.file.empty()) {
       o.file = a;
     } else {
-      throw pkm::scenarios::ConfigError("unexpected argument '" + a +
-                                        "' (see pkmctl security --help)");
+      throw pkm::config::ConfigError("unexpected argument '" + a +
+                                     "' (see pkmctl security --help)");
     }
   }
   if (o.file.empty() || o.out.empty())
-    throw pkm::scenarios::ConfigError(
+    throw pkm::config::ConfigError(
         "expected a GRAPH file and --out DIR (see pkmctl security --help)");
   return o;
 }

@@ -1,15 +1,17 @@
 // pkmctl sim: runs a scenario (or one law on one robot) through the in-process closed loop.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 
 #include "commands.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/controllers/starting_gains.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/scenarios/scenario.h"
-#include "pkm/scenarios/text_proto.h"
 #include "pkm/trajectory/builtin.h"
 
 namespace pkmctl {
@@ -23,7 +25,7 @@ int list() {
     try {
       const auto s = scenarios::Scenario::load(f);
       std::printf("  %-44s experiment %d, %s: %s\n", f.string().c_str(), s.spec().experiment(),
-                  s.spec().robot().c_str(), s.spec().description().c_str());
+                  s.robot_name().c_str(), s.spec().description().c_str());
     } catch (const std::exception& e) {
       std::printf("  %-44s INVALID: %s\n", f.string().c_str(), e.what());
     }
@@ -49,7 +51,7 @@ SimOptions parse_sim_options(const std::vector<std::string_view>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw scenarios::ConfigError("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw config::ConfigError("option " + a + " needs a value");
       return std::string(args[++i]);
     };
     if (a == "--list")
@@ -75,7 +77,7 @@ SimOptions parse_sim_options(const std::vector<std::string_view>& args) {
     else if (!a.empty() && a[0] != '-')
       o.files.push_back(a);
     else
-      throw scenarios::ConfigError("unexpected argument '" + a + "' (see pkmctl sim --help)");
+      throw config::ConfigError("unexpected argument '" + a + "' (see pkmctl sim --help)");
   }
   return o;
 }
@@ -111,21 +113,40 @@ int markdown_tables(SimOptions o) {
   return all_ok ? 0 : 1;
 }
 
+// --robot NAME|FILE: a shipped robot's name, or one's own robot file (a path: it has a '/' or
+// ends in .pbtxt). The robot itself, loaded and checked.
+robots::ParallelRobot robot_of(const std::string& robot, bool is_file) {
+  if (is_file) return robots::ParallelRobot(robots::load_robot_file(robot).description);
+  const auto names = robots::robot_names();
+  if (std::find(names.begin(), names.end(), robot) == names.end())
+    throw config::ConfigError("--robot: unknown robot '" + robot +
+                              "' (pkmctl robots lists them; or give a robot file's path)");
+  return robots::make_robot(robot);
+}
+
 // --robot R --law L [--trajectory T] [--duration S] [--param NAME=V,…]: a scenario composed as
 // text, so that it goes through the one loader and its checks; without --param, the law's
 // tested starting gains on that robot.
 scenarios::Scenario composed_scenario(const SimOptions& o) {
   if (o.robot.empty() || o.law.empty())
-    throw scenarios::ConfigError(
+    throw config::ConfigError(
         "expected a scenario FILE, or --robot R --law L (see pkmctl sim --help)");
+  const bool is_file = o.robot.find('/') != std::string::npos ||
+                       (o.robot.size() > 6 && o.robot.substr(o.robot.size() - 6) == ".pbtxt");
+  const robots::ParallelRobot model = robot_of(o.robot, is_file);
+  const char* thesis = references::thesis_trajectory_for(model.name());
+  if (o.traj.empty() && !thesis)
+    throw config::ConfigError("--trajectory: the thesis ran no trajectory on '" + model.name() +
+                              "'; name one (pkmctl sim --list)");
   std::ostringstream text;
-  text << "name: \"" << o.robot << "_" << o.law << "\"\nrobot: \"" << o.robot << "\"\n"
-       << "trajectory { builtin: \""
-       << (o.traj.empty() ? std::string(references::thesis_trajectory_for(o.robot)) : o.traj)
-       << "\" " << (o.duration.empty() ? "" : "duration_s: " + o.duration) << " }\n"
+  text << "name: \"" << model.name() << "_" << o.law << "\"\n"
+       << (is_file ? "robot_file: \"" + std::filesystem::absolute(o.robot).string()
+                   : "robot: \"" + o.robot)
+       << "\"\ntrajectory { builtin: \"" << (o.traj.empty() ? std::string(thesis) : o.traj) << "\" "
+       << (o.duration.empty() ? "" : "duration_s: " + o.duration) << " }\n"
        << "controller { law: \"" << o.law << "\"\n";
   std::vector<std::string> params = o.params;
-  const controllers::ParameterSet starting = controllers::starting_gains(o.robot, o.law);
+  const controllers::ParameterSet starting = controllers::starting_gains(model, o.law);
   if (params.empty())
     for (const auto& [name, values] : starting.values()) {
       std::string joined;
@@ -135,7 +156,7 @@ scenarios::Scenario composed_scenario(const SimOptions& o) {
   for (const auto& p : params) {
     const auto eq = p.find('=');
     if (eq == std::string::npos)
-      throw scenarios::ConfigError("--param expects NAME=V[,V…], got '" + p + "'");
+      throw config::ConfigError("--param expects NAME=V[,V…], got '" + p + "'");
     text << "  parameter { name: \"" << p.substr(0, eq) << "\" value: [" << p.substr(eq + 1)
          << "] }\n";
   }
@@ -150,7 +171,7 @@ int sim_command(const std::vector<std::string_view>& args) {
   if (o.list) return list();
   if (o.markdown) return markdown_tables(o);
   if (o.files.size() > 1)
-    throw scenarios::ConfigError("expected one scenario FILE (or --markdown FILES…)");
+    throw config::ConfigError("expected one scenario FILE (or --markdown FILES…)");
   const auto scenario =
       o.files.empty() ? composed_scenario(o) : scenarios::Scenario::load(o.files[0]);
   const auto result = scenario.run(o.csv_dir);

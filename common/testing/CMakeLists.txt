@@ -1,7 +1,8 @@
 # pkm_testing: helpers for the test suites only (never linked into a product binary).
 add_library(pkm_testing STATIC src/allocation_counter.cc)
 target_include_directories(pkm_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pkm_testing PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
+# Tests name the shipped robots ("delta", …): every test binary can load them.
+target_link_libraries(pkm_testing PUBLIC pkm_robot_description PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
 
 # pkm_test_main: the main of every test binary (GoogleTest's, in a private scratch folder that
 # is removed when the run passed). Link it instead of pkm_test_main.

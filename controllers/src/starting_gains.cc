@@ -5,17 +5,43 @@
 
 namespace pkm::controllers {
 
-ParameterSet starting_gains(std::string_view robot, std::string_view law) {
-  const bool delta = robot == "delta", veloce = robot == "veloce", dual = robot == "dual_v";
-  const double I = delta ? 0.02 : veloce ? 0.06 : dual ? 0.1 : 30.0;  // kg·m² or kg
-  const double w = 2 * M_PI * (veloce ? 25.0 : 15.0);
+namespace {
+
+// The reference actuator-side inertia: the robot's tuning, else the largest diagonal entry of
+// its mass matrix M at home with nominal Φ (kg·m² or kg).
+double reference_inertia(const robots::ParallelRobot& robot) {
+  const auto& tuning = robot.description().tuning;
+  if (tuning.reference_inertia > 0) return tuning.reference_inertia;
+  const auto k = robot.kinematics_from_pose(robot.home_pose(), PoseVector::Zero(robot.num_dof()));
+  JointMatrix M, C;
+  JointVector G;
+  robot.joint_space_model(k, robot.nominal_parameters(), M, C, G);
+  return M.diagonal().maxCoeff();
+}
+
+// Adaptation gains per estimated entry (platform mass, then its inertia where it turns): the
+// inertia column of Yd is large (α̈ up to ~75 rad/s² on D.3), so its gain is much smaller, as in
+// the thesis's K = 7.5·diag(1, 0.1).
+std::vector<double> adaptation_gains(const robots::RobotDescription& d) {
+  if (!d.tuning.adaptation_gain.empty()) return d.tuning.adaptation_gain;
+  if (d.platform_inertia_parameter < 0) return {0.5};
+  return {0.5, 0.05};
+}
+
+double l1_value(const robots::RobotDescription& d, std::string_view name, double derived) {
+  for (const auto& [n, v] : d.tuning.l1)
+    if (n == name) return v;
+  return derived;
+}
+
+}  // namespace
+
+ParameterSet starting_gains(const robots::ParallelRobot& robot, std::string_view law) {
+  const auto& d = robot.description();
+  const double I = reference_inertia(robot);
+  const double w = 2 * M_PI * (d.tuning.bandwidth_hz > 0 ? d.tuning.bandwidth_hz : 15.0);
   const double kp = I * w * w, kd = 2 * 0.9 * w * I;
-  // Adaptation gains per estimated entry (plate mass, then plate inertia where the robot turns):
-  // the inertia column of Yd is large (α̈ up to ~75 rad/s² on D.3), so its gain is much smaller,
-  // as in the thesis's K = 7.5·diag(1, 0.1).
-  const std::vector<double> k_adapt = delta    ? std::vector<double>{0.5}
-                                      : veloce ? std::vector<double>{0.5, 1e-3}
-                                               : std::vector<double>{0.5, 0.05};
+  const std::vector<double> k_adapt = adaptation_gains(d);
   if (law == "computed_torque") return {{"kp", {w * w}}, {"kd", {2 * 0.9 * w}}};
   if (law.rfind("pd", 0) == 0 || law == "augmented_pd") return {{"kp", {kp}}, {"kd", {kd}}};
   if (law == "dcal")
@@ -26,22 +52,17 @@ ParameterSet starting_gains(std::string_view robot, std::string_view law) {
             {"alpha_v", {1.1}},  {"delta_p", {1e-3}},
             {"delta_v", {1e-2}}, {"adaptation_gain", k_adapt}};
   if (law.rfind("l1", 0) == 0) {
-    // L1's PD part Am r = Am ė + Am Λ e: |Am| = kd, Λ = kp / kd; Tables 7.1 / 7.4 on VELOCE and
-    // ARROW (Am = −1000 on ARROW, see exp9's tuning note).
-    const bool arrow = robot == "arrow";
-    const double am = veloce ? -6.0 : arrow ? -1000.0 : -kd;
-    const double lambda = veloce ? 650.0 : arrow ? 725.0 : kp / kd;
+    // L1's PD part Am r = Am ė + Am Λ e: |Am| = kd, Λ = kp / kd, unless the robot's tuning
+    // says (Tables 7.1 / 7.4 on VELOCE and ARROW; Am = −1000 on ARROW, see exp9's tuning note).
+    const double lambda = l1_value(d, "lambda", kp / kd);
     ParameterSet p{{"lambda", {lambda}},
-                   {"am", {am}},
-                   {"z",
-                    {veloce  ? 600.0
-                     : arrow ? 5765.0
-                             : 100.0 * kd}},
-                   {"xi", {veloce || arrow ? 1e6 : 1e3}},
-                   {"theta_max", {arrow ? 35.0 : 50.0}},
-                   {"sigma_max", {arrow ? 35.0 : 30.0}},
+                   {"am", {l1_value(d, "am", -kd)}},
+                   {"z", {l1_value(d, "z", 100.0 * kd)}},
+                   {"xi", {l1_value(d, "xi", 1e3)}},
+                   {"theta_max", {l1_value(d, "theta_max", 50.0)}},
+                   {"sigma_max", {l1_value(d, "sigma_max", 30.0)}},
                    {"filter_wn", {12.0}},
-                   {"filter_zeta", {arrow ? 0.7 : 0.9}}};
+                   {"filter_zeta", {l1_value(d, "filter_zeta", 0.9)}}};
     if (law == "l1_adaptive_ff") {
       // Θ̂˙ = −K Yd^T r with r = ė + Λ e: scale the DCAL gains (which see ė + (ω/2) e) by the
       // ratio of the error weights so both laws adapt at a comparable rate.

@@ -6,6 +6,7 @@
 
 #include "pkm/controllers/parameter_estimate.h"
 #include "pkm/controllers/registry.h"
+#include "pkm/controllers/starting_gains.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/testing/allocation_counter.h"
 #include "pkm/trajectory/builtin.h"
@@ -190,6 +191,44 @@ TEST(Laws, WhatWasNotAppliedIsNotLearntFrom) {
     }
   }
   EXPECT_EQ(laws, 5);  // RISE, RISE + nominal ff, adaptive RISE, DCAL, nonlinear-gain DCAL
+}
+
+}  // namespace
+}  // namespace pkm::controllers
+
+namespace pkm::controllers {
+namespace {
+
+double gain(const ParameterSet& p, const std::string& name) {
+  for (const auto& [n, v] : p.values())
+    if (n == name) return v.at(0);
+  ADD_FAILURE() << "no " << name;
+  return 0;
+}
+
+// Issue 29: a robot's starting gains come from its own description — its tuning, or, when it
+// states none, its own mass matrix at home — never from another robot's numbers.
+TEST(StartingGains, ComeFromTheRobotsOwnTuningOrItsMassMatrix) {
+  const double w = 2 * M_PI * 15.0;
+  const auto thesis = robots::make_robot("delta");  // tuning: reference inertia 0.02 kg·m²
+  EXPECT_DOUBLE_EQ(gain(starting_gains(thesis, "pd"), "kp"), 0.02 * w * w);
+  auto own = robots::robot_description("delta");
+  own.tuning = {};
+  const robots::ParallelRobot plain(own);
+  const auto k = plain.kinematics_from_pose(plain.home_pose(), PoseVector::Zero(3));
+  JointMatrix M, C;
+  JointVector G;
+  plain.joint_space_model(k, plain.nominal_parameters(), M, C, G);
+  EXPECT_DOUBLE_EQ(gain(starting_gains(plain, "pd"), "kp"), M.diagonal().maxCoeff() * w * w);
+  // Twice the masses: twice the gains; and the L1 law's PD part follows the same inertia.
+  own.nominal_parameters *= 2.0;
+  const robots::ParallelRobot heavy(own);
+  EXPECT_NEAR(gain(starting_gains(heavy, "pd"), "kp"), 2 * M.diagonal().maxCoeff() * w * w, 1e-9);
+  EXPECT_NEAR(gain(starting_gains(heavy, "l1"), "am"), -2 * 2 * 0.9 * w * M.diagonal().maxCoeff(),
+              1e-9);
+  // A law from the robot's own gains runs (the registry checks every parameter).
+  EXPECT_NO_THROW(
+      (void)make_controller("adaptive_rise", heavy, starting_gains(heavy, "adaptive_rise")));
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/deploy/dds_config.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkm::deploy {
 namespace fs = std::filesystem;
@@ -40,6 +40,17 @@ std::string read_file(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The scenario file's text with its robot replaced by the bundle's robot.pbtxt.
+std::string scenario_on_robot_file(const fs::path& scenario) {
+  pkm::config::Scenario spec;
+  (void)config::TextProtoFile(scenario, spec);
+  spec.clear_robot();
+  spec.set_robot_file("robot.pbtxt");
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(spec, &text);
+  return "# " + scenario.string() + ", its robot beside it (robot.pbtxt)\n" + text;
 }
 
 bool may_restart(pkm::config::NodeKind kind) {
@@ -171,15 +182,21 @@ std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
   std::vector<BundleFile> files;
   // The effective graph, its scenario beside it: the bundle stands alone on the machine.
   pkm::config::Graph spec;
-  const scenarios::TextProtoFile parsed(graph.path().string(),
-                                        graph.effective_text(graph.domain(), graph.prefix()), spec);
+  const config::TextProtoFile parsed(graph.path().string(),
+                                     graph.effective_text(graph.domain(), graph.prefix()), spec);
   const fs::path scenario = spec.scenario_file();
   spec.set_scenario_file("scenario.pbtxt");
+  // One's own robot (the scenario's robot_file, or the graph's in its place) travels as
+  // robot.pbtxt, named by the bundle's scenario.
+  const std::string& robot_file = graph.scenario().spec().robot_file();
+  spec.clear_robot_file();
   std::string text;
   google::protobuf::TextFormat::PrintToString(spec, &text);
   files.push_back({"graph.pbtxt", "# Host " + host.name() + "'s bundle of " +
                                       graph.path().string() + "\n" + text});
-  files.push_back({"scenario.pbtxt", read_file(scenario)});
+  files.push_back({"scenario.pbtxt",
+                   robot_file.empty() ? read_file(scenario) : scenario_on_robot_file(scenario)});
+  if (!robot_file.empty()) files.push_back({"robot.pbtxt", read_file(robot_file)});
   files.push_back({"dds/fastdds.xml", fastdds_profiles(graph.hosts(), host)});
   files.push_back({"dds/cyclone.xml", cyclone_config(graph.hosts(), host)});
   for (const auto& service : services_of(graph, host))
@@ -193,13 +210,13 @@ std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
 std::vector<fs::path> write_bundles(const scenarios::Graph& graph, const fs::path& out,
                                     const BundleOptions& options) {
   if (graph.hosts().empty())
-    throw scenarios::ConfigError(graph.path().string() +
-                                 ": no host sections: a deployment needs to know which machine "
-                                 "runs which node (host { name address } and node { host })");
+    throw config::ConfigError(graph.path().string() +
+                              ": no host sections: a deployment needs to know which machine "
+                              "runs which node (host { name address } and node { host })");
   // With hosts every node's backend is explicit (dds_config resolves it): no default is used.
   for (const auto& p : graph.processes())
     if (const auto why = why_not_composed(graph, p, false); !why.empty())
-      throw scenarios::ConfigError(graph.path().string() + ": " + why);
+      throw config::ConfigError(graph.path().string() + ": " + why);
   std::vector<fs::path> dirs;
   for (const auto& h : graph.hosts()) {
     const fs::path dir = out / h.name();

@@ -12,15 +12,16 @@
 
 #include <gtest/gtest.h>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
 #include "pkm/deploy/security.h"
-#include "pkm/scenarios/text_proto.h"
+#include "pkm/robots/robot_file.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-using pkm::scenarios::ConfigError;
+using pkm::config::ConfigError;
 using pkm::scenarios::Graph;
 const std::string kData = PKM_TEST_DATA_DIR;
 
@@ -163,6 +164,11 @@ std::string file_text(const std::vector<pkm::deploy::BundleFile>& files, const s
   return {};
 }
 
+std::string file_text_of(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 TEST(Bundle, RestartPoliciesFitEachRoleAndRealtimeNodesGetTheirScheduling) {
   const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
   const pkm::deploy::BundleOptions o;
@@ -201,6 +207,34 @@ TEST(Bundle, RestartPoliciesFitEachRoleAndRealtimeNodesGetTheirScheduling) {
   EXPECT_EQ(loaded.hosts().size(), 3u);
   EXPECT_EQ(loaded.name(), "three_hosts_delta");
   EXPECT_EQ(loaded.scenario().spec().name(), g.scenario().spec().name());
+}
+
+// Issue 29: a graph that runs one's own robot (its robot_file, in place of the scenario's) ships
+// the robot file in every host's bundle, and the bundle's graph loads that robot from it alone.
+TEST(Bundle, OnesOwnRobotTravelsInTheBundle) {
+  const std::string dir = ::testing::TempDir() + "/own_robot_" + std::to_string(getpid());
+  fs::create_directories(dir + "/bundle");
+  const std::string path = dir + "/graph.pbtxt";
+  std::string text = file_text_of(kData + "/three_hosts_delta.pbtxt");
+  const std::string scenario_line = "scenario_file: \"small_delta.pbtxt\"";
+  text.replace(text.find(scenario_line), scenario_line.size(),
+               "scenario_file: \"" + kData + "/small_delta.pbtxt\"\nrobot_file: \"" + kData +
+                   "/my_delta_robot.pbtxt\"");
+  std::ofstream(path) << text;
+  const auto g = Graph::load(path);
+  ASSERT_EQ(g.scenario().robot_name(), "my_delta");
+  const auto b = pkm::deploy::host_bundle(g, *g.host("b"), {});
+  EXPECT_EQ(file_text(b, "robot.pbtxt"), file_text_of(kData + "/my_delta_robot.pbtxt"));
+  EXPECT_NE(file_text(b, "scenario.pbtxt").find("robot_file: \"robot.pbtxt\""), std::string::npos);
+  EXPECT_EQ(file_text(b, "graph.pbtxt").find("robot_file"), std::string::npos);
+  for (const char* f : {"graph.pbtxt", "scenario.pbtxt", "robot.pbtxt"})
+    std::ofstream(dir + "/bundle/" + f) << file_text(b, f);
+  const auto loaded = Graph::load(dir + "/bundle/graph.pbtxt");
+  EXPECT_EQ(loaded.scenario().robot_name(), "my_delta");
+  EXPECT_EQ(loaded.scenario().spec().robot_file(),
+            fs::path(dir + "/bundle/robot.pbtxt").lexically_normal().string());
+  EXPECT_EQ(pkm::robots::to_robot_text(loaded.scenario().robot_description()),
+            pkm::robots::to_robot_text(g.scenario().robot_description()));
 }
 
 // The units as written by `pkmctl deploy` pass systemd's own checker (the node executables of

@@ -119,9 +119,9 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
     if (options_.node.empty()) {  // the one node of this kind, if there is only one
       const auto of_kind = graph_->nodes_of(kind);
       if (of_kind.size() != 1)
-        throw scenarios::ConfigError(options_.graph + ": the graph has " +
-                                     std::to_string(of_kind.size()) + " " + program +
-                                     " nodes: say which with --node NAME");
+        throw config::ConfigError(options_.graph + ": the graph has " +
+                                  std::to_string(of_kind.size()) + " " + program +
+                                  " nodes: say which with --node NAME");
       options_.node = of_kind.front().name;
     }
   } catch (const std::exception& e) {
@@ -142,9 +142,9 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
   try {
     spec_ = graph_->node(options_.node);
     if (spec_.kind != kind)
-      throw scenarios::ConfigError(options_.graph + ": node '" + spec_.name + "' is a " +
-                                   std::string(scenarios::to_string(spec_.kind)) + ", not a " +
-                                   program);
+      throw config::ConfigError(options_.graph + ": node '" + spec_.name + "' is a " +
+                                std::string(scenarios::to_string(spec_.kind)) + ", not a " +
+                                program);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", program, e.what());
     std::exit(2);
@@ -154,7 +154,7 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
   prefix_ = options_.prefix.value_or(graph_->prefix());
   dt_ = 1.0 / scenario().rate_hz();
   samples_ = sample_count(scenario());
-  robot_id_ = cell::robot_id(scenario().spec().robot(), prefix_);
+  robot_id_ = cell::robot_id(scenario().robot_name(), prefix_);
   apply_scheduling(kind);
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
   // missed deadline there.

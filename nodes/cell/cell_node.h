@@ -23,10 +23,10 @@
 #include <spdlog/spdlog.h>
 
 #include "event_queue.h"
+#include "pkm/config/text_proto.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkm::cell {
 

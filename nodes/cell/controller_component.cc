@@ -24,7 +24,7 @@ static int run_controller(cell::Node& node) {
   const std::string id = node.spec().controller_id;
   cell::ControllerSession session(scenario.make_law(node.spec().controller), node.dt(),
                                   scenario.sensors_and_drives(), node.spec().inject,
-                                  {id, scenario.spec().robot(), node.robot_id(), node.samples(),
+                                  {id, scenario.robot_name(), node.robot_id(), node.samples(),
                                    node.graph().active_controller() == id},
                                   node.log());
   auto& participant = node.participant();

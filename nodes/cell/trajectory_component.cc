@@ -42,7 +42,7 @@ static int run_trajectory(cell::Node& node) {
   auto& loop = node.loop();
   const auto& scenario = node.scenario();
   const auto trajectory = scenario.make_trajectory();
-  const auto model = robots::make_robot(scenario.spec().robot());
+  const auto model = scenario.robot();
   const int samples = node.samples();
   runtime::Writer<msg::SetpointBatch> setpoints(node.participant(), "setpoint",
                                                 runtime::TopicKind::kSetpoint);

@@ -58,11 +58,11 @@ std::vector<cell::NodeLaunch> launches_of(const ProcessOptions& options,
   const bool cyclone =
       runtime::resolve_backend(runtime::DdsBackend::kDefault) == runtime::DdsBackend::kCyclone;
   if (const auto why = deploy::why_not_composed(*graph, process, cyclone); !why.empty())
-    throw scenarios::ConfigError(options.graph + ": " + why);
+    throw config::ConfigError(options.graph + ": " + why);
   for (const auto& [node, path] : options.record)
     if (std::find(process.nodes.begin(), process.nodes.end(), node) == process.nodes.end())
-      throw scenarios::ConfigError("--record " + node + "=…: process '" + process.name +
-                                   "' has no node '" + node + "'");
+      throw config::ConfigError("--record " + node + "=…: process '" + process.name +
+                                "' has no node '" + node + "'");
   std::vector<cell::NodeLaunch> launches;
   for (const auto& name : process.nodes) {
     cell::NodeLaunch l;

@@ -129,7 +129,7 @@ std::vector<ThesisTrajectory> thesis_trajectories() {
 const char* thesis_trajectory_for(std::string_view robot) {
   for (const auto& t : thesis_trajectories())
     if (t.robot == robot) return t.trajectory;
-  return "D.4";
+  return nullptr;
 }
 
 }  // namespace pkm::references

@@ -362,13 +362,13 @@ TEST(RobotCatalogue, UnknownRobotListsTheValidNames) {
 }
 
 TEST(RobotCatalogue, DescriptionsAreValidatedAtConstruction) {
-  RobotDescription d = delta_description();
+  RobotDescription d = robot_description("delta");
   d.chains[1].link_length_m = -1.0;
   EXPECT_THROW(ParallelRobot{d}, RobotError);
-  d = delta_description();
+  d = robot_description("delta");
   d.home[2] = -2.0;  // below reach
   EXPECT_THROW(ParallelRobot{d}, RobotError);
-  d = delta_description();
+  d = robot_description("delta");
   d.chains[0].inertia_parameter = 7;
   EXPECT_THROW(ParallelRobot{d}, RobotError);
 }

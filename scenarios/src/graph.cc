@@ -10,8 +10,8 @@
 
 #include <google/protobuf/text_format.h>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/robots/catalogue.h"
-#include "pkm/scenarios/text_proto.h"
 #include "pkm/supervisor/limits.h"
 #include "pkm/supervisor/settings.h"
 
@@ -128,6 +128,13 @@ Scenario load_scenario(pkm::config::Graph& spec, const fs::path& path, const Fai
     fail({}, "scenario_file", -1, "no such file: " + scenario_path.string());
   Scenario scenario = Scenario::load(scenario_path);  // its own errors name its own file
   spec.set_scenario_file(fs::absolute(scenario_path).lexically_normal().string());
+  if (!spec.robot_file().empty()) {  // the graph's robot replaces the scenario's
+    fs::path robot_path = spec.robot_file();
+    if (robot_path.is_relative()) robot_path = path.parent_path() / robot_path;
+    if (!fs::exists(robot_path)) fail({}, "robot_file", -1, "no such file: " + robot_path.string());
+    spec.set_robot_file(fs::absolute(robot_path).lexically_normal().string());
+    scenario = scenario.with_robot_file(path.string() + ": robot_file", robot_path);
+  }
   if (spec.plant().has_command_loss()) {  // the graph's loss model replaces the scenario's
     if (const auto e = command_loss_error(spec.plant().command_loss(), scenario.rate_hz()))
       fail({{"plant", -1}, {"command_loss", -1}}, e->first, -1, e->second);
@@ -481,7 +488,7 @@ void check_watchdogs_and_stop(const pkm::config::Graph& spec, const Scenario& sc
 Graph Graph::validate(pkm::config::Graph spec, const fs::path& path, const TextProtoFile* file) {
   const Fail fail{path, file};
   Scenario scenario = load_scenario(spec, path, fail);
-  const int n = robots::make_robot(scenario.spec().robot()).num_actuators();
+  const int n = scenario.robot().num_actuators();
   check_dds_and_plant(spec, path, fail);
   check_hosts_and_security(spec, path, fail);
   Graph g(spec, std::move(scenario), path);

@@ -8,10 +8,10 @@
 
 #include <google/protobuf/text_format.h>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
-#include "pkm/scenarios/text_proto.h"
 #include "pkm/trajectory/builtin.h"
 #include "pkm/trajectory/repeated.h"
 
@@ -21,6 +21,8 @@
 
 namespace pkm::scenarios {
 namespace {
+
+namespace fs = std::filesystem;
 
 using Path = std::vector<std::pair<std::string, int>>;
 
@@ -88,17 +90,47 @@ Scenario Scenario::with_command_loss(const std::string& origin,
   return parse(path_.string() + " with command_loss { " + command_loss + " }", text);
 }
 
+Scenario Scenario::with_robot_file(const std::string& origin, const fs::path& file) const {
+  pkm::config::Scenario spec = spec_;
+  spec.clear_robot();
+  spec.set_robot_file(fs::absolute(file).lexically_normal().string());
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(spec, &text);
+  return parse(path_.string() + " on " + origin, text);
+}
+
 namespace {
 
 using ScenarioSpec = pkm::config::Scenario;  // the file's message
 
-// The robot, the control rate and the trajectory: known names, sane numbers.
-void check_robot_and_trajectory(const ScenarioSpec& spec, const TextProtoFile& file) {
-  // Robot.
+// The robot: a shipped one by name, or one's own file (its path made absolute in `spec`, so
+// that a scenario re-parsed from its text finds it). A file's own errors name that file.
+std::shared_ptr<const robots::RobotFile> load_robot(ScenarioSpec& spec, const fs::path& path,
+                                                    const TextProtoFile& file) {
+  if (!spec.robot_file().empty()) {
+    if (!spec.robot().empty())
+      file.fail({}, "robot_file", -1, "expected robot or robot_file, not both");
+    fs::path robot_path = spec.robot_file();
+    if (robot_path.is_relative()) robot_path = path.parent_path() / robot_path;
+    if (!fs::exists(robot_path))
+      file.fail({}, "robot_file", -1, "no such file: " + robot_path.string());
+    auto loaded = std::make_shared<const robots::RobotFile>(robots::load_robot_file(robot_path));
+    spec.set_robot_file(fs::absolute(robot_path).lexically_normal().string());
+    return loaded;
+  }
   const auto robots_list = robots::robot_names();
   if (std::find(robots_list.begin(), robots_list.end(), spec.robot()) == robots_list.end())
     file.fail({}, "robot", -1,
-              "unknown robot '" + spec.robot() + "'; expected one of: " + join(robots_list));
+              "unknown robot '" + spec.robot() + "'; expected one of: " + join(robots_list) +
+                  " (or robot_file: one's own)");
+  auto shipped = std::make_shared<robots::RobotFile>();
+  shipped->description = robots::robot_description(spec.robot());
+  shipped->origin = "robots/" + spec.robot() + ".pbtxt (shipped)";
+  return shipped;
+}
+
+// The control rate and the trajectory: known names, sane numbers.
+void check_rate_and_trajectory(const ScenarioSpec& spec, const TextProtoFile& file) {
   if (spec.rate_hz() < 0 || !std::isfinite(spec.rate_hz()))
     file.fail({}, "rate_hz", -1, "expected a control rate > 0 Hz (or none for the robot's own)");
   // Trajectory.
@@ -124,7 +156,7 @@ void check_plant(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
     if (!v.empty() && v.size() != 1 && v.size() != n)
       file.fail({{"plant", -1}}, field, 0,
                 "expected 1 or " + std::to_string(n) + " values (one per actuator of " +
-                    spec.robot() + "), got " + std::to_string(v.size()));
+                    robot.name() + "), got " + std::to_string(v.size()));
     for (int i = 0; i < v.size(); ++i)
       if (!(v[i] >= 0)) file.fail({{"plant", -1}}, field, i, "expected a friction coefficient ≥ 0");
   }
@@ -134,7 +166,7 @@ void check_plant(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
     if (std::find(names.begin(), names.end(), e.parameter()) == names.end()) {
       std::vector<std::string_view> valid(names.begin(), names.end());
       file.fail({{"plant", -1}, {"model_error", i}}, "parameter", -1,
-                "unknown parameter '" + e.parameter() + "' of " + spec.robot() +
+                "unknown parameter '" + e.parameter() + "' of " + robot.name() +
                     "; expected one of: " + join(valid));
     }
     if (!(e.scale() > 0))
@@ -197,15 +229,16 @@ void check_drives_and_feasibility(const ScenarioSpec& spec, const robots::Parall
   const auto report = references::check_feasibility(robot, *one_pass, phi, rate);
   if (!report.feasible)
     file.fail({{"trajectory", -1}}, "builtin", -1,
-              "trajectory infeasible on " + spec.robot() + ": " + report.failure);
+              "trajectory infeasible on " + robot.name() + ": " + report.failure);
 }
 
 }  // namespace
 
 Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
+  s.robot_ = load_robot(s.spec_, s.path_, file);
   const auto& spec = s.spec_;
-  check_robot_and_trajectory(spec, file);
-  const robots::ParallelRobot robot = robots::make_robot(spec.robot());
+  check_rate_and_trajectory(spec, file);
+  const robots::ParallelRobot robot = s.robot();
   check_plant(spec, robot, file);
   check_controllers(spec, robot, file);
   check_drives_and_feasibility(spec, robot, file);
@@ -234,7 +267,7 @@ std::optional<std::pair<std::string, std::string>> command_loss_error(
 }
 
 robots::PlantDynamics Scenario::make_plant() const {
-  const robots::ParallelRobot model = robots::make_robot(spec_.robot());
+  const robots::ParallelRobot model = robot();
   const auto& plant_spec = spec_.plant();
   const int n = model.num_actuators();
   robots::PlantRealism realism;
@@ -250,10 +283,11 @@ robots::PlantDynamics Scenario::make_plant() const {
 
 sim::SensorActuatorRealism Scenario::sensors_and_drives() const {
   const auto& plant_spec = spec_.plant();
-  const robots::ParallelRobot model = robots::make_robot(spec_.robot());
+  const robots::ParallelRobot model = robot();
   sim::SensorActuatorRealism sensors;
   const bool rotary = model.description().chains[0].kind == robots::ActuatorKind::kRotary;
-  const auto& ss = plant_spec.sensors();
+  // The scenario's sensors, else the robot's own (its file's sensors).
+  const auto& ss = plant_spec.has_sensors() ? plant_spec.sensors() : robot_->spec.sensors();
   sensors.encoder_counts_per_unit =
       rotary ? ss.encoder_counts_per_turn() / (2 * M_PI) : ss.encoder_counts_per_mm() * 1e3;
   sensors.position_noise_std = ss.position_noise_std();
@@ -280,8 +314,7 @@ std::vector<sim::PayloadEvent> Scenario::payload_events() const {
 
 std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
   const auto& cs = spec_.controller(index);
-  return controllers::make_controller(cs.law(), robots::make_robot(spec_.robot()),
-                                      parameter_set(cs));
+  return controllers::make_controller(cs.law(), robot(), parameter_set(cs));
 }
 
 std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
@@ -289,19 +322,18 @@ std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
 }
 
 double Scenario::rate_hz() const {
-  return spec_.rate_hz() > 0 ? spec_.rate_hz()
-                             : robots::robot_description(spec_.robot()).control_rate_hz;
+  return spec_.rate_hz() > 0 ? spec_.rate_hz() : robot_->description.control_rate_hz;
 }
 
 ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
   const auto& spec = spec_;
-  const robots::ParallelRobot model = robots::make_robot(spec.robot());
+  const robots::ParallelRobot model = robot();
   const auto& plant_spec = spec.plant();
   const int n = model.num_actuators();
   const ParameterVector truth = plant_parameters(model, plant_spec);
   ScenarioResult result;
   result.name = spec.name();
-  result.robot = spec.robot();
+  result.robot = robot_name();
   result.trajectory = spec.trajectory().builtin();
   result.experiment = spec.experiment();
   result.rate_hz = spec.rate_hz() > 0 ? spec.rate_hz() : model.description().control_rate_hz;
@@ -518,7 +550,7 @@ std::string to_loss_table_rows(const Scenario& scenario, const ScenarioResult& l
     const bool ok = !b.plant_fault && ratio <= bound;
     char line[512];
     std::snprintf(line, sizeof line, "| %d | %s | %s | %.4f | %.4f | %.2f | %s |\n",
-                  scenario.spec().experiment(), scenario.spec().robot().c_str(),
+                  scenario.spec().experiment(), scenario.robot_name().c_str(),
                   lossy.controllers[i].label.c_str(), a.rmse_translation_mm, b.rmse_translation_mm,
                   ratio,
                   b.plant_fault ? ("**" + b.fault + "**").c_str()

@@ -3,12 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/scenarios/graph.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace {
 
-using pkm::scenarios::ConfigError;
+using pkm::config::ConfigError;
 using pkm::scenarios::Graph;
 const std::string kData = PKM_TEST_DATA_DIR;
 

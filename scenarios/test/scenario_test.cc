@@ -4,8 +4,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "pkm/config/text_proto.h"
 #include "pkm/scenarios/scenario.h"
-#include "pkm/scenarios/text_proto.h"
 
 namespace pkm::scenarios {
 namespace {

@@ -38,7 +38,7 @@ TEST_P(LawsKeepEveryRobotStable, OnItsThesisTrajectory) {
       JointVector::Constant(model.num_actuators(), c.robot == "arrow" ? 20.0 : 0.02);
   robots::PlantDynamics plant(model, truth, realism);
   auto controller =
-      controllers::make_controller(c.law, model, controllers::starting_gains(c.robot, c.law));
+      controllers::make_controller(c.law, model, controllers::starting_gains(model, c.law));
   auto traj = trajectory::make_builtin(references::thesis_trajectory_for(c.robot));
   ClosedLoop loop(std::move(plant), std::move(controller), std::move(traj),
                   model.description().control_rate_hz);
@@ -95,7 +95,7 @@ TEST(ComputedTorque, ExactPlantTracksToNumericalPrecision) {
 TEST(Rise, StartsFromZeroEffort) {
   const auto model = robots::make_robot("delta");
   auto rise =
-      controllers::make_controller("rise", model, controllers::starting_gains("delta", "rise"));
+      controllers::make_controller("rise", model, controllers::starting_gains(model, "rise"));
   references::JointReference ref;
   robots::Kinematics kd, km;
   (void)references::joint_reference(

@@ -13,7 +13,7 @@ namespace {
 
 ControllerSide make_side(const robots::ParallelRobot& model, const char* law) {
   return ControllerSide(
-      controllers::make_controller(law, model, controllers::starting_gains("delta", law)),
+      controllers::make_controller(law, model, controllers::starting_gains(model, law)),
       1.0 / model.description().control_rate_hz);
 }
 

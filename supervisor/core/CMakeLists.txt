@@ -39,7 +39,7 @@ if(PKM_BUILD_TESTS)
     $<TARGET_PROPERTY:pkm_supervisor_stop,INTERFACE_INCLUDE_DIRECTORIES>)
   target_compile_options(supervisor_core_fuzz_asan_test PRIVATE ${pkm_sanitize})
   target_link_options(supervisor_core_fuzz_asan_test PRIVATE ${pkm_sanitize})
-  target_link_libraries(supervisor_core_fuzz_asan_test PRIVATE pkm_controllers pkm_msgs
+  target_link_libraries(supervisor_core_fuzz_asan_test PRIVATE pkm_controllers pkm_robot_description pkm_msgs
                         pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(supervisor_core_fuzz_asan_test TEST_PREFIX "asan." DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900)
@@ -56,7 +56,7 @@ if(PKM_BUILD_TESTS)
     $<TARGET_PROPERTY:pkm_supervisor_core,INTERFACE_INCLUDE_DIRECTORIES>
     $<TARGET_PROPERTY:pkm_supervisor_limits,INTERFACE_INCLUDE_DIRECTORIES>
     $<TARGET_PROPERTY:pkm_supervisor_stop,INTERFACE_INCLUDE_DIRECTORIES>)
-  target_link_libraries(test_only_check_test PRIVATE pkm_robots pkm_controllers pkm_msgs
+  target_link_libraries(test_only_check_test PRIVATE pkm_robot_description pkm_controllers pkm_msgs
                         pkm_test_main $<BUILD_INTERFACE:pkm_warnings>)
   gtest_discover_tests(test_only_check_test DISCOVERY_TIMEOUT 30)
 endif()

@@ -176,7 +176,7 @@ static int run_supervisor(cell::Node& node) {
   auto& log = node.log();
   auto& loop = node.loop();
   const auto& graph = node.graph();
-  const auto robot = robots::make_robot(node.scenario().spec().robot());
+  const auto robot = node.scenario().robot();
   const int deadline_cycles = graph.effort_deadline_cycles();
   SupervisorTopics topics(node, deadline_cycles);
   auto& [efforts, states, commands, rejections, resumes, actives] = topics;

@@ -160,9 +160,9 @@ ControlledStop::ControlledStop(const robots::ParallelRobot& model, double dt_s, 
     fail("standstill_cycles must be in 2 … " + std::to_string(kMaxStandstillCycles));
   if (!(config_.standstill_timeout_s >= 0) || !std::isfinite(config_.standstill_timeout_s))
     fail("standstill_timeout_s must be ≥ 0");
-  const controllers::ParameterSet gains =
-      config_.gains.values().empty() ? controllers::starting_gains(model_.name(), config_.law)
-                                     : config_.gains;
+  const controllers::ParameterSet gains = config_.gains.values().empty()
+                                              ? controllers::starting_gains(model_, config_.law)
+                                              : config_.gains;
   law_ = controllers::make_controller(config_.law, model_, gains);
   effort_limits_ = model_.effort_limits();
   X_guess_ = model_.home_pose();

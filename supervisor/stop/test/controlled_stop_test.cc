@@ -146,7 +146,7 @@ TEST(ControlledStop, RejectsABadConfiguration) {
 TEST(ControlledStop, ClampsEffortsToTheLimitsAndSaysSo) {
   // A Delta whose motors give only 0.5 N·m: braking 1 m/s at 20 m/s² while carrying the arms
   // against gravity needs more, so the stop must clamp, and report it.
-  auto weak = robots::delta_description();
+  auto weak = robots::robot_description("delta");
   for (auto& chain : weak.chains) chain.effort_limit = 0.5;
   const robots::ParallelRobot model(weak);
   StopConfig c;
@@ -280,7 +280,7 @@ PoseVector select_axes(const robots::ParallelRobot& robot, const Xyza& v) {
 class Cell {
  public:
   explicit Cell(const scenarios::Scenario& scenario)
-      : model_(robots::make_robot(scenario.spec().robot())),
+      : model_(scenario.robot()),
         dt_(1.0 / scenario.rate_hz()),
         trajectory_(scenario.make_trajectory()),
         plant_(scenario.make_plant(), scenario.sensors_and_drives(), scenario.payload_events(),

@@ -64,7 +64,8 @@ struct ThesisTrajectory {
 /// (experiments 2, 4: the thesis does not quantify it; we use 0.5 kg, a 5 cm-radius disc),
 /// VELOCE D.3 and ARROW D.4 nominal (experiments 7–9).
 std::vector<ThesisTrajectory> thesis_trajectories();
-/// The trajectory the thesis ran on `robot` (the first of thesis_trajectories() for it).
+/// The trajectory the thesis ran on `robot` (the first of thesis_trajectories() for it); nullptr
+/// for a robot the thesis did not run (one's own: name a trajectory).
 const char* thesis_trajectory_for(std::string_view robot);
 
 }  // namespace pkm::references

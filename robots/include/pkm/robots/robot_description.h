@@ -5,6 +5,7 @@
 // simulated plant gets an "exact" geometry that differs from the controller's nominal one.
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -61,6 +62,8 @@ struct ChainDescription {
   double joint_max = M_PI;
   /// Actuator effort limit (N·m or N), from the thesis tables.
   double effort_limit = 0.0;
+  /// Actuator velocity limit (rad/s or m/s); 0: not stated.
+  double velocity_limit = 0.0;
 
   // --- control model (Φ indices; the model is linear in Φ) ---
   /// Index in Φ of this actuator's lumped inertia (kg·m² or kg): rotor + proximal body about the
@@ -75,6 +78,17 @@ struct ChainDescription {
   /// plant's link-inertia switch replaces that with this value.
   double link_mass_kg = 0.0;
   double link_central_inertia_kgm2 = 0.0;
+};
+
+/// Where a law's starting gains come from (controllers/starting_gains.h). Zero or empty: derived
+/// from the robot's own model there.
+struct StartingTuning {
+  double reference_inertia = 0.0;  ///< kg·m² or kg; 0: the largest diagonal entry of M at home
+  double bandwidth_hz = 0.0;       ///< joint-space bandwidth ω/2π; 0: 15 Hz
+  std::vector<double> adaptation_gain;  ///< per estimated entry; empty: 0.5 mass, 0.05 inertia
+  /// The L1 laws' starting values by parameter name (am, lambda, z, xi, theta_max, sigma_max,
+  /// filter_zeta); a name not listed takes the value derived from the PD pair.
+  std::vector<std::pair<std::string, double>> l1;
 };
 
 struct RobotDescription {
@@ -93,11 +107,15 @@ struct RobotDescription {
   /// verified reachability and conditioning: it contains every spec §5 trajectory with margin.
   Xyza workspace_min = Xyza::Zero();
   Xyza workspace_max = Xyza::Zero();
+  /// Bounds the workspace check holds over that box (robots/description: check_workspace).
+  double max_condition_number = 20.0;
+  double min_transmission = 0.2;
   double control_rate_hz = 1000.0;
   /// Length that turns a rotation into a comparable displacement for conditioning figures
   /// (κ of Jm·diag(1, …, 1/ℓ)), m.
   double characteristic_length_m = 0.1;
   std::string geometry_note;  ///< what we chose where the thesis is silent (robots/README.md)
+  StartingTuning tuning;
 };
 
 /// True when two descriptions give the same kinematics (chains, platform, axes, home): the

@@ -2,17 +2,22 @@
 // A thesis experiment as a file: loaded and validated up front (every name, size and value,
 // reported at its file:line:column), then run in-process through sim::ClosedLoop.
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "pkm/config/scenario.pb.h"
+#include "pkm/config/text_proto.h"
+#include "pkm/robots/robot_file.h"
 #include "pkm/sim/closed_loop.h"
 
 namespace pkm::scenarios {
 
-class TextProtoFile;
+// The one configuration loader (common/config) reports this library's errors too.
+using config::ConfigError;
+using config::TextProtoFile;
 
 struct EstimateReport {
   std::string name;  ///< diagnostic name, e.g. "phi_hat[plate_mass_kg]"
@@ -46,6 +51,13 @@ class Scenario {
 
   const pkm::config::Scenario& spec() const { return spec_; }
   const std::filesystem::path& path() const { return path_; }
+  /// The robot it runs: shipped (`robot: NAME`) or its own file (`robot_file`, then spec()
+  /// holds the file's absolute path), loaded and checked once.
+  const robots::RobotDescription& robot_description() const { return robot_->description; }
+  robots::ParallelRobot robot() const { return robots::ParallelRobot(robot_->description); }
+  const std::string& robot_name() const { return robot_->description.name; }
+  /// The same scenario on another robot (a graph's robot_file), validated as a file would be.
+  Scenario with_robot_file(const std::string& origin, const std::filesystem::path& file) const;
 
   // The parts of the loop, built from the file (what the cell's processes each take from it).
   robots::PlantDynamics make_plant() const;  ///< the true plant (model errors, realism, payload)
@@ -68,6 +80,7 @@ class Scenario {
   static Scenario validate(Scenario s, const TextProtoFile& file);
   pkm::config::Scenario spec_;
   std::filesystem::path path_;
+  std::shared_ptr<const robots::RobotFile> robot_;
 };
 
 /// Why a command-loss model is no model (a probability out of range, a burst not shorter than

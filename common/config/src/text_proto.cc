@@ -1,4 +1,4 @@
-#include "pkm/scenarios/text_proto.h"
+#include "pkm/config/text_proto.h"
 
 #include <algorithm>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include <google/protobuf/io/tokenizer.h>
 
-namespace pkm::scenarios {
+namespace pkm::config {
 namespace {
 
 class Collector final : public google::protobuf::io::ErrorCollector {
@@ -103,4 +103,4 @@ void TextProtoFile::fail(const std::vector<std::pair<std::string, int>>& path_to
   throw ConfigError(where(path_to_message, field, index) + ": " + what);
 }
 
-}  // namespace pkm::scenarios
+}  // namespace pkm::config

@@ -10,7 +10,7 @@
 #include <google/protobuf/message.h>
 #include <google/protobuf/text_format.h>
 
-namespace pkm::scenarios {
+namespace pkm::config {
 
 class ConfigError : public std::runtime_error {
  public:
@@ -43,4 +43,4 @@ class TextProtoFile {
   google::protobuf::TextFormat::ParseInfoTree tree_;
 };
 
-}  // namespace pkm::scenarios
+}  // namespace pkm::config
