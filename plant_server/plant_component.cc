@@ -135,8 +135,28 @@ class PlantCycle {
   const ps::LoopPacing& pacing() const { return pacing_; }
   msg::JointState& state() { return st_; }
 
+  /// This plant's process is ending: its states ask the supervisor for a category 1 stop
+  /// (STATE_FLAG_SHUTDOWN), and the run goes on until the drives are off.
+  void ask_to_stop(int k) {
+    if (asked_) return;
+    asked_ = true;
+    node_.log().warn(
+        "cycle {}: ending: the supervisor is asked for a category 1 stop; running "
+        "until the drives are off",
+        k);
+  }
+  /// The run is over before its end: the drives are off, and the supervisor said the cell is
+  /// ending (COMMAND_CONTROL_ENDING) or this plant asked for it.
+  bool run_over() const {
+    const bool off = !(st_.flags() & msg::STATE_FLAG_TORQUE_ON);
+    return off && (asked_ || (a_.answered && (cmd_.control() & msg::COMMAND_CONTROL_ENDING)));
+  }
+
  private:
-  void send_state() { st_.stamp_ns(cell::now_ns()), io_.states.write(st_); }
+  void send_state() {
+    if (asked_) st_.flags(st_.flags() | msg::STATE_FLAG_SHUTDOWN);
+    st_.stamp_ns(cell::now_ns()), io_.states.write(st_);
+  }
   void answer(int k) {  // only the command that answers state k of this robot
     if (io_.take_answer(k, n_, cmd_))
       a_.answered = true, a_.latency_ns = cell::now_ns() - st_.stamp_ns();
@@ -164,6 +184,7 @@ class PlantCycle {
   msg::Command cmd_;
   ps::Encoders encoders_;
   ps::PlantRun::Arrival a_;
+  bool asked_ = false;
 };
 
 }  // namespace
@@ -190,10 +211,13 @@ static int run_plant_server(cell::Node& node) {
   log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
            node.realtime() ? "realtime" : "lockstep");
   node.set_state(msg::NODE_RUNNING, node.realtime() ? "realtime" : "lockstep");
+  // From here on SIGTERM/SIGINT ask for a stop to rest first (PlantCycle::ask_to_stop).
+  loop.set_on_shutdown(runtime::NodeLoop::OnShutdown::kBringToRest);
   PlantCycle cycle(node, *drives, run, io);
   bool fault = false;
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
+    if (loop.shutdown_requested()) cycle.ask_to_stop(k);
     if (!cycle.read(k)) {
       fault = true;
       break;
@@ -201,6 +225,11 @@ static int run_plant_server(cell::Node& node) {
     if (!cycle.exchange(k)) break;
     cycle.arrive(k);
     cycle.apply(k);
+    if (cycle.run_over()) {
+      node.log().info("cycle {}: the cell is ending and the drives are off: the run ends here", k);
+      ++k;
+      break;
+    }
   }
   const auto until = std::chrono::steady_clock::now() + 1s;  // the last setpoints on their way
   for (cycle.score();

@@ -846,3 +846,123 @@ TEST(MultiHostCell, APartitionOfTheActiveControllersHostFailsOverToAStandbyOnAno
 }
 
 }  // namespace
+
+namespace {
+
+using namespace pkm::cell::testing;
+
+// Issue 29 item 4: a moving realtime cell whose supervisor's or plant's process gets SIGTERM (as
+// `systemctl stop` and Ctrl-C of `pkmctl launch` give them) comes to rest first — a category 1
+// stop through the supervisor, on record (REASON_SHUTDOWN) — and only then is torque off and the
+// run over: the plant ends its run early (exit 1: not what was asked), having recorded every
+// cycle up to the end. Disturbed (counted) when a host stall had stopped the run before.
+void the_cell_ends_at_rest(const std::string& program, int slot) {
+  Cell cell("sup_rt_end_" + program, kData + "/small_delta_rt.pbtxt", kRealtime, "", slot,
+            kLoopCpu);
+  if (!start_running(cell)) return;  // failed (reported)
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto signalled_at = steady_now_ns();
+  const int index = program == "supervisor" ? 1 : 3;  // Cell::start's order
+  kill(cell.nodes[index].pid, SIGTERM);
+  const int plant_status = cell.finish(30);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  const long long signalled = RunTimeline(cell.dir + "/run.mcap").seq_at(signalled_at);
+  expect_within(rows, limits_of(cell));
+  if (const auto early = stop_before(events, signalled)) {
+    note_run(true, std::string("stopped before the signal: ") + early->text().c_str());
+    return;
+  }
+  note_run(false, "SIGTERM to the " + program + " at cycle " + std::to_string(signalled));
+  const auto end = find_event(events, msg::REASON_SHUTDOWN);
+  ASSERT_TRUE(end) << describe(events) << cell.logs();
+  EXPECT_STREQ(end->node().c_str(), "supervisor");
+  EXPECT_EQ(end->stop(), msg::STOP_CAT1) << describe(events);
+  EXPECT_GE(static_cast<long long>(end->seq()), signalled);
+  // Moving when it came (the pick-and-place's dwell is 50 ms: the fastest of the 100 cycles
+  // before), at rest when torque went off, and off to the end.
+  ASSERT_GT(rows.size(), end->seq() + 1);
+  const double dt = 1.0 / pkm::scenarios::Scenario::load(cell.scenario).rate_hz();
+  double moving = 0;
+  for (std::size_t k = end->seq() - 100; k <= end->seq(); ++k)
+    moving = std::max(moving, speed(rows, k, dt, cell.m));
+  const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(end->seq()));
+  ASSERT_LT(off, rows.size()) << describe(events) << cell.logs();
+  const double at_off = speed(rows, off - 1, dt, cell.m);
+  EXPECT_GT(moving, 0.05);
+  EXPECT_LT(at_off, 0.02) << "torque went off while moving";
+  for (std::size_t k = off; k < rows.size(); ++k) EXPECT_EQ(rows[k].mode, kTorqueOff) << k;
+  EXPECT_EQ(plant_status, 1) << "a run that ended early is not a success";
+  EXPECT_LT(static_cast<long long>(rows.size()), sample_count_of(cell));
+  EXPECT_NE(cell.log_of("plant_server").find("the cell is ending and the drives are off"),
+            std::string::npos)
+      << cell.logs();
+  std::printf(
+      "[figure] SIGTERM to the %s at cycle %lld: category 1 stop at cycle %llu (speed up to "
+      "%.3f m/s before), torque off at cycle %zu at %.4f m/s, the plant's run ended at cycle %zu "
+      "of %lld\n",
+      program.c_str(), signalled, static_cast<unsigned long long>(end->seq()), moving, off, at_off,
+      rows.size(), sample_count_of(cell));
+}
+
+// ... and Ctrl-C of `pkmctl launch` of a moving realtime cell: the drive loop's processes first,
+// the robot at rest before torque off, the stop on record in the launch's report and in the
+// recording (the logger ends after the drive loop), the run reported interrupted (exit 1).
+TEST(RealtimeCell, CtrlCOfAMovingCellBringsTheRobotToRestBeforeAnythingEnds) {
+  const std::string dir = test_dir("rt_ctrl_c");
+  const std::string graph =
+      write_graph(dir, kData + "/delta_realtime_10s.pbtxt", private_domain(32), "ctrlc/",
+                  "mode: REALTIME supervisor { effort_deadline_cycles: 150 workspace { box_min: "
+                  "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
+  const pid_t launch = fork();
+  if (launch == 0) {
+    const std::string cmd = "cd " + dir + " && exec " + std::string(PKMCTL) + " launch " + graph +
+                            " --json > " + dir + "/launch.json 2>" + dir + "/launch.err";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  std::string said;
+  const bool running = supervisor_running(graph, 30, &said);
+  if (running) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(launch, SIGINT);
+  int status = -1;
+  waitpid(launch, &status, 0);
+  ASSERT_TRUE(running) << said << read_text(dir + "/launch.err");
+  const std::string out = read_text(dir + "/launch.json");
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out << read_text(dir + "/launch.err");
+  EXPECT_EQ(WEXITSTATUS(status), 1) << "an interrupted run is not a success";
+  EXPECT_EQ(report["interrupted"], true);
+  EXPECT_EQ(report["ok"], false);
+  const std::string run_dir = dir + "/" + report["run_dir"].get<std::string>();  // launch's cwd
+  const auto recorded = recorded_events(run_dir + "/run.mcap");
+  const auto end = find_event(recorded, msg::REASON_SHUTDOWN);
+  ASSERT_TRUE(end) << "the logger did not record the stop: " << describe(recorded) << out;
+  EXPECT_EQ(end->stop(), msg::STOP_CAT1);
+  bool reported = false;
+  for (const auto& e : report["events"])
+    reported = reported || (e["reason"] == static_cast<int>(msg::REASON_SHUTDOWN) &&
+                            e["stop"] == static_cast<int>(msg::STOP_CAT1));
+  EXPECT_TRUE(reported) << out;
+  const auto rows = read_record(run_dir + "/applied_efforts.csv", 3, 3);
+  ASSERT_GT(rows.size(), end->seq() + 1) << out;
+  const std::size_t off = first_torque_off(rows, static_cast<std::size_t>(end->seq()));
+  ASSERT_LT(off, rows.size()) << out;
+  const double at_off = speed(rows, off - 1, 1e-3, 3);
+  EXPECT_LT(at_off, 0.02) << "torque went off while moving";
+  for (std::size_t k = off; k < rows.size(); ++k) EXPECT_EQ(rows[k].mode, kTorqueOff) << k;
+  std::printf(
+      "[figure] Ctrl-C of launch: category 1 stop at cycle %llu, torque off at cycle %zu "
+      "at %.4f m/s, %zu cycles recorded by the plant\n",
+      static_cast<unsigned long long>(end->seq()), off, at_off, rows.size());
+}
+
+TEST(Supervisor, SigtermToTheSupervisorBringsTheRobotToRestBeforeTorqueOff) {
+  the_cell_ends_at_rest("supervisor", 30);
+}
+
+TEST(Supervisor, SigtermToThePlantBringsTheRobotToRestBeforeTorqueOff) {
+  the_cell_ends_at_rest("plant_server", 31);
+}
+
+}  // namespace

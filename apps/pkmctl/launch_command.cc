@@ -334,9 +334,40 @@ class RunWatch {
   bool print_events_;
 };
 
+// Ctrl-C/SIGTERM of the launch: the processes of the drive loop (the plant's and the
+// supervisor's) first — each brings the robot to rest, a category 1 stop on record, and ends
+// (runtime::NodeLoop::kShutdownGrace at most) — then the others, so that the logger records the
+// stop. The events keep coming in meanwhile.
+void stop_in_order(RunWatch& w, std::vector<Child>& children, const pkm::scenarios::Graph& graph) {
+  std::set<std::string> loop_nodes;
+  for (auto kind : {pkm::config::PLANT_SERVER, pkm::config::SUPERVISOR})
+    for (const auto& n : graph.nodes_of(kind)) loop_nodes.insert(n.name);
+  std::vector<Child*> drive_loop;
+  for (auto& c : children)
+    for (const auto& n : c.nodes)
+      if (loop_nodes.count(n) && !c.done) {
+        kill(c.pid, SIGTERM);
+        drive_loop.push_back(&c);
+        break;
+      }
+  const auto until = std::chrono::steady_clock::now() + pkm::runtime::NodeLoop::kShutdownGrace + 3s;
+  auto loop_done = [&] {
+    return std::all_of(drive_loop.begin(), drive_loop.end(),
+                       [](const Child* c) { return c->done; });
+  };
+  while (!loop_done() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(20ms);
+    reap(children);
+    w.take();
+  }
+  std::this_thread::sleep_for(200ms);  // the last events on their way to us and the logger
+  w.take();
+  stop_all(children, 1500ms);
+}
+
 // Progress until the run is over — the plant's process ended (or, with the plant on another
-// host, its last cycle came or every process ended) — or Ctrl-C/SIGTERM (every process stopped
-// within 2 s). Returns whether it was interrupted.
+// host, its last cycle came or every process ended) — or Ctrl-C/SIGTERM (stop_in_order).
+// Returns whether it was interrupted.
 bool watch_until_over(RunWatch& w, std::vector<Child>& children, const std::string& plant,
                       const pkm::scenarios::Graph& graph, bool quiet) {
   const double rate = graph.scenario().rate_hz();
@@ -365,7 +396,7 @@ bool watch_until_over(RunWatch& w, std::vector<Child>& children, const std::stri
       last_print = now;
     }
     if (w.loop.stopped()) {
-      stop_all(children, 1500ms);
+      stop_in_order(w, children, graph);
       return true;
     }
     if (plant_child != children.end() ? plant_child->done

@@ -87,6 +87,26 @@ std::vector<Service> services_of(const scenarios::Graph& graph, const pkm::confi
   return out;
 }
 
+bool drives_the_robot(const Service& s) {  // hosts the plant or the supervisor
+  return std::any_of(s.nodes.begin(), s.nodes.end(), [](const scenarios::GraphNode& n) {
+    return n.kind == pkm::config::PLANT_SERVER || n.kind == pkm::config::SUPERVISOR;
+  });
+}
+
+std::string service_name(const scenarios::Graph& graph, const Service& s);
+
+// The drive loop's units start after this host's other units, so that they stop before them
+// (systemd stops in reverse order): the robot comes to rest — a category 1 stop, recorded by a
+// logger still running — before anything else ends.
+std::string stop_order(const scenarios::Graph& graph, const pkm::config::HostSpec& host,
+                       const Service& service) {
+  if (!drives_the_robot(service)) return {};
+  std::string after;
+  for (const auto& other : services_of(graph, host))
+    if (!drives_the_robot(other)) after += " " + service_name(graph, other);
+  return after.empty() ? std::string() : "After=" + after.substr(1) + "\n";
+}
+
 std::string service_unit(const scenarios::Graph& graph, const pkm::config::HostSpec& host,
                          const Service& service, const BundleOptions& o) {
   const fs::path root = o.root / graph.name();
@@ -97,7 +117,8 @@ std::string service_unit(const scenarios::Graph& graph, const pkm::config::HostS
     << "\n"
     << "PartOf=" << target_name(graph, host) << "\n"
     << "Wants=network-online.target\n"
-    << "After=network-online.target\n";
+    << "After=network-online.target\n"
+    << stop_order(graph, host, service);
   if (!host.interface().empty()) {
     // The cell network's interface: without it the node's DDS configuration has no address.
     const std::string device = "sys-subsystem-net-devices-" + host.interface() + ".device";
@@ -135,8 +156,9 @@ std::string service_unit(const scenarios::Graph& graph, const pkm::config::HostS
       << "# drives have latched torque off. The cell stays stopped until a person restarts it.\n"
       << "Restart=no\n";
   }
-  // SIGTERM is a node's orderly end (it says so in its log and status).
-  u << "KillSignal=SIGTERM\nTimeoutStopSec=10\n"
+  // SIGTERM is a node's orderly end (it says so in its log and status); the drive loop's brings
+  // the robot to rest first, within runtime::NodeLoop::kShutdownGrace (10 s).
+  u << "KillSignal=SIGTERM\nTimeoutStopSec=" << (drives_the_robot(service) ? 15 : 10) << "\n"
     << "\n[Install]\nWantedBy=" << target_name(graph, host) << "\n";
   return u.str();
 }

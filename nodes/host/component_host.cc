@@ -9,6 +9,8 @@
 
 namespace pkm::host {
 
+using namespace std::chrono_literals;
+
 const cell::Component& component_of(pkm::config::NodeKind kind) {
   switch (kind) {
     case pkm::config::PLANT_SERVER:
@@ -56,7 +58,7 @@ void ComponentHost::run_component(Slot& slot) {
     std::lock_guard<std::mutex> l(lock_);
     slot.loop = &node.loop();
     slot.started = true;
-    if (stopping_) node.loop().request_stop();
+    if (stopping_ || shutting_down_) node.loop().request_stop();
   }
   changed_.notify_all();
   int code = 1;
@@ -86,7 +88,12 @@ int ComponentHost::run(std::chrono::milliseconds grace) {
       if (!s->finished) return false;
     return true;
   };
-  changed_.wait(l, [&] { return all_finished() || stopping_; });
+  changed_.wait(l, [&] { return all_finished() || stopping_ || shutting_down_; });
+  if (shutting_down_ && !stopping_) {  // the robot to rest first; they end by themselves
+    changed_.wait_for(l, runtime::NodeLoop::kShutdownGrace + 2s,
+                      [&] { return stopping_ || !resting_ones_running(); });
+    stop_all();
+  }
   if (!all_finished()) changed_.wait_for(l, grace, all_finished);
   int code = 0;
   for (const auto& s : slots_) {
@@ -98,12 +105,33 @@ int ComponentHost::run(std::chrono::milliseconds grace) {
   return code;
 }
 
+bool ComponentHost::resting_ones_running() const {
+  for (const auto& s : slots_)
+    if (s->loop && s->loop->brings_to_rest()) return true;
+  return false;
+}
+
+void ComponentHost::stop_all() {
+  stopping_ = true;
+  for (auto& s : slots_)
+    if (s->loop) s->loop->request_stop();
+}
+
+void ComponentHost::request_shutdown() {
+  {
+    std::lock_guard<std::mutex> l(lock_);
+    shutting_down_ = true;
+    if (!resting_ones_running()) stop_all();
+    for (auto& s : slots_)
+      if (s->loop && s->loop->brings_to_rest()) s->loop->request_shutdown();
+  }
+  changed_.notify_all();
+}
+
 void ComponentHost::request_stop() {
   {
     std::lock_guard<std::mutex> l(lock_);
-    stopping_ = true;
-    for (auto& s : slots_)
-      if (s->loop) s->loop->request_stop();
+    stop_all();
   }
   changed_.notify_all();
 }

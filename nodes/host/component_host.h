@@ -33,16 +33,22 @@ class ComponentHost {
   /// (a hung one is left behind). The process's exit code: the highest of its components'
   /// (1 for one that threw or was left behind).
   int run(std::chrono::milliseconds grace);
-  /// Thread-safe: asks every component to stop (SIGINT/SIGTERM).
+  /// Thread-safe (SIGINT/SIGTERM): the components that bring the robot to rest first (the plant,
+  /// the supervisor, once running) are asked to, and every other one stops once they have ended
+  /// — a composed logger records the stop; with none of them here, every component stops now.
+  void request_shutdown();
+  /// Thread-safe (a second signal): every component stops now.
   void request_stop();
 
  private:
   struct Slot;
   void run_component(Slot& slot);
+  bool resting_ones_running() const;  // under lock_
+  void stop_all();                    // under lock_
   std::vector<std::unique_ptr<Slot>> slots_;
   std::mutex lock_;  // slots' loops and finishing; never taken by a component's cycle
   std::condition_variable changed_;
-  bool stopping_ = false;
+  bool stopping_ = false, shutting_down_ = false;
 };
 
 }  // namespace pkm::host

@@ -11,7 +11,8 @@ namespace {
 using namespace std::chrono_literals;
 
 // SIGINT/SIGTERM blocked here, before any thread exists (every thread inherits the mask), and
-// turned into a stop of every component by a thread of their own — no work in a handler.
+// turned by a thread of their own — no work in a handler — into the host's shutdown (the robot
+// to rest first), a second one into a stop of every component at once.
 std::thread stop_on_signals(pkm::host::ComponentHost& host) {
   sigset_t set;
   sigemptyset(&set);
@@ -20,6 +21,8 @@ std::thread stop_on_signals(pkm::host::ComponentHost& host) {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   return std::thread([&host, set] {
     int signal = 0;
+    sigwait(&set, &signal);
+    host.request_shutdown();
     sigwait(&set, &signal);
     host.request_stop();
   });

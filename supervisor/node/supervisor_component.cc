@@ -189,7 +189,7 @@ static int run_supervisor(cell::Node& node) {
       core->controllers().record());  // transient-local: who drives, for every controller
   auto link = [&](const cell::Node::Health& h) {
     return supervisor::SupervisorLink{cell::now_ns(), efforts.core().matched(), h.deadline_missed,
-                                      h.liveliness_lost};
+                                      h.liveliness_lost, loop.shutdown_requested()};
   };
   auto on_request = [&](const msg::Request& r) {
     const auto reply =
@@ -202,6 +202,9 @@ static int run_supervisor(cell::Node& node) {
            core->controllers().active_id(), deadline_cycles);
   wait_for_the_loop(node, commands, efforts, states, on_request);
   outputs.mode_changed("");
+  // From here on SIGTERM/SIGINT bring the robot to rest first (a category 1 stop, on record);
+  // the node ends with the plant's end of run (runtime::NodeLoop::kShutdownGrace at most).
+  loop.set_on_shutdown(runtime::NodeLoop::OnShutdown::kBringToRest);
 
   // The cycle: run by this thread after a wake-up (requests, the 5 ms timeout) and, where the
   // backend can (Cyclone), by the DDS thread that delivered a state or an effort — the command

@@ -1,6 +1,7 @@
 #include "pkm/runtime/node_loop.h"
 
 #include <pthread.h>
+#include <cerrno>
 #include <csignal>
 #include <thread>
 
@@ -77,6 +78,14 @@ void NodeLoop::request_stop() noexcept {
   impl_->signal->notify();
 }
 
+void NodeLoop::request_shutdown() noexcept {
+  if (!brings_to_rest() || shutdown_requested_.exchange(true)) {
+    request_stop();  // a node that ends at once, or the second request
+    return;
+  }
+  impl_->signal->notify();
+}
+
 void NodeLoop::handle_shutdown_signals() {
   sigset_t set;
   sigemptyset(&set);
@@ -86,6 +95,12 @@ void NodeLoop::handle_shutdown_signals() {
   signal_thread_ = std::thread([this, set] {
     int signal = 0;
     sigwait(&set, &signal);
+    if (stopped_) return;  // the destructor's wake-up
+    request_shutdown();
+    // Bringing the robot to rest: a second signal, or the grace, ends the loop regardless.
+    const timespec grace{kShutdownGrace.count(), 0};
+    while (!stopped_ && sigtimedwait(&set, nullptr, &grace) < 0 && errno == EINTR) {
+    }
     request_stop();
   });
 }

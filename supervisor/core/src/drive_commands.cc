@@ -89,6 +89,7 @@ bool DriveCommands::send(msg::CommandMode mode, const JointVector& tau, const ms
   if (resumption_->resetting() && mode == msg::MODE_TORQUE_OFF)
     control |= msg::COMMAND_CONTROL_FAULT_RESET;
   if (run && saturated) control |= msg::COMMAND_CONTROL_SATURATED;
+  if (ending_ && mode == msg::MODE_TORQUE_OFF) control |= msg::COMMAND_CONTROL_ENDING;
   command_.control(control);
   out_->command(command_);
   answered_ = static_cast<long long>(command_.seq());

@@ -58,6 +58,20 @@ void StopMachine::torque_off(std::string_view why) noexcept {
   set_mode(Mode::kStopped, why);
 }
 
+void StopMachine::shutdown(std::string_view why) noexcept {
+  if (ending_) return;
+  ending_ = true;
+  parts_.resumption.cancel();
+  parts_.commands.set_ending();
+  const bool moving = !at_rest();
+  parts_.events.raise(msg::REASON_SHUTDOWN, moving ? msg::STOP_CAT1 : msg::STOP_NONE, -1,
+                      std::nan(""), std::nan(""), "cell ending (%.*s): %s",
+                      static_cast<int>(why.size()), why.data(),
+                      moving ? "category 1 stop to rest, then torque off" : "at rest already");
+  if (moving && !(mode_ == Mode::kStopping && stopping_ == &stop1_))
+    stop(msg::STOP_CAT1, "cell ending");
+}
+
 void StopMachine::stop(msg::StopCategory stop, std::string_view why) noexcept {
   parts_.resumption.cancel();
   if (stop == msg::STOP_CAT0 || !parts_.states.have()) {

@@ -239,6 +239,7 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
     else if (f.kind == ControllerWatchdog::Finding::Kind::kLost)
       controller_lost(f.why.data());
   }
+  if (link.shutdown) stops_.shutdown("the supervisor's process got SIGTERM");
   if (!states_.have()) return true;
   if (const double silent_s = states_.silent_s(clock_.now_ns);
       !done() && silent_s > config_.plant_timeout_s) {
@@ -284,7 +285,9 @@ bool SupervisorCore::step(const SupervisorLink& link) noexcept {
       const auto& v = r.verdicts[r.first_trip];
       stops_.trip(v, config_.reactions.of(v.check));
     }
-    if (mode() == Mode::kReady) stops_.set_mode(Mode::kRunning, "");
+    if (states_.newest().flags() & msg::STATE_FLAG_SHUTDOWN)
+      stops_.shutdown("the plant's process is ending");
+    if (mode() == Mode::kReady && !stops_.ending()) stops_.set_mode(Mode::kRunning, "");
     scheduled_swap();
   }
   if (gate_.holds_start(link.effort_writers, clock_.now_ns)) return true;
@@ -358,6 +361,8 @@ SupervisorCore::Reply SupervisorCore::request(msg::RequestVerb verb, std::string
                                               std::string_view client, const SupervisorLink& link,
                                               std::uint64_t at_seq) {
   clock_.now_ns = link.now_ns;
+  if (stops_.ending() && verb != msg::VERB_STOP)
+    return {false, "the cell is ending: it takes no reset or swap"};
   switch (verb) {
     case msg::VERB_STOP: {
       // Exactly "0", "1" or "2" (empty: 1); anything else stops nothing.

@@ -1108,3 +1108,103 @@ TEST(SupervisorCore, AnEffortUnderAnIdFromAnotherIdentityIsRefused) {
 
 }  // namespace
 }  // namespace pkm::supervisor
+
+namespace pkm::supervisor {
+namespace {
+
+using testing::CoreRig;
+
+int count_events(const CoreRig& rig, msg::EventReason reason, msg::StopCategory stop) {
+  int n = 0;
+  for (const auto& e : rig.out.events) n += e.reason == reason && e.stop == stop;
+  return n;
+}
+
+// One cycle of a cell that is ending: `sigterm` (the supervisor's process) or the plant's state
+// flag says so.
+void ending_cycle(CoreRig& rig, long long k, bool sigterm) {
+  auto& core = *rig.core;
+  const std::uint32_t flags =
+      msg::STATE_FLAG_TORQUE_ON | (sigterm ? 0u : std::uint32_t(msg::STATE_FLAG_SHUTDOWN));
+  core.on_state(rig.state(k, flags), rig.now(k));
+  core.on_effort(rig.effort("a", k, 0.5), rig.now(k));
+  auto link = rig.link(k);
+  link.shutdown = sigterm;
+  core.step(link);
+}
+
+// Issue 29 item 4: the end of a cell — SIGTERM of the supervisor's process, or a plant whose
+// process is ending — is a category 1 stop to rest, then torque off, on record; from then on
+// torque-off commands say the cell is ending (the plant ends its run on one) and nothing moves
+// again: no reset, no swap.
+TEST(SupervisorCore, TheCellsEndIsACategory1StopToRestThenTorqueOff) {
+  for (const bool sigterm : {true, false}) {
+    SCOPED_TRACE(sigterm ? "SIGTERM" : "the plant's state");
+    CoreRig rig;
+    auto& core = rig.make();
+    long long k = 0;
+    for (; k < 10; ++k) rig.cycle(k, 0.5);
+    ASSERT_EQ(core.mode(), Mode::kRunning);
+    ending_cycle(rig, k++, sigterm);
+    EXPECT_EQ(count_events(rig, msg::REASON_SHUTDOWN, msg::STOP_CAT1), 1);
+    EXPECT_EQ(core.mode(), Mode::kStopping);
+    EXPECT_TRUE(core.stops().ending());
+    const auto reset = core.request(msg::VERB_RESET, "", "test", rig.link(k));
+    EXPECT_FALSE(reset.ok);
+    EXPECT_NE(reset.message.find("the cell is ending"), std::string::npos) << reset.message;
+    EXPECT_FALSE(core.request(msg::VERB_SWAP, "a", "test", rig.link(k)).ok);
+    std::size_t first_ending = 0;
+    for (; k < 3000 && core.mode() != Mode::kStopped; ++k) ending_cycle(rig, k, sigterm);
+    ASSERT_EQ(core.mode(), Mode::kStopped);
+    ending_cycle(rig, k++, sigterm);  // standstill: torque off from the next state on
+    for (std::size_t i = 0; i < rig.out.commands.size(); ++i)
+      if (rig.out.commands[i].control() & msg::COMMAND_CONTROL_ENDING) {
+        first_ending = i;
+        break;
+      }
+    ASSERT_GT(first_ending, 10u);
+    // Until torque off the stop's own commands (running, to rest); then torque off, ending.
+    EXPECT_EQ(rig.out.commands[first_ending - 1].mode(), msg::MODE_RUN);
+    for (std::size_t i = first_ending; i < rig.out.commands.size(); ++i) {
+      EXPECT_EQ(rig.out.commands[i].mode(), msg::MODE_TORQUE_OFF);
+      EXPECT_TRUE(rig.out.commands[i].control() & msg::COMMAND_CONTROL_ENDING);
+    }
+    ending_cycle(rig, k, sigterm);  // the end is asked once and said once
+    EXPECT_EQ(count_events(rig, msg::REASON_SHUTDOWN, msg::STOP_CAT1), 1);
+  }
+}
+
+// Already at rest (a stop before, torque off): the end is on record, and no new stop starts.
+TEST(SupervisorCore, AnEndAtRestStartsNoStop) {
+  CoreRig rig;
+  auto& core = rig.make();
+  for (long long k = 0; k < 5; ++k) rig.cycle(k, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "0", "test", rig.link(5)).ok);
+  ending_cycle(rig, 5, true);
+  EXPECT_EQ(count_events(rig, msg::REASON_SHUTDOWN, msg::STOP_NONE), 1);
+  EXPECT_EQ(count_events(rig, msg::REASON_SHUTDOWN, msg::STOP_CAT1), 0);
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  EXPECT_EQ(rig.last().mode(), msg::MODE_TORQUE_OFF);
+  EXPECT_TRUE(rig.last().control() & msg::COMMAND_CONTROL_ENDING);
+}
+
+// A hold (category 2: torque on, at rest) is no end: the end takes it to torque off through a
+// category 1 stop.
+TEST(SupervisorCore, AnEndDuringAHoldBecomesACategory1Stop) {
+  CoreRig rig;
+  auto& core = rig.make();
+  long long k = 0;
+  for (; k < 5; ++k) rig.cycle(k, 0.5);
+  ASSERT_TRUE(core.request(msg::VERB_STOP, "2", "test", rig.link(k)).ok);
+  for (; k < 3000 && core.mode() != Mode::kHolding; ++k) rig.cycle(k, 0.5);
+  ASSERT_EQ(core.mode(), Mode::kHolding);
+  ending_cycle(rig, k++, true);
+  EXPECT_EQ(count_events(rig, msg::REASON_SHUTDOWN, msg::STOP_CAT1), 1);
+  for (; k < 6000 && core.mode() != Mode::kStopped; ++k) ending_cycle(rig, k, true);
+  EXPECT_EQ(core.mode(), Mode::kStopped);
+  ending_cycle(rig, k, true);
+  EXPECT_TRUE(rig.last().control() & msg::COMMAND_CONTROL_ENDING);
+}
+
+}  // namespace
+}  // namespace pkm::supervisor

@@ -48,6 +48,18 @@ class NodeLoop {
   void request_stop() noexcept;
   bool stopped() const noexcept { return stopped_.load(); }
 
+  /// How the node ends on SIGINT/SIGTERM (request_shutdown()). kStop: the loop stops at once.
+  /// kBringToRest (the plant and the supervisor, once running): only shutdown_requested()
+  /// becomes true, so that the node brings the robot to rest before it returns; the loop stops
+  /// by itself on a second signal or `kShutdownGrace` after the first.
+  enum class OnShutdown { kStop, kBringToRest };
+  static constexpr std::chrono::seconds kShutdownGrace{10};
+  void set_on_shutdown(OnShutdown how) noexcept { on_shutdown_.store(how); }
+  bool brings_to_rest() const noexcept { return on_shutdown_.load() == OnShutdown::kBringToRest; }
+  /// Thread-safe: what SIGINT/SIGTERM do (a composed process's host calls it for each node).
+  void request_shutdown() noexcept;
+  bool shutdown_requested() const noexcept { return shutdown_requested_.load(); }
+
   /// Blocks SIGINT/SIGTERM in this thread (call it first in main(), before any other thread
   /// exists, so every thread inherits the mask) and starts a thread that turns them into
   /// request_stop() — no work in a signal handler.
@@ -59,6 +71,8 @@ class NodeLoop {
   std::vector<detail::EndpointCore*> endpoints_;
   std::vector<EndpointEvent> events_;
   std::atomic<bool> stopped_{false};
+  std::atomic<bool> shutdown_requested_{false};
+  std::atomic<OnShutdown> on_shutdown_{OnShutdown::kStop};
   std::thread signal_thread_;
 };
 

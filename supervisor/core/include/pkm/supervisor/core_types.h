@@ -97,6 +97,7 @@ struct SupervisorLink {
   int effort_writers = 1;   ///< writers matched on the effort topic
   int deadline_missed = 0;  ///< DEADLINE misses on the efforts since the last step
   int liveliness_lost = 0;  ///< effort writers whose liveliness was lost since the last step
+  bool shutdown = false;    ///< the node is ending (SIGTERM): bring the robot to rest, then end
 };
 
 /// Where the core's outputs go: DDS writers in the process, vectors in the tests.

@@ -36,6 +36,8 @@ class DriveCommands {
   /// True when it answered an older state than the newest (a late effort).
   bool send(msg::CommandMode mode, const JointVector& tau, const msg::Effort* law = nullptr,
             bool saturated = false) noexcept;
+  /// RT. The cell is ending: torque-off commands say so from now on (COMMAND_CONTROL_ENDING).
+  void set_ending() noexcept { ending_ = true; }
   /// RT. The last command again (lockstep recovery: the plant re-sent its state).
   void resend() noexcept { out_->command(command_); }
   /// The newest seq a command answered (−1: none yet).
@@ -58,6 +60,7 @@ class DriveCommands {
   double dt_;
   msg::Command command_;
   long long answered_ = -1;
+  bool ending_ = false;
   JointVector applied_, box_min_, box_max_;
   sim::TorquePdCommand held_;  // the last command as the drives hold it (drives_effort)
   JointVector held_q_, held_q_dot_, held_effort_;

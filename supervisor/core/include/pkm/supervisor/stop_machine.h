@@ -58,6 +58,15 @@ class StopMachine {
   void latch(std::string_view cause) noexcept;
   /// RT. The resume cycle: the stop ended, its trips forgotten, the fault cleared.
   void clear_for_resume() noexcept;
+  /// RT. The cell is ending (`why`): a category 1 stop to rest, then torque off, on record
+  /// (REASON_SHUTDOWN); a reset under way is called off, a hold or a category 2 stop becomes
+  /// category 1, torque-off commands say the cell is ending. Nothing more when nothing moves.
+  /// Once only.
+  void shutdown(std::string_view why) noexcept;
+  /// shutdown() was called: the cell is ending (no reset, no swap).
+  bool ending() const noexcept { return ending_; }
+  /// Nothing moves: torque off (stopped), or never started (ready).
+  bool at_rest() const noexcept { return mode_ == Mode::kStopped || mode_ == Mode::kReady; }
   /// RT. The end of the run: running or ready ends as stopped.
   void end_of_run() noexcept;
   /// RT. This state's command while not running: torque off, or the stop's next effort.
@@ -79,6 +88,7 @@ class StopMachine {
   int n_;
   Mode mode_ = Mode::kReady;
   bool fault_ = false;
+  bool ending_ = false;
   std::string_view fault_cause_;
   std::array<long long, kCheckCount> trips_{};  // per check, tripping verdicts
   ControlledStop stop1_, stop2_;

@@ -57,6 +57,11 @@
 // it waits) → the plant is lost: an event, stopped with a fault, and the run is over (the drives'
 // own watchdog has removed torque long before; nothing is left to command).
 //
+// The cell's end: SIGTERM of the supervisor's process (SupervisorLink::shutdown) or a state
+// from a plant whose process is ending (STATE_FLAG_SHUTDOWN) is a category 1 stop to rest, then
+// torque off (REASON_SHUTDOWN, on record); from then on torque-off commands carry
+// COMMAND_CONTROL_ENDING (the plant ends its run on one) and no reset or swap is taken.
+//
 // The core is a coordinator over parts that each own one concept and are tested alone:
 //   PlantStates        the states received (newest, recent ring, the plant's silence)
 //   WriterGate         whose efforts these are (identity, bound writer, the start gate)
