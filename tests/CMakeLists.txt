@@ -33,7 +33,7 @@ endforeach()
 
 # pkmctl end to end: launch, and the tools on a running cell (tmux drives the monitor).
 add_executable(launch_test launch_test.cc)
-target_link_libraries(launch_test PRIVATE pkm_test_main nlohmann_json::nlohmann_json
+target_link_libraries(launch_test PRIVATE pkm_test_main pkm_msgs nlohmann_json::nlohmann_json
                       $<BUILD_INTERFACE:pkm_warnings>)
 target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
   PKM_TEST_DATA_DIR="${pkm_test_data}"

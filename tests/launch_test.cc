@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include <pkm/msg/pkm_msgs.h>
+
 #include "launch_json.h"
 
 namespace {
@@ -268,6 +270,10 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   EXPECT_EQ(report["interrupted"], true) << text;
   EXPECT_EQ(report["ok"], false) << text;
   EXPECT_TRUE(pkm_test::node_of(report, "plant_server")["exit"].is_number()) << text;
+  // The robot came to rest first: the supervisor's category 1 stop for the cell's end (issue 29).
+  ASSERT_TRUE(report["stop"].is_object()) << text;
+  EXPECT_EQ(report["stop"]["reason"], static_cast<int>(pkm::msg::REASON_SHUTDOWN)) << text;
+  EXPECT_EQ(report["stop"]["category"], 1) << text;
   EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
 }
 
