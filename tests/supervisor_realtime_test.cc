@@ -626,14 +626,18 @@ namespace {
 
 using namespace pkm::cell::testing;
 
+// The realtime Delta of 10 s through `pkmctl launch`: its graph in `dir` on a private domain.
+std::string ten_second_graph(const std::string& dir, int slot, const std::string& prefix) {
+  return write_graph(dir, kData + "/delta_realtime_10s.pbtxt", private_domain(slot), prefix,
+                     "mode: REALTIME supervisor { effort_deadline_cycles: 150 workspace { box_min: "
+                     "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
+}
+
 // The whole cell through `pkmctl launch` in realtime at 1 kHz for 10 s: it completes, every node
 // exits 0 and reports its cycles and deadline misses, and the summary has the latency figures.
 TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   const std::string dir = test_dir("rt_10s");
-  const std::string graph =
-      write_graph(dir, kData + "/delta_realtime_10s.pbtxt", private_domain(12), "rt10/",
-                  "mode: REALTIME supervisor { effort_deadline_cycles: 150 workspace { box_min: "
-                  "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
+  const std::string graph = ten_second_graph(dir, 12, "rt10/");
   int status = -1;
   const std::string out = pkmctl("launch " + graph + " --json", &status);
   const auto report = pkm_test::launch_report(out);
@@ -910,10 +914,7 @@ void the_cell_ends_at_rest(const std::string& program, int slot) {
 // recording (the logger ends after the drive loop), the run reported interrupted (exit 1).
 TEST(RealtimeCell, CtrlCOfAMovingCellBringsTheRobotToRestBeforeAnythingEnds) {
   const std::string dir = test_dir("rt_ctrl_c");
-  const std::string graph =
-      write_graph(dir, kData + "/delta_realtime_10s.pbtxt", private_domain(32), "ctrlc/",
-                  "mode: REALTIME supervisor { effort_deadline_cycles: 150 workspace { box_min: "
-                  "[-0.5, -0.5, -0.8] box_max: [0.5, 0.5, -0.1] } } plant { hold_cycles: 300 }");
+  const std::string graph = ten_second_graph(dir, 32, "ctrlc/");
   const pid_t launch = fork();
   if (launch == 0) {
     const std::string cmd = "cd " + dir + " && exec " + std::string(PKMCTL) + " launch " + graph +

@@ -269,6 +269,36 @@ TEST(Bundle, TheUnitsPassSystemdAnalyzeVerify) {
   EXPECT_EQ(units, 5 + 3);  // one service per node, one target per host
 }
 
+// Issue 29: on `systemctl stop` of a host's target the drive loop's units stop first (systemd
+// stops in the reverse of the start order, and they start After= the host's others): the robot
+// comes to rest through the supervisor while the logger still records; they get the time for it.
+TEST(Bundle, TheDriveLoopsUnitsStopBeforeTheHostsOthers) {
+  const std::string path =
+      ::testing::TempDir() + "/one_host_" + std::to_string(getpid()) + ".pbtxt";
+  std::ofstream(path) << "name: \"one\"\nscenario_file: \"" << kData
+                      << "/small_delta.pbtxt\"\nmode: REALTIME\n"
+                         "host { name: \"a\" address: \"10.77.0.1\" }\n"
+                         "node { name: \"plant\" kind: PLANT_SERVER host: \"a\" }\n"
+                         "node { name: \"supervisor\" kind: SUPERVISOR host: \"a\" }\n"
+                         "node { name: \"ctrl\" kind: CONTROLLER host: \"a\" }\n"
+                         "node { name: \"trajectory\" kind: TRAJECTORY host: \"a\" }\n"
+                         "node { name: \"logger\" kind: LOGGER host: \"a\" }\n";
+  const auto g = Graph::load(path);
+  const auto a = pkm::deploy::host_bundle(g, *g.host("a"), {});
+  const std::string others =
+      "After=pkm-one-ctrl.service pkm-one-trajectory.service pkm-one-logger.service\n";
+  for (const char* unit : {"plant", "supervisor"}) {
+    const std::string text = file_text(a, std::string("systemd/pkm-one-") + unit + ".service");
+    EXPECT_NE(text.find(others), std::string::npos) << text;
+    EXPECT_NE(text.find("TimeoutStopSec=15\n"), std::string::npos) << text;
+  }
+  for (const char* unit : {"ctrl", "trajectory", "logger"}) {
+    const std::string text = file_text(a, std::string("systemd/pkm-one-") + unit + ".service");
+    EXPECT_EQ(text.find("After=pkm-"), std::string::npos) << text;
+    EXPECT_NE(text.find("TimeoutStopSec=10\n"), std::string::npos) << text;
+  }
+}
+
 // Issue 27: a graph's composed process is one unit (pkm_process --process NAME), its nodes have
 // none of their own; its threads set their own priorities (the unit allows the highest).
 TEST(Bundle, AComposedProcessIsOneUnit) {

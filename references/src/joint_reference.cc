@@ -46,6 +46,24 @@ ParameterVector parameters_with_payload(const robots::ParallelRobot& robot, Para
   return phi;
 }
 
+namespace {
+// The joint rates within the actuators' stated velocity limits (robot file: velocity_limit > 0).
+bool within_velocity_limits(const robots::ParallelRobot& robot, const JointVector& q_dot,
+                            const std::string& where, FeasibilityReport& r) {
+  const auto& chains = robot.description().chains;
+  for (int i = 0; i < robot.num_actuators(); ++i) {
+    const double limit = chains[static_cast<std::size_t>(i)].velocity_limit;
+    if (limit > 0 && std::abs(q_dot[i]) > limit) {
+      r.failure = where + ": actuator " + std::to_string(i) + " at " +
+                  std::to_string(std::abs(q_dot[i])) + ", over its velocity limit " +
+                  std::to_string(limit);
+      return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
 FeasibilityReport check_feasibility(const robots::ParallelRobot& robot,
                                     const trajectory::Trajectory& trajectory,
                                     const ParameterVector& phi, double rate_hz,
@@ -102,6 +120,7 @@ FeasibilityReport check_feasibility(const robots::ParallelRobot& robot,
       return r;
     }
     if (i % 10 == 0 && !judge(ref.X, where)) return r;  // SVD every 10th sample: ≥ 500 Hz
+    if (!within_velocity_limits(robot, ref.q_dot, where, r)) return r;
     robot.inverse_dynamics(k, ref.q_ddot, phi, effort);
     r.peak_effort = r.peak_effort.cwiseMax(effort.cwiseAbs());
     ++r.samples;

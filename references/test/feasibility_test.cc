@@ -7,6 +7,7 @@
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/trajectory/builtin.h"
+#include "pkm/trajectory/goal_path.h"
 #include "pkm/trajectory/quintic_sequence.h"
 
 namespace pkm::references {
@@ -95,6 +96,59 @@ TEST(JointReference, RatesMatchFiniteDifferencesOfPositions) {
     }
     EXPECT_LT(worst, 1e-5) << name;
   }
+}
+
+}  // namespace
+}  // namespace pkm::references
+
+namespace pkm::references {
+namespace {
+
+// Issue 29: a goal from the application is checked whole before it is taken — reachable
+// everywhere, conditioned, within the actuators' efforts and stated velocities by the robot's
+// model — and refused with the reason otherwise.
+trajectory::GoalPath goal_to(const Xyza& to, double duration_s) {
+  return trajectory::GoalPath(trajectory::CartesianSample{}, {{to, duration_s, {}}}, "goal");
+}
+
+TEST(GoalFeasibility, AReachableGoalWithinTheActuatorsIsAccepted) {
+  const auto robot = robots::make_robot("delta");
+  const auto r = check_feasibility(robot, goal_to(Xyza(0.04, -0.03, 0.01, 0), 0.4),
+                                   robot.nominal_parameters(), 1000.0);
+  EXPECT_TRUE(r.feasible) << r.failure;
+  EXPECT_GT(r.samples, 400);
+}
+
+TEST(GoalFeasibility, AnUnreachableGoalIsRefusedNamingItsPoint) {
+  const auto robot = robots::make_robot("delta");
+  const auto r = check_feasibility(robot, goal_to(Xyza(0.0, 0.0, -0.5, 0), 1.0),
+                                   robot.nominal_parameters(), 1000.0);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.failure.find("key point 1"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("unreachable"), std::string::npos) << r.failure;
+}
+
+TEST(GoalFeasibility, AGoalThatNeedsMoreEffortThanTheActuatorsHaveIsRefused) {
+  const auto robot = robots::make_robot("delta");
+  // 10 cm in 30 ms: peak acceleration (10/√3)·0.1/0.03² ≈ 640 m/s².
+  const auto r = check_feasibility(robot, goal_to(Xyza(0.1, 0.0, 0.0, 0), 0.03),
+                                   robot.nominal_parameters(), 1000.0);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.failure.find("peak effort"), std::string::npos) << r.failure;
+  EXPECT_GT(r.peak_effort_ratio, 1.0);
+}
+
+TEST(GoalFeasibility, ARobotsStatedVelocityLimitIsKept) {
+  auto d = robots::robot_description("delta");
+  for (auto& c : d.chains) c.velocity_limit = 2.0;  // rad/s
+  const robots::ParallelRobot robot(d);
+  const auto slow = check_feasibility(robot, goal_to(Xyza(0.04, 0.0, 0.0, 0), 0.6),
+                                      robot.nominal_parameters(), 1000.0);
+  EXPECT_TRUE(slow.feasible) << slow.failure;
+  const auto fast = check_feasibility(robot, goal_to(Xyza(0.04, 0.0, 0.0, 0), 0.1),
+                                      robot.nominal_parameters(), 1000.0);
+  EXPECT_FALSE(fast.feasible);
+  EXPECT_NE(fast.failure.find("over its velocity limit 2.0"), std::string::npos) << fast.failure;
 }
 
 }  // namespace

@@ -241,7 +241,7 @@ void check_machine(const RobotDescription& d, const TextProtoFile& file) {
   try {
     (void)check_workspace(d);
   } catch (const RobotError& e) {
-    refuse(file, {{"workspace", -1}}, "max", -1, e.what());
+    refuse(file, {}, "workspace", -1, e.what());
   }
 }
 

@@ -131,6 +131,13 @@ TEST(RobotFile, AWorkspaceTheRobotCannotServeIsRefusedNamingThePose) {
   const std::string e = refusal(text);
   EXPECT_NE(e.find("workspace"), std::string::npos) << e;
   EXPECT_NE(e.find("from home"), std::string::npos) << e;
+  // 0.258 m below home, a corner is reachable but a chain is nearly stretched: singular.
+  const std::string near = refusal(replaced(delta(), "    z: -0.02\n", "    z: -0.258\n"));
+  EXPECT_NE(near.find("workspace: at offset (-0.07, -0.07, -0.258 m, 0 rad) from home: a chain "
+                      "transmits poorly"),
+            std::string::npos)
+      << near;
+  EXPECT_NE(near.find("(min_transmission)"), std::string::npos) << near;
   // A workspace that is fine but a bound the robot misses: the bound is named.
   const std::string strict =
       refusal(replaced(delta(), "max_condition_number: 20", "max_condition_number: 1.2"));
