@@ -11,6 +11,7 @@
 
 #include "pkm/scenarios/scenario.h"
 #include "pkm/supervisor/controlled_stop.h"
+#include "pkm/trajectory/retimed_reference.h"
 #include "supervisor_harness.h"
 
 namespace {
@@ -569,7 +570,10 @@ TEST(Supervisor, AResetReEntersTheMotionFromWhereTheRobotStands) {
   while (rest > S - 300 && (reference.at(static_cast<std::uint64_t>(rest)) - end.xd).norm() > 1e-9)
     --rest;
   EXPECT_GT(rest, S - 300) << "the re-entry does not end on the reference before the stop";
-  EXPECT_LT(end.xd_dot.norm(), 1e-6);
+  // At a standstill as RetimedReference defines it (C² onto the paused motion's last standstill):
+  // exactly at rest in a dwell, or below kStandstillSpeed when the stop came in the last cycles of
+  // a move (seen in the clean-clone suite: paused at 1349, a cycle before a dwell, 4.7e-4 m/s).
+  EXPECT_LT(end.xd_dot.norm(), pkm::trajectory::RetimedReference::kStandstillSpeed);
   // Tracking as before the stop: the RMS error over the second after the re-entry against the
   // second before the stop, and the largest error during the re-entry.
   auto rms = [&](long long from, long long to) {

@@ -122,3 +122,31 @@ TEST_F(RetimedReferenceTest, SamplingAllocatesNothing) {
 
 }  // namespace
 }  // namespace pkm::trajectory
+
+namespace pkm::trajectory {
+namespace {
+
+// A stop in the last cycles of a move, once it is slower than kStandstillSpeed but not yet at
+// rest: that sample is its own last standstill (the walk back finds nothing slower before it),
+// and the re-entry meets it C² — so the reference at the re-entry's end moves at that sample's
+// speed, below kStandstillSpeed but not 0. A system test that expected 1e-6 there failed so in
+// the clean-clone suite (paused at cycle 1349, a cycle before a dwell: 4.7e-4 m/s).
+TEST(RetimedReferenceEdges, AStopAtTheEndOfAMoveReEntersOntoItsStandstillSpeed) {
+  const auto trajectory = std::make_unique<Repeated>(make_builtin("delta_pick_and_place"), 40.0);
+  RetimedReference reference(*trajectory, kDt);
+  auto speed = [&](long long k) { return trajectory->sample(k * kDt).velocity.norm(); };
+  long long P = -1;  // decelerating, already below the standstill speed, not at rest
+  for (long long k = 1; k < 5000 && P < 0; ++k)
+    if (speed(k) > 0 && speed(k) < RetimedReference::kStandstillSpeed && speed(k - 1) > speed(k))
+      P = k;
+  ASSERT_GT(P, 0);
+  reference.resume(P, P + 800, 500, Xyza(0.01, -0.02, 0.005, 0.0));
+  EXPECT_EQ(reference.reentry_target(), P);
+  const double at_end = reference.sample(P + 800 + 500).velocity.norm();
+  EXPECT_GT(at_end, 0.0);
+  EXPECT_LT(at_end, RetimedReference::kStandstillSpeed);
+  EXPECT_NEAR(at_end, speed(P), 1e-12);
+}
+
+}  // namespace
+}  // namespace pkm::trajectory
