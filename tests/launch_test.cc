@@ -372,16 +372,26 @@ TEST(PkmctlTools, TopicsEchoAndMonitorOnARunningCell) {
   // monitor, in a terminal.
   const std::string session = "pkm_monitor_" + std::to_string(getpid());
   run("tmux new-session -d -s " + session + " -x 140 -y 45 '" + kPkmctl + " monitor" + at + "'");
-  std::this_thread::sleep_for(1500ms);
-  const std::string first = run("tmux capture-pane -p -t " + session);
+  // Every node on the screen once the monitor's participant has discovered it: 1.5 s on an idle
+  // machine, longer under the suite's load (the controller's row was missing at 1.5 s once).
+  auto all_running = [](const std::string& screen) {
+    for (const std::string node :
+         {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+      if (!std::regex_search(screen, std::regex("\n" + node + "\\s+running\\s+\\d+"))) return false;
+    return true;
+  };
+  const auto shown_from = std::chrono::steady_clock::now();
+  std::string first;
+  do {
+    std::this_thread::sleep_for(250ms);
+    first = run("tmux capture-pane -p -t " + session);
+  } while (!all_running(first) && std::chrono::steady_clock::now() - shown_from < 15s);
+  std::printf("[figure] every node on the monitor after %.2f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - shown_from).count());
   std::this_thread::sleep_for(1000ms);
   const std::string second = run("tmux capture-pane -p -t " + session);
   std::printf("[figure] the monitor's screen:\n%s\n", second.c_str());
-  for (const std::string node :
-       {"trajectory", "controller", "supervisor", "logger", "plant_server"})
-    EXPECT_TRUE(std::regex_search(second, std::regex("\n" + node + "\\s+running\\s+\\d+")))
-        << node << "\n"
-        << second;
+  EXPECT_TRUE(all_running(second)) << second;
   EXPECT_NE(second.find("tracking error "), std::string::npos) << second;
   EXPECT_NE(second.find("efforts against the drives' limits:"), std::string::npos) << second;
   // It updates in place: the plant's cycle moved, and the screen is one frame, not a scroll.

@@ -186,14 +186,16 @@ TEST_P(Runtime, EachSampleNamesItsWriter) {
 TEST_P(Runtime, StaysOnLoopback) {
   pkm::testing::LoopbackWatch watch(8);
   ASSERT_TRUE(watch.ok()) << watch.why();
+  // A burst within the setpoint topic's history depth (127 samples since setpoints travel in
+  // batches): 300 lost 5 to the keep-last writer under the suite's load ("sample lost").
   const std::string common =
-      " --domain " + std::to_string(test_domain(3)) + " --prefix t3/ --count 300";
+      " --domain " + std::to_string(test_domain(3)) + " --prefix t3/ --count 100";
   std::string subscriber_output;
   std::thread sub(
       [&] { subscriber_output = run(probe("subscribe" + common + " --kind setpoint")); });
   const std::string publisher_output = run(probe("publish" + common + " --kind setpoint"));
   sub.join();
-  EXPECT_NE(subscriber_output.find("received 300"), std::string::npos) << subscriber_output;
+  EXPECT_NE(subscriber_output.find("received 100"), std::string::npos) << subscriber_output;
   EXPECT_EQ(watch.finish(), "");
 }
 
