@@ -421,47 +421,6 @@ TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
   EXPECT_GE(states, 2401);
 }
 
-// A logger that falls behind in lockstep — frozen 0.5 s mid-run (SIGSTOP), as a starved process
-// on a loaded machine, while the loop runs 5 000 cycles/s — still records every effort and every
-// command: their writers keep a deep history in lockstep (runtime::kLockstepLoopHistory) and
-// repair what it missed. With keep-last 1 the recording lacked up to 300 of 2 401 efforts under
-// the suite's load (ComposedCell.TheComposedLoop…).
-TEST(DistributedCell, ALoggerThatFallsBehindInLockstepIsRepairedAndRecordsEveryEffortAndCommand) {
-  const std::string dir = test_dir("behind_logger");
-  const std::string graph = write_graph(dir, kData + "/small_delta_long.pbtxt", private_domain(17),
-                                        "behind/", "plant { lockstep_max_rate_hz: 5000 }");
-  std::vector<std::thread> threads;
-  for (const std::string program :
-       {"trajectory", "controller", "supervisor", "logger", "plant_server"})
-    threads.emplace_back([=] {
-      const std::string extra = program == "logger" ? " --record " + dir + "/run.mcap" : "";
-      (void)run("timeout 120 " + kBin + "/" + program + " --graph " + graph + extra + " 2>" + dir +
-                "/" + program + ".log");
-    });
-  // Once the run is well under way (the plant's status says its cycle), the logger freezes.
-  long long cycle = -1;
-  for (int i = 0; i < 200 && cycle < 1000; ++i) {
-    const std::string out =
-        run(std::string(PKMCTL) + " status --json --wait 5 --node plant_server --graph " + graph);
-    const auto at = out.find("\"cycle\": ");
-    if (at != std::string::npos) cycle = std::stoll(out.substr(at + 9));
-  }
-  (void)run("pkill -STOP -f '[l]ogger --graph " + graph + "'");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  (void)run("pkill -CONT -f '[l]ogger --graph " + graph + "'");
-  for (auto& t : threads) t.join();
-  ASSERT_GE(cycle, 1000) << "the run was not seen under way";
-  const auto counts = recorded_counts(dir + "/run.mcap");
-  std::printf(
-      "[figure] logger frozen 0.5 s from cycle %lld: recorded %d efforts, %d commands, "
-      "%d states (best effort: not repaired) of 15001\n",
-      cycle, counts.count("effort") ? counts.at("effort") : 0,
-      counts.count("command") ? counts.at("command") : 0,
-      counts.count("state") ? counts.at("state") : 0);
-  EXPECT_EQ(counts.count("effort") ? counts.at("effort") : 0, 15001);
-  EXPECT_EQ(counts.count("command") ? counts.at("command") : 0, 15001);
-}
-
 TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {
   expect_same_as_in_process("small_delta.pbtxt", 3, 160 + getpid() % 20, {.watch_loopback = true});
 }

@@ -168,8 +168,7 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
         deploy::participant_user_data(graph_->name(), spec_.name,
                                       std::string(scenarios::to_string(spec_.kind)), spec_.host),
         dds.security_dir.empty() ? runtime::SecurityFiles{}
-                                 : runtime::SecurityFiles::in(dds.security_dir, spec_.name),
-        !realtime()});
+                                 : runtime::SecurityFiles::in(dds.security_dir, spec_.name)});
   } catch (const std::exception& e) {
     log_->critical("cycle 0: {}", e.what());
     std::exit(2);

@@ -78,8 +78,7 @@ static int run_controller(cell::Node& node) {
     (void)node.poll();
     return !session.finished(cell::ControllerSession::Clock::now());
   });
-  // Every reader (the logger) has what was written: in lockstep, repairs from the history.
-  (void)efforts.core().wait_for_acks(2s);
+  std::this_thread::sleep_for(200ms);  // let the last reliable effort be acknowledged
   node.set_state(msg::NODE_STOPPED, "setpoint underruns " + std::to_string(session.underruns()));
   node.log().info("cycle {}: done, setpoint underruns {}, faults injected {}", session.last_seq(),
                   session.underruns(), session.injected());

@@ -227,7 +227,7 @@ static int run_supervisor(cell::Node& node) {
   core->finish();
   namer.wait_for_answer(3s);  // a conflict's participants, named before the node ends
   name_conflict(node, *core, namer);
-  (void)commands.core().wait_for_acks(2s);  // every reader has the last commands (the logger)
+  std::this_thread::sleep_for(200ms);  // let the last reliable command be acknowledged
   log_summary(node, *core);
   return 0;
 }

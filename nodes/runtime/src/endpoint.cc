@@ -32,9 +32,6 @@ EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view
   r.who = "node " + participant.config().node_name + ", topic " + topic_ + ": ";
   r.qos = qos_for(kind, participant.config().period_s);
   if (role == Role::kReader && history_depth > 0) r.qos.history_depth = history_depth;
-  if (role == Role::kWriter && participant.config().lockstep &&
-      (kind == TopicKind::kEffort || kind == TopicKind::kCommand))
-    r.qos.history_depth = kLockstepLoopHistory;
   if (role == Role::kReader && deadline_s > 0) r.qos.deadline_s = deadline_s;
   r.type = std::move(type);
   impl_ = participant.impl().make_endpoint(std::move(r));

@@ -66,13 +66,12 @@ std::uint64_t writer_id(const InstanceHandle_t& h) noexcept {
   return x == 0 ? 1 : x;
 }
 
-// The reliable loop topics (effort, command: they have a DEADLINE): no heartbeat rides on every
-// sample (each one made the reader answer with an ACKNACK: two more wake-ups per hop); a
-// periodic heartbeat still repairs a lost sample — the newest (keep-last 1), or in lockstep any
-// of the deep history (kLockstepLoopHistory).
+// Keep-last-1 loop topics that are reliable: the newest sample is all that matters, so no
+// heartbeat rides on every sample (each one made the reader answer with an ACKNACK: two more
+// wake-ups per hop); a periodic heartbeat still repairs a lost newest sample.
 bool lean_reliable(const TopicQos& t) {
   return t.reliability == Reliability::kReliable && t.durability == Durability::kVolatile &&
-         t.deadline_s > 0;
+         t.history_depth == 1;
 }
 
 template <class Qos>

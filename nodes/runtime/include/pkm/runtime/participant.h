@@ -75,9 +75,6 @@ struct ParticipantConfig {
   /// say who they are (`pkmctl topics` tells them from foreign participants).
   std::string user_data = {};
   SecurityFiles security = {};
-  /// The loop runs in lockstep (no clock): the loop's reliable writers keep a deep history, so
-  /// that a reader that fell behind (a starved logger) is repaired (qos.h, kLockstepLoopHistory).
-  bool lockstep = false;
 };
 
 /// A status change of one endpoint, as the node loop reports it.

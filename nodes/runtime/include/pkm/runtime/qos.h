@@ -43,12 +43,4 @@ struct TopicQos {
 /// The QoS of `kind` in a loop running with sample period `period_s`.
 TopicQos qos_for(TopicKind kind, double period_s);
 
-/// In lockstep nothing waits on the newest effort's or command's latency, and the loop runs as
-/// fast as the host goes (≈ 20 000 cycles/s composed): their writers keep this many samples, so
-/// that a reader starved for tens of milliseconds — a logger in another process under load — is
-/// repaired from the history instead of losing what keep-last 1 replaced (measured: 300 of 2 401
-/// efforts under the suite's load). Readers keep the table's depth; realtime writers keep 1
-/// (a repair there would hold the loop's newest sample behind older ones).
-inline constexpr int kLockstepLoopHistory = 4096;
-
 }  // namespace pkm::runtime
