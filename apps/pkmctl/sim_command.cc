@@ -1,5 +1,4 @@
 // pkmctl sim: runs a scenario (or one law on one robot) through the in-process closed loop.
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -113,14 +112,11 @@ int markdown_tables(SimOptions o) {
   return all_ok ? 0 : 1;
 }
 
-// --robot NAME|FILE: a shipped robot's name, or one's own robot file (a path: it has a '/' or
-// ends in .pbtxt). The robot itself, loaded and checked.
+// --robot NAME|FILE: a shipped robot's name (the catalogue refuses an unknown one, naming the
+// valid ones), or one's own robot file (a path: it has a '/' or ends in .pbtxt), loaded and
+// checked.
 robots::ParallelRobot robot_of(const std::string& robot, bool is_file) {
   if (is_file) return robots::ParallelRobot(robots::load_robot_file(robot).description);
-  const auto names = robots::robot_names();
-  if (std::find(names.begin(), names.end(), robot) == names.end())
-    throw config::ConfigError("--robot: unknown robot '" + robot +
-                              "' (pkmctl robots lists them; or give a robot file's path)");
   return robots::make_robot(robot);
 }
 

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <google/protobuf/text_format.h>
-
 #include "pkm/robots/parallel_robot.h"
 
 namespace pkm::robots {
@@ -175,17 +173,14 @@ void read_tuning(const pc::Robot& spec, RobotDescription& d, const TextProtoFile
   d.tuning.reference_inertia = t.reference_inertia();
   d.tuning.bandwidth_hz = t.bandwidth_hz();
   d.tuning.adaptation_gain.assign(t.adaptation_gain().begin(), t.adaptation_gain().end());
+  // The L1 values by their field names (the law's parameter names), in the schema's order.
   const auto& l1 = t.l1();
-  const std::pair<const char*, std::pair<bool, double>> fields[] = {
-      {"am", {l1.has_am(), l1.am()}},
-      {"lambda", {l1.has_lambda(), l1.lambda()}},
-      {"z", {l1.has_z(), l1.z()}},
-      {"xi", {l1.has_xi(), l1.xi()}},
-      {"theta_max", {l1.has_theta_max(), l1.theta_max()}},
-      {"sigma_max", {l1.has_sigma_max(), l1.sigma_max()}},
-      {"filter_zeta", {l1.has_filter_zeta(), l1.filter_zeta()}}};
-  for (const auto& [name, value] : fields)
-    if (value.first) d.tuning.l1.emplace_back(name, value.second);
+  const auto* reflection = l1.GetReflection();
+  for (int i = 0; i < l1.GetDescriptor()->field_count(); ++i) {
+    const auto* field = l1.GetDescriptor()->field(i);
+    if (reflection->HasField(l1, field))
+      d.tuning.l1.emplace_back(field->name(), reflection->GetDouble(l1, field));
+  }
 }
 
 void read_scalars(const pc::Robot& spec, RobotDescription& d, const TextProtoFile& file) {

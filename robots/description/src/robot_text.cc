@@ -52,16 +52,11 @@ void write_tuning(const StartingTuning& t, pc::Tuning* out) {
   out->set_reference_inertia(t.reference_inertia);
   out->set_bandwidth_hz(t.bandwidth_hz);
   for (double g : t.adaptation_gain) out->add_adaptation_gain(g);
+  // By field name, as read_tuning reads them (robot_file.cc).
   auto* l1 = out->mutable_l1();
-  for (const auto& [name, v] : t.l1) {
-    if (name == "am") l1->set_am(v);
-    if (name == "lambda") l1->set_lambda(v);
-    if (name == "z") l1->set_z(v);
-    if (name == "xi") l1->set_xi(v);
-    if (name == "theta_max") l1->set_theta_max(v);
-    if (name == "sigma_max") l1->set_sigma_max(v);
-    if (name == "filter_zeta") l1->set_filter_zeta(v);
-  }
+  for (const auto& [name, v] : t.l1)
+    if (const auto* field = l1->GetDescriptor()->FindFieldByName(name))
+      l1->GetReflection()->SetDouble(l1, field, v);
   if (t.l1.empty()) out->clear_l1();
 }
 

@@ -2,6 +2,7 @@
 // trip; one's own file is refused, naming the field and where it was written, for each way a
 // robot can be wrong (syntax, a missing field, a negative mass, an unreachable home, a
 // workspace the robot cannot serve).
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -59,6 +60,17 @@ TEST(RobotFile, EveryShippedFileIsTheCatalogueRobotAndReadsBackToTheBit) {
     EXPECT_EQ(again.nominal_parameters, shipped.nominal_parameters);
     EXPECT_EQ(again.workspace_min, shipped.workspace_min);
   }
+}
+
+TEST(RobotFile, TheTuningReadsAndWritesEveryL1ValueByName) {
+  const auto arrow = robot_description("arrow");
+  const std::vector<std::pair<std::string, double>> expected = {
+      {"am", -1000.0},     {"lambda", 725.0},   {"z", 5765.0},       {"xi", 1e6},
+      {"theta_max", 35.0}, {"sigma_max", 35.0}, {"filter_zeta", 0.7}};
+  EXPECT_EQ(arrow.tuning.l1, expected);
+  EXPECT_EQ(parse_robot("again", to_robot_text(arrow)).description.tuning.l1, expected);
+  EXPECT_EQ(robot_description("veloce").tuning.l1.size(), 4u);
+  EXPECT_TRUE(robot_description("delta").tuning.l1.empty());
 }
 
 TEST(RobotFile, TheWorkspaceCheckMeasuresEachShippedRobot) {
