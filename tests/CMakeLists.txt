@@ -4,6 +4,10 @@
 # (processes, graph files, the plant's record), supervisor_harness.h (faults, events, pkmctl).
 set(pkm_cell_bin ${PROJECT_BINARY_DIR}/nodes/cell)
 set(pkm_test_data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
+# A test still running shortly before its TIMEOUT prints where every process and thread of it
+# waits, then fails (common/testing/src/hang_report.cc): a hang in CI says where it was.
+set(pkm_watchdog_300 PKM_TEST_WATCHDOG_S=set:270)
+set(pkm_watchdog_120 PKM_TEST_WATCHDOG_S=set:105)
 
 foreach(t cell_test supervisor_test supervisor_realtime_test)
   add_executable(${t} ${t}.cc)
@@ -20,10 +24,10 @@ foreach(t cell_test supervisor_test supervisor_realtime_test)
     set(_ledger realtime_ledger)
   endif()
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial}
-    FIXTURES_REQUIRED "${_ledger}")
+    FIXTURES_REQUIRED "${_ledger}" ENVIRONMENT_MODIFICATION ${pkm_watchdog_300})
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
     PROPERTIES TIMEOUT 300 RUN_SERIAL ${_serial} ENVIRONMENT PKM_DDS_BACKEND=cyclone
-    FIXTURES_REQUIRED "${_ledger}")
+    FIXTURES_REQUIRED "${_ledger}" ENVIRONMENT_MODIFICATION ${pkm_watchdog_300})
 endforeach()
 target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
 foreach(t cell_test supervisor_test supervisor_realtime_test)
@@ -42,9 +46,11 @@ target_compile_definitions(launch_test PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>"
   PKM_GRAPH_DIR="${PROJECT_SOURCE_DIR}/deploy/graphs"
   PKM_NODE_BIN="$<TARGET_FILE_DIR:trajectory>")
 add_dependencies(launch_test pkmctl)
-gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120
+  ENVIRONMENT_MODIFICATION ${pkm_watchdog_120})
 gtest_discover_tests(launch_test DISCOVERY_TIMEOUT 30 TEST_SUFFIX /cyclone
-  PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone)
+  PROPERTIES TIMEOUT 120 ENVIRONMENT PKM_DDS_BACKEND=cyclone
+  ENVIRONMENT_MODIFICATION ${pkm_watchdog_120})
 
 # A node started with the wrong name or kind says what the graph has.
 set(graph ${pkm_test_data}/small_delta_cell.pbtxt)
@@ -71,9 +77,11 @@ foreach(t fault_matrix_test fault_matrix_realtime_test)
   add_dependencies(${t} plant_server trajectory controller supervisor logger pkmctl pkm_process)
 endforeach()
 target_compile_definitions(fault_matrix_realtime_test PRIVATE PKM_FAULT_MATRIX_REALTIME=1)
-gtest_discover_tests(fault_matrix_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(fault_matrix_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300
+  ENVIRONMENT_MODIFICATION ${pkm_watchdog_300})
 gtest_discover_tests(fault_matrix_realtime_test DISCOVERY_TIMEOUT 30
-  PROPERTIES TIMEOUT 300 RUN_SERIAL ON FIXTURES_REQUIRED realtime_ledger)
+  PROPERTIES TIMEOUT 300 RUN_SERIAL ON FIXTURES_REQUIRED realtime_ledger
+  ENVIRONMENT_MODIFICATION ${pkm_watchdog_300})
 
 # The realtime suites' ledger (tests/run_timeline.h): every run that injects a fault into a
 # running cell is classified from its recording, checked or disturbed (a host stall reacted to

@@ -1,4 +1,5 @@
-// The main of every test binary: GoogleTest's, plus a private scratch folder per run.
+// The main of every test binary: GoogleTest's, plus a private scratch folder per run and a
+// report of a test that hangs (hang_report.h).
 //
 // Why: the tests write graphs, run folders and recordings (tens of MB each) under
 // ::testing::TempDir(), and the processes they start write under $TMPDIR. Left behind, one full
@@ -13,6 +14,8 @@
 #include <filesystem>
 #include <string>
 #include <system_error>
+
+#include "hang_report.h"
 
 namespace {
 
@@ -37,6 +40,9 @@ std::string make_scratch_folder() {
 
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
+  // Line by line: what a test printed before CTest killed it (a timeout) is in its output.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  pkm::testing::install_hang_watchdog();
   const std::string scratch = make_scratch_folder();
   if (!scratch.empty()) {
     setenv("TEST_TMPDIR", scratch.c_str(), 1);  // ::testing::TempDir()
