@@ -32,6 +32,7 @@
 #include "loopback_watch.h"
 #include "netns_hosts.h"
 #include "pkm/recording/mcap.h"
+#include "pkm/recording/mcap_series.h"
 #include "pkm/runtime/message_traits.h"
 #include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/scenario.h"
@@ -419,6 +420,62 @@ TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
               states);
   EXPECT_EQ(first, 0);
   EXPECT_GE(states, 2401);
+}
+
+// A recording split by time (the graph's logger.max_file_seconds): a series of files, each complete
+// and readable alone with every topic's channel and the controller in force, holding between them
+// every state of the run once and in order — what an all-day cell records instead of one
+// unbounded file.
+TEST(DistributedCell, ASplitRecordingIsCompleteFilesHoldingEveryStateOnce) {
+  const std::string dir = test_dir("split_recording");
+  const std::string graph =
+      write_graph(dir, kData + "/small_delta.pbtxt", private_domain(10), "split/",
+                  // 2 401 cycles at most 500 a second: ≥ 4.8 s, 5 files
+                  "logger { max_file_seconds: 1 }\n"
+                  "plant { lockstep_max_rate_hz: 500 }");
+  std::vector<std::thread> threads;
+  for (const char* program : {"trajectory", "controller", "supervisor", "plant_server", "logger"})
+    threads.emplace_back([=] {
+      const std::string record =
+          std::string(program) == "logger" ? " --record " + dir + "/run.mcap" : std::string();
+      (void)run("timeout 120 " + kBin + "/" + program + " --graph " + graph + record + " >" + dir +
+                "/" + program + ".out 2>" + dir + "/" + program + ".log");
+    });
+  for (auto& t : threads) t.join();
+  const auto files = pkm::recording::series_files(dir + "/run.mcap");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run.mcap"));
+  EXPECT_GE(files.size(), 3u) << read_text(dir + "/logger.log");
+  std::vector<long long> seqs;
+  std::size_t channels = 0;
+  for (const auto& f : files) {
+    const auto c = pkm::recording::read_mcap(f);
+    EXPECT_TRUE(c.complete) << f;
+    EXPECT_EQ(c.error, "") << f;
+    if (channels == 0) channels = c.channels.size();
+    EXPECT_EQ(c.channels.size(), channels) << f << ": every file has every topic's channel";
+    // Which controller drives (said once, latched): in every file, read alone.
+    EXPECT_TRUE(std::any_of(
+        c.messages.begin(), c.messages.end(),
+        [&](const auto& m) { return c.channels.at(m.channel_id).topic.ends_with("/active"); }))
+        << f << " does not say which controller drives";
+    for (const auto& m : c.messages) {
+      if (!c.channels.at(m.channel_id).topic.ends_with("/state")) continue;
+      pkm::msg::JointState s;
+      if (pkm::runtime::deserialize(m.data.data(), m.data.size(), s))
+        seqs.push_back(static_cast<long long>(s.seq()));
+    }
+  }
+  // The logger prints every file it wrote.
+  const std::string said = read_text(dir + "/logger.out");
+  for (const auto& f : files) EXPECT_NE(said.find(f.string()), std::string::npos) << said;
+  // The plant's run-over state (seq 2 401, sent up to five times) ends the series.
+  const auto over = std::find(seqs.begin(), seqs.end(), 2401);
+  EXPECT_NE(over, seqs.end()) << "the run-over state is missing";
+  for (auto it = over; it != seqs.end(); ++it) EXPECT_EQ(*it, 2401);
+  seqs.erase(over, seqs.end());
+  std::printf("[figure] split recording: %zu files, %zu states\n", files.size(), seqs.size());
+  ASSERT_EQ(seqs.size(), 2401u);
+  for (long long k = 0; k < 2401; ++k) ASSERT_EQ(seqs[k], k);
 }
 
 TEST(DistributedCell, DeltaLockstepEqualsInProcessAndStaysOnLoopback) {

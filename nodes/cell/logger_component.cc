@@ -1,16 +1,35 @@
 // logger: records every topic of the cell (cell::Recorder: loop, status, events, rejections,
 // results, resumes, requests, replies) to an MCAP file, flushed every 50 ms so that a killed logger
-// leaves a file whose complete records all decode. Counts sequence gaps of the state stream.
+// leaves a file whose complete records all decode — or, with the graph's logger.max_file_bytes or
+// max_file_seconds, to a series of complete files (recording::McapSeries), so that a cell that
+// stays up all day never writes one unbounded file. Counts sequence gaps of the state stream.
 #include <cstdio>
 
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_components.h"
-#include "pkm/recording/mcap.h"
+#include "pkm/recording/mcap_series.h"
 #include "recorder.h"
 
 using namespace pkm;
 using namespace std::chrono_literals;
+
+namespace {
+
+recording::SplitPolicy split_policy(const config::LoggerSpec& spec) {
+  return {.max_bytes = spec.max_file_bytes(), .max_seconds = spec.max_file_seconds()};
+}
+
+// {"messages": N, "state_gaps": G, "files": ["…", …]}: what pkmctl and the tests read.
+void print_result(const recording::McapSeries& writer, const cell::Recorder& recorder) {
+  std::string files;
+  for (const auto& f : writer.files()) files += (files.empty() ? "\"" : ", \"") + f.string() + "\"";
+  std::printf("{\"messages\": %llu, \"state_gaps\": %lld, \"files\": [%s]}\n",
+              static_cast<unsigned long long>(writer.messages()), recorder.state_gaps(),
+              files.c_str());
+}
+
+}  // namespace
 
 static int run_logger(cell::Node& node) {
   auto& log = node.log();
@@ -19,11 +38,12 @@ static int run_logger(cell::Node& node) {
   std::string path = node.options().record;
   if (path.empty()) path = node.graph().spec().logger().path();
   if (path.empty()) path = "run.mcap";
-  recording::McapWriter writer(path, "pkm-cell", "pkm-cell logger");
+  recording::McapSeries writer(path, "pkm-cell", "pkm-cell logger",
+                               split_policy(node.graph().spec().logger()));
   cell::Recorder recorder(node.participant(), loop, writer);
   writer.flush();
   auto last_flush = std::chrono::steady_clock::now();
-  log.info("cycle 0: recording to {}", path);
+  log.info("cycle 0: recording to {}", writer.files().back().string());
   // Recording once every writer of the loop is matched on this side too (the plant waits for
   // it): a writer of another vendor may match our reader before our reader knows it, and its
   // best-effort states until then are lost — measured once: the first 885 of 2 401 states.
@@ -46,7 +66,11 @@ static int run_logger(cell::Node& node) {
       log.info("cycle {}: every writer of the loop matched: recording", recorder.last_state() + 1);
     }
     loop.wait(20ms);
+    const std::size_t files = writer.files().size();
     recorder.take_all();
+    if (writer.files().size() > files)
+      log.info("cycle {}: recording continues in {}", recorder.last_state(),
+               writer.files().back().string());
     node.set_cycle(static_cast<std::uint64_t>(recorder.last_state() + 1), recorder.last_state());
     (void)node.poll();
     if (std::chrono::steady_clock::now() - last_flush > 50ms) {
@@ -63,10 +87,9 @@ static int run_logger(cell::Node& node) {
     (void)node.poll();
   }
   writer.finish();
-  std::printf("{\"messages\": %llu, \"state_gaps\": %lld}\n",
-              static_cast<unsigned long long>(writer.messages()), recorder.state_gaps());
-  log.info("cycle {}: done, {} messages, {} state gaps", recorder.last_state(), writer.messages(),
-           recorder.state_gaps());
+  print_result(writer, recorder);
+  log.info("cycle {}: done, {} messages in {} file(s), {} state gaps", recorder.last_state(),
+           writer.messages(), writer.files().size(), recorder.state_gaps());
   return 0;
 }
 

@@ -43,12 +43,14 @@ struct Recorder::Channel {
 template <class Msg>
 struct Recorder::TopicChannel final : Channel {
   TopicChannel(runtime::Participant& p, std::string_view name, runtime::TopicKind kind,
-               recording::McapWriter& w)
+               recording::McapSeries& w)
       : reader(p, name, kind, kRecorderDepth),
         id(w.add_channel(
             w.add_schema(runtime::type_name<Msg>(), "omgidl", recording::message_idl()),
             p.topic_name(name), "cdr")) {
     topic = std::string(name);
+    // The state in force (newest only): each file of a split recording starts with it.
+    if (kind == runtime::TopicKind::kActive || kind == runtime::TopicKind::kResume) w.latch(id);
   }
   std::size_t take(Recorder& r) override {
     std::size_t n = 0;
@@ -73,7 +75,7 @@ struct Recorder::TopicChannel final : Channel {
 };
 
 Recorder::Recorder(runtime::Participant& participant, runtime::NodeLoop& loop,
-                   recording::McapWriter& writer)
+                   recording::McapSeries& writer)
     : writer_(writer) {
   runtime::for_each_cell_topic([&](auto type, std::string_view name, runtime::TopicKind kind) {
     using Msg = typename decltype(type)::type;

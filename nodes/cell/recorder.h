@@ -1,5 +1,6 @@
 #pragma once
-// Every topic of the cell (runtime::for_each_cell_topic, the one topic table) into one MCAP file:
+// Every topic of the cell (runtime::for_each_cell_topic, the one topic table) into one MCAP
+// recording (a file, or a series of files split by size or time: recording::McapSeries):
 // message encoding "cdr" (the bytes DDS carries), the IDL text as the "omgidl" schema. One
 // channel per topic, each taken the same way — the logger's loop and its final drain cannot
 // forget one. Not real-time: the logger's thread only.
@@ -9,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "pkm/recording/mcap.h"
+#include "pkm/recording/mcap_series.h"
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/runtime/participant.h"
@@ -22,7 +23,7 @@ class Recorder {
   /// `writer`. The readers never wake `loop` (taken in batches when it wakes, every 20 ms): a
   /// recorder adds no context switch per sample to a loop sharing its CPUs.
   Recorder(runtime::Participant& participant, runtime::NodeLoop& loop,
-           recording::McapWriter& writer);
+           recording::McapSeries& writer);
   ~Recorder();
   /// Takes every waiting sample of every topic and writes it; returns how many.
   std::size_t take_all();
@@ -37,7 +38,7 @@ class Recorder {
   template <class Msg>
   struct TopicChannel;
   void note_state(long long seq);
-  recording::McapWriter& writer_;
+  recording::McapSeries& writer_;
   std::vector<std::unique_ptr<Channel>> channels_;
   std::vector<std::uint8_t> bytes_;
   long long last_state_ = -1, state_gaps_ = 0;

@@ -60,6 +60,7 @@ McapWriter::McapWriter(const std::filesystem::path& path, const std::string& pro
     throw std::runtime_error("cannot create recording " + path.string() + ": " +
                              std::strerror(errno));
   std::fwrite(kMagic, 1, sizeof kMagic, file_);
+  bytes_ = sizeof kMagic;
   std::vector<std::uint8_t> b;
   put_string(b, profile);
   put_string(b, library);
@@ -79,6 +80,7 @@ void McapWriter::record(Opcode op, const std::vector<std::uint8_t>& body) {
   for (int i = 0; i < 8; ++i) head[1 + i] = static_cast<std::uint8_t>(n >> (8 * i));
   std::fwrite(head, 1, sizeof head, file_);
   if (!body.empty()) std::fwrite(body.data(), 1, body.size(), file_);
+  bytes_ += sizeof head + body.size();
 }
 
 std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding,
@@ -140,6 +142,7 @@ void McapWriter::finish() {
   put_u32(b, 0);
   record(Opcode::kFooter, b);
   std::fwrite(kMagic, 1, sizeof kMagic, file_);
+  bytes_ += sizeof kMagic;
   flush();
   finished_ = true;
 }

@@ -161,6 +161,16 @@ void check_dds_and_plant(pkm::config::Graph& spec, const fs::path& path, const F
     fail({{"plant", -1}}, "lockstep_max_rate_hz", -1, "expected a rate ≥ 0 (0: no cap)");
   if (spec.plant().hold_cycles() < 0)
     fail({{"plant", -1}}, "hold_cycles", -1, "expected a cycle count ≥ 0");
+  // Every file of a split recording repeats the schemas (≈ 330 kB: the IDL once per topic): a
+  // smaller bound would make files of little else.
+  const auto& logger = spec.logger();
+  if (logger.max_file_seconds() != 0 &&
+      !(logger.max_file_seconds() >= 1 && std::isfinite(logger.max_file_seconds())))
+    fail({{"logger", -1}}, "max_file_seconds", -1, "expected 0 (no bound) or a duration ≥ 1 s");
+  if (logger.max_file_bytes() > 0 && logger.max_file_bytes() < 4 * 1024 * 1024)
+    fail({{"logger", -1}}, "max_file_bytes", -1,
+         "expected 0 (no bound) or at least 4194304 bytes (4 MiB: every file repeats the "
+         "schemas)");
 
   // The nodes: defaults, then one name each, the kinds a cell needs.
   if (spec.node().empty()) {

@@ -168,6 +168,22 @@ TEST(Graph, TheWatchdogsAreBoundedAndTheSupervisorsIsTheShorter) {
   EXPECT_EQ(error_of_text("late_ok", "supervisor { late_effort_cycles: 0 }"), "(no error)");
 }
 
+// A split recording's bounds: files big and long enough to hold more than the schemas each repeats.
+TEST(Graph, TheLoggersFileBoundsAreCheckedWhereWritten) {
+  const auto small = error_of_text("small", "logger {\n  max_file_bytes: 1000\n}");
+  EXPECT_NE(small.find("small.pbtxt:3:3:"), std::string::npos) << small;
+  EXPECT_NE(small.find("expected 0 (no bound) or at least 4194304 bytes"), std::string::npos)
+      << small;
+  for (const char* seconds : {"-1", "0.5", "inf"}) {
+    const auto e =
+        error_of_text("seconds", std::string("logger {\n  max_file_seconds: ") + seconds + "\n}");
+    EXPECT_NE(e.find("seconds.pbtxt:3:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("expected 0 (no bound) or a duration ≥ 1 s"), std::string::npos) << e;
+  }
+  EXPECT_EQ(error_of_text("split_ok", "logger { max_file_bytes: 4194304 max_file_seconds: 1 }"),
+            "(no error)");
+}
+
 // A reset's re-timing: its lead and its re-entry are durations in range, reported where written.
 TEST(Graph, AResumesLeadAndReEntryAreBoundedDurations) {
   const auto lead = error_of_text("lead", "supervisor {\n  resume {\n    lead_s: 0\n  }\n}");

@@ -44,12 +44,14 @@ class McapWriter {
   /// DataEnd, Footer and closing magic.
   void finish();
   std::uint64_t messages() const { return messages_; }
+  /// Bytes written to the file so far (buffered ones included).
+  std::uint64_t bytes() const { return bytes_; }
 
  private:
   void record(Opcode op, const std::vector<std::uint8_t>& body);
   std::FILE* file_ = nullptr;
   std::uint16_t next_schema_ = 1, next_channel_ = 0;
-  std::uint64_t messages_ = 0;
+  std::uint64_t messages_ = 0, bytes_ = 0;
   bool finished_ = false;
   std::vector<std::uint8_t> body_;  // reused record buffer
 };
