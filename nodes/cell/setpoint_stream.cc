@@ -35,6 +35,9 @@ const msg::SetpointBatch& SetpointBatcher::take() {
   return batch_;
 }
 
+SetpointBuffer::SetpointBuffer(long long samples, std::uint64_t robot_id)
+    : samples_(samples), robot_id_(robot_id), ring_(kSetpointRing) {}
+
 int SetpointBuffer::take_all(runtime::Reader<msg::SetpointBatch>& reader) {
   int refused = 0;
   while (reader.take(batch_)) refused += !add(batch_);
@@ -52,12 +55,16 @@ bool SetpointBuffer::add(const msg::SetpointBatch& batch) {
 
 bool SetpointBuffer::add(const msg::Setpoint& sp) {
   if (sp.robot_id() != robot_id_) return false;
+  const auto index = static_cast<long long>(sp.index());
   if (sp.index() >= static_cast<std::uint64_t>(samples_)) return true;
+  Slot& s = slot(index);
+  if (s.index > index) return true;  // stale: the slot already holds a newer index
   // A re-sent setpoint of an older reference never replaces its re-timed one.
-  if (have_[sp.index()] && sp.segment() < segment_at_[sp.index()]) return true;
-  segment_at_[sp.index()] = sp.segment();
-  samples_at_[sp.index()] = decode(sp);
-  have_[sp.index()] = true;
+  if (s.index == index && sp.segment() < s.segment) return true;
+  s.index = index;
+  s.segment = sp.segment();
+  s.sample = decode(sp);
+  if (first_ < 0 || index < first_) first_ = index;
   return true;
 }
 
@@ -74,12 +81,10 @@ int SetpointBuffer::take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resu
 }
 
 bool SetpointBuffer::holds_window(int window) const {
-  int first = 0;
-  while (first < samples_ && !have_[first]) ++first;
-  if (first == samples_) return false;
-  const int end = std::min(samples_, first + window);
-  for (int k = first; k < end; ++k)
-    if (!have_[k]) return false;
+  if (first_ < 0) return false;
+  const long long end = std::min(samples_, first_ + std::min(window, kSetpointRing));
+  for (long long k = first_; k < end; ++k)
+    if (slot(k).index != k) return false;
   return true;
 }
 

@@ -46,15 +46,23 @@ class SetpointBatcher {
   std::uint64_t next_index_ = 0;
 };
 
-/// The setpoints of a run by index, as they arrive from the trajectory node (preallocated). A
-/// reset re-times the reference from its resume cycle on (msg::Resume): a setpoint of a newer
-/// segment replaces the one of its index, and after resume() an index from the resume cycle on
-/// is held only once its setpoint of that segment is.
+/// How many consecutive setpoints a SetpointBuffer holds: the newest kSetpointRing indices.
+/// More than a reader ever needs at once — the trajectory streams at most a window
+/// (runtime::kSetpointWindow) ahead of the plant, and a late joiner gets the topic's history,
+/// two windows — so memory stays the same however long the run (a cell that stays up all day).
+inline constexpr int kSetpointRing = 4096;
+static_assert((kSetpointRing & (kSetpointRing - 1)) == 0, "a power of two: k & (size − 1)");
+
+/// The setpoints of a run by index, as they arrive from the trajectory node, in a ring of the
+/// newest kSetpointRing (preallocated). A reset re-times the reference from its resume cycle on
+/// (msg::Resume): a setpoint of a newer segment replaces the one of its index, and after
+/// resume() an index from the resume cycle on is held only once its setpoint of that segment
+/// is. An index older than the one its slot holds is stale and never replaces it.
 class SetpointBuffer {
  public:
-  /// The setpoints of robot `robot_id` (another robot's are refused: never a reference).
-  SetpointBuffer(int samples, std::uint64_t robot_id)
-      : samples_(samples), robot_id_(robot_id), have_(samples, false) {}
+  /// The setpoints of robot `robot_id` (another robot's are refused: never a reference), of a
+  /// run of `samples` cycles (indices from `samples` on are ignored).
+  SetpointBuffer(long long samples, std::uint64_t robot_id);
   /// Takes every waiting batch from `reader` (an untaken one keeps the wait-set triggered);
   /// returns how many were refused (another robot's, or malformed).
   int take_all(runtime::Reader<msg::SetpointBatch>& reader);
@@ -64,29 +72,39 @@ class SetpointBuffer {
   /// One setpoint; false if it is another robot's (refused).
   bool add(const msg::Setpoint& setpoint);
   bool has(long long k) const {
-    return k >= 0 && k < samples_ && have_[k] &&
-           (k < resume_from_ || segment_at_[k] >= resume_segment_);
+    if (k < 0 || k >= samples_) return false;
+    const Slot& s = slot(k);
+    return s.index == k && (k < resume_from_ || s.segment >= resume_segment_);
   }
   /// Takes every waiting resume (msg::Resume) of this robot: from each one's cycle on, only
   /// setpoints of its segment (or newer) are references. Returns how many; `newest` the last.
   int take_resumes(runtime::Reader<msg::Resume>& reader, msg::Resume& newest);
   /// The segment of the setpoint held for k (has(k)).
-  std::uint32_t segment(long long k) const { return segment_at_[k]; }
-  /// Holds the trajectory's first window: `window` setpoints (fewer at the run's end) from the
-  /// first it holds on, without a gap. A controller started with the cell holds 0 … window − 1,
-  /// one joining later the streamed backlog (the topic's history is twice the window).
+  std::uint32_t segment(long long k) const { return slot(k).segment; }
+  /// Holds the trajectory's first window: `window` (≤ kSetpointRing) setpoints (fewer at the
+  /// run's end) from the first it holds on, without a gap. A controller started with the cell
+  /// holds 0 … window − 1, one joining later the streamed backlog (the topic's history is twice
+  /// the window).
   bool holds_window(int window) const;
-  const trajectory::CartesianSample& at(long long k) const { return samples_at_[k]; }
+  /// The setpoint held for k (has(k)).
+  const trajectory::CartesianSample& at(long long k) const { return slot(k).sample; }
 
  private:
-  int samples_;
+  struct Slot {
+    long long index = -1;
+    std::uint32_t segment = 0;
+    trajectory::CartesianSample sample;
+  };
+  const Slot& slot(long long k) const { return ring_[static_cast<std::size_t>(k) & kMask]; }
+  Slot& slot(long long k) { return ring_[static_cast<std::size_t>(k) & kMask]; }
+  static constexpr std::size_t kMask = kSetpointRing - 1;
+
+  long long samples_;
   std::uint64_t robot_id_;
-  std::vector<bool> have_;
-  std::vector<std::uint32_t> segment_at_ = std::vector<std::uint32_t>(samples_, 0);
+  std::vector<Slot> ring_;
+  long long first_ = -1;  // the lowest index ever held
   std::uint32_t resume_segment_ = 0;
   long long resume_from_ = 0;
-  std::vector<trajectory::CartesianSample> samples_at_ =
-      std::vector<trajectory::CartesianSample>(samples_);
   msg::SetpointBatch batch_;  // where take_all takes each batch (no allocation per batch)
 };
 

@@ -2,6 +2,7 @@
 // holds what they carry and refuses what is not its robot's or is malformed.
 #include "setpoint_stream.h"
 
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -86,6 +87,47 @@ TEST(SetpointBuffer, RefusesABatchOfAnotherRobotOrWithABadCount) {
   EXPECT_FALSE(buffer.add(b));
   EXPECT_TRUE(buffer.has(0));
   EXPECT_FALSE(buffer.has(1));
+}
+
+// An open-ended stream (a cell that stays up): a million setpoints through a ring of fixed size
+// — the newest kSetpointRing are held, older ones are gone, none is read from the wrong cycle.
+TEST(SetpointBuffer, AnEndlessStreamIsHeldInAFixedRing) {
+  using pkm::cell::kSetpointRing;
+  SetpointBuffer buffer(std::numeric_limits<long long>::max(), kRobot);
+  constexpr long long kTotal = 1'000'000;
+  for (long long k = 0; k < kTotal; ++k) {
+    ASSERT_TRUE(buffer.add(setpoint(static_cast<std::uint64_t>(k))));
+    if (k % 100'003 == 0 && k > kSetpointRing) {
+      EXPECT_TRUE(buffer.has(k - kSetpointRing + 1));
+      EXPECT_FALSE(buffer.has(k - kSetpointRing)) << "its slot holds cycle " << k;
+      EXPECT_DOUBLE_EQ(buffer.at(k - 100).position[0], 1e-4 * static_cast<double>(k - 100));
+    }
+  }
+  EXPECT_TRUE(buffer.has(kTotal - 1));
+  EXPECT_FALSE(buffer.has(kTotal));
+  // A reader joining the endless stream late: its first window is the backlog it was sent.
+  SetpointBuffer late(std::numeric_limits<long long>::max(), kRobot);
+  for (long long k = 500'000; k < 501'000; ++k)
+    ASSERT_TRUE(late.add(setpoint(static_cast<std::uint64_t>(k))));
+  EXPECT_TRUE(late.holds_window(1000));
+  EXPECT_FALSE(late.holds_window(1001));
+}
+
+// A setpoint re-sent late (a reader's history replayed) never replaces the newer cycle that now
+// holds its slot, and a re-timed one (newer segment) replaces its own index.
+TEST(SetpointBuffer, AStaleIndexNeverReplacesTheNewerOneInItsSlot) {
+  using pkm::cell::kSetpointRing;
+  SetpointBuffer buffer(1'000'000, kRobot);
+  ASSERT_TRUE(buffer.add(setpoint(kSetpointRing + 5)));
+  ASSERT_TRUE(buffer.add(setpoint(5)));  // same slot, older
+  EXPECT_TRUE(buffer.has(kSetpointRing + 5));
+  EXPECT_FALSE(buffer.has(5));
+  auto retimed = setpoint(kSetpointRing + 5, 1);
+  retimed.xd()[0] = -1;
+  ASSERT_TRUE(buffer.add(retimed));
+  ASSERT_TRUE(buffer.add(setpoint(kSetpointRing + 5, 0)));  // the old reference again: ignored
+  EXPECT_EQ(buffer.segment(kSetpointRing + 5), 1u);
+  EXPECT_DOUBLE_EQ(buffer.at(kSetpointRing + 5).position[0], -1);
 }
 
 }  // namespace
