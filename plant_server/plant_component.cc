@@ -208,13 +208,17 @@ static int run_plant_server(cell::Node& node) {
   ps::PlantRun run(*drives, node.options().record);
   ps::PlantTopics io(node);
   io.wait_for_start(node, state_readers);
-  log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
-           node.realtime() ? "realtime" : "lockstep");
+  if (node.open_ended())
+    log.info("cycle 0: supervisor ready, running until the cell is stopped, in {}",
+             node.realtime() ? "realtime" : "lockstep");
+  else
+    log.info("cycle 0: supervisor ready, running {} samples in {}", samples,
+             node.realtime() ? "realtime" : "lockstep");
   node.set_state(msg::NODE_RUNNING, node.realtime() ? "realtime" : "lockstep");
   // From here on SIGTERM/SIGINT ask for a stop to rest first (PlantCycle::ask_to_stop).
   loop.set_on_shutdown(runtime::NodeLoop::OnShutdown::kBringToRest);
   PlantCycle cycle(node, *drives, run, io);
-  bool fault = false;
+  bool fault = false, at_rest = false;
   int k = 0;
   for (; k < samples && !loop.stopped(); ++k) {
     if (loop.shutdown_requested()) cycle.ask_to_stop(k);
@@ -228,6 +232,7 @@ static int run_plant_server(cell::Node& node) {
     if (cycle.run_over()) {
       node.log().info("cycle {}: the cell is ending and the drives are off: the run ends here", k);
       ++k;
+      at_rest = true;
       break;
     }
   }
@@ -236,6 +241,8 @@ static int run_plant_server(cell::Node& node) {
        run.unscored() && !loop.stopped() && std::chrono::steady_clock::now() < until;)
     loop.wait(2ms), cycle.score();
   report(node, io, run, run.totals(fault, cycle.pacing()), cycle.state(), k);
+  // An open-ended run (a cell that stays up) ends when it is stopped: done, if at rest.
+  if (node.open_ended()) return fault || !at_rest ? 1 : 0;
   return fault || k < samples ? 1 : 0;
 }
 

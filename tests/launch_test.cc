@@ -277,6 +277,55 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
 }
 
+// A cell that stays up (issue 29): a scenario without a trajectory holds the home pose until it
+// is stopped; Ctrl-C brings it to rest (the supervisor's category 1 stop for the cell's end)
+// and that is what was asked: ok, exit 0, every node exit 0, the plant held its pose.
+TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
+  const std::string dir = ::testing::TempDir() + "/open_ended_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string graph = dir + "/graph.pbtxt";
+  // At 1 000 cycles/s, the Delta's own rate: 3 s of holding before the Ctrl-C.
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/hold_delta.pbtxt\"\n"
+                       << "plant { lockstep_max_rate_hz: 1000 }\n";
+  const pid_t launch = fork();
+  if (launch == 0) {
+    const std::string cmd = "cd " + dir + " && exec " + kPkmctl + " launch " + graph +
+                            " --json --domain " + std::to_string(domain(5)) + " > " + dir +
+                            "/launch.json 2>" + dir + "/launch.err";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(3s);
+  kill(launch, SIGINT);
+  int status = 0;
+  waitpid(launch, &status, 0);
+  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
+  ASSERT_TRUE(report.is_object()) << text;
+  EXPECT_EQ(report["open_ended"], true) << text;
+  EXPECT_EQ(report["interrupted"], true) << text;
+  EXPECT_EQ(report["ok"], true) << text;
+  for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"})
+    EXPECT_EQ(pkm_test::node_of(report, node)["exit"], 0) << node << "\n" << text;
+  // How it ended, as typed data: the stop to rest for the cell's end, and nothing else.
+  ASSERT_TRUE(report["stop"].is_object()) << text;
+  EXPECT_EQ(report["stop"]["reason"], static_cast<int>(pkm::msg::REASON_SHUTDOWN)) << text;
+  // It held its pose: over 1 000 cycles scored, the home pose tracked as the thesis's motions are
+  // (0.14 mm measured, mostly the first 0.2 s: the adaptive law learning the payload and the
+  // model error from zero).
+  const auto samples = report["plant"]["samples"].get<long long>();
+  const auto rmse = report["plant"]["rmse_translation_mm"].get<double>();
+  std::printf("[figure] open-ended cell: %lld cycles held, RMSE_T %.4f mm\n", samples, rmse);
+  EXPECT_GT(samples, 1000) << text;
+  EXPECT_LT(rmse, 0.5) << text;
+  // No end to simulate in-process: pkmctl sim says so.
+  int sim_status = -1;
+  const std::string sim = run(kPkmctl + " sim " + kData + "/hold_delta.pbtxt", &sim_status);
+  EXPECT_NE(sim_status, 0) << sim;
+  EXPECT_NE(sim.find("no trajectory: an open-ended scenario"), std::string::npos) << sim;
+}
+
 // The plant's cycle as the monitor's screen shows it ("plant_server  running  CYCLE …").
 long long plant_cycle(const std::string& screen) {
   std::smatch m;

@@ -3,7 +3,7 @@
 # Trajectory::sample() allocates nothing.
 pkm_add_library(pkm_trajectory
   SOURCES src/builtin.cc src/pick_and_place.cc src/quintic_sequence.cc src/repeated.cc
-          src/retimed_reference.cc src/trajectory.cc src/goal_path.cc
+          src/retimed_reference.cc src/trajectory.cc src/goal_path.cc src/hold.cc
   PUBLIC_DEPS pkm_types Eigen3::Eigen
   TEST test/trajectory_test.cc test/retimed_reference_test.cc test/goal_path_test.cc)
 target_include_directories(pkm_trajectory PRIVATE src)

@@ -371,8 +371,10 @@ void stop_in_order(RunWatch& w, std::vector<Child>& children, const pkm::scenari
 bool watch_until_over(RunWatch& w, std::vector<Child>& children, const std::string& plant,
                       const pkm::scenarios::Graph& graph, bool quiet) {
   const double rate = graph.scenario().rate_hz();
-  const long long samples = static_cast<long long>(
-      std::floor(graph.scenario().make_trajectory()->duration_s() * rate + 1e-9) + 1);
+  const long long samples = graph.scenario().samples();
+  const std::string of = graph.scenario().open_ended()
+                             ? std::string(" (open-ended: Ctrl-C brings it to rest and ends it)")
+                             : " of " + std::to_string(samples);
   const auto plant_child = std::find_if(children.begin(), children.end(), [&](const Child& c) {
     return std::count(c.nodes.begin(), c.nodes.end(), plant) > 0;
   });
@@ -388,9 +390,9 @@ bool watch_until_over(RunWatch& w, std::vector<Child>& children, const std::stri
     if (!quiet && now - last_print > (tty ? 500ms : 2000ms)) {  // in place on a terminal
       const double s = std::chrono::duration<double>(now - start).count();
       std::fprintf(stderr,
-                   "%s%s: cycle %lld of %lld, %.0f cycles/s, %.1f s simulated in %.1f s, %llu "
+                   "%s%s: cycle %lld%s, %.0f cycles/s, %.1f s simulated in %.1f s, %llu "
                    "deadline misses%s",
-                   tty ? "\r" : "", graph.name().c_str(), w.cycle, samples,
+                   tty ? "\r" : "", graph.name().c_str(), w.cycle, of.c_str(),
                    w.cycle / std::max(s, 1e-9), w.cycle / rate, s, w.deadline_misses(),
                    tty ? "   " : "\n");
       last_print = now;
@@ -425,6 +427,7 @@ RunReport make_report(RunWatch& w, const std::vector<Child>& children,
   r.controller = graph.active_controller();
   r.realtime = realtime;
   r.interrupted = interrupted;
+  r.open_ended = graph.scenario().open_ended();
   for (const auto& c : children)
     for (const auto& n : c.nodes) {  // a composed process's nodes share its exit code
       const auto it = w.status.find(n);

@@ -108,7 +108,9 @@ const pkm::msg::Event* final_stop(const std::vector<pkm::msg::Event>& events) {
 bool ok(const RunReport& r) {
   bool all_exit_0 = true;
   for (const auto& n : r.nodes) all_exit_0 = all_exit_0 && n.exit == 0;
-  return !r.interrupted && !final_stop(r.events) && all_exit_0;
+  const auto* stop = final_stop(r.events);
+  if (r.open_ended) return all_exit_0 && (!stop || stop->reason() == pkm::msg::REASON_SHUTDOWN);
+  return !r.interrupted && !stop && all_exit_0;
 }
 
 json to_json(const RunReport& r) {
@@ -117,6 +119,7 @@ json to_json(const RunReport& r) {
             {"mode", r.realtime ? "realtime" : "lockstep"},
             {"run_dir", r.run_dir},
             {"interrupted", r.interrupted},
+            {"open_ended", r.open_ended},
             {"ok", ok(r)},
             {"nodes", json::array()},
             {"events", json::array()}};
@@ -146,16 +149,18 @@ json to_json(const RunReport& r) {
 
 void print_text(const RunReport& r, std::FILE* out) {
   const auto* stop = final_stop(r.events);
+  const bool stopped_as_asked = r.open_ended && ok(r);  // an open-ended run ends so
   std::fprintf(out, "cell %s (%s, %s, active controller %s): %s\n", r.graph.c_str(),
                r.robot.c_str(), r.realtime ? "realtime" : "lockstep", r.controller.c_str(),
-               r.interrupted ? "interrupted"
-               : stop        ? "STOPPED"
-                             : "finished");
+               stopped_as_asked ? "ended as asked (open-ended: stopped, brought to rest)"
+               : r.interrupted  ? "interrupted"
+               : stop           ? "STOPPED"
+                                : "finished");
   if (const std::string change = change_of(r); !change.empty())
     std::fprintf(out, "  active at the end: %s (%s at cycle %llu)\n",
                  r.active->controller_id().c_str(), change.c_str(),
                  static_cast<unsigned long long>(r.active->seq()));
-  if (stop)
+  if (stop && !stopped_as_asked)
     std::fprintf(out, "  stopped: category %d by %s at cycle %llu: %s\n", category(stop->stop()),
                  stop->node().c_str(), static_cast<unsigned long long>(stop->seq()),
                  stop->text().c_str());

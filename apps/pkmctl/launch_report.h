@@ -25,6 +25,7 @@ struct RunReport {
   std::string graph, scenario, robot, run_dir;
   std::string controller;  ///< the graph's active controller
   bool realtime = false, interrupted = false;
+  bool open_ended = false;  ///< no trajectory: the cell ran until it was stopped
   std::vector<NodeOutcome> nodes;
   std::vector<pkm::msg::Event> events;        ///< in arrival order
   std::optional<pkm::msg::RunResult> result;  ///< none: the plant died before its end
@@ -35,7 +36,9 @@ struct RunReport {
 /// REASON_RESUMED (a reset whose resume cycle was reached), or null — whatever the exit codes
 /// say (a supervisor that stopped the robot exits 0).
 const pkm::msg::Event* final_stop(const std::vector<pkm::msg::Event>& events);
-/// The run did what was asked: not interrupted, no stop left standing, every process exit 0.
+/// The run did what was asked: not interrupted, no stop left standing, every process exit 0. An
+/// open-ended run is asked to run until it is stopped: its Ctrl-C and the stop to rest that
+/// ends it (REASON_SHUTDOWN) are what was asked.
 bool ok(const RunReport& report);
 /// The report as JSON (schema: apps/pkmctl/README.md, "pkmctl launch --json").
 nlohmann::ordered_json to_json(const RunReport& report);

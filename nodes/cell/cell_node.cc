@@ -348,8 +348,7 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
 }
 
 int sample_count(const scenarios::Scenario& s) {
-  const auto trajectory = s.make_trajectory();
-  return static_cast<int>(std::floor(trajectory->duration_s() * s.rate_hz() + 1e-9)) + 1;
+  return static_cast<int>(s.samples());
 }
 
 }  // namespace pkm::cell

@@ -80,7 +80,8 @@ class Node {
   runtime::Participant& participant() { return *participant_; }
 
   double dt() const { return dt_; }
-  int samples() const { return samples_; }  ///< duration × rate + 1
+  int samples() const { return samples_; }  ///< duration × rate + 1, or kOpenEndedSamples
+  bool open_ended() const { return scenario().open_ended(); }
   bool realtime() const { return graph_->realtime(); }
   /// One of several components of its process (nodes/host): its cycle must not run in another
   /// component's thread (a law stuck in its compute would stall the plant's).
@@ -164,7 +165,7 @@ class Node {
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 
-/// Number of samples of the scenario's run: duration × rate + 1.
+/// Number of samples of the scenario's run: duration × rate + 1 (kOpenEndedSamples: until stopped).
 int sample_count(const scenarios::Scenario& s);
 
 }  // namespace pkm::cell

@@ -59,8 +59,12 @@ static int run_trajectory(cell::Node& node) {
   };
   PlantProgress plant{node.graph().nodes_of(config::PLANT_SERVER).front().name};
   std::int64_t last_warning = 0;
-  log.info("cycle 0: streaming {} samples of {} at {} Hz", samples, trajectory->name(),
-           scenario.rate_hz());
+  if (node.open_ended())
+    log.info("cycle 0: streaming {} at {} Hz until the cell is stopped", trajectory->name(),
+             scenario.rate_hz());
+  else
+    log.info("cycle 0: streaming {} samples of {} at {} Hz", samples, trajectory->name(),
+             scenario.rate_hz());
   node.set_state(msg::NODE_RUNNING, std::string(trajectory->name()));
   while (!loop.stopped()) {
     stream.fill(plant.cycle, runtime::kSetpointWindow, write);

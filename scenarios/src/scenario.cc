@@ -13,6 +13,7 @@
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/trajectory/builtin.h"
+#include "pkm/trajectory/hold.h"
 #include "pkm/trajectory/repeated.h"
 
 #ifndef PKM_SCENARIO_DIR
@@ -133,6 +134,7 @@ std::shared_ptr<const robots::RobotFile> load_robot(ScenarioSpec& spec, const fs
 void check_rate_and_trajectory(const ScenarioSpec& spec, const TextProtoFile& file) {
   if (spec.rate_hz() < 0 || !std::isfinite(spec.rate_hz()))
     file.fail({}, "rate_hz", -1, "expected a control rate > 0 Hz (or none for the robot's own)");
+  if (!spec.has_trajectory()) return;  // open-ended: holds home until stopped
   // Trajectory.
   const auto trajectories = trajectory::builtin_names();
   if (std::find(trajectories.begin(), trajectories.end(), spec.trajectory().builtin()) ==
@@ -214,7 +216,10 @@ void check_controllers(const ScenarioSpec& spec, const robots::ParallelRobot& ro
 void check_drives_and_feasibility(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
                                   const TextProtoFile& file) {
   const auto& plant = spec.plant();
-  const auto one_pass = trajectory::make_builtin(spec.trajectory().builtin());
+  // Open-ended: the home pose held (a second of it: the check samples what it is given).
+  const std::unique_ptr<trajectory::Trajectory> one_pass =
+      spec.has_trajectory() ? trajectory::make_builtin(spec.trajectory().builtin())
+                            : std::make_unique<trajectory::Hold>(1.0);
   const auto phi = references::parameters_with_payload(
       robot, plant_parameters(robot, plant), plant.payload_mass_kg(), plant.payload_inertia_kgm2());
   const double rate = spec.rate_hz() > 0 ? spec.rate_hz() : robot.description().control_rate_hz;
@@ -318,7 +323,13 @@ std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
 }
 
 std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
+  if (open_ended()) return std::make_unique<trajectory::Hold>();
   return build_trajectory(spec_.trajectory());
+}
+
+long long Scenario::samples() const {
+  if (open_ended()) return kOpenEndedSamples;
+  return static_cast<long long>(std::floor(make_trajectory()->duration_s() * rate_hz() + 1e-9)) + 1;
 }
 
 double Scenario::rate_hz() const {
@@ -326,6 +337,10 @@ double Scenario::rate_hz() const {
 }
 
 ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
+  if (open_ended())
+    throw ConfigError(path_.string() +
+                      ": no trajectory: an open-ended scenario (the cell holds its pose until "
+                      "stopped) runs as a cell (pkmctl launch), not in-process");
   const auto& spec = spec_;
   const robots::ParallelRobot model = robot();
   const auto& plant_spec = spec.plant();

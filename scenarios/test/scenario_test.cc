@@ -26,6 +26,30 @@ TEST(ScenarioLoader, SyntaxErrorGivesFileLineColumn) {
   EXPECT_NE(e.find("syntax_error.pbtxt:6:"), std::string::npos) << e;
 }
 
+// No trajectory: a cell that stays up, holding the home pose at rest until it is stopped.
+TEST(ScenarioLoader, AScenarioWithoutATrajectoryIsOpenEndedAndHoldsHome) {
+  const auto s = Scenario::load(kData / "hold_delta.pbtxt");
+  EXPECT_TRUE(s.open_ended());
+  EXPECT_EQ(s.samples(), kOpenEndedSamples);
+  const auto hold = s.make_trajectory();
+  EXPECT_EQ(hold->name(), "hold");
+  for (double t : {0.0, 1.0, 86400.0}) {
+    const auto x = hold->sample(t);
+    EXPECT_EQ(x.position, Xyza::Zero());
+    EXPECT_EQ(x.velocity, Xyza::Zero());
+    EXPECT_EQ(x.time_s, t);
+  }
+  try {
+    (void)s.run();
+    ADD_FAILURE() << "an open-ended scenario ran in-process";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hold_delta.pbtxt: no trajectory"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(Scenario::load(kData / "small_delta.pbtxt").open_ended());
+  EXPECT_EQ(Scenario::load(kData / "small_delta.pbtxt").samples(), 2401);
+}
+
 TEST(ScenarioLoader, UnknownRobotIsReportedAtItsFieldWithTheValidNames) {
   const std::string e = load_error("unknown_robot.pbtxt");
   EXPECT_NE(e.find("unknown_robot.pbtxt:2:1:"), std::string::npos) << e;

@@ -95,5 +95,33 @@ TEST(LaunchReport, TheJsonCarriesTheStopTheLatencyAndEscapedText) {
   EXPECT_TRUE(to_json(r)["plant"].is_null());
 }
 
+// An open-ended cell is asked to run until it is stopped: the Ctrl-C and the stop to rest that
+// ends it are a success; any other stop left standing, or a node that failed, is not.
+TEST(LaunchReport, AnOpenEndedCellEndedByItsStopToRestIsOkAndOnlyThat) {
+  using namespace pkm::msg;
+  RunReport r = finished_run();
+  r.open_ended = true;
+  r.interrupted = true;
+  r.events = {event(REASON_SHUTDOWN, STOP_CAT1, 5000)};
+  EXPECT_TRUE(ok(r));
+  EXPECT_EQ(to_json(r)["open_ended"], true);
+  std::FILE* out = std::tmpfile();
+  print_text(r, out);
+  std::rewind(out);
+  char line[256] = {};
+  ASSERT_NE(std::fgets(line, sizeof line, out), nullptr);
+  std::fclose(out);
+  EXPECT_NE(std::string(line).find("ended as asked"), std::string::npos) << line;
+  r.events = {event(REASON_WORKSPACE_LIMIT, STOP_CAT1, 4000),
+              event(REASON_SHUTDOWN, STOP_CAT1, 5000)};
+  EXPECT_FALSE(ok(r)) << "a trip before the end still stands";
+  r.events = {event(REASON_SHUTDOWN, STOP_CAT1, 5000)};
+  r.nodes[0].exit = 1;
+  EXPECT_FALSE(ok(r));
+  r.nodes[0].exit = 0;
+  r.open_ended = false;
+  EXPECT_FALSE(ok(r)) << "a run with an end, interrupted, did not do what was asked";
+}
+
 }  // namespace
 }  // namespace pkmctl

@@ -42,6 +42,10 @@ struct ScenarioResult {
   double improvement_translation_pct = 0, improvement_rotation_pct = 0, improvement_joint_pct = 0;
 };
 
+/// The cycle count of an open-ended run: a bound no run reaches (24 days at 1 kHz), so that every
+/// "the run is over at seq ≥ samples" test still holds — the plant's run-over state carries it.
+inline constexpr long long kOpenEndedSamples = 2147483647;
+
 class Scenario {
  public:
   /// Parses and validates `path`; throws ConfigError "file:line:column: what was expected".
@@ -64,8 +68,14 @@ class Scenario {
   sim::SensorActuatorRealism sensors_and_drives() const;
   std::vector<sim::PayloadEvent> payload_events() const;
   std::unique_ptr<controllers::Controller> make_law(int index) const;  ///< controller `index`
-  std::unique_ptr<trajectory::Trajectory> make_trajectory() const;     ///< repeated to duration
+  /// Repeated to its duration; an open-ended scenario's: trajectory::Hold (home, at rest).
+  std::unique_ptr<trajectory::Trajectory> make_trajectory() const;
   double rate_hz() const;  ///< the file's rate, or the robot's thesis rate
+  /// No trajectory section: the cell holds the home pose and runs until it is stopped (a cell
+  /// that stays up); `pkmctl sim` refuses it (there is no end to simulate).
+  bool open_ended() const { return !spec_.has_trajectory(); }
+  /// The cycles of a run: the trajectory's duration × rate + 1, or kOpenEndedSamples.
+  long long samples() const;
 
   /// Runs every controller of the scenario (deterministic). With `csv_dir`, writes one CSV time
   /// series per controller (<name>_<label>.csv).

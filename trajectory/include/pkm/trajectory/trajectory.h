@@ -29,7 +29,8 @@ class Trajectory {
  public:
   virtual ~Trajectory();
 
-  /// Total length [s]; positive and finite for every implementation in this library.
+  /// Total length [s]; positive and finite for every implementation in this library but Hold
+  /// (+∞: the reference of an open-ended run).
   virtual double duration_s() const = 0;
 
   /// The reference at `time_s` [s]. Real-time safe: no allocation, no locks, no exceptions.
