@@ -6,8 +6,8 @@ set(pkm_cell_bin ${PROJECT_BINARY_DIR}/nodes/cell)
 set(pkm_test_data ${PROJECT_SOURCE_DIR}/scenarios/test/data)
 # A test still running shortly before its TIMEOUT prints where every process and thread of it
 # waits, then fails (common/testing/src/hang_report.cc): a hang in CI says where it was.
-set(pkm_watchdog_300 PKM_TEST_WATCHDOG_S=set:270)
-set(pkm_watchdog_120 PKM_TEST_WATCHDOG_S=set:105)
+set(pkm_watchdog_300 PKM_TEST_WATCHDOG_S=set:240)  # the report takes up to ~30 s
+set(pkm_watchdog_120 PKM_TEST_WATCHDOG_S=set:90)
 
 foreach(t cell_test supervisor_test supervisor_realtime_test)
   add_executable(${t} ${t}.cc)

@@ -8,6 +8,7 @@
 #include "hang_report.h"
 
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -77,38 +78,98 @@ std::string run(const std::string& command) {
   return out;
 }
 
-/// Each thread of `pid`: name, state and what the kernel says it waits in; then its stacks.
-void describe(pid_t pid, bool with_gdb) {
-  const std::string dir = "/proc/" + std::to_string(pid);
-  std::fprintf(stderr, "[hang] process %d: %s\n", pid, command_line(pid).c_str());
-  std::error_code ignored;
-  for (const auto& task : std::filesystem::directory_iterator(dir + "/task", ignored)) {
-    const std::string t = task.path().string();
-    const std::string stat = first_line(t + "/stat");
-    const auto close = stat.rfind(')');
-    const char state =
-        close != std::string::npos && close + 2 < stat.size() ? stat[close + 2] : '?';
-    std::fprintf(stderr, "[hang]   thread %s %-16s state %c wchan %s\n",
-                 task.path().filename().c_str(), first_line(t + "/comm").c_str(), state,
-                 first_line(t + "/wchan").c_str());
+/// The fields of /proc/PID/task/TID/stat after the parenthesised name (index 0: the state).
+std::vector<std::string> stat_fields(const std::string& task_dir) {
+  const std::string stat = first_line(task_dir + "/stat");
+  const auto close = stat.rfind(')');
+  std::vector<std::string> fields;
+  if (close == std::string::npos) return fields;
+  std::istringstream rest(stat.substr(close + 2));
+  for (std::string f; rest >> f;) fields.push_back(f);
+  return fields;
+}
+
+struct ThreadSample {
+  std::string dir;  // /proc/PID/task/TID
+  long long ticks = 0;
+};
+
+/// Every thread of the processes in `tree`, with its CPU time so far (user + system, ticks).
+std::vector<ThreadSample> threads_of(const std::vector<pid_t>& tree) {
+  std::vector<ThreadSample> out;
+  for (pid_t pid : tree) {
+    std::error_code ignored;
+    for (const auto& task :
+         std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ignored)) {
+      const auto f = stat_fields(task.path().string());
+      out.push_back(
+          {task.path().string(), f.size() > 12 ? std::stoll(f[11]) + std::stoll(f[12]) : 0});
+    }
   }
-  if (!with_gdb) return;
-  const std::string stacks = run("timeout 30 gdb -nx -batch -p " + std::to_string(pid) +
-                                 " -ex 'set pagination off' -ex 'thread apply all bt 30' 2>&1 |"
-                                 " grep -E '^(#|Thread )'");
-  std::fprintf(stderr, "%s", stacks.c_str());
+  return out;
+}
+
+/// Each thread: name, state, what the kernel says it waits in, its scheduling (policy, RT
+/// priority, CPU) and its share of a CPU over the last second — a thread of high SCHED_FIFO
+/// priority spinning on a CPU starves every other thread pinned there (they show as runnable,
+/// 0 %), and no signal, not even SIGKILL, takes effect in a thread that never runs.
+void describe_threads(const std::vector<pid_t>& tree) {
+  const auto before = threads_of(tree);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const double hz = static_cast<double>(sysconf(_SC_CLK_TCK));
+  pid_t shown = -1;
+  for (const auto& t : before) {
+    const auto f = stat_fields(t.dir);
+    if (f.size() <= 38) continue;
+    const pid_t pid =
+        std::stoi(std::filesystem::path(t.dir).parent_path().parent_path().filename());
+    if (pid != shown)
+      std::fprintf(stderr, "[hang] process %d: %s\n", pid, command_line(pid).c_str()), shown = pid;
+    const long long now = std::stoll(f[11]) + std::stoll(f[12]);
+    const char* policy = f[38] == "1" ? "FIFO" : f[38] == "2" ? "RR" : "OTHER";
+    std::fprintf(stderr, "[hang]   thread %s %-16s state %s %s %s CPU %s %3.0f %% wchan %s\n",
+                 std::filesystem::path(t.dir).filename().c_str(),
+                 first_line(t.dir + "/comm").c_str(), f[0].c_str(), policy, f[37].c_str(),
+                 f[36].c_str(), 100.0 * static_cast<double>(now - t.ticks) / hz,
+                 first_line(t.dir + "/wchan").c_str());
+  }
+}
+
+/// Every real-time thread of the processes in `tree` to SCHED_OTHER: the starved ones run
+/// again, so that gdb can stop them (it waits for each to stop) and SIGKILL ends them.
+void demote(const std::vector<pid_t>& tree) {
+  const sched_param none{0};
+  for (const auto& t : threads_of(tree)) {
+    const auto f = stat_fields(t.dir);
+    if (f.size() > 38 && f[38] != "0")
+      sched_setscheduler(std::stoi(std::filesystem::path(t.dir).filename()), SCHED_OTHER, &none);
+  }
+}
+
+void stacks(pid_t pid) {
+  std::fprintf(stderr, "[hang] stacks of process %d:\n", pid);
+  const std::string out = run("timeout 8 gdb -nx -batch -p " + std::to_string(pid) +
+                              " -ex 'set pagination off' -ex 'thread apply all bt 30' 2>&1 |"
+                              " grep -E '^(#|Thread )'");
+  std::fprintf(stderr, "%s", out.c_str());
 }
 
 [[noreturn]] void report_and_exit(const std::string& test, int seconds) {
   std::fflush(stdout);
   std::fprintf(stderr,
                "[hang] %s still running after %d s (PKM_TEST_WATCHDOG_S): every process of the "
-               "test, its threads and where they wait\n",
+               "test, its threads, their scheduling and CPU use, where they wait\n",
                test.c_str(), seconds);
-  const bool with_gdb = std::system("command -v gdb >/dev/null 2>&1") == 0;
   const auto tree = process_tree(getpid());
-  for (pid_t pid : tree) describe(pid, with_gdb);
-  for (std::size_t i = 1; i < tree.size(); ++i) kill(tree[i], SIGKILL);
+  describe_threads(tree);
+  const std::vector<pid_t> children(tree.begin() + 1, tree.end());
+  demote(children);
+  std::fprintf(stderr, "[hang] every real-time thread of its processes set to SCHED_OTHER\n");
+  if (std::system("command -v gdb >/dev/null 2>&1") == 0) {
+    for (pid_t pid : children) stacks(pid);  // the processes it started first: then the test
+    stacks(getpid());
+  }
+  for (pid_t pid : children) kill(pid, SIGKILL);
   std::fprintf(stderr, "[hang] %s FAILED: hung (the processes it started are killed)\n",
                test.c_str());
   std::fflush(stderr);

@@ -1,5 +1,6 @@
 # A hung test binary (hang_probe) under the watchdog: fails within its seconds, says which test
-# hung, prints the threads of the test and of the process it started with where they wait, has
+# hung, prints the threads of the test and of the process it started (scheduling, CPU use, where
+# they wait) and their stacks, has
 # what the test printed before the hang in its output, and leaves no process behind.
 # Run as: cmake -DPROBE=<hang_probe> -P hang_report_check.cmake
 string(TIMESTAMP started "%s")
@@ -17,7 +18,9 @@ if(NOT child)
   string(APPEND problems "what the test printed before the hang is missing; ")
 endif()
 foreach(expected "HangProbe.WaitsForAChildThatNeverEnds still running after 2 s"
-                 "process ${child}: sleep 3600" "thread [0-9]+ +hang_probe +state"
+                 "process ${child}: sleep 3600"
+                 "thread [0-9]+ +hang_probe +state [A-Z] (OTHER|FIFO|RR) [0-9]+ CPU [0-9]+ +[0-9]+ %"
+                 "set to SCHED_OTHER" "stacks of process ${child}"
                  "FAILED: hung")
   if(NOT err MATCHES "${expected}")
     string(APPEND problems "no '${expected}' in the report; ")
