@@ -82,8 +82,9 @@ void check_recording(const std::string& path, bool complete, int min_states) {
   ASSERT_TRUE(c.leading_magic) << path;
   EXPECT_EQ(c.error, "");
   EXPECT_EQ(c.complete, complete);
-  // the loop topics, status, events, rejections, the run's result, resume, active, request, reply
-  ASSERT_EQ(c.channels.size(), 12u);
+  // the loop topics, status, events, rejections, the run's result, resume, active, request,
+  // reply, goal, goal_status
+  ASSERT_EQ(c.channels.size(), 14u);
   for (const auto& s : c.schemas) EXPECT_EQ(s.encoding, "omgidl");
   int states = 0, failures = 0, statuses = 0;
   for (const auto& m : c.messages) {
@@ -103,6 +104,12 @@ void check_recording(const std::string& path, bool complete, int min_states) {
     } else if (topic.ends_with("command")) {
       msg::Command x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.actuator_count() > 0;
+    } else if (topic.ends_with("goal_status")) {
+      msg::GoalStatus x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x);
+    } else if (topic.ends_with("goal")) {
+      msg::MotionGoal x;
+      ok = runtime::deserialize(m.data.data(), m.data.size(), x);
     } else if (topic.ends_with("status")) {
       msg::NodeStatus x;
       ok = runtime::deserialize(m.data.data(), m.data.size(), x) && x.node().size() > 0 &&

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -324,6 +325,87 @@ TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
   const std::string sim = run(kPkmctl + " sim " + kData + "/hold_delta.pbtxt", &sim_status);
   EXPECT_NE(sim_status, 0) << sim;
   EXPECT_NE(sim.find("no trajectory: an open-ended scenario"), std::string::npos) << sim;
+}
+
+// The platform's pose (X0, X1, …) at cycle k of a plant record (applied_efforts.csv).
+std::vector<double> pose_at(const std::string& csv, long long k) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // the header: k,fresh,latency_ns,mode,commanded…,applied…,X…
+  const auto first_x = [&] {
+    int column = 0;
+    std::stringstream h(line);
+    for (std::string c; std::getline(h, c, ','); ++column)
+      if (c == "X0") return column;
+    return -1;
+  }();
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream row(line);
+    for (std::string c; std::getline(row, c, ',');) v.push_back(std::stod(c));
+    if (!v.empty() && static_cast<long long>(v[0]) == k && first_x > 0)
+      return {v.begin() + first_x, v.end()};
+  }
+  return {};
+}
+
+// Motions from the application (issue 29): an open-ended cell takes `pkmctl move` goals. A
+// reachable pose is reached and held (exit 0, succeeded, the platform there within a mm); one out
+// of reach is refused with the reason and moves nothing (exit 1); a cancel with nothing moving
+// is done at once; Ctrl-C still ends the cell as asked.
+TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
+  const std::string dir = ::testing::TempDir() + "/goals_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string graph = dir + "/graph.pbtxt";
+  std::ofstream(graph) << "scenario_file: \"" << kData << "/hold_delta.pbtxt\"\n"
+                       << "plant { lockstep_max_rate_hz: 1000 }\n";
+  const std::string d = std::to_string(domain(6));
+  const pid_t launch = fork();
+  if (launch == 0) {
+    const std::string cmd = "cd " + dir + " && exec " + kPkmctl + " launch " + graph +
+                            " --json --domain " + d + " > " + dir + "/launch.json 2>" + dir +
+                            "/launch.err";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+    _exit(127);
+  }
+  const std::string on = " --graph " + graph + " --domain " + d + " --json";
+  int status = -1;
+  const std::string reached = run(kPkmctl + " move 0.03 0 -0.02 --duration 0.5" + on, &status);
+  EXPECT_EQ(status, 0) << reached;
+  // One JSON line per status of the goal: queued, active, succeeded.
+  const auto at = reached.rfind("{\"goal_id\"");
+  const auto last = nlohmann::json::parse(
+      at == std::string::npos ? std::string() : reached.substr(at, reached.find('\n', at) - at),
+      nullptr, false);
+  ASSERT_TRUE(last.is_object()) << reached;
+  EXPECT_EQ(last["state"], "succeeded") << reached;
+  const long long start = last["start_cycle"], end = last["end_cycle"];
+  EXPECT_EQ(end - start, 500) << reached;
+  const std::string far = run(kPkmctl + " move 0 0 -2 --duration 1" + on, &status);
+  EXPECT_EQ(status, 1) << far;
+  EXPECT_NE(far.find("\"refused\""), std::string::npos) << far;
+  EXPECT_NE(far.find("unreachable"), std::string::npos) << far;
+  const std::string cancel = run(kPkmctl + " move --cancel" + on, &status);
+  EXPECT_EQ(status, 0) << cancel;
+  std::this_thread::sleep_for(500ms);  // held at the goal a while
+  kill(launch, SIGINT);
+  waitpid(launch, &status, 0);
+  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
+  ASSERT_TRUE(report.is_object()) << text;
+  EXPECT_EQ(report["ok"], true) << text;
+  // The platform moved by the goal's offset, from where it held to where it held again.
+  const std::string csv = dir + "/" + report["run_dir"].get<std::string>() + "/applied_efforts.csv";
+  const auto from = pose_at(csv, start), to = pose_at(csv, end + 200);
+  ASSERT_EQ(from.size(), 3u) << csv;
+  ASSERT_EQ(to.size(), 3u) << csv;
+  const double moved[3] = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
+  std::printf("[figure] goal (30, 0, -20) mm: moved (%.3f, %.3f, %.3f) mm in cycles %lld-%lld\n",
+              moved[0] * 1e3, moved[1] * 1e3, moved[2] * 1e3, start, end);
+  EXPECT_NEAR(moved[0], 0.03, 1e-3);
+  EXPECT_NEAR(moved[1], 0.0, 1e-3);
+  EXPECT_NEAR(moved[2], -0.02, 1e-3);
 }
 
 // The plant's cycle as the monitor's screen shows it ("plant_server  running  CYCLE …").

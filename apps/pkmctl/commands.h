@@ -18,4 +18,5 @@ int security_command(const std::vector<std::string_view>& args);
 int topics_command(const std::vector<std::string_view>& args);
 int echo_command(const std::vector<std::string_view>& args);
 int monitor_command(const std::vector<std::string_view>& args);
+int move_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

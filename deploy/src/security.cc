@@ -26,8 +26,8 @@ Role role_of(NodeKind kind) {
       return {{"command", "rejections", "resume", "active"}, {"state", "effort"}};
     case pkm::config::CONTROLLER:
       return {{"effort"}, {"state", "setpoint", "resume", "active"}};
-    case pkm::config::TRAJECTORY:
-      return {{"setpoint"}, {"status", "resume"}};
+    case pkm::config::TRAJECTORY:  // and, in an open-ended cell, the application's goals
+      return {{"setpoint", "goal_status"}, {"status", "resume", "goal"}};
     case pkm::config::LOGGER:
       return {{}, {"*"}};
     default:
@@ -65,11 +65,11 @@ std::vector<TopicGrants> security_grants(const scenarios::Graph& graph) {
                        ? role.subscribe
                        : joined(role.subscribe, kEveryNodeSubscribes)});
   }
-  // pkmctl: requests out; everything in (status, events, the result, the monitor's and echo's
-  // topics).
+  // pkmctl: requests and goals (pkmctl move) out; everything in (status, events, the result,
+  // the goals' statuses, the monitor's and echo's topics).
   out.push_back({std::string(kOperatorIdentity),
                  security_subject(graph, kOperatorIdentity),
-                 {"request"},
+                 {"request", "goal"},
                  {"*"}});
   return out;
 }

@@ -192,6 +192,36 @@ void compare_c(const pkm_msg_Reply& c, const Reply& cpp) {
   EQ(ok);
   EQ_STR(message);
 }
+void compare_c(const pkm_msg_GoalPoint& c, const GoalPoint& cpp) {
+  EQ_ARR(offset);
+  EQ(duration_s);
+  EQ(max_velocity);
+  EQ(max_acceleration);
+  EQ(max_jerk);
+  EQ(max_angular_velocity);
+  EQ(max_angular_acceleration);
+  EQ(max_angular_jerk);
+}
+void compare_c(const pkm_msg_MotionGoal& c, const MotionGoal& cpp) {
+  EQ(robot_id);
+  EQ(goal_id);
+  EQ(replace_at_seq);
+  EQ_STR(client);
+  EQ_ENUM(kind);
+  EQ(count);
+  for (int i = 0; i < MAX_GOAL_POINTS; ++i) compare_c(c.points[i], cpp.points()[i]);
+}
+void compare_c(const pkm_msg_GoalStatus& c, const GoalStatus& cpp) {
+  EQ(robot_id);
+  EQ(goal_id);
+  EQ(start_seq);
+  EQ(end_seq);
+  EQ(stamp_ns);
+  EQ(fraction);
+  EQ_ENUM(state);
+  EQ_STR(client);
+  EQ_STR(reason);
+}
 
 template <class PubSub, class CType, class CppType>
 void expect_wire_compatible(const CppType& in, const dds_topic_descriptor_t& desc) {
@@ -260,6 +290,8 @@ PKM_INTEROP_TEST(Resume, make_resume)
 PKM_INTEROP_TEST(ActiveController, make_active_controller)
 PKM_INTEROP_TEST(Request, make_request)
 PKM_INTEROP_TEST(Reply, make_reply)
+PKM_INTEROP_TEST(MotionGoal, make_motion_goal)
+PKM_INTEROP_TEST(GoalStatus, make_goal_status)
 
 TEST(MsgsCycloneInterop, KeysAgree) {
   ASSERT_EQ(pkm_msg_Effort_desc.m_nkeys, 1u);

@@ -447,4 +447,65 @@ inline void compare(const Reply& a, const Reply& b, Diff& d) {
 }
 constexpr int kReplyFields = 6;
 
+inline GoalPoint make_goal_point(int s) {
+  GoalPoint m;
+  m.offset(arr<MAX_POSE>(s, 1));
+  m.duration_s(dbl(s, 2));
+  m.max_velocity(dbl(s, 3));
+  m.max_acceleration(dbl(s, 4));
+  m.max_jerk(dbl(s, 5));
+  m.max_angular_velocity(dbl(s, 6));
+  m.max_angular_acceleration(dbl(s, 7));
+  m.max_angular_jerk(dbl(s, 8));
+  return m;
+}
+
+inline MotionGoal make_motion_goal(int s) {
+  MotionGoal m;
+  m.robot_id(u64(s, 1));
+  m.goal_id(u64(s, 2));
+  m.replace_at_seq(u64(s, 3));
+  m.client(str(s, "app", 64));
+  m.kind(pick<GoalKind>(s, GOAL_CANCEL));
+  m.count(static_cast<uint32_t>(s + 3));
+  for (int i = 0; i < MAX_GOAL_POINTS; ++i) m.points()[i] = make_goal_point(s + 2 * i);
+  return m;
+}
+inline void compare(const MotionGoal& a, const MotionGoal& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("goal_id", a.goal_id(), b.goal_id());
+  d.check("replace_at_seq", a.replace_at_seq(), b.replace_at_seq());
+  d.check("client", a.client(), b.client());
+  d.check("kind", a.kind(), b.kind());
+  d.check("count", a.count(), b.count());
+  d.check("points", a.points(), b.points());
+}
+constexpr int kMotionGoalFields = 7;
+
+inline GoalStatus make_goal_status(int s) {
+  GoalStatus m;
+  m.robot_id(u64(s, 1));
+  m.goal_id(u64(s, 2));
+  m.start_seq(u64(s, 3));
+  m.end_seq(u64(s, 4));
+  m.stamp_ns(i64(s, 5));
+  m.fraction(dbl(s, 6));
+  m.state(pick<GoalState>(s, GOAL_CANCELED));
+  m.client(str(s, "app", 64));
+  m.reason(str(s, "unreachable", 256));
+  return m;
+}
+inline void compare(const GoalStatus& a, const GoalStatus& b, Diff& d) {
+  d.check("robot_id", a.robot_id(), b.robot_id());
+  d.check("goal_id", a.goal_id(), b.goal_id());
+  d.check("start_seq", a.start_seq(), b.start_seq());
+  d.check("end_seq", a.end_seq(), b.end_seq());
+  d.check("stamp_ns", a.stamp_ns(), b.stamp_ns());
+  d.check("fraction", a.fraction(), b.fraction());
+  d.check("state", a.state(), b.state());
+  d.check("client", a.client(), b.client());
+  d.check("reason", a.reason(), b.reason());
+}
+constexpr int kGoalStatusFields = 9;
+
 }  // namespace pkm_test

@@ -88,6 +88,8 @@ PKM_ROUND_TRIP_TEST(Resume, make_resume, pkm_test::kResumeFields)
 PKM_ROUND_TRIP_TEST(ActiveController, make_active_controller, pkm_test::kActiveControllerFields)
 PKM_ROUND_TRIP_TEST(Request, make_request, pkm_test::kRequestFields)
 PKM_ROUND_TRIP_TEST(Reply, make_reply, pkm_test::kReplyFields)
+PKM_ROUND_TRIP_TEST(MotionGoal, make_motion_goal, pkm_test::kMotionGoalFields)
+PKM_ROUND_TRIP_TEST(GoalStatus, make_goal_status, pkm_test::kGoalStatusFields)
 
 TEST(MsgsTypeNames, RegisteredNamesAreModuleScoped) {
   // Same names as Cyclone's idlc descriptors; -typeros2 would give "pkm::msg::dds_::X_".
@@ -222,6 +224,8 @@ TEST(MsgsSize, EveryTypeHasABoundedWireSize) {
   expect_max_size_holds<ActiveControllerPubSubType>(pkm_test::make_active_controller(1));
   expect_max_size_holds<RequestPubSubType>(pkm_test::make_request(1));
   expect_max_size_holds<ReplyPubSubType>(pkm_test::make_reply(1));
+  expect_max_size_holds<MotionGoalPubSubType>(pkm_test::make_motion_goal(1));
+  expect_max_size_holds<GoalStatusPubSubType>(pkm_test::make_goal_status(1));
 }
 
 TEST(MsgsSize, HotTypesAreBoundedAndPlain) {

@@ -1,9 +1,11 @@
 # The cell's processes: thin shells around sim::ControllerSide and the runtime (the supervisor's
 # is built from supervisor/node, the plant's from plant_server/, both into this binary dir).
 add_library(pkm_cell_node STATIC cell_node.cc event_queue.cc fault_injector.cc controller_cycle.cc
-                                 controller_session.cc setpoint_stream.cc trajectory_stream.cc)
+                                 controller_session.cc setpoint_stream.cc trajectory_stream.cc
+                                 goal_desk.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy spdlog::spdlog
+target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy pkm_motions
+                      spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
 # The node kinds of this folder as components (component.h): run alone by their executables,
 # or several in one process by nodes/host's pkm_process.
@@ -20,7 +22,7 @@ endforeach()
 if(PKM_BUILD_TESTS)
   # Unit tests of the nodes' pure parts (no DDS participant). The process-level tests: tests/.
   foreach(t event_queue_test fault_injector_test controller_cycle_test controller_session_test
-            setpoint_stream_test trajectory_stream_test)
+            setpoint_stream_test trajectory_stream_test goal_desk_test)
     add_executable(${t} test/${t}.cc)
     target_link_libraries(${t} PRIVATE pkm_cell_node pkm_testing pkm_test_main
                           $<BUILD_INTERFACE:pkm_warnings>)

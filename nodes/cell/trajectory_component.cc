@@ -5,10 +5,15 @@
 // (runtime::kSetpointWindow) is many status periods long. A reset re-times the reference (the
 // supervisor's resume, trajectory/retimed_reference.h): the setpoints from its resume cycle on
 // are streamed again, re-timed, as the resume's segment. What goes out when: TrajectoryStream
-// (tested alone); this is its DDS side.
+// (tested alone); this is its DDS side. An open-ended cell (no trajectory) streams the goals an
+// application sends on `goal` (GoalDesk, tested alone), answering each on `goal_status`.
+#include <optional>
+
 #include <pkm/msg/pkm_msgs.h>
 
 #include "cell_components.h"
+#include "goal_desk.h"
+#include "pkm/references/joint_reference.h"
 #include "trajectory_stream.h"
 
 using namespace pkm;
@@ -35,13 +40,60 @@ struct PlantProgress {
   }
 };
 
+// An open-ended cell's goals: taken from the first cycle not yet streamed, each answered, and
+// every change of a goal's state reported as the plant moves on.
+class GoalLink {
+ public:
+  explicit GoalLink(cell::Node& node)
+      : node_(node),
+        goals_(node.participant(), "goal", runtime::TopicKind::kGoal),
+        statuses_(node.participant(), "goal_status", runtime::TopicKind::kGoalStatus) {
+    node.loop().watch(goals_);
+    const auto& s = node.scenario();
+    const auto robot = s.robot();
+    desk_.emplace(robot,
+                  references::parameters_with_payload(robot, robot.nominal_parameters(),
+                                                      s.spec().plant().payload_mass_kg(),
+                                                      s.spec().plant().payload_inertia_kgm2()),
+                  s.rate_hz(), node.robot_id());
+  }
+  const trajectory::Trajectory& reference() const { return desk_->reference(); }
+  void take(long long earliest_k, long long plant_cycle) {
+    for (msg::MotionGoal g; goals_.take(g);) {
+      const auto answer = desk_->take(g, earliest_k, cell::now_ns());
+      write(answer);
+      node_.log().info(
+          "cycle {}: goal {} of {}: {}{}", plant_cycle, g.goal_id(), g.client().c_str(),
+          answer.state() == msg::GOAL_REFUSED ? "refused: " : "taken, cycles ",
+          answer.state() == msg::GOAL_REFUSED
+              ? std::string(answer.reason().c_str())
+              : std::to_string(answer.start_seq()) + " to " + std::to_string(answer.end_seq()));
+    }
+    if (plant_cycle >= 0)
+      desk_->report(plant_cycle, cell::now_ns(), [&](const msg::GoalStatus& s) { write(s); });
+  }
+
+ private:
+  void write(const msg::GoalStatus& s) {
+    if (!statuses_.write(s)) node_.log().warn("goal {}: status not written", s.goal_id());
+  }
+  cell::Node& node_;
+  runtime::Reader<msg::MotionGoal> goals_;
+  runtime::Writer<msg::GoalStatus> statuses_;
+  std::optional<cell::GoalDesk> desk_;
+};
+
 }  // namespace
 
 static int run_trajectory(cell::Node& node) {
   auto& log = node.log();
   auto& loop = node.loop();
   const auto& scenario = node.scenario();
-  const auto trajectory = scenario.make_trajectory();
+  // A run's own trajectory, or (open-ended) the goals the application sends.
+  std::optional<GoalLink> goals;
+  if (node.open_ended()) goals.emplace(node);
+  const auto own = goals ? nullptr : scenario.make_trajectory();
+  const trajectory::Trajectory* trajectory = goals ? &goals->reference() : own.get();
   const auto model = scenario.robot();
   const int samples = node.samples();
   runtime::Writer<msg::SetpointBatch> setpoints(node.participant(), "setpoint",
@@ -70,6 +122,7 @@ static int run_trajectory(cell::Node& node) {
     stream.fill(plant.cycle, runtime::kSetpointWindow, write);
     loop.wait(20ms);
     plant.take(statuses);
+    if (goals) goals->take(stream.published(), plant.cycle);
     for (msg::Resume resume; resumes.take(resume);) {
       if (resume.robot_id() != node.robot_id()) continue;
       try {

@@ -17,7 +17,7 @@ using pkm::recording::IdlTypes;
 TEST(CdrJson, AStateDecodesByFieldNameFromTheIdlAlone) {
   const IdlTypes types(pkm::recording::message_idl());
   EXPECT_TRUE(types.has_struct("pkm::msg::JointState"));
-  EXPECT_EQ(types.structs().size(), 13u);
+  EXPECT_EQ(types.structs().size(), 16u);  // 13, MotionGoal, GoalPoint, GoalStatus
   pkm::msg::JointState s;
   s.seq(1234567890123ull);
   s.stamp_ns(-5);
@@ -104,6 +104,8 @@ TEST(CdrJson, EveryMessageTypeDecodesToTheEnd) {
   check(pkm::msg::ActiveController{});
   check(pkm::msg::Request{});
   check(pkm::msg::Reply{});
+  check(pkm::msg::MotionGoal{});
+  check(pkm::msg::GoalStatus{});
 }
 
 TEST(CdrJson, IdlOutsideTheSubsetSaysWhichLine) {

@@ -86,6 +86,14 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_ActiveController(M) M(robot_id) M(seq) M(reason) M(controller_id)
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument) M(at_seq)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
+#define PKM_MEMBERS_GoalPoint(M) \
+  M(offset) M(duration_s) M(max_velocity) M(max_acceleration) M(max_jerk) \
+  M(max_angular_velocity) M(max_angular_acceleration) M(max_angular_jerk)
+#define PKM_MEMBERS_MotionGoal(M) \
+  M(robot_id) M(goal_id) M(replace_at_seq) M(client) M(kind) M(count) M(points)
+#define PKM_MEMBERS_GoalStatus(M) \
+  M(robot_id) M(goal_id) M(start_seq) M(end_seq) M(stamp_ns) M(fraction) M(state) M(client) \
+  M(reason)
 // clang-format on
 
 #define PKM_CYCLONE_TYPE(Msg)                                                           \
@@ -111,6 +119,9 @@ PKM_CYCLONE_TYPE(Resume)
 PKM_CYCLONE_TYPE(ActiveController)
 PKM_CYCLONE_TYPE(Request)
 PKM_CYCLONE_TYPE(Reply)
+PKM_CYCLONE_TYPE(GoalPoint)
+PKM_CYCLONE_TYPE(MotionGoal)
+PKM_CYCLONE_TYPE(GoalStatus)
 #undef PKM_CYCLONE_TYPE
 #undef PKM_TO_C
 #undef PKM_FROM_C
@@ -199,6 +210,8 @@ PKM_TYPE_SUPPORT(Resume)
 PKM_TYPE_SUPPORT(ActiveController)
 PKM_TYPE_SUPPORT(Request)
 PKM_TYPE_SUPPORT(Reply)
+PKM_TYPE_SUPPORT(MotionGoal)
+PKM_TYPE_SUPPORT(GoalStatus)
 #undef PKM_TYPE_SUPPORT
 
 }  // namespace pkm::runtime

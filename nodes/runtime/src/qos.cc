@@ -32,6 +32,10 @@ std::string_view to_string(TopicKind kind) noexcept {
       return "request";
     case TopicKind::kReply:
       return "reply";
+    case TopicKind::kGoal:
+      return "goal";
+    case TopicKind::kGoalStatus:
+      return "goal_status";
   }
   return "unknown";
 }
@@ -77,7 +81,12 @@ TopicQos qos_for(TopicKind kind, double period_s) {
       return {Reliability::kReliable, Durability::kTransientLocal, 4 * kSetpointWindow, 0.0, 0.0};
     case TopicKind::kRequest:
     case TopicKind::kReply:
+    case TopicKind::kGoal:
       return {Reliability::kReliable, Durability::kVolatile, 0, 0.0, 0.0};
+    case TopicKind::kGoalStatus:
+      // Every goal's answer and its changes (a few per goal): a client that subscribes late, or
+      // a monitor, still gets the recent ones.
+      return {Reliability::kReliable, Durability::kTransientLocal, 256, 0.0, 0.0};
   }
   return {};
 }

@@ -72,6 +72,8 @@ TEST(CycloneTypes, EveryMemberOfEveryMessageSurvivesTheCopy) {
   expect_survives_cyclone_copy(make_active_controller, "ActiveController");
   expect_survives_cyclone_copy(make_request, "Request");
   expect_survives_cyclone_copy(make_reply, "Reply");
+  expect_survives_cyclone_copy(make_motion_goal, "MotionGoal");
+  expect_survives_cyclone_copy(make_goal_status, "GoalStatus");
 }
 
 // A burst within the setpoint topic's history depth (127 batches: twice the streamed window)

@@ -25,6 +25,8 @@ void for_each_cell_topic(F&& f) {
   f(std::type_identity<msg::ActiveController>{}, std::string_view("active"), TopicKind::kActive);
   f(std::type_identity<msg::Request>{}, std::string_view("request"), TopicKind::kRequest);
   f(std::type_identity<msg::Reply>{}, std::string_view("reply"), TopicKind::kReply);
+  f(std::type_identity<msg::MotionGoal>{}, std::string_view("goal"), TopicKind::kGoal);
+  f(std::type_identity<msg::GoalStatus>{}, std::string_view("goal_status"), TopicKind::kGoalStatus);
 }
 
 }  // namespace pkm::runtime

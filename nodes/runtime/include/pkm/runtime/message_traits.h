@@ -21,6 +21,8 @@ class Resume;
 class ActiveController;
 class Request;
 class Reply;
+class MotionGoal;
+class GoalStatus;
 }  // namespace pkm::msg
 
 namespace pkm::runtime {
@@ -71,6 +73,10 @@ template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Request>();
 template <>
 std::unique_ptr<TypeSupportHandle> make_type_support<msg::Reply>();
+template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::MotionGoal>();
+template <>
+std::unique_ptr<TypeSupportHandle> make_type_support<msg::GoalStatus>();
 
 /// The registered type name, e.g. "pkm::msg::JointState".
 template <class Msg>
@@ -103,6 +109,8 @@ PKM_DECLARE_MESSAGE(Resume)
 PKM_DECLARE_MESSAGE(ActiveController)
 PKM_DECLARE_MESSAGE(Request)
 PKM_DECLARE_MESSAGE(Reply)
+PKM_DECLARE_MESSAGE(MotionGoal)
+PKM_DECLARE_MESSAGE(GoalStatus)
 #undef PKM_DECLARE_MESSAGE
 
 }  // namespace pkm::runtime

@@ -19,6 +19,8 @@ enum class TopicKind {
   kActive,   ///< supervisor → controllers, pkmctl, logger: which controller drives; as kResume
   kRequest,  ///< pkmctl → nodes: reliable, keep-all
   kReply,    ///< nodes → pkmctl: reliable, keep-all
+  kGoal,     ///< application → trajectory (open-ended cell): reliable, keep-all
+  kGoalStatus,  ///< trajectory → applications, logger: reliable, transient-local, deep
 };
 std::string_view to_string(TopicKind kind) noexcept;
 

@@ -1,0 +1,80 @@
+#pragma once
+// The trajectory node's goal desk, without DDS: an open-ended cell's reference is a
+// motions::MotionQueue; the desk turns each msg::MotionGoal into a goal, a replacement or a
+// cancel on it, answers with a msg::GoalStatus (refused with the reason, or queued), and reports
+// every change of a goal's state as the plant's cycles pass (active, succeeded, replaced,
+// canceled). Its reference() is what TrajectoryStream streams. Pure: no participant.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+
+#include <pkm/msg/pkm_msgs.h>
+
+#include "pkm/motions/motion_queue.h"
+#include "pkm/trajectory/trajectory.h"
+
+namespace pkm::cell {
+
+class GoalDesk {
+ public:
+  /// Goals for robot `robot_id` (`robot` with `phi`: the feasibility check's model) at `rate_hz`.
+  GoalDesk(const robots::ParallelRobot& robot, ParameterVector phi, double rate_hz,
+           std::uint64_t robot_id);
+  GoalDesk(const GoalDesk&) = delete;
+  GoalDesk& operator=(const GoalDesk&) = delete;
+
+  /// Takes `goal` from the first cycle not yet streamed (`earliest_k`) on; the answer.
+  msg::GoalStatus take(const msg::MotionGoal& goal, long long earliest_k, std::int64_t now_ns);
+  /// Every goal whose state changed by the plant's cycle `k`, to `write` (a GoalStatus each);
+  /// then forgets the goals that ended.
+  template <class Write>
+  void report(long long k, std::int64_t now_ns, Write&& write) {
+    for (const auto& p : queue_.progress(k)) {
+      auto it = goals_.find(p.id);
+      if (it == goals_.end() || it->second.reported == p.state) continue;
+      it->second.reported = p.state;
+      write(status_of(it->second, p, now_ns));
+    }
+    forget_before(k);
+  }
+  /// The reference to stream: the queue's samples by cycle (time k·dt).
+  const trajectory::Trajectory& reference() const { return reference_; }
+  const motions::MotionQueue& queue() const { return queue_; }
+
+ private:
+  struct Held {
+    std::string client;
+    std::uint64_t goal_id = 0;
+    motions::GoalState reported = motions::GoalState::kQueued;
+  };
+  // The queue as a Trajectory of time k·dt (what TrajectoryStream samples).
+  class QueueReference final : public trajectory::Trajectory {
+   public:
+    QueueReference(const motions::MotionQueue& q, double dt) : queue_(q), dt_(dt) {}
+    double duration_s() const override;
+    trajectory::CartesianSample sample(double time_s) const noexcept override;
+    std::string_view name() const override { return "goals"; }
+    std::vector<Xyza> key_points() const override { return {Xyza::Zero()}; }
+
+   private:
+    const motions::MotionQueue& queue_;
+    double dt_;
+  };
+  msg::GoalStatus status_of(const Held& h, const motions::GoalProgress& p,
+                            std::int64_t now_ns) const;
+  msg::GoalStatus refused(const msg::MotionGoal& goal, const std::string& why,
+                          std::int64_t now_ns) const;
+  void forget_before(long long k);
+
+  motions::MotionQueue queue_;
+  QueueReference reference_;
+  std::uint64_t robot_id_;
+  std::uint64_t next_id_ = 1;            // the queue's own ids: (client, goal_id) → one each
+  std::map<std::uint64_t, Held> goals_;  // by the queue's id
+};
+
+/// A message's way-points as the queue takes them (count checked by the caller).
+std::vector<trajectory::GoalPoint> goal_points(const msg::MotionGoal& goal);
+
+}  // namespace pkm::cell

@@ -1,0 +1,118 @@
+// The trajectory node's goal desk without DDS: each goal answered (queued, or refused with the
+// reason and nothing changed), each change of its state reported once as the plant's cycles
+// pass, a cancel that ends every goal not done, and the reference streamed from the queue.
+#include "goal_desk.h"
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pkm/robots/catalogue.h"
+
+namespace {
+
+using pkm::cell::GoalDesk;
+namespace msg = pkm::msg;
+constexpr std::uint64_t kRobot = 7;
+constexpr double kRate = 1000.0;
+
+msg::MotionGoal goal(std::uint64_t id, double x, double y, double z, double seconds,
+                     msg::GoalKind kind = msg::GOAL_QUEUE) {
+  msg::MotionGoal g;
+  g.robot_id(kRobot);
+  g.client("app");
+  g.goal_id(id);
+  g.kind(kind);
+  g.count(1);
+  g.points()[0].offset({x, y, z, 0});
+  g.points()[0].duration_s(seconds);
+  return g;
+}
+
+struct Reported {
+  std::vector<msg::GoalStatus> all;
+  void operator()(const msg::GoalStatus& s) { all.push_back(s); }
+};
+
+GoalDesk delta_desk() {
+  static const auto robot = pkm::robots::make_robot("delta");
+  return GoalDesk(robot, robot.nominal_parameters(), kRate, kRobot);
+}
+
+TEST(GoalDesk, AGoalIsQueuedThenReportedActiveAndSucceededOnce) {
+  auto desk = delta_desk();
+  const auto answer = desk.take(goal(11, 0.03, 0, 0, 0.5), 100, 1);
+  EXPECT_EQ(answer.state(), msg::GOAL_QUEUED) << answer.reason().c_str();
+  EXPECT_EQ(answer.goal_id(), 11u);
+  EXPECT_STREQ(answer.client().c_str(), "app");
+  EXPECT_EQ(answer.start_seq(), 100u);
+  EXPECT_EQ(answer.end_seq(), 600u);
+  Reported r;
+  desk.report(50, 2, [&](const msg::GoalStatus& s) { r(s); });
+  EXPECT_TRUE(r.all.empty());
+  for (long long k = 100; k <= 700; k += 20)
+    desk.report(k, 3, [&](const msg::GoalStatus& s) { r(s); });
+  ASSERT_EQ(r.all.size(), 2u);
+  EXPECT_EQ(r.all[0].state(), msg::GOAL_ACTIVE);
+  EXPECT_EQ(r.all[1].state(), msg::GOAL_SUCCEEDED);
+  EXPECT_DOUBLE_EQ(r.all[1].fraction(), 1.0);
+  // Forgotten once ended: the same id may be sent again.
+  EXPECT_EQ(desk.take(goal(11, 0, 0, 0, 0.5), 700, 4).state(), msg::GOAL_QUEUED);
+}
+
+TEST(GoalDesk, ARefusedGoalSaysWhyAndChangesNothing) {
+  auto desk = delta_desk();
+  ASSERT_EQ(desk.take(goal(1, 0.02, 0, 0, 0.4), 0, 0).state(), msg::GOAL_QUEUED);
+  std::vector<pkm::trajectory::CartesianSample> before;
+  for (long long k = 0; k < 1000; ++k) before.push_back(desk.reference().sample(k / kRate));
+  auto other = goal(2, 0.01, 0, 0, 0.4);
+  other.robot_id(kRobot + 1);
+  EXPECT_EQ(desk.take(other, 10, 0).reason(), "a goal for another robot");
+  auto none = goal(3, 0, 0, 0, 0.4);
+  none.count(0);
+  EXPECT_EQ(desk.take(none, 10, 0).reason(), "expected 1 to 16 way-points, got 0");
+  const auto far = desk.take(goal(4, 0, 0, -2.0, 1.0), 10, 0);
+  EXPECT_EQ(far.state(), msg::GOAL_REFUSED);
+  EXPECT_NE(std::string(far.reason().c_str()).find("unreachable"), std::string::npos);
+  EXPECT_EQ(desk.take(goal(1, 0, 0, 0, 0.4), 10, 0).reason(), "goal 1 of app is already held");
+  for (long long k = 0; k < 1000; ++k) {
+    const auto s = desk.reference().sample(k / kRate);
+    ASSERT_EQ(s.position, before[k].position) << k;
+    ASSERT_EQ(s.velocity, before[k].velocity) << k;
+  }
+}
+
+TEST(GoalDesk, ACancelStopsAndEveryGoalNotDoneIsReportedCanceled) {
+  auto desk = delta_desk();
+  ASSERT_EQ(desk.take(goal(1, 0.05, 0, 0, 0.5), 0, 0).state(), msg::GOAL_QUEUED);
+  ASSERT_EQ(desk.take(goal(2, 0, 0, 0, 0.5), 0, 0).state(), msg::GOAL_QUEUED);
+  Reported r;
+  desk.report(100, 0, [&](const msg::GoalStatus& s) { r(s); });
+  const auto cancel = desk.take(goal(3, 0, 0, 0, 0, msg::GOAL_CANCEL), 250, 0);
+  EXPECT_EQ(cancel.state(), msg::GOAL_SUCCEEDED) << cancel.reason().c_str();
+  EXPECT_EQ(cancel.start_seq(), 250u);
+  EXPECT_GT(cancel.end_seq(), 250u);
+  for (long long k = 100; k <= 1200; k += 10)
+    desk.report(k, 0, [&](const msg::GoalStatus& s) { r(s); });
+  std::vector<std::pair<std::uint64_t, msg::GoalState>> seen;
+  for (const auto& s : r.all) seen.emplace_back(s.goal_id(), s.state());
+  const std::vector<std::pair<std::uint64_t, msg::GoalState>> expected{
+      {1, msg::GOAL_ACTIVE}, {1, msg::GOAL_CANCELED}, {2, msg::GOAL_CANCELED}};
+  EXPECT_EQ(seen, expected);
+  const auto rest = desk.reference().sample(cancel.end_seq() / kRate);
+  EXPECT_EQ(rest.velocity.norm(), 0.0);
+}
+
+// What the stream sends: the queue's sample of each cycle, with the stream's own time.
+TEST(GoalDesk, TheReferenceIsTheQueuesSampleOfEachCycle) {
+  auto desk = delta_desk();
+  ASSERT_EQ(desk.take(goal(1, 0.03, 0.01, 0, 0.3), 40, 0).state(), msg::GOAL_QUEUED);
+  for (long long k = 0; k < 600; ++k) {
+    const auto a = desk.reference().sample(k / kRate), b = desk.queue().sample(k);
+    ASSERT_EQ(a.position, b.position) << k;
+    ASSERT_EQ(a.acceleration, b.acceleration) << k;
+    ASSERT_DOUBLE_EQ(a.time_s, k / kRate);
+  }
+}
+
+}  // namespace
