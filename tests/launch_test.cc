@@ -278,24 +278,31 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   EXPECT_EQ(run("pgrep -f '[n]odes/cell/.*--domain " + d + " '"), "") << "nodes left running";
 }
 
-// A cell that stays up (issue 29): a scenario without a trajectory holds the home pose until it
-// is stopped; Ctrl-C brings it to rest (the supervisor's category 1 stop for the cell's end)
-// and that is what was asked: ok, exit 0, every node exit 0, the plant held its pose.
-TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
-  const std::string dir = ::testing::TempDir() + "/open_ended_" + std::to_string(getpid());
+// An open-ended Delta cell (no trajectory: it holds home until stopped) at 1 000 cycles/s, the
+// Delta's own rate, launched in `dir` on `domain_id` with --json (DIR/launch.json, launch.err);
+// the launch's pid. The graph is DIR/graph.pbtxt.
+pid_t launch_open_ended_cell(const std::string& dir, int domain_id) {
   std::filesystem::create_directories(dir);
   const std::string graph = dir + "/graph.pbtxt";
-  // At 1 000 cycles/s, the Delta's own rate: 3 s of holding before the Ctrl-C.
   std::ofstream(graph) << "scenario_file: \"" << kData << "/hold_delta.pbtxt\"\n"
                        << "plant { lockstep_max_rate_hz: 1000 }\n";
   const pid_t launch = fork();
   if (launch == 0) {
     const std::string cmd = "cd " + dir + " && exec " + kPkmctl + " launch " + graph +
-                            " --json --domain " + std::to_string(domain(5)) + " > " + dir +
+                            " --json --domain " + std::to_string(domain_id) + " > " + dir +
                             "/launch.json 2>" + dir + "/launch.err";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
     _exit(127);
   }
+  return launch;
+}
+
+// A cell that stays up (issue 29): a scenario without a trajectory holds the home pose until it
+// is stopped; Ctrl-C brings it to rest (the supervisor's category 1 stop for the cell's end)
+// and that is what was asked: ok, exit 0, every node exit 0, the plant held its pose.
+TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
+  const std::string dir = ::testing::TempDir() + "/open_ended_" + std::to_string(getpid());
+  const pid_t launch = launch_open_ended_cell(dir, domain(5));  // 3 s of holding, then Ctrl-C
   std::this_thread::sleep_for(3s);
   kill(launch, SIGINT);
   int status = 0;
@@ -355,19 +362,8 @@ std::vector<double> pose_at(const std::string& csv, long long k) {
 // is done at once; Ctrl-C still ends the cell as asked.
 TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
   const std::string dir = ::testing::TempDir() + "/goals_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string graph = dir + "/graph.pbtxt";
-  std::ofstream(graph) << "scenario_file: \"" << kData << "/hold_delta.pbtxt\"\n"
-                       << "plant { lockstep_max_rate_hz: 1000 }\n";
-  const std::string d = std::to_string(domain(6));
-  const pid_t launch = fork();
-  if (launch == 0) {
-    const std::string cmd = "cd " + dir + " && exec " + kPkmctl + " launch " + graph +
-                            " --json --domain " + d + " > " + dir + "/launch.json 2>" + dir +
-                            "/launch.err";
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-    _exit(127);
-  }
+  const std::string graph = dir + "/graph.pbtxt", d = std::to_string(domain(6));
+  const pid_t launch = launch_open_ended_cell(dir, domain(6));
   const std::string on = " --graph " + graph + " --domain " + d + " --json";
   int status = -1;
   const std::string reached = run(kPkmctl + " move 0.03 0 -0.02 --duration 0.5" + on, &status);
