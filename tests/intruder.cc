@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
   Attack<msg::SetpointBatch> setpoint(*participant, "setpoint", runtime::TopicKind::kSetpoint);
   Attack<msg::Request> request(*participant, "request", runtime::TopicKind::kRequest);
 
-  const auto samples = static_cast<std::uint64_t>(cell::sample_count(scenario));
+  const auto samples = static_cast<std::uint64_t>(scenario.samples());
   const auto period = std::chrono::duration<double>(1.0 / rate_hz);
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   auto next = std::chrono::steady_clock::now();

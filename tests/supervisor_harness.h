@@ -253,10 +253,7 @@ inline pkm::JointVector limits_of(const Cell& c) {
 
 /// The cycles of the cell's run: its scenario's duration × rate + 1.
 inline long long sample_count_of(const Cell& c) {
-  const auto s = pkm::scenarios::Scenario::load(c.scenario);
-  return static_cast<long long>(
-             std::floor(s.make_trajectory()->duration_s() * s.rate_hz() + 1e-9)) +
-         1;
+  return pkm::scenarios::Scenario::load(c.scenario).samples();
 }
 
 // pkmctl as an operator would use it; its exit status in `status`.

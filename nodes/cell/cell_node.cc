@@ -153,7 +153,7 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
   log_->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
   prefix_ = options_.prefix.value_or(graph_->prefix());
   dt_ = 1.0 / scenario().rate_hz();
-  samples_ = sample_count(scenario());
+  samples_ = static_cast<int>(scenario().samples());
   robot_id_ = cell::robot_id(scenario().robot_name(), prefix_);
   apply_scheduling(kind);
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
@@ -345,10 +345,6 @@ void Node::reply(const msg::Request& request, bool ok, const std::string& messag
   replied_[request.client().c_str()] = y;
   log_->info("cycle {}: request {} from {}: {} ({})", cycle_, static_cast<int>(request.verb()),
              request.client().c_str(), ok ? "done" : "refused", message);
-}
-
-int sample_count(const scenarios::Scenario& s) {
-  return static_cast<int>(s.samples());
 }
 
 }  // namespace pkm::cell

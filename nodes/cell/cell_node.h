@@ -165,7 +165,4 @@ class Node {
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 
-/// Number of samples of the scenario's run: duration × rate + 1 (kOpenEndedSamples: until stopped).
-int sample_count(const scenarios::Scenario& s);
-
 }  // namespace pkm::cell

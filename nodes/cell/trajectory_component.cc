@@ -13,7 +13,6 @@
 
 #include "cell_components.h"
 #include "goal_desk.h"
-#include "pkm/references/joint_reference.h"
 #include "trajectory_stream.h"
 
 using namespace pkm;
@@ -50,12 +49,7 @@ class GoalLink {
         statuses_(node.participant(), "goal_status", runtime::TopicKind::kGoalStatus) {
     node.loop().watch(goals_);
     const auto& s = node.scenario();
-    const auto robot = s.robot();
-    desk_.emplace(robot,
-                  references::parameters_with_payload(robot, robot.nominal_parameters(),
-                                                      s.spec().plant().payload_mass_kg(),
-                                                      s.spec().plant().payload_inertia_kgm2()),
-                  s.rate_hz(), node.robot_id());
+    desk_.emplace(s.robot(), s.feasibility_parameters(), s.rate_hz(), node.robot_id());
   }
   const trajectory::Trajectory& reference() const { return desk_->reference(); }
   void take(long long earliest_k, long long plant_cycle) {

@@ -213,6 +213,13 @@ void check_controllers(const ScenarioSpec& spec, const robots::ParallelRobot& ro
 
 // The drives' loss model and horizon, and the trajectory feasible on the robot with its payload
 // (one pass is enough: repetitions revisit the same samples), before any motion.
+// The model a motion is checked on before it moves: the plant's parameters with its payload.
+ParameterVector feasibility_parameters_of(const robots::ParallelRobot& robot,
+                                          const pkm::config::PlantSpec& plant) {
+  return references::parameters_with_payload(robot, plant_parameters(robot, plant),
+                                             plant.payload_mass_kg(), plant.payload_inertia_kgm2());
+}
+
 void check_drives_and_feasibility(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
                                   const TextProtoFile& file) {
   const auto& plant = spec.plant();
@@ -220,8 +227,7 @@ void check_drives_and_feasibility(const ScenarioSpec& spec, const robots::Parall
   const std::unique_ptr<trajectory::Trajectory> one_pass =
       spec.has_trajectory() ? trajectory::make_builtin(spec.trajectory().builtin())
                             : std::make_unique<trajectory::Hold>(1.0);
-  const auto phi = references::parameters_with_payload(
-      robot, plant_parameters(robot, plant), plant.payload_mass_kg(), plant.payload_inertia_kgm2());
+  const auto phi = feasibility_parameters_of(robot, plant);
   const double rate = spec.rate_hz() > 0 ? spec.rate_hz() : robot.description().control_rate_hz;
   // The loss model must be a model (a probability, a burst shorter than its period).
   const auto& drives = plant.drives();
@@ -325,6 +331,10 @@ std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
 std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {
   if (open_ended()) return std::make_unique<trajectory::Hold>();
   return build_trajectory(spec_.trajectory());
+}
+
+ParameterVector Scenario::feasibility_parameters() const {
+  return feasibility_parameters_of(robot(), spec_.plant());
 }
 
 long long Scenario::samples() const {

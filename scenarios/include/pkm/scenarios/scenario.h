@@ -76,6 +76,9 @@ class Scenario {
   bool open_ended() const { return !spec_.has_trajectory(); }
   /// The cycles of a run: the trajectory's duration × rate + 1, or kOpenEndedSamples.
   long long samples() const;
+  /// Φ that a motion is checked on before it moves (the trajectory at load, an open-ended
+  /// cell's goals): the plant's parameters with its payload.
+  ParameterVector feasibility_parameters() const;
 
   /// Runs every controller of the scenario (deterministic). With `csv_dir`, writes one CSV time
   /// series per controller (<name>_<label>.csv).
