@@ -59,6 +59,7 @@ add_subdirectory(scenarios)
 add_subdirectory(recording)
 add_subdirectory(deploy)
 add_subdirectory(nodes/runtime)
+add_subdirectory(client)
 add_subdirectory(nodes/cell)
 add_subdirectory(plant_server)
 add_subdirectory(nodes/host)
@@ -68,6 +69,7 @@ if(PKM_BUILD_TESTS)
 endif()
 if(PKM_BUILD_BENCH)
   add_subdirectory(bench)
+  add_subdirectory(examples/goal_client)  # its soak (bench/soak_goals.sh) runs it from the tree
 endif()
 
 # Installed package: find_package(pkm_cell) gives pkm::pkm_robots, pkm::pkm_trajectory, …

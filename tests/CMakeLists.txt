@@ -108,3 +108,10 @@ endforeach()
 add_test(NAME cell.unknown_process COMMAND pkm_process --graph ${graph} --process drive_loop)
 set_tests_properties(cell.unknown_process PROPERTIES
   PASS_REGULAR_EXPRESSION "no process 'drive_loop' in the graph \\(it has no process sections\\)")
+
+# The installed package (find_package(pkm_cell)) builds examples/goal_client, which moves an
+# open-ended cell (issue 29). Domain 232: outside the private ones (10-209) and the launch tests'.
+add_test(NAME examples.goal_client_against_the_installed_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> ${pkm_test_data}/hold_delta.pbtxt 232)
+set_tests_properties(examples.goal_client_against_the_installed_package PROPERTIES TIMEOUT 300)

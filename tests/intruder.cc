@@ -29,6 +29,7 @@
 
 #include "cell_node.h"
 #include "pkm/deploy/dds_config.h"
+#include "pkm/runtime/cell_topics.h"
 #include "pkm/runtime/endpoint.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/runtime/participant.h"
@@ -141,7 +142,7 @@ int main(int argc, char** argv) {
                                   : graph.nodes_of(config::CONTROLLER).front().name;
   const auto scenario = graph.scenario();
   const int n = scenario.make_plant().robot().num_actuators();
-  const std::uint64_t robot = cell::robot_id(scenario.robot_name(), graph.prefix());
+  const std::uint64_t robot = runtime::robot_id(scenario.robot_name(), graph.prefix());
   const auto dds = deploy::dds_config(graph, nullptr, "");
   std::unique_ptr<runtime::Participant> participant;
   try {

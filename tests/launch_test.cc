@@ -281,11 +281,11 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
 // An open-ended Delta cell (no trajectory: it holds home until stopped) at 1 000 cycles/s, the
 // Delta's own rate, launched in `dir` on `domain_id` with --json (DIR/launch.json, launch.err);
 // the launch's pid. The graph is DIR/graph.pbtxt.
-pid_t launch_open_ended_cell(const std::string& dir, int domain_id) {
+pid_t launch_open_ended_cell(const std::string& dir, int domain_id, int cycles_per_s = 1000) {
   std::filesystem::create_directories(dir);
   const std::string graph = dir + "/graph.pbtxt";
   std::ofstream(graph) << "scenario_file: \"" << kData << "/hold_delta.pbtxt\"\n"
-                       << "plant { lockstep_max_rate_hz: 1000 }\n";
+                       << "plant { lockstep_max_rate_hz: " << cycles_per_s << " }\n";
   const pid_t launch = fork();
   if (launch == 0) {
     const std::string cmd = "cd " + dir + " && exec " + kPkmctl + " launch " + graph +
@@ -334,39 +334,59 @@ TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
   EXPECT_NE(sim.find("no trajectory: an open-ended scenario"), std::string::npos) << sim;
 }
 
-// The platform's pose (X0, X1, …) at cycle k of a plant record (applied_efforts.csv).
-std::vector<double> pose_at(const std::string& csv, long long k) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // the header: k,fresh,latency_ns,mode,commanded…,applied…,X…
-  const auto first_x = [&] {
-    int column = 0;
+// A plant record (applied_efforts.csv): its columns by name, a row per cycle k.
+struct PlantRecord {
+  std::vector<std::string> columns;  // k,fresh,latency_ns,mode,commanded…,applied…,X…
+  std::vector<std::vector<double>> rows;
+  explicit PlantRecord(const std::string& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
     std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ','); ++column)
-      if (c == "X0") return column;
-    return -1;
-  }();
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream row(line);
-    for (std::string c; std::getline(row, c, ',');) v.push_back(std::stod(c));
-    if (!v.empty() && static_cast<long long>(v[0]) == k && first_x > 0)
-      return {v.begin() + first_x, v.end()};
+    for (std::string c; std::getline(h, c, ',');) columns.push_back(c);
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream row(line);
+      for (std::string c; std::getline(row, c, ',');) v.push_back(std::stod(c));
+      rows.push_back(std::move(v));
+    }
   }
-  return {};
+  int column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    return it == columns.end() ? -1 : static_cast<int>(it - columns.begin());
+  }
+  // The row of cycle k (null when it is not on record).
+  const std::vector<double>* at(long long k) const {
+    for (const auto& r : rows)
+      if (!r.empty() && static_cast<long long>(r[0]) == k) return &r;
+    return nullptr;
+  }
+  // Columns NAME0, NAME1, … of cycle k (empty when it is not on record).
+  std::vector<double> values(long long k, const std::string& name) const {
+    const auto* r = at(k);
+    std::vector<double> out;
+    for (int i = 0, c; r && (c = column(name + std::to_string(i))) >= 0; ++i)
+      out.push_back((*r)[c]);
+    return out;
+  }
+};
+
+// The platform's pose (X0, X1, …) at cycle k of a plant record.
+std::vector<double> pose_at(const std::string& csv, long long k) {
+  return PlantRecord(csv).values(k, "X");
 }
 
 // Motions from the application (issue 29): an open-ended cell takes `pkmctl move` goals. A
 // reachable pose is reached and held (exit 0, succeeded, the platform there within a mm); one out
-// of reach is refused with the reason and moves nothing (exit 1); a cancel with nothing moving
-// is done at once; Ctrl-C still ends the cell as asked.
+// of the workspace and one beyond the motors are refused with the reason and move nothing (exit
+// 1); a cancel with nothing moving is done at once; Ctrl-C still ends the cell as asked.
 TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
   const std::string dir = ::testing::TempDir() + "/goals_" + std::to_string(getpid());
   const std::string graph = dir + "/graph.pbtxt", d = std::to_string(domain(6));
   const pid_t launch = launch_open_ended_cell(dir, domain(6));
   const std::string on = " --graph " + graph + " --domain " + d + " --json";
   int status = -1;
-  const std::string reached = run(kPkmctl + " move 0.03 0 -0.02 --duration 0.5" + on, &status);
+  const std::string reached = run(kPkmctl + " move 0.03 0 -0.015 --duration 0.5" + on, &status);
   EXPECT_EQ(status, 0) << reached;
   // One JSON line per status of the goal: queued, active, succeeded.
   const auto at = reached.rfind("{\"goal_id\"");
@@ -380,7 +400,11 @@ TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
   const std::string far = run(kPkmctl + " move 0 0 -2 --duration 1" + on, &status);
   EXPECT_EQ(status, 1) << far;
   EXPECT_NE(far.find("\"refused\""), std::string::npos) << far;
-  EXPECT_NE(far.find("unreachable"), std::string::npos) << far;
+  EXPECT_NE(far.find("outside the workspace"), std::string::npos) << far;
+  const std::string fast = run(kPkmctl + " move 0.05 0.05 0 --duration 0.02" + on, &status);
+  EXPECT_EQ(status, 1) << fast;  // 7 cm in 20 ms: more than the motors have
+  EXPECT_NE(fast.find("\"refused\""), std::string::npos) << fast;
+  EXPECT_NE(fast.find("peak effort"), std::string::npos) << fast;
   const std::string cancel = run(kPkmctl + " move --cancel" + on, &status);
   EXPECT_EQ(status, 0) << cancel;
   std::this_thread::sleep_for(500ms);  // held at the goal a while
@@ -397,11 +421,134 @@ TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
   ASSERT_EQ(from.size(), 3u) << csv;
   ASSERT_EQ(to.size(), 3u) << csv;
   const double moved[3] = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
-  std::printf("[figure] goal (30, 0, -20) mm: moved (%.3f, %.3f, %.3f) mm in cycles %lld-%lld\n",
+  std::printf("[figure] goal (30, 0, -15) mm: moved (%.3f, %.3f, %.3f) mm in cycles %lld-%lld\n",
               moved[0] * 1e3, moved[1] * 1e3, moved[2] * 1e3, start, end);
   EXPECT_NEAR(moved[0], 0.03, 1e-3);
   EXPECT_NEAR(moved[1], 0.0, 1e-3);
-  EXPECT_NEAR(moved[2], -0.02, 1e-3);
+  EXPECT_NEAR(moved[2], -0.015, 1e-3);
+  // The refused goals moved nothing: where it held after the goal, it held to the end (the
+  // stop to rest that ended the cell).
+  ASSERT_TRUE(report["stop"].is_object()) << text;
+  const auto held = pose_at(csv, report["stop"]["cycle"].get<long long>() - 10);
+  ASSERT_EQ(held.size(), 3u) << csv;
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(held[a], to[a], 2e-4) << "axis " << a;
+}
+
+// The last JSON status line `pkmctl move --json` printed (null when none).
+nlohmann::json last_goal_status(const std::string& out) {
+  const auto at = out.rfind("{\"goal_id\"");
+  return nlohmann::json::parse(
+      at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at), nullptr,
+      false);
+}
+
+// A stop is a stop for the goals too (issue 29): the operator's stop mid-goal aborts it — the
+// application hears which stop, exit 1 — and the cell refuses goals until the reset; after it,
+// the cell holds where the robot stood and takes goals again, and the run still ends as asked.
+TEST(Launch, AStopAbortsTheRunningGoalAndTheCellTakesGoalsAgainAfterTheReset) {
+  const std::string dir = ::testing::TempDir() + "/goal_stop_" + std::to_string(getpid());
+  const std::string graph = dir + "/graph.pbtxt", d = std::to_string(domain(17));
+  const pid_t launch = launch_open_ended_cell(dir, domain(17));
+  const std::string on = " --graph " + graph + " --domain " + d;
+  int moving_status = -1;
+  std::string moving;
+  std::thread goal(
+      [&] { moving = run(kPkmctl + " move 0.04 0 0 --duration 3 --json" + on, &moving_status); });
+  // The goal runs from about a second after it is taken (the window); stop it a second into it.
+  std::this_thread::sleep_for(3s);
+  int status = -1;
+  const std::string stop = run(kPkmctl + " stop" + on, &status);
+  EXPECT_EQ(status, 0) << stop;
+  goal.join();
+  EXPECT_EQ(moving_status, 1) << moving;
+  const auto aborted = last_goal_status(moving);
+  ASSERT_TRUE(aborted.is_object()) << moving;
+  EXPECT_EQ(aborted["state"], "aborted") << moving;
+  EXPECT_NE(aborted["reason"].get<std::string>().find("stop at cycle"), std::string::npos)
+      << moving;
+  EXPECT_LT(aborted["fraction"].get<double>(), 1.0) << moving;
+  const std::string refused = run(kPkmctl + " move 0 0 0 --duration 0.5" + on, &status);
+  EXPECT_EQ(status, 1) << refused;
+  EXPECT_NE(refused.find("the cell is stopped (stop at cycle"), std::string::npos) << refused;
+  // The reset once the stop is done (at rest, torque off: the supervisor "stopped"), then a goal.
+  bool stopped = false;
+  for (int i = 0; i < 100 && !stopped; ++i, std::this_thread::sleep_for(100ms))
+    stopped = run(kPkmctl + " status --json --node supervisor" + on)
+                  .find("\"node\": \"supervisor\", \"state\": \"stopped\"") != std::string::npos;
+  ASSERT_TRUE(stopped) << run(kPkmctl + " status" + on);
+  const std::string reset = run(kPkmctl + " reset" + on, &status);
+  ASSERT_EQ(status, 0) << reset;
+  const std::string again = run(kPkmctl + " move 0 0 0 --duration 0.5 --json" + on, &status);
+  EXPECT_EQ(status, 0) << again;
+  EXPECT_EQ(last_goal_status(again)["state"], "succeeded") << again;
+  kill(launch, SIGINT);
+  waitpid(launch, &status, 0);
+  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
+  ASSERT_TRUE(report.is_object()) << text;
+  EXPECT_EQ(report["ok"], true) << text;
+}
+
+// A goal replaced mid-motion (issue 29): the new goal is blended from the running reference, so
+// the efforts show no step there — the effort's jump at the replacement is no larger than
+// anywhere else in the same motion (measured 0.08 against 0.21 N·m; a replacement made from rest
+// instead, a 63 mm/s step of the reference's velocity, jumps 0.69 N·m).
+// At 250 cycles/s, so that the replacement arrives before its cycle is streamed.
+TEST(Launch, AGoalReplacedMidMotionMakesNoEffortStep) {
+  const std::string dir = ::testing::TempDir() + "/goal_replace_" + std::to_string(getpid());
+  const std::string graph = dir + "/graph.pbtxt", d = std::to_string(domain(18));
+  const pid_t launch = launch_open_ended_cell(dir, domain(18), 250);
+  const std::string on = " --graph " + graph + " --domain " + d + " --json";
+  int status = -1;
+  const std::string first = run(kPkmctl + " move 0.04 0 0 --duration 1.2 --no-wait" + on, &status);
+  ASSERT_EQ(status, 0) << first;
+  const long long start = last_goal_status(first)["start_cycle"];
+  const long long at = start + 600;  // half-way: moving at its fastest, 63 mm/s
+  const std::string replaced = run(kPkmctl + " move -0.02 0.02 0.01 --duration 1 --replace " +
+                                       "--at-cycle " + std::to_string(at) + on,
+                                   &status);
+  EXPECT_EQ(status, 0) << replaced;
+  const auto done = last_goal_status(replaced);
+  ASSERT_EQ(done["state"], "succeeded") << replaced;
+  ASSERT_EQ(done["start_cycle"], at) << replaced;
+  const long long end = done["end_cycle"];
+  std::this_thread::sleep_for(300ms);
+  kill(launch, SIGINT);
+  waitpid(launch, &status, 0);
+  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
+  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
+  ASSERT_TRUE(report.is_object()) << text;
+  EXPECT_EQ(report["ok"], true) << text;
+  const PlantRecord record(dir + "/" + report["run_dir"].get<std::string>() +
+                           "/applied_efforts.csv");
+  // The jump of the commanded effort at cycle k: its mean over the 10 cycles from k less its mean
+  // over the 10 before, largest over the actuators (the means see through the cycle-to-cycle
+  // noise of the encoders' quantization, ~0.9 N·m here, which a reference step hides in).
+  auto jump = [&](long long k) {
+    double largest = 0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      double before = 0, after = 0;
+      for (long long j = 0; j < 10; ++j) {
+        const auto a = record.values(k - 10 + j, "commanded"),
+                   b = record.values(k + j, "commanded");
+        if (a.size() <= i || b.size() <= i) return std::nan("");
+        before += a[i] / 10, after += b[i] / 10;
+      }
+      largest = std::max(largest, std::abs(after - before));
+    }
+    return largest;
+  };
+  double around = 0, elsewhere = 0;
+  for (long long k = at - 3; k <= at + 3; ++k) around = std::max(around, jump(k));
+  for (long long k = start + 20; k < end; ++k)
+    if (k < at - 50 || k > at + 50) elsewhere = std::max(elsewhere, jump(k));
+  std::printf(
+      "[figure] goal replaced at cycle %lld: effort jump there %.4f N·m, largest elsewhere "
+      "in the motion %.4f N·m\n",
+      at, around, elsewhere);
+  ASSERT_GT(elsewhere, 0) << "no record of the motion";
+  EXPECT_LE(around, elsewhere);
 }
 
 // The plant's cycle as the monitor's screen shows it ("plant_server  running  CYCLE …").

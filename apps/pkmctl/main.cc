@@ -91,15 +91,18 @@ constexpr Command kCommands[] = {
     {"move",
      "  move X Y Z [ALPHA] [--duration S | --velocity V --acceleration A --jerk J] --graph G\n"
      "       [--replace [--at-cycle N]] [--json] [--wait S] [--no-wait]\n"
+     "  move --joints Q1 Q2 … [timing options as above] --graph G\n"
      "  move --file WAYPOINTS.csv [timing options as above] --graph G\n"
      "  move --cancel [--acceleration A --jerk J] --graph G\n"
      "                                  a motion for an open-ended cell (a scenario without a\n"
-     "                                  trajectory): offsets from home (m, rad), each way-point\n"
-     "                                  reached at rest; queued after the last one, or replacing\n"
-     "                                  it (blended), or a smooth stop. The cell checks the path\n"
+     "                                  trajectory): offsets from home (m, rad) or, --joints,\n"
+     "                                  one position per actuator; each way-point reached at\n"
+     "                                  rest; queued after the last one, or replacing it\n"
+     "                                  (blended), or a smooth stop. The cell checks the path\n"
      "                                  first (refused: exit 1, why). Waits for the end: exit 0\n"
      "                                  succeeded, 1 refused, replaced or canceled. CSV lines:\n"
-     "                                  x,y,z[,alpha[,duration_s]]\n",
+     "                                  x,y,z[,alpha[,duration_s]], or a header naming the\n"
+     "                                  columns: x y z alpha | q1 … q6, and t | duration_s\n",
      pkmctl::move_command},
     {"topics",
      "  topics [--graph G [--host H] | --domain D] [--backend fastdds|cyclone] [--json]\n"

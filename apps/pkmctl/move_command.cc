@@ -1,16 +1,12 @@
 // pkmctl move: an application's motion for an open-ended cell (a scenario without a trajectory),
 // sent on the `goal` topic to its trajectory node, which checks the whole path on the robot's
 // model and answers on `goal_status` (nodes/cell/goal_desk.h). Waits for the goal's end.
-#include <unistd.h>
-
-#include <array>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,11 +14,11 @@
 #include <pkm/msg/pkm_msgs.h>
 #include <nlohmann/json.hpp>
 
-#include "cell_node.h"
 #include "cell_target.h"
 #include "commands.h"
+#include "pkm/client/motion_client.h"
+#include "pkm/client/waypoint_file.h"
 #include "pkm/config/text_proto.h"
-#include "pkm/runtime/node_loop.h"
 
 namespace pkmctl {
 namespace {
@@ -45,58 +41,39 @@ double number(const std::string& option, const std::string& v) {
   return x;
 }
 
-// One way-point from "x y z [alpha]" (offsets from home, m and rad) and the timing options.
-pkm::msg::GoalPoint point(const std::vector<double>& xyza, const pkm::msg::GoalPoint& timing) {
-  pkm::msg::GoalPoint p = timing;
-  std::array<double, pkm::msg::MAX_POSE> offset{};
-  for (std::size_t a = 0; a < xyza.size() && a < offset.size(); ++a) offset[a] = xyza[a];
-  p.offset(offset);
-  return p;
-}
-
-// WAYPOINTS: one way-point per line, "x,y,z[,alpha[,duration_s]]"; '#' starts a comment.
-void read_waypoints(const std::string& path, const pkm::msg::GoalPoint& timing,
-                    pkm::msg::MotionGoal& goal) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the way-point file");
-  int line_no = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++line_no;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::vector<double> v;
-    std::stringstream cells(line);
-    int column = 1;
-    for (std::string cell; std::getline(cells, cell, ',');) {
-      try {
-        v.push_back(number("value", cell));
-      } catch (const ConfigError&) {
-        throw ConfigError(path + ":" + std::to_string(line_no) + ":" + std::to_string(column) +
-                          ": expected a number, not '" + cell + "'");
-      }
-      column += static_cast<int>(cell.size()) + 1;
-    }
-    if (v.size() < 3 || v.size() > 5)
-      throw ConfigError(path + ":" + std::to_string(line_no) +
-                        ":1: expected x,y,z[,alpha[,duration_s]]");
-    if (goal.count() >= pkm::msg::MAX_GOAL_POINTS)
-      throw ConfigError(path + ":" + std::to_string(line_no) + ":1: more than " +
-                        std::to_string(pkm::msg::MAX_GOAL_POINTS) + " way-points");
-    auto p = point({v.begin(), v.begin() + std::min<std::size_t>(v.size(), 4)}, timing);
-    if (v.size() == 5) p.duration_s(v[4]);
-    goal.points()[goal.count()] = p;
-    goal.count(goal.count() + 1);
-  }
+// The goal of the coordinates given on the command line: X Y Z [ALPHA] (offsets from home, m and
+// rad), or with --joints one position per actuator.
+pkm::msg::MotionGoal goal_of(const std::vector<double>& values, bool joints,
+                             const pkm::client::Timing& timing) {
+  pkm::msg::MotionGoal goal;
+  goal.kind(pkm::msg::GOAL_QUEUE);
+  goal.space(joints ? pkm::msg::GOAL_JOINT_SPACE : pkm::msg::GOAL_TASK_SPACE);
+  if (joints ? values.empty() || values.size() > pkm::msg::MAX_ACTUATORS
+             : values.size() < 3 || values.size() > 4)
+    throw ConfigError(joints ? "--joints: expected one position per actuator (rad or m)"
+                             : "expected X Y Z [ALPHA] (offsets from home, m and rad), --file, "
+                               "--joints Q1 … or --cancel");
+  auto& p = goal.points()[0];
+  p.duration_s(timing.duration_s);
+  p.max_velocity(timing.max_velocity);
+  p.max_acceleration(timing.max_acceleration);
+  p.max_jerk(timing.max_jerk);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    (joints ? p.joints()[i] : p.offset()[i]) = values[i];
+  goal.count(1);
+  return goal;
 }
 
 Move parse_move(std::vector<std::string_view> args) {
   Move m;
   m.target = parse_cell_target(args);
   if (!m.target.graph) throw ConfigError("pkmctl move needs --graph (the cell's robot and nodes)");
-  pkm::msg::GoalPoint timing;
-  std::vector<double> xyza;
+  pkm::client::Timing timing;
+  std::vector<double> values;
   std::string file;
-  m.goal.kind(pkm::msg::GOAL_QUEUE);
+  bool joints = false;
+  pkm::msg::GoalKind kind = pkm::msg::GOAL_QUEUE;
+  std::uint64_t at_cycle = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&] {
@@ -110,72 +87,58 @@ Move parse_move(std::vector<std::string_view> args) {
     else if (a == "--wait")
       m.wait_s = number(a, value());
     else if (a == "--duration")
-      timing.duration_s(number(a, value()));
+      timing.duration_s = number(a, value());
     else if (a == "--velocity")
-      timing.max_velocity(number(a, value()));
+      timing.max_velocity = number(a, value());
     else if (a == "--acceleration")
-      timing.max_acceleration(number(a, value()));
+      timing.max_acceleration = number(a, value());
     else if (a == "--jerk")
-      timing.max_jerk(number(a, value()));
+      timing.max_jerk = number(a, value());
     else if (a == "--file")
       file = value();
+    else if (a == "--joints")
+      joints = true;
     else if (a == "--replace")
-      m.goal.kind(pkm::msg::GOAL_REPLACE);
+      kind = pkm::msg::GOAL_REPLACE;
     else if (a == "--cancel")
-      m.goal.kind(pkm::msg::GOAL_CANCEL);
+      kind = pkm::msg::GOAL_CANCEL;
     else if (a == "--at-cycle")
-      m.goal.replace_at_seq(static_cast<std::uint64_t>(number(a, value())));
+      at_cycle = static_cast<std::uint64_t>(number(a, value()));
     else if (!a.empty() && (a[0] != '-' || (a.size() > 1 && (std::isdigit(a[1]) || a[1] == '.'))))
-      xyza.push_back(number("coordinate", a));
+      values.push_back(number("coordinate", a));
     else
       throw ConfigError("unexpected argument '" + a + "' (see pkmctl move --help)");
   }
-  if (m.goal.kind() == pkm::msg::GOAL_CANCEL) {
-    if (timing.max_acceleration() > 0 || timing.max_jerk() > 0) {
-      m.goal.points()[0] = timing;
+  if (kind == pkm::msg::GOAL_CANCEL) {
+    m.goal.kind(pkm::msg::GOAL_CANCEL);
+    if (timing.max_acceleration > 0 || timing.max_jerk > 0) {
+      m.goal.points()[0].max_acceleration(timing.max_acceleration);
+      m.goal.points()[0].max_jerk(timing.max_jerk);
       m.goal.count(1);
     }
-  } else if (!file.empty()) {
-    read_waypoints(file, timing, m.goal);
-  } else if (xyza.size() == 3 || xyza.size() == 4) {
-    m.goal.points()[0] = point(xyza, timing);
-    m.goal.count(1);
   } else {
-    throw ConfigError("expected X Y Z [ALPHA] (offsets from home, m and rad), --file or --cancel");
+    m.goal = file.empty() ? goal_of(values, joints, timing)
+                          : pkm::client::read_waypoint_file(file, timing);
+    m.goal.kind(kind);
+    m.goal.replace_at_seq(at_cycle);
   }
-  const auto& g = *m.target.graph;
-  m.goal.robot_id(pkm::cell::robot_id(g.scenario().robot_name(), m.target.prefix));
-  m.goal.client("pkmctl-" + std::to_string(getpid()));
-  m.goal.goal_id(static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch() /
-                                            std::chrono::microseconds(1)));
   return m;
 }
 
-const char* state_name(pkm::msg::GoalState s) {
-  static const char* names[] = {"refused", "queued", "active", "succeeded", "replaced", "canceled"};
-  const auto i = static_cast<unsigned>(s);
-  return i < 6 ? names[i] : "unknown";
-}
-
-bool final_state(pkm::msg::GoalState s) {
-  return s == pkm::msg::GOAL_REFUSED || s == pkm::msg::GOAL_SUCCEEDED ||
-         s == pkm::msg::GOAL_REPLACED || s == pkm::msg::GOAL_CANCELED;
-}
-
 void print(const Move& m, const pkm::msg::GoalStatus& s) {
+  const char* state = pkm::client::to_string(s.state());
   if (m.json) {
     const nlohmann::ordered_json j = {
-        {"goal_id", s.goal_id()},         {"client", s.client().c_str()},
-        {"state", state_name(s.state())}, {"start_cycle", s.start_seq()},
-        {"end_cycle", s.end_seq()},       {"fraction", s.fraction()},
+        {"goal_id", s.goal_id()},       {"client", s.client().c_str()}, {"state", state},
+        {"start_cycle", s.start_seq()}, {"end_cycle", s.end_seq()},     {"fraction", s.fraction()},
         {"reason", s.reason().c_str()}};
     std::printf("%s\n", j.dump().c_str());
   } else if (s.state() == pkm::msg::GOAL_REFUSED) {
     std::printf("goal %llu: refused: %s\n", (unsigned long long)s.goal_id(), s.reason().c_str());
   } else {
     std::printf("goal %llu: %s (cycles %llu to %llu, %.0f %%)\n", (unsigned long long)s.goal_id(),
-                state_name(s.state()), (unsigned long long)s.start_seq(),
-                (unsigned long long)s.end_seq(), 100.0 * s.fraction());
+                state, (unsigned long long)s.start_seq(), (unsigned long long)s.end_seq(),
+                100.0 * s.fraction());
   }
   std::fflush(stdout);
 }
@@ -183,51 +146,39 @@ void print(const Move& m, const pkm::msg::GoalStatus& s) {
 }  // namespace
 
 int move_command(const std::vector<std::string_view>& args) {
-  const Move m = parse_move(args);
-  pkm::runtime::NodeLoop loop;
-  pkm::runtime::Participant participant(m.target.participant());
-  pkm::runtime::Writer<pkm::msg::MotionGoal> goals(participant, "goal",
-                                                   pkm::runtime::TopicKind::kGoal);
-  pkm::runtime::Reader<pkm::msg::GoalStatus> statuses(participant, "goal_status",
-                                                      pkm::runtime::TopicKind::kGoalStatus);
-  loop.watch(goals);
-  loop.watch(statuses);
+  Move m = parse_move(args);
+  const auto& g = *m.target.graph;
+  pkm::client::MotionClient cell(m.target.participant("pkmctl"), g.scenario().robot_name());
   // The goal topic is volatile: written once every reader of the graph (its trajectory nodes and
   // loggers) has matched, it reaches each — and is taken once.
-  const auto& g = *m.target.graph;
   const int readers = static_cast<int>(g.nodes_of(pkm::config::TRAJECTORY).size() +
                                        g.nodes_of(pkm::config::LOGGER).size());
-  const auto give_up = std::chrono::steady_clock::now() + 10s;
-  while (goals.core().matched() < readers || statuses.core().matched() < 1) {
-    if (std::chrono::steady_clock::now() > give_up) {
-      std::fprintf(stderr,
-                   "pkmctl move: no open-ended cell takes goals on domain %d with prefix "
-                   "'%s' (is one running?)\n",
-                   m.target.domain, m.target.prefix.c_str());
-      return 1;
-    }
-    loop.wait(20ms);
-    (void)loop.drain_events();
+  if (!cell.connect(10s, readers)) {
+    std::fprintf(stderr,
+                 "pkmctl move: no open-ended cell takes goals on domain %d with prefix '%s' (is "
+                 "one running?)\n",
+                 m.target.domain, m.target.prefix.c_str());
+    return 1;
   }
-  goals.write(m.goal);
-  const auto until = std::chrono::steady_clock::now() +
-                     std::chrono::milliseconds(static_cast<long long>(m.wait_s * 1e3));
-  for (pkm::msg::GoalStatus s; std::chrono::steady_clock::now() < until;) {
-    loop.wait(20ms);
-    (void)loop.drain_events();
-    while (statuses.take(s)) {
-      if (s.goal_id() != m.goal.goal_id() ||
-          std::string_view(s.client().c_str()) != m.goal.client().c_str())
-        continue;
-      print(m, s);
-      if (final_state(s.state()) || !m.wait)
-        return s.state() == pkm::msg::GOAL_REFUSED || s.state() == pkm::msg::GOAL_REPLACED ||
-               s.state() == pkm::msg::GOAL_CANCELED;
-    }
+  const auto id = cell.send(m.goal);
+  std::optional<pkm::msg::GoalStatus> last;
+  const auto timeout = std::chrono::milliseconds(static_cast<long long>(m.wait_s * 1e3));
+  if (m.wait) {
+    last = cell.wait(id, timeout, [&](const pkm::msg::GoalStatus& s) { print(m, s); });
+  } else if ((last = cell.next_status(timeout))) {
+    print(m, *last);
   }
-  std::fprintf(stderr, "pkmctl move: goal %llu: no end within %g s\n",
-               (unsigned long long)m.goal.goal_id(), m.wait_s);
-  return 1;
+  if (!last) {
+    std::fprintf(stderr, "pkmctl move: goal %llu: no %s within %g s\n", (unsigned long long)id,
+                 m.wait ? "end" : "answer", m.wait_s);
+    return 1;
+  }
+  if (last->state() == pkm::msg::GOAL_ABORTED)
+    std::fprintf(stderr, "pkmctl move: goal %llu aborted: %s\n", (unsigned long long)id,
+                 last->reason().c_str());
+  // Exit 0 only when the goal did what was asked (and, --no-wait, when it was taken).
+  const auto s = last->state();
+  return s == pkm::msg::GOAL_SUCCEEDED || (!m.wait && s != pkm::msg::GOAL_REFUSED) ? 0 : 1;
 }
 
 }  // namespace pkmctl

@@ -26,8 +26,8 @@ Role role_of(NodeKind kind) {
       return {{"command", "rejections", "resume", "active"}, {"state", "effort"}};
     case pkm::config::CONTROLLER:
       return {{"effort"}, {"state", "setpoint", "resume", "active"}};
-    case pkm::config::TRAJECTORY:  // and, in an open-ended cell, the application's goals
-      return {{"setpoint", "goal_status"}, {"status", "resume", "goal"}};
+    case pkm::config::TRAJECTORY:  // and, in an open-ended cell, the goals and the stops
+      return {{"setpoint", "goal_status"}, {"status", "resume", "goal", "events"}};
     case pkm::config::LOGGER:
       return {{}, {"*"}};
     default:

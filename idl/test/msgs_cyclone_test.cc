@@ -194,6 +194,7 @@ void compare_c(const pkm_msg_Reply& c, const Reply& cpp) {
 }
 void compare_c(const pkm_msg_GoalPoint& c, const GoalPoint& cpp) {
   EQ_ARR(offset);
+  EQ_ARR(joints);
   EQ(duration_s);
   EQ(max_velocity);
   EQ(max_acceleration);
@@ -208,6 +209,7 @@ void compare_c(const pkm_msg_MotionGoal& c, const MotionGoal& cpp) {
   EQ(replace_at_seq);
   EQ_STR(client);
   EQ_ENUM(kind);
+  EQ_ENUM(space);
   EQ(count);
   for (int i = 0; i < MAX_GOAL_POINTS; ++i) compare_c(c.points[i], cpp.points()[i]);
 }

@@ -457,6 +457,7 @@ inline GoalPoint make_goal_point(int s) {
   m.max_angular_velocity(dbl(s, 6));
   m.max_angular_acceleration(dbl(s, 7));
   m.max_angular_jerk(dbl(s, 8));
+  m.joints(arr<MAX_ACTUATORS>(s, 9));
   return m;
 }
 
@@ -467,6 +468,7 @@ inline MotionGoal make_motion_goal(int s) {
   m.replace_at_seq(u64(s, 3));
   m.client(str(s, "app", 64));
   m.kind(pick<GoalKind>(s, GOAL_CANCEL));
+  m.space(pick<GoalSpace>(s + 1, GOAL_JOINT_SPACE));
   m.count(static_cast<uint32_t>(s + 3));
   for (int i = 0; i < MAX_GOAL_POINTS; ++i) m.points()[i] = make_goal_point(s + 2 * i);
   return m;
@@ -477,10 +479,11 @@ inline void compare(const MotionGoal& a, const MotionGoal& b, Diff& d) {
   d.check("replace_at_seq", a.replace_at_seq(), b.replace_at_seq());
   d.check("client", a.client(), b.client());
   d.check("kind", a.kind(), b.kind());
+  d.check("space", a.space(), b.space());
   d.check("count", a.count(), b.count());
   d.check("points", a.points(), b.points());
 }
-constexpr int kMotionGoalFields = 7;
+constexpr int kMotionGoalFields = 8;
 
 inline GoalStatus make_goal_status(int s) {
   GoalStatus m;
@@ -490,7 +493,7 @@ inline GoalStatus make_goal_status(int s) {
   m.end_seq(u64(s, 4));
   m.stamp_ns(i64(s, 5));
   m.fraction(dbl(s, 6));
-  m.state(pick<GoalState>(s, GOAL_CANCELED));
+  m.state(pick<GoalState>(s, GOAL_ABORTED));
   m.client(str(s, "app", 64));
   m.reason(str(s, "unreachable", 256));
   return m;

@@ -224,7 +224,9 @@ TEST(MsgsSize, EveryTypeHasABoundedWireSize) {
   expect_max_size_holds<ActiveControllerPubSubType>(pkm_test::make_active_controller(1));
   expect_max_size_holds<RequestPubSubType>(pkm_test::make_request(1));
   expect_max_size_holds<ReplyPubSubType>(pkm_test::make_reply(1));
-  expect_max_size_holds<MotionGoalPubSubType>(pkm_test::make_motion_goal(1));
+  // 16 way-points of 17 doubles each (pose, joints, timing): a goal is written once, reliably,
+  // not every cycle, so its size is no loop's concern.
+  expect_max_size_holds<MotionGoalPubSubType>(pkm_test::make_motion_goal(1), 2560);
   expect_max_size_holds<GoalStatusPubSubType>(pkm_test::make_goal_status(1));
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace pkm::motions {
@@ -18,6 +19,8 @@ std::string_view to_string(GoalState state) noexcept {
       return "replaced";
     case GoalState::kCanceled:
       return "canceled";
+    case GoalState::kAborted:
+      return "aborted";
   }
   return "?";
 }
@@ -70,11 +73,40 @@ long long MotionQueue::rest_from_k() const noexcept {
   return pieces_.empty() ? 0 : pieces_.back().end_k;
 }
 
+// Every cycle of the path inside the description's workspace box (offsets from home), less the
+// margins: the first sample outside, said as a person reads it; "" when none is.
+std::string MotionQueue::outside_workspace(const trajectory::GoalPath& path) const {
+  static const char* axes[] = {"x", "y", "z", "alpha"};
+  const auto& d = robot_.description();
+  const long long cycles = static_cast<long long>(std::ceil(path.duration_s() * rate_hz_)) + 1;
+  for (long long k = 0; k <= cycles; ++k) {
+    const double t = std::min(static_cast<double>(k) * dt_, path.duration_s());
+    const Xyza x = path.sample(t).position;
+    for (int a = 0; a < 4; ++a) {
+      if (robot_.axis_index(static_cast<robots::Axis>(a)) < 0) continue;
+      const double margin = a == 3 ? kWorkspaceMarginRad : kWorkspaceMarginM;
+      const double lo = d.workspace_min[a] + margin, hi = d.workspace_max[a] - margin;
+      if (x[a] >= lo && x[a] <= hi) continue;
+      char what[200];
+      std::snprintf(what, sizeof what,
+                    "at %.3f s: %s offset %.4f %s outside the workspace (%.4f to %.4f: the "
+                    "robot's box less a %g %s margin for the tracking)",
+                    t, axes[a], x[a], a == 3 ? "rad" : "m", lo, hi, margin, a == 3 ? "rad" : "m");
+      return what;
+    }
+  }
+  return {};
+}
+
 Decision MotionQueue::take(std::shared_ptr<const trajectory::GoalPath> path, long long start_k,
                            bool check) {
   Decision d;
   d.start_k = start_k;
   d.end_k = start_k + static_cast<long long>(std::ceil(path->duration_s() * rate_hz_ - 1e-9));
+  if (check) {
+    d.reason = outside_workspace(*path);
+    if (!d.reason.empty()) return d;
+  }
   d.feasibility = references::check_feasibility(robot_, *path, phi_, rate_hz_, limits_);
   if (check && !d.feasibility.feasible) {
     d.reason = d.feasibility.failure;
@@ -147,6 +179,23 @@ Decision MotionQueue::cancel(long long earliest_k, const trajectory::MotionBound
   cut_at(earliest_k, GoalState::kCanceled);
   pieces_.push_back({earliest_k, d.end_k, std::move(path)});
   return d;
+}
+
+void MotionQueue::abort(long long k) {
+  for (auto& g : goals_)
+    if (g.cut_k < 0 && g.end_k > k) {
+      g.cut_k = k;
+      g.cut_as = GoalState::kAborted;
+    }
+}
+
+void MotionQueue::restart(long long k, const Xyza& at_rest) {
+  cut_at(k, GoalState::kAborted);
+  trajectory::CartesianSample rest;
+  rest.position = at_rest;
+  auto hold = std::make_shared<const trajectory::GoalPath>(
+      rest, std::vector<trajectory::GoalPoint>{{at_rest, dt_, {}}}, "hold after a reset");
+  pieces_.push_back({k, k, std::move(hold)});
 }
 
 std::vector<GoalProgress> MotionQueue::progress(long long k) const {

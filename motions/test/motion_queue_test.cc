@@ -69,7 +69,7 @@ TEST(MotionQueue, IdleItHoldsItsPoseAtRest) {
 TEST(MotionQueue, QueuedGoalsRunOneAfterTheOtherEachEndingAtRestOnItsPoint) {
   auto q = delta_queue();
   const auto a = q.submit(goal_to(1, xyza(0.03, 0, 0), 0.5), 100);
-  const auto b = q.submit(goal_to(2, xyza(0, 0.03, -0.02), 0.4), 100);
+  const auto b = q.submit(goal_to(2, xyza(0, 0.03, -0.015), 0.4), 100);
   ASSERT_TRUE(a.accepted) << a.reason;
   ASSERT_TRUE(b.accepted) << b.reason;
   EXPECT_EQ(a.start_k, 100);
@@ -77,7 +77,7 @@ TEST(MotionQueue, QueuedGoalsRunOneAfterTheOtherEachEndingAtRestOnItsPoint) {
   EXPECT_EQ(b.start_k, 600);  // after the first, not at the cycle asked
   EXPECT_EQ(b.end_k, 1000);
   EXPECT_LT((q.sample(600).position - xyza(0.03, 0, 0)).norm(), 1e-12);
-  EXPECT_LT((q.sample(1000).position - xyza(0, 0.03, -0.02)).norm(), 1e-12);
+  EXPECT_LT((q.sample(1000).position - xyza(0, 0.03, -0.015)).norm(), 1e-12);
   EXPECT_EQ(q.sample(5000).velocity, Xyza::Zero());
   expect_no_step(q, 0, 1200);
   auto states = q.progress(300);
@@ -127,7 +127,8 @@ TEST(MotionQueue, ARefusedGoalSaysWhyAndChangesNothing) {
   for (long long k = 0; k < 2000; ++k) before.push_back(q.sample(k));
   const auto far = q.submit(goal_to(2, xyza(0, 0, -2.0), 1.0), 100);  // 2 m below: out of reach
   EXPECT_FALSE(far.accepted);
-  EXPECT_NE(far.reason.find("unreachable"), std::string::npos) << far.reason;
+  EXPECT_NE(far.reason.find("z offset"), std::string::npos) << far.reason;
+  EXPECT_NE(far.reason.find("outside the workspace"), std::string::npos) << far.reason;
   Goal fast = goal_to(3, xyza(0.05, 0.05, 0), 0.02);  // 7 cm in 20 ms: beyond the motors
   fast.replace = true;
   const auto too_fast = q.submit(fast, 100);
@@ -143,6 +144,48 @@ TEST(MotionQueue, ARefusedGoalSaysWhyAndChangesNothing) {
             "goal 1 is already queued or running");
   for (long long k = 0; k < 2000; ++k) ASSERT_TRUE(same(q.sample(k), before[k])) << k;
   EXPECT_EQ(q.progress(0).size(), 1u);
+}
+
+// The supervisor trips at the robot's workspace box: a goal whose path comes closer to its faces
+// than the tracking margin is refused before it moves (the Delta's box: z from −20 mm; a pick
+// at −19 mm once tripped the supervisor 19 µm past the face, while its goal said succeeded).
+TEST(MotionQueue, AGoalComingCloserToTheWorkspacesFacesThanTheMarginIsRefused) {
+  auto q = delta_queue();
+  const auto edge = q.submit(goal_to(1, xyza(0.01, 0, -0.019), 0.5), 0);
+  EXPECT_FALSE(edge.accepted);
+  EXPECT_EQ(edge.reason.rfind("at 0.", 0), 0u) << edge.reason;
+  EXPECT_NE(edge.reason.find(": z offset -0.01"), std::string::npos) << edge.reason;
+  EXPECT_NE(edge.reason.find("m outside the workspace (-0.0180 to 0.0380: the robot's box less a "
+                             "0.002 m margin for the tracking)"),
+            std::string::npos)
+      << edge.reason;
+  EXPECT_EQ(q.pieces(), 0u);
+  EXPECT_TRUE(q.submit(goal_to(2, xyza(0.01, 0, -0.017), 0.5), 0).accepted);
+}
+
+// A stop aborts what was not done; a reset holds where the robot stands, and takes goals again.
+TEST(MotionQueue, AnAbortEndsTheGoalsNotDoneAndARestartHoldsWhereTheRobotStands) {
+  auto q = delta_queue();
+  ASSERT_TRUE(q.submit(goal_to(1, xyza(0.04, 0, 0), 0.5), 0).accepted);
+  ASSERT_TRUE(q.submit(goal_to(2, xyza(0, 0, 0), 0.5), 0).accepted);
+  q.abort(200);
+  const auto p = q.progress(1500);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].state, GoalState::kAborted);
+  EXPECT_EQ(p[0].end_k, 200);
+  EXPECT_EQ(p[1].state, GoalState::kAborted);
+  const Xyza stood = xyza(0.011, 0.0005, -0.0002);  // where the stop brought it
+  q.restart(3000, stood);
+  for (long long k : {3000LL, 3001LL, 9000LL}) {
+    EXPECT_EQ(q.sample(k).position, stood) << k;
+    EXPECT_EQ(q.sample(k).velocity.norm(), 0.0) << k;
+  }
+  EXPECT_EQ(q.rest_from_k(), 3000);
+  const auto next = q.submit(goal_to(3, xyza(0, 0, 0), 0.5), 3100);
+  ASSERT_TRUE(next.accepted) << next.reason;
+  EXPECT_EQ(next.start_k, 3100);
+  expect_no_step(q, 3000, 3700);  // from the reset on (before it: the stopped reference)
+  EXPECT_LT(q.sample(3600).position.norm(), 1e-12);
 }
 
 TEST(MotionQueue, ACancelComesSmoothlyToRestAndCancelsEveryGoalNotDone) {

@@ -2,6 +2,7 @@
 
 #include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
+#include "pkm/runtime/cell_topics.h"
 #include "pkm/runtime/realtime.h"
 
 #include <pthread.h>
@@ -68,12 +69,6 @@ NodeOptions parse_options(int argc, char** argv, const char* program, const char
     std::exit(2);
   }
   return o;
-}
-
-std::uint64_t robot_id(const std::string& robot, const std::string& prefix) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char c : prefix + robot) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return h;
 }
 
 std::int64_t now_ns() {
@@ -154,7 +149,7 @@ void Node::start(pkm::config::NodeKind kind, const char* program) {
   prefix_ = options_.prefix.value_or(graph_->prefix());
   dt_ = 1.0 / scenario().rate_hz();
   samples_ = static_cast<int>(scenario().samples());
-  robot_id_ = cell::robot_id(scenario().robot_name(), prefix_);
+  robot_id_ = runtime::robot_id(scenario().robot_name(), prefix_);
   apply_scheduling(kind);
   // In lockstep the graph runs as fast as it can, with no clock: only a stall of a second is a
   // missed deadline there.

@@ -53,9 +53,6 @@ struct NodeLaunch {
   bool composed = false;
 };
 
-/// 64-bit FNV-1a of the robot and prefix: a node of another robot is detected, not obeyed.
-std::uint64_t robot_id(const std::string& robot, const std::string& prefix);
-
 /// Nanoseconds on the monotonic clock (the hop timestamps).
 std::int64_t now_ns();
 

@@ -1,7 +1,9 @@
 #include "goal_desk.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace pkm::cell {
 namespace {
@@ -18,6 +20,8 @@ msg::GoalState to_msg(motions::GoalState s) {
       return msg::GOAL_REPLACED;
     case motions::GoalState::kCanceled:
       return msg::GOAL_CANCELED;
+    case motions::GoalState::kAborted:
+      return msg::GOAL_ABORTED;
   }
   return msg::GOAL_REFUSED;
 }
@@ -50,9 +54,22 @@ trajectory::MotionBounds stop_bounds(const msg::MotionGoal& cancel) {
 
 }  // namespace
 
-std::vector<trajectory::GoalPoint> goal_points(const msg::MotionGoal& goal) {
+std::vector<trajectory::GoalPoint> goal_points(const msg::MotionGoal& goal,
+                                               const robots::ParallelRobot& robot,
+                                               const PoseVector& from) {
+  const std::uint32_t count = std::min<std::uint32_t>(goal.count(), msg::MAX_GOAL_POINTS);
+  if (goal.space() == msg::GOAL_JOINT_SPACE) {
+    std::vector<motions::JointGoalPoint> joints;
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const auto& p = goal.points()[i];
+      JointVector q(robot.num_actuators());
+      for (int j = 0; j < q.size(); ++j) q[j] = p.joints()[static_cast<std::size_t>(j)];
+      joints.push_back({q, p.duration_s(), bounds_of(p)});
+    }
+    return motions::task_space_points(robot, joints, from);
+  }
   std::vector<trajectory::GoalPoint> points;
-  for (std::uint32_t i = 0; i < goal.count() && i < msg::MAX_GOAL_POINTS; ++i) {
+  for (std::uint32_t i = 0; i < count; ++i) {
     const auto& p = goal.points()[i];
     trajectory::GoalPoint g;
     for (int a = 0; a < 4; ++a) g.offset[a] = p.offset()[a];
@@ -75,7 +92,8 @@ trajectory::CartesianSample GoalDesk::QueueReference::sample(double time_s) cons
 
 GoalDesk::GoalDesk(const robots::ParallelRobot& robot, ParameterVector phi, double rate_hz,
                    std::uint64_t robot_id)
-    : queue_(robot, std::move(phi), rate_hz),
+    : robot_(robot),
+      queue_(robot, std::move(phi), rate_hz),
       reference_(queue_, 1.0 / rate_hz),
       robot_id_(robot_id) {}
 
@@ -102,7 +120,19 @@ msg::GoalStatus GoalDesk::status_of(const Held& h, const motions::GoalProgress& 
   s.end_seq(static_cast<std::uint64_t>(p.end_k));
   s.fraction(p.fraction);
   s.stamp_ns(now_ns);
+  if (p.state == motions::GoalState::kAborted) s.reason(stop_.substr(0, 255));
   return s;
+}
+
+void GoalDesk::stopped(long long k, const std::string& why) {
+  queue_.abort(k);
+  stop_ = why.empty() ? "the cell stopped" : why;
+  stopped_ = true;
+}
+
+void GoalDesk::reset(long long k, const Xyza& at_rest) {
+  queue_.restart(k, at_rest);
+  stopped_ = false;
 }
 
 msg::GoalStatus GoalDesk::take(const msg::MotionGoal& goal, long long earliest_k,
@@ -113,6 +143,7 @@ msg::GoalStatus GoalDesk::take(const msg::MotionGoal& goal, long long earliest_k
       return refused(
           goal, "goal " + std::to_string(goal.goal_id()) + " of " + h.client + " is already held",
           now_ns);
+  if (stopped_) return refused(goal, "the cell is stopped (" + stop_ + "): reset it first", now_ns);
   if (goal.kind() == msg::GOAL_CANCEL) {
     const auto d = queue_.cancel(earliest_k, stop_bounds(goal));
     if (!d.accepted) return refused(goal, d.reason, now_ns);
@@ -127,7 +158,12 @@ msg::GoalStatus GoalDesk::take(const msg::MotionGoal& goal, long long earliest_k
                    now_ns);
   motions::Goal g;
   g.id = next_id_++;
-  g.points = goal_points(goal);
+  try {
+    g.points =
+        goal_points(goal, robot_, robot_.pose_from_offset(queue_.sample(earliest_k).position));
+  } catch (const std::invalid_argument& e) {
+    return refused(goal, e.what(), now_ns);
+  }
   g.replace = goal.kind() == msg::GOAL_REPLACE;
   g.replace_at_k = static_cast<long long>(
       std::min<std::uint64_t>(goal.replace_at_seq(), std::numeric_limits<long long>::max()));

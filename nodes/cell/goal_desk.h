@@ -11,6 +11,7 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include "pkm/motions/joint_goal.h"
 #include "pkm/motions/motion_queue.h"
 #include "pkm/trajectory/trajectory.h"
 
@@ -26,6 +27,13 @@ class GoalDesk {
 
   /// Takes `goal` from the first cycle not yet streamed (`earliest_k`) on; the answer.
   msg::GoalStatus take(const msg::MotionGoal& goal, long long earliest_k, std::int64_t now_ns);
+  /// The supervisor stopped the cell at cycle `k` (`why`: its event's text): every goal not done
+  /// then is aborted, and goals are refused until the reset.
+  void stopped(long long k, const std::string& why);
+  /// A reset re-enters the reference from cycle `k`: held at `at_rest` (where the robot stands,
+  /// an offset from home) until the next goal.
+  void reset(long long k, const Xyza& at_rest);
+  bool is_stopped() const { return stopped_; }
   /// Every goal whose state changed by the plant's cycle `k`, to `write` (a GoalStatus each);
   /// then forgets the goals that ended.
   template <class Write>
@@ -67,14 +75,21 @@ class GoalDesk {
                           std::int64_t now_ns) const;
   void forget_before(long long k);
 
+  robots::ParallelRobot robot_;  // joint-space way-points' forward geometry
   motions::MotionQueue queue_;
   QueueReference reference_;
   std::uint64_t robot_id_;
   std::uint64_t next_id_ = 1;            // the queue's own ids: (client, goal_id) → one each
   std::map<std::uint64_t, Held> goals_;  // by the queue's id
+  bool stopped_ = false;
+  std::string stop_;  // the stop's text, for the goals it aborted and those refused since
 };
 
-/// A message's way-points as the queue takes them (count checked by the caller).
-std::vector<trajectory::GoalPoint> goal_points(const msg::MotionGoal& goal);
+/// A message's way-points as the queue takes them (count checked by the caller): a joint-space
+/// goal's by `robot`'s forward geometry from pose `from` (motions/joint_goal.h), which throws
+/// std::invalid_argument naming the point it cannot place.
+std::vector<trajectory::GoalPoint> goal_points(const msg::MotionGoal& goal,
+                                               const robots::ParallelRobot& robot,
+                                               const PoseVector& from);
 
 }  // namespace pkm::cell

@@ -40,19 +40,36 @@ struct PlantProgress {
 };
 
 // An open-ended cell's goals: taken from the first cycle not yet streamed, each answered, and
-// every change of a goal's state reported as the plant moves on.
+// every change of a goal's state reported as the plant moves on. A stop by the supervisor aborts
+// every goal not done (and goals are refused until the reset); a reset holds where the robot
+// stands.
 class GoalLink {
  public:
   explicit GoalLink(cell::Node& node)
       : node_(node),
         goals_(node.participant(), "goal", runtime::TopicKind::kGoal),
-        statuses_(node.participant(), "goal_status", runtime::TopicKind::kGoalStatus) {
+        statuses_(node.participant(), "goal_status", runtime::TopicKind::kGoalStatus),
+        events_(node.participant(), "events", runtime::TopicKind::kEvent),
+        supervisor_(node.graph().nodes_of(config::SUPERVISOR).front().name) {
     node.loop().watch(goals_);
+    node.loop().watch(events_);
     const auto& s = node.scenario();
     desk_.emplace(s.robot(), s.feasibility_parameters(), s.rate_hz(), node.robot_id());
   }
   const trajectory::Trajectory& reference() const { return desk_->reference(); }
+  void reset(long long k, const Xyza& at_rest) {
+    desk_->reset(k, at_rest);
+    node_.log().info("cycle {}: reset: holding ({:.4f}, {:.4f}, {:.4f}) m from home", k, at_rest[0],
+                     at_rest[1], at_rest[2]);
+  }
   void take(long long earliest_k, long long plant_cycle) {
+    for (msg::Event e; events_.take(e);) {
+      if (e.stop() == msg::STOP_NONE || supervisor_ != e.node().c_str()) continue;
+      desk_->stopped(static_cast<long long>(e.seq()),
+                     "stop at cycle " + std::to_string(e.seq()) + ": " + e.text().c_str());
+      node_.log().warn("cycle {}: the supervisor stopped the cell ({}): goals not done aborted",
+                       plant_cycle, e.text().c_str());
+    }
     for (msg::MotionGoal g; goals_.take(g);) {
       const auto answer = desk_->take(g, earliest_k, cell::now_ns());
       write(answer);
@@ -74,6 +91,8 @@ class GoalLink {
   cell::Node& node_;
   runtime::Reader<msg::MotionGoal> goals_;
   runtime::Writer<msg::GoalStatus> statuses_;
+  runtime::Reader<msg::Event> events_;
+  std::string supervisor_;
   std::optional<cell::GoalDesk> desk_;
 };
 
@@ -120,7 +139,12 @@ static int run_trajectory(cell::Node& node) {
     for (msg::Resume resume; resumes.take(resume);) {
       if (resume.robot_id() != node.robot_id()) continue;
       try {
-        stream.resume(resume);
+        if (goals) {
+          goals->reset(static_cast<long long>(resume.resume_seq()), stream.reset_pose(resume));
+          stream.restream(resume);
+        } else {
+          stream.resume(resume);
+        }
       } catch (const std::exception& e) {
         log.error("cycle {}: resume (segment {}) refused: {}", plant.cycle, resume.segment(),
                   e.what());

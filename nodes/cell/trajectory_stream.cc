@@ -33,15 +33,23 @@ msg::Setpoint TrajectoryStream::setpoint(long long k) const {
   return sp;
 }
 
-void TrajectoryStream::resume(const msg::Resume& resume) {
+Xyza TrajectoryStream::reset_pose(const msg::Resume& resume) const {
   PoseVector X = robot_.home_pose();
   for (int i = 0; i < std::min<int>(resume.pose_count(), static_cast<int>(X.size())); ++i)
     X[i] = resume.x_from()[i];
+  return robot_.offset_from_pose(X);
+}
+
+void TrajectoryStream::resume(const msg::Resume& resume) {
   const auto at = static_cast<long long>(resume.resume_seq());
   reference_.resume(static_cast<long long>(resume.pause_seq()), at,
-                    static_cast<long long>(resume.reentry_cycles()), robot_.offset_from_pose(X));
+                    static_cast<long long>(resume.reentry_cycles()), reset_pose(resume));
+  restream(resume);
+}
+
+void TrajectoryStream::restream(const msg::Resume& resume) {
   segment_ = resume.segment();
-  published_ = std::min(published_, at);
+  published_ = std::min(published_, static_cast<long long>(resume.resume_seq()));
 }
 
 }  // namespace pkm::cell

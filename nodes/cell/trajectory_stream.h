@@ -33,6 +33,11 @@ class TrajectoryStream {
   /// and streams again from its cycle; throws std::invalid_argument when the reference refuses
   /// it (nothing changes then).
   void resume(const msg::Resume& resume);
+  /// An open-ended cell's resume: its reference (the goals) already changed from the resume's
+  /// cycle on, so it is not re-timed; streamed again from that cycle, as the resume's segment.
+  void restream(const msg::Resume& resume);
+  /// Where the robot stood at the reset `resume` re-enters from (an offset from home).
+  Xyza reset_pose(const msg::Resume& resume) const;
   /// The setpoint of cycle k, as it goes out (the encoding SetpointBuffer::add reads).
   msg::Setpoint setpoint(long long k) const;
   long long published() const { return published_; }

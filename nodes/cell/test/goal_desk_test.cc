@@ -73,7 +73,7 @@ TEST(GoalDesk, ARefusedGoalSaysWhyAndChangesNothing) {
   EXPECT_EQ(desk.take(none, 10, 0).reason(), "expected 1 to 16 way-points, got 0");
   const auto far = desk.take(goal(4, 0, 0, -2.0, 1.0), 10, 0);
   EXPECT_EQ(far.state(), msg::GOAL_REFUSED);
-  EXPECT_NE(std::string(far.reason().c_str()).find("unreachable"), std::string::npos);
+  EXPECT_NE(std::string(far.reason().c_str()).find("outside the workspace"), std::string::npos);
   EXPECT_EQ(desk.take(goal(1, 0, 0, 0, 0.4), 10, 0).reason(), "goal 1 of app is already held");
   for (long long k = 0; k < 1000; ++k) {
     const auto s = desk.reference().sample(k / kRate);
@@ -101,6 +101,56 @@ TEST(GoalDesk, ACancelStopsAndEveryGoalNotDoneIsReportedCanceled) {
   EXPECT_EQ(seen, expected);
   const auto rest = desk.reference().sample(cancel.end_seq() / kRate);
   EXPECT_EQ(rest.velocity.norm(), 0.0);
+}
+
+// A joint-space goal goes where its joints put the platform; one whose joints are no
+// configuration of the robot is refused naming the point, and changes nothing.
+TEST(GoalDesk, AJointSpaceGoalEndsAtThePoseItsJointsGive) {
+  static const auto robot = pkm::robots::make_robot("delta");
+  auto desk = delta_desk();
+  const pkm::Xyza target(0.02, -0.01, -0.015, 0);
+  const pkm::JointVector q = robot.inverse_geometry(robot.pose_from_offset(target));
+  auto g = goal(5, 0, 0, 0, 0.6);
+  g.space(msg::GOAL_JOINT_SPACE);
+  for (int j = 0; j < q.size(); ++j) g.points()[0].joints()[static_cast<std::size_t>(j)] = q[j];
+  const auto answer = desk.take(g, 20, 0);
+  ASSERT_EQ(answer.state(), msg::GOAL_QUEUED) << answer.reason().c_str();
+  const auto end = desk.queue().sample(static_cast<long long>(answer.end_seq()));
+  EXPECT_LT((end.position - target).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(end.velocity.norm(), 0.0);
+  auto folded = goal(6, 0, 0, 0, 0.6);
+  folded.space(msg::GOAL_JOINT_SPACE);
+  folded.points()[0].joints({3.0, 3.0, 3.0, 0, 0, 0});
+  const auto refused = desk.take(folded, 20, 0);
+  EXPECT_EQ(refused.state(), msg::GOAL_REFUSED);
+  EXPECT_EQ(std::string(refused.reason().c_str())
+                .rfind("point 1: the joint positions are no "
+                       "configuration of delta",
+                       0),
+            0u)
+      << refused.reason().c_str();
+  EXPECT_EQ(desk.queue().sample(answer.end_seq()).position, end.position);
+}
+
+// The supervisor's stop aborts every goal not done, saying which stop; goals are refused until
+// the reset, which holds where the robot stands.
+TEST(GoalDesk, AStopAbortsTheGoalsAndNewOnesAreRefusedUntilTheReset) {
+  auto desk = delta_desk();
+  ASSERT_EQ(desk.take(goal(1, 0.03, 0, 0, 0.5), 0, 0).state(), msg::GOAL_QUEUED);
+  Reported r;
+  desk.report(100, 0, [&](const msg::GoalStatus& s) { r(s); });
+  desk.stopped(250, "stop at cycle 250: operator stop");
+  desk.report(300, 0, [&](const msg::GoalStatus& s) { r(s); });
+  ASSERT_EQ(r.all.size(), 2u);
+  EXPECT_EQ(r.all[1].state(), msg::GOAL_ABORTED);
+  EXPECT_EQ(r.all[1].end_seq(), 250u);
+  EXPECT_STREQ(r.all[1].reason().c_str(), "stop at cycle 250: operator stop");
+  const auto refused = desk.take(goal(2, 0, 0, 0, 0.5), 400, 0);
+  EXPECT_STREQ(refused.reason().c_str(),
+               "the cell is stopped (stop at cycle 250: operator stop): reset it first");
+  desk.reset(2000, pkm::Xyza(0.012, 0, 0, 0));
+  EXPECT_EQ(desk.reference().sample(2500 / kRate).position, pkm::Xyza(0.012, 0, 0, 0));
+  EXPECT_EQ(desk.take(goal(3, 0, 0, 0, 0.5), 2100, 0).state(), msg::GOAL_QUEUED);
 }
 
 // What the stream sends: the queue's sample of each cycle, with the stream's own time.

@@ -87,10 +87,10 @@ void copy_member(eprosima::fastrtps::fixed_string<N>& d, const char (&s)[N + 1])
 #define PKM_MEMBERS_Request(M) M(request_id) M(client) M(target) M(verb) M(argument) M(at_seq)
 #define PKM_MEMBERS_Reply(M) M(request_id) M(client) M(node) M(stamp_ns) M(ok) M(message)
 #define PKM_MEMBERS_GoalPoint(M) \
-  M(offset) M(duration_s) M(max_velocity) M(max_acceleration) M(max_jerk) \
+  M(offset) M(joints) M(duration_s) M(max_velocity) M(max_acceleration) M(max_jerk) \
   M(max_angular_velocity) M(max_angular_acceleration) M(max_angular_jerk)
 #define PKM_MEMBERS_MotionGoal(M) \
-  M(robot_id) M(goal_id) M(replace_at_seq) M(client) M(kind) M(count) M(points)
+  M(robot_id) M(goal_id) M(replace_at_seq) M(client) M(kind) M(space) M(count) M(points)
 #define PKM_MEMBERS_GoalStatus(M) \
   M(robot_id) M(goal_id) M(start_seq) M(end_seq) M(stamp_ns) M(fraction) M(state) M(client) \
   M(reason)

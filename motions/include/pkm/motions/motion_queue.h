@@ -10,11 +10,16 @@
 //                    one are replaced; the new path is blended from the running reference
 //   cancel           a smooth stop to rest from earliest_k (trajectory::stop_path); every goal not
 //                    done is cancelled
+//   abort            the cell stopped (the supervisor's stop) at cycle k: every goal not done by
+//                    then is aborted; the reference is the supervisor's concern until
+//   restart          a reset: from cycle k the reference holds the pose the robot was reset at
 //
-// A goal is taken only if its whole path passes references::check_feasibility on the robot's
-// model (reachable, conditioned, within the transmission, effort and velocity limits); a refused
-// goal changes nothing. A goal's state at cycle k follows from the timeline (queued before its
-// start, active, succeeded at its end — or replaced/cancelled from the cycle that ended it).
+// A goal is taken only if its whole path stays inside the robot's workspace box (the one the
+// supervisor trips at, less a margin for the tracking error) and passes
+// references::check_feasibility on the robot's model (reachable, conditioned, within the
+// transmission, effort and velocity limits); a refused goal changes nothing. A goal's state at
+// cycle k follows from the timeline (queued before its start, active, succeeded at its end — or
+// replaced/cancelled from the cycle that ended it).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -27,7 +32,7 @@
 
 namespace pkm::motions {
 
-enum class GoalState { kQueued, kActive, kSucceeded, kReplaced, kCanceled };
+enum class GoalState { kQueued, kActive, kSucceeded, kReplaced, kCanceled, kAborted };
 std::string_view to_string(GoalState state) noexcept;
 
 struct Goal {
@@ -36,6 +41,12 @@ struct Goal {
   bool replace = false;        ///< replace what runs at replace_at_k (else: queue after the last)
   long long replace_at_k = 0;  ///< raised to earliest_k when earlier
 };
+
+/// How close to the workspace box's faces a goal's path may come: the robot follows its
+/// reference within a fraction of a millimetre (RMSE_T ≈ 0.1 mm on the thesis's motions), and
+/// the supervisor trips at the box itself.
+constexpr double kWorkspaceMarginM = 0.002;
+constexpr double kWorkspaceMarginRad = 0.01;
 
 /// What the queue said to a goal or a cancel.
 struct Decision {
@@ -63,6 +74,11 @@ class MotionQueue {
   /// A stop to rest within `bounds` from earliest_k; always taken (a stop is never refused: its
   /// feasibility is reported in the decision, and the supervisor guards what it cannot promise).
   Decision cancel(long long earliest_k, const trajectory::MotionBounds& bounds);
+  /// The cell stopped at cycle k: every goal not done by then ends there, aborted.
+  void abort(long long k);
+  /// From cycle k on, hold `at_rest` (an offset from home): a reset re-enters from there. Every
+  /// goal not done by k is aborted.
+  void restart(long long k, const Xyza& at_rest);
 
   /// The reference at cycle k: real-time safe (no allocation; binary search over the pieces).
   trajectory::CartesianSample sample(long long k) const noexcept;
@@ -88,6 +104,7 @@ class MotionQueue {
     GoalProgress at(long long k) const;
   };
   Decision take(std::shared_ptr<const trajectory::GoalPath> path, long long start_k, bool check);
+  std::string outside_workspace(const trajectory::GoalPath& path) const;
   void cut_at(long long k, GoalState why);
   const Piece* piece_at(long long k) const noexcept;
 

@@ -1,6 +1,7 @@
 #pragma once
 // The topics of a cell, one table: name under the cell's prefix, QoS row, message type. For the
 // tools that take any topic by name (`pkmctl echo`); the nodes name their own.
+#include <cstdint>
 #include <string_view>
 #include <type_traits>
 
@@ -9,6 +10,16 @@
 #include "pkm/runtime/qos.h"
 
 namespace pkm::runtime {
+
+/// The robot_id of every message about robot `robot` (its name in the scenario) in the cell of
+/// topic prefix `prefix` (FNV-1a of prefix + robot): what a goal, a state or an effort names so
+/// that a cell takes only its own robot's.
+inline std::uint64_t robot_id(std::string_view robot, std::string_view prefix) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::string_view part : {prefix, robot})
+    for (char c : part) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
 
 /// Calls `f(std::type_identity<Msg>{}, name, kind)` for every topic of a cell, in loop order.
 template <class F>

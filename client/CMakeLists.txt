@@ -1,0 +1,8 @@
+# pkm_client: an application's side of a running cell — motions sent as goals, their answers
+# followed (pkmctl move, examples/goal_client). Touches DDS through pkm_runtime only.
+pkm_add_library(pkm_client
+  SOURCES src/motion_client.cc src/waypoint_file.cc
+  TEST test/waypoint_file_test.cc
+  PUBLIC_DEPS pkm_runtime pkm_types)
+# The name a project outside the tree links (find_package(pkm_cell)), inside it too.
+add_library(pkm::pkm_client ALIAS pkm_client)
