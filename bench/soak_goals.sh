@@ -5,13 +5,13 @@
 # node's resident memory at the start (after the first thousand goals' worth of warm-up: the
 # first client run) and at the end, the goals sent, the recording's files (each checked by
 # $MCAP_CHECK --summary when set: a reader like Foxglove's), and the launch's end (ok, stop).
-#   bench/soak_goals.sh [SIM_SECONDS=3600]     env: BUILD=build DOMAIN=233 KEEP=1 (keep the run)
+#   bench/soak_goals.sh [SIM_SECONDS=3600]     env: BUILD=build DOMAIN=230 KEEP=1 (keep the run)
 # Not a test: about 10 minutes of wall time and ~7 GB of recording per simulated hour.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build}
 sim_s=${1:-3600}
-domain=${DOMAIN:-233}
+domain=${DOMAIN:-230}
 pkmctl=$build/apps/pkmctl/pkmctl
 client=$build/examples/goal_client/goal_client
 work=$(mktemp -d "${TMPDIR:-/tmp}/soak-XXXXXX")
@@ -32,7 +32,7 @@ plant_cycle() {
 }
 # node kB: the resident memory of each of the cell's node processes.
 resident() {
-  for pid in $(pgrep -f -- "--graph $graph --node"); do
+  for pid in $(pgrep -P "$launch"); do
     node=$(tr '\0' ' ' < /proc/$pid/cmdline | grep -o -- '--node [^ ]*' | cut -d' ' -f2)
     echo "$node $(awk '/^VmRSS/ {print $2}' /proc/$pid/status)"
   done | sort

@@ -100,7 +100,8 @@ constexpr Command kCommands[] = {
      "                                  rest; queued after the last one, or replacing it\n"
      "                                  (blended), or a smooth stop. The cell checks the path\n"
      "                                  first (refused: exit 1, why). Waits for the end: exit 0\n"
-     "                                  succeeded, 1 refused, replaced or canceled. CSV lines:\n"
+     "                                  succeeded, 1 refused, replaced, canceled or aborted (a\n"
+     "                                  stop). CSV lines:\n"
      "                                  x,y,z[,alpha[,duration_s]], or a header naming the\n"
      "                                  columns: x y z alpha | q1 … q6, and t | duration_s\n",
      pkmctl::move_command},

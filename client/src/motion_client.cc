@@ -141,6 +141,7 @@ std::uint64_t MotionClient::send(msg::MotionGoal goal) {
   if (goal.goal_id() == 0) goal.goal_id(next_goal_id_++);
   if (!goals_.write(goal))
     throw runtime::RuntimeError("goal " + std::to_string(goal.goal_id()) + ": DDS did not take it");
+  unanswered_.push_back({goal, Clock::now()});
   return goal.goal_id();
 }
 
@@ -150,8 +151,19 @@ bool MotionClient::ours(const msg::GoalStatus& s) const {
 
 void MotionClient::take_statuses() {
   (void)loop_.drain_events();
-  for (msg::GoalStatus s; statuses_.take(s);)
-    if (ours(s)) pending_.push_back(s);
+  for (msg::GoalStatus s; statuses_.take(s);) {
+    if (!ours(s)) continue;
+    pending_.push_back(s);
+    std::erase_if(unanswered_,
+                  [&](const Unanswered& u) { return u.goal.goal_id() == s.goal_id(); });
+  }
+  resend_unanswered();
+}
+
+void MotionClient::resend_unanswered() {
+  const auto now = Clock::now();
+  for (auto& u : unanswered_)
+    if (now - u.sent >= kResendAfter && goals_.write(u.goal)) u.sent = now;
 }
 
 std::optional<msg::GoalStatus> MotionClient::next_status(std::chrono::milliseconds timeout) {

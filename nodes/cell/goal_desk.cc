@@ -135,14 +135,38 @@ void GoalDesk::reset(long long k, const Xyza& at_rest) {
   stopped_ = false;
 }
 
+const msg::GoalStatus* GoalDesk::answered(const msg::MotionGoal& goal) const {
+  for (const auto& s : answers_)
+    if (s.goal_id() == goal.goal_id() && s.client() == goal.client()) return &s;
+  return nullptr;
+}
+
+void GoalDesk::note(const msg::GoalStatus& s) {
+  for (auto& a : answers_)
+    if (a.goal_id() == s.goal_id() && a.client() == s.client()) {
+      a = s;
+      return;
+    }
+  answers_.push_back(s);
+  if (answers_.size() > kRememberedGoals) answers_.pop_front();
+}
+
 msg::GoalStatus GoalDesk::take(const msg::MotionGoal& goal, long long earliest_k,
                                std::int64_t now_ns) {
   if (goal.robot_id() != robot_id_) return refused(goal, "a goal for another robot", now_ns);
-  for (const auto& [id, h] : goals_)
-    if (h.client == goal.client().c_str() && h.goal_id == goal.goal_id())
-      return refused(
-          goal, "goal " + std::to_string(goal.goal_id()) + " of " + h.client + " is already held",
-          now_ns);
+  // A goal sent again (a client that had no answer yet): its latest status, nothing taken twice.
+  if (const auto* seen = answered(goal)) {
+    auto again = *seen;
+    again.stamp_ns(now_ns);
+    return again;
+  }
+  const auto answer = decide(goal, earliest_k, now_ns);
+  note(answer);
+  return answer;
+}
+
+msg::GoalStatus GoalDesk::decide(const msg::MotionGoal& goal, long long earliest_k,
+                                 std::int64_t now_ns) {
   if (stopped_) return refused(goal, "the cell is stopped (" + stop_ + "): reset it first", now_ns);
   if (goal.kind() == msg::GOAL_CANCEL) {
     const auto d = queue_.cancel(earliest_k, stop_bounds(goal));

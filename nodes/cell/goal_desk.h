@@ -5,6 +5,7 @@
 // every change of a goal's state as the plant's cycles pass (active, succeeded, replaced,
 // canceled). Its reference() is what TrajectoryStream streams. Pure: no participant.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
 #include <utility>
@@ -25,7 +26,9 @@ class GoalDesk {
   GoalDesk(const GoalDesk&) = delete;
   GoalDesk& operator=(const GoalDesk&) = delete;
 
-  /// Takes `goal` from the first cycle not yet streamed (`earliest_k`) on; the answer.
+  /// Takes `goal` from the first cycle not yet streamed (`earliest_k`) on; the answer. A goal
+  /// this desk answered before (the same client and goal id: sent again by a client that heard
+  /// nothing yet) is answered with its latest status and not taken again.
   msg::GoalStatus take(const msg::MotionGoal& goal, long long earliest_k, std::int64_t now_ns);
   /// The supervisor stopped the cell at cycle `k` (`why`: its event's text): every goal not done
   /// then is aborted, and goals are refused until the reset.
@@ -42,7 +45,9 @@ class GoalDesk {
       auto it = goals_.find(p.id);
       if (it == goals_.end() || it->second.reported == p.state) continue;
       it->second.reported = p.state;
-      write(status_of(it->second, p, now_ns));
+      const auto s = status_of(it->second, p, now_ns);
+      note(s);
+      write(s);
     }
     forget_before(k);
   }
@@ -73,6 +78,9 @@ class GoalDesk {
                             std::int64_t now_ns) const;
   msg::GoalStatus refused(const msg::MotionGoal& goal, const std::string& why,
                           std::int64_t now_ns) const;
+  msg::GoalStatus decide(const msg::MotionGoal& goal, long long earliest_k, std::int64_t now_ns);
+  const msg::GoalStatus* answered(const msg::MotionGoal& goal) const;
+  void note(const msg::GoalStatus& s);  // the latest status of its goal
   void forget_before(long long k);
 
   robots::ParallelRobot robot_;  // joint-space way-points' forward geometry
@@ -81,6 +89,10 @@ class GoalDesk {
   std::uint64_t robot_id_;
   std::uint64_t next_id_ = 1;            // the queue's own ids: (client, goal_id) → one each
   std::map<std::uint64_t, Held> goals_;  // by the queue's id
+  // The latest status of the last goals answered, for a goal sent again: bounded, so memory
+  // stays flat (a client resends within a second; 1 024 goals are minutes of a busy cell).
+  static constexpr std::size_t kRememberedGoals = 1024;
+  std::deque<msg::GoalStatus> answers_;
   bool stopped_ = false;
   std::string stop_;  // the stop's text, for the goals it aborted and those refused since
 };

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "pkm/config/text_proto.h"
+#include "pkm/robots/catalogue.h"
 #include "pkm/scenarios/scenario.h"
 
 namespace pkm::scenarios {
@@ -48,6 +49,32 @@ TEST(ScenarioLoader, AScenarioWithoutATrajectoryIsOpenEndedAndHoldsHome) {
   }
   EXPECT_FALSE(Scenario::load(kData / "small_delta.pbtxt").open_ended());
   EXPECT_EQ(Scenario::load(kData / "small_delta.pbtxt").samples(), 2401);
+}
+
+// One's own robot's file names its encoders: a scenario whose plant names none runs with them;
+// one that names its own runs with those.
+TEST(ScenarioLoader, ARobotFilesSensorsAreThePlantsUnlessTheScenarioNamesItsOwn) {
+  const auto dir = std::filesystem::path(::testing::TempDir());
+  std::ofstream(dir / "sensed_delta.pbtxt")
+      << robots::shipped_robot_text("delta")
+      << "sensors { encoder_counts_per_turn: 4096 position_noise_std: 2e-5 "
+         "velocity_filter_hz: 150 seed: 9 }\n";
+  const std::string scenario =
+      "name: \"sensed\"\nrobot_file: \"" + (dir / "sensed_delta.pbtxt").string() +
+      "\"\ntrajectory { builtin: \"delta_pick_and_place\" duration_s: 2.4 }\n"
+      "controller { label: \"PD\" law: \"pd\" parameter { name: \"kp\" value: 3700 } "
+      "parameter { name: \"kd\" value: 60 } }\n";
+  const auto own = Scenario::parse("sensed.pbtxt", scenario).sensors_and_drives();
+  EXPECT_DOUBLE_EQ(own.encoder_counts_per_unit, 4096 / (2 * M_PI));
+  EXPECT_EQ(own.position_noise_std, 2e-5);
+  EXPECT_EQ(own.velocity_filter_hz, 150);
+  EXPECT_EQ(own.seed, 9u);
+  const auto named =
+      Scenario::parse("sensed.pbtxt",
+                      scenario + "plant { sensors { encoder_counts_per_turn: 100 } }")
+          .sensors_and_drives();
+  EXPECT_DOUBLE_EQ(named.encoder_counts_per_unit, 100 / (2 * M_PI));
+  EXPECT_EQ(named.position_noise_std, 0);
 }
 
 TEST(ScenarioLoader, UnknownRobotIsReportedAtItsFieldWithTheValidNames) {

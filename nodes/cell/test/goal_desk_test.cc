@@ -56,8 +56,9 @@ TEST(GoalDesk, AGoalIsQueuedThenReportedActiveAndSucceededOnce) {
   EXPECT_EQ(r.all[0].state(), msg::GOAL_ACTIVE);
   EXPECT_EQ(r.all[1].state(), msg::GOAL_SUCCEEDED);
   EXPECT_DOUBLE_EQ(r.all[1].fraction(), 1.0);
-  // Forgotten once ended: the same id may be sent again.
-  EXPECT_EQ(desk.take(goal(11, 0, 0, 0, 0.5), 700, 4).state(), msg::GOAL_QUEUED);
+  // Ended goals are forgotten by the queue (memory stays flat); a new id is a new goal.
+  EXPECT_EQ(desk.queue().progress(700).size(), 0u);
+  EXPECT_EQ(desk.take(goal(12, 0, 0, 0, 0.5), 700, 4).state(), msg::GOAL_QUEUED);
 }
 
 TEST(GoalDesk, ARefusedGoalSaysWhyAndChangesNothing) {
@@ -74,7 +75,12 @@ TEST(GoalDesk, ARefusedGoalSaysWhyAndChangesNothing) {
   const auto far = desk.take(goal(4, 0, 0, -2.0, 1.0), 10, 0);
   EXPECT_EQ(far.state(), msg::GOAL_REFUSED);
   EXPECT_NE(std::string(far.reason().c_str()).find("outside the workspace"), std::string::npos);
-  EXPECT_EQ(desk.take(goal(1, 0, 0, 0, 0.4), 10, 0).reason(), "goal 1 of app is already held");
+  // Goal 1 sent again (as a client does that heard nothing yet): its status, not taken twice.
+  const auto again = desk.take(goal(1, 0, 0, 0, 0.4), 10, 0);
+  EXPECT_EQ(again.state(), msg::GOAL_QUEUED) << again.reason().c_str();
+  EXPECT_EQ(again.start_seq(), 0u);
+  EXPECT_EQ(desk.queue().progress(10).size(), 1u);
+  EXPECT_EQ(desk.take(goal(4, 0, 0, -2.0, 1.0), 10, 0).reason(), far.reason());  // refused again
   for (long long k = 0; k < 1000; ++k) {
     const auto s = desk.reference().sample(k / kRate);
     ASSERT_EQ(s.position, before[k].position) << k;
@@ -151,6 +157,21 @@ TEST(GoalDesk, AStopAbortsTheGoalsAndNewOnesAreRefusedUntilTheReset) {
   desk.reset(2000, pkm::Xyza(0.012, 0, 0, 0));
   EXPECT_EQ(desk.reference().sample(2500 / kRate).position, pkm::Xyza(0.012, 0, 0, 0));
   EXPECT_EQ(desk.take(goal(3, 0, 0, 0, 0.5), 2100, 0).state(), msg::GOAL_QUEUED);
+}
+
+// A goal sent again after its end is answered with its end, never run twice.
+TEST(GoalDesk, AGoalSentAgainAfterItsEndIsAnsweredWithItsEndAndNotRunAgain) {
+  auto desk = delta_desk();
+  ASSERT_EQ(desk.take(goal(1, 0.02, 0, 0, 0.3), 0, 0).state(), msg::GOAL_QUEUED);
+  Reported r;
+  for (long long k = 0; k <= 400; k += 50)
+    desk.report(k, 0, [&](const msg::GoalStatus& s) { r(s); });
+  ASSERT_EQ(r.all.back().state(), msg::GOAL_SUCCEEDED);
+  const auto again = desk.take(goal(1, 0.02, 0, 0, 0.3), 500, 7);
+  EXPECT_EQ(again.state(), msg::GOAL_SUCCEEDED);
+  EXPECT_EQ(again.end_seq(), 300u);
+  EXPECT_EQ(again.stamp_ns(), 7);
+  EXPECT_EQ(desk.queue().rest_from_k(), 300);  // nothing planned after it
 }
 
 // What the stream sends: the queue's sample of each cycle, with the stream's own time.

@@ -204,6 +204,26 @@ void read_scalars(const pc::Robot& spec, RobotDescription& d, const TextProtoFil
   d.geometry_note = spec.geometry_note();
 }
 
+// Its encoders (used when a scenario's plant names none): figures ≥ 0, on the joints it has.
+void check_sensors(const pc::Robot& spec, const TextProtoFile& file) {
+  const auto& s = spec.sensors();
+  const Path at{{"sensors", -1}};
+  const auto need = [&](double v, const char* field, const char* what) {
+    if (!(v >= 0) || !std::isfinite(v)) refuse(file, at, field, -1, what);
+  };
+  need(s.encoder_counts_per_turn(), "encoder_counts_per_turn", "expected counts per turn ≥ 0");
+  need(s.encoder_counts_per_mm(), "encoder_counts_per_mm", "expected counts per mm ≥ 0");
+  need(s.position_noise_std(), "position_noise_std", "expected a standard deviation ≥ 0");
+  need(s.velocity_filter_hz(), "velocity_filter_hz", "expected a cut-off ≥ 0 Hz (0: ideal)");
+  const bool rotary = spec.chain_size() > 0 && spec.chain(0).actuator() == pc::ROTARY;
+  if (rotary && s.encoder_counts_per_mm() > 0)
+    refuse(file, at, "encoder_counts_per_mm", -1,
+           "a rotary robot's encoders count per turn (encoder_counts_per_turn)");
+  if (!rotary && s.encoder_counts_per_turn() > 0)
+    refuse(file, at, "encoder_counts_per_turn", -1,
+           "a linear robot's encoders count per mm (encoder_counts_per_mm)");
+}
+
 RobotDescription to_description(const pc::Robot& spec, const TextProtoFile& file) {
   RobotDescription d;
   read_scalars(spec, d, file);
@@ -223,6 +243,7 @@ RobotDescription to_description(const pc::Robot& spec, const TextProtoFile& file
   for (int i = 0; i < spec.chain_size(); ++i) d.chains.push_back(read_chain(spec, i, file));
   read_workspace(spec, d, file);
   read_tuning(spec, d, file);
+  check_sensors(spec, file);
   return d;
 }
 

@@ -130,6 +130,23 @@ TEST(RobotFile, ANegativeMassIsRefusedAtItsValue) {
   EXPECT_NE(e.find("parameter[0].value: expected plate_mass_kg > 0"), std::string::npos) << e;
 }
 
+TEST(RobotFile, SensorFiguresThatAreNoneOfTheRobotsAreRefusedNamingThem) {
+  const std::string text =
+      delta() + "sensors {\n  encoder_counts_per_turn: 4096\n  position_noise_std: -1e-5\n}\n";
+  std::string e = refusal(text);
+  EXPECT_NE(e.find(":" + std::to_string(line_of(text, "position_noise_std: -1e-5")) + ":"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("sensors.position_noise_std: expected a standard deviation ≥ 0"),
+            std::string::npos)
+      << e;
+  e = refusal(delta() + "sensors { encoder_counts_per_mm: 100 }\n");
+  EXPECT_NE(e.find("sensors.encoder_counts_per_mm: a rotary robot's encoders count per turn"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(refusal(delta() + "sensors { encoder_counts_per_turn: 4096 }\n"), "");
+}
+
 TEST(RobotFile, AnUnreachableHomeIsRefused) {
   const std::string text = replaced(delta(), "home: -0.42", "home: -0.9");
   const std::string e = refusal(text);

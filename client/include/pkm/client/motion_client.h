@@ -82,8 +82,13 @@ class MotionClient {
   /// canceled.
   msg::MotionGoal cancel(double max_acceleration = 0, double max_jerk = 0) const;
 
-  /// Sends `goal` (robot, client and a fresh goal id filled in when 0); its goal id.
+  /// Sends `goal` (robot, client and a fresh goal id filled in when 0); its goal id. Until the
+  /// cell answers it, next_status() and wait() send it again every kResendAfter: a goal reader
+  /// that matched this writer only after the write (the trajectory node's, when a logger's
+  /// matched first) never gets it — `goal` is volatile, so that a restarted trajectory node does
+  /// not run old goals — and the cell answers a goal it already took with its status.
   std::uint64_t send(msg::MotionGoal goal);
+  static constexpr std::chrono::milliseconds kResendAfter{500};
   /// The next status of one of this client's goals, waiting up to `timeout`.
   std::optional<msg::GoalStatus> next_status(std::chrono::milliseconds timeout);
   /// Waits for goal `id`'s end; its last status (nullopt: none within `timeout`). Every status
@@ -99,6 +104,11 @@ class MotionClient {
  private:
   bool ours(const msg::GoalStatus& s) const;
   void take_statuses();
+  void resend_unanswered();
+  struct Unanswered {
+    msg::MotionGoal goal;
+    std::chrono::steady_clock::time_point sent;
+  };
 
   runtime::NodeLoop loop_;
   runtime::Participant participant_;
@@ -108,6 +118,7 @@ class MotionClient {
   std::uint64_t robot_id_;
   std::uint64_t next_goal_id_;
   std::deque<msg::GoalStatus> pending_;  // this client's, not yet handed out
+  std::vector<Unanswered> unanswered_;   // sent, no status of it yet
 };
 
 }  // namespace pkm::client
