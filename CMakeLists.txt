@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The libraries go into control-law plugins (shared objects built against the installed package,
+# controllers/plugin.h): every object is position independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
@@ -70,6 +73,9 @@ endif()
 if(PKM_BUILD_BENCH)
   add_subdirectory(bench)
   add_subdirectory(examples/goal_client)  # its soak (bench/soak_goals.sh) runs it from the tree
+endif()
+if(PKM_BUILD_TESTS)
+  add_subdirectory(examples/controller_plugin)  # the plugin the system tests swap in
 endif()
 
 # Installed package: find_package(pkm_cell) gives pkm::pkm_robots, pkm::pkm_trajectory, …

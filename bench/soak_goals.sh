@@ -26,10 +26,11 @@ cd "$work"
 launch=$!
 trap '[ -n "$launch" ] && kill -INT $launch 2>/dev/null; [ -z "${KEEP:-}" ] && rm -rf "$work"' EXIT
 
-plant_cycle() {
-  "$pkmctl" status --graph "$graph" --node plant_server --json 2>/dev/null |
-    grep -o '"cycle": [0-9]*' | head -1 | grep -o '[0-9]*' || echo 0
-}
+# The plant's cycle as the last goal's end says it (the cycle it succeeded at). Not from
+# `pkmctl status`: after an hour of this run a newly joined reader was given a plant status
+# 565 s old, again and again (LIMITS.md), and the loop never ended.
+last_cycle=0
+plant_cycle() { echo "$last_cycle"; }
 # node kB: the resident memory of each of the cell's node processes.
 resident() {
   for pid in $(pgrep -P "$launch"); do
@@ -46,9 +47,10 @@ while :; do
     { cat client.out; echo "soak: a goal did not succeed after $goals goals"; exit 1; }
   goals=$((goals + $(grep -c ': succeeded in cycles' client.out)))
   runs=$((runs + 1))
+  last_cycle=$(grep -o 'succeeded in cycles [0-9]*-[0-9]*' client.out | tail -1 | cut -d- -f2)
   [ -z "$start_rss" ] && start_rss=$(resident) && start_cycle=$(plant_cycle)
-  printf 'soak: %d goals, plant at cycle %s (%.0f s simulated)\n' "$goals" "$(plant_cycle)" \
-    "$(echo "$(plant_cycle) / 1000" | bc -l)"
+  printf 'soak: %d goals, plant at cycle %s (%.0f s simulated)\n' "$goals" "$last_cycle" \
+    "$(echo "$last_cycle / 1000" | bc -l)"
 done
 end_rss=$(resident)
 end_cycle=$(plant_cycle)

@@ -4,5 +4,3 @@ pkm_add_library(pkm_client
   SOURCES src/motion_client.cc src/waypoint_file.cc
   TEST test/waypoint_file_test.cc test/motion_client_test.cc
   PUBLIC_DEPS pkm_runtime pkm_types)
-# The name a project outside the tree links (find_package(pkm_cell)), inside it too.
-add_library(pkm::pkm_client ALIAS pkm_client)

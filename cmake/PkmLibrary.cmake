@@ -5,6 +5,7 @@
 function(pkm_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;TEST" ${ARGN})
   add_library(${name} ${ARG_SOURCES})
+  add_library(pkm::${name} ALIAS ${name})  # the installed package's name, inside the tree too
   target_include_directories(${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

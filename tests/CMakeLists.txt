@@ -115,3 +115,11 @@ add_test(NAME examples.goal_client_against_the_installed_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR}
     ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> ${pkm_test_data}/hold_delta.pbtxt 232)
 set_tests_properties(examples.goal_client_against_the_installed_package PROPERTIES TIMEOUT 300)
+
+# A control-law plugin built as a project outside the tree builds it (examples/controller_plugin):
+# the cell's controller node runs it (issue 30).
+foreach(t cell_test supervisor_test)
+  target_compile_definitions(${t} PRIVATE PKM_MY_PD_PLUGIN="$<TARGET_FILE:my_pd>"
+    PKM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  add_dependencies(${t} my_pd)
+endforeach()

@@ -587,6 +587,23 @@ TEST(DistributedCell, OnesOwnDeltaFromARobotFileEqualsInProcess) {
   expect_same_as_in_process("small_my_delta.pbtxt", 3, private_domain(16));
 }
 
+// Issue 30: one's own law as a plugin (examples/controller_plugin's my_pd, built as a project
+// outside the tree builds it) runs in the cell's controller node, through the real processes,
+// equal to the in-process run (what `pkmctl sim` computes) per sample.
+TEST(DistributedCell, APluginLawEqualsInProcess) {
+  const std::string dir = ::testing::TempDir() + "/plugin_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  std::ifstream example(std::string(PKM_EXAMPLES_DIR) + "/controller_plugin/delta_my_pd.pbtxt");
+  std::string text((std::istreambuf_iterator<char>(example)), std::istreambuf_iterator<char>());
+  const std::string bare = "plugin: \"libmy_pd.so\"";
+  ASSERT_NE(text.find(bare), std::string::npos);
+  text.replace(text.find(bare), bare.size(), "plugin: \"" + std::string(PKM_MY_PD_PLUGIN) + "\"");
+  std::ofstream(dir + "/delta_my_pd.pbtxt") << text;
+  const auto s = pkm::scenarios::Scenario::load(dir + "/delta_my_pd.pbtxt");
+  EXPECT_EQ(s.spec().controller(0).plugin(), PKM_MY_PD_PLUGIN);
+  expect_same_as_in_process(dir + "/delta_my_pd.pbtxt", 3, private_domain(17));
+}
+
 // The backend of this run (PKM_DDS_BACKEND: the /cyclone twins) and the other one.
 std::pair<std::string, std::string> this_and_other_backend() {
   const char* env = std::getenv("PKM_DDS_BACKEND");

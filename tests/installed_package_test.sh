@@ -1,8 +1,9 @@
 #!/bin/bash
-# The installed package, as a project outside the tree uses it (issue 29): install pkm-cell into
-# a fresh prefix, build examples/goal_client against that prefix alone, and let it move an
+# The installed package, as a project outside the tree uses it: install pkm-cell into a fresh
+# prefix; build examples/controller_plugin against that prefix alone, run its own test, and run
+# its law with pkmctl sim (issue 30); build examples/goal_client the same way and let it move an
 # open-ended cell: every goal succeeds (exit 0), the cell ends as asked (ok), the tracking is
-# reported.
+# reported (issue 29).
 #   installed_package_test.sh BUILD_DIR SOURCE_DIR PKMCTL SCENARIO DOMAIN
 set -euo pipefail
 build=$1 source=$2 pkmctl=$3 scenario=$4 domain=$5
@@ -24,6 +25,27 @@ grep -q "^pkm_cell_DIR:PATH=$work/prefix/lib/cmake/pkm_cell$" "$work/example/CMa
   fail "the example's build names the build tree"
 cmake --build "$work/example" -j2 > "$work/build.log" 2>&1 || fail "build: $(tail -30 "$work/build.log")"
 echo "[figure] example built against $work/prefix"
+
+# One's own law, as a plugin.
+cmake -S "$source/examples/controller_plugin" -B "$work/plugin" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_BUILD_TYPE=Release > "$work/plugin_configure.log" 2>&1 ||
+  fail "plugin configure: $(cat "$work/plugin_configure.log")"
+grep -q "^pkm_cell_DIR:PATH=$work/prefix/lib/cmake/pkm_cell$" "$work/plugin/CMakeCache.txt" ||
+  fail "the plugin did not find the installed package"
+cmake --build "$work/plugin" -j2 > "$work/plugin_build.log" 2>&1 ||
+  fail "plugin build: $(tail -30 "$work/plugin_build.log")"
+ctest --test-dir "$work/plugin" --output-on-failure > "$work/plugin_test.log" 2>&1 ||
+  fail "the plugin's own test: $(cat "$work/plugin_test.log")"
+PKM_PLUGIN_PATH="$work/plugin" "$pkmctl" sim "$source/examples/controller_plugin/delta_my_pd.pbtxt" \
+  --json > "$work/plugin_sim.json" 2>&1 || fail "pkmctl sim with the plugin: $(cat "$work/plugin_sim.json")"
+python3 - "$work/plugin_sim.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+c = r["controllers"][0] if "controllers" in r else r
+print("[figure] plugin law my_pd in pkmctl sim: RMSE_T %.4f mm" % c["rmse_translation_mm"])
+assert 0 < c["rmse_translation_mm"] < 5, c
+PY
+[ $? = 0 ] || fail "the plugin's run: $(cat "$work/plugin_sim.json")"
 
 cd "$work"
 "$pkmctl" launch --scenario "$scenario" --domain "$domain" --json > launch.json 2> launch.err &

@@ -297,6 +297,20 @@ pid_t launch_open_ended_cell(const std::string& dir, int domain_id, int cycles_p
   return launch;
 }
 
+// Ctrl-C of an open-ended cell's launch in `dir`: it ends as asked (exit 0, ok). Its report
+// (a failure, and no object, when it wrote none).
+nlohmann::json ctrl_c_open_ended_cell(pid_t launch, const std::string& dir) {
+  kill(launch, SIGINT);
+  int status = 0;
+  waitpid(launch, &status, 0);
+  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
+  EXPECT_TRUE(report.is_object()) << text;
+  if (report.is_object()) EXPECT_EQ(report["ok"], true) << text;
+  return report;
+}
+
 // A cell that stays up (issue 29): a scenario without a trajectory holds the home pose until it
 // is stopped; Ctrl-C brings it to rest (the supervisor's category 1 stop for the cell's end)
 // and that is what was asked: ok, exit 0, every node exit 0, the plant held its pose.
@@ -304,16 +318,11 @@ TEST(Launch, AnOpenEndedCellRunsUntilCtrlCAndThatEndIsOk) {
   const std::string dir = ::testing::TempDir() + "/open_ended_" + std::to_string(getpid());
   const pid_t launch = launch_open_ended_cell(dir, domain(5));  // 3 s of holding, then Ctrl-C
   std::this_thread::sleep_for(3s);
-  kill(launch, SIGINT);
-  int status = 0;
-  waitpid(launch, &status, 0);
-  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
-  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
-  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
-  ASSERT_TRUE(report.is_object()) << text;
+  const auto report = ctrl_c_open_ended_cell(launch, dir);
+  ASSERT_TRUE(report.is_object());
+  const std::string text = report.dump();
   EXPECT_EQ(report["open_ended"], true) << text;
   EXPECT_EQ(report["interrupted"], true) << text;
-  EXPECT_EQ(report["ok"], true) << text;
   for (const char* node : {"trajectory", "controller", "supervisor", "logger", "plant_server"})
     EXPECT_EQ(pkm_test::node_of(report, node)["exit"], 0) << node << "\n" << text;
   // How it ended, as typed data: the stop to rest for the cell's end, and nothing else.
@@ -408,13 +417,9 @@ TEST(Launch, AnOpenEndedCellTakesMotionsFromTheApplication) {
   const std::string cancel = run(kPkmctl + " move --cancel" + on, &status);
   EXPECT_EQ(status, 0) << cancel;
   std::this_thread::sleep_for(500ms);  // held at the goal a while
-  kill(launch, SIGINT);
-  waitpid(launch, &status, 0);
-  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
-  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
-  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
-  ASSERT_TRUE(report.is_object()) << text;
-  EXPECT_EQ(report["ok"], true) << text;
+  const auto report = ctrl_c_open_ended_cell(launch, dir);
+  ASSERT_TRUE(report.is_object());
+  const std::string text = report.dump();
   // The platform moved by the goal's offset, from where it held to where it held again.
   const std::string csv = dir + "/" + report["run_dir"].get<std::string>() + "/applied_efforts.csv";
   const auto from = pose_at(csv, start), to = pose_at(csv, end + 200);
@@ -481,13 +486,7 @@ TEST(Launch, AStopAbortsTheRunningGoalAndTheCellTakesGoalsAgainAfterTheReset) {
   const std::string again = run(kPkmctl + " move 0 0 0 --duration 0.5 --json" + on, &status);
   EXPECT_EQ(status, 0) << again;
   EXPECT_EQ(last_goal_status(again)["state"], "succeeded") << again;
-  kill(launch, SIGINT);
-  waitpid(launch, &status, 0);
-  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
-  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
-  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
-  ASSERT_TRUE(report.is_object()) << text;
-  EXPECT_EQ(report["ok"], true) << text;
+  (void)ctrl_c_open_ended_cell(launch, dir);
 }
 
 // A goal replaced mid-motion (issue 29): the new goal is blended from the running reference, so
@@ -514,12 +513,8 @@ TEST(Launch, AGoalReplacedMidMotionMakesNoEffortStep) {
   ASSERT_EQ(done["start_cycle"], at) << replaced;
   const long long end = done["end_cycle"];
   std::this_thread::sleep_for(300ms);
-  kill(launch, SIGINT);
-  waitpid(launch, &status, 0);
-  const std::string text = run("cat " + dir + "/launch.json " + dir + "/launch.err");
-  const auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
-  ASSERT_TRUE(report.is_object()) << text;
-  EXPECT_EQ(report["ok"], true) << text;
+  const auto report = ctrl_c_open_ended_cell(launch, dir);
+  ASSERT_TRUE(report.is_object());
   const PlantRecord record(dir + "/" + report["run_dir"].get<std::string>() +
                            "/applied_efforts.csv");
   // The jump of the commanded effort at cycle k: its mean over the 10 cycles from k less its mean

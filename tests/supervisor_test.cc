@@ -4,6 +4,7 @@
 // recorded reason (the logger's MCAP), and — checked on the plant's own record — no commanded
 // or applied effort outside the limits at any cycle. Lockstep: deterministic.
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -646,6 +647,15 @@ struct SwapRun {
   std::vector<Row> rows;
   std::map<std::uint64_t, std::vector<double>> stiff, soft;  // each controller's efforts
   long long at = -1;                                         // the swap's cycle
+  long long back_at = -1;                                    // the swap back's, when asked
+};
+
+// What run_swap runs: the scenario (its controller 0 is "stiff", 1 "soft") and, when > 0, the
+// cycle of a swap back to stiff.
+struct SwapPlan {
+  std::string scenario = kData + "/small_delta_swap.pbtxt";
+  long long back_at = 0;
+  std::string pace = kOperatorPace;  // the lockstep's cycles per second
 };
 
 // The nodes of a cell with two controllers: "stiff" (active) and the standby "soft".
@@ -678,13 +688,13 @@ void start_stiff_and_soft(std::vector<Process>& cell, const std::string& graph,
 // `composed`: that controller ("ctrl.stiff" or "ctrl.soft") runs in one process with the plant
 // and the supervisor (drive_loop), the other alone.
 SwapRun run_swap(const std::string& name, int slot, const std::string& supervisor,
-                 const std::string& composed = {}) {
+                 const std::string& composed = {}, const SwapPlan& plan = {}) {
   const std::string dir = test_dir(name);
   const auto robot = pkm::robots::make_robot("delta");
   const int n = robot.num_actuators(), m = robot.num_dof();
   const std::string graph = write_graph(
-      dir, kData + "/small_delta_swap.pbtxt", private_domain(slot), name + "/",
-      kStiffAndSoft + kOperatorPace + "\n" + supervisor +
+      dir, plan.scenario, private_domain(slot), name + "/",
+      kStiffAndSoft + plan.pace + "\n" + supervisor +
           (composed.empty() ? std::string()
                             : "\nprocess { name: \"drive_loop\" node: [\"plant_server\", "
                               "\"supervisor\", \"" +
@@ -719,6 +729,20 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_EQ(status, 0) << out;
   EXPECT_NE(out.find("swap to 'soft' at cycle " + std::to_string(kSwapAt)), std::string::npos)
       << out;
+  if (plan.back_at > 0) {
+    // The supervisor holds one swap to come: the swap back is asked once the first is done.
+    bool swapped = false;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!swapped && std::chrono::steady_clock::now() < give_up) {
+      swapped = pkmctl("status --json --node supervisor --graph " + graph).find("active=soft") !=
+                std::string::npos;
+      if (!swapped) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_TRUE(swapped) << "the swap to soft was not seen";
+    out = pkmctl("swap stiff --at-cycle " + std::to_string(plan.back_at) + " --graph " + graph,
+                 &status);
+    EXPECT_EQ(status, 0) << out;
+  }
   for (auto& p : nodes)
     EXPECT_EQ(p.wait(), 0) << read_text(dir + "/supervisor.log")
                            << read_text(dir + "/drive_loop.log");
@@ -731,6 +755,12 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   if (!swap) return run;
   run.at = static_cast<long long>(swap->seq());
   EXPECT_EQ(run.at, kSwapAt) << "the swap's own cycle";
+  for (const auto& e : events)
+    if (e.reason() == msg::REASON_SWAP && static_cast<long long>(e.seq()) > run.at)
+      run.back_at = static_cast<long long>(e.seq());
+  if (plan.back_at > 0) {
+    EXPECT_EQ(run.back_at, plan.back_at) << describe(events);
+  }
   run.stiff = recorded_efforts(dir + "/run.mcap", "stiff", n);
   run.soft = recorded_efforts(dir + "/run.mcap", "soft", n);
   // Each controller said what it was: soft a standby, then running; stiff the reverse.
@@ -739,8 +769,10 @@ SwapRun run_swap(const std::string& name, int slot, const std::string& superviso
   EXPECT_TRUE(reported(reported_states(dir + "/run.mcap", "ctrl.stiff"), msg::NODE_RUNNING,
                        msg::NODE_STANDBY));
   const auto actives = recorded<msg::ActiveController>(dir + "/run.mcap", "active");
-  EXPECT_TRUE(!actives.empty() && std::string(actives.back().controller_id().c_str()) == "soft" &&
-              actives.back().seq() == static_cast<std::uint64_t>(kSwapAt))
+  const std::string last = plan.back_at > 0 ? "stiff" : "soft";
+  const auto last_at = static_cast<std::uint64_t>(plan.back_at > 0 ? plan.back_at : kSwapAt);
+  EXPECT_TRUE(!actives.empty() && std::string(actives.back().controller_id().c_str()) == last &&
+              actives.back().seq() == last_at)
       << actives.size();
   std::printf("[figure] swapped stiff -> soft at cycle %lld of %zu\n", run.at, run.rows.size());
   return run;
@@ -822,6 +854,59 @@ TEST(Supervisor, HotSwapHandsOverBumplesslyAndTheOffsetDecays) {
       k1, c.initial_offset, kTau, c.checked);
   EXPECT_EQ(c.mismatches, 0) << "hand-over at cycle " << k1 << ": " << c.first;
   EXPECT_GT(c.checked, 100);
+}
+
+// k1 of a swap at `at`: the first cycle from it on not commanded `from`'s effort (-1: none).
+long long first_cycle_not_of(const SwapRun& run, long long at,
+                             const std::map<std::uint64_t, std::vector<double>>& from) {
+  for (long long k = at; k < at + 3; ++k) {
+    const auto s = from.find(static_cast<std::uint64_t>(k));
+    if (s == from.end()) return -1;
+    if (run.rows[k].commanded != s->second) return k;
+  }
+  return -1;
+}
+
+// Issue 30: one's own law from a plugin (examples/controller_plugin's my_pd, built as a project
+// outside the tree builds it) as the standby of a running lockstep cell: swapped in mid-motion
+// and back, each hand-over bumpless (the first command the one applied, the offset decaying as
+// the built-in laws' does), no stop, and a second run equal to the bit.
+TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
+  constexpr double kTau = 0.05, kDt = 1.0 / 500;
+  constexpr long long kBack = 9000;
+  const std::string dir = test_dir("sup_swap_plugin_scenario");
+  std::ifstream in(kData + "/small_delta_swap.pbtxt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto soft = text.find("controller {\n  label: \"CT soft\"");
+  ASSERT_NE(soft, std::string::npos);
+  text = text.substr(0, soft) + "controller {\n  label: \"my PD\"\n  law: \"my_pd\"\n  plugin: \"" +
+         PKM_MY_PD_PLUGIN +
+         "\"\n  parameter { name: \"kp\" value: 400 }\n  parameter { name: \"kd\" value: 3 }\n}\n";
+  // 1 000 cycles/s: the swap back is asked after the first is seen done, 5 s before its cycle.
+  const SwapPlan plan{dir + "/delta_swap_plugin.pbtxt", kBack,
+                      "plant { lockstep_max_rate_hz: 1000 }"};
+  std::ofstream(plan.scenario) << text;
+  const auto run = run_swap("sup_swap_plugin", 27, "", {}, plan);
+  const auto again = run_swap("sup_swap_plugin_again", 28, "", {}, plan);
+  const auto d = compare_commands(run.rows, again.rows);
+  std::printf(
+      "[figure] two lockstep runs swapping to the plugin law and back: %lld of %lld "
+      "commands differ\n",
+      d.differing, d.cycles);
+  EXPECT_EQ(d.differing, 0) << "first at cycle " << d.first;
+  ASSERT_EQ(run.back_at, kBack);
+  const long long k_in = first_cycle_not_of(run, run.at, run.stiff);
+  const long long k_back = first_cycle_not_of(run, run.back_at, run.soft);
+  ASSERT_GE(k_in, run.at) << "the built-in law's efforts went on after the swap";
+  ASSERT_GE(k_back, run.back_at) << "the plugin law's efforts went on after the swap back";
+  const auto in_check = check_hand_over(run.rows, run.soft, k_in, kDt, kTau, 150);
+  const auto back_check = check_hand_over(run.rows, run.stiff, k_back, kDt, kTau, 150);
+  std::printf(
+      "[figure] plugin law in at cycle %lld (offset up to %.4f N·m), back at %lld (%.4f "
+      "N·m), both decayed as exp(-t/%.2f s)\n",
+      k_in, in_check.initial_offset, k_back, back_check.initial_offset, kTau);
+  EXPECT_EQ(in_check.mismatches, 0) << in_check.first;
+  EXPECT_EQ(back_check.mismatches, 0) << back_check.first;
 }
 
 // Issue 27: a hot swap between a controller composed with the plant and the supervisor (one

@@ -40,6 +40,8 @@ constexpr Command kCommands[] = {
      "compared)\n"
      "  sim --robot R --law L [--trajectory T] [--duration S] [--param NAME=V[,V…]]… [--json]\n"
      "                                  one law on one robot, on the robot's thesis trajectory\n"
+     "  sim --robot R --law L --plugin LIB.so --param NAME=V…\n"
+     "                                  one's own law from a plugin (controllers/plugin.h)\n"
      "  sim --list                      the shipped scenarios, robots, trajectories and laws\n"
      "  sim --markdown [FILES…]         run scenarios (default: all shipped) and print the\n"
      "                                  experiments table in Markdown (scenarios/README.md's)\n"

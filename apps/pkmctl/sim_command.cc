@@ -42,7 +42,7 @@ int list() {
 struct SimOptions {
   bool json = false, markdown = false, list = false;
   std::vector<std::string> files, params;
-  std::string csv_dir, robot, law, traj, duration, command_loss;
+  std::string csv_dir, robot, law, traj, duration, command_loss, plugin;
 };
 
 SimOptions parse_sim_options(const std::vector<std::string_view>& args) {
@@ -67,6 +67,8 @@ SimOptions parse_sim_options(const std::vector<std::string_view>& args) {
       o.robot = value();
     else if (a == "--law")
       o.law = value();
+    else if (a == "--plugin")
+      o.plugin = value();
     else if (a == "--trajectory")
       o.traj = value();
     else if (a == "--duration")
@@ -141,8 +143,14 @@ scenarios::Scenario composed_scenario(const SimOptions& o) {
        << "\"\ntrajectory { builtin: \"" << (o.traj.empty() ? std::string(thesis) : o.traj) << "\" "
        << (o.duration.empty() ? "" : "duration_s: " + o.duration) << " }\n"
        << "controller { law: \"" << o.law << "\"\n";
+  if (!o.plugin.empty()) text << "  plugin: \"" << o.plugin << "\"\n";
   std::vector<std::string> params = o.params;
-  const controllers::ParameterSet starting = controllers::starting_gains(model, o.law);
+  if (!o.plugin.empty() && params.empty())
+    throw config::ConfigError(
+        "--plugin: a plugin's law has no starting gains here; give them "
+        "with --param NAME=V[,V…]");
+  const controllers::ParameterSet starting =
+      o.plugin.empty() ? controllers::starting_gains(model, o.law) : controllers::ParameterSet{};
   if (params.empty())
     for (const auto& [name, values] : starting.values()) {
       std::string joined;

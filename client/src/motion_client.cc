@@ -33,6 +33,24 @@ msg::GoalPoint timed(const Timing& t) {
   return p;
 }
 
+// A queued goal of `count` way-points in `space`, each timed by `timing` and placed by
+// `place(i, point)`. More than MAX_GOAL_POINTS: the count says so, and the cell refuses it
+// naming the limit.
+template <class Place>
+msg::MotionGoal queued_goal(msg::GoalSpace space, std::size_t count, const Timing& timing,
+                            Place&& place) {
+  msg::MotionGoal g;
+  g.kind(msg::GOAL_QUEUE);
+  g.space(space);
+  for (std::size_t i = 0; i < std::min<std::size_t>(count, msg::MAX_GOAL_POINTS); ++i) {
+    auto p = timed(timing);
+    place(i, p);
+    g.points()[i] = p;
+  }
+  g.count(static_cast<std::uint32_t>(count));
+  return g;
+}
+
 }  // namespace
 
 const char* to_string(msg::GoalState state) noexcept {
@@ -88,34 +106,19 @@ bool MotionClient::connect(std::chrono::milliseconds timeout, int goal_readers) 
 
 msg::MotionGoal MotionClient::move_to(const std::vector<Xyza>& offsets,
                                       const Timing& timing) const {
-  msg::MotionGoal g;
-  g.kind(msg::GOAL_QUEUE);
-  g.space(msg::GOAL_TASK_SPACE);
-  const auto n = std::min<std::size_t>(offsets.size(), msg::MAX_GOAL_POINTS);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto p = timed(timing);
-    p.offset({offsets[i][0], offsets[i][1], offsets[i][2], offsets[i][3]});
-    g.points()[i] = p;
-  }
-  // More than MAX_GOAL_POINTS: the count says so, and the cell refuses it with the limit.
-  g.count(static_cast<std::uint32_t>(offsets.size()));
-  return g;
+  return queued_goal(msg::GOAL_TASK_SPACE, offsets.size(), timing,
+                     [&](std::size_t i, msg::GoalPoint& p) {
+                       p.offset({offsets[i][0], offsets[i][1], offsets[i][2], offsets[i][3]});
+                     });
 }
 
 msg::MotionGoal MotionClient::move_joints(const std::vector<std::vector<double>>& points,
                                           const Timing& timing) const {
-  msg::MotionGoal g;
-  g.kind(msg::GOAL_QUEUE);
-  g.space(msg::GOAL_JOINT_SPACE);
-  const auto n = std::min<std::size_t>(points.size(), msg::MAX_GOAL_POINTS);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto p = timed(timing);
-    for (std::size_t j = 0; j < points[i].size() && j < msg::MAX_ACTUATORS; ++j)
-      p.joints()[j] = points[i][j];
-    g.points()[i] = p;
-  }
-  g.count(static_cast<std::uint32_t>(points.size()));
-  return g;
+  return queued_goal(msg::GOAL_JOINT_SPACE, points.size(), timing,
+                     [&](std::size_t i, msg::GoalPoint& p) {
+                       for (std::size_t j = 0; j < points[i].size() && j < msg::MAX_ACTUATORS; ++j)
+                         p.joints()[j] = points[i][j];
+                     });
 }
 
 msg::MotionGoal MotionClient::replacing(msg::MotionGoal goal, std::uint64_t at_cycle) {

@@ -5,6 +5,7 @@
 
 #include "laws.h"
 #include "pkm/controllers/l1.h"
+#include "pkm/controllers/plugin_loader.h"
 
 namespace pkm::controllers {
 namespace {
@@ -52,6 +53,32 @@ std::unique_ptr<Controller> make_controller(std::string_view law,
   std::string valid;
   for (const auto& e : kLaws) valid += (valid.empty() ? "" : ", ") + std::string(e.name);
   throw ParameterError("unknown control law '" + std::string(law) + "'; valid laws: " + valid);
+}
+
+std::unique_ptr<Controller> make_controller(std::string_view law,
+                                            const robots::ParallelRobot& model,
+                                            const ParameterSet& parameters,
+                                            const std::filesystem::path& plugin) {
+  if (plugin.empty()) return make_controller(law, model, parameters);
+  const LoadedPlugin& p = load_plugin(plugin);
+  const PluginLawFactory make = p.factory(law);
+  const ParameterReader reader(std::string(law), parameters);
+  std::unique_ptr<Controller> controller;
+  try {
+    controller = make(model, reader);
+  } catch (const ParameterError&) {
+    throw;  // the law's own parameter refusal, as a built-in law's
+  } catch (const std::exception& e) {
+    throw PluginError(p.path + ": law " + std::string(law) +
+                      ": its constructor threw: " + e.what());
+  } catch (...) {
+    throw PluginError(p.path + ": law " + std::string(law) + ": its constructor threw");
+  }
+  if (!controller || controller->num_actuators() != model.num_actuators())
+    throw PluginError(p.path + ": law " + std::string(law) + ": made no law for the " +
+                      std::to_string(model.num_actuators()) + " actuators of " + model.name());
+  reader.finish();
+  return controller;
 }
 
 }  // namespace pkm::controllers

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "law_fixture.h"
 #include "pkm/controllers/parameter_estimate.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/controllers/starting_gains.h"
@@ -28,21 +29,7 @@ ParameterSet generic_gains(std::string_view law) {
   return {{"kp", {50.0}}, {"kd", {2.0}}};
 }
 
-struct Fixture {
-  explicit Fixture(std::string_view robot_name) : robot(robots::make_robot(robot_name)) {
-    const auto traj =
-        trajectory::make_builtin(robot_name == "delta" ? "delta_pick_and_place" : "D.4");
-    (void)references::joint_reference(robot, traj->sample(0.37), ref, desired);
-    q = ref.q + JointVector::Constant(robot.num_actuators(), 1e-3);
-    q_dot = ref.q_dot;
-    (void)robot.try_kinematics_from_joints(q, q_dot, ref.X, measured);
-  }
-  ControlInput input(double t) { return {t, &q, &q_dot, &measured, &ref, &desired}; }
-  robots::ParallelRobot robot;
-  references::JointReference ref;
-  robots::Kinematics desired, measured;
-  JointVector q, q_dot;
-};
+using Fixture = LawFixture;
 
 TEST(Laws, EveryLawStepsWithoutAllocatingAndRejectsNaN) {
   for (const char* robot : {"delta", "arrow"}) {

@@ -9,6 +9,7 @@
 #include <google/protobuf/text_format.h>
 
 #include "pkm/config/text_proto.h"
+#include "pkm/controllers/plugin_loader.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
@@ -192,6 +193,22 @@ void check_plant(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
 
 // The controllers: one or a pair, known laws, constructed once here so that every parameter
 // error surfaces before any run.
+// Each controller's plugin (if it names one) found from the scenario's folder, its path made
+// absolute in `spec` (as the robot file's).
+void find_plugins(ScenarioSpec& spec, const fs::path& path, const TextProtoFile& file) {
+  for (int i = 0; i < spec.controller_size(); ++i) {
+    auto& c = *spec.mutable_controller(i);
+    if (c.plugin().empty()) continue;
+    try {
+      c.set_plugin(controllers::find_plugin(c.plugin(), path.parent_path()).string());
+    } catch (const controllers::PluginError& e) {
+      file.fail({{"controller", i}}, "plugin", -1, e.what());
+    }
+  }
+}
+
+// The controllers: one or a pair, known laws (built in, or their plugin's), constructed once
+// here so that every parameter or plugin error surfaces before any run.
 void check_controllers(const ScenarioSpec& spec, const robots::ParallelRobot& robot,
                        const TextProtoFile& file) {
   if (spec.controller_size() < 1 || spec.controller_size() > 2)
@@ -200,13 +217,16 @@ void check_controllers(const ScenarioSpec& spec, const robots::ParallelRobot& ro
   const auto laws = controllers::law_names();
   for (int i = 0; i < spec.controller_size(); ++i) {
     const auto& c = spec.controller(i);
-    if (std::find(laws.begin(), laws.end(), c.law()) == laws.end())
+    if (c.plugin().empty() && std::find(laws.begin(), laws.end(), c.law()) == laws.end())
       file.fail({{"controller", i}}, "law", -1,
-                "unknown law '" + c.law() + "'; expected one of: " + join(laws));
+                "unknown law '" + c.law() + "'; expected one of: " + join(laws) +
+                    " (or a plugin's: plugin: \"libmy_laws.so\")");
     try {
-      (void)controllers::make_controller(c.law(), robot, parameter_set(c));
+      (void)controllers::make_controller(c.law(), robot, parameter_set(c), c.plugin());
     } catch (const controllers::ParameterError& e) {
       file.fail({{"controller", i}}, "parameter", 0, e.what());
+    } catch (const controllers::PluginError& e) {
+      file.fail({{"controller", i}}, "plugin", -1, e.what());
     }
   }
 }
@@ -251,6 +271,7 @@ Scenario Scenario::validate(Scenario s, const TextProtoFile& file) {
   check_rate_and_trajectory(spec, file);
   const robots::ParallelRobot robot = s.robot();
   check_plant(spec, robot, file);
+  find_plugins(s.spec_, s.path_, file);
   check_controllers(spec, robot, file);
   check_drives_and_feasibility(spec, robot, file);
   return s;
@@ -325,7 +346,7 @@ std::vector<sim::PayloadEvent> Scenario::payload_events() const {
 
 std::unique_ptr<controllers::Controller> Scenario::make_law(int index) const {
   const auto& cs = spec_.controller(index);
-  return controllers::make_controller(cs.law(), robot(), parameter_set(cs));
+  return controllers::make_controller(cs.law(), robot(), parameter_set(cs), cs.plugin());
 }
 
 std::unique_ptr<trajectory::Trajectory> Scenario::make_trajectory() const {

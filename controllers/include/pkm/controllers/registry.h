@@ -1,5 +1,6 @@
 #pragma once
 // Creates a law by name from its parameters and the controller's robot model.
+#include <filesystem>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -18,5 +19,13 @@ std::vector<std::string_view> law_names();
 std::unique_ptr<Controller> make_controller(std::string_view law,
                                             const robots::ParallelRobot& model,
                                             const ParameterSet& parameters);
+
+/// The same for a law of the plugin at `plugin` (plugin_loader.h; empty: a built-in law). Throws
+/// PluginError naming the file when it cannot be loaded, does not export `law`, its constructor
+/// throws or it makes a law for another number of actuators; ParameterError as above.
+std::unique_ptr<Controller> make_controller(std::string_view law,
+                                            const robots::ParallelRobot& model,
+                                            const ParameterSet& parameters,
+                                            const std::filesystem::path& plugin);
 
 }  // namespace pkm::controllers

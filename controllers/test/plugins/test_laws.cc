@@ -1,0 +1,51 @@
+// A control-law plugin for the tests, built as a project outside the tree would build one: a PD
+// law, a law whose constructor throws, and a law that returns NaN from a chosen time on (a
+// plugin that misbehaves after a swap).
+#include <cmath>
+#include <stdexcept>
+
+#include "pkm/controllers/plugin.h"
+
+namespace {
+
+using pkm::JointVector;
+using pkm::controllers::ControlInput;
+using pkm::controllers::Controller;
+using pkm::controllers::ParameterReader;
+
+class TestPd final : public Controller {
+ public:
+  TestPd(const pkm::robots::ParallelRobot& model, const ParameterReader& p)
+      : Controller(model, p),
+        kp_(p.per_joint("kp", model.num_actuators())),
+        kd_(p.per_joint("kd", model.num_actuators())),
+        nan_after_s_(p.scalar("nan_after_s", INFINITY)) {}
+  std::string_view law() const override { return "test_pd"; }
+
+ protected:
+  void compute(const ControlInput& in, double, JointVector& effort) noexcept override {
+    const auto& ref = *in.reference;
+    effort = kp_.cwiseProduct(ref.q - *in.q) + kd_.cwiseProduct(ref.q_dot - *in.q_dot);
+    if (in.time_s >= nan_after_s_) effort.setConstant(NAN);
+    set_drive_gains(kp_, kd_);
+  }
+  void reset_state() noexcept override {}
+
+ private:
+  JointVector kp_, kd_;
+  double nan_after_s_;
+};
+
+std::unique_ptr<Controller> make_test_pd(const pkm::robots::ParallelRobot& model,
+                                         const ParameterReader& p) {
+  return std::make_unique<TestPd>(model, p);
+}
+
+std::unique_ptr<Controller> make_throwing(const pkm::robots::ParallelRobot&,
+                                          const ParameterReader&) {
+  throw std::runtime_error("no gains for this robot");
+}
+
+}  // namespace
+
+PKM_CONTROLLER_PLUGIN("test_laws", {"test_pd", &make_test_pd}, {"throwing", &make_throwing})
