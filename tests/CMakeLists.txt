@@ -120,6 +120,6 @@ set_tests_properties(examples.goal_client_against_the_installed_package PROPERTI
 # the cell's controller node runs it (issue 30).
 foreach(t cell_test supervisor_test)
   target_compile_definitions(${t} PRIVATE PKM_MY_PD_PLUGIN="$<TARGET_FILE:my_pd>"
-    PKM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
-  add_dependencies(${t} my_pd)
+    PKM_TEST_LAWS="$<TARGET_FILE:pkm_test_laws>" PKM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  add_dependencies(${t} my_pd pkm_test_laws)
 endforeach()

@@ -117,6 +117,37 @@ TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
   expect_within(rows, limits_of(cell));
 }
 
+// Issue 30: a plugin law that goes wrong is any law that goes wrong. The test plugin's PD returns
+// NaN from a chosen time on (nan_after_s): the supervisor rejects that very effort and the torque
+// goes off at once, as for a built-in law's NaN; no NaN reaches the drives.
+TEST(Supervisor, APluginLawsNanIsRejectedAndTorqueIsOffAtOnce) {
+  const std::string dir = test_dir("sup_plugin_nan_scenario");
+  std::ifstream in(kData + "/small_delta_rt.pbtxt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto controller = text.find("controller {");
+  ASSERT_NE(controller, std::string::npos);
+  text = text.substr(0, controller) +
+         "controller { label: \"test PD\" law: \"test_pd\" plugin: \"" + PKM_TEST_LAWS +
+         "\" parameter { name: \"kp\" value: 400 } parameter { name: \"kd\" value: 3 } "
+         "parameter { name: \"nan_after_s\" value: " +
+         std::to_string((kAt - 0.5) / 500.0) + " } }\n";
+  std::ofstream(dir + "/plugin_nan.pbtxt") << text;
+  Cell cell("sup_plugin_nan", dir + "/plugin_nan.pbtxt", "", "", 29);
+  cell.start();
+  cell.finish(60);
+  const auto rows = cell.rows();
+  const auto events = cell.events();
+  ASSERT_GT(rows.size(), kAt + 10u) << cell.logs();
+  const auto e = find_event(events, msg::REASON_NON_FINITE);
+  ASSERT_TRUE(e) << describe(events);
+  EXPECT_EQ(e->stop(), msg::STOP_CAT0);
+  EXPECT_EQ(e->seq(), static_cast<unsigned>(kAt));
+  EXPECT_EQ(first_torque_off(rows, 0), static_cast<std::size_t>(kAt));
+  for (const auto& r : rows)
+    for (double c : r.commanded) ASSERT_TRUE(std::isfinite(c)) << "cycle " << r.k;
+  expect_within(rows, limits_of(cell));
+}
+
 // An effort for another robot (robot id) or of another size (actuator count) is never applied:
 // a category-0 stop at that very cycle, and the rejection on record.
 void expect_foreign_effort_stops(const std::string& name, double value, int slot) {
