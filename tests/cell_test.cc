@@ -593,8 +593,8 @@ TEST(DistributedCell, OnesOwnDeltaFromARobotFileEqualsInProcess) {
 TEST(DistributedCell, APluginLawEqualsInProcess) {
   const std::string dir = ::testing::TempDir() + "/plugin_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  std::ifstream example(std::string(PKM_EXAMPLES_DIR) + "/controller_plugin/delta_my_pd.pbtxt");
-  std::string text((std::istreambuf_iterator<char>(example)), std::istreambuf_iterator<char>());
+  std::string text =
+      read_text(std::string(PKM_EXAMPLES_DIR) + "/controller_plugin/delta_my_pd.pbtxt");
   const std::string bare = "plugin: \"libmy_pd.so\"";
   ASSERT_NE(text.find(bare), std::string::npos);
   text.replace(text.find(bare), bare.size(), "plugin: \"" + std::string(PKM_MY_PD_PLUGIN) + "\"");

@@ -4,7 +4,6 @@
 // recorded reason (the logger's MCAP), and — checked on the plant's own record — no commanded
 // or applied effort outside the limits at any cycle. Lockstep: deterministic.
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -100,9 +99,9 @@ TEST(Supervisor, AStopEffortBeyondTheLimitsEscalatesToTorqueOff) {
   EXPECT_LE(worst, kMax);
 }
 
-TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
-  Cell cell("sup_nan", kData + "/small_delta_rt.pbtxt", "",
-            "kind: NAN_EFFORT at_cycle: " + std::to_string(kAt) + " cycles: 1", 2);
+// `cell` run to its end: an effort NaN at cycle kAt was rejected — a category 0 stop at that very
+// cycle, torque off from it on — and no command that reached the drives was NaN.
+void expect_nan_rejected_at_kat(Cell& cell) {
   cell.start();
   cell.finish(60);
   const auto rows = cell.rows();
@@ -114,7 +113,15 @@ TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
   EXPECT_EQ(e->seq(), static_cast<unsigned>(kAt));
   EXPECT_EQ(first_torque_off(rows, 0), static_cast<std::size_t>(kAt));  // that very cycle
   for (std::size_t k = kAt; k < rows.size(); ++k) ASSERT_EQ(rows[k].mode, kTorqueOff) << k;
+  for (const auto& r : rows)
+    for (double c : r.commanded) ASSERT_TRUE(std::isfinite(c)) << "cycle " << r.k;
   expect_within(rows, limits_of(cell));
+}
+
+TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
+  Cell cell("sup_nan", kData + "/small_delta_rt.pbtxt", "",
+            "kind: NAN_EFFORT at_cycle: " + std::to_string(kAt) + " cycles: 1", 2);
+  expect_nan_rejected_at_kat(cell);
 }
 
 // Issue 30: a plugin law that goes wrong is any law that goes wrong. The test plugin's PD returns
@@ -122,8 +129,7 @@ TEST(Supervisor, NanEffortIsRejectedAndTorqueIsOffAtOnce) {
 // goes off at once, as for a built-in law's NaN; no NaN reaches the drives.
 TEST(Supervisor, APluginLawsNanIsRejectedAndTorqueIsOffAtOnce) {
   const std::string dir = test_dir("sup_plugin_nan_scenario");
-  std::ifstream in(kData + "/small_delta_rt.pbtxt");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = read_text(kData + "/small_delta_rt.pbtxt");
   const auto controller = text.find("controller {");
   ASSERT_NE(controller, std::string::npos);
   text = text.substr(0, controller) +
@@ -133,19 +139,7 @@ TEST(Supervisor, APluginLawsNanIsRejectedAndTorqueIsOffAtOnce) {
          std::to_string((kAt - 0.5) / 500.0) + " } }\n";
   std::ofstream(dir + "/plugin_nan.pbtxt") << text;
   Cell cell("sup_plugin_nan", dir + "/plugin_nan.pbtxt", "", "", 29);
-  cell.start();
-  cell.finish(60);
-  const auto rows = cell.rows();
-  const auto events = cell.events();
-  ASSERT_GT(rows.size(), kAt + 10u) << cell.logs();
-  const auto e = find_event(events, msg::REASON_NON_FINITE);
-  ASSERT_TRUE(e) << describe(events);
-  EXPECT_EQ(e->stop(), msg::STOP_CAT0);
-  EXPECT_EQ(e->seq(), static_cast<unsigned>(kAt));
-  EXPECT_EQ(first_torque_off(rows, 0), static_cast<std::size_t>(kAt));
-  for (const auto& r : rows)
-    for (double c : r.commanded) ASSERT_TRUE(std::isfinite(c)) << "cycle " << r.k;
-  expect_within(rows, limits_of(cell));
+  expect_nan_rejected_at_kat(cell);
 }
 
 // An effort for another robot (robot id) or of another size (actuator count) is never applied:
@@ -906,8 +900,7 @@ TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
   constexpr double kTau = 0.05, kDt = 1.0 / 500;
   constexpr long long kBack = 9000;
   const std::string dir = test_dir("sup_swap_plugin_scenario");
-  std::ifstream in(kData + "/small_delta_swap.pbtxt");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text = read_text(kData + "/small_delta_swap.pbtxt");
   const auto soft = text.find("controller {\n  label: \"CT soft\"");
   ASSERT_NE(soft, std::string::npos);
   text = text.substr(0, soft) + "controller {\n  label: \"my PD\"\n  law: \"my_pd\"\n  plugin: \"" +

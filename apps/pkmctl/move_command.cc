@@ -45,23 +45,17 @@ double number(const std::string& option, const std::string& v) {
 // rad), or with --joints one position per actuator.
 pkm::msg::MotionGoal goal_of(const std::vector<double>& values, bool joints,
                              const pkm::client::Timing& timing) {
-  pkm::msg::MotionGoal goal;
-  goal.kind(pkm::msg::GOAL_QUEUE);
-  goal.space(joints ? pkm::msg::GOAL_JOINT_SPACE : pkm::msg::GOAL_TASK_SPACE);
-  if (joints ? values.empty() || values.size() > pkm::msg::MAX_ACTUATORS
-             : values.size() < 3 || values.size() > 4)
-    throw ConfigError(joints ? "--joints: expected one position per actuator (rad or m)"
-                             : "expected X Y Z [ALPHA] (offsets from home, m and rad), --file, "
-                               "--joints Q1 … or --cancel");
-  auto& p = goal.points()[0];
-  p.duration_s(timing.duration_s);
-  p.max_velocity(timing.max_velocity);
-  p.max_acceleration(timing.max_acceleration);
-  p.max_jerk(timing.max_jerk);
-  for (std::size_t i = 0; i < values.size(); ++i)
-    (joints ? p.joints()[i] : p.offset()[i]) = values[i];
-  goal.count(1);
-  return goal;
+  using pkm::client::MotionClient;
+  if (joints) {
+    if (values.empty() || values.size() > pkm::msg::MAX_ACTUATORS)
+      throw ConfigError("--joints: expected one position per actuator (rad or m)");
+    return MotionClient::move_joints(std::vector<std::vector<double>>{values}, timing);
+  }
+  if (values.size() < 3 || values.size() > 4)
+    throw ConfigError(
+        "expected X Y Z [ALPHA] (offsets from home, m and rad), --file, --joints Q1 … or --cancel");
+  return MotionClient::move_to(
+      pkm::Xyza(values[0], values[1], values[2], values.size() == 4 ? values[3] : 0.0), timing);
 }
 
 Move parse_move(std::vector<std::string_view> args) {
@@ -110,12 +104,7 @@ Move parse_move(std::vector<std::string_view> args) {
       throw ConfigError("unexpected argument '" + a + "' (see pkmctl move --help)");
   }
   if (kind == pkm::msg::GOAL_CANCEL) {
-    m.goal.kind(pkm::msg::GOAL_CANCEL);
-    if (timing.max_acceleration > 0 || timing.max_jerk > 0) {
-      m.goal.points()[0].max_acceleration(timing.max_acceleration);
-      m.goal.points()[0].max_jerk(timing.max_jerk);
-      m.goal.count(1);
-    }
+    m.goal = pkm::client::MotionClient::cancel(timing.max_acceleration, timing.max_jerk);
   } else {
     m.goal = file.empty() ? goal_of(values, joints, timing)
                           : pkm::client::read_waypoint_file(file, timing);

@@ -24,15 +24,6 @@ runtime::ParticipantConfig participant_config(const CellAddress& cell, const std
   return c;
 }
 
-msg::GoalPoint timed(const Timing& t) {
-  msg::GoalPoint p;
-  p.duration_s(t.duration_s);
-  p.max_velocity(t.max_velocity);
-  p.max_acceleration(t.max_acceleration);
-  p.max_jerk(t.max_jerk);
-  return p;
-}
-
 // A queued goal of `count` way-points in `space`, each timed by `timing` and placed by
 // `place(i, point)`. More than MAX_GOAL_POINTS: the count says so, and the cell refuses it
 // naming the limit.
@@ -43,7 +34,7 @@ msg::MotionGoal queued_goal(msg::GoalSpace space, std::size_t count, const Timin
   g.kind(msg::GOAL_QUEUE);
   g.space(space);
   for (std::size_t i = 0; i < std::min<std::size_t>(count, msg::MAX_GOAL_POINTS); ++i) {
-    auto p = timed(timing);
+    auto p = timed_point(timing);
     place(i, p);
     g.points()[i] = p;
   }
@@ -52,6 +43,15 @@ msg::MotionGoal queued_goal(msg::GoalSpace space, std::size_t count, const Timin
 }
 
 }  // namespace
+
+msg::GoalPoint timed_point(const Timing& t) {
+  msg::GoalPoint p;
+  p.duration_s(t.duration_s);
+  p.max_velocity(t.max_velocity);
+  p.max_acceleration(t.max_acceleration);
+  p.max_jerk(t.max_jerk);
+  return p;
+}
 
 const char* to_string(msg::GoalState state) noexcept {
   switch (state) {
@@ -104,8 +104,7 @@ bool MotionClient::connect(std::chrono::milliseconds timeout, int goal_readers) 
   return true;
 }
 
-msg::MotionGoal MotionClient::move_to(const std::vector<Xyza>& offsets,
-                                      const Timing& timing) const {
+msg::MotionGoal MotionClient::move_to(const std::vector<Xyza>& offsets, const Timing& timing) {
   return queued_goal(msg::GOAL_TASK_SPACE, offsets.size(), timing,
                      [&](std::size_t i, msg::GoalPoint& p) {
                        p.offset({offsets[i][0], offsets[i][1], offsets[i][2], offsets[i][3]});
@@ -113,7 +112,7 @@ msg::MotionGoal MotionClient::move_to(const std::vector<Xyza>& offsets,
 }
 
 msg::MotionGoal MotionClient::move_joints(const std::vector<std::vector<double>>& points,
-                                          const Timing& timing) const {
+                                          const Timing& timing) {
   return queued_goal(msg::GOAL_JOINT_SPACE, points.size(), timing,
                      [&](std::size_t i, msg::GoalPoint& p) {
                        for (std::size_t j = 0; j < points[i].size() && j < msg::MAX_ACTUATORS; ++j)
@@ -127,7 +126,7 @@ msg::MotionGoal MotionClient::replacing(msg::MotionGoal goal, std::uint64_t at_c
   return goal;
 }
 
-msg::MotionGoal MotionClient::cancel(double max_acceleration, double max_jerk) const {
+msg::MotionGoal MotionClient::cancel(double max_acceleration, double max_jerk) {
   msg::MotionGoal g;
   g.kind(msg::GOAL_CANCEL);
   if (max_acceleration > 0 || max_jerk > 0) {

@@ -104,11 +104,7 @@ void Reader::row(const std::vector<Cell>& cells, int line) {
     fail(line, 1, "expected " + std::to_string(columns_.size()) + " values, as the header");
   if (goal_.count() >= msg::MAX_GOAL_POINTS)
     fail(line, 1, "more than " + std::to_string(msg::MAX_GOAL_POINTS) + " way-points");
-  msg::GoalPoint p;
-  p.duration_s(timing_.duration_s);
-  p.max_velocity(timing_.max_velocity);
-  p.max_acceleration(timing_.max_acceleration);
-  p.max_jerk(timing_.max_jerk);
+  msg::GoalPoint p = timed_point(timing_);
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const auto x = number(cells[i].text);
     if (!x) fail(line, cells[i].column, "expected a number, not '" + cells[i].text + "'");

@@ -92,8 +92,7 @@ trajectory::CartesianSample GoalDesk::QueueReference::sample(double time_s) cons
 
 GoalDesk::GoalDesk(const robots::ParallelRobot& robot, ParameterVector phi, double rate_hz,
                    std::uint64_t robot_id)
-    : robot_(robot),
-      queue_(robot, std::move(phi), rate_hz),
+    : queue_(robot, std::move(phi), rate_hz),
       reference_(queue_, 1.0 / rate_hz),
       robot_id_(robot_id) {}
 
@@ -183,8 +182,8 @@ msg::GoalStatus GoalDesk::decide(const msg::MotionGoal& goal, long long earliest
   motions::Goal g;
   g.id = next_id_++;
   try {
-    g.points =
-        goal_points(goal, robot_, robot_.pose_from_offset(queue_.sample(earliest_k).position));
+    g.points = goal_points(goal, queue_.robot(),
+                           queue_.robot().pose_from_offset(queue_.sample(earliest_k).position));
   } catch (const std::invalid_argument& e) {
     return refused(goal, e.what(), now_ns);
   }

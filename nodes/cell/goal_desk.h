@@ -83,7 +83,6 @@ class GoalDesk {
   void note(const msg::GoalStatus& s);  // the latest status of its goal
   void forget_before(long long k);
 
-  robots::ParallelRobot robot_;  // joint-space way-points' forward geometry
   motions::MotionQueue queue_;
   QueueReference reference_;
   std::uint64_t robot_id_;

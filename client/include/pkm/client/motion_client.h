@@ -48,6 +48,9 @@ struct Timing {
   double max_velocity = 0, max_acceleration = 0, max_jerk = 0;  ///< m/s, m/s², m/s³ per axis
 };
 
+/// A way-point timed by `timing` (its place still to set).
+msg::GoalPoint timed_point(const Timing& timing);
+
 const char* to_string(msg::GoalState state) noexcept;
 /// Refused, succeeded, replaced, canceled or aborted: no later status comes for that goal.
 bool is_final(msg::GoalState state) noexcept;
@@ -69,18 +72,18 @@ class MotionClient {
   bool connect(std::chrono::milliseconds timeout, int goal_readers = 1);
 
   /// A goal of one or more way-points (task space: offsets from home, x, y, z [m], α [rad]).
-  msg::MotionGoal move_to(const std::vector<Xyza>& offsets, const Timing& timing) const;
-  msg::MotionGoal move_to(const Xyza& offset, const Timing& timing) const {
+  static msg::MotionGoal move_to(const std::vector<Xyza>& offsets, const Timing& timing);
+  static msg::MotionGoal move_to(const Xyza& offset, const Timing& timing) {
     return move_to(std::vector<Xyza>{offset}, timing);
   }
   /// The same in joint space: each way-point one position per actuator (rad or m).
-  msg::MotionGoal move_joints(const std::vector<std::vector<double>>& points,
-                              const Timing& timing) const;
+  static msg::MotionGoal move_joints(const std::vector<std::vector<double>>& points,
+                                     const Timing& timing);
   /// `goal` made to replace what runs from cycle `at_cycle` (0: as soon as it can).
   static msg::MotionGoal replacing(msg::MotionGoal goal, std::uint64_t at_cycle = 0);
   /// A smooth stop to rest within the bounds (0: the cell's firm stop); every goal not done is
   /// canceled.
-  msg::MotionGoal cancel(double max_acceleration = 0, double max_jerk = 0) const;
+  static msg::MotionGoal cancel(double max_acceleration = 0, double max_jerk = 0);
 
   /// Sends `goal` (robot, client and a fresh goal id filled in when 0); its goal id. Until the
   /// cell answers it, next_status() and wait() send it again every kResendAfter: a goal reader

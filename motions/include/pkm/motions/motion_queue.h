@@ -90,6 +90,7 @@ class MotionQueue {
   /// flat however many goals a cell takes. The reference from k on is unchanged.
   void forget_before(long long k);
   std::size_t pieces() const noexcept { return pieces_.size(); }
+  const robots::ParallelRobot& robot() const noexcept { return robot_; }
 
  private:
   struct Piece {
