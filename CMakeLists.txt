@@ -47,6 +47,10 @@ target_compile_options(pkm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
   -Wno-restrict)
 
 include(GNUInstallDirs)
+# Two install components, the two Debian packages (cmake/Packaging.cmake): `runtime` (the
+# programs and the files they read: pkm-cell) and, by default, `dev` (headers, static libraries,
+# the CMake package: pkm-cell-dev).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME dev)
 include(cmake/PkmLibrary.cmake)
 
 add_subdirectory(common)
@@ -89,3 +93,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/pkm_cellConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pkm_cell)
+include(cmake/Packaging.cmake)

@@ -25,3 +25,16 @@ function(pkm_add_library name)
     endforeach()
   endif()
 endfunction()
+
+# pkm_add_node_program(<target> <program name> SOURCES <files…> LIBS <targets…>)
+# One way to declare a node program: built into the one build-tree folder where pkmctl and the
+# system tests find every node (build/nodes/cell), named as installed on the PATH
+# (pkm-plant-server, …: scenarios::program_name), installed in the runtime package.
+function(pkm_add_node_program target program)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} $<BUILD_INTERFACE:pkm_warnings>)
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${program}
+    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
+  install(TARGETS ${target} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+endfunction()

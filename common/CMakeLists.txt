@@ -9,6 +9,7 @@ install(TARGETS pkm_types EXPORT pkm_cellTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(config)
+add_subdirectory(layout)
 
 if(PKM_BUILD_TESTS)
   add_subdirectory(testing)

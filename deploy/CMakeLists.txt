@@ -4,7 +4,7 @@ pkm_add_library(pkm_deploy
   SOURCES src/dds_config.cc src/bundle.cc src/security.cc
   PUBLIC_DEPS pkm_scenarios
   TEST test/deploy_test.cc)
-install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/graphs)
+install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/deploy/graphs COMPONENT runtime)
 if(PKM_BUILD_TESTS)
   target_compile_definitions(deploy_test PRIVATE
     PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data"

@@ -22,7 +22,7 @@ install(TARGETS pkm_msgs EXPORT pkm_cellTargets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 get_target_property(_pkm_msgs_headers pkm_msgs PKM_IDL_HEADERS)
 install(FILES ${_pkm_msgs_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pkm/msg)
-install(FILES ${PKM_MSGS_IDL} DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/idl)
+install(FILES ${PKM_MSGS_IDL} DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/idl COMPONENT runtime)
 
 if(PKM_BUILD_TESTS)
   add_subdirectory(test)

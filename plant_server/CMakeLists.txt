@@ -8,12 +8,7 @@ add_library(pkm_plant_component STATIC plant_component.cc)  # component.h; nodes
 target_include_directories(pkm_plant_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_plant_component PUBLIC pkm_cell_node PRIVATE pkm_plant_drives
                       pkm_plant_loop $<BUILD_INTERFACE:pkm_warnings>)
-add_executable(plant_server main.cc)
-target_link_libraries(plant_server PRIVATE pkm_plant_component $<BUILD_INTERFACE:pkm_warnings>)
-# Beside the other nodes: pkmctl (build tree) and the process-level tests find them there.
-set_target_properties(plant_server PROPERTIES
-  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
-install(TARGETS plant_server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+pkm_add_node_program(plant_server pkm-plant-server SOURCES main.cc LIBS pkm_plant_component)
 
 if(PKM_BUILD_TESTS)
   # The process's message mapping (no DDS participant).

@@ -22,6 +22,21 @@ inline const std::string kBin = PKM_CELL_BIN_DIR;
 inline const std::string kData = PKM_TEST_DATA_DIR;
 inline const std::string kScenarios = std::string(PKM_TEST_DATA_DIR) + "/../../files";
 
+/// A node program's path from its kind's name: "plant_server" → the build tree's
+/// pkm-plant-server, "pkm_process" → pkm-process (scenarios::program_name).
+inline std::string program(std::string kind) {
+  if (kind.rfind("pkm_", 0) == 0) kind = kind.substr(4);
+  for (char& c : kind)
+    if (c == '_') c = '-';
+  return kBin + "/pkm-" + kind;
+}
+/// `command` ("plant_server --record X") with its first word made the program's path.
+inline std::string program_command(const std::string& command) {
+  const auto space = command.find(' ');
+  return program(command.substr(0, space)) +
+         (space == std::string::npos ? std::string() : command.substr(space));
+}
+
 /// Runs `command` through the shell; its standard output.
 inline std::string run(const std::string& command) {
   std::string out;

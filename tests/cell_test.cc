@@ -307,7 +307,7 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     // the suite's other jobs it measured 65 s against 20 s).
     const std::string program = node.substr(0, node.find(' '));
     const std::string command = "timeout 150 " + (on_host ? on_host(program) : std::string()) +
-                                kBin + "/" + node + common + " 2>" + dir + "/" + program + ".log";
+                                program_command(node) + common + " 2>" + dir + "/" + program + ".log";
     const bool is_plant = node.rfind("plant_server", 0) == 0 ||
                           (node.rfind("pkm_process", 0) == 0 &&
                            std::count(how.composed.begin(), how.composed.end(), "plant_server"));
@@ -404,7 +404,7 @@ TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
   std::vector<std::thread> threads;
   auto start = [&](const std::string& program, const std::string& extra) {
     threads.emplace_back([=] {
-      (void)run("timeout 120 " + kBin + "/" + program + " --graph " + graph + extra + " 2>" + dir +
+      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph + extra + " 2>" + dir +
                 "/" + program + ".log");
     });
   };
@@ -445,7 +445,7 @@ TEST(DistributedCell, ASplitRecordingIsCompleteFilesHoldingEveryStateOnce) {
     threads.emplace_back([=] {
       const std::string record =
           std::string(program) == "logger" ? " --record " + dir + "/run.mcap" : std::string();
-      (void)run("timeout 120 " + kBin + "/" + program + " --graph " + graph + record + " >" + dir +
+      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph + record + " >" + dir +
                 "/" + program + ".out 2>" + dir + "/" + program + ".log");
     });
   for (auto& t : threads) t.join();
@@ -769,7 +769,7 @@ TEST(DistributedCell, IntrudersWithoutACertificateOrPermissionChangeNothingInASe
                     dir + "/intruder.log");
   for (const std::string program :
        {"trajectory", "controller", "supervisor", "logger", "plant_server"})
-    cell.emplace_back(kBin + "/" + program + " --graph " + graph +
+    cell.emplace_back(pkm::cell::testing::program(program) + " --graph " + graph +
                           (program == "logger" ? " --record " + dir + "/run.mcap" : ""),
                       dir + "/" + program + ".log");
   bool stopped = false;
@@ -887,7 +887,7 @@ TEST(DistributedCell, TwoWritersUnderOneIdAtTheStartAndTheCellDoesNotStart) {
                         "/done --answer-states 0",
                     dir + "/intruder.log");
   auto start = [&](const std::string& program) {
-    cell.emplace_back("timeout 150 " + kBin + "/" + program + " --graph " + graph +
+    cell.emplace_back("timeout 150 " + pkm::cell::testing::program(program) + " --graph " + graph +
                           (program == "logger" ? " --record " + dir + "/run.mcap" : ""),
                       dir + "/" + program + ".log");
   };
@@ -948,7 +948,7 @@ TEST(DistributedCell, ASecureSupervisorWithoutAControllersCertificateRefusesToSt
             std::string::npos);
   std::filesystem::remove(pki + "/controller/cert.pem");
   const std::string out =
-      run("timeout 20 " + kBin + "/supervisor --graph " + graph + " 2>&1; echo exit $?");
+      run("timeout 20 " + program("supervisor") + " --graph " + graph + " 2>&1; echo exit $?");
   EXPECT_NE(out.find("exit 2"), std::string::npos) << out;
   EXPECT_NE(out.find("bad supervisor configuration: controller 'c0': DDS Security: " + pki +
                      "/controller/cert.pem: no such file"),
@@ -972,7 +972,7 @@ TEST(DistributedCell, ANodeWithABadCertificateRefusesToStartNamingTheFileAndWhy)
                 .find("exit 0"),
             std::string::npos);
   auto start = [&] {  // the controller node alone: its participant is made first
-    return run("timeout 20 " + kBin + "/controller --graph " + graph + " 2>&1; echo exit $?");
+    return run("timeout 20 " + program("controller") + " --graph " + graph + " 2>&1; echo exit $?");
   };
   auto expect_refusal = [&](const std::string& out, const std::string& file,
                             const std::string& why) {
@@ -1133,8 +1133,8 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   std::vector<std::thread> nodes;
   for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
     nodes.emplace_back(
-        [=] { run("timeout 8 " + kBin + "/" + node + common + " >/dev/null 2>&1"); });
-  const std::string logger = kBin + "/logger --record " + dir + "/killed.mcap" + common;
+        [=] { run("timeout 8 " + program(node) + common + " >/dev/null 2>&1"); });
+  const std::string logger = program("logger") + " --record " + dir + "/killed.mcap" + common;
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", ("exec " + logger + " >/dev/null 2>&1").c_str(), nullptr);
@@ -1163,13 +1163,13 @@ TEST(DistributedCell, WrongRobotControllerIsDetectedAndReported) {
                                 domain, "w/");
   std::vector<std::thread> nodes;
   std::string plant_output;
-  nodes.emplace_back([&] { run("timeout 6 " + kBin + "/trajectory" + delta + " 2>/dev/null"); });
-  nodes.emplace_back([&] { run("timeout 6 " + kBin + "/supervisor" + delta + " 2>/dev/null"); });
+  nodes.emplace_back([&] { run("timeout 6 " + program("trajectory") + delta + " 2>/dev/null"); });
+  nodes.emplace_back([&] { run("timeout 6 " + program("supervisor") + delta + " 2>/dev/null"); });
   nodes.emplace_back(
-      [&] { run("timeout 6 " + kBin + "/controller" + arrow + " 2>" + dir + "/controller.log"); });
+      [&] { run("timeout 6 " + program("controller") + arrow + " 2>" + dir + "/controller.log"); });
   nodes.emplace_back([&] {
     plant_output =
-        run("timeout 6 " + kBin + "/plant_server --state-readers 2" + delta + " 2>/dev/null");
+        run("timeout 6 " + program("plant_server") + " --state-readers 2" + delta + " 2>/dev/null");
   });
   for (auto& t : nodes) t.join();
   const std::string log = run("cat " + dir + "/controller.log");

@@ -204,7 +204,7 @@ TEST(PkmctlSecurity, ASecureGraphOnAnotherDomainOrPrefixIsRefusedBeforeAnythingS
 }
 
 // A realtime composed process on Fast DDS is refused by `pkmctl launch` before any process
-// starts (pkm_process would refuse it; the other nodes would have run without it), and leaves no
+// starts (pkm-process would refuse it; the other nodes would have run without it), and leaves no
 // run folder.
 TEST(Launch, ARealtimeComposedProcessOnFastDdsIsRefusedBeforeAnythingStarts) {
   const std::string name = "refused_composed_loop_" + std::to_string(getpid());
@@ -307,7 +307,9 @@ nlohmann::json ctrl_c_open_ended_cell(pid_t launch, const std::string& dir) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << text;
   auto report = pkm_test::launch_report(run("cat " + dir + "/launch.json"));
   EXPECT_TRUE(report.is_object()) << text;
-  if (report.is_object()) EXPECT_EQ(report["ok"], true) << text;
+  if (report.is_object()) {
+    EXPECT_EQ(report["ok"], true) << text;
+  }
   return report;
 }
 
@@ -758,7 +760,7 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
   // report (1.5 s: the controller, up 2.5 s after the trajectory, was named absent). The rest are
   // absent.
   auto start_node = [&](const std::string& kind) {
-    const std::string command = "exec " + std::string(PKM_NODE_BIN) + "/" + kind + " --graph " +
+    const std::string command = "exec " + std::string(PKM_NODE_BIN) + "/pkm-" + kind + " --graph " +
                                 graph + " --node " + kind + " > " + dir + "/" + kind + ".log 2>&1";
     const pid_t pid = fork();
     if (pid == 0) {

@@ -133,7 +133,7 @@ struct Cell {
     return text.substr(at, text.find('"', at) - at);
   }
   std::string node(const std::string& program, const std::string& extra = {}) const {
-    return (on_host ? on_host(program) : std::string()) + kBin + "/" + program + " --graph " +
+    return (on_host ? on_host(program) : std::string()) + cell::testing::program(program) + " --graph " +
            graph + " --node " + program + extra;
   }
   /// Starts every node; the trajectory `trajectory_delay_ms` after the others when > 0 (nodes on
@@ -156,7 +156,7 @@ struct Cell {
   void start_composed() {
     nodes.emplace_back(node("trajectory"), dir + "/trajectory.log");
     nodes.emplace_back(node("logger", " --record " + dir + "/run.mcap"), dir + "/logger.log");
-    nodes.emplace_back(kBin + "/pkm_process --graph " + graph +
+    nodes.emplace_back(program("pkm_process") + " --graph " + graph +
                            " --process drive_loop --record plant_server=" + dir + "/plant.csv",
                        dir + "/drive_loop.log");
   }
@@ -347,14 +347,14 @@ inline bool wait_for_supervisor(const Cell& cell, const std::string& state, doub
 inline Process node_process(const std::string& graph, const std::string& dir,
                             const std::string& name, const std::string& program,
                             const std::string& extra = {}) {
-  return Process(kBin + "/" + program + " --graph " + graph + " --node " + name + extra,
+  return Process(cell::testing::program(program) + " --graph " + graph + " --node " + name + extra,
                  dir + "/" + name + ".log");
 }
 
 /// The drive loop's process of a graph with `process { name: "drive_loop" … }`: the plant records
 /// to DIR/plant.csv; its log is DIR/drive_loop.log.
 inline Process drive_loop_process(const std::string& graph, const std::string& dir) {
-  return Process(kBin + "/pkm_process --graph " + graph +
+  return Process(program("pkm_process") + " --graph " + graph +
                      " --process drive_loop --record plant_server=" + dir + "/plant.csv",
                  dir + "/drive_loop.log");
 }

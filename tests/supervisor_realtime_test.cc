@@ -409,7 +409,7 @@ void standby_takes_over(int signal, int slot) {
       std::to_string(kLoopCpu) + " }";
   Cell cell("sup_rt_failover_" + std::to_string(signal), kData + "/small_delta_rt.pbtxt", extra, "",
             slot, kLoopCpu);
-  Process standby(kBin + "/controller --graph " + cell.graph + " --node standby",
+  Process standby(program("controller") + " --graph " + cell.graph + " --node standby",
                   cell.dir + "/standby.log");
   if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
@@ -806,7 +806,7 @@ void a_partition_fails_over_to_the_standby_on_another_host() {
   cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
   cell.pkmctl_host = "a";
   cell.pkmctl_prefix = hosts.exec("a");
-  Process standby(hosts.exec("c") + kBin + "/controller --graph " + cell.graph + " --node standby",
+  Process standby(hosts.exec("c") + program("controller") + " --graph " + cell.graph + " --node standby",
                   cell.dir + "/standby.log");
   if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));

@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 fs::path node_dir() {
   if (const char* env = std::getenv("PKM_NODE_DIR"); env && *env) return env;
   const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
-  if (fs::exists(self / "plant_server")) return self;          // installed: one bindir
+  if (fs::exists(self / "pkm-plant-server")) return self;      // installed: one bindir
   return self.parent_path().parent_path() / "nodes" / "cell";  // the build tree
 }
 

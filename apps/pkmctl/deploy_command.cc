@@ -7,13 +7,14 @@
 #include "commands.h"
 #include "pkm/config/text_proto.h"
 #include "pkm/deploy/bundle.h"
+#include "pkm/layout.h"
 
 namespace pkmctl {
 
 int deploy_command(const std::vector<std::string_view>& args) {
   std::string file, out;
-  pkm::deploy::BundleOptions options;
-  options.bin_dir = std::filesystem::absolute(node_dir()).lexically_normal();
+  pkm::deploy::BundleOptions options;  // the units start the installed package's programs
+  options.package_version = pkm::layout::version();
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string a(args[i]);
     auto value = [&]() -> std::string {
@@ -24,8 +25,10 @@ int deploy_command(const std::vector<std::string_view>& args) {
       out = value();
     else if (a == "--root")
       options.root = value();
-    else if (a == "--bin")
-      options.bin_dir = value();
+    else if (a == "--bin") {  // one's own programs: install.sh checks them, not the package
+      options.bin_dir = std::filesystem::absolute(value()).lexically_normal();
+      options.package_version.clear();
+    }
     else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
@@ -36,7 +39,11 @@ int deploy_command(const std::vector<std::string_view>& args) {
         "expected a GRAPH file and --out DIR (see pkmctl deploy --help)");
   const auto graph = pkm::scenarios::Graph::load(file);
   const auto dirs = pkm::deploy::write_bundles(graph, out, options);
-  std::printf("%s: %zu hosts\n", graph.name().c_str(), dirs.size());
+  std::printf("%s: %zu hosts, the units start %s%s\n", graph.name().c_str(), dirs.size(),
+              options.bin_dir.c_str(),
+              options.package_version.empty()
+                  ? ""
+                  : (" (Debian package pkm-cell " + options.package_version + ")").c_str());
   for (const auto& h : graph.hosts()) {
     std::printf("  %-10s %-15s", h.name().c_str(), h.address().c_str());
     for (const auto& n : graph.nodes())

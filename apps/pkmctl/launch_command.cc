@@ -100,7 +100,7 @@ void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
 }
 
 // What to start on this host: a node alone as its own executable, the nodes of a graph `process`
-// as one pkm_process; the plant's process last, so the others are there when it starts (any
+// as one pkm-process; the plant's process last, so the others are there when it starts (any
 // order works). `args`: everything after --graph GRAPH.
 struct ProcessToStart {
   std::string name, program;
@@ -122,7 +122,7 @@ std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& grap
     auto it = std::find_if(out.begin(), out.end(), [&](const auto& s) { return s.name == name; });
     if (it == out.end()) {
       out.push_back({name,
-                     p ? "pkm_process" : std::string(pkm::scenarios::to_string(n.kind)),
+                     p ? pkm::scenarios::kProcessProgram : pkm::scenarios::program_name(n.kind),
                      {},
                      p ? std::vector<std::string>{"--process", name}
                        : std::vector<std::string>{"--node", n.name}});
@@ -140,7 +140,7 @@ std::vector<ProcessToStart> processes_to_start(const pkm::scenarios::Graph& grap
   return out;
 }
 
-// Before anything starts: a composed process of this host that pkm_process would refuse (a
+// Before anything starts: a composed process of this host that pkm-process would refuse (a
 // realtime one on Fast DDS) fails the launch, leaving no run folder behind.
 void refuse_what_cannot_compose(const pkm::scenarios::Graph& graph, const std::string& host,
                                 const fs::path& run_dir, const std::string& graph_file) {

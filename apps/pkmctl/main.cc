@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "pkm/layout.h"
 
 namespace {
 
@@ -60,7 +61,9 @@ constexpr Command kCommands[] = {
     {"deploy",
      "  deploy GRAPH --out DIR [--root /opt/pkm-cell] [--bin DIR]\n"
      "                                  one bundle per host of a multi-host graph: its DDS\n"
-     "                                  configuration, the graph, systemd units, install.sh\n",
+     "                                  configuration, the graph, systemd units, install.sh;\n"
+     "                                  the units start the pkm-cell package's programs\n"
+     "                                  (/usr/bin, this version), or those in --bin DIR\n",
      pkmctl::deploy_command},
     {"security",
      "  security init GRAPH --out DIR [--days N] [--encrypt-loop]\n"
@@ -143,7 +146,9 @@ void print_usage(std::FILE* out) {
   std::fputs("usage: pkmctl <command> [options]\n       pkmctl <command> --help\n\ncommands:\n",
              out);
   for (const auto& c : kCommands) std::fputs(c.usage, out);
-  std::fputs("  help [COMMAND]                  this text, or one command's usage\n", out);
+  std::fputs("  help [COMMAND]                  this text, or one command's usage\n"
+             "  --version                       the version (the Debian package's)\n",
+             out);
 }
 
 int print_command_usage(const Command& c) {
@@ -163,6 +168,10 @@ int main(int argc, char** argv) {
   if (args.empty()) {
     print_usage(stderr);
     return 2;
+  }
+  if (args[0] == "--version") {
+    std::printf("pkmctl %s\n", pkm::layout::version());
+    return 0;
   }
   if (args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
     if (args.size() > 1)

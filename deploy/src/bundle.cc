@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "pkm/config/text_proto.h"
@@ -59,7 +60,7 @@ bool may_restart(pkm::config::NodeKind kind) {
 }
 
 // What one systemd service runs: a node alone (its own executable), or a graph `process`
-// hosting several (pkm_process, each node setting its own thread's priority and CPU).
+// hosting several (pkm-process, each node setting its own thread's priority and CPU).
 struct Service {
   std::string name, program, what;
   std::vector<scenarios::GraphNode> nodes;
@@ -72,7 +73,7 @@ std::vector<Service> services_of(const scenarios::Graph& graph, const pkm::confi
     if (n.host != host.name()) continue;
     if (const auto* p = graph.process_of(n.name)) {
       if (p->nodes.front() != n.name) continue;  // once per process
-      Service s{p->name, "pkm_process", "process '" + p->name + "' (", {}, true};
+      Service s{p->name, scenarios::kProcessProgram, "process '" + p->name + "' (", {}, true};
       for (const auto& name : p->nodes) {
         s.nodes.push_back(graph.node(name));
         s.what += (s.nodes.size() > 1 ? ", " : "") + name;
@@ -80,8 +81,8 @@ std::vector<Service> services_of(const scenarios::Graph& graph, const pkm::confi
       s.what += ")";
       out.push_back(s);
     } else {
-      const std::string program(scenarios::to_string(n.kind));
-      out.push_back({n.name, program, program + " '" + n.name + "'", {n}, false});
+      const std::string kind(scenarios::to_string(n.kind));
+      out.push_back({n.name, scenarios::program_name(n.kind), kind + " '" + n.name + "'", {n}, false});
     }
   }
   return out;
@@ -179,18 +180,57 @@ std::string target_unit(const scenarios::Graph& graph, const pkm::config::HostSp
   return u.str();
 }
 
+// The programs the units start are there before anything is copied: the pkm-cell package of the
+// bundle's version (dpkg's own record of it, the machine's at $dest), or one's own programs in
+// --bin.
+std::string program_check(const scenarios::Graph& graph, const pkm::config::HostSpec& host,
+                          const BundleOptions& o) {
+  std::ostringstream s;
+  if (!o.package_version.empty()) {
+    const std::string& need = o.package_version;
+    s << "need=" << need << "\n"
+      << "have=$(dpkg-query --admindir=\"$dest/var/lib/dpkg\" -W -f='${Status} ${Version}' "
+         "pkm-cell 2>/dev/null || true)\n"
+      << "case \"$have\" in\n"
+      << "  \"install ok installed $need\") ;;\n"
+      << "  \"install ok installed \"*)\n"
+      << "    echo \"install.sh: this bundle was made for pkm-cell $need, but pkm-cell ${have##* }"
+         " is installed: install pkm-cell $need, or make the bundle again with the installed"
+         " version's pkmctl deploy\" >&2\n    exit 1 ;;\n"
+      << "  *)\n"
+      << "    echo \"install.sh: this bundle needs the Debian package pkm-cell $need, which is not"
+         " installed: apt install ./pkm-cell_${need}_*.deb first\" >&2\n    exit 1 ;;\n"
+      << "esac\n";
+  }
+  std::set<std::string> programs;
+  for (const auto& service : services_of(graph, host))
+    programs.insert((o.bin_dir / service.program).string());
+  s << "for program in";
+  for (const auto& p : programs) s << " " << p;
+  s << "; do\n  [ -x \"$dest$program\" ] || { echo \"install.sh: $program is missing (the units start"
+       " it)\" >&2; exit 1; }\ndone\n";
+  return s.str();
+}
+
 std::string install_script(const scenarios::Graph& graph, const pkm::config::HostSpec& host,
-                           const BundleOptions& o) {
+                           const BundleOptions& o, const std::vector<BundleFile>& files) {
   const fs::path root = o.root / graph.name();
+  std::string copied;  // the bundle's own files: graph, scenario, one's own robot, dds/
+  for (const auto& f : files)
+    if (f.path.parent_path().empty() && f.path != "install.sh") copied += f.path.string() + " ";
   std::ostringstream s;
   s << "#!/bin/sh\n"
     << "# Installs host " << host.name() << "'s part of cell " << graph.name()
     << " (run as root on that machine, from this folder), then:\n"
     << "#   systemctl start " << target_name(graph, host) << "\n"
-    << "set -eu\ncd \"$(dirname \"$0\")\"\n"
-    << "mkdir -p " << root.string() << "\n"
-    << "cp -r graph.pbtxt scenario.pbtxt dds " << root.string() << "/\n"
-    << "cp systemd/* /etc/systemd/system/\n"
+    << "# DESTDIR=DIR install.sh: into the machine whose root is DIR (its programs, its dpkg\n"
+    << "# database, its /etc), systemd left alone.\n"
+    << "set -eu\ncd \"$(dirname \"$0\")\"\ndest=${DESTDIR:-}\n"
+    << program_check(graph, host, o)
+    << "mkdir -p \"$dest" << root.string() << "\" \"$dest/etc/systemd/system\"\n"
+    << "cp -r " << copied << "dds \"$dest" << root.string() << "/\"\n"
+    << "cp systemd/* \"$dest/etc/systemd/system/\"\n"
+    << "[ -n \"$dest\" ] && exit 0\n"
     << "systemctl daemon-reload\n"
     << "systemctl enable " << target_name(graph, host) << "\n";
   return s.str();
@@ -225,7 +265,7 @@ std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
     files.push_back(
         {"systemd/" + service_name(graph, service), service_unit(graph, host, service, options)});
   files.push_back({"systemd/" + target_name(graph, host), target_unit(graph, host)});
-  files.push_back({"install.sh", install_script(graph, host, options), true});
+  files.push_back({"install.sh", install_script(graph, host, options, files), true});
   return files;
 }
 

@@ -175,7 +175,7 @@ TEST(Bundle, RestartPoliciesFitEachRoleAndRealtimeNodesGetTheirScheduling) {
   const auto a = pkm::deploy::host_bundle(g, *g.host("a"), o);
   const std::string plant = file_text(a, "systemd/pkm-three_hosts_delta-plant.service");
   EXPECT_NE(plant.find("Restart=no"), std::string::npos);
-  EXPECT_NE(plant.find("ExecStart=/usr/local/bin/plant_server --graph "
+  EXPECT_NE(plant.find("ExecStart=/usr/bin/pkm-plant-server --graph "
                        "/opt/pkm-cell/three_hosts_delta/graph.pbtxt --node plant\n"),
             std::string::npos)
       << plant;
@@ -235,6 +235,65 @@ TEST(Bundle, OnesOwnRobotTravelsInTheBundle) {
             fs::path(dir + "/bundle/robot.pbtxt").lexically_normal().string());
   EXPECT_EQ(pkm::robots::to_robot_text(loaded.scenario().robot_description()),
             pkm::robots::to_robot_text(g.scenario().robot_description()));
+}
+
+// Issue 32: install.sh installs everything the bundle's graph needs — one's own robot too (it
+// copied graph, scenario and dds/ alone, and the installed scenario named a robot.pbtxt that was
+// not there) — into the machine at $DESTDIR, whose programs it checks first.
+TEST(Bundle, InstallShInstallsWhatTheGraphNeedsOnesOwnRobotToo) {
+  const std::string dir = ::testing::TempDir() + "/install_sh_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string text = file_text_of(kData + "/three_hosts_delta.pbtxt");
+  const std::string scenario_line = "scenario_file: \"small_delta.pbtxt\"";
+  text.replace(text.find(scenario_line), scenario_line.size(),
+               "scenario_file: \"" + kData + "/small_delta.pbtxt\"\nrobot_file: \"" + kData +
+                   "/my_delta_robot.pbtxt\"");
+  std::ofstream(dir + "/graph.pbtxt") << text;
+  const auto g = Graph::load(dir + "/graph.pbtxt");
+  pkm::deploy::BundleOptions o;
+  o.bin_dir = PKM_NODE_BIN_DIR;  // one's own programs (pkmctl deploy --bin)
+  pkm::deploy::write_bundles(g, dir + "/out", o);
+  const std::string dest = dir + "/machine";
+  EXPECT_NE(run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh").find("is missing"),
+            std::string::npos);  // the machine has no programs yet
+  fs::create_directories(fs::path(dest + o.bin_dir.string()).parent_path());
+  fs::create_directory_symlink(o.bin_dir, dest + o.bin_dir.string());
+  const std::string out = run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh");
+  ASSERT_NE(out.find("(exit 0)"), std::string::npos) << out;
+  const fs::path installed = dest + (o.root / g.name()).string();
+  const auto loaded = Graph::load(installed / "graph.pbtxt");
+  EXPECT_EQ(loaded.scenario().robot_name(), "my_delta");
+  EXPECT_TRUE(fs::exists(installed / "dds/cyclone.xml"));
+  EXPECT_TRUE(fs::exists(dest + "/etc/systemd/system/" + pkm::deploy::target_name(g, *g.host("b"))));
+}
+
+// Issue 32: a bundle made for the pkm-cell package installs over that version only: dpkg's record
+// of the machine says which is installed.
+TEST(Bundle, InstallShRefusesAMachineWithoutThePackagesVersion) {
+  const std::string dir = ::testing::TempDir() + "/install_pkg_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  const auto g = Graph::load(kData + "/three_hosts_delta.pbtxt");
+  pkm::deploy::BundleOptions o;
+  o.package_version = "0.1.0";
+  pkm::deploy::write_bundles(g, dir + "/out", o);
+  const std::string dest = dir + "/machine";
+  fs::create_directories(dest + "/var/lib/dpkg");
+  std::ofstream(dest + "/var/lib/dpkg/status") << "";
+  const std::string install = "DESTDIR=" + dest + " sh " + dir + "/out/a/install.sh";
+  std::string out = run(install);
+  EXPECT_NE(out.find("this bundle needs the Debian package pkm-cell 0.1.0, which is not "
+                     "installed: apt install ./pkm-cell_0.1.0_*.deb first\n\n(exit 1)"),
+            std::string::npos)
+      << out;
+  std::ofstream(dest + "/var/lib/dpkg/status")
+      << "Package: pkm-cell\nStatus: install ok installed\nArchitecture: amd64\n"
+         "Version: 0.0.9\nMaintainer: m <m@example.org>\nDescription: d\n\n";
+  out = run(install);
+  EXPECT_NE(out.find("this bundle was made for pkm-cell 0.1.0, but pkm-cell 0.0.9 is installed"),
+            std::string::npos)
+      << out;
+  EXPECT_FALSE(fs::exists(dest + "/etc/systemd/system"));  // nothing copied
 }
 
 // The units as written by `pkmctl deploy` pass systemd's own checker (the node executables of
@@ -299,7 +358,7 @@ TEST(Bundle, TheDriveLoopsUnitsStopBeforeTheHostsOthers) {
   }
 }
 
-// Issue 27: a graph's composed process is one unit (pkm_process --process NAME), its nodes have
+// Issue 27: a graph's composed process is one unit (pkm-process --process NAME), its nodes have
 // none of their own; its threads set their own priorities (the unit allows the highest).
 TEST(Bundle, AComposedProcessIsOneUnit) {
   const std::string path = ::testing::TempDir() + "/composed_hosts.pbtxt";
@@ -323,7 +382,7 @@ TEST(Bundle, AComposedProcessIsOneUnit) {
     }
   EXPECT_EQ(units.size(), 4u) << "trajectory, controller, logger, and the process";
   ASSERT_FALSE(loop.empty());
-  EXPECT_NE(loop.find("/pkm_process --graph "), std::string::npos) << loop;
+  EXPECT_NE(loop.find("/pkm-process --graph "), std::string::npos) << loop;
   EXPECT_NE(loop.find(" --process loop\n"), std::string::npos) << loop;
   EXPECT_NE(loop.find("LimitRTPRIO=80"), std::string::npos) << loop;
   EXPECT_EQ(loop.find("CPUSchedulingPolicy"), std::string::npos) << loop;
@@ -332,7 +391,7 @@ TEST(Bundle, AComposedProcessIsOneUnit) {
   EXPECT_EQ(pkm::deploy::unit_name(g, g.node("supervisor")), "pkm-" + g.name() + "-loop.service");
 }
 
-// A realtime composed process on Fast DDS would be refused by pkm_process on its host: the
+// A realtime composed process on Fast DDS would be refused by pkm-process on its host: the
 // deployment refuses it here, before any bundle is written.
 TEST(Bundle, ARealtimeComposedProcessOnFastDdsIsNoDeployment) {
   for (const std::string backend : {"FASTDDS", "CYCLONE"}) {

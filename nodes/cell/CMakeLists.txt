@@ -8,15 +8,13 @@ target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy 
                       spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
 # The node kinds of this folder as components (component.h): run alone by their executables,
-# or several in one process by nodes/host's pkm_process.
+# or several in one process by nodes/host's pkm-process.
 add_library(pkm_cell_components STATIC trajectory_component.cc controller_component.cc
                                        logger_component.cc recorder.cc)
 target_link_libraries(pkm_cell_components PUBLIC pkm_cell_node PRIVATE pkm_recording
                       $<BUILD_INTERFACE:pkm_warnings>)
 foreach(node trajectory controller logger)
-  add_executable(${node} ${node}_main.cc)
-  target_link_libraries(${node} PRIVATE pkm_cell_components $<BUILD_INTERFACE:pkm_warnings>)
-  install(TARGETS ${node} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  pkm_add_node_program(${node} pkm-${node} SOURCES ${node}_main.cc LIBS pkm_cell_components)
 endforeach()
 
 if(PKM_BUILD_TESTS)

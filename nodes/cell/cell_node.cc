@@ -105,9 +105,9 @@ void Node::apply_scheduling(pkm::config::NodeKind kind) {
                o.cpu >= 0 ? std::to_string(o.cpu) : std::string("any"));
 }
 
-Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
-           const char* extra_usage) {
+Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* extra_usage) {
   loop_.handle_shutdown_signals();
+  const char* program = scenarios::program_name(kind);
   options_ = parse_options(argc, argv, program, extra_usage);
   try {
     graph_ = std::make_shared<const scenarios::Graph>(scenarios::Graph::load(options_.graph));
@@ -115,7 +115,8 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
       const auto of_kind = graph_->nodes_of(kind);
       if (of_kind.size() != 1)
         throw config::ConfigError(options_.graph + ": the graph has " +
-                                  std::to_string(of_kind.size()) + " " + program +
+                                  std::to_string(of_kind.size()) + " " +
+                                  std::string(scenarios::to_string(kind)) +
                                   " nodes: say which with --node NAME");
       options_.node = of_kind.front().name;
     }
@@ -123,23 +124,24 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* progra
     std::fprintf(stderr, "%s: %s\n", program, e.what());
     std::exit(2);
   }
-  start(kind, program);
+  start(kind);
 }
 
-Node::Node(const NodeLaunch& launch, pkm::config::NodeKind kind, const char* program)
+Node::Node(const NodeLaunch& launch, pkm::config::NodeKind kind)
     : options_(launch.options), graph_(launch.graph), composed_(launch.composed) {
-  start(kind, program);
+  start(kind);
 }
 
 // What both constructors share once the graph is loaded: the node's spec, logger, scheduling,
 // participant and the topics every node has.
-void Node::start(pkm::config::NodeKind kind, const char* program) {
+void Node::start(pkm::config::NodeKind kind) {
+  const char* program = scenarios::program_name(kind);
   try {
     spec_ = graph_->node(options_.node);
     if (spec_.kind != kind)
       throw config::ConfigError(options_.graph + ": node '" + spec_.name + "' is a " +
                                 std::string(scenarios::to_string(spec_.kind)) + ", not a " +
-                                program);
+                                std::string(scenarios::to_string(kind)));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", program, e.what());
     std::exit(2);

@@ -58,13 +58,12 @@ std::int64_t now_ns();
 
 class Node {
  public:
-  /// Starts the node `program` of kind `kind` from the command line; exits 2 with a clear
+  /// Starts a node of kind `kind` from its program's command line; exits 2 with a clear
   /// message on a bad option, graph file (file:line:column) or node name.
-  Node(int argc, char** argv, pkm::config::NodeKind kind, const char* program,
-       const char* extra_usage = "");
+  Node(int argc, char** argv, pkm::config::NodeKind kind, const char* extra_usage = "");
   /// Starts node `launch.options.node` (of kind `kind`) in a process that already loaded the
   /// graph; exits 2 with a clear message when the node is not one of kind `kind`.
-  Node(const NodeLaunch& launch, pkm::config::NodeKind kind, const char* program);
+  Node(const NodeLaunch& launch, pkm::config::NodeKind kind);
   ~Node();
 
   const NodeOptions& options() const { return options_; }
@@ -134,7 +133,7 @@ class Node {
   void report_events();
   void publish_event(const msg::Event& event);
   void apply_scheduling(pkm::config::NodeKind kind);
-  void start(pkm::config::NodeKind kind, const char* program);
+  void start(pkm::config::NodeKind kind);
   runtime::NodeLoop loop_;  // first: blocks the shutdown signals before any thread exists
   NodeOptions options_;
   std::shared_ptr<const scenarios::Graph> graph_;

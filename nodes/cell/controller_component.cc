@@ -85,5 +85,5 @@ static int run_controller(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "controller", "",
+const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "",
                                                   run_controller};

@@ -93,5 +93,5 @@ static int run_logger(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kLogger{pkm::config::LOGGER, "logger", "[--record FILE.mcap]",
+const pkm::cell::Component pkm::cell::kLogger{pkm::config::LOGGER, "[--record FILE.mcap]",
                                               run_logger};

@@ -169,5 +169,5 @@ static int run_trajectory(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "trajectory", "",
+const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "",
                                                   run_trajectory};

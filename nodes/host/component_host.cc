@@ -53,7 +53,7 @@ ComponentHost::~ComponentHost() {
 
 void ComponentHost::run_component(Slot& slot) {
   const auto& component = component_of(slot.launch.graph->node(slot.launch.options.node).kind);
-  cell::Node node(slot.launch, component.kind, component.program);
+  cell::Node node(slot.launch, component.kind);
   {
     std::lock_guard<std::mutex> l(lock_);
     slot.loop = &node.loop();
@@ -98,7 +98,7 @@ int ComponentHost::run(std::chrono::milliseconds grace) {
   int code = 0;
   for (const auto& s : slots_) {
     if (!s->finished)
-      std::fprintf(stderr, "pkm_process: node '%s' did not stop within %lld ms: left behind\n",
+      std::fprintf(stderr, "pkm-process: node '%s' did not stop within %lld ms: left behind\n",
                    s->launch.options.node.c_str(), static_cast<long long>(grace.count()));
     code = std::max(code, s->finished ? s->code : 1);
   }

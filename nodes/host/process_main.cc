@@ -1,4 +1,4 @@
-// pkm_process: hosts a graph's `process` section, several nodes in one process (README.md).
+// pkm-process: hosts a graph's `process` section, several nodes in one process (README.md).
 #include <pthread.h>
 #include <csignal>
 #include <cstdio>
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
         std::make_shared<const pkm::scenarios::Graph>(pkm::scenarios::Graph::load(options.graph));
     launches = pkm::host::launches_of(options, graph);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "pkm_process: %s\n", e.what());
+    std::fprintf(stderr, "pkm-process: %s\n", e.what());
     return 2;
   }
   pkm::host::ComponentHost host(std::move(launches));

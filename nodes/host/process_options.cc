@@ -11,11 +11,11 @@
 namespace pkm::host {
 namespace {
 constexpr const char* kUsage =
-    "usage: pkm_process --graph GRAPH --process NAME [--domain D] [--prefix P] "
+    "usage: pkm-process --graph GRAPH --process NAME [--domain D] [--prefix P] "
     "[--record NODE=PATH]...";
 
 [[noreturn]] void bad(const std::string& what) {
-  std::fprintf(stderr, "pkm_process: %s (%s)\n", what.c_str(), kUsage);
+  std::fprintf(stderr, "pkm-process: %s (%s)\n", what.c_str(), kUsage);
   std::exit(2);
 }
 }  // namespace

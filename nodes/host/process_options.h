@@ -1,6 +1,6 @@
 #pragma once
-// pkm_process's command line:
-//   pkm_process --graph GRAPH --process NAME [--domain D] [--prefix P] [--record NODE=PATH]...
+// pkm-process's command line:
+//   pkm-process --graph GRAPH --process NAME [--domain D] [--prefix P] [--record NODE=PATH]...
 #include <map>
 #include <optional>
 #include <string>

@@ -6,9 +6,7 @@ pkm_add_library(pkm_runtime
     src/cyclone_backend.cc src/node_loop.cc src/message_traits.cc src/realtime.cc
     src/security_check.cc
   PUBLIC_DEPS pkm_msgs)
-target_compile_definitions(pkm_runtime PRIVATE
-  PKM_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml"
-  PKM_DEFAULT_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml")
+target_link_libraries(pkm_runtime PRIVATE pkm_layout)  # the shipped DDS profiles
 # Cyclone's DDS Security plugins (Debian 12: beside libddsc in libddsc0debian/, not on the
 # loader's path): their directory, for the participant's security properties.
 find_library(PKM_CYCLONE_SECURITY_AUTH dds_security_auth
@@ -25,7 +23,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(pkm_runtime PRIVATE OpenSSL::Crypto)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml
-  DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/dds)
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/deploy/dds COMPONENT runtime)
 
 if(PKM_BUILD_TESTS)
   # A real second process for the tests: publishes or subscribes JointState on loopback.

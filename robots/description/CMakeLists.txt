@@ -18,7 +18,7 @@ pkm_add_library(pkm_robot_description
   PUBLIC_DEPS pkm_robots pkm_config_proto pkm_config_loader
   TEST test/robot_file_test.cc)
 target_include_directories(pkm_robot_description PRIVATE src)
-install(DIRECTORY files/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/robots)
+install(DIRECTORY files/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pkm_cell/robots COMPONENT runtime)
 if(PKM_BUILD_TESTS)
   target_compile_definitions(robot_file_test PRIVATE
     PKM_ROBOT_FILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/files")

@@ -78,6 +78,23 @@ std::string_view to_string(NodeKind kind) {
   }
 }
 
+const char* program_name(NodeKind kind) {
+  switch (kind) {
+    case pkm::config::PLANT_SERVER:
+      return "pkm-plant-server";
+    case pkm::config::TRAJECTORY:
+      return "pkm-trajectory";
+    case pkm::config::CONTROLLER:
+      return "pkm-controller";
+    case pkm::config::SUPERVISOR:
+      return "pkm-supervisor";
+    case pkm::config::LOGGER:
+      return "pkm-logger";
+    default:
+      return "pkm-unset";
+  }
+}
+
 Graph::Graph(pkm::config::Graph spec, Scenario scenario, fs::path path)
     : spec_(std::move(spec)), scenario_(std::move(scenario)), path_(std::move(path)) {}
 

@@ -10,6 +10,7 @@
 
 #include "pkm/config/text_proto.h"
 #include "pkm/controllers/plugin_loader.h"
+#include "pkm/layout.h"
 #include "pkm/controllers/registry.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
@@ -17,9 +18,6 @@
 #include "pkm/trajectory/hold.h"
 #include "pkm/trajectory/repeated.h"
 
-#ifndef PKM_SCENARIO_DIR
-#define PKM_SCENARIO_DIR "scenarios/files"
-#endif
 
 namespace pkm::scenarios {
 namespace {
@@ -447,7 +445,7 @@ ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
 std::vector<std::filesystem::path> shipped_scenarios() {
   std::vector<std::filesystem::path> files;
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(PKM_SCENARIO_DIR, ec))
+  for (const auto& entry : std::filesystem::directory_iterator(layout::shipped_file("scenarios/files"), ec))
     if (entry.path().extension() == ".pbtxt") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;

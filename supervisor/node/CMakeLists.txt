@@ -5,7 +5,4 @@ add_library(pkm_supervisor_component STATIC supervisor_component.cc supervisor_c
 target_include_directories(pkm_supervisor_component PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_supervisor_component PUBLIC pkm_cell_node PRIVATE pkm_supervisor_core
                       $<BUILD_INTERFACE:pkm_warnings>)
-add_executable(supervisor main.cc)
-target_link_libraries(supervisor PRIVATE pkm_supervisor_component $<BUILD_INTERFACE:pkm_warnings>)
-set_target_properties(supervisor PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/nodes/cell)
-install(TARGETS supervisor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+pkm_add_node_program(supervisor pkm-supervisor SOURCES main.cc LIBS pkm_supervisor_component)

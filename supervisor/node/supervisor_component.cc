@@ -232,5 +232,5 @@ static int run_supervisor(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::supervisor::kSupervisor{pkm::config::SUPERVISOR, "supervisor", "",
+const pkm::cell::Component pkm::supervisor::kSupervisor{pkm::config::SUPERVISOR, "",
                                                         run_supervisor};

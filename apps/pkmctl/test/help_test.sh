@@ -19,5 +19,7 @@ done
 # Not a command: a usage error (2), with the command list on stderr.
 "$pkmctl" frobnicate --help >/dev/null 2>&1; [[ $? -eq 2 ]] || { echo "FAIL: unknown command"; fail=1; }
 "$pkmctl" help frobnicate >/dev/null 2>&1; [[ $? -eq 2 ]] || { echo "FAIL: help of unknown"; fail=1; }
+# --version: the project's version, as the Debian package's.
+[[ $("$pkmctl" --version) =~ ^pkmctl\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || { echo "FAIL: --version"; fail=1; }
 ((fail == 0)) && echo "every command answers --help and -h: $(tr '\n' ' ' <<<"$commands")"
 exit $fail

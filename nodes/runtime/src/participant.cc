@@ -7,15 +7,9 @@
 #include <thread>
 
 #include "backend.h"
+#include "pkm/layout.h"
 #include "pkm/runtime/realtime.h"
 #include "security_check.h"
-
-#ifndef PKM_DEFAULT_DDS_PROFILE
-#define PKM_DEFAULT_DDS_PROFILE "deploy/dds/fastdds_loopback.xml"
-#endif
-#ifndef PKM_DEFAULT_CYCLONE_CONFIG
-#define PKM_DEFAULT_CYCLONE_CONFIG "deploy/dds/cyclone_loopback.xml"
-#endif
 
 namespace pkm::runtime {
 
@@ -94,8 +88,12 @@ void resolve_participant_config(ParticipantConfig& config) {
   const bool cyclone = config.backend == DdsBackend::kCyclone;
   if (config.profile_xml.empty() && config.profile_file.empty()) {
     const char* env = std::getenv(cyclone ? "PKM_CYCLONE_CONFIG" : "PKM_DDS_PROFILE");
+    // The shipped loopback profiles (deploy/dds/), the installed package's own or the tree's.
     config.profile_file =
-        env && *env ? env : (cyclone ? PKM_DEFAULT_CYCLONE_CONFIG : PKM_DEFAULT_DDS_PROFILE);
+        env && *env ? std::string(env)
+                    : layout::shipped_file(cyclone ? "deploy/dds/cyclone_loopback.xml"
+                                                   : "deploy/dds/fastdds_loopback.xml")
+                          .string();
   }
   if (config.profile_xml.empty() && !std::filesystem::exists(config.profile_file))
     throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +

@@ -7,7 +7,9 @@
 //   <host>/dds/cyclone.xml       generate themselves; for DDS tools run on that machine)
 //   <host>/systemd/pkm-<graph>-<node>.service   one per node of the host
 //   <host>/systemd/pkm-<graph>-<host>.target    starts and stops them together
-//   <host>/install.sh            copies the bundle to its root and the units to /etc/systemd
+//   <host>/install.sh            checks the programs (the pkm-cell package of the bundle's
+//                                version), copies the bundle to its root and the units to
+//                                /etc/systemd ($DESTDIR/… when set, without systemctl)
 //
 // Restart policies by role: the logger, the trajectory and the controllers restart on failure
 // (a restarted controller is a newcomer: the supervisor has declared it lost and stopped, and
@@ -25,8 +27,11 @@ namespace pkm::deploy {
 struct BundleOptions {
   /// Where the bundle lives on the cell machine: <root>/<graph name>/ holds graph, scenario, dds.
   std::filesystem::path root = "/opt/pkm-cell";
-  /// Where the node executables are on the cell machine.
-  std::filesystem::path bin_dir = "/usr/local/bin";
+  /// Where the node executables are on the cell machine: the Debian package's by default.
+  std::filesystem::path bin_dir = "/usr/bin";
+  /// The pkm-cell package version the bundle is made for (install.sh refuses any other one);
+  /// empty for programs of one's own in bin_dir (install.sh checks they are there instead).
+  std::string package_version;
   /// Where the logger records (one file per start of its unit: a restart never overwrites).
   std::filesystem::path state_dir = "/var/lib/pkm-cell";
 };

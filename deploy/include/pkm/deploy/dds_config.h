@@ -57,7 +57,7 @@ std::map<std::string, std::string> parse_user_data(const std::string& user_data)
 /// DDS 2.9 — several of its participants in one process at different SCHED_FIFO priorities on
 /// one CPU livelocked there (one of the supervisor's Fast DDS threads at 87 % of the CPU, the
 /// cell never started; its lockstep composition runs). `default_is_cyclone`: what a node
-/// without a `dds { backend }` gets (runtime::resolve_backend). pkm_process refuses such a
+/// without a `dds { backend }` gets (runtime::resolve_backend). pkm-process refuses such a
 /// process, and `pkmctl launch` and `pkmctl deploy` refuse its graph before starting anything.
 std::string why_not_composed(const scenarios::Graph& graph, const scenarios::GraphProcess& process,
                              bool default_is_cyclone);

@@ -39,6 +39,11 @@ std::string machine_name();
 std::string backend_name(pkm::config::DdsBackend backend);
 
 std::string_view to_string(pkm::config::NodeKind kind);
+/// The executable that runs one node of this kind alone: "pkm-plant-server", "pkm-supervisor",
+/// … (the same name in the build tree and installed, on the PATH).
+const char* program_name(pkm::config::NodeKind kind);
+/// The executable that hosts a graph's `process` section (nodes/host).
+inline constexpr const char* kProcessProgram = "pkm-process";
 
 class Graph {
  public:
