@@ -247,5 +247,4 @@ static int run_plant_server(cell::Node& node) {
 }
 
 const pkm::cell::Component pkm::plant_server::kPlantServer{
-    pkm::config::PLANT_SERVER, "[--record CSV] [--state-readers N]",
-    run_plant_server};
+    pkm::config::PLANT_SERVER, "[--record CSV] [--state-readers N]", run_plant_server};

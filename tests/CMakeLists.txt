@@ -116,6 +116,17 @@ add_test(NAME examples.goal_client_against_the_installed_package
     ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> ${pkm_test_data}/hold_delta.pbtxt 232)
 set_tests_properties(examples.goal_client_against_the_installed_package PROPERTIES TIMEOUT 300)
 
+# The Debian packages (issue 32): built, checked (metadata, lintian), installed by dpkg into a
+# temporary root whose programs alone run the main job (same RMSE_T as this tree's) and whose
+# deploy bundles install and verify there. Domain 228.
+add_test(NAME package.debian_packages_install_and_run_the_main_job
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/debian_package_test.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> 228)
+# Serial: CPack strips and compresses every file for ~20 s on both CPUs, which would starve the
+# other tests' lockstep loggers (LIMITS.md).
+set_tests_properties(package.debian_packages_install_and_run_the_main_job PROPERTIES TIMEOUT 600
+  RUN_SERIAL ON)
+
 # A control-law plugin built as a project outside the tree builds it (examples/controller_plugin):
 # the cell's controller node runs it (issue 30).
 foreach(t cell_test supervisor_test)

@@ -307,7 +307,8 @@ void expect_same_as_in_process(const std::string& scenario_file, int n, int doma
     // the suite's other jobs it measured 65 s against 20 s).
     const std::string program = node.substr(0, node.find(' '));
     const std::string command = "timeout 150 " + (on_host ? on_host(program) : std::string()) +
-                                program_command(node) + common + " 2>" + dir + "/" + program + ".log";
+                                program_command(node) + common + " 2>" + dir + "/" + program +
+                                ".log";
     const bool is_plant = node.rfind("plant_server", 0) == 0 ||
                           (node.rfind("pkm_process", 0) == 0 &&
                            std::count(how.composed.begin(), how.composed.end(), "plant_server"));
@@ -404,8 +405,8 @@ TEST(DistributedCell, TheRunWaitsForTheLoggerAndTheRecordingStartsAtCycleZero) {
   std::vector<std::thread> threads;
   auto start = [&](const std::string& program, const std::string& extra) {
     threads.emplace_back([=] {
-      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph + extra + " 2>" + dir +
-                "/" + program + ".log");
+      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph +
+                extra + " 2>" + dir + "/" + program + ".log");
     });
   };
   for (const char* program : {"trajectory", "controller", "supervisor"}) start(program, "");
@@ -445,8 +446,8 @@ TEST(DistributedCell, ASplitRecordingIsCompleteFilesHoldingEveryStateOnce) {
     threads.emplace_back([=] {
       const std::string record =
           std::string(program) == "logger" ? " --record " + dir + "/run.mcap" : std::string();
-      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph + record + " >" + dir +
-                "/" + program + ".out 2>" + dir + "/" + program + ".log");
+      (void)run("timeout 120 " + pkm::cell::testing::program(program) + " --graph " + graph +
+                record + " >" + dir + "/" + program + ".out 2>" + dir + "/" + program + ".log");
     });
   for (auto& t : threads) t.join();
   const auto files = pkm::recording::series_files(dir + "/run.mcap");
@@ -1132,8 +1133,7 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
                                 "plant { lockstep_max_rate_hz: 4000 }");
   std::vector<std::thread> nodes;
   for (const char* node : {"trajectory", "controller", "supervisor", "plant_server"})
-    nodes.emplace_back(
-        [=] { run("timeout 8 " + program(node) + common + " >/dev/null 2>&1"); });
+    nodes.emplace_back([=] { run("timeout 8 " + program(node) + common + " >/dev/null 2>&1"); });
   const std::string logger = program("logger") + " --record " + dir + "/killed.mcap" + common;
   const pid_t pid = fork();
   if (pid == 0) {

@@ -133,8 +133,8 @@ struct Cell {
     return text.substr(at, text.find('"', at) - at);
   }
   std::string node(const std::string& program, const std::string& extra = {}) const {
-    return (on_host ? on_host(program) : std::string()) + cell::testing::program(program) + " --graph " +
-           graph + " --node " + program + extra;
+    return (on_host ? on_host(program) : std::string()) + cell::testing::program(program) +
+           " --graph " + graph + " --node " + program + extra;
   }
   /// Starts every node; the trajectory `trajectory_delay_ms` after the others when > 0 (nodes on
   /// several hosts start in any order).

@@ -806,8 +806,9 @@ void a_partition_fails_over_to_the_standby_on_another_host() {
   cell.on_host = [&](const std::string& program) { return hosts.exec(placement.at(program)); };
   cell.pkmctl_host = "a";
   cell.pkmctl_prefix = hosts.exec("a");
-  Process standby(hosts.exec("c") + program("controller") + " --graph " + cell.graph + " --node standby",
-                  cell.dir + "/standby.log");
+  Process standby(
+      hosts.exec("c") + program("controller") + " --graph " + cell.graph + " --node standby",
+      cell.dir + "/standby.log");
   if (!start_running(cell)) return;  // failed (reported)
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto cut_at = steady_now_ns();

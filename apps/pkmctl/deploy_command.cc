@@ -28,8 +28,7 @@ int deploy_command(const std::vector<std::string_view>& args) {
     else if (a == "--bin") {  // one's own programs: install.sh checks them, not the package
       options.bin_dir = std::filesystem::absolute(value()).lexically_normal();
       options.package_version.clear();
-    }
-    else if (!a.empty() && a[0] != '-' && file.empty())
+    } else if (!a.empty() && a[0] != '-' && file.empty())
       file = a;
     else
       throw pkm::config::ConfigError("unexpected argument '" + a + "' (see pkmctl deploy --help)");

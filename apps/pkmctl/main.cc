@@ -146,9 +146,10 @@ void print_usage(std::FILE* out) {
   std::fputs("usage: pkmctl <command> [options]\n       pkmctl <command> --help\n\ncommands:\n",
              out);
   for (const auto& c : kCommands) std::fputs(c.usage, out);
-  std::fputs("  help [COMMAND]                  this text, or one command's usage\n"
-             "  --version                       the version (the Debian package's)\n",
-             out);
+  std::fputs(
+      "  help [COMMAND]                  this text, or one command's usage\n"
+      "  --version                       the version (the Debian package's)\n",
+      out);
 }
 
 int print_command_usage(const Command& c) {

@@ -82,7 +82,8 @@ std::vector<Service> services_of(const scenarios::Graph& graph, const pkm::confi
       out.push_back(s);
     } else {
       const std::string kind(scenarios::to_string(n.kind));
-      out.push_back({n.name, scenarios::program_name(n.kind), kind + " '" + n.name + "'", {n}, false});
+      out.push_back(
+          {n.name, scenarios::program_name(n.kind), kind + " '" + n.name + "'", {n}, false});
     }
   }
   return out;
@@ -189,7 +190,7 @@ std::string program_check(const scenarios::Graph& graph, const pkm::config::Host
   if (!o.package_version.empty()) {
     const std::string& need = o.package_version;
     s << "need=" << need << "\n"
-      << "have=$(dpkg-query --admindir=\"$dest/var/lib/dpkg\" -W -f='${Status} ${Version}' "
+      << "have=$(dpkg-query --root=\"${dest:-/}\" -W -f='${Status} ${Version}' "
          "pkm-cell 2>/dev/null || true)\n"
       << "case \"$have\" in\n"
       << "  \"install ok installed $need\") ;;\n"
@@ -207,7 +208,8 @@ std::string program_check(const scenarios::Graph& graph, const pkm::config::Host
     programs.insert((o.bin_dir / service.program).string());
   s << "for program in";
   for (const auto& p : programs) s << " " << p;
-  s << "; do\n  [ -x \"$dest$program\" ] || { echo \"install.sh: $program is missing (the units start"
+  s << "; do\n  [ -x \"$dest$program\" ] || { echo \"install.sh: $program is missing (the units "
+       "start"
        " it)\" >&2; exit 1; }\ndone\n";
   return s.str();
 }
@@ -226,8 +228,8 @@ std::string install_script(const scenarios::Graph& graph, const pkm::config::Hos
     << "# DESTDIR=DIR install.sh: into the machine whose root is DIR (its programs, its dpkg\n"
     << "# database, its /etc), systemd left alone.\n"
     << "set -eu\ncd \"$(dirname \"$0\")\"\ndest=${DESTDIR:-}\n"
-    << program_check(graph, host, o)
-    << "mkdir -p \"$dest" << root.string() << "\" \"$dest/etc/systemd/system\"\n"
+    << program_check(graph, host, o) << "mkdir -p \"$dest" << root.string()
+    << "\" \"$dest/etc/systemd/system\"\n"
     << "cp -r " << copied << "dds \"$dest" << root.string() << "/\"\n"
     << "cp systemd/* \"$dest/etc/systemd/system/\"\n"
     << "[ -n \"$dest\" ] && exit 0\n"

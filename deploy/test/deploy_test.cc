@@ -265,7 +265,8 @@ TEST(Bundle, InstallShInstallsWhatTheGraphNeedsOnesOwnRobotToo) {
   const auto loaded = Graph::load(installed / "graph.pbtxt");
   EXPECT_EQ(loaded.scenario().robot_name(), "my_delta");
   EXPECT_TRUE(fs::exists(installed / "dds/cyclone.xml"));
-  EXPECT_TRUE(fs::exists(dest + "/etc/systemd/system/" + pkm::deploy::target_name(g, *g.host("b"))));
+  EXPECT_TRUE(
+      fs::exists(dest + "/etc/systemd/system/" + pkm::deploy::target_name(g, *g.host("b"))));
 }
 
 // Issue 32: a bundle made for the pkm-cell package installs over that version only: dpkg's record

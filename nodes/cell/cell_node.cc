@@ -114,10 +114,9 @@ Node::Node(int argc, char** argv, pkm::config::NodeKind kind, const char* extra_
     if (options_.node.empty()) {  // the one node of this kind, if there is only one
       const auto of_kind = graph_->nodes_of(kind);
       if (of_kind.size() != 1)
-        throw config::ConfigError(options_.graph + ": the graph has " +
-                                  std::to_string(of_kind.size()) + " " +
-                                  std::string(scenarios::to_string(kind)) +
-                                  " nodes: say which with --node NAME");
+        throw config::ConfigError(
+            options_.graph + ": the graph has " + std::to_string(of_kind.size()) + " " +
+            std::string(scenarios::to_string(kind)) + " nodes: say which with --node NAME");
       options_.node = of_kind.front().name;
     }
   } catch (const std::exception& e) {

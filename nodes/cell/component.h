@@ -9,7 +9,7 @@ namespace pkm::cell {
 
 struct Component {
   pkm::config::NodeKind kind;  ///< its executable: scenarios::program_name(kind)
-  const char* extra_usage;  ///< its options beyond the common ones (--help)
+  const char* extra_usage;     ///< its options beyond the common ones (--help)
   /// The node's life, from its start gate to its report, on a started Node; its exit code.
   int (*run)(Node& node);
 };

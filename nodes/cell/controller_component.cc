@@ -85,5 +85,4 @@ static int run_controller(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "",
-                                                  run_controller};
+const pkm::cell::Component pkm::cell::kController{pkm::config::CONTROLLER, "", run_controller};

@@ -169,5 +169,4 @@ static int run_trajectory(cell::Node& node) {
   return 0;
 }
 
-const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "",
-                                                  run_trajectory};
+const pkm::cell::Component pkm::cell::kTrajectory{pkm::config::TRAJECTORY, "", run_trajectory};

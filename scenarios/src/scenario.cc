@@ -10,14 +10,13 @@
 
 #include "pkm/config/text_proto.h"
 #include "pkm/controllers/plugin_loader.h"
-#include "pkm/layout.h"
 #include "pkm/controllers/registry.h"
+#include "pkm/layout.h"
 #include "pkm/references/joint_reference.h"
 #include "pkm/robots/catalogue.h"
 #include "pkm/trajectory/builtin.h"
 #include "pkm/trajectory/hold.h"
 #include "pkm/trajectory/repeated.h"
-
 
 namespace pkm::scenarios {
 namespace {
@@ -445,7 +444,8 @@ ScenarioResult Scenario::run(const std::filesystem::path& csv_dir) const {
 std::vector<std::filesystem::path> shipped_scenarios() {
   std::vector<std::filesystem::path> files;
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(layout::shipped_file("scenarios/files"), ec))
+  for (const auto& entry :
+       std::filesystem::directory_iterator(layout::shipped_file("scenarios/files"), ec))
     if (entry.path().extension() == ".pbtxt") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;

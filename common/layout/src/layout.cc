@@ -33,8 +33,12 @@ fs::path shipped_dir() {
   return dir;
 }
 
-const char* version() { return PKM_VERSION; }
+const char* version() {
+  return PKM_VERSION;
+}
 
-fs::path shipped_file(const fs::path& relative) { return shipped_dir() / relative; }
+fs::path shipped_file(const fs::path& relative) {
+  return shipped_dir() / relative;
+}
 
 }  // namespace pkm::layout

@@ -8,7 +8,8 @@ namespace {
 TEST(Layout, ABuildTreeProgramFindsTheSourceTreesShippedFiles) {
   const auto dir = pkm::layout::shipped_dir();
   EXPECT_EQ(dir, std::filesystem::path(PKM_SOURCE_DIR).lexically_normal());
-  EXPECT_TRUE(std::filesystem::exists(pkm::layout::shipped_file("deploy/dds/cyclone_loopback.xml")));
+  EXPECT_TRUE(
+      std::filesystem::exists(pkm::layout::shipped_file("deploy/dds/cyclone_loopback.xml")));
   EXPECT_TRUE(std::filesystem::exists(
       pkm::layout::shipped_file("scenarios/files/exp6_delta_rise_vs_adaptive_rise_payload.pbtxt")));
 }

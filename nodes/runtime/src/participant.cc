@@ -89,11 +89,11 @@ void resolve_participant_config(ParticipantConfig& config) {
   if (config.profile_xml.empty() && config.profile_file.empty()) {
     const char* env = std::getenv(cyclone ? "PKM_CYCLONE_CONFIG" : "PKM_DDS_PROFILE");
     // The shipped loopback profiles (deploy/dds/), the installed package's own or the tree's.
-    config.profile_file =
-        env && *env ? std::string(env)
-                    : layout::shipped_file(cyclone ? "deploy/dds/cyclone_loopback.xml"
-                                                   : "deploy/dds/fastdds_loopback.xml")
-                          .string();
+    config.profile_file = env && *env
+                              ? std::string(env)
+                              : layout::shipped_file(cyclone ? "deploy/dds/cyclone_loopback.xml"
+                                                             : "deploy/dds/fastdds_loopback.xml")
+                                    .string();
   }
   if (config.profile_xml.empty() && !std::filesystem::exists(config.profile_file))
     throw RuntimeError(who + (cyclone ? "Cyclone DDS configuration " : "DDS profile file ") +
