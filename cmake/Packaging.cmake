@@ -10,6 +10,9 @@
 # installed (the installed-package test builds the examples against them); CPack turns that
 # list into packages, where a debian/ folder would describe it a second time.
 set(CPACK_GENERATOR DEB)
+# CPack packages what is built; it does not build first (`make preinstall`): scripts/package builds
+# before, and the package test must not rebuild the tree under the other tests.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 set(CPACK_PACKAGE_NAME pkm-cell)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 # Each package's description: its first line the synopsis (so no CPACK_PACKAGE_DESCRIPTION_SUMMARY,

@@ -30,6 +30,7 @@ foreach(t cell_test supervisor_test supervisor_realtime_test)
     FIXTURES_REQUIRED "${_ledger}" ENVIRONMENT_MODIFICATION ${pkm_watchdog_300})
 endforeach()
 target_link_libraries(supervisor_test PRIVATE pkm_supervisor_stop)
+target_compile_definitions(supervisor_realtime_test PRIVATE PKM_GRAPH_DIR="${PROJECT_SOURCE_DIR}/deploy/graphs")
 foreach(t cell_test supervisor_test supervisor_realtime_test)
   target_compile_definitions(${t} PRIVATE PKMCTL="$<TARGET_FILE:pkmctl>")
   add_dependencies(${t} pkmctl)
@@ -73,8 +74,10 @@ foreach(t fault_matrix_test fault_matrix_realtime_test)
   target_link_libraries(${t} PRIVATE pkm_scenarios pkm_recording pkm_runtime pkm_test_main
                         nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
   target_compile_definitions(${t} PRIVATE PKM_CELL_BIN_DIR="${pkm_cell_bin}"
-                             PKM_TEST_DATA_DIR="${pkm_test_data}" PKMCTL="$<TARGET_FILE:pkmctl>")
-  add_dependencies(${t} plant_server trajectory controller supervisor logger pkmctl pkm_process)
+                             PKM_TEST_DATA_DIR="${pkm_test_data}" PKMCTL="$<TARGET_FILE:pkmctl>"
+                             PKM_TEST_LAWS="$<TARGET_FILE:pkm_test_laws>")
+  add_dependencies(${t} plant_server trajectory controller supervisor logger pkmctl pkm_process
+                   pkm_test_laws)
 endforeach()
 target_compile_definitions(fault_matrix_realtime_test PRIVATE PKM_FAULT_MATRIX_REALTIME=1)
 gtest_discover_tests(fault_matrix_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300
@@ -129,7 +132,7 @@ set_tests_properties(package.debian_packages_install_and_run_the_main_job PROPER
 
 # A control-law plugin built as a project outside the tree builds it (examples/controller_plugin):
 # the cell's controller node runs it (issue 30).
-foreach(t cell_test supervisor_test)
+foreach(t cell_test supervisor_test supervisor_realtime_test)
   target_compile_definitions(${t} PRIVATE PKM_MY_PD_PLUGIN="$<TARGET_FILE:my_pd>"
     PKM_TEST_LAWS="$<TARGET_FILE:pkm_test_laws>" PKM_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
   add_dependencies(${t} my_pd pkm_test_laws)

@@ -56,8 +56,10 @@ root=$work/root
 mkdir -p "$root/var/lib/dpkg/updates" "$root/var/lib/dpkg/info"
 touch "$root/var/lib/dpkg/status"
 dpkg --root="$root" --force-depends -i "$deb" > "$work/dpkg.log" 2>&1 || fail "dpkg -i: $(cat "$work/dpkg.log")"
-[ -x "$root/usr/bin/pkmctl" ] || fail "no pkmctl in the root"
-[ "$("$root/usr/bin/pkmctl" --version)" = "pkmctl $version" ] || fail "pkmctl --version"
+for program in pkmctl pkm-plant-server pkm-supervisor pkm-controller pkm-trajectory pkm-logger pkm-process; do
+  said=$("$root/usr/bin/$program" --version 2>&1) || fail "$program --version: $said"
+  [ "$said" = "$program $version" ] || fail "$program --version said: $said"
+done
 
 # 5. The main job from the root's programs alone: the source tree (and the build tree in it)
 # hidden under an empty tmpfs in a private mount namespace.

@@ -189,6 +189,26 @@ TEST(FaultMatrix, EffortRateJumpRejected) {
            "kind: EFFORT_SCALE at_cycle: 1500 cycles: 1 value: 0.5", "1 × effort_rate", 49);
 }
 
+// Issue 30: a law of one's own, from a plugin, that goes wrong is any law that goes wrong: the
+// tests' plugin (controllers/test/plugins) PD, from kAt on, returns NaN or never returns from its
+// compute. (The failover to a built-in law after a swap: supervisor_test.cc, APluginLawStuck….)
+void find_the_test_plugins() {
+  setenv("PKM_PLUGIN_PATH", std::filesystem::path(PKM_TEST_LAWS).parent_path().c_str(), 1);
+}
+
+TEST(FaultMatrix, PluginLawNan) {
+  find_the_test_plugins();
+  injected("17_plugin_nan", "NaN from a plugin law (the test plugin's PD)", "—",
+           "small_delta_rt_plugin_nan.pbtxt", "", "", "supervisor: category 0 (non_finite", 50);
+}
+
+TEST(FaultMatrix, PluginLawStuckInItsCompute) {
+  find_the_test_plugins();
+  injected("18_plugin_stuck", "a plugin law stuck in its compute (the test plugin's PD)", "—",
+           "small_delta_rt_plugin_hang.pbtxt", "", "",
+           "supervisor: category 1 (controller 'c0' lost", 51);
+}
+
 // A second writer on the command topic: a second supervisor of the same graph.
 TEST(FaultMatrix, SecondCommandWriter) {
   Cell cell("fm_two_writers", kData + "/small_delta_long.pbtxt",

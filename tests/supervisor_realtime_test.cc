@@ -3,6 +3,7 @@
 // LIVELINESS on its efforts) into the configured controlled stop; a killed supervisor makes the
 // plant's drives remove torque within hold_cycles. Run serially (CTest RUN_SERIAL): the
 // deadlines are real time.
+#include <climits>
 #include <fstream>
 
 #include "launch_json.h"
@@ -659,6 +660,91 @@ TEST(RealtimeCell, TenSecondsAt1kHzCompleteWithEveryNodesDeadlineMisses) {
   EXPECT_EQ(report["plant"]["samples"], 10801) << out;
   EXPECT_GT(report["latency_us"]["count"].get<long long>(), 0) << out;
   std::printf("[figure] latency_us %s\n", report["latency_us"].dump().c_str());
+}
+
+// The main job's graph in real time on a private domain, with a standby running one's own law:
+// examples/controller_plugin's my_pd, in the place of the scenario's controller 0 (RISE, the
+// baseline the graph does not run).
+std::string main_job_with_plugin_standby(const std::string& dir, int domain) {
+  const std::string graph_dir = PKM_GRAPH_DIR;
+  std::string graph = read_text(graph_dir + "/exp6_delta_cell.pbtxt");
+  const std::string scenario_line = "scenario_file: \"";
+  const auto at = graph.find(scenario_line) + scenario_line.size();
+  const auto end = graph.find('"', at);
+  std::string scenario = read_text(graph_dir + "/" + graph.substr(at, end - at));
+  const auto first = scenario.find("controller {");
+  const auto second = scenario.find("controller {", first + 1);
+  scenario.replace(first, second - first,
+                   std::string("controller { label: \"my PD\" law: \"my_pd\" plugin: \"") +
+                       PKM_MY_PD_PLUGIN +
+                       "\" parameter { name: \"kp\" value: 400 } parameter { name: \"kd\" "
+                       "value: 3 } }\n");
+  std::ofstream(dir + "/scenario.pbtxt") << scenario;
+  graph.replace(at, end - at, dir + "/scenario.pbtxt");
+  graph.replace(graph.find("mode: LOCKSTEP"), 14, "mode: REALTIME");
+  const auto dds = graph.find("dds {");
+  graph.replace(dds, graph.find('}', dds) + 1 - dds,
+                "dds { domain: " + std::to_string(domain) + " prefix: \"rt_plugin/\" }");
+  graph +=
+      "node { name: \"ctrl.my_pd\" kind: CONTROLLER controller: 0 controller_id: \"my_pd\" }\n";
+  std::ofstream(dir + "/graph.pbtxt") << graph;
+  return dir + "/graph.pbtxt";
+}
+
+// Issue 30: one's own law swapped into the main job (Delta, 1 kHz, five processes) in real time
+// and back: `pkmctl swap my_pd` 3 s into the run, `pkmctl swap arise` 4 s later; the run ends
+// without a stop, on the built-in law, its whole length scored. Disturbed (counted) when a host
+// stall stopped the run before the first swap.
+TEST(RealtimeCell, APluginLawIsSwappedIntoTheMainJobAndBackInRealTime) {
+  const std::string dir = test_dir("rt_plugin_swap");
+  const std::string graph = main_job_with_plugin_standby(dir, private_domain(14));
+  const pid_t launch = fork();
+  if (launch == 0) {
+    const std::string command = "cd " + dir + " && exec " + PKMCTL + " launch " + graph +
+                                " --json > launch.json 2> launch.err";
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string said;
+  const bool up = supervisor_running(graph, 60, &said);
+  EXPECT_TRUE(up) << said;
+  int in = -1, back = -1;
+  if (up) {
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    const std::string in_out = pkmctl("swap my_pd --graph " + graph, &in);
+    EXPECT_EQ(in, 0) << in_out;
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    const std::string back_out = pkmctl("swap arise --graph " + graph, &back);
+    EXPECT_EQ(back, 0) << back_out;
+  }
+  int status = 0;
+  waitpid(launch, &status, 0);
+  const std::string out = read_text(dir + "/launch.json");
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out << read_text(dir + "/launch.err");
+  const std::string mcap = dir + "/" + report["run_dir"].get<std::string>() + "/run.mcap";
+  const auto events = recorded_events(mcap);
+  std::vector<long long> swaps;
+  for (const auto& e : events)
+    if (e.reason() == msg::REASON_SWAP) swaps.push_back(static_cast<long long>(e.seq()));
+  if (const auto early = stop_before(events, swaps.empty() ? LLONG_MAX : swaps.front());
+      early && swaps.size() < 2) {
+    note_run(true, "stopped at cycle " + std::to_string(early->seq()) + " (" +
+                       early->text().c_str() + "), before the swaps");
+    return;
+  }
+  note_run(false, "swaps at " + (swaps.empty() ? std::string("none") : std::to_string(swaps[0])));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_EQ(report["ok"], true) << out;
+  EXPECT_TRUE(report["stop"].is_null()) << out;
+  ASSERT_EQ(swaps.size(), 2u) << describe(events);
+  EXPECT_EQ(report["active"]["controller"], "arise") << out;
+  EXPECT_EQ(report["plant"]["samples"], 20401) << out;
+  std::printf(
+      "[figure] main job in real time: my_pd swapped in at cycle %lld, back to arise at %lld; "
+      "RMSE_T %.4f mm, %lld missed commands, no stop\n",
+      swaps[0], swaps[1], report["plant"]["rmse_translation_mm"].get<double>(),
+      report["plant"]["missed_commands"].get<long long>());
 }
 
 // The three hosts of the partition tests: the drives' (plant_server, supervisor), the active

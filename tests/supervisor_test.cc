@@ -892,6 +892,20 @@ long long first_cycle_not_of(const SwapRun& run, long long at,
   return -1;
 }
 
+// small_delta_swap.pbtxt with its "soft" controller (1) a plugin law, written to `path`: `law` of
+// `plugin` with the parameter lines `parameters`.
+std::string swap_scenario_with_plugin_soft(const std::string& path, const std::string& law,
+                                           const std::string& plugin,
+                                           const std::string& parameters) {
+  std::string text = read_text(kData + "/small_delta_swap.pbtxt");
+  const auto soft = text.find("controller {\n  label: \"CT soft\"");
+  EXPECT_NE(soft, std::string::npos);
+  text = text.substr(0, soft) + "controller {\n  label: \"" + law + "\"\n  law: \"" + law +
+         "\"\n  plugin: \"" + plugin + "\"\n" + parameters + "}\n";
+  std::ofstream(path) << text;
+  return path;
+}
+
 // Issue 30: one's own law from a plugin (examples/controller_plugin's my_pd, built as a project
 // outside the tree builds it) as the standby of a running lockstep cell: swapped in mid-motion
 // and back, each hand-over bumpless (the first command the one applied, the offset decaying as
@@ -900,16 +914,12 @@ TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
   constexpr double kTau = 0.05, kDt = 1.0 / 500;
   constexpr long long kBack = 9000;
   const std::string dir = test_dir("sup_swap_plugin_scenario");
-  std::string text = read_text(kData + "/small_delta_swap.pbtxt");
-  const auto soft = text.find("controller {\n  label: \"CT soft\"");
-  ASSERT_NE(soft, std::string::npos);
-  text = text.substr(0, soft) + "controller {\n  label: \"my PD\"\n  law: \"my_pd\"\n  plugin: \"" +
-         PKM_MY_PD_PLUGIN +
-         "\"\n  parameter { name: \"kp\" value: 400 }\n  parameter { name: \"kd\" value: 3 }\n}\n";
   // 1 000 cycles/s: the swap back is asked after the first is seen done, 5 s before its cycle.
-  const SwapPlan plan{dir + "/delta_swap_plugin.pbtxt", kBack,
-                      "plant { lockstep_max_rate_hz: 1000 }"};
-  std::ofstream(plan.scenario) << text;
+  const SwapPlan plan{
+      swap_scenario_with_plugin_soft(dir + "/delta_swap_plugin.pbtxt", "my_pd", PKM_MY_PD_PLUGIN,
+                                     "  parameter { name: \"kp\" value: 400 }\n"
+                                     "  parameter { name: \"kd\" value: 3 }\n"),
+      kBack, "plant { lockstep_max_rate_hz: 1000 }"};
   const auto run = run_swap("sup_swap_plugin", 27, "", {}, plan);
   const auto again = run_swap("sup_swap_plugin_again", 28, "", {}, plan);
   const auto d = compare_commands(run.rows, again.rows);
@@ -931,6 +941,69 @@ TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
       k_in, in_check.initial_offset, k_back, back_check.initial_offset, kTau);
   EXPECT_EQ(in_check.mismatches, 0) << in_check.first;
   EXPECT_EQ(back_check.mismatches, 0) << back_check.first;
+}
+
+// Issue 30: a law on trial that stops answering after its swap into a moving cell — the test
+// plugin's PD stuck in its compute from a chosen cycle on — hands the robot back to the built-in
+// law it replaced, listed as the failover (`failover: ["stiff"]`, stiff active at the start): no
+// stop, the run complete, the take-over the swap's bumpless hand-over; the stuck process is the
+// only one that does not end by itself.
+TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) {
+  constexpr double kTau = 0.05, kDt = 1.0 / 500;
+  constexpr long long kHangAt = kSwapAt + 1000;  // 2 s on the plugin law
+  const std::string name = "sup_plugin_hang", dir = test_dir(name);
+  const std::string scenario = swap_scenario_with_plugin_soft(
+      dir + "/delta_plugin_hang.pbtxt", "test_pd", PKM_TEST_LAWS,
+      "  parameter { name: \"kp\" value: 400 }\n  parameter { name: \"kd\" value: 3 }\n"
+      "  parameter { name: \"hang_after_s\" value: " +
+          std::to_string((kHangAt - 0.5) * kDt) + " }\n");
+  const std::string graph =
+      write_graph(dir, scenario, private_domain(34), name + "/",
+                  kStiffAndSoft +
+                      "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n"
+                      "supervisor { failover: [\"stiff\"] effort_deadline_cycles: 20 }\n");
+  std::vector<Process> cell;
+  start_stiff_and_soft(cell, graph, dir);  // supervisor, trajectory, stiff, soft, logger, plant
+  std::string said;
+  ASSERT_TRUE(supervisor_running(graph, 30, &said)) << said;
+  int status = -1;
+  const std::string out =
+      pkmctl("swap soft --at-cycle " + std::to_string(kSwapAt) + " --graph " + graph, &status);
+  EXPECT_EQ(status, 0) << out;
+  for (std::size_t i = 0; i < cell.size(); ++i) {
+    if (i == 3) continue;  // the stuck one
+    EXPECT_EQ(cell[i].wait(), 0) << read_text(dir + "/supervisor.log");
+  }
+  cell[3].signal(SIGKILL);  // still in its law's compute
+  EXPECT_EQ(cell[3].wait(), 128 + SIGKILL) << "the stuck plugin law's process ended by itself";
+
+  const auto robot = pkm::robots::make_robot("delta");
+  const auto rows = read_record(dir + "/plant.csv", robot.num_actuators(), robot.num_dof());
+  const auto events = recorded_events(dir + "/run.mcap");
+  for (const auto& e : events) EXPECT_EQ(e.stop(), msg::STOP_NONE) << describe(events);
+  const auto swap = find_event(events, msg::REASON_SWAP);
+  ASSERT_TRUE(swap) << describe(events);
+  EXPECT_EQ(static_cast<long long>(swap->seq()), kSwapAt);
+  const auto failover = find_event(events, msg::REASON_FAILOVER);
+  ASSERT_TRUE(failover) << describe(events);
+  const auto at = static_cast<long long>(failover->seq());
+  EXPECT_EQ(at, kHangAt) << "lockstep: the state the stuck law never answered";
+  EXPECT_NE(std::string(failover->text()).find("controller 'soft' lost"), std::string::npos)
+      << failover->text();
+  EXPECT_NE(std::string(failover->text()).find("failover to 'stiff'"), std::string::npos);
+  const auto results = recorded<msg::RunResult>(dir + "/run.mcap", "result");
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_FALSE(results[0].fault());
+  EXPECT_EQ(static_cast<long long>(rows.size()), results[0].samples()) << "the run complete";
+  EXPECT_GT(results[0].samples(), kHangAt + 1000);
+  const auto check =
+      check_hand_over(rows, recorded_efforts(dir + "/run.mcap", "stiff", robot.num_actuators()), at,
+                      kDt, kTau, 150);
+  std::printf(
+      "[figure] plugin law in at cycle %lld, stuck from %lld, failover to the built-in law at "
+      "%lld (offset up to %.4f N·m, decayed as exp(-t/%.2f s)), RMSE_T %.4f mm, no stop\n",
+      kSwapAt, kHangAt, at, check.initial_offset, kTau, results[0].rmse_translation_mm());
+  EXPECT_EQ(check.mismatches, 0) << check.first;
 }
 
 // Issue 27: a hot swap between a controller composed with the plant and the supervisor (one

@@ -52,7 +52,7 @@ if(PKM_BUILD_TESTS)
   add_test(NAME pkmctl.deploy_three_hosts COMMAND pkmctl deploy
     ${PROJECT_SOURCE_DIR}/deploy/graphs/exp6_delta_three_hosts.pbtxt --out ${CMAKE_CURRENT_BINARY_DIR}/deploy_out)
   set_tests_properties(pkmctl.deploy_three_hosts PROPERTIES PASS_REGULAR_EXPRESSION
-    "exp6_delta_three_hosts: 3 hosts\n  a +10.77.0.1 +plant supervisor\n.*install.sh, then systemctl start pkm-exp6_delta_three_hosts-a.target.*  b +10.77.0.2 +ctrl.arise\n.*  c +10.77.0.3 +trajectory logger")
+    "exp6_delta_three_hosts: 3 hosts, the units start /usr/bin \\(Debian package pkm-cell [0-9.]+\\)\n  a +10.77.0.1 +plant supervisor\n.*install.sh, then systemctl start pkm-exp6_delta_three_hosts-a.target.*  b +10.77.0.2 +ctrl.arise\n.*  c +10.77.0.3 +trajectory logger")
   add_test(NAME pkmctl.deploy_needs_hosts COMMAND pkmctl deploy ${data}/small_delta_cell.pbtxt --out ${CMAKE_CURRENT_BINARY_DIR}/deploy_none)
   set_tests_properties(pkmctl.deploy_needs_hosts PROPERTIES
     PASS_REGULAR_EXPRESSION "no host sections: a deployment needs to know which machine runs which node")

@@ -453,8 +453,8 @@ TEST(MultiHostGraph, FailoverNamesStandbysOfTheGraph) {
       "node { kind: SUPERVISOR }\nnode { kind: LOGGER }\nnode { kind: PLANT_SERVER }\n";
   expect_error(nodes + "supervisor { failover: [\"z\"] }", 8,
                "no controller node has id 'z'; expected one of: a, b");
-  expect_error(nodes + "supervisor { failover: [\"a\"] }", 8,
-               "'a' is the active controller, not a standby");
+  // The active controller may be listed: the law to fall back on once another is swapped in.
+  EXPECT_EQ(error_of(nodes + "supervisor { failover: [\"a\"] }"), "(no error)");
   expect_error(nodes + "supervisor { failover: [\"b\", \"b\"] }", 8, "'b' is listed twice");
 }
 

@@ -5,7 +5,7 @@ add_library(pkm_cell_node STATIC cell_node.cc event_queue.cc fault_injector.cc c
                                  goal_desk.cc)
 target_include_directories(pkm_cell_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_cell_node PUBLIC pkm_runtime pkm_scenarios pkm_deploy pkm_motions
-                      spdlog::spdlog
+                      pkm_layout spdlog::spdlog
                       PRIVATE $<BUILD_INTERFACE:pkm_warnings>)
 # The node kinds of this folder as components (component.h): run alone by their executables,
 # or several in one process by nodes/host's pkm-process.

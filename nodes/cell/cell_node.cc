@@ -2,6 +2,7 @@
 
 #include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
+#include "pkm/layout.h"
 #include "pkm/runtime/cell_topics.h"
 #include "pkm/runtime/realtime.h"
 
@@ -29,6 +30,10 @@ NodeOptions parse_options(int argc, char** argv, const char* program, const char
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::printf("%s\n", usage_line().c_str());
+      std::exit(0);
+    }
+    if (a == "--version") {
+      std::printf("%s %s\n", program, layout::version());
       std::exit(0);
     }
     if (i + 1 >= argc) {

@@ -6,6 +6,7 @@
 
 #include "pkm/deploy/bundle.h"
 #include "pkm/deploy/dds_config.h"
+#include "pkm/layout.h"
 #include "pkm/runtime/participant.h"
 
 namespace pkm::host {
@@ -26,6 +27,10 @@ ProcessOptions parse_process_options(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::printf("%s\n", kUsage);
+      std::exit(0);
+    }
+    if (a == "--version") {
+      std::printf("%s %s\n", pkm::scenarios::kProcessProgram, pkm::layout::version());
       std::exit(0);
     }
     if (i + 1 >= argc) bad("option " + a + " needs a value");

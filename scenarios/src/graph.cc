@@ -61,38 +61,35 @@ void check_per_actuator(const TextProtoFile* file, const Path& at, const std::st
 
 }  // namespace
 
+namespace {
+// Each node kind's name (graph files, logs, events) and the program that runs one alone.
+struct KindNames {
+  NodeKind kind;
+  const char* name;
+  const char* program;
+};
+constexpr KindNames kKindNames[] = {
+    {pkm::config::PLANT_SERVER, "plant_server", "pkm-plant-server"},
+    {pkm::config::TRAJECTORY, "trajectory", "pkm-trajectory"},
+    {pkm::config::CONTROLLER, "controller", "pkm-controller"},
+    {pkm::config::SUPERVISOR, "supervisor", "pkm-supervisor"},
+    {pkm::config::LOGGER, "logger", "pkm-logger"},
+};
+constexpr KindNames kUnset{pkm::config::NODE_KIND_UNSET, "unset", "pkm-unset"};
+
+const KindNames& names_of(NodeKind kind) {
+  for (const auto& k : kKindNames)
+    if (k.kind == kind) return k;
+  return kUnset;
+}
+}  // namespace
+
 std::string_view to_string(NodeKind kind) {
-  switch (kind) {
-    case pkm::config::PLANT_SERVER:
-      return "plant_server";
-    case pkm::config::TRAJECTORY:
-      return "trajectory";
-    case pkm::config::CONTROLLER:
-      return "controller";
-    case pkm::config::SUPERVISOR:
-      return "supervisor";
-    case pkm::config::LOGGER:
-      return "logger";
-    default:
-      return "unset";
-  }
+  return names_of(kind).name;
 }
 
 const char* program_name(NodeKind kind) {
-  switch (kind) {
-    case pkm::config::PLANT_SERVER:
-      return "pkm-plant-server";
-    case pkm::config::TRAJECTORY:
-      return "pkm-trajectory";
-    case pkm::config::CONTROLLER:
-      return "pkm-controller";
-    case pkm::config::SUPERVISOR:
-      return "pkm-supervisor";
-    case pkm::config::LOGGER:
-      return "pkm-logger";
-    default:
-      return "pkm-unset";
-  }
+  return names_of(kind).program;
 }
 
 Graph::Graph(pkm::config::Graph spec, Scenario scenario, fs::path path)
@@ -343,7 +340,8 @@ std::string active_controller_of(const pkm::config::Graph& spec,
          "no controller node has id '" + active + "'; expected one of: " + join(valid));
   }
 
-  // Failover: standbys that exist, are not the active one, once each.
+  // Failover: standbys that exist, once each. The controller active at the start may be one: it
+  // is a standby once another is swapped in (the known-good law to fall back on).
   {
     std::set<std::string> standbys;
     for (int i = 0; i < spec.supervisor().failover_size(); ++i) {
@@ -354,8 +352,6 @@ std::string active_controller_of(const pkm::config::Graph& spec,
         fail(sat, "failover", i,
              "no controller node has id '" + id + "'; expected one of: " + join(valid));
       }
-      if (id == active)
-        fail(sat, "failover", i, "'" + id + "' is the active controller, not a standby");
       if (!standbys.insert(id).second) fail(sat, "failover", i, "'" + id + "' is listed twice");
     }
     if (spec.supervisor().has_failover_after_cycles() &&

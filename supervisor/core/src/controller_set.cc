@@ -21,10 +21,10 @@ ControllerSet::ControllerSet(const SupervisorConfig& config, const PlantStates& 
   for (const auto& id : config.controllers) slots_.push_back({id, msg::Effort{}});
   active_ = index(config.active);
   if (active_ < 0) throw std::invalid_argument("active controller '" + config.active + "' unknown");
+  // The controller active at the start may be listed: a standby again once another drives (a
+  // law swapped in to try, with the known-good law it replaced to fall back on).
   for (const auto& id : config.failover) {
     if (index(id) < 0) throw std::invalid_argument("failover: no controller '" + id + "'");
-    if (id == config.active)
-      throw std::invalid_argument("failover: '" + id + "' is the active controller");
     failover_.push_back(index(id));
   }
   in_step_.assign(slots_.size(), 1);  // the plant starts once every controller is ready

@@ -109,13 +109,29 @@ TEST(ControllerSet, UnknownControllersAreRefusedByName) {
   Resumption resumption(rig.config, rig.out, events);
   EXPECT_THROW(ControllerSet(rig.config, states, resumption, events), std::invalid_argument);
   rig.config.active = "a";
-  rig.config.failover = {"a"};
+  rig.config.failover = {"z"};
   try {
     ControllerSet set(rig.config, states, resumption, events);
-    ADD_FAILURE() << "the active controller as its own standby was accepted";
+    ADD_FAILURE() << "an unknown standby was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "failover: 'a' is the active controller");
+    EXPECT_STREQ(e.what(), "failover: no controller 'z'");
   }
+}
+
+// Issue 30: the known-good law active at the start, listed as the failover, is no standby while
+// it drives, and the standby to fall back on once a law under trial (b) is swapped in.
+TEST(ControllerSet, TheFirstActiveControllerListedIsTheFailoverOnceAnotherDrives) {
+  CoreRig rig(/*realtime=*/true);
+  rig.config.controllers = {"a", "b"};
+  rig.config.failover = {"a"};
+  Parts p(rig);
+  states_to(p, rig, 10);
+  const int a = p.controllers.index("a"), b = p.controllers.index("b");
+  p.controllers.keep_newest(a, rig.effort("a", 10, 1.0));
+  p.controllers.keep_newest(b, rig.effort("b", 10, 1.0));
+  EXPECT_EQ(p.controllers.healthy_standby(), -1) << "a drives: it is nobody's standby";
+  p.controllers.make_active(b, 10, msg::REASON_SWAP);
+  EXPECT_EQ(p.controllers.healthy_standby(), a);
 }
 
 TEST(ControllerSet, AHealthyStandbyAnswersRecentlyOnTheReferenceWithFiniteEfforts) {
