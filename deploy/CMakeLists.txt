@@ -9,8 +9,7 @@ if(PKM_BUILD_TESTS)
   target_compile_definitions(deploy_test PRIVATE
     PKM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/test/data"
     PKM_GRAPH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/graphs"
-    PKM_NODE_BIN_DIR="${PROJECT_BINARY_DIR}/nodes/cell")
-endif()
-if(PKM_BUILD_TESTS)
-  add_dependencies(deploy_test plant_server trajectory controller supervisor logger)
+    PKM_NODE_BIN_DIR="${PROJECT_BINARY_DIR}/nodes/cell"
+    PKM_TEST_LAWS="$<TARGET_FILE:pkm_test_laws>")  # a graph whose law is a plugin deploys
+  add_dependencies(deploy_test plant_server trajectory controller supervisor logger pkm_test_laws)
 endif()

@@ -114,10 +114,11 @@ set_tests_properties(cell.unknown_process PROPERTIES
 
 # The installed package (find_package(pkm_cell)) builds examples/goal_client, which moves an
 # open-ended cell (issue 29). Domain 232: outside the private ones (10-209) and the launch tests'.
-add_test(NAME examples.goal_client_against_the_installed_package
+add_test(NAME examples.built_against_the_installed_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.sh ${PROJECT_BINARY_DIR}
-    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> ${pkm_test_data}/hold_delta.pbtxt 232)
-set_tests_properties(examples.goal_client_against_the_installed_package PROPERTIES TIMEOUT 300)
+    ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pkmctl> ${pkm_test_data}/hold_delta.pbtxt 232
+    $<TARGET_FILE:supervisor_test> $<TARGET_FILE:cell_test>)
+set_tests_properties(examples.built_against_the_installed_package PROPERTIES TIMEOUT 480)
 
 # The Debian packages (issue 32): built, checked (metadata, lintian), installed by dpkg into a
 # temporary root whose programs alone run the main job (same RMSE_T as this tree's) and whose

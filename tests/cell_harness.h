@@ -22,6 +22,15 @@ inline const std::string kBin = PKM_CELL_BIN_DIR;
 inline const std::string kData = PKM_TEST_DATA_DIR;
 inline const std::string kScenarios = std::string(PKM_TEST_DATA_DIR) + "/../../files";
 
+#ifdef PKM_MY_PD_PLUGIN
+/// The example's plugin law (examples/controller_plugin, my_pd) the tests load: this build's, or
+/// $PKM_MY_PD_PLUGIN — the installed-package test's, built against the installed prefix alone.
+inline std::string my_pd_plugin() {
+  const char* env = std::getenv("PKM_MY_PD_PLUGIN");
+  return env && *env ? env : PKM_MY_PD_PLUGIN;
+}
+#endif
+
 /// A node program's path from its kind's name: "plant_server" → the build tree's
 /// pkm-plant-server, "pkm_process" → pkm-process (scenarios::program_name).
 inline std::string program(std::string kind) {

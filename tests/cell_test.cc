@@ -598,10 +598,11 @@ TEST(DistributedCell, APluginLawEqualsInProcess) {
       read_text(std::string(PKM_EXAMPLES_DIR) + "/controller_plugin/delta_my_pd.pbtxt");
   const std::string bare = "plugin: \"libmy_pd.so\"";
   ASSERT_NE(text.find(bare), std::string::npos);
-  text.replace(text.find(bare), bare.size(), "plugin: \"" + std::string(PKM_MY_PD_PLUGIN) + "\"");
+  text.replace(text.find(bare), bare.size(), "plugin: \"" + my_pd_plugin() + "\"");
   std::ofstream(dir + "/delta_my_pd.pbtxt") << text;
   const auto s = pkm::scenarios::Scenario::load(dir + "/delta_my_pd.pbtxt");
-  EXPECT_EQ(s.spec().controller(0).plugin(), PKM_MY_PD_PLUGIN);
+  EXPECT_EQ(s.spec().controller(0).plugin(), my_pd_plugin());
+  std::printf("[figure] the plugin: %s\n", my_pd_plugin().c_str());
   expect_same_as_in_process(dir + "/delta_my_pd.pbtxt", 3, private_domain(17));
 }
 

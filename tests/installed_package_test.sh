@@ -1,12 +1,15 @@
 #!/bin/bash
 # The installed package, as a project outside the tree uses it: install pkm-cell into a fresh
 # prefix; build examples/controller_plugin against that prefix alone, run its own test, and run
-# its law with pkmctl sim (issue 30); build examples/goal_client the same way and let it move an
-# open-ended cell: every goal succeeds (exit 0), the cell ends as asked (ok), the tracking is
+# its law with pkmctl sim, then in cells (issue 30): that plugin file swapped into a moving
+# lockstep cell and back, bumpless and equal to the bit in two runs, and a lockstep cell with it
+# active from the start equal to the in-process run per sample (the system tests' own checks,
+# given this plugin: $PKM_MY_PD_PLUGIN); build examples/goal_client the same way and let it move
+# an open-ended cell: every goal succeeds (exit 0), the cell ends as asked (ok), the tracking is
 # reported (issue 29).
-#   installed_package_test.sh BUILD_DIR SOURCE_DIR PKMCTL SCENARIO DOMAIN
+#   installed_package_test.sh BUILD_DIR SOURCE_DIR PKMCTL SCENARIO DOMAIN SUPERVISOR_TEST CELL_TEST
 set -euo pipefail
-build=$1 source=$2 pkmctl=$3 scenario=$4 domain=$5
+build=$1 source=$2 pkmctl=$3 scenario=$4 domain=$5 supervisor_test=$6 cell_test=$7
 work=$(mktemp -d "${TMPDIR:-/tmp}/installed-XXXXXX")
 launch=
 finish() {
@@ -46,6 +49,16 @@ print("[figure] plugin law my_pd in pkmctl sim: RMSE_T %.4f mm" % c["rmse_transl
 assert 0 < c["rmse_translation_mm"] < 5, c
 PY
 [ $? = 0 ] || fail "the plugin's run: $(cat "$work/plugin_sim.json")"
+# The same file in cells: the system tests' swap (bumpless, two runs equal) and in-process check.
+for t in "$supervisor_test Supervisor.APluginLawIsSwappedIntoAMovingCellAndBackBumplessly" \
+         "$cell_test DistributedCell.APluginLawEqualsInProcess"; do
+  set -- $t
+  PKM_MY_PD_PLUGIN="$work/plugin/libmy_pd.so" "$1" --gtest_filter="$2" > "$work/cell_run.log" 2>&1 ||
+    fail "$2 with the plugin built against the prefix: $(tail -40 "$work/cell_run.log")"
+  grep -q "^\[figure\] the plugin: $work/plugin/libmy_pd.so$" "$work/cell_run.log" ||
+    fail "$2 did not load the prefix's plugin: $(grep figure "$work/cell_run.log")"
+  grep "^\[figure\]" "$work/cell_run.log" | grep -v "the plugin:" | sed "s/^/  ($2) /"
+done
 
 cd "$work"
 "$pkmctl" launch --scenario "$scenario" --domain "$domain" --json > launch.json 2> launch.err &

@@ -676,7 +676,7 @@ std::string main_job_with_plugin_standby(const std::string& dir, int domain) {
   const auto second = scenario.find("controller {", first + 1);
   scenario.replace(first, second - first,
                    std::string("controller { label: \"my PD\" law: \"my_pd\" plugin: \"") +
-                       PKM_MY_PD_PLUGIN +
+                       my_pd_plugin() +
                        "\" parameter { name: \"kp\" value: 400 } parameter { name: \"kd\" "
                        "value: 3 } }\n");
   std::ofstream(dir + "/scenario.pbtxt") << scenario;

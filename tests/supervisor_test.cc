@@ -916,10 +916,11 @@ TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
   const std::string dir = test_dir("sup_swap_plugin_scenario");
   // 1 000 cycles/s: the swap back is asked after the first is seen done, 5 s before its cycle.
   const SwapPlan plan{
-      swap_scenario_with_plugin_soft(dir + "/delta_swap_plugin.pbtxt", "my_pd", PKM_MY_PD_PLUGIN,
+      swap_scenario_with_plugin_soft(dir + "/delta_swap_plugin.pbtxt", "my_pd", my_pd_plugin(),
                                      "  parameter { name: \"kp\" value: 400 }\n"
                                      "  parameter { name: \"kd\" value: 3 }\n"),
       kBack, "plant { lockstep_max_rate_hz: 1000 }"};
+  std::printf("[figure] the plugin: %s\n", my_pd_plugin().c_str());
   const auto run = run_swap("sup_swap_plugin", 27, "", {}, plan);
   const auto again = run_swap("sup_swap_plugin_again", 28, "", {}, plan);
   const auto d = compare_commands(run.rows, again.rows);

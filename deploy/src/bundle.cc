@@ -36,22 +36,47 @@ std::string target_name(const scenarios::Graph& graph, const pkm::config::HostSp
 
 namespace {
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
+std::string read_file(const fs::path& p) {  // text, or a plugin's bytes
+  std::ifstream in(p, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-// The scenario file's text with its robot replaced by the bundle's robot.pbtxt.
-std::string scenario_on_robot_file(const fs::path& scenario) {
+// The bundle's scenario and what travels with it: one's own robot as robot.pbtxt, each
+// control-law plugin under its file name; the scenario names them so, found beside it (a bare
+// plugin name is looked for beside the scenario first). Unchanged text when nothing travels.
+std::vector<BundleFile> bundled_scenario(const scenarios::Graph& graph, const fs::path& scenario) {
+  const auto& loaded = graph.scenario().spec();  // its plugin paths resolved at load
+  std::vector<BundleFile> files{{"scenario.pbtxt", read_file(scenario)}};
   pkm::config::Scenario spec;
   (void)config::TextProtoFile(scenario, spec);
-  spec.clear_robot();
-  spec.set_robot_file("robot.pbtxt");
+  std::string beside;
+  if (!loaded.robot_file().empty()) {
+    spec.clear_robot();
+    spec.set_robot_file("robot.pbtxt");
+    files.push_back({"robot.pbtxt", read_file(loaded.robot_file())});
+    beside = "its robot (robot.pbtxt)";
+  }
+  for (int i = 0; i < spec.controller_size(); ++i) {
+    if (loaded.controller(i).plugin().empty()) continue;
+    const fs::path plugin = loaded.controller(i).plugin();
+    const std::string name = plugin.filename().string();
+    const auto same = std::find_if(files.begin(), files.end(),
+                                   [&](const BundleFile& f) { return f.path == name; });
+    if (same == files.end())
+      files.push_back({name, read_file(plugin)});
+    else if (same->text != read_file(plugin))
+      throw config::ConfigError(scenario.string() + ": two plugins named " + name +
+                                " (a bundle holds them side by side): rename one");
+    spec.mutable_controller(i)->set_plugin(name);
+    beside += (beside.empty() ? "" : ", ") + std::string("plugin ") + name;
+  }
+  if (beside.empty()) return files;
   std::string text;
   google::protobuf::TextFormat::PrintToString(spec, &text);
-  return "# " + scenario.string() + ", its robot beside it (robot.pbtxt)\n" + text;
+  files.front().text = "# " + scenario.string() + ", with " + beside + " beside it\n" + text;
+  return files;
 }
 
 bool may_restart(pkm::config::NodeKind kind) {
@@ -250,17 +275,14 @@ std::vector<BundleFile> host_bundle(const scenarios::Graph& graph,
                                      graph.effective_text(graph.domain(), graph.prefix()), spec);
   const fs::path scenario = spec.scenario_file();
   spec.set_scenario_file("scenario.pbtxt");
-  // One's own robot (the scenario's robot_file, or the graph's in its place) travels as
-  // robot.pbtxt, named by the bundle's scenario.
-  const std::string& robot_file = graph.scenario().spec().robot_file();
+  // One's own robot (the scenario's robot_file, or the graph's in its place) and the plugins
+  // travel with the scenario (bundled_scenario).
   spec.clear_robot_file();
   std::string text;
   google::protobuf::TextFormat::PrintToString(spec, &text);
   files.push_back({"graph.pbtxt", "# Host " + host.name() + "'s bundle of " +
                                       graph.path().string() + "\n" + text});
-  files.push_back({"scenario.pbtxt",
-                   robot_file.empty() ? read_file(scenario) : scenario_on_robot_file(scenario)});
-  if (!robot_file.empty()) files.push_back({"robot.pbtxt", read_file(robot_file)});
+  for (auto& f : bundled_scenario(graph, scenario)) files.push_back(std::move(f));
   files.push_back({"dds/fastdds.xml", fastdds_profiles(graph.hosts(), host)});
   files.push_back({"dds/cyclone.xml", cyclone_config(graph.hosts(), host)});
   for (const auto& service : services_of(graph, host))
@@ -286,7 +308,7 @@ std::vector<fs::path> write_bundles(const scenarios::Graph& graph, const fs::pat
     const fs::path dir = out / h.name();
     for (const auto& f : host_bundle(graph, h, options)) {
       fs::create_directories((dir / f.path).parent_path());
-      std::ofstream(dir / f.path) << f.text;
+      std::ofstream(dir / f.path, std::ios::binary) << f.text;
       if (f.executable)
         fs::permissions(dir / f.path,
                         fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,

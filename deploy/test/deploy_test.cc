@@ -269,6 +269,43 @@ TEST(Bundle, InstallShInstallsWhatTheGraphNeedsOnesOwnRobotToo) {
       fs::exists(dest + "/etc/systemd/system/" + pkm::deploy::target_name(g, *g.host("b"))));
 }
 
+// Issue 30: a graph whose law is one's own plugin deploys: the plugin travels in every host's
+// bundle (the scenario names it bare, found beside it), install.sh installs it with the graph,
+// and the installed graph loads that copy.
+TEST(Bundle, APluginLawTravelsInTheBundleAndLoadsFromIt) {
+  const std::string dir = ::testing::TempDir() + "/plugin_bundle_" + std::to_string(getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string scenario = file_text_of(kData + "/small_delta.pbtxt");
+  scenario = scenario.substr(0, scenario.find("controller {")) +
+             "controller { label: \"test PD\" law: \"test_pd\" plugin: \"" + PKM_TEST_LAWS +
+             "\" parameter { name: \"kp\" value: 400 } parameter { name: \"kd\" value: 3 } }\n";
+  std::ofstream(dir + "/scenario.pbtxt") << scenario;
+  std::string text = file_text_of(kData + "/three_hosts_delta.pbtxt");
+  const std::string scenario_line = "scenario_file: \"small_delta.pbtxt\"";
+  text.replace(text.find(scenario_line), scenario_line.size(),
+               "scenario_file: \"" + dir + "/scenario.pbtxt\"");
+  std::ofstream(dir + "/graph.pbtxt") << text;
+  const auto g = Graph::load(dir + "/graph.pbtxt");
+  pkm::deploy::BundleOptions o;
+  o.bin_dir = PKM_NODE_BIN_DIR;
+  pkm::deploy::write_bundles(g, dir + "/out", o);
+  const std::string name = fs::path(PKM_TEST_LAWS).filename().string();
+  for (const char* host : {"a", "b", "c"})  // every host loads the whole scenario
+    EXPECT_EQ(file_text_of(dir + "/out/" + host + "/" + name), file_text_of(PKM_TEST_LAWS)) << host;
+  EXPECT_NE(file_text_of(dir + "/out/b/scenario.pbtxt").find("plugin: \"" + name + "\""),
+            std::string::npos);
+  const std::string dest = dir + "/machine";
+  fs::create_directories(fs::path(dest + o.bin_dir.string()).parent_path());
+  fs::create_directory_symlink(o.bin_dir, dest + o.bin_dir.string());
+  const std::string out = run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh");
+  ASSERT_NE(out.find("(exit 0)"), std::string::npos) << out;
+  const fs::path installed = dest + (o.root / g.name()).string();
+  const auto loaded = Graph::load(installed / "graph.pbtxt");
+  EXPECT_EQ(loaded.scenario().spec().controller(0).plugin(),
+            (installed / name).lexically_normal().string());
+}
+
 // Issue 32: a bundle made for the pkm-cell package installs over that version only: dpkg's record
 // of the machine says which is installed.
 TEST(Bundle, InstallShRefusesAMachineWithoutThePackagesVersion) {

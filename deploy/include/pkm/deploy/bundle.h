@@ -2,7 +2,7 @@
 // A deployment bundle: what one cell machine needs to run its part of a graph under systemd.
 //
 //   <host>/graph.pbtxt           the effective graph (its scenario beside it, paths relative)
-//   <host>/scenario.pbtxt
+//   <host>/scenario.pbtxt        (one's own robot.pbtxt and control-law plugins beside it)
 //   <host>/dds/fastdds.xml       that host's DDS configuration for each vendor (what its nodes
 //   <host>/dds/cyclone.xml       generate themselves; for DDS tools run on that machine)
 //   <host>/systemd/pkm-<graph>-<node>.service   one per node of the host
@@ -38,7 +38,7 @@ struct BundleOptions {
 
 struct BundleFile {
   std::filesystem::path path;  ///< relative to the host's bundle folder
-  std::string text;
+  std::string text;  ///< its content: text, or a control-law plugin's bytes
   bool executable = false;
 };
 
