@@ -237,6 +237,20 @@ TEST(Bundle, OnesOwnRobotTravelsInTheBundle) {
             pkm::robots::to_robot_text(g.scenario().robot_description()));
 }
 
+// The machine at dir/machine, with this build's programs where the bundle's units name them
+// (pkmctl deploy --bin): host `host`'s bundle in dir/out installed there by its install.sh;
+// the installed graph folder.
+fs::path install_on_a_machine(const std::string& dir, const std::string& host,
+                              const pkm::deploy::BundleOptions& o, const std::string& graph) {
+  const std::string dest = dir + "/machine";
+  fs::create_directories(fs::path(dest + o.bin_dir.string()).parent_path());
+  if (!fs::exists(dest + o.bin_dir.string()))
+    fs::create_directory_symlink(o.bin_dir, dest + o.bin_dir.string());
+  const std::string out = run("DESTDIR=" + dest + " sh " + dir + "/out/" + host + "/install.sh");
+  EXPECT_NE(out.find("(exit 0)"), std::string::npos) << out;
+  return dest + (o.root / graph).string();
+}
+
 // Issue 32: install.sh installs everything the bundle's graph needs — one's own robot too (it
 // copied graph, scenario and dds/ alone, and the installed scenario named a robot.pbtxt that was
 // not there) — into the machine at $DESTDIR, whose programs it checks first.
@@ -257,11 +271,7 @@ TEST(Bundle, InstallShInstallsWhatTheGraphNeedsOnesOwnRobotToo) {
   const std::string dest = dir + "/machine";
   EXPECT_NE(run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh").find("is missing"),
             std::string::npos);  // the machine has no programs yet
-  fs::create_directories(fs::path(dest + o.bin_dir.string()).parent_path());
-  fs::create_directory_symlink(o.bin_dir, dest + o.bin_dir.string());
-  const std::string out = run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh");
-  ASSERT_NE(out.find("(exit 0)"), std::string::npos) << out;
-  const fs::path installed = dest + (o.root / g.name()).string();
+  const fs::path installed = install_on_a_machine(dir, "b", o, g.name());
   const auto loaded = Graph::load(installed / "graph.pbtxt");
   EXPECT_EQ(loaded.scenario().robot_name(), "my_delta");
   EXPECT_TRUE(fs::exists(installed / "dds/cyclone.xml"));
@@ -295,12 +305,7 @@ TEST(Bundle, APluginLawTravelsInTheBundleAndLoadsFromIt) {
     EXPECT_EQ(file_text_of(dir + "/out/" + host + "/" + name), file_text_of(PKM_TEST_LAWS)) << host;
   EXPECT_NE(file_text_of(dir + "/out/b/scenario.pbtxt").find("plugin: \"" + name + "\""),
             std::string::npos);
-  const std::string dest = dir + "/machine";
-  fs::create_directories(fs::path(dest + o.bin_dir.string()).parent_path());
-  fs::create_directory_symlink(o.bin_dir, dest + o.bin_dir.string());
-  const std::string out = run("DESTDIR=" + dest + " sh " + dir + "/out/b/install.sh");
-  ASSERT_NE(out.find("(exit 0)"), std::string::npos) << out;
-  const fs::path installed = dest + (o.root / g.name()).string();
+  const fs::path installed = install_on_a_machine(dir, "b", o, g.name());
   const auto loaded = Graph::load(installed / "graph.pbtxt");
   EXPECT_EQ(loaded.scenario().spec().controller(0).plugin(),
             (installed / name).lexically_normal().string());
