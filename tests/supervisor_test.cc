@@ -944,22 +944,25 @@ TEST(Supervisor, APluginLawIsSwappedIntoAMovingCellAndBackBumplessly) {
   EXPECT_EQ(back_check.mismatches, 0) << back_check.first;
 }
 
-// Issue 30: a law on trial that stops answering after its swap into a moving cell — the test
-// plugin's PD stuck in its compute from a chosen cycle on — hands the robot back to the built-in
-// law it replaced, listed as the failover (`failover: ["stiff"]`, stiff active at the start): no
-// stop, the run complete, the take-over the swap's bumpless hand-over; the stuck process is the
-// only one that does not end by itself.
-TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) {
+// Issue 30: a law on trial that goes wrong after its swap into a moving cell — the test plugin's
+// PD, from a chosen cycle on, stuck in its compute (hang_after_s) or answering NaN (nan_after_s)
+// — hands the robot back to the built-in law it replaced, listed as the failover
+// (`failover: ["stiff"]`, stiff active at the start): at that very cycle (lockstep), no stop, the
+// run complete, the take-over the swap's bumpless hand-over. A stuck law's process is the only
+// one that does not end by itself.
+void expect_a_plugin_fault_fails_over(const std::string& name, int slot,
+                                      const std::string& fault_parameter) {
   constexpr double kTau = 0.05, kDt = 1.0 / 500;
-  constexpr long long kHangAt = kSwapAt + 1000;  // 2 s on the plugin law
-  const std::string name = "sup_plugin_hang", dir = test_dir(name);
+  constexpr long long kFaultAt = kSwapAt + 1000;  // 2 s on the plugin law
+  const bool stuck = fault_parameter == "hang_after_s";
+  const std::string dir = test_dir(name);
   const std::string scenario = swap_scenario_with_plugin_soft(
-      dir + "/delta_plugin_hang.pbtxt", "test_pd", PKM_TEST_LAWS,
+      dir + "/delta_plugin_fault.pbtxt", "test_pd", PKM_TEST_LAWS,
       "  parameter { name: \"kp\" value: 400 }\n  parameter { name: \"kd\" value: 3 }\n"
-      "  parameter { name: \"hang_after_s\" value: " +
-          std::to_string((kHangAt - 0.5) * kDt) + " }\n");
+      "  parameter { name: \"" +
+          fault_parameter + "\" value: " + std::to_string((kFaultAt - 0.5) * kDt) + " }\n");
   const std::string graph =
-      write_graph(dir, scenario, private_domain(34), name + "/",
+      write_graph(dir, scenario, private_domain(slot), name + "/",
                   kStiffAndSoft +
                       "plant { lockstep_max_rate_hz: 2500 hold_cycles: 50 }\n"
                       "supervisor { failover: [\"stiff\"] effort_deadline_cycles: 20 }\n");
@@ -972,12 +975,13 @@ TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) 
       pkmctl("swap soft --at-cycle " + std::to_string(kSwapAt) + " --graph " + graph, &status);
   EXPECT_EQ(status, 0) << out;
   for (std::size_t i = 0; i < cell.size(); ++i) {
-    if (i == 3) continue;  // the stuck one
+    if (i == 3 && stuck) continue;  // still in its law's compute
     EXPECT_EQ(cell[i].wait(), 0) << read_text(dir + "/supervisor.log");
   }
-  cell[3].signal(SIGKILL);  // still in its law's compute
-  EXPECT_EQ(cell[3].wait(), 128 + SIGKILL) << "the stuck plugin law's process ended by itself";
-
+  if (stuck) {
+    cell[3].signal(SIGKILL);
+    EXPECT_EQ(cell[3].wait(), 128 + SIGKILL) << "the stuck plugin law's process ended by itself";
+  }
   const auto robot = pkm::robots::make_robot("delta");
   const auto rows = read_record(dir + "/plant.csv", robot.num_actuators(), robot.num_dof());
   const auto events = recorded_events(dir + "/run.mcap");
@@ -988,7 +992,7 @@ TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) 
   const auto failover = find_event(events, msg::REASON_FAILOVER);
   ASSERT_TRUE(failover) << describe(events);
   const auto at = static_cast<long long>(failover->seq());
-  EXPECT_EQ(at, kHangAt) << "lockstep: the state the stuck law never answered";
+  EXPECT_EQ(at, kFaultAt) << "lockstep: the state the plugin law failed";
   EXPECT_NE(std::string(failover->text()).find("controller 'soft' lost"), std::string::npos)
       << failover->text();
   EXPECT_NE(std::string(failover->text()).find("failover to 'stiff'"), std::string::npos);
@@ -996,15 +1000,26 @@ TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) 
   ASSERT_EQ(results.size(), 1u);
   EXPECT_FALSE(results[0].fault());
   EXPECT_EQ(static_cast<long long>(rows.size()), results[0].samples()) << "the run complete";
-  EXPECT_GT(results[0].samples(), kHangAt + 1000);
+  EXPECT_GT(results[0].samples(), kFaultAt + 1000);
+  for (const auto& r : rows)
+    for (double c : r.commanded) ASSERT_TRUE(std::isfinite(c)) << "cycle " << r.k;
   const auto check =
       check_hand_over(rows, recorded_efforts(dir + "/run.mcap", "stiff", robot.num_actuators()), at,
                       kDt, kTau, 150);
   std::printf(
-      "[figure] plugin law in at cycle %lld, stuck from %lld, failover to the built-in law at "
-      "%lld (offset up to %.4f N·m, decayed as exp(-t/%.2f s)), RMSE_T %.4f mm, no stop\n",
-      kSwapAt, kHangAt, at, check.initial_offset, kTau, results[0].rmse_translation_mm());
+      "[figure] plugin law in at cycle %lld, %s from %lld, failover to the built-in law at %lld "
+      "(%s; offset up to %.4f N·m, decayed as exp(-t/%.2f s)), RMSE_T %.4f mm, no stop\n",
+      kSwapAt, stuck ? "stuck" : "NaN", kFaultAt, at, failover->text().c_str(),
+      check.initial_offset, kTau, results[0].rmse_translation_mm());
   EXPECT_EQ(check.mismatches, 0) << check.first;
+}
+
+TEST(Supervisor, APluginLawStuckAfterItsSwapFailsOverToTheBuiltInLawItReplaced) {
+  expect_a_plugin_fault_fails_over("sup_plugin_hang", 34, "hang_after_s");
+}
+
+TEST(Supervisor, APluginLawsNanAfterItsSwapFailsOverToTheBuiltInLawItReplaced) {
+  expect_a_plugin_fault_fails_over("sup_plugin_nan_failover", 35, "nan_after_s");
 }
 
 // Issue 27: a hot swap between a controller composed with the plant and the supervisor (one

@@ -666,8 +666,8 @@ TEST(SupervisorCore, BadConfigurationIsRefusedNamingTheField) {
   rig.config.active = "a";
   rig.config.failover = {"z"};
   EXPECT_THROW(rig.make(), std::invalid_argument);
-  rig.config.failover = {"a"};  // the active one is no standby
-  EXPECT_THROW(rig.make(), std::invalid_argument);
+  rig.config.failover = {"a"};  // the first active one: a standby once another drives (issue 30)
+  EXPECT_NO_THROW(rig.make());
 }
 
 // Ten lockstep (or realtime) cycles with "a" active answering 0.5 and standby "b" 2.0.
