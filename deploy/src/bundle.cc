@@ -61,12 +61,12 @@ std::vector<BundleFile> bundled_scenario(const scenarios::Graph& graph, const fs
   for (int i = 0; i < spec.controller_size(); ++i) {
     if (loaded.controller(i).plugin().empty()) continue;
     const fs::path plugin = loaded.controller(i).plugin();
-    const std::string name = plugin.filename().string();
+    const std::string name = plugin.filename().string(), bytes = read_file(plugin);
     const auto same = std::find_if(files.begin(), files.end(),
                                    [&](const BundleFile& f) { return f.path == name; });
     if (same == files.end())
-      files.push_back({name, read_file(plugin)});
-    else if (same->text != read_file(plugin))
+      files.push_back({name, bytes});
+    else if (same->text != bytes)
       throw config::ConfigError(scenario.string() + ": two plugins named " + name +
                                 " (a bundle holds them side by side): rename one");
     spec.mutable_controller(i)->set_plugin(name);
@@ -233,9 +233,8 @@ std::string program_check(const scenarios::Graph& graph, const pkm::config::Host
     programs.insert((o.bin_dir / service.program).string());
   s << "for program in";
   for (const auto& p : programs) s << " " << p;
-  s << "; do\n  [ -x \"$dest$program\" ] || { echo \"install.sh: $program is missing (the units "
-       "start"
-       " it)\" >&2; exit 1; }\ndone\n";
+  s << "; do\n  [ -x \"$dest$program\" ] ||\n"
+       "    { echo \"install.sh: $program is missing (the units start it)\" >&2; exit 1; }\ndone\n";
   return s.str();
 }
 

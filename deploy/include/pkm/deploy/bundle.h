@@ -38,7 +38,7 @@ struct BundleOptions {
 
 struct BundleFile {
   std::filesystem::path path;  ///< relative to the host's bundle folder
-  std::string text;  ///< its content: text, or a control-law plugin's bytes
+  std::string text;            ///< its content: text, or a control-law plugin's bytes
   bool executable = false;
 };
 
