@@ -20,13 +20,15 @@ recording::SplitPolicy split_policy(const config::LoggerSpec& spec) {
   return {.max_bytes = spec.max_file_bytes(), .max_seconds = spec.max_file_seconds()};
 }
 
-// {"messages": N, "state_gaps": G, "files": ["…", …]}: what pkmctl and the tests read.
+// {"messages": N, "state_gaps": G, "repeats_dropped": R, "files": ["…", …]}: what pkmctl and
+// the tests read.
 void print_result(const recording::McapSeries& writer, const cell::Recorder& recorder) {
   std::string files;
   for (const auto& f : writer.files()) files += (files.empty() ? "\"" : ", \"") + f.string() + "\"";
-  std::printf("{\"messages\": %llu, \"state_gaps\": %lld, \"files\": [%s]}\n",
-              static_cast<unsigned long long>(writer.messages()), recorder.state_gaps(),
-              files.c_str());
+  std::printf(
+      "{\"messages\": %llu, \"state_gaps\": %lld, \"repeats_dropped\": %lld, \"files\": [%s]}\n",
+      static_cast<unsigned long long>(writer.messages()), recorder.state_gaps(),
+      recorder.repeats_dropped(), files.c_str());
 }
 
 }  // namespace
@@ -88,8 +90,11 @@ static int run_logger(cell::Node& node) {
   }
   writer.finish();
   print_result(writer, recorder);
-  log.info("cycle {}: done, {} messages in {} file(s), {} state gaps", recorder.last_state(),
-           writer.messages(), writer.files().size(), recorder.state_gaps());
+  log.info(
+      "cycle {}: done, {} messages in {} file(s), {} state gaps, {} repeated deliveries "
+      "not recorded",
+      recorder.last_state(), writer.messages(), writer.files().size(), recorder.state_gaps(),
+      recorder.repeats_dropped());
   return 0;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -9,6 +10,8 @@
 #include "pkm/recording/idl_text.h"
 #include "pkm/runtime/cell_topics.h"
 #include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/qos.h"
+#include "redelivery_filter.h"
 
 namespace pkm::cell {
 namespace {
@@ -31,6 +34,16 @@ std::int64_t publish_stamp(const Msg& m) {
   else
     return 0;
 }
+
+// A transient-local topic's samples may reach a late reader twice (redelivery_filter.h): the
+// filter remembers twice the writer's history, the longest stretch a history can overlap the
+// live samples over (keep-all: a bound).
+std::optional<RedeliveryFilter> redelivery_filter(runtime::TopicKind kind) {
+  const auto qos = runtime::qos_for(kind, 1e-3);
+  if (qos.durability != runtime::Durability::kTransientLocal) return std::nullopt;
+  const int depth = qos.history_depth > 0 ? qos.history_depth : 4096;
+  return RedeliveryFilter(2 * static_cast<std::size_t>(depth));
+}
 }  // namespace
 
 struct Recorder::Channel {
@@ -38,6 +51,7 @@ struct Recorder::Channel {
   virtual std::size_t take(Recorder& r) = 0;
   virtual int matched() = 0;
   std::string topic;
+  std::optional<RedeliveryFilter> repeats;  // transient-local topics only
 };
 
 template <class Msg>
@@ -49,15 +63,18 @@ struct Recorder::TopicChannel final : Channel {
             w.add_schema(runtime::type_name<Msg>(), "omgidl", recording::message_idl()),
             p.topic_name(name), "cdr")) {
     topic = std::string(name);
+    repeats = redelivery_filter(kind);
     // The state in force (newest only): each file of a split recording starts with it.
     if (kind == runtime::TopicKind::kActive || kind == runtime::TopicKind::kResume) w.latch(id);
   }
   std::size_t take(Recorder& r) override {
     std::size_t n = 0;
-    while (reader.take(sample)) {
+    std::uint64_t writer = 0;
+    while (reader.take(sample, writer)) {
       if constexpr (std::is_same_v<Msg, msg::JointState>)
         r.note_state(static_cast<long long>(sample.seq()));
       if (!runtime::serialize(sample, r.bytes_)) continue;
+      if (repeats && !repeats->first_delivery(writer, r.bytes_.data(), r.bytes_.size())) continue;
       const auto now = static_cast<std::uint64_t>(now_ns());
       const auto published = publish_stamp(sample);
       r.writer_.write_message(id, sequence++, now,
@@ -97,6 +114,12 @@ int Recorder::matched(std::string_view topic) const {
   for (const auto& c : channels_)
     if (c->topic == topic) return c->matched();
   throw std::logic_error("Recorder: no topic '" + std::string(topic) + "' in the cell's table");
+}
+
+long long Recorder::repeats_dropped() const {
+  long long n = 0;
+  for (const auto& c : channels_) n += c->repeats ? c->repeats->repeats() : 0;
+  return n;
 }
 
 void Recorder::note_state(long long seq) {

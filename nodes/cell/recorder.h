@@ -32,6 +32,9 @@ class Recorder {
   /// The newest state's seq (−1: none yet) and the seqs missing between the states taken.
   long long last_state() const { return last_state_; }
   long long state_gaps() const { return state_gaps_; }
+  /// The samples not recorded because their writer had delivered them already (a transient-local
+  /// topic's history overlapping its live samples: redelivery_filter.h).
+  long long repeats_dropped() const;
 
  private:
   struct Channel;
