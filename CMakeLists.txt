@@ -28,6 +28,8 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # pkmctl's JSON output
+find_package(zstd REQUIRED)  # the recordings' compressed MCAP chunks
+find_package(ZLIB REQUIRED)  # their CRC-32
 if(PKM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()

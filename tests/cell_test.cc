@@ -1123,7 +1123,8 @@ TEST(MultiHostCell, EachHostsLaunchStartsItsPartAndJoinsTheRest) {
   }
 }
 
-// kill -9 of the logger mid-run leaves a file whose complete records all decode.
+// kill -9 of the logger mid-run leaves a file whose complete chunks all decode, and `pkmctl
+// recover` indexes it.
 TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   const std::string dir = ::testing::TempDir() + "/cell_kill_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
@@ -1145,7 +1146,17 @@ TEST(DistributedCell, KilledLoggerLeavesAReadableRecording) {
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   for (auto& t : nodes) t.join();
-  check_recording(dir + "/killed.mcap", /*complete=*/false, 100);
+  const std::string file = dir + "/killed.mcap";
+  check_recording(file, /*complete=*/false, 100);
+  const auto before = pkm::recording::read_mcap(file);
+  EXPECT_FALSE(pkm::recording::check_index(file).ok);
+  // Issue 31: `pkmctl recover` writes its summary; then it reads as an indexed reader reads.
+  const std::string out = run(std::string(PKMCTL) + " recover " + file + " --json");
+  EXPECT_NE(out.find("\"indexed\":true"), std::string::npos) << out;
+  const auto check = pkm::recording::check_index(file);
+  EXPECT_TRUE(check.ok) << check.error;
+  EXPECT_EQ(check.messages, before.messages.size());
+  check_recording(file, /*complete=*/true, 100);
 }
 
 // A controller configured for ARROW joins a Delta cell: it must refuse the Delta's setpoints and

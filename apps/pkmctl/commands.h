@@ -19,4 +19,5 @@ int topics_command(const std::vector<std::string_view>& args);
 int echo_command(const std::vector<std::string_view>& args);
 int monitor_command(const std::vector<std::string_view>& args);
 int move_command(const std::vector<std::string_view>& args);
+int recover_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

@@ -126,6 +126,13 @@ constexpr Command kCommands[] = {
      "                                  rate, deadline misses, tracking error, efforts against\n"
      "                                  their limits, newest events (q quits)\n",
      pkmctl::monitor_command},
+    {"recover",
+     "  recover FILE.mcap [--out OUT.mcap] [--json]\n"
+     "                                  the summary and indexes for a recording whose logger\n"
+     "                                  was killed: every complete record kept, one cut off at\n"
+     "                                  the end dropped; in place unless --out (exit 1: not an\n"
+     "                                  MCAP file, or a record in it is malformed)\n",
+     pkmctl::recover_command},
     {"robots",
      "  robots [--json]                 the robots (DOF, actuators, parameters, chosen geometry)\n"
      "                                  and the workspace check of every thesis trajectory\n"

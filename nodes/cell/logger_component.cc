@@ -1,8 +1,11 @@
 // logger: records every topic of the cell (cell::Recorder: loop, status, events, rejections,
-// results, resumes, requests, replies) to an MCAP file, flushed every 50 ms so that a killed logger
-// leaves a file whose complete records all decode — or, with the graph's logger.max_file_bytes or
-// max_file_seconds, to a series of complete files (recording::McapSeries), so that a cell that
-// stays up all day never writes one unbounded file. Counts sequence gaps of the state stream.
+// results, resumes, requests, replies) to an indexed MCAP file in zstd chunks (the graph's
+// logger.compression), each written when it holds 1 MiB or is logger.chunk_seconds old (checked
+// every 50 ms), so that a killed logger leaves a file readable up to its last chunk (`pkmctl
+// recover` indexes it) — or, with logger.max_file_bytes or max_file_seconds, to a series of
+// complete files (recording::McapSeries), so that a cell that stays up all day never writes one
+// unbounded file. Counts sequence gaps of the state stream.
+#include <cmath>
 #include <cstdio>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -18,6 +21,14 @@ namespace {
 
 recording::SplitPolicy split_policy(const config::LoggerSpec& spec) {
   return {.max_bytes = spec.max_file_bytes(), .max_seconds = spec.max_file_seconds()};
+}
+
+recording::McapOptions chunk_options(const config::LoggerSpec& spec) {
+  recording::McapOptions o;
+  if (spec.compression() == config::COMPRESSION_NONE) o.compression = recording::Compression::kNone;
+  if (spec.chunk_seconds() > 0)
+    o.chunk_age = std::chrono::milliseconds(std::lround(spec.chunk_seconds() * 1000));
+  return o;
 }
 
 // {"messages": N, "state_gaps": G, "repeats_dropped": R, "files": ["…", …]}: what pkmctl and
@@ -40,8 +51,9 @@ static int run_logger(cell::Node& node) {
   std::string path = node.options().record;
   if (path.empty()) path = node.graph().spec().logger().path();
   if (path.empty()) path = "run.mcap";
-  recording::McapSeries writer(path, "pkm-cell", "pkm-cell logger",
-                               split_policy(node.graph().spec().logger()));
+  const auto& spec = node.graph().spec().logger();
+  recording::McapSeries writer(path, "pkm-cell", "pkm-cell logger", split_policy(spec),
+                               chunk_options(spec));
   cell::Recorder recorder(node.participant(), loop, writer);
   writer.flush();
   auto last_flush = std::chrono::steady_clock::now();

@@ -15,8 +15,12 @@ std::filesystem::path part_path(const std::filesystem::path& path, std::size_t i
 }  // namespace
 
 McapSeries::McapSeries(const std::filesystem::path& path, std::string profile, std::string library,
-                       SplitPolicy policy)
-    : path_(path), profile_(std::move(profile)), library_(std::move(library)), policy_(policy) {
+                       SplitPolicy policy, McapOptions options)
+    : path_(path),
+      profile_(std::move(profile)),
+      library_(std::move(library)),
+      policy_(policy),
+      options_(options) {
   start_file();
 }
 
@@ -25,7 +29,7 @@ McapSeries::~McapSeries() = default;  // the writer finishes its file
 void McapSeries::start_file() {
   files_.push_back(policy_.splits() ? part_path(path_, files_.size()) : path_);
   file_.reset();  // finishes the previous file before the next one is created
-  file_ = std::make_unique<McapWriter>(files_.back(), profile_, library_);
+  file_ = std::make_unique<McapWriter>(files_.back(), profile_, library_, options_);
   // The same ids in every file: add_schema/add_channel number from 1 and 0 in order.
   for (const auto& s : schemas_) file_->add_schema(s.name, s.encoding, s.data);
   for (const auto& c : channels_) file_->add_channel(c.schema_id, c.topic, c.encoding, c.metadata);

@@ -69,17 +69,30 @@ TEST(McapSeries, WithoutAPolicyItIsOneFileAtThePath) {
 
 TEST(McapSeries, SplitBySizeEveryFileCompleteAndNoMessageLostOrTwice) {
   const auto dir = fresh_dir("series_size");
-  McapSeries s(dir / "run.mcap", "pkm", "test", {.max_bytes = 20'000});
+  McapSeries s(dir / "run.mcap", "pkm", "test", {.max_bytes = 20'000},
+               {.compression = Compression::kNone});
   write_run(s);
-  // 1 000 records of 100 + 29 bytes: 129 kB in files that end with the record reaching 20 kB.
-  ASSERT_EQ(s.files().size(), 7u);
+  // 1 000 records of 100 + 29 bytes and their 16-byte index entries: 145 kB in files that end
+  // with the record reaching 20 kB, then the summary (< 1 kB).
+  ASSERT_EQ(s.files().size(), 8u);
   EXPECT_EQ(s.files()[0], dir / "run_0000.mcap");
-  EXPECT_EQ(s.files()[6], dir / "run_0006.mcap");
+  EXPECT_EQ(s.files()[7], dir / "run_0007.mcap");
   for (std::size_t i = 0; i + 1 < s.files().size(); ++i) {
     EXPECT_GE(std::filesystem::file_size(s.files()[i]), 20'000u);
-    EXPECT_LT(std::filesystem::file_size(s.files()[i]), 20'000u + 129 + 200);  // + one record
+    EXPECT_LT(std::filesystem::file_size(s.files()[i]), 20'000u + 145 + 1000);
+    EXPECT_TRUE(check_index(s.files()[i]).ok) << s.files()[i];
   }
   EXPECT_EQ(series_files(dir / "run.mcap"), s.files());
+  expect_every_message_once(read_series(s.files()));
+}
+
+// Compressed, the bound is on the bytes before compression: the files on disk are smaller.
+TEST(McapSeries, SplitBySizeOfCompressedFilesBoundsEachFile) {
+  const auto dir = fresh_dir("series_size_zstd");
+  McapSeries s(dir / "run.mcap", "pkm", "test", {.max_bytes = 20'000});
+  write_run(s);
+  ASSERT_EQ(s.files().size(), 8u);
+  for (const auto& f : s.files()) EXPECT_LT(std::filesystem::file_size(f), 20'000u) << f;
   expect_every_message_once(read_series(s.files()));
 }
 
@@ -123,7 +136,9 @@ TEST(McapSeries, EveryFileStartsWithTheLatchedChannelsNewestMessage) {
 
 TEST(McapSeries, AnEarlierFileIsCompleteWhileTheNextIsWritten) {
   const auto dir = fresh_dir("series_open");
-  McapSeries s(dir / "run.mcap", "pkm", "test", {.max_bytes = 5'000});
+  // A chunk closes at every flush (chunk_age 0): each flushed message is on disk.
+  McapSeries s(dir / "run.mcap", "pkm", "test", {.max_bytes = 5'000},
+               {.chunk_age = std::chrono::milliseconds(0)});
   const auto a = s.add_channel(s.add_schema("A", "omgidl", "struct A {};"), "cell/a", "cdr");
   std::uint8_t payload[100] = {};
   for (std::uint32_t k = 0; k < 60; ++k) s.write_message(a, k, k, 0, payload, sizeof payload);

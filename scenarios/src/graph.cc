@@ -185,6 +185,8 @@ void check_dds_and_plant(pkm::config::Graph& spec, const fs::path& path, const F
     fail({{"logger", -1}}, "max_file_bytes", -1,
          "expected 0 (no bound) or at least 4194304 bytes (4 MiB: every file repeats the "
          "schemas)");
+  if (!(logger.chunk_seconds() >= 0 && logger.chunk_seconds() <= 10))
+    fail({{"logger", -1}}, "chunk_seconds", -1, "expected 0 (0.5 s) or a duration up to 10 s");
 
   // The nodes: defaults, then one name each, the kinds a cell needs.
   if (spec.node().empty()) {

@@ -182,6 +182,14 @@ TEST(Graph, TheLoggersFileBoundsAreCheckedWhereWritten) {
   }
   EXPECT_EQ(error_of_text("split_ok", "logger { max_file_bytes: 4194304 max_file_seconds: 1 }"),
             "(no error)");
+  for (const char* seconds : {"-0.1", "11", "nan"}) {
+    const auto e =
+        error_of_text("chunk", std::string("logger {\n  chunk_seconds: ") + seconds + "\n}");
+    EXPECT_NE(e.find("chunk.pbtxt:3:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("expected 0 (0.5 s) or a duration up to 10 s"), std::string::npos) << e;
+  }
+  EXPECT_EQ(error_of_text("chunk_ok", "logger { chunk_seconds: 2 compression: COMPRESSION_NONE }"),
+            "(no error)");
 }
 
 // A reset's re-timing: its lead and its re-entry are durations in range, reported where written.

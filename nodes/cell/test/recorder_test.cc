@@ -87,8 +87,15 @@ TEST_P(RecorderOnDds, ASampleDeliveredTwiceIsRecordedOnce) {
     runtime::Writer<msg::SetpointBatch> other(trajectory, "setpoint",
                                               runtime::TopicKind::kSetpoint);
     runtime::Writer<msg::JointState> states(trajectory, "state", runtime::TopicKind::kState);
-    ASSERT_TRUE(wait_for(
-        loop, [&] { return recorder.matched("setpoint") == 2 && recorder.matched("state") == 1; }))
+    // Both ends matched: a best-effort state written before its writer knows the reader is lost.
+    for (auto* core : {&setpoints.core(), &other.core(), &states.core()}) loop.watch(*core);
+    ASSERT_TRUE(wait_for(loop,
+                         [&] {
+                           return recorder.matched("setpoint") == 2 &&
+                                  recorder.matched("state") == 1 &&
+                                  setpoints.core().matched() == 1 && other.core().matched() == 1 &&
+                                  states.core().matched() == 1;
+                         }))
         << recorder.matched("setpoint") << " setpoint writers, " << recorder.matched("state")
         << " state";
     msg::JointState state;

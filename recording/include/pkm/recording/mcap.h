@@ -1,14 +1,24 @@
 #pragma once
-// A minimal MCAP (mcap.dev, format version 0) writer and reader: unchunked files — Header,
-// Schema, Channel and Message records, then DataEnd, an empty-summary Footer and the closing
-// magic. Enough for Foxglove/Lichtblick and the mcap CLI, and simple enough that a file cut off
-// by a crash keeps every complete record readable (the reader stops at the first partial one).
-// Messages carry their DDS CDR bytes as is (message encoding "cdr", schema encoding "omgidl").
+// MCAP (mcap.dev, format version 0): a writer of indexed, compressed files and a reader.
+//
+// The writer writes what an indexed reader (Foxglove, Lichtblick, the mcap CLI) seeks in, as the
+// MCAP specification lays it out: the Header, every Schema and Channel, then the messages in
+// Chunk records (zstd through libzstd, or uncompressed), each chunk followed by one Message
+// Index record per channel in it; at the end DataEnd, the summary section (every Schema and
+// Channel again, Statistics, one Chunk Index per chunk), its Summary Offset records and the
+// Footer pointing at both. Schemas and channels come before the first chunk, so a stream reader
+// needs no summary.
+//
+// A chunk closes when it holds `chunk_bytes` or, at a flush(), when it is `chunk_age` old: a
+// killed writer loses its open chunk only (at most `chunk_age` plus one flush period of
+// messages), and the file reads up to its last complete chunk; recover() writes the summary
+// for such a file. Messages carry their DDS CDR bytes as is (message encoding "cdr", schema
+// encoding "omgidl").
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,18 +30,52 @@ enum class Opcode : std::uint8_t {
   kSchema = 0x03,
   kChannel = 0x04,
   kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
+};
+
+enum class Compression { kNone, kZstd };
+
+struct McapOptions {
+  Compression compression = Compression::kZstd;
+  std::size_t chunk_bytes = 1u << 20;        ///< uncompressed bytes at which a chunk closes
+  std::chrono::milliseconds chunk_age{500};  ///< flush() closes an open chunk this old
+  int zstd_level = 3;                        ///< zstd's default: ≈ 100 MB/s on one core here
+};
+
+/// One Chunk Index record: where a chunk is and what it holds.
+struct McapChunkIndex {
+  std::uint64_t message_start_time = 0, message_end_time = 0;
+  std::uint64_t chunk_start_offset = 0, chunk_length = 0;
+  std::map<std::uint16_t, std::uint64_t> message_index_offsets;  ///< channel → file offset
+  std::uint64_t message_index_length = 0;
+  std::string compression;
+  std::uint64_t compressed_size = 0, uncompressed_size = 0;
+};
+
+/// The Statistics record.
+struct McapStatistics {
+  std::uint64_t message_count = 0;
+  std::uint16_t schema_count = 0;
+  std::uint32_t channel_count = 0, attachment_count = 0, metadata_count = 0, chunk_count = 0;
+  std::uint64_t message_start_time = 0, message_end_time = 0;
+  std::map<std::uint16_t, std::uint64_t> channel_message_counts;
 };
 
 class McapWriter {
  public:
   /// Creates the file and writes the magic and Header; throws std::runtime_error on I/O errors.
   McapWriter(const std::filesystem::path& path, const std::string& profile,
-             const std::string& library);
+             const std::string& library, McapOptions options = {});
   ~McapWriter();                           // finish() if not done
   McapWriter(const McapWriter&) = delete;  // owns the file
   McapWriter& operator=(const McapWriter&) = delete;
 
+  /// Ids in order from 1 (schemas) and 0 (channels).
   std::uint16_t add_schema(const std::string& name, const std::string& encoding,
                            const std::string& data);
   std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic,
@@ -39,26 +83,34 @@ class McapWriter {
                             const std::map<std::string, std::string>& metadata = {});
   void write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                      std::uint64_t publish_time_ns, const std::uint8_t* data, std::size_t size);
-  /// Hands buffered records to the OS (a killed process then loses nothing already written).
+  /// Closes the open chunk if it is `chunk_age` old, and hands what was written to the OS (a
+  /// killed process then loses nothing but the open chunk).
   void flush();
-  /// DataEnd, Footer and closing magic.
+  /// The open chunk, DataEnd, the summary, Footer and closing magic.
   void finish();
-  std::uint64_t messages() const { return messages_; }
-  /// Bytes written to the file so far (buffered ones included).
-  std::uint64_t bytes() const { return bytes_; }
+  std::uint64_t messages() const { return statistics_.message_count; }
+  /// Bytes of the file so far, the open chunk counted uncompressed with its index entries.
+  std::uint64_t bytes() const { return bytes_ + chunk_.size() + 16 * chunk_message_count_; }
+  std::uint64_t chunks() const { return chunk_indexes_.size(); }
 
  private:
+  void write(const std::uint8_t* data, std::size_t size);
   void record(Opcode op, const std::vector<std::uint8_t>& body);
-  std::FILE* file_ = nullptr;
-  std::uint16_t next_schema_ = 1, next_channel_ = 0;
-  std::uint64_t messages_ = 0, bytes_ = 0;
-  bool finished_ = false;
-  std::vector<std::uint8_t> body_;  // reused record buffer
-};
+  void close_chunk();
+  std::vector<std::uint8_t> summary() const;
 
-struct McapRecord {
-  Opcode opcode;
-  std::vector<std::uint8_t> body;
+  std::FILE* file_ = nullptr;
+  McapOptions options_;
+  std::uint64_t bytes_ = 0;
+  bool finished_ = false;
+  std::vector<std::vector<std::uint8_t>> schemas_, channels_;  // record bodies, for the summary
+  McapStatistics statistics_;
+  std::vector<McapChunkIndex> chunk_indexes_;
+  // The open chunk: its records, and per channel (log time, offset in the records).
+  std::vector<std::uint8_t> chunk_, compressed_, body_;
+  std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_messages_;
+  std::uint64_t chunk_start_time_ = 0, chunk_end_time_ = 0, chunk_message_count_ = 0;
+  std::chrono::steady_clock::time_point chunk_opened_;
 };
 
 struct McapMessage {
@@ -70,23 +122,53 @@ struct McapMessage {
 struct McapChannel {
   std::uint16_t id, schema_id;
   std::string topic, message_encoding;
+  std::map<std::string, std::string> metadata;
 };
 struct McapSchema {
   std::uint16_t id;
   std::string name, encoding, data;
 };
 
-/// What a file holds, read record by record.
+/// What a file holds, read from the start record by record (chunks decompressed), as a stream
+/// reader does.
 struct McapContents {
   bool leading_magic = false;   ///< starts with the MCAP magic
   bool complete = false;        ///< DataEnd, Footer and closing magic present
   bool truncated_tail = false;  ///< the file ends inside a record (a crash): ignored
   std::string profile, library;
-  std::vector<McapSchema> schemas;
+  std::vector<McapSchema> schemas;  ///< of the data section (the summary's copies not repeated)
   std::vector<McapChannel> channels;
   std::vector<McapMessage> messages;
-  std::string error;  ///< non-empty when a complete record is malformed
+  std::size_t chunks = 0;
+  std::vector<std::string> compressions;  ///< of the chunks, each once ("" = uncompressed)
+  bool has_summary = false;               ///< a Statistics record in the summary
+  McapStatistics statistics;
+  std::vector<McapChunkIndex> chunk_indexes;
+  std::uint64_t valid_bytes = 0;  ///< up to the end of the last complete record
+  std::string error;              ///< non-empty when a complete record is malformed
 };
 McapContents read_mcap(const std::filesystem::path& path);
+
+/// What an indexed reader finds, read as it reads: the Footer, the summary it points at, each
+/// chunk through its Chunk Index, each message through its Message Index.
+struct McapIndexCheck {
+  bool ok = false;
+  std::string error;  ///< what does not agree, when !ok
+  std::uint64_t chunks = 0, messages = 0;
+  bool log_times_in_order = true;  ///< over the messages in the index's order
+};
+McapIndexCheck check_index(const std::filesystem::path& path);
+
+/// Writes `out` from what `in` holds up to its last complete record — every schema, channel and
+/// message, in chunks with their indexes and a summary — for a file whose writer was killed
+/// before its summary. `in` and `out` may be the same path (replaced when done). Throws
+/// std::runtime_error when `in` is no MCAP file or a record in it is malformed.
+struct McapRecovery {
+  std::uint64_t messages = 0, chunks = 0;
+  std::uint64_t dropped_bytes = 0;  ///< of a record cut off at the end
+  bool was_complete = false;
+};
+McapRecovery recover(const std::filesystem::path& in, const std::filesystem::path& out,
+                     McapOptions options = {});
 
 }  // namespace pkm::recording

@@ -1,8 +1,8 @@
 #pragma once
 // A recording as a series of MCAP files, each complete and readable alone: when the file being
-// written reaches the split policy's size or duration, it is finished (DataEnd, Footer, magic)
-// and the next one starts with the same Header, every Schema and every Channel again, under the
-// same ids — so an all-day run is never one unbounded file, and any one file opens in Foxglove
+// written reaches the split policy's size or duration, it is finished (DataEnd, summary, Footer,
+// magic) and the next one starts with the same Header, every Schema and every Channel again, under
+// the same ids — so an all-day run is never one unbounded file, and any one file opens in Foxglove
 // by itself. A latched channel's newest message (the state in force: which controller drives,
 // the resume in force) is written again at the start of each new file, with its own times, so a
 // file read alone still says it. Without a policy the series is one file at the given path, as
@@ -29,7 +29,7 @@ class McapSeries {
  public:
   /// Split: files <stem>_0000<ext>, <stem>_0001<ext>, … beside `path`; else `path` itself.
   McapSeries(const std::filesystem::path& path, std::string profile, std::string library,
-             SplitPolicy policy = {});
+             SplitPolicy policy = {}, McapOptions options = {});
   ~McapSeries();
   McapSeries(const McapSeries&) = delete;
   McapSeries& operator=(const McapSeries&) = delete;
@@ -71,6 +71,7 @@ class McapSeries {
   std::filesystem::path path_;
   std::string profile_, library_;
   SplitPolicy policy_;
+  McapOptions options_;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
   std::vector<std::filesystem::path> files_;

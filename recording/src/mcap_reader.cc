@@ -1,0 +1,179 @@
+#include <algorithm>
+#include <fstream>
+
+#include "mcap_records.h"
+#include "pkm/recording/mcap.h"
+
+namespace pkm::recording {
+using namespace detail;
+namespace {
+
+std::vector<std::uint8_t> file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+McapMessage parse_message(Cursor& c) {
+  McapMessage m;
+  m.channel_id = c.get<std::uint16_t>();
+  m.sequence = c.get<std::uint32_t>();
+  m.log_time_ns = c.get<std::uint64_t>();
+  m.publish_time_ns = c.get<std::uint64_t>();
+  if (c.ok) m.data.assign(c.p, c.end);
+  c.p = c.end;
+  return m;
+}
+
+// A Chunk record's fields; `records` points into the file's bytes.
+struct Chunk {
+  std::uint64_t start_time = 0, end_time = 0, uncompressed_size = 0;
+  std::uint32_t crc = 0;
+  std::string compression;
+  const std::uint8_t* records = nullptr;
+  std::uint64_t records_size = 0;
+};
+
+Chunk parse_chunk(Cursor& c) {
+  Chunk k;
+  k.start_time = c.get<std::uint64_t>();
+  k.end_time = c.get<std::uint64_t>();
+  k.uncompressed_size = c.get<std::uint64_t>();
+  k.crc = c.get<std::uint32_t>();
+  k.compression = c.string();
+  k.records_size = c.get<std::uint64_t>();
+  k.records = c.bytes(k.records_size);
+  return k;
+}
+
+// The chunk's records uncompressed into `out`, or why not.
+std::string unpack(const Chunk& k, std::vector<std::uint8_t>& out) {
+  if (k.compression == "zstd") {
+    if (!zstd_decompress(k.records, k.records_size, k.uncompressed_size, out))
+      return "a zstd chunk does not decompress to its uncompressed_size";
+  } else if (k.compression.empty()) {
+    if (k.records_size != k.uncompressed_size) return "an uncompressed chunk's sizes differ";
+    out.assign(k.records, k.records + k.records_size);
+  } else {
+    return "a chunk compressed with '" + k.compression + "', which this reader does not read";
+  }
+  if (k.crc != 0 && crc32(out.data(), out.size()) != k.crc) return "a chunk's CRC does not match";
+  return {};
+}
+
+// Reads the records of [p, end) into `c` (offsets counted from `begin`); false (c.error set) on
+// a malformed one, true with c.truncated_tail when the bytes end inside a record.
+bool read_records(const std::uint8_t* begin, const std::uint8_t* p, const std::uint8_t* end,
+                  McapContents& c, bool in_chunk, bool& footer, bool& summary);
+
+bool read_record(Opcode op, Cursor& cur, McapContents& c, bool& footer, bool& summary) {
+  switch (op) {
+    case Opcode::kHeader:
+      c.profile = cur.string();
+      c.library = cur.string();
+      break;
+    case Opcode::kSchema:
+      if (!summary) {
+        McapSchema s;
+        s.id = cur.get<std::uint16_t>();
+        s.name = cur.string();
+        s.encoding = cur.string();
+        s.data = cur.string();
+        c.schemas.push_back(std::move(s));
+      }
+      break;
+    case Opcode::kChannel:
+      if (!summary) {
+        McapChannel ch;
+        ch.id = cur.get<std::uint16_t>();
+        ch.schema_id = cur.get<std::uint16_t>();
+        ch.topic = cur.string();
+        ch.message_encoding = cur.string();
+        ch.metadata = cur.string_map();
+        c.channels.push_back(std::move(ch));
+      }
+      break;
+    case Opcode::kMessage:
+      c.messages.push_back(parse_message(cur));
+      break;
+    case Opcode::kChunk: {
+      const Chunk k = parse_chunk(cur);
+      if (!cur.ok) break;
+      std::vector<std::uint8_t> records;
+      if (c.error = unpack(k, records); !c.error.empty()) return false;
+      ++c.chunks;
+      if (std::find(c.compressions.begin(), c.compressions.end(), k.compression) ==
+          c.compressions.end())
+        c.compressions.push_back(k.compression);
+      bool inner_footer = false;
+      const auto* r = records.data();
+      if (!read_records(r, r, r + records.size(), c, true, inner_footer, summary)) return false;
+      if (c.truncated_tail) {
+        c.error = "a chunk ends inside a record";
+        return false;
+      }
+      break;
+    }
+    case Opcode::kDataEnd:
+      summary = true;
+      break;
+    case Opcode::kStatistics:
+      c.has_summary = true;
+      c.statistics = parse_statistics(cur);
+      break;
+    case Opcode::kChunkIndex:
+      c.chunk_indexes.push_back(parse_chunk_index(cur));
+      break;
+    case Opcode::kFooter:
+      footer = true;
+      break;
+    default:
+      break;  // Message Index, Summary Offset and records we do not use: skipped by length
+  }
+  return true;
+}
+
+bool read_records(const std::uint8_t* begin, const std::uint8_t* p, const std::uint8_t* end,
+                  McapContents& c, bool in_chunk, bool& footer, bool& summary) {
+  while (p < end) {
+    if (footer) {  // after the Footer only the closing magic may follow
+      c.complete = end - p == 8 && std::memcmp(p, kMagic, 8) == 0;
+      if (!c.complete) c.error = "bytes after the Footer are not the closing magic";
+      return c.complete;
+    }
+    if (static_cast<std::size_t>(end - p) < kRecordHead) break;
+    Cursor head{p, end};
+    const auto op = static_cast<Opcode>(head.get<std::uint8_t>());
+    const auto len = head.get<std::uint64_t>();
+    if (static_cast<std::uint64_t>(end - head.p) < len) break;
+    Cursor cur{head.p, head.p + len};
+    if (!read_record(op, cur, c, footer, summary)) return false;
+    if (!cur.ok) {
+      c.error = "malformed record at offset " + std::to_string(p - begin) +
+                (in_chunk ? " of a chunk's records" : "");
+      return false;
+    }
+    p = head.p + len;
+    if (!in_chunk) c.valid_bytes = static_cast<std::uint64_t>(p - begin);
+  }
+  c.truncated_tail = p < end;
+  return true;
+}
+
+}  // namespace
+
+McapContents read_mcap(const std::filesystem::path& path) {
+  McapContents c;
+  const auto bytes = file_bytes(path);
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
+    c.error = "no MCAP magic";
+    return c;
+  }
+  c.leading_magic = true;
+  bool footer = false, summary = false;
+  c.valid_bytes = 8;
+  const auto* start = bytes.data();
+  read_records(start, start + 8, start + bytes.size(), c, false, footer, summary);
+  return c;
+}
+
+}  // namespace pkm::recording
