@@ -28,6 +28,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # pkmctl's JSON output
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # DDS Security files; the report's base64
 find_package(zstd REQUIRED)  # the recordings' compressed MCAP chunks
 find_package(ZLIB REQUIRED)  # their CRC-32
 if(PKM_BUILD_TESTS)
@@ -66,6 +67,7 @@ add_subdirectory(sim)
 add_subdirectory(supervisor)
 add_subdirectory(scenarios)
 add_subdirectory(recording)
+add_subdirectory(report)
 add_subdirectory(deploy)
 add_subdirectory(nodes/runtime)
 add_subdirectory(client)

@@ -40,7 +40,7 @@ checks every effort before it reaches the drives.")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME pkm-cell-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-  "pkm-cell (= ${PROJECT_VERSION}), libeigen3-dev, libprotobuf-dev, libspdlog-dev, libfastrtps-dev, libfastcdr-dev, cyclonedds-dev, libssl-dev, libzstd-dev, zlib1g-dev")
+  "pkm-cell (= ${PROJECT_VERSION}), libeigen3-dev, libprotobuf-dev, libspdlog-dev, libfastrtps-dev, libfastcdr-dev, cyclonedds-dev, libssl-dev, libzstd-dev, zlib1g-dev, nlohmann-json3-dev")
 set(CPACK_DEBIAN_DEV_DESCRIPTION
   "pkm-cell: headers, static libraries and CMake package
 What a project outside pkm-cell builds against (find_package(pkm_cell)): its

@@ -1,7 +1,7 @@
 add_executable(pkmctl main.cc robots_command.cc sim_command.cc launch_command.cc
   operator_command.cc deploy_command.cc cell_target.cc inspect_command.cc monitor_command.cc
   security_command.cc launch_report.cc run_folder.cc move_command.cc recording_command.cc)
-target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_client pkm_deploy pkm_recording pkm_layout
+target_link_libraries(pkmctl PRIVATE pkm_scenarios pkm_runtime pkm_client pkm_deploy pkm_recording pkm_report pkm_layout
                       pkm_plant_loop
                       nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pkm_warnings>)
 add_dependencies(pkmctl plant_server trajectory controller supervisor logger pkm_process)

@@ -20,4 +20,5 @@ int echo_command(const std::vector<std::string_view>& args);
 int monitor_command(const std::vector<std::string_view>& args);
 int move_command(const std::vector<std::string_view>& args);
 int recover_command(const std::vector<std::string_view>& args);
+int report_command(const std::vector<std::string_view>& args);
 }  // namespace pkmctl

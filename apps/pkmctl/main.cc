@@ -126,6 +126,17 @@ constexpr Command kCommands[] = {
      "                                  rate, deadline misses, tracking error, efforts against\n"
      "                                  their limits, newest events (q quits)\n",
      pkmctl::monitor_command},
+    {"report",
+     "  report RUN [RUN_B …] [--out DIR] [--json]\n"
+     "                                  a page of figures from a run's recording alone (RUN: its\n"
+     "                                  folder or its .mcap): tracking error, joint error, "
+     "efforts\n"
+     "                                  against their limits, estimates, missed commands and\n"
+     "                                  deadline misses, the events marked, RMSE_T/R/J, the "
+     "graph;\n"
+     "                                  several runs overlaid. Default DIR: beside the first run\n"
+     "                                  (RUN/report); prints where the page is (needs gnuplot)\n",
+     pkmctl::report_command},
     {"recover",
      "  recover FILE.mcap [--out OUT.mcap] [--json]\n"
      "                                  the summary and indexes for a recording whose logger\n"

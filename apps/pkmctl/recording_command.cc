@@ -1,4 +1,5 @@
-// pkmctl recover: the summary and indexes for a recording whose logger was killed.
+// pkmctl recover: the summary and indexes for a recording whose logger was killed; pkmctl report:
+// a run's page of figures from its recording alone.
 #include <cstdio>
 #include <string>
 
@@ -6,6 +7,7 @@
 
 #include "commands.h"
 #include "pkm/recording/mcap.h"
+#include "pkm/report/report.h"
 
 namespace pkmctl {
 
@@ -55,6 +57,59 @@ int recover_command(const std::vector<std::string_view>& args) {
   }
   if (!check.ok) std::fprintf(stderr, "pkmctl recover: %s: %s\n", out.c_str(), check.error.c_str());
   return check.ok ? 0 : 1;
+}
+
+// Where a report goes by default: beside the (first) run, named after what it compares.
+std::filesystem::path default_report_dir(const std::vector<pkm::report::RunData>& runs) {
+  const auto& first = runs.front().source;
+  std::string name = "report";
+  for (std::size_t i = 1; i < runs.size(); ++i) name += "_vs_" + runs[i].label;
+  return first.parent_path() / (first.stem() == "run" ? name : first.stem().string() + "_" + name);
+}
+
+int report_command(const std::vector<std::string_view>& args) {
+  std::vector<std::filesystem::path> inputs;
+  std::filesystem::path out;
+  bool json = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--json")
+      json = true;
+    else if (args[i] == "--out" && i + 1 < args.size())
+      out = std::string(args[++i]);
+    else if (!args[i].starts_with("--"))
+      inputs.emplace_back(std::string(args[i]));
+    else {
+      std::fprintf(stderr, "pkmctl report: unexpected '%s' (see --help)\n",
+                   std::string(args[i]).c_str());
+      return 2;
+    }
+  }
+  if (inputs.empty()) {
+    std::fprintf(stderr, "pkmctl report: expected a run folder or a recording (see --help)\n");
+    return 2;
+  }
+  std::vector<pkm::report::RunData> runs;
+  for (const auto& in : inputs) runs.push_back(pkm::report::load_run(in));
+  if (out.empty()) out = default_report_dir(runs);
+  const auto page = pkm::report::write_report(runs, out);
+  if (json) {
+    nlohmann::json j{{"report", page.string()}, {"runs", nlohmann::json::array()}};
+    for (const auto& r : runs) {
+      nlohmann::json run{{"label", r.label},
+                         {"source", r.source.string()},
+                         {"cycles", r.t.size()},
+                         {"events", r.marks.size()},
+                         {"notes", r.notes}};
+      if (r.result) run["rmse_translation_mm"] = r.result->rmse_translation_mm;
+      j["runs"].push_back(run);
+    }
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    for (const auto& r : runs)
+      for (const auto& n : r.notes) std::printf("%s: not drawn: %s\n", r.label.c_str(), n.c_str());
+    std::printf("report: %s\n", page.string().c_str());
+  }
+  return 0;
 }
 
 }  // namespace pkmctl

@@ -10,8 +10,14 @@
 
 #include <pkm/msg/pkm_msgs.h>
 
+#include <unistd.h>
 #include "cell_components.h"
+
+#include <google/protobuf/text_format.h>
+
+#include "pkm/layout.h"
 #include "pkm/recording/mcap_series.h"
+#include "pkm/recording/run_metadata.h"
 #include "recorder.h"
 
 using namespace pkm;
@@ -42,6 +48,39 @@ void print_result(const recording::McapSeries& writer, const cell::Recorder& rec
       recorder.repeats_dropped(), files.c_str());
 }
 
+// What the recording says about its run (run_metadata.h): enough for a report from the file alone.
+recording::RunMetadata run_metadata(const cell::Node& node) {
+  recording::RunMetadata m;
+  const auto& graph = node.graph();
+  const auto robot = node.scenario().robot();
+  m.version = layout::version();
+  m.graph_name = graph.name();
+  m.graph_file = graph.path().string();
+  google::protobuf::TextFormat::PrintToString(graph.spec(), &m.graph_text);
+  m.robot = node.scenario().robot_name();
+  static constexpr const char* kAxisNames[] = {"x", "y", "z", "alpha"};
+  for (const auto axis : robot.description().axes)
+    m.axes.emplace_back(kAxisNames[static_cast<int>(axis)]);
+  for (int j = 0; j < robot.home_pose().size(); ++j) m.home.push_back(robot.home_pose()[j]);
+  for (const auto& chain : robot.description().chains)
+    m.actuator_kinds.emplace_back(chain.kind == robots::ActuatorKind::kRotary ? "rotary"
+                                                                              : "linear");
+  m.redundant = robot.is_redundant();
+  m.rate_hz = 1.0 / node.dt();
+  m.mode = graph.realtime() ? "realtime" : "lockstep";
+  for (const auto& c : graph.nodes_of(config::CONTROLLER)) {
+    try {  // the law's estimate names (a plugin that does not load here: none)
+      const auto law = node.scenario().make_law(c.controller);
+      for (const auto& d : law->diagnostics()) m.estimate_names[c.controller_id].push_back(d.name);
+    } catch (const std::exception&) {
+    }
+  }
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  m.host = host;
+  return m;
+}
+
 }  // namespace
 
 static int run_logger(cell::Node& node) {
@@ -54,6 +93,7 @@ static int run_logger(cell::Node& node) {
   const auto& spec = node.graph().spec().logger();
   recording::McapSeries writer(path, "pkm-cell", "pkm-cell logger", split_policy(spec),
                                chunk_options(spec));
+  writer.add_metadata(recording::kRunMetadataName, run_metadata(node).to_map());
   cell::Recorder recorder(node.participant(), loop, writer);
   writer.flush();
   auto last_flush = std::chrono::steady_clock::now();

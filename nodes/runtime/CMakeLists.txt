@@ -19,7 +19,6 @@ find_package(Threads REQUIRED)
 # pkm::msg classes (message_traits.cc).
 target_link_libraries(pkm_runtime PUBLIC Threads::Threads PRIVATE pkm_msgs_c)
 # libcrypto checks a participant's DDS Security files before the vendor gets them.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(pkm_runtime PRIVATE OpenSSL::Crypto)
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_loopback.xml
   ${PROJECT_SOURCE_DIR}/deploy/dds/cyclone_loopback.xml

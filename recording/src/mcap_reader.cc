@@ -95,6 +95,13 @@ bool read_record(Opcode op, Cursor& cur, McapContents& c, bool& footer, bool& su
     case Opcode::kMessage:
       c.messages.push_back(parse_message(cur));
       break;
+    case Opcode::kMetadata: {
+      McapMetadata m;
+      m.name = cur.string();
+      m.values = cur.string_map();
+      c.metadata.push_back(std::move(m));
+      break;
+    }
     case Opcode::kChunk: {
       const Chunk k = parse_chunk(cur);
       if (!cur.ok) break;

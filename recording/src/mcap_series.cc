@@ -33,6 +33,7 @@ void McapSeries::start_file() {
   // The same ids in every file: add_schema/add_channel number from 1 and 0 in order.
   for (const auto& s : schemas_) file_->add_schema(s.name, s.encoding, s.data);
   for (const auto& c : channels_) file_->add_channel(c.schema_id, c.topic, c.encoding, c.metadata);
+  for (const auto& [name, values] : metadata_) file_->add_metadata(name, values);
   file_messages_ = 0;
   std::uint16_t id = 0;
   for (const auto& c : channels_) {
@@ -41,6 +42,12 @@ void McapSeries::start_file() {
                            c.newest.size());
     ++id;
   }
+}
+
+void McapSeries::add_metadata(const std::string& name,
+                              const std::map<std::string, std::string>& values) {
+  metadata_.emplace_back(name, values);
+  file_->add_metadata(name, values);
 }
 
 void McapSeries::latch(std::uint16_t channel_id) {

@@ -103,6 +103,21 @@ void McapWriter::write_message(std::uint16_t channel_id, std::uint32_t sequence,
   if (chunk_.size() >= options_.chunk_bytes) close_chunk();
 }
 
+void McapWriter::add_metadata(const std::string& name,
+                              const std::map<std::string, std::string>& values) {
+  std::vector<std::uint8_t> b;
+  put_string(b, name);
+  put_string_map(b, values);
+  close_chunk();
+  const std::uint64_t offset = bytes_;
+  record(Opcode::kMetadata, b);
+  std::vector<std::uint8_t> index;
+  put_u64(index, offset);
+  put_u64(index, bytes_ - offset);
+  put_string(index, name);
+  metadata_indexes_.push_back(std::move(index));
+}
+
 // The Chunk record, then a Message Index per channel in it (in channel order).
 void McapWriter::close_chunk() {
   if (chunk_.empty()) return;
@@ -212,12 +227,14 @@ std::vector<std::uint8_t> McapWriter::summary() const {
   s.schema_count = static_cast<std::uint16_t>(schemas_.size());
   s.channel_count = static_cast<std::uint32_t>(channels_.size());
   s.chunk_count = static_cast<std::uint32_t>(chunk_indexes_.size());
+  s.metadata_count = static_cast<std::uint32_t>(metadata_indexes_.size());
   std::vector<std::vector<std::uint8_t>> chunk_bodies;
   for (const auto& i : chunk_indexes_) chunk_bodies.push_back(chunk_index_body(i));
   group(Opcode::kSchema, schemas_);
   group(Opcode::kChannel, channels_);
   group(Opcode::kStatistics, std::vector<std::vector<std::uint8_t>>{statistics_body(s)});
   group(Opcode::kChunkIndex, chunk_bodies);
+  group(Opcode::kMetadataIndex, metadata_indexes_);
   const std::uint64_t offsets_start = start + out.size();
   out.insert(out.end(), offsets.begin(), offsets.end());
   put_u8(out, static_cast<std::uint8_t>(Opcode::kFooter));

@@ -34,6 +34,8 @@ enum class Opcode : std::uint8_t {
   kMessageIndex = 0x07,
   kChunkIndex = 0x08,
   kStatistics = 0x0B,
+  kMetadata = 0x0C,
+  kMetadataIndex = 0x0D,
   kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
 };
@@ -83,6 +85,8 @@ class McapWriter {
                             const std::map<std::string, std::string>& metadata = {});
   void write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                      std::uint64_t publish_time_ns, const std::uint8_t* data, std::size_t size);
+  /// A Metadata record (what the run was: the graph, the version), indexed in the summary.
+  void add_metadata(const std::string& name, const std::map<std::string, std::string>& values);
   /// Closes the open chunk if it is `chunk_age` old, and hands what was written to the OS (a
   /// killed process then loses nothing but the open chunk).
   void flush();
@@ -104,6 +108,7 @@ class McapWriter {
   std::uint64_t bytes_ = 0;
   bool finished_ = false;
   std::vector<std::vector<std::uint8_t>> schemas_, channels_;  // record bodies, for the summary
+  std::vector<std::vector<std::uint8_t>> metadata_indexes_;
   McapStatistics statistics_;
   std::vector<McapChunkIndex> chunk_indexes_;
   // The open chunk: its records, and per channel (log time, offset in the records).
@@ -128,6 +133,10 @@ struct McapSchema {
   std::uint16_t id;
   std::string name, encoding, data;
 };
+struct McapMetadata {
+  std::string name;
+  std::map<std::string, std::string> values;
+};
 
 /// What a file holds, read from the start record by record (chunks decompressed), as a stream
 /// reader does.
@@ -139,6 +148,7 @@ struct McapContents {
   std::vector<McapSchema> schemas;  ///< of the data section (the summary's copies not repeated)
   std::vector<McapChannel> channels;
   std::vector<McapMessage> messages;
+  std::vector<McapMetadata> metadata;
   std::size_t chunks = 0;
   std::vector<std::string> compressions;  ///< of the chunks, each once ("" = uncompressed)
   bool has_summary = false;               ///< a Statistics record in the summary

@@ -39,6 +39,8 @@ class McapSeries {
   std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic,
                             const std::string& message_encoding,
                             const std::map<std::string, std::string>& metadata = {});
+  /// A Metadata record in this file and in every later one.
+  void add_metadata(const std::string& name, const std::map<std::string, std::string>& values);
   /// Marks `channel_id` latched: its newest message starts every later file too.
   void latch(std::uint16_t channel_id);
   void write_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
@@ -74,6 +76,7 @@ class McapSeries {
   McapOptions options_;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
+  std::vector<std::pair<std::string, std::map<std::string, std::string>>> metadata_;
   std::vector<std::filesystem::path> files_;
   std::unique_ptr<McapWriter> file_;
   std::uint64_t messages_ = 0, file_messages_ = 0, first_log_time_ns_ = 0;
