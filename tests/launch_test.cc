@@ -50,6 +50,51 @@ int domain(int offset) {
   return 120 + twin + offset;
 }
 
+// Issue 31: the report a run leaves, opened as a person opens it — headless Chromium loads the
+// page and dumps its DOM once loaded: every figure decoded, no request failed (the page's own
+// check, a listener set before anything loads), the criteria table showing the plant's RMSE_T
+// as the plant published it, and a row for each kind of event asked for.
+void expect_report_opens(const nlohmann::json& report, const std::vector<std::string>& marks = {}) {
+  ASSERT_TRUE(report["report"].is_string()) << report.dump();
+  const std::string page = report["report"];
+  const std::string dom =
+      run("chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
+          ::testing::TempDir() + "/chromium-profile --dump-dom file://" + page + " 2>/dev/null");
+  const std::string check = "<p id=\"figure-check\">figures drawn: ";
+  const auto at = dom.find(check);  // the text the page's script wrote once it had loaded
+  ASSERT_NE(at, std::string::npos) << page;
+  int drawn = -1, figures = -1, failed = -1;
+  std::sscanf(dom.c_str() + at + check.size(), "%d of %d; failed requests: %d", &drawn, &figures,
+              &failed);
+  EXPECT_GE(figures, 5) << page;  // without an adaptive law: no estimates
+  EXPECT_EQ(drawn, figures) << page;
+  EXPECT_EQ(failed, 0) << page;
+  char rmse[64];
+  std::snprintf(rmse, sizeof rmse, "<td class=\"rmse_t\">%.17g</td>",
+                report["plant"]["rmse_translation_mm"].get<double>());
+  EXPECT_NE(dom.find(rmse), std::string::npos) << rmse << " in " << page;
+  for (const auto& kind : marks)
+    EXPECT_NE(dom.find("<tr class=\"" + kind + "\">"), std::string::npos) << kind << " in " << page;
+  std::printf("[figure] report %s: %d of %d figures drawn, %d failed requests\n", page.c_str(),
+              drawn, figures, failed);
+}
+
+// The main job as the README's first command runs it (its graph, in lockstep): its report opens
+// with every figure, the adaptive law's estimates among them.
+TEST(Launch, TheMainJobLeavesAReportThatOpensWithEveryFigure) {
+  int status = -1;
+  const std::string out =
+      run("cd " + ::testing::TempDir() + " && " + kPkmctl + " launch " + PKM_GRAPH_DIR +
+              "/exp6_delta_cell.pbtxt --json --domain " + std::to_string(domain(30)),
+          &status);
+  EXPECT_EQ(status, 0) << out;
+  const auto report = pkm_test::launch_report(out);
+  ASSERT_TRUE(report.is_object()) << out;
+  expect_report_opens(report);
+  const std::string dom = run("grep -c 'id=\"estimates\"' " + report["report"].get<std::string>());
+  EXPECT_EQ(dom, "1\n");
+}
+
 TEST(Launch, RunsTheWholeCellAndReportsEveryNode) {
   int status = -1;
   const std::string out =
@@ -106,6 +151,7 @@ TEST(Launch, ARunThatEndedInAStopIsNotOk) {
   EXPECT_NE(text.find("stopped: category 0 by supervisor at cycle 500: non_finite"),
             std::string::npos)
       << text;
+  expect_report_opens(report, {"stop"});
 }
 
 // A run that failed over says so: the standby drove to the end (the summary's "active"), no stop,
@@ -136,6 +182,7 @@ TEST(Launch, ARunThatFailedOverSaysWhoDroveAtTheEnd) {
   EXPECT_EQ(report["active"], active) << out;
   EXPECT_TRUE(report["stop"].is_null()) << out;
   EXPECT_EQ(report["plant"]["samples"], 2401) << out;
+  expect_report_opens(report, {"failover"});
 }
 
 // Issue 14: `pkmctl security init` makes the cell's PKI with openssl — two CAs, a certificate
@@ -488,7 +535,8 @@ TEST(Launch, AStopAbortsTheRunningGoalAndTheCellTakesGoalsAgainAfterTheReset) {
   const std::string again = run(kPkmctl + " move 0 0 0 --duration 0.5 --json" + on, &status);
   EXPECT_EQ(status, 0) << again;
   EXPECT_EQ(last_goal_status(again)["state"], "succeeded") << again;
-  (void)ctrl_c_open_ended_cell(launch, dir);
+  const auto report = ctrl_c_open_ended_cell(launch, dir);
+  expect_report_opens(report, {"stop", "reset"});  // issue 31: a category 1 stop and its reset
 }
 
 // A goal replaced mid-motion (issue 29): the new goal is blended from the running reference, so

@@ -27,6 +27,7 @@
 #include "cell_target.h"
 #include "commands.h"
 #include "launch_report.h"
+#include "pkm/report/report.h"
 #include "pkm/config/text_proto.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
@@ -161,6 +162,7 @@ struct LaunchOptions {
   std::optional<int> domain;
   int controller = 0;
   bool json = false;
+  bool report = true;  // the run's page (pkmctl report), from its recording
 };
 
 LaunchOptions parse_launch_options(const std::vector<std::string_view>& args) {
@@ -183,6 +185,8 @@ LaunchOptions parse_launch_options(const std::vector<std::string_view>& args) {
       o.host = value();
     else if (a == "--json")
       o.json = true;
+    else if (a == "--no-report")
+      o.report = false;
     else if (a == "--mode")
       o.mode = value();
     else if (!a.empty() && a[0] != '-' && o.file.empty())
@@ -444,6 +448,18 @@ RunReport make_report(RunWatch& w, const std::vector<Child>& children,
   return r;
 }
 
+// The run's report beside its recording, when this host's logger made one (another host's
+// logger: `pkmctl report` there). A report that cannot be made does not change what the run did.
+void add_report(RunReport& r, const fs::path& run_dir) {
+  if (!fs::exists(run_dir / "run.mcap") && !fs::exists(run_dir / "run_0000.mcap")) return;
+  try {
+    const auto dir = fs::absolute(run_dir);
+    r.report_page = pkm::report::write_report({pkm::report::load_run(dir)}, dir / "report").string();
+  } catch (const std::exception& e) {
+    r.report_error = e.what();
+  }
+}
+
 }  // namespace
 
 int launch_command(const std::vector<std::string_view>& args) {
@@ -487,8 +503,9 @@ int launch_command(const std::vector<std::string_view>& args) {
        std::chrono::steady_clock::now() < until;)
     watch.loop.wait(20ms), watch.take();
   if (!options.json && isatty(2)) std::fprintf(stderr, "\n");
-  const auto report =
+  auto report =
       make_report(watch, children, plan.graph, effective.realtime(), run_dir, interrupted);
+  if (options.report) add_report(report, run_dir);
   if (options.json)
     std::printf("%s\n", to_json(report).dump(2).c_str());
   else

@@ -118,6 +118,7 @@ json to_json(const RunReport& r) {
             {"scenario", r.scenario},
             {"mode", r.realtime ? "realtime" : "lockstep"},
             {"run_dir", r.run_dir},
+            {"report", r.report_page.empty() ? json(nullptr) : json(r.report_page)},
             {"interrupted", r.interrupted},
             {"open_ended", r.open_ended},
             {"ok", ok(r)},
@@ -179,6 +180,8 @@ void print_text(const RunReport& r, std::FILE* out) {
                  static_cast<unsigned long long>(e.cycle()), e.text().c_str());
   std::fprintf(out, "  plant: %s\n  state→command latency: %s\n  logs: %s\n",
                plant_text(r.result).c_str(), latency_text(r.result).c_str(), r.run_dir.c_str());
+  if (!r.report_page.empty()) std::fprintf(out, "  report: %s\n", r.report_page.c_str());
+  if (!r.report_error.empty()) std::fprintf(out, "  report: not made: %s\n", r.report_error.c_str());
 }
 
 }  // namespace pkmctl

@@ -30,6 +30,8 @@ struct RunReport {
   std::vector<pkm::msg::Event> events;        ///< in arrival order
   std::optional<pkm::msg::RunResult> result;  ///< none: the plant died before its end
   std::optional<pkm::msg::ActiveController> active;
+  std::string report_page;   ///< the run's report (pkmctl report), "" when none was made
+  std::string report_error;  ///< why not, when it was asked for
 };
 
 /// The stop that ended the run: the first stop (trip, watchdog, operator) after the last

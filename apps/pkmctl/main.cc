@@ -52,9 +52,11 @@ constexpr Command kCommands[] = {
      pkmctl::sim_command},
     {"launch",
      "  launch GRAPH [--mode lockstep|realtime] [--domain D] [--prefix P] [--host H] [--json]\n"
-     "                                  start this host's nodes of a graph file (trajectory,\n"
+     "         [--no-report]            start this host's nodes of a graph file (trajectory,\n"
      "                                  controllers, supervisor, plant_server, logger), show\n"
-     "                                  progress, stop them at the end or on Ctrl-C, summarise\n"
+     "                                  progress, stop them at the end or on Ctrl-C, summarise,\n"
+     "                                  and leave the run's report (pkmctl report) beside its\n"
+     "                                  recording\n"
      "  launch --scenario FILE [--controller I] [options as above]\n"
      "                                  the default cell of a scenario file\n",
      pkmctl::launch_command},

@@ -116,14 +116,16 @@ void run_table(std::ostream& h, const RunData& r) {
       << "</pre></details>\n";
 }
 
-// Says, once the page has loaded, how many figures the browser decoded: a test reads it.
-constexpr const char* kFigureCheck = R"(<p id="figure-check"></p>
-<script>
+// Says, once the page has loaded, how many figures the browser decoded and how many requests
+// failed (a listener in the head, before anything loads): what a test reads.
+constexpr const char* kFigureCheck = R"(<script>
+let failedRequests = 0;
+window.addEventListener('error', (e) => { if (e.target !== window) ++failedRequests; }, true);
 window.addEventListener('load', () => {
   const figures = [...document.querySelectorAll('img.figure')];
   const drawn = figures.filter((i) => i.complete && i.naturalWidth > 0).length;
   document.getElementById('figure-check').textContent =
-    'figures drawn: ' + drawn + ' of ' + figures.length;
+    'figures drawn: ' + drawn + ' of ' + figures.length + '; failed requests: ' + failedRequests;
 });
 </script>
 )";
@@ -139,8 +141,9 @@ void write_page(const std::vector<RunData>& runs, const std::vector<Figure>& fig
     << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px}"
        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
        "text-align:left}tr.stop td{background:#fde0e0}tr.failover td,tr.swap td{background:#e8f0fe}"
-       "img.figure{max-width:100%;border:1px solid "
-       "#eee}.note{color:#a33}</style></head><body>\n<h1>"
+       "img.figure{max-width:100%;border:1px solid #eee}.note{color:#a33}#figure-check{color:#888}"
+       "</style>\n"
+    << kFigureCheck << "</head><body>\n<h1>"
     << escaped(title) << "</h1>\n";
   criteria_table(h, runs);
   for (const auto& f : figures)
@@ -152,7 +155,7 @@ void write_page(const std::vector<RunData>& runs, const std::vector<Figure>& fig
     events_table(h, r);
     run_table(h, r);
   }
-  h << kFigureCheck << "</body></html>\n";
+  h << "<p id=\"figure-check\"></p>\n</body></html>\n";
   std::ofstream(html) << h.str();
 }
 
