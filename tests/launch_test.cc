@@ -58,8 +58,8 @@ void expect_report_opens(const nlohmann::json& report, const std::vector<std::st
   ASSERT_TRUE(report["report"].is_string()) << report.dump();
   const std::string page = report["report"];
   const std::string dom =
-      run("chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
-          ::testing::TempDir() + "/chromium-profile --dump-dom file://" + page + " 2>/dev/null");
+      run("chromium --headless --no-sandbox --disable-gpu --user-data-dir=" + ::testing::TempDir() +
+          "/chromium-profile --dump-dom file://" + page + " 2>/dev/null");
   const std::string check = "<p id=\"figure-check\">figures drawn: ";
   const auto at = dom.find(check);  // the text the page's script wrote once it had loaded
   ASSERT_NE(at, std::string::npos) << page;

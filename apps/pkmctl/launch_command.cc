@@ -27,8 +27,8 @@
 #include "cell_target.h"
 #include "commands.h"
 #include "launch_report.h"
-#include "pkm/report/report.h"
 #include "pkm/config/text_proto.h"
+#include "pkm/report/report.h"
 #include "pkm/runtime/node_loop.h"
 #include "pkm/scenarios/graph.h"
 #include "run_folder.h"
@@ -454,7 +454,8 @@ void add_report(RunReport& r, const fs::path& run_dir) {
   if (!fs::exists(run_dir / "run.mcap") && !fs::exists(run_dir / "run_0000.mcap")) return;
   try {
     const auto dir = fs::absolute(run_dir);
-    r.report_page = pkm::report::write_report({pkm::report::load_run(dir)}, dir / "report").string();
+    r.report_page =
+        pkm::report::write_report({pkm::report::load_run(dir)}, dir / "report").string();
   } catch (const std::exception& e) {
     r.report_error = e.what();
   }

@@ -181,7 +181,8 @@ void print_text(const RunReport& r, std::FILE* out) {
   std::fprintf(out, "  plant: %s\n  state→command latency: %s\n  logs: %s\n",
                plant_text(r.result).c_str(), latency_text(r.result).c_str(), r.run_dir.c_str());
   if (!r.report_page.empty()) std::fprintf(out, "  report: %s\n", r.report_page.c_str());
-  if (!r.report_error.empty()) std::fprintf(out, "  report: not made: %s\n", r.report_error.c_str());
+  if (!r.report_error.empty())
+    std::fprintf(out, "  report: not made: %s\n", r.report_error.c_str());
 }
 
 }  // namespace pkmctl

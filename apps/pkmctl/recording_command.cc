@@ -1,6 +1,7 @@
 // pkmctl recover: the summary and indexes for a recording whose logger was killed; pkmctl report:
 // a run's page of figures from its recording alone.
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -11,26 +12,48 @@
 
 namespace pkmctl {
 
-int recover_command(const std::vector<std::string_view>& args) {
-  std::string in, out;
+namespace {
+
+// FILE… [--out PATH] [--json], as recover and report take them; nullopt (said why) on a usage
+// error.
+struct FilesOut {
+  std::vector<std::string> files;
+  std::string out;
   bool json = false;
+};
+
+std::optional<FilesOut> parse_files_out(const char* command,
+                                        const std::vector<std::string_view>& args,
+                                        std::size_t max_files, const char* expected) {
+  FilesOut o;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json")
-      json = true;
-    else if (args[i] == "--out" && i + 1 < args.size())
-      out = std::string(args[++i]);
-    else if (in.empty() && !args[i].starts_with("--"))
-      in = std::string(args[i]);
-    else {
-      std::fprintf(stderr, "pkmctl recover: unexpected '%s' (see --help)\n",
+    if (args[i] == "--json") {
+      o.json = true;
+    } else if (args[i] == "--out" && i + 1 < args.size()) {
+      o.out = std::string(args[++i]);
+    } else if (!args[i].starts_with("--") && o.files.size() < max_files) {
+      o.files.emplace_back(args[i]);
+    } else {
+      std::fprintf(stderr, "pkmctl %s: unexpected '%s' (see --help)\n", command,
                    std::string(args[i]).c_str());
-      return 2;
+      return std::nullopt;
     }
   }
-  if (in.empty()) {
-    std::fprintf(stderr, "pkmctl recover: expected a recording FILE.mcap (see --help)\n");
-    return 2;
+  if (o.files.empty()) {
+    std::fprintf(stderr, "pkmctl %s: expected %s (see --help)\n", command, expected);
+    return std::nullopt;
   }
+  return o;
+}
+
+}  // namespace
+
+int recover_command(const std::vector<std::string_view>& args) {
+  const auto o = parse_files_out("recover", args, 1, "a recording FILE.mcap");
+  if (!o) return 2;
+  const std::string in = o->files.front();
+  std::string out = o->out;
+  const bool json = o->json;
   if (out.empty()) out = in;
   const auto r = pkm::recording::recover(in, out);  // throws: pkmctl prints why, exit 1
   const auto check = pkm::recording::check_index(out);
@@ -68,26 +91,11 @@ std::filesystem::path default_report_dir(const std::vector<pkm::report::RunData>
 }
 
 int report_command(const std::vector<std::string_view>& args) {
-  std::vector<std::filesystem::path> inputs;
-  std::filesystem::path out;
-  bool json = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--json")
-      json = true;
-    else if (args[i] == "--out" && i + 1 < args.size())
-      out = std::string(args[++i]);
-    else if (!args[i].starts_with("--"))
-      inputs.emplace_back(std::string(args[i]));
-    else {
-      std::fprintf(stderr, "pkmctl report: unexpected '%s' (see --help)\n",
-                   std::string(args[i]).c_str());
-      return 2;
-    }
-  }
-  if (inputs.empty()) {
-    std::fprintf(stderr, "pkmctl report: expected a run folder or a recording (see --help)\n");
-    return 2;
-  }
+  const auto o = parse_files_out("report", args, 16, "a run folder or a recording");
+  if (!o) return 2;
+  std::filesystem::path out = o->out;
+  const bool json = o->json;
+  std::vector<std::filesystem::path> inputs(o->files.begin(), o->files.end());
   std::vector<pkm::report::RunData> runs;
   for (const auto& in : inputs) runs.push_back(pkm::report::load_run(in));
   if (out.empty()) out = default_report_dir(runs);

@@ -79,21 +79,13 @@ bool Checker::chunk(const McapChunkIndex& i) {
     return fail("a Chunk Index points at offset " + std::to_string(i.chunk_start_offset) +
                 ", where no chunk of its length is");
   Cursor c = r.body;
-  const auto start = c.get<std::uint64_t>(), end = c.get<std::uint64_t>();
-  const auto size = c.get<std::uint64_t>();
-  const auto crc = c.get<std::uint32_t>();
-  const auto compression = c.string();
-  const auto stored = c.get<std::uint64_t>();
-  const auto* data = c.bytes(stored);
-  if (!c.ok || start != i.message_start_time || end != i.message_end_time ||
-      size != i.uncompressed_size || stored != i.compressed_size || compression != i.compression)
+  const Chunk k = parse_chunk(c);
+  if (!c.ok || k.start_time != i.message_start_time || k.end_time != i.message_end_time ||
+      k.uncompressed_size != i.uncompressed_size || k.records_size != i.compressed_size ||
+      k.compression != i.compression)
     return fail("a chunk does not agree with its Chunk Index");
   std::vector<std::uint8_t> records;
-  if (compression == "zstd" ? !zstd_decompress(data, stored, size, records)
-                            : (records.assign(data, data + stored), stored != size))
-    return fail("a chunk does not unpack to its size");
-  if (crc != 0 && crc32(records.data(), records.size()) != crc)
-    return fail("a chunk's CRC does not match");
+  if (const auto why = unpack(k, records); !why.empty()) return fail(why);
   // Messages in index order: by time across channels would need a merge; per chunk the
   // recorder's log times rise, so channel by channel each index must rise too.
   const std::uint64_t before = last_time;
@@ -101,7 +93,7 @@ bool Checker::chunk(const McapChunkIndex& i) {
     last_time = before;
     if (!message_index(i, channel, offset, r.end, records)) return false;
   }
-  last_time = end;
+  last_time = k.end_time;
   ++result.chunks;
   return true;
 }

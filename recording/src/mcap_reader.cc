@@ -24,42 +24,6 @@ McapMessage parse_message(Cursor& c) {
   return m;
 }
 
-// A Chunk record's fields; `records` points into the file's bytes.
-struct Chunk {
-  std::uint64_t start_time = 0, end_time = 0, uncompressed_size = 0;
-  std::uint32_t crc = 0;
-  std::string compression;
-  const std::uint8_t* records = nullptr;
-  std::uint64_t records_size = 0;
-};
-
-Chunk parse_chunk(Cursor& c) {
-  Chunk k;
-  k.start_time = c.get<std::uint64_t>();
-  k.end_time = c.get<std::uint64_t>();
-  k.uncompressed_size = c.get<std::uint64_t>();
-  k.crc = c.get<std::uint32_t>();
-  k.compression = c.string();
-  k.records_size = c.get<std::uint64_t>();
-  k.records = c.bytes(k.records_size);
-  return k;
-}
-
-// The chunk's records uncompressed into `out`, or why not.
-std::string unpack(const Chunk& k, std::vector<std::uint8_t>& out) {
-  if (k.compression == "zstd") {
-    if (!zstd_decompress(k.records, k.records_size, k.uncompressed_size, out))
-      return "a zstd chunk does not decompress to its uncompressed_size";
-  } else if (k.compression.empty()) {
-    if (k.records_size != k.uncompressed_size) return "an uncompressed chunk's sizes differ";
-    out.assign(k.records, k.records + k.records_size);
-  } else {
-    return "a chunk compressed with '" + k.compression + "', which this reader does not read";
-  }
-  if (k.crc != 0 && crc32(out.data(), out.size()) != k.crc) return "a chunk's CRC does not match";
-  return {};
-}
-
 // Reads the records of [p, end) into `c` (offsets counted from `begin`); false (c.error set) on
 // a malformed one, true with c.truncated_tail when the bytes end inside a record.
 bool read_records(const std::uint8_t* begin, const std::uint8_t* p, const std::uint8_t* end,

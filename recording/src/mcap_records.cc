@@ -100,6 +100,32 @@ bool zstd_decompress(const std::uint8_t* in, std::size_t in_size, std::size_t si
   return !ZSTD_isError(n) && n == size;
 }
 
+Chunk parse_chunk(Cursor& c) {
+  Chunk k;
+  k.start_time = c.get<std::uint64_t>();
+  k.end_time = c.get<std::uint64_t>();
+  k.uncompressed_size = c.get<std::uint64_t>();
+  k.crc = c.get<std::uint32_t>();
+  k.compression = c.string();
+  k.records_size = c.get<std::uint64_t>();
+  k.records = c.bytes(k.records_size);
+  return k;
+}
+
+std::string unpack(const Chunk& k, std::vector<std::uint8_t>& out) {
+  if (k.compression == "zstd") {
+    if (!zstd_decompress(k.records, k.records_size, k.uncompressed_size, out))
+      return "a zstd chunk does not decompress to its uncompressed_size";
+  } else if (k.compression.empty()) {
+    if (k.records_size != k.uncompressed_size) return "an uncompressed chunk's sizes differ";
+    out.assign(k.records, k.records + k.records_size);
+  } else {
+    return "a chunk compressed with '" + k.compression + "', which this reader does not read";
+  }
+  if (k.crc != 0 && crc32(out.data(), out.size()) != k.crc) return "a chunk's CRC does not match";
+  return {};
+}
+
 McapChunkIndex parse_chunk_index(Cursor& c) {
   McapChunkIndex i;
   i.message_start_time = c.get<std::uint64_t>();

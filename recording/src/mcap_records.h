@@ -56,6 +56,18 @@ void zstd_compress(const std::vector<std::uint8_t>& in, int level, std::vector<s
 bool zstd_decompress(const std::uint8_t* in, std::size_t in_size, std::size_t size,
                      std::vector<std::uint8_t>& out);
 
+/// A Chunk record's fields; `records` points into the bytes the cursor reads.
+struct Chunk {
+  std::uint64_t start_time = 0, end_time = 0, uncompressed_size = 0;
+  std::uint32_t crc = 0;
+  std::string compression;
+  const std::uint8_t* records = nullptr;
+  std::uint64_t records_size = 0;
+};
+Chunk parse_chunk(Cursor& c);
+/// The chunk's records uncompressed into `out` (its CRC checked), or why not.
+std::string unpack(const Chunk& k, std::vector<std::uint8_t>& out);
+
 McapChunkIndex parse_chunk_index(Cursor& c);
 McapStatistics parse_statistics(Cursor& c);
 

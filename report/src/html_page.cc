@@ -143,8 +143,7 @@ void write_page(const std::vector<RunData>& runs, const std::vector<Figure>& fig
        "text-align:left}tr.stop td{background:#fde0e0}tr.failover td,tr.swap td{background:#e8f0fe}"
        "img.figure{max-width:100%;border:1px solid #eee}.note{color:#a33}#figure-check{color:#888}"
        "</style>\n"
-    << kFigureCheck << "</head><body>\n<h1>"
-    << escaped(title) << "</h1>\n";
+    << kFigureCheck << "</head><body>\n<h1>" << escaped(title) << "</h1>\n";
   criteria_table(h, runs);
   for (const auto& f : figures)
     h << "<h2 id=\"" << f.id << "\">" << escaped(f.title) << "</h2>\n<p>" << escaped(f.caption)
