@@ -29,6 +29,8 @@ set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://pkm-cell.org")
 
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME pkm-cell)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
+# pkmctl report (and the report pkmctl launch leaves) draws its figures with gnuplot.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "gnuplot-nox")
 set(CPACK_DEBIAN_RUNTIME_DESCRIPTION
   "DDS-based real-time control cell for parallel robots
 A distributed control stack for parallel kinematic machines (Delta, VELOCE,
