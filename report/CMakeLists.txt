@@ -2,7 +2,7 @@
 # self-contained HTML page (pkmctl report).
 pkm_add_library(pkm_report
   SOURCES src/run_data.cc src/plots.cc src/figures.cc src/html_page.cc
-  PUBLIC_DEPS pkm_recording
+  PUBLIC_DEPS pkm_recording pkm_robot_description
   TEST test/report_test.cc)
 target_link_libraries(pkm_report PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)
 if(PKM_BUILD_TESTS)

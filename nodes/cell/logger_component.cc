@@ -18,6 +18,7 @@
 #include "pkm/layout.h"
 #include "pkm/recording/mcap_series.h"
 #include "pkm/recording/run_metadata.h"
+#include "pkm/robots/robot_file.h"
 #include "recorder.h"
 
 using namespace pkm;
@@ -66,6 +67,8 @@ recording::RunMetadata run_metadata(const cell::Node& node) {
     m.actuator_kinds.emplace_back(chain.kind == robots::ActuatorKind::kRotary ? "rotary"
                                                                               : "linear");
   m.redundant = robot.is_redundant();
+  m.robot_text = robots::to_robot_text(robot.description());
+  m.internal_force_norm_max = graph.spec().supervisor().internal_force_norm_max();
   m.rate_hz = 1.0 / node.dt();
   m.mode = graph.realtime() ? "realtime" : "lockstep";
   for (const auto& c : graph.nodes_of(config::CONTROLLER)) {

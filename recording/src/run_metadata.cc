@@ -42,18 +42,21 @@ bool parse_number(const std::string& s, double& v) {
 }  // namespace
 
 std::map<std::string, std::string> RunMetadata::to_map() const {
-  std::map<std::string, std::string> m = {{"version", version},
-                                          {"graph_name", graph_name},
-                                          {"graph_file", graph_file},
-                                          {"graph_text", graph_text},
-                                          {"robot", robot},
-                                          {"axes", join(axes)},
-                                          {"home", join(home)},
-                                          {"actuator_kinds", join(actuator_kinds)},
-                                          {"redundant", redundant ? "true" : "false"},
-                                          {"rate_hz", join(std::vector<double>{rate_hz})},
-                                          {"mode", mode},
-                                          {"host", host}};
+  std::map<std::string, std::string> m = {
+      {"version", version},
+      {"graph_name", graph_name},
+      {"graph_file", graph_file},
+      {"graph_text", graph_text},
+      {"robot", robot},
+      {"axes", join(axes)},
+      {"home", join(home)},
+      {"actuator_kinds", join(actuator_kinds)},
+      {"redundant", redundant ? "true" : "false"},
+      {"robot_text", robot_text},
+      {"internal_force_norm_max", join(std::vector<double>{internal_force_norm_max})},
+      {"rate_hz", join(std::vector<double>{rate_hz})},
+      {"mode", mode},
+      {"host", host}};
   for (const auto& [id, names] : estimate_names) m["estimates/" + id] = join(names);
   return m;
 }
@@ -72,6 +75,7 @@ std::optional<RunMetadata> RunMetadata::from_map(const std::map<std::string, std
   m.axes = split(get("axes"));
   m.actuator_kinds = split(get("actuator_kinds"));
   m.redundant = get("redundant") == "true";
+  m.robot_text = get("robot_text");
   m.mode = get("mode");
   m.host = get("host");
   for (const auto& [key, value] : values)
@@ -82,6 +86,9 @@ std::optional<RunMetadata> RunMetadata::from_map(const std::map<std::string, std
     m.home.push_back(v);
   }
   if (const auto rate = get("rate_hz"); !rate.empty() && !parse_number(rate, m.rate_hz))
+    return std::nullopt;
+  if (const auto bound = get("internal_force_norm_max");
+      !bound.empty() && !parse_number(bound, m.internal_force_norm_max))
     return std::nullopt;
   if (!m.home.empty() && m.home.size() != m.axes.size()) return std::nullopt;
   return m;

@@ -27,7 +27,8 @@ std::pair<double, std::string> joint_unit(const RunData& r, int i) {
 }
 
 // Columns: 1 t | 2-5 e(x,y,z mm; α deg) | 6 |e| mm | 7-10 xd | 11-14 x (mm, deg) |
-// then per actuator i (n of them): joint error, tau, tau_min, tau_max | held (cumulative).
+// then per actuator i (n of them): joint error, tau, tau_min, tau_max | held (cumulative) |
+// redundant robots: ‖(I − R)τ‖, its bound.
 void write_cycles(const RunData& r, const std::filesystem::path& file) {
   std::ofstream out(file);
   const int n = r.actuators;
@@ -54,7 +55,11 @@ void write_cycles(const RunData& r, const std::filesystem::path& file) {
         out << ' ' << number(u < (*column)[k].size() ? (*column)[k][u] : NAN);
     }
     held += r.held[k];
-    out << ' ' << held << '\n';
+    out << ' ' << held;
+    if (!r.internal_force.empty())
+      out << ' ' << number(r.internal_force[k]) << ' '
+          << number(r.internal_force_bound > 0 ? r.internal_force_bound : NAN);
+    out << '\n';
   }
 }
 

@@ -154,6 +154,25 @@ void estimate_and_timeline_plots(const std::vector<Source>& sources,
   out.push_back(timeline);
 }
 
+void internal_force_plot(const std::vector<Source>& sources, std::vector<Plot>& out) {
+  Plot force{"internal_force",
+             "Internal force against its bound",
+             "‖(I − R)τ‖ of the command at the measured pose [4.47] — the part of the efforts "
+             "that only squeezes the platform of a redundantly actuated robot — and the "
+             "supervisor's bound (internal_force_norm_max, dashed).",
+             "internal force (N·m | N)",
+             "",
+             {}};
+  for (const auto& s : sources) {
+    if (s.run->internal_force.empty()) continue;
+    const int column = 16 + 4 * s.run->actuators;
+    force.series.push_back(clause(s, "1:" + std::to_string(column), "‖(I − R)τ‖", 0, 1.5));
+    if (s.run->internal_force_bound > 0)
+      force.series.push_back(clause(s, "1:" + std::to_string(column + 1), "bound", 3, 1.5, 2));
+  }
+  out.push_back(force);
+}
+
 }  // namespace
 
 std::vector<Plot> plots_of(const std::vector<RunData>& runs, const std::filesystem::path& dir) {
@@ -165,6 +184,7 @@ std::vector<Plot> plots_of(const std::vector<RunData>& runs, const std::filesyst
   task_plots(sources, runs.size() > 1, out);
   joint_plots(sources, out);
   estimate_and_timeline_plots(sources, dir, out);
+  internal_force_plot(sources, out);
   return out;
 }
 

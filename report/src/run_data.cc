@@ -12,6 +12,8 @@
 #include "pkm/recording/cdr_json.h"
 #include "pkm/recording/mcap.h"
 #include "pkm/recording/mcap_series.h"
+#include "pkm/robots/parallel_robot.h"
+#include "pkm/robots/robot_file.h"
 
 namespace pkm::report {
 namespace {
@@ -215,12 +217,42 @@ void lay_out_marks(const Decoded& d, RunData& run) {
   }
 }
 
+// ‖(I − R)τ‖ per cycle with R = (Jm⁺)ᵀJmᵀ at the measured pose [4.47], as the supervisor
+// checks it (supervisor/limits), on the robot's model rebuilt from the recorded description.
+void internal_forces(RunData& run) {
+  if (!run.meta || !run.meta->redundant || run.meta->robot_text.empty()) return;
+  const robots::ParallelRobot robot(
+      robots::parse_robot("the recording's robot", run.meta->robot_text).description);
+  const auto& m = *run.meta;
+  static const char* kAxes[] = {"x", "y", "z", "alpha"};
+  PoseVector X(robot.home_pose()), zero = PoseVector::Zero(X.size());
+  robots::Kinematics k;
+  JointMatrix R;
+  run.internal_force_bound = m.internal_force_norm_max;
+  for (std::size_t c = 0; c < run.t.size(); ++c) {
+    for (std::size_t j = 0; j < m.axes.size() && j < static_cast<std::size_t>(X.size()); ++j)
+      for (int a = 0; a < 4; ++a)
+        if (m.axes[j] == kAxes[a]) X[static_cast<int>(j)] = m.home[j] + run.x[c][a];
+    double f = kNaN;
+    JointVector tau(robot.num_actuators());
+    for (int i = 0; i < tau.size(); ++i)
+      tau[i] = static_cast<std::size_t>(i) < run.tau[c].size() ? run.tau[c][i] : kNaN;
+    if (tau.allFinite() && X.allFinite() &&
+        robot.try_kinematics_from_pose(X, zero, k) == robots::GeometryStatus::kOk) {
+      robot.internal_force_projector(k, R);
+      f = (tau - R * tau).norm();
+    }
+    run.internal_force.push_back(f);
+  }
+}
+
 void lay_out(const Decoded& d, RunData& run) {
   run.actuators = d.actuators;
   run.result = d.result;
   lay_out_cycles(d, run);
   lay_out_estimates(d, run);
   lay_out_marks(d, run);
+  internal_forces(run);
   for (const auto& [node, seqs] : d.misses) {
     auto& series = run.deadline_misses.emplace_back(node, std::vector<std::array<double, 2>>{});
     for (const auto& [seq, n] : seqs) series.second.push_back({time_of(run, seq), n});

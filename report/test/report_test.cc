@@ -14,11 +14,15 @@
 #include "pkm/recording/mcap.h"
 #include "pkm/recording/run_metadata.h"
 #include "pkm/report/report.h"
+#include "pkm/robots/catalogue.h"
 #include "pkm/runtime/message_traits.h"
 
 namespace {
 
 using namespace pkm;
+using pkm::JointMatrix;
+using pkm::JointVector;
+using pkm::PoseVector;
 constexpr double kHomeZ = -0.3;
 
 class Recording {
@@ -174,6 +178,92 @@ TEST(Report, ThePageEmbedsEveryFigureAndThePlantsCriteria) {
   EXPECT_NE(html.find("<td class=\"rmse_t\">1.0000000000000002</td>"), std::string::npos);
   EXPECT_NE(html.find("stop, category 1"), std::string::npos);
   EXPECT_EQ(html.find("http"), std::string::npos);  // nothing fetched from anywhere
+}
+
+// Baseline and proposed on one page: a row of criteria each, and each figure plots both runs.
+TEST(Report, TwoRunsOverlaidAreBothInEveryFigure) {
+  const auto tmp = std::filesystem::path(::testing::TempDir());
+  write_run(tmp / "baseline.mcap");
+  write_run(tmp / "proposed.mcap");
+  const auto dir = tmp / "report_overlay";
+  const auto page = report::write_report(
+      {report::load_run(tmp / "baseline.mcap"), report::load_run(tmp / "proposed.mcap")}, dir);
+  std::ifstream in(page);
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("<title>pkm-cell report: baseline vs proposed</title>"), std::string::npos);
+  std::size_t rows = 0;
+  for (auto at = html.find("<td class=\"rmse_t\">"); at != std::string::npos;
+       at = html.find("<td class=\"rmse_t\">", at + 1))
+    ++rows;
+  EXPECT_EQ(rows, 2u);
+  std::ifstream script(dir / "figures" / "figures.gp");
+  std::string plot;
+  for (std::string line; std::getline(script, line);) {
+    if (line.rfind("set output", 0) == 0) plot.clear();
+    plot += line + "\n";
+    if (line == "unset output") {  // one figure's script: both runs' data in it
+      EXPECT_NE(plot.find("run0"), std::string::npos) << plot;
+      EXPECT_NE(plot.find("run1"), std::string::npos) << plot;
+      EXPECT_NE(plot.find("proposed: "), std::string::npos) << plot;
+    }
+  }
+}
+
+// A redundantly actuated robot (Dual-V): the internal force of each command, from the robot's
+// model rebuilt from the recorded description, is what the model itself gives at that pose —
+// and a command in the range of R squeezes nothing.
+TEST(Report, ARedundantRobotsInternalForceIsComputedFromTheRecordedModel) {
+  const auto robot = robots::make_robot("dual_v");
+  const auto path = std::filesystem::path(::testing::TempDir()) / "dual_v.mcap";
+  const int n = robot.num_actuators(), m = static_cast<int>(robot.home_pose().size());
+  ASSERT_GT(n, m);
+  robots::Kinematics k;
+  ASSERT_EQ(robot.try_kinematics_from_pose(robot.home_pose(), PoseVector::Zero(m), k),
+            robots::GeometryStatus::kOk);
+  JointMatrix R;
+  robot.internal_force_projector(k, R);
+  JointVector squeezing(n);
+  for (int i = 0; i < n; ++i) squeezing[i] = i % 2 ? 1.0 : -2.0;
+  const JointVector moving = R * squeezing;
+  {
+    recording::McapWriter w(path, "pkm-cell", "report_test");
+    recording::RunMetadata meta;
+    meta.robot = "dual_v";
+    meta.redundant = true;
+    meta.robot_text = robots::shipped_robot_text("dual_v");
+    meta.internal_force_norm_max = 5;
+    static const char* kAxes[] = {"x", "y", "z", "alpha"};
+    for (auto axis : robot.description().axes)
+      meta.axes.emplace_back(kAxes[static_cast<int>(axis)]);
+    for (int j = 0; j < m; ++j) meta.home.push_back(robot.home_pose()[j]);
+    w.add_metadata(recording::kRunMetadataName, meta.to_map());
+    const auto schema = w.add_schema("pkm::msg::JointState", "omgidl", recording::message_idl());
+    const auto state = w.add_channel(schema, "c/state", "cdr");
+    const auto command = w.add_channel(
+        w.add_schema("pkm::msg::Command", "omgidl", recording::message_idl()), "c/command", "cdr");
+    std::vector<std::uint8_t> bytes;
+    for (std::uint64_t c = 0; c < 2; ++c) {
+      msg::JointState s;
+      s.seq(c);
+      s.actuator_count(static_cast<std::uint16_t>(n));
+      s.pose_count(static_cast<std::uint16_t>(m));
+      for (int j = 0; j < m; ++j) s.x()[j] = robot.home_pose()[j];
+      ASSERT_TRUE(runtime::serialize(s, bytes));
+      w.write_message(state, 0, 2 * c, 0, bytes.data(), bytes.size());
+      msg::Command cmd;
+      cmd.seq(c);
+      cmd.actuator_count(static_cast<std::uint16_t>(n));
+      for (int i = 0; i < n; ++i) cmd.tau()[i] = c == 0 ? squeezing[i] : moving[i];
+      ASSERT_TRUE(runtime::serialize(cmd, bytes));
+      w.write_message(command, 0, 2 * c + 1, 0, bytes.data(), bytes.size());
+    }
+  }
+  const auto run = report::load_run(path);
+  ASSERT_EQ(run.internal_force.size(), 2u);
+  EXPECT_NEAR(run.internal_force[0], (squeezing - R * squeezing).norm(), 1e-9);
+  EXPECT_GT(run.internal_force[0], 0.1);
+  EXPECT_NEAR(run.internal_force[1], 0.0, 1e-9);
+  EXPECT_EQ(run.internal_force_bound, 5);
 }
 
 TEST(Report, NotARecordingIsSaidSo) {

@@ -21,6 +21,8 @@ struct RunMetadata {
   std::vector<double> home;                 ///< the home pose, one value per axis
   std::vector<std::string> actuator_kinds;  ///< "rotary" (rad, N·m) or "linear" (m, N)
   bool redundant = false;                   ///< more actuators than pose coordinates
+  std::string robot_text;              ///< the robot's description file (robot.proto text)
+  double internal_force_norm_max = 0;  ///< the supervisor's ‖(I − R)Γ‖ bound (0: off)
   double rate_hz = 0;
   std::string mode;  ///< "lockstep" or "realtime"
   std::string host;

@@ -43,6 +43,10 @@ struct RunData {
   std::vector<std::array<double, 4>> x, xd;
   std::vector<std::vector<double>> q, qd, tau, tau_min, tau_max;
   std::vector<int> held;  ///< 1: the plant held the last command (none fresh)
+  /// Redundant robots: ‖(I − R)τ‖ of the command at the measured pose [4.47] (the robot's model
+  /// from the recorded description), and the supervisor's bound (0: none); empty otherwise.
+  std::vector<double> internal_force;
+  double internal_force_bound = 0;
   // The estimates of the controller driving at each cycle (estimate_count columns).
   std::vector<double> estimate_t;
   std::vector<std::vector<double>> estimates;
