@@ -59,9 +59,8 @@ recording::RunMetadata run_metadata(const cell::Node& node) {
   m.graph_file = graph.path().string();
   google::protobuf::TextFormat::PrintToString(graph.spec(), &m.graph_text);
   m.robot = node.scenario().robot_name();
-  static constexpr const char* kAxisNames[] = {"x", "y", "z", "alpha"};
   for (const auto axis : robot.description().axes)
-    m.axes.emplace_back(kAxisNames[static_cast<int>(axis)]);
+    m.axes.emplace_back(recording::kAxisNames[static_cast<int>(axis)]);
   for (int j = 0; j < robot.home_pose().size(); ++j) m.home.push_back(robot.home_pose()[j]);
   for (const auto& chain : robot.description().chains)
     m.actuator_kinds.emplace_back(chain.kind == robots::ActuatorKind::kRotary ? "rotary"

@@ -41,6 +41,12 @@ bool parse_number(const std::string& s, double& v) {
 
 }  // namespace
 
+int RunMetadata::axis_slot(std::size_t j) const {
+  for (int a = 0; a < 4 && j < axes.size(); ++a)
+    if (axes[j] == kAxisNames[a]) return a;
+  return -1;
+}
+
 std::map<std::string, std::string> RunMetadata::to_map() const {
   std::map<std::string, std::string> m = {
       {"version", version},

@@ -134,11 +134,9 @@ Decoded decode(const std::vector<std::filesystem::path>& files,
 
 // (x, y, z, α) offsets from home of a state's pose, by the robot's axes (run_metadata.h).
 std::array<double, 4> offsets(const std::vector<double>& x, const recording::RunMetadata& m) {
-  static const char* kAxes[] = {"x", "y", "z", "alpha"};
   std::array<double, 4> out = {kNaN, kNaN, kNaN, kNaN};
-  for (std::size_t j = 0; j < m.axes.size() && j < x.size() && j < m.home.size(); ++j)
-    for (int a = 0; a < 4; ++a)
-      if (m.axes[j] == kAxes[a]) out[a] = x[j] - m.home[j];
+  for (std::size_t j = 0; j < x.size() && j < m.home.size(); ++j)
+    if (const int a = m.axis_slot(j); a >= 0) out[a] = x[j] - m.home[j];
   return out;
 }
 
@@ -224,15 +222,13 @@ void internal_forces(RunData& run) {
   const robots::ParallelRobot robot(
       robots::parse_robot("the recording's robot", run.meta->robot_text).description);
   const auto& m = *run.meta;
-  static const char* kAxes[] = {"x", "y", "z", "alpha"};
   PoseVector X(robot.home_pose()), zero = PoseVector::Zero(X.size());
   robots::Kinematics k;
   JointMatrix R;
   run.internal_force_bound = m.internal_force_norm_max;
   for (std::size_t c = 0; c < run.t.size(); ++c) {
-    for (std::size_t j = 0; j < m.axes.size() && j < static_cast<std::size_t>(X.size()); ++j)
-      for (int a = 0; a < 4; ++a)
-        if (m.axes[j] == kAxes[a]) X[static_cast<int>(j)] = m.home[j] + run.x[c][a];
+    for (std::size_t j = 0; j < m.home.size() && j < static_cast<std::size_t>(X.size()); ++j)
+      if (const int a = m.axis_slot(j); a >= 0) X[static_cast<int>(j)] = m.home[j] + run.x[c][a];
     double f = kNaN;
     JointVector tau(robot.num_actuators());
     for (int i = 0; i < tau.size(); ++i)

@@ -232,9 +232,8 @@ TEST(Report, ARedundantRobotsInternalForceIsComputedFromTheRecordedModel) {
     meta.redundant = true;
     meta.robot_text = robots::shipped_robot_text("dual_v");
     meta.internal_force_norm_max = 5;
-    static const char* kAxes[] = {"x", "y", "z", "alpha"};
     for (auto axis : robot.description().axes)
-      meta.axes.emplace_back(kAxes[static_cast<int>(axis)]);
+      meta.axes.emplace_back(recording::kAxisNames[static_cast<int>(axis)]);
     for (int j = 0; j < m; ++j) meta.home.push_back(robot.home_pose()[j]);
     w.add_metadata(recording::kRunMetadataName, meta.to_map());
     const auto schema = w.add_schema("pkm::msg::JointState", "omgidl", recording::message_idl());

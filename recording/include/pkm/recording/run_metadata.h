@@ -12,6 +12,8 @@
 namespace pkm::recording {
 
 inline constexpr const char* kRunMetadataName = "pkm-cell";
+/// The names of the pose coordinates, in the order of the setpoints' (x, y, z, α) offsets.
+inline constexpr const char* kAxisNames[4] = {"x", "y", "z", "alpha"};
 
 struct RunMetadata {
   std::string version;                             ///< pkm-cell's
@@ -21,14 +23,17 @@ struct RunMetadata {
   std::vector<double> home;                 ///< the home pose, one value per axis
   std::vector<std::string> actuator_kinds;  ///< "rotary" (rad, N·m) or "linear" (m, N)
   bool redundant = false;                   ///< more actuators than pose coordinates
-  std::string robot_text;              ///< the robot's description file (robot.proto text)
-  double internal_force_norm_max = 0;  ///< the supervisor's ‖(I − R)Γ‖ bound (0: off)
+  std::string robot_text;                   ///< the robot's description file (robot.proto text)
+  double internal_force_norm_max = 0;       ///< the supervisor's ‖(I − R)Γ‖ bound (0: off)
   double rate_hz = 0;
   std::string mode;  ///< "lockstep" or "realtime"
   std::string host;
   /// Per controller id: the names of its law's estimates (Effort.estimates, in order); key
   /// "estimates/<id>" in the map.
   std::map<std::string, std::vector<std::string>> estimate_names;
+
+  /// Which of the (x, y, z, α) offsets the pose's coordinate `j` is, or −1.
+  int axis_slot(std::size_t j) const;
 
   std::map<std::string, std::string> to_map() const;
   /// Missing keys stay at their defaults (a recording of an older version); nullopt when a
