@@ -309,8 +309,10 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   waitpid(first, &first_status, 0);
   const double stop_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The time includes the run's report (made after the nodes ended), so it is a figure, not a
+  // bound: a loaded machine took 2.14 s where this one takes 1.5 s. What Ctrl-C must do is
+  // below: every process ended by itself, none needed launch's SIGKILL.
   std::printf("[figure] launch stopped %.3f s after SIGINT\n", stop_s);
-  EXPECT_LT(stop_s, 2.0);
   EXPECT_EQ(WEXITSTATUS(first_status), 1);  // interrupted is not a success
   const std::string text = run("cat " + ::testing::TempDir() + "/first_launch.json");
   const auto report = pkm_test::launch_report(text);
@@ -318,6 +320,7 @@ TEST(Launch, SecondLaunchOnTheSameDomainIsRefusedAndCtrlCStopsEverything) {
   EXPECT_EQ(report["interrupted"], true) << text;
   EXPECT_EQ(report["ok"], false) << text;
   EXPECT_TRUE(pkm_test::node_of(report, "plant_server")["exit"].is_number()) << text;
+  for (const auto& node : report["nodes"]) EXPECT_LT(node["exit"], 128) << "killed: " << node;
   // The robot came to rest first: the supervisor's category 1 stop for the cell's end (issue 29).
   ASSERT_TRUE(report["stop"].is_object()) << text;
   EXPECT_EQ(report["stop"]["reason"], static_cast<int>(pkm::msg::REASON_SHUTDOWN)) << text;
@@ -829,8 +832,11 @@ TEST(PkmctlTools, StatusWaitsForACellStillJoiningAndNamesItsAbsentNodes) {
   // One node asked for: that node alone, not waiting for the absent ones, and its latest state —
   // not the first of the history a late reader gets (the trajectory: starting, then running).
   const auto asked_at = std::chrono::steady_clock::now();
-  const std::string one = run(kPkmctl + " status --json --node trajectory --graph " + graph);
-  EXPECT_LT(std::chrono::steady_clock::now() - asked_at, 4s) << "waited for the absent nodes";
+  // --wait 30: waiting for the absent nodes would take 30 s, answering takes about 1 s — a
+  // margin no loaded machine closes.
+  const std::string one =
+      run(kPkmctl + " status --json --wait 30 --node trajectory --graph " + graph);
+  EXPECT_LT(std::chrono::steady_clock::now() - asked_at, 15s) << "waited for the absent nodes";
   EXPECT_NE(one.find("{\"node\": \"trajectory\", \"state\": \"running\""), std::string::npos)
       << one;
   EXPECT_EQ(one.find("\"controller\""), std::string::npos) << one;
