@@ -200,22 +200,53 @@ struct FastDdsParticipant final : Participant::Impl {
   }
   // The statistics topics Fast DDS Monitor shows (graph dds.statistics). The per-sample latency
   // topics are left out: they would cost the loop a write per sample.
+  static constexpr const char* kStatisticsTopics[] = {
+      eprosima::fastdds::statistics::PUBLICATION_THROUGHPUT_TOPIC,
+      eprosima::fastdds::statistics::SUBSCRIPTION_THROUGHPUT_TOPIC,
+      eprosima::fastdds::statistics::RTPS_SENT_TOPIC,
+      eprosima::fastdds::statistics::RTPS_LOST_TOPIC,
+      eprosima::fastdds::statistics::HEARTBEAT_COUNT_TOPIC,
+      eprosima::fastdds::statistics::ACKNACK_COUNT_TOPIC,
+      eprosima::fastdds::statistics::NACKFRAG_COUNT_TOPIC,
+      eprosima::fastdds::statistics::GAP_COUNT_TOPIC,
+      eprosima::fastdds::statistics::DATA_COUNT_TOPIC,
+      eprosima::fastdds::statistics::RESENT_DATAS_TOPIC,
+      eprosima::fastdds::statistics::SAMPLE_DATAS_TOPIC,
+      eprosima::fastdds::statistics::PDP_PACKETS_TOPIC,
+      eprosima::fastdds::statistics::EDP_PACKETS_TOPIC,
+      eprosima::fastdds::statistics::DISCOVERY_TOPIC,
+      eprosima::fastdds::statistics::PHYSICAL_DATA_TOPIC};
+  eprosima::fastdds::statistics::dds::DomainParticipant* statistics_participant() const {
+    return eprosima::fastdds::statistics::dds::DomainParticipant::narrow(participant);
+  }
   void enable_statistics(const std::string& who) {
-    auto* stats = eprosima::fastdds::statistics::dds::DomainParticipant::narrow(participant);
+    auto* stats = statistics_participant();
     if (!stats) throw RuntimeError(who + "this Fast DDS has no statistics module");
-    using namespace eprosima::fastdds;
-    using namespace eprosima::fastdds::statistics;
-    for (const char* topic :
-         {PUBLICATION_THROUGHPUT_TOPIC, SUBSCRIPTION_THROUGHPUT_TOPIC, RTPS_SENT_TOPIC,
-          RTPS_LOST_TOPIC, HEARTBEAT_COUNT_TOPIC, ACKNACK_COUNT_TOPIC, NACKFRAG_COUNT_TOPIC,
-          GAP_COUNT_TOPIC, DATA_COUNT_TOPIC, RESENT_DATAS_TOPIC, SAMPLE_DATAS_TOPIC,
-          PDP_PACKETS_TOPIC, EDP_PACKETS_TOPIC, DISCOVERY_TOPIC, PHYSICAL_DATA_TOPIC})
-      if (stats->enable_statistics_datawriter(topic, statistics::dds::STATISTICS_DATAWRITER_QOS) !=
+    for (const char* topic : kStatisticsTopics)
+      if (stats->enable_statistics_datawriter(
+              topic, eprosima::fastdds::statistics::dds::STATISTICS_DATAWRITER_QOS) !=
           ReturnCode_t::RETCODE_OK)
         throw RuntimeError(who + "cannot enable the statistics topic " + topic);
   }
+  // Fast DDS 2.9's delete_contained_entities() deletes the statistics writers while its
+  // statistics listener still writes to them: a writer's removal sends an EDP packet, counted by
+  // a write to the EDP-packets statistics writer being deleted — the thread waits on itself, or
+  // touches freed memory (fixed upstream in 2.10+, Fast DDS PR #4891).
+  // disable_statistics_datawriter first takes each writer from the listener, then deletes it:
+  // nothing is left to write to. Every topic, also those FASTDDS_STATISTICS may have enabled (a
+  // topic not enabled: a no-op). Test:
+  // FastDdsStatistics.ParticipantsEndWhileOthersOnTheDomainComeAndGo.
+  void disable_statistics() {
+    auto* stats = statistics_participant();
+    if (!stats) return;
+    for (const char* topic : kStatisticsTopics) (void)stats->disable_statistics_datawriter(topic);
+    for (const char* topic : {eprosima::fastdds::statistics::HISTORY_LATENCY_TOPIC,
+                              eprosima::fastdds::statistics::NETWORK_LATENCY_TOPIC})
+      (void)stats->disable_statistics_datawriter(topic);
+  }
   ~FastDdsParticipant() override {
     if (participant) {
+      disable_statistics();
       participant->delete_contained_entities();
       DomainParticipantFactory::get_instance()->delete_participant(participant);
     }

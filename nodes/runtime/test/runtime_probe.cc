@@ -8,6 +8,10 @@
 //                 [--gone N]      (subscribe: then waits until N writers are reported gone, and
 //                                  reports how many of them had sent samples, and how many
 //                                  distinct participants the writers' GUIDs name)
+//   runtime_probe churn --domain D --count N   (Fast DDS with statistics on: N participants one
+//                 after another, each with a writer and a reader matched to the other churners,
+//                 ended after 50–300 ms; prints "churned N")
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +27,36 @@
 
 using namespace pkm::runtime;
 using namespace std::chrono_literals;
+
+namespace {
+
+// Participants with Fast DDS statistics begun and ended while others on the domain come and go:
+// what hung the plant's process at its end in CI (Fast DDS 2.9 deleting its statistics writers).
+int churn(int domain, int count) {
+  std::srand(static_cast<unsigned>(getpid()));
+  for (int round = 0; round < count; ++round) {
+    ParticipantConfig config{"churn", "", "pkm_loopback", domain, "churn/", 1e-3};
+    config.backend = DdsBackend::kFastDds;
+    config.statistics = true;
+    Participant participant(config);
+    Writer<pkm::msg::JointState> writer(participant, "state", TopicKind::kState);
+    Reader<pkm::msg::JointState> reader(participant, "state", TopicKind::kState);
+    pkm::msg::JointState s;
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(50 + std::rand() % 250);
+    for (std::uint64_t k = 0; std::chrono::steady_clock::now() < until; ++k) {
+      s.seq(k);
+      (void)writer.write(s);
+      while (reader.take(s)) {
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  std::printf("churned %d\n", count);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
@@ -47,6 +81,7 @@ int main(int argc, char** argv) {
     else if (a == "--gone")
       gone = std::atoi(argv[i + 1]);
   }
+  if (mode == "churn") return churn(domain, count);
   const TopicKind kind = kind_name == "state" ? TopicKind::kState : TopicKind::kSetpoint;
   NodeLoop loop;
   loop.handle_shutdown_signals();

@@ -229,4 +229,21 @@ TEST_P(Runtime, AGenericToolResolvesTheTypeOfACycloneWriterByTypeLookup) {
   }
 }
 
+// Fast DDS 2.9 deleting a participant's statistics writers (delete_contained_entities) sends the
+// writer's removal, whose EDP packet the statistics module writes to a statistics writer being
+// deleted: the thread waits on itself (seen in CI: the plant's process at its end), or reads freed
+// memory (a crash, seen here). Four processes begin and end participants with statistics on
+// among one another; each must get through its 30. Before the fix, two or three of four hung or
+// crashed within 30 rounds in each of two tries; `timeout` turns a hang into a failure.
+TEST(FastDdsStatistics, ParticipantsEndWhileOthersOnTheDomainComeAndGo) {
+  const int domain = 100 + (static_cast<int>(getpid()) * 7 + 23) % 100;
+  const std::string command = "timeout 120 " + std::string(PKM_RUNTIME_PROBE) + " churn --domain " +
+                              std::to_string(domain) + " --count 30";
+  std::vector<std::string> outputs(4);
+  std::vector<std::thread> churners;
+  for (auto& out : outputs) churners.emplace_back([&out, &command] { out = run(command); });
+  for (auto& t : churners) t.join();
+  for (const auto& out : outputs) EXPECT_NE(out.find("churned 30"), std::string::npos) << out;
+}
+
 }  // namespace
