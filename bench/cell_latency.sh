@@ -75,7 +75,7 @@ launch() {
   # A graph with DDS Security runs on its own domain: its documents are for that domain.
   local on_domain=(--domain "$domain")
   grep -q 'security:' "$what" && on_domain=()
-  (cd "$out" && env $envs "${pre[@]}" "$pkmctl" launch "${launch_what[@]}" --mode "$mode" \
+  (cd "$out" && env $envs "${pre[@]}" "$pkmctl" launch "${launch_what[@]}" --mode "$mode" --no-report \
      "${on_domain[@]}" --json > launch.json 2> launch.err) || true
   sed -n 's/.*"run_dir": "\([^"]*\)".*/\1/p' "$out/launch.json"
 }

@@ -37,7 +37,7 @@ for i in $(seq 1 "$runs"); do
     (while true; do "$pkmctl" status --graph "$graph" --json >/dev/null 2>&1 || true; sleep 0.1; done) &
     flood_pid=$!
   fi
-  "$pkmctl" launch "$graph" --mode realtime --json > "$work/rt$i.json" 2> "$work/rt$i.log" || true
+  "$pkmctl" launch "$graph" --mode realtime --json --no-report > "$work/rt$i.json" 2> "$work/rt$i.log" || true
   [[ -n "${flood_pid:-}" ]] && { kill "$flood_pid" 2>/dev/null; wait "$flood_pid" 2>/dev/null || true; flood_pid=; }
   run_dir=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('run_dir',''))" "$work/rt$i.json" 2>/dev/null || true)
   [[ -z "$run_dir" ]] && run_dir=$(ls -td runs/*/ | head -1)

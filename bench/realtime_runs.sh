@@ -51,13 +51,13 @@ PY
 
 echo "graph: $graph ($rate Hz)"
 echo "host floor before: $(floor)"
-"$pkmctl" launch "$graph" --mode lockstep --json > "$work/lockstep.json" 2> "$work/lockstep.log" || true
+"$pkmctl" launch "$graph" --mode lockstep --json --no-report > "$work/lockstep.json" 2> "$work/lockstep.log" || true
 reference=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['plant']['rmse_translation_mm'])" \
   "$work/lockstep.json" 2>/dev/null || echo "")
 summary "$work/lockstep.json" "lockstep" "$reference"
 good=0
 for i in $(seq 1 "$runs"); do
-  "$pkmctl" launch "$graph" --mode realtime --json > "$work/rt$i.json" 2> "$work/rt$i.log" || true
+  "$pkmctl" launch "$graph" --mode realtime --json --no-report > "$work/rt$i.json" 2> "$work/rt$i.log" || true
   line=$(summary "$work/rt$i.json" "realtime $i" "$reference")
   echo "$line"
   if [[ "$line" == *"  ok" ]] && python3 -c "

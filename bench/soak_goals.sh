@@ -22,7 +22,7 @@ dds { domain: $domain prefix: "soak/" }
 logger { max_file_bytes: 268435456 }
 GRAPH
 cd "$work"
-"$pkmctl" launch "$graph" --json > launch.json 2> launch.err &
+"$pkmctl" launch "$graph" --json --no-report > launch.json 2> launch.err &
 launch=$!
 trap '[ -n "$launch" ] && kill -INT $launch 2>/dev/null; [ -z "${KEEP:-}" ] && rm -rf "$work"' EXIT
 
