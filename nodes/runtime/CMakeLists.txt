@@ -4,7 +4,7 @@
 pkm_add_library(pkm_runtime
   SOURCES src/qos.cc src/participant.cc src/endpoint.cc src/fastdds_backend.cc
     src/cyclone_backend.cc src/node_loop.cc src/message_traits.cc src/realtime.cc
-    src/security_check.cc
+    src/security_check.cc src/local_delivery.cc
   PUBLIC_DEPS pkm_msgs)
 target_link_libraries(pkm_runtime PRIVATE pkm_layout)  # the shipped DDS profiles
 # Cyclone's DDS Security plugins (Debian 12: beside libddsc in libddsc0debian/, not on the
@@ -46,6 +46,12 @@ if(PKM_BUILD_TESTS)
                         $<BUILD_INTERFACE:pkm_warnings>)
   target_include_directories(loop_signal_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   gtest_discover_tests(loop_signal_test DISCOVERY_TIMEOUT 30)
+  # The intra-process delivery's queue and channel (a private header), without DDS.
+  add_executable(local_delivery_test test/local_delivery_test.cc src/local_delivery.cc)
+  target_link_libraries(local_delivery_test PRIVATE pkm_test_main Threads::Threads
+                        $<BUILD_INTERFACE:pkm_warnings>)
+  target_include_directories(local_delivery_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  gtest_discover_tests(local_delivery_test DISCOVERY_TIMEOUT 30)
   # Round-trip latency by wake-up variant, next to ddsperf (a benchmark, not a test; see
   # bench/README.md): latency_probe suite
   add_executable(latency_probe test/latency_probe.cc)

@@ -26,7 +26,8 @@ struct EndpointRequest {
   EndpointCore::Role role = EndpointCore::Role::kReader;
   std::string topic;  ///< the full DDS topic name
   std::string who;    ///< "node N, topic T: ", the start of every error message
-  TopicQos qos;       ///< the table's, with the reader's overrides applied
+  TopicKind kind = TopicKind::kState;
+  TopicQos qos;  ///< the table's, with the reader's overrides applied
   std::unique_ptr<TypeSupportHandle> type;
 };
 
@@ -163,6 +164,8 @@ class EndpointBackend {
   virtual bool readable() const noexcept = 0;
 
   int matched() const { return matched_; }
+  /// The matched endpoints in this process served by the runtime's intra-process delivery.
+  virtual int local_matched() const noexcept { return 0; }
   /// (Readers) a writer that was matched and is not any more (it left, or its lease ran out):
   /// its id, as take() named its samples; false when none left since the last call. Lock-free
   /// while no writer left (a node asks every cycle).

@@ -8,6 +8,11 @@
 //    sample into the endpoint's C buffer; a Cyclone take is one short lock of the reader cache).
 //  - DEADLINE and liveliness of the loop topics: the runtime's Monitor (backend.h), as on Fast
 //    DDS; PKM_DDS_TIMERS=1 sets the DDS policies instead.
+//  - The loop topics (state, effort, command) between endpoints of one process go by the
+//    runtime's intra-process delivery (local_delivery.h): the writer copies its C sample into each
+//    local reader's queue in its own thread; DDS carries the sample only to readers in other
+//    processes (none matched: no dds_write at all). Their endpoints ignore the process's own DDS
+//    traffic (IGNORELOCAL_PROCESS), so no sample arrives twice.
 // The participant's configuration is an explicit Cyclone XML file (loopback only by default:
 // deploy/dds/cyclone_loopback.xml), given to dds_create_domain — never CYCLONEDDS_URI's.
 #include <dds/dds.h>
@@ -16,6 +21,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -25,6 +31,7 @@
 #include <thread>
 
 #include "backend.h"
+#include "local_delivery.h"
 
 namespace pkm::runtime::detail {
 namespace {
@@ -305,7 +312,7 @@ void RefusalLog::note(const dds_log_data_t* d) {
   for (auto* p : participants_) p->note_refused({guid, why});
 }
 
-class CycloneEndpoint final : public EndpointBackend {
+class CycloneEndpoint final : public EndpointBackend, public LocalSink {
  public:
   CycloneEndpoint(CycloneParticipant& p, EndpointRequest r);
   ~CycloneEndpoint() override;
@@ -314,9 +321,15 @@ class CycloneEndpoint final : public EndpointBackend {
   bool take(void* sample, std::uint64_t* writer) noexcept override;
   void poll_events(std::vector<EndpointEvent>& out) override;
   bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
+  int local_matched() const noexcept override {
+    if (!local_) return 0;
+    return writer_ > 0 ? local_->readers() : local_writers_.load();
+  }
   // The matched writer's built-in publication data has its GUID (the key).
   std::string writer_guid(std::uint64_t writer) const override {
     if (reader_ <= 0) return {};
+    std::array<unsigned char, 16> local{};
+    if (local_ && local_->writer_guid(writer, local)) return hex(local.data(), 16);
     dds_builtintopic_endpoint_t* w = dds_get_matched_publication_data(reader_, writer);
     if (!w) return {};
     std::string guid = hex(w->key.v, 16);
@@ -330,6 +343,31 @@ class CycloneEndpoint final : public EndpointBackend {
   bool runs_inline() const noexcept override { return true; }
 
  private:
+  // --- intra-process delivery (LocalSink: a local writer calls these) ------------------------
+  void deliver(const void* record, std::uint64_t writer) noexcept override {
+    local_queue_->push(record, writer);
+    maybe_data_.store(true);
+    notify_data();
+  }
+  void local_writer_matched(std::uint64_t writer, const unsigned char* guid) override {
+    note_participant_key(writer, guid);
+    local_writers_.fetch_add(1);
+    on_status();
+  }
+  void local_writer_gone(std::uint64_t writer) override {
+    local_writers_.fetch_sub(1);
+    note_writer_gone(writer);
+    on_status();
+  }
+  void join_local_channel(const CycloneParticipant& p, const EndpointRequest& r);
+
+  std::shared_ptr<LocalChannel> local_;      // null: this topic goes by DDS alone
+  std::unique_ptr<LocalQueue> local_queue_;  // (readers) samples from local writers
+  std::uint64_t local_id_ = 0;               // (writers) the id local readers know it by
+  std::atomic<int> local_writers_{0};        // (readers) matched local writers
+  std::atomic<int> remote_readers_{1};       // (writers) matched DDS readers (other processes)
+  int local_readers_seen_ = 0;               // (writers) local readers at the last poll_events
+
   dds_entity_t writer_ = 0;
   dds_entity_t reader_ = 0;
   std::unique_ptr<TypeSupportHandle> type_;
@@ -364,12 +402,19 @@ CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
                                        1]());
   configure(monitor_, r);
   const auto qos = make_qos(r.qos);
+  const bool local = local_delivery_enabled() && !dds_timers() &&
+                     (r.kind == TopicKind::kState || r.kind == TopicKind::kEffort ||
+                      r.kind == TopicKind::kCommand);
+  if (local) dds_qset_ignorelocal(qos.get(), DDS_IGNORELOCAL_PROCESS);
   dds_listener_t* listener = dds_create_listener(this);
   // Listener callbacks run on Cyclone's threads; dds_set_listener(NULL) in the destructor waits
   // for a callback in progress, so none outlives the endpoint.
   if (r.role == EndpointCore::Role::kWriter) {
-    dds_lset_publication_matched(listener, [](dds_entity_t, dds_publication_matched_status_t,
-                                              void* a) { self(a)->on_status(); });
+    dds_lset_publication_matched(
+        listener, [](dds_entity_t, dds_publication_matched_status_t m, void* a) {
+          self(a)->remote_readers_.store(static_cast<int>(m.current_count));
+          self(a)->on_status();
+        });
     dds_lset_offered_deadline_missed(
         listener,
         [](dds_entity_t, dds_offered_deadline_missed_status_t, void* a) { self(a)->on_status(); });
@@ -420,9 +465,36 @@ CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
     if (reader_ < 0)
       throw RuntimeError(who + "cannot create the reader: " + dds_strretcode(reader_));
   }
+  if (local) join_local_channel(p, r);
+}
+
+void CycloneEndpoint::join_local_channel(const CycloneParticipant& p, const EndpointRequest& r) {
+  local_ = local_channel(p.domain_id, topic_, type_->type_name());
+  if (writer_ > 0) {
+    dds_publication_matched_status_t m{};
+    dds_get_publication_matched_status(writer_, &m);
+    remote_readers_.store(static_cast<int>(m.current_count));
+    LocalChannel::WriterInfo info;
+    dds_instance_handle_t id = 0;
+    dds_guid_t guid{};
+    if (dds_get_instance_handle(writer_, &id) != DDS_RETCODE_OK ||
+        dds_get_guid(writer_, &guid) != DDS_RETCODE_OK)
+      throw RuntimeError(r.who + "cannot get the writer's handle and GUID");
+    local_id_ = info.id = id;
+    std::memcpy(info.guid.data(), guid.v, 16);
+    local_->add_writer(info);
+  } else {
+    const auto* desc = static_cast<const dds_topic_descriptor_t*>(type_->cyclone_descriptor());
+    // As deep as the reader's DDS history (a recorder's deep queue included).
+    local_queue_ = std::make_unique<LocalQueue>(
+        static_cast<std::size_t>(r.qos.history_depth > 0 ? r.qos.history_depth : 64), desc->m_size);
+    local_->add_reader(this);
+  }
 }
 
 CycloneEndpoint::~CycloneEndpoint() {
+  if (local_ && local_queue_) local_->remove_reader(this);  // waits for a delivery under way
+  if (local_ && local_id_ != 0) local_->remove_writer(local_id_);
   const dds_entity_t e = writer_ > 0 ? writer_ : reader_;
   if (e > 0) {
     dds_set_listener(e, nullptr);  // waits for a listener call in progress
@@ -434,6 +506,9 @@ bool CycloneEndpoint::write(const void* sample) noexcept {
   if (writer_ <= 0) return false;
   if (monitor_.deadline_ns > 0) monitor_.note(0, 0, mono_ns());
   type_->to_cyclone(sample, c_sample_.get());
+  if (local_) local_->deliver(c_sample_.get(), local_id_);
+  // Volatile: with no reader in another process there is nobody to write to.
+  if (local_ && remote_readers_.load(std::memory_order_relaxed) == 0) return true;
   return dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
 }
 
@@ -445,6 +520,15 @@ bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   if (reader_ <= 0) return false;
   // Cleared before asking, so a sample that arrives meanwhile sets it again.
   if (!maybe_data_.exchange(false)) return false;
+  std::uint64_t local_writer = 0;
+  if (local_queue_ && local_queue_->pop(c_sample_.get(), local_writer)) {
+    // One instance per writer on the loop topics: the writer stands for its instance.
+    if (monitor_.active()) monitor_.note(local_writer, local_writer, mono_ns());
+    type_->from_cyclone(c_sample_.get(), sample);
+    if (writer) *writer = local_writer;
+    maybe_data_.store(true);  // there may be more
+    return true;
+  }
   void* buffers[1] = {c_sample_.get()};
   dds_sample_info_t info;
   while (dds_take(reader_, buffers, &info, 1, 1) > 0) {
@@ -460,8 +544,11 @@ bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
 
 void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
   report_monitor(out, monitor_, nullptr);
-  if (!status_changed_.exchange(false)) return;
+  // Local readers come and go without a DDS status change of the writer.
+  const bool local_change = local_ && writer_ > 0 && local_->readers() != local_readers_seen_;
+  if (!status_changed_.exchange(false) && !local_change) return;
   if (writer_ > 0) {
+    if (local_) local_readers_seen_ = local_->readers();
     if (monitor_.deadline_ns == 0) {
       dds_offered_deadline_missed_status_t d{};
       dds_get_offered_deadline_missed_status(writer_, &d);
@@ -476,7 +563,7 @@ void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
            policy_name(q.last_policy_id));
     dds_publication_matched_status_t m{};
     dds_get_publication_matched_status(writer_, &m);
-    report_matched(out, static_cast<int>(m.current_count));
+    report_matched(out, static_cast<int>(m.current_count) + local_readers_seen_);
   } else {
     if (monitor_.deadline_ns == 0) {
       dds_requested_deadline_missed_status_t d{};
@@ -497,7 +584,7 @@ void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
     report(out, Kind::kSampleLost, static_cast<int>(sl.total_count), lost_);
     dds_subscription_matched_status_t m{};
     dds_get_subscription_matched_status(reader_, &m);
-    report_matched(out, static_cast<int>(m.current_count));
+    report_matched(out, static_cast<int>(m.current_count) + local_writers_.load());
   }
 }
 

@@ -30,6 +30,7 @@ EndpointCore::EndpointCore(Participant& participant, Role role, std::string_view
   r.role = role;
   r.topic = topic_;
   r.who = "node " + participant.config().node_name + ", topic " + topic_ + ": ";
+  r.kind = kind;
   r.qos = qos_for(kind, participant.config().period_s);
   if (role == Role::kReader && history_depth > 0) r.qos.history_depth = history_depth;
   if (role == Role::kReader && deadline_s > 0) r.qos.deadline_s = deadline_s;
@@ -62,6 +63,9 @@ std::string EndpointCore::writer_guid(std::uint64_t writer) const {
 }
 int EndpointCore::matched() const {
   return impl_->matched();
+}
+int EndpointCore::local_matched() const {
+  return impl_->local_matched();
 }
 void EndpointCore::attach(const std::shared_ptr<LoopSignal>& signal, Wake wake) {
   impl_->attach(signal, wake);

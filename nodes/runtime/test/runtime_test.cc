@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <regex>
 #include <string>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "loopback_watch.h"
 #include "msgs_samples.h"  // idl/test
 #include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/node_loop.h"
 #include "pkm/runtime/qos.h"
 
 namespace {
@@ -227,6 +229,75 @@ TEST_P(Runtime, AGenericToolResolvesTheTypeOfACycloneWriterByTypeLookup) {
               std::string::npos)
         << tool;
   }
+}
+
+// A loop topic between two participants of one process (two components of a composed process)
+// and a reader in another process. In the process: every sample once, in order, from a writer it
+// can name and see leave — on Cyclone by the runtime's intra-process delivery (no DDS between
+// them: local_matched counts it), on Fast DDS by the vendor's. Outside: the same writes on DDS.
+TEST_P(Runtime, ALoopTopicReachesItsProcessOnceAndOtherProcessesOverDds) {
+  using namespace pkm::runtime;
+  using namespace std::chrono_literals;
+  const int domain = test_domain(9);
+  std::string remote;
+  std::thread sub([&] {
+    remote = run(probe("subscribe --domain " + std::to_string(domain) +
+                       " --prefix t9/ --count 20 --kind state"));
+  });
+  ParticipantConfig config{"writer", "", "pkm_loopback", domain, "t9/", 1e-3};
+  config.backend = parse_backend(GetParam());
+  Participant writing(config);
+  config.node_name = "reader";
+  Participant reading(config);
+  NodeLoop loop;
+  auto writer = std::make_unique<Writer<pkm::msg::JointState>>(writing, "state", TopicKind::kState);
+  Reader<pkm::msg::JointState> reader(reading, "state", TopicKind::kState, 200);
+  loop.watch(writer->core());
+  loop.watch(reader.core());
+  auto wait_until = [&](auto done, std::chrono::milliseconds limit = 20s) {
+    const auto until = std::chrono::steady_clock::now() + limit;
+    while (!done() && std::chrono::steady_clock::now() < until) {
+      loop.wait(10ms);
+      (void)loop.drain_events();
+    }
+    return done();
+  };
+  ASSERT_TRUE(wait_until([&] {
+    return writer->core().matched() == 2 && reader.core().matched() == 1;
+  })) << writer->core().matched()
+      << " readers, " << reader.core().matched() << " writers";
+  const int local = GetParam() == "cyclone" ? 1 : 0;
+  EXPECT_EQ(writer->core().local_matched(), local);
+  EXPECT_EQ(reader.core().local_matched(), local);
+  pkm::msg::JointState s;
+  s.actuator_count(3);
+  for (int k = 0; k < 100; ++k) {
+    s.seq(static_cast<std::uint64_t>(k));
+    s.q()[0] = 1e-3 * k;
+    s.q()[2] = -2.5;
+    ASSERT_TRUE(writer->write(s));
+    std::this_thread::sleep_for(2ms);
+  }
+  std::vector<std::uint64_t> seqs;
+  std::uint64_t from = 0;
+  ASSERT_TRUE(wait_until([&] {
+    while (reader.take(s, from)) seqs.push_back(s.seq());
+    return seqs.size() >= 100;
+  }));
+  wait_until([] { return false; }, 300ms);  // a second copy would come meanwhile
+  while (reader.take(s, from)) seqs.push_back(s.seq());
+  ASSERT_EQ(seqs.size(), 100u) << "a sample arrived twice";
+  for (std::size_t k = 0; k < seqs.size(); ++k) EXPECT_EQ(seqs[k], k);
+  EXPECT_NE(from, 0u);
+  EXPECT_EQ(reader.core().writer_guid(from).size(), 32u);
+  sub.join();
+  EXPECT_NE(remote.find("received 20 "), std::string::npos) << remote;
+  EXPECT_NE(remote.find("in_order 1 values_ok 1"), std::string::npos) << remote;
+  writer.reset();
+  std::uint64_t gone = 0;
+  bool left = false;
+  EXPECT_TRUE(wait_until([&] { return left = left || reader.core().take_gone_writer(gone); }));
+  EXPECT_EQ(gone, from);
 }
 
 // Fast DDS 2.9 deleting a participant's statistics writers (delete_contained_entities) sends the

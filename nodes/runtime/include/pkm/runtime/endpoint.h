@@ -61,7 +61,11 @@ class EndpointCore {
   /// signalled a change; deadline and liveliness of loop topics are checked here, see qos.h).
   void poll_events(std::vector<EndpointEvent>& out);
   const std::string& topic() const { return topic_; }
+  /// Matched endpoints (as of the last poll_events), those in this process included.
   int matched() const;
+  /// Of those, the endpoints in this process that the runtime's intra-process delivery serves
+  /// (Cyclone's loop topics: runtime/src/local_delivery.h); 0 where the vendor delivers.
+  int local_matched() const;
   /// (Readers) a writer that was matched and no longer is (it left, or its lease expired), as
   /// take() named it; false when none left since the last call. RT-friendly while none left.
   bool take_gone_writer(std::uint64_t& writer) noexcept;
