@@ -1,5 +1,7 @@
 #include "component_host.h"
 
+#include <pthread.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -52,6 +54,8 @@ ComponentHost::~ComponentHost() {
 }
 
 void ComponentHost::run_component(Slot& slot) {
+  // The node's name on its thread (and the threads it starts), for top -H, perf and gdb.
+  (void)pthread_setname_np(pthread_self(), slot.launch.options.node.substr(0, 15).c_str());
   const auto& component = component_of(slot.launch.graph->node(slot.launch.options.node).kind);
   cell::Node node(slot.launch, component.kind);
   {
