@@ -373,6 +373,7 @@ class CycloneEndpoint final : public EndpointBackend, public LocalSink {
   std::unique_ptr<TypeSupportHandle> type_;
   // idlc's C sample, converted from/to the pkm::msg sample (one endpoint is used by one thread).
   std::unique_ptr<std::max_align_t[]> c_sample_;
+  std::size_t sample_size_ = 0;  // of the C type (the local queues' records)
 
   std::atomic<bool> status_changed_{true};  // read the statuses at the next poll
   std::atomic<bool> maybe_data_{true};      // data may be waiting
@@ -397,6 +398,7 @@ CycloneEndpoint::CycloneEndpoint(CycloneParticipant& p, EndpointRequest r)
   const std::string& who = r.who;
   const dds_entity_t topic = p.topic(topic_, *type_, who);
   const auto* desc = static_cast<const dds_topic_descriptor_t*>(type_->cyclone_descriptor());
+  sample_size_ = desc->m_size;
   c_sample_.reset(new std::max_align_t[(desc->m_size + sizeof(std::max_align_t) - 1) /
                                            sizeof(std::max_align_t) +
                                        1]());
@@ -484,10 +486,9 @@ void CycloneEndpoint::join_local_channel(const CycloneParticipant& p, const Endp
     std::memcpy(info.guid.data(), guid.v, 16);
     local_->add_writer(info);
   } else {
-    const auto* desc = static_cast<const dds_topic_descriptor_t*>(type_->cyclone_descriptor());
     // As deep as the reader's DDS history (a recorder's deep queue included).
     local_queue_ = std::make_unique<LocalQueue>(
-        static_cast<std::size_t>(r.qos.history_depth > 0 ? r.qos.history_depth : 64), desc->m_size);
+        static_cast<std::size_t>(r.qos.history_depth > 0 ? r.qos.history_depth : 64), sample_size_);
     local_->add_reader(this);
   }
 }

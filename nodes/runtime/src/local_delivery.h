@@ -35,7 +35,6 @@ class LocalQueue {
   bool pop(void* record, std::uint64_t& writer) noexcept;
   /// Records dropped by push because the queue was full (keep-last).
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
-  std::size_t capacity() const noexcept { return capacity_; }
 
  private:
   struct Cell {
