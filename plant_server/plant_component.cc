@@ -191,8 +191,11 @@ class PlantCycle {
 
 static int run_plant_server(cell::Node& node) {
   auto& log = node.log();
-  // Its progress paces the trajectory's stream (runtime::kSetpointWindow).
+  // Its progress paces the trajectory's stream (runtime::kSetpointWindow ahead of it): reported
+  // every 20 ms, and every quarter window — in lockstep a 20 ms period alone capped the cell at
+  // one window per period (≈ 50 000 cycles/s, less as the status ages: 1/7 of in-process).
   node.set_status_period(20ms);
+  node.set_status_every(runtime::kSetpointWindow / 4);
   auto& loop = node.loop();
   const int samples = node.samples();
   // Who reads the state: every controller, the supervisor and the logger (or --state-readers).

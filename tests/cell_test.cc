@@ -34,6 +34,7 @@
 #include "pkm/recording/mcap.h"
 #include "pkm/recording/mcap_series.h"
 #include "pkm/runtime/message_traits.h"
+#include "pkm/runtime/qos.h"
 #include "pkm/scenarios/graph.h"
 #include "pkm/scenarios/scenario.h"
 
@@ -387,12 +388,37 @@ TEST(ComposedCell, TheComposedLoopEqualsInProcessAndRecordsWhatTheSeparateLayout
     for (const auto* m : {&a, &b}) EXPECT_GE(count(*m, topic), kCycles * 99 / 100) << topic;
 }
 
+// The longest stretch of cycles between two progress reports (statuses) of the running plant.
+long long longest_progress_gap(const std::string& recording) {
+  const auto c = pkm::recording::read_mcap(recording);
+  std::vector<long long> reported;
+  for (const auto& m : c.messages) {
+    pkm::msg::NodeStatus status;
+    if (c.channels.at(m.channel_id).topic.ends_with("/status") &&
+        pkm::runtime::deserialize(m.data.data(), m.data.size(), status) &&
+        status.node() == std::string("plant_server") && status.state() == pkm::msg::NODE_RUNNING)
+      reported.push_back(static_cast<long long>(status.last_seq()));
+  }
+  std::sort(reported.begin(), reported.end());
+  long long gap = 0;
+  for (std::size_t i = 1; i < reported.size(); ++i)
+    gap = std::max(gap, reported[i] - reported[i - 1]);
+  return reported.size() < 2 ? -1 : gap;
+}
+
 // All five nodes in one process: nothing crosses a process, and the run is still the
-// in-process one, recorded whole.
+// in-process one, recorded whole. The plant reports its progress every quarter of the setpoint
+// window however fast lockstep runs (its progress paces the trajectory: reported only every
+// 20 ms, the run waited for setpoints a window at a time, 1 000 cycles between reports).
 TEST(ComposedCell, AllFiveNodesInOneProcessEqualInProcess) {
+  const int domain = 80 + getpid() % 20;
   expect_same_as_in_process(
-      "small_delta.pbtxt", 3, 80 + getpid() % 20,
+      "small_delta.pbtxt", 3, domain,
       {.composed = {"trajectory", "controller", "supervisor", "plant_server", "logger"}});
+  const long long gap = longest_progress_gap(cell_dir(domain) + "/run.mcap");
+  std::printf("[figure] longest stretch between the plant's progress reports: %lld cycles\n", gap);
+  EXPECT_GE(gap, 0) << "fewer than two progress reports recorded";
+  EXPECT_LE(gap, pkm::runtime::kSetpointWindow / 4);
 }
 
 // The run waits for the logger to record: started 1.5 s after every other node, the logger still

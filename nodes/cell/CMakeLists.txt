@@ -26,6 +26,12 @@ if(PKM_BUILD_TESTS)
                           $<BUILD_INTERFACE:pkm_warnings>)
     gtest_discover_tests(${t} DISCOVERY_TIMEOUT 30)
   endforeach()
+  # A node in this process with its real participant on loopback: its per-cycle calls.
+  add_executable(cell_node_test test/cell_node_test.cc)
+  target_link_libraries(cell_node_test PRIVATE pkm_cell_node pkm_testing pkm_test_main
+                        $<BUILD_INTERFACE:pkm_warnings>)
+  target_compile_definitions(cell_node_test PRIVATE PKM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(cell_node_test DISCOVERY_TIMEOUT 30)
   # The recorder with real participants on loopback (one process, both vendors).
   add_executable(recorder_test test/recorder_test.cc)
   target_link_libraries(recorder_test PRIVATE pkm_cell_components pkm_recording pkm_test_main

@@ -210,6 +210,7 @@ void Node::publish_status() {
   status_.events(events_);
   status_writer_->write(status_);
   last_status_ns_ = status_.stamp_ns();
+  last_status_seq_ = last_seq_;
 }
 
 void Node::set_state(msg::NodeState state, std::string_view detail) {
@@ -276,8 +277,7 @@ void Node::report_events() {
   }
 }
 
-Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_request,
-                        std::string_view watched_topic) {
+Node::Health Node::poll(RequestHandler on_request, std::string_view watched_topic) {
   Health h;
   // The watched topic's full name, built once (poll runs every cycle: no allocation there).
   if (watched_topic != watched_topic_) {
@@ -330,7 +330,9 @@ Node::Health Node::poll(const std::function<void(const msg::Request&)>& on_reque
       reply(r, false, "this node takes no such request");
     }
   }
-  if (now_ns() - last_status_ns_ > status_period_ns_) publish_status();
+  if (now_ns() - last_status_ns_ > status_period_ns_ ||
+      (status_every_seqs_ > 0 && last_seq_ - last_status_seq_ >= status_every_seqs_))
+    publish_status();
   return h;
 }
 

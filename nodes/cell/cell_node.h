@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <pkm/msg/pkm_msgs.h>
@@ -56,6 +57,24 @@ struct NodeLaunch {
 /// Nanoseconds on the monotonic clock (the hop timestamps).
 std::int64_t now_ns();
 
+/// What poll() hands the operator's requests to: a callable, by reference. poll() runs every
+/// cycle, and a std::function made there from a lambda allocated once the lambda's captures
+/// outgrew the function's small buffer (the supervisor's did, every cycle).
+class RequestHandler {
+ public:
+  RequestHandler() = default;  ///< none: requests to the node are refused
+  template <class F, class = std::enable_if_t<!std::is_same_v<std::decay_t<F>, RequestHandler>>>
+  RequestHandler(const F& handler) noexcept  // NOLINT: implicit, as a std::function's
+      : handler_(&handler),
+        call_([](const void* h, const msg::Request& r) { (*static_cast<const F*>(h))(r); }) {}
+  explicit operator bool() const noexcept { return call_ != nullptr; }
+  void operator()(const msg::Request& request) const { call_(handler_, request); }
+
+ private:
+  const void* handler_ = nullptr;
+  void (*call_)(const void*, const msg::Request&) = nullptr;
+};
+
 class Node {
  public:
   /// Starts a node of kind `kind` from its program's command line; exits 2 with a clear
@@ -92,6 +111,11 @@ class Node {
   void set_status_period(std::chrono::milliseconds period) {
     status_period_ns_ = period.count() * 1'000'000;
   }
+  /// Also publishes the status from poll() as soon as the last seq handled moved `seqs` past the
+  /// last one published (0: by the period only). A node whose progress paces another's (the
+  /// plant's paces the trajectory's stream) reports it per cycles as well as per time: in
+  /// lockstep thousands of cycles pass in one status period.
+  void set_status_every(long long seqs) { status_every_seqs_ = seqs; }
   msg::NodeState state() const { return status_.state(); }
   /// Records the cycle and the last state seq handled (for status and log lines).
   void set_cycle(std::uint64_t cycle, long long last_seq) {
@@ -123,8 +147,7 @@ class Node {
   };
   /// `watched_topic` (a topic name without the prefix, e.g. "effort"): the counts are about
   /// that topic only; empty: about every endpoint.
-  Health poll(const std::function<void(const msg::Request&)>& on_request = {},
-              std::string_view watched_topic = {});
+  Health poll(RequestHandler on_request = {}, std::string_view watched_topic = {});
   void reply(const msg::Request& request, bool ok, const std::string& message);
 
  private:
@@ -158,6 +181,7 @@ class Node {
   std::atomic<std::uint64_t> events_{0};
   long long last_seq_ = -1;
   std::int64_t last_status_ns_ = 0, status_period_ns_ = 200'000'000;
+  long long status_every_seqs_ = 0, last_status_seq_ = -1;
   std::map<std::string, msg::Reply> replied_;  // last reply per client (repeats)
 };
 

@@ -14,14 +14,19 @@ void* __libc_memalign(std::size_t, std::size_t);
 
 namespace {
 std::atomic<std::size_t> g_count{0};
+thread_local std::size_t t_count = 0;  // trivial: static TLS, no allocation of its own
 void count() noexcept {
   g_count.fetch_add(1, std::memory_order_relaxed);
+  ++t_count;
 }
 }  // namespace
 
 namespace pkm::testing {
 std::size_t allocation_count() noexcept {
   return g_count.load(std::memory_order_relaxed);
+}
+std::size_t thread_allocation_count() noexcept {
+  return t_count;
 }
 }  // namespace pkm::testing
 

@@ -46,7 +46,10 @@ struct McapOptions {
   Compression compression = Compression::kZstd;
   std::size_t chunk_bytes = 1u << 20;        ///< uncompressed bytes at which a chunk closes
   std::chrono::milliseconds chunk_age{500};  ///< flush() closes an open chunk this old
-  int zstd_level = 3;                        ///< zstd's default: ≈ 100 MB/s on one core here
+  /// 1, not zstd's default 3: on a recording of exp8 (10 kHz, ≈ 19 MB/s of CDR) level 1
+  /// compresses at 595 MB/s to 1/2.44, level 3 at 288 MB/s to 1/2.63 (`zstd -b1 -e3` here): half
+  /// the logger's CPU per cycle for files 8 % larger.
+  int zstd_level = 1;
 };
 
 /// One Chunk Index record: where a chunk is and what it holds.
