@@ -159,7 +159,9 @@ class EndpointBackend {
   /// `writer` (may be null): the sample's writer as a 64-bit id, stable while it is matched
   /// (the vendor's publication handle), never 0.
   virtual bool take(void* sample, std::uint64_t* writer) noexcept = 0;
-  virtual void poll_events(std::vector<EndpointEvent>& out) = 0;
+  /// `now_ns`: mono_ns() as the caller read it once for all its endpoints (a node polls a dozen
+  /// every cycle; a clock read each was ~1 µs a cycle on this VM at 10 kHz).
+  virtual void poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) = 0;
   /// A reader with samples that take() would return (may be stale-true, never stale-false).
   virtual bool readable() const noexcept = 0;
 
@@ -249,9 +251,9 @@ class EndpointBackend {
   /// guards the monitor where a DDS thread notes samples too (Fast DDS's pre-take); nullptr
   /// where only the thread using the endpoint touches it (Cyclone).
   template <class Handle>
-  void report_monitor(std::vector<EndpointEvent>& out, Monitor<Handle>& monitor, std::mutex* lock) {
+  void report_monitor(std::vector<EndpointEvent>& out, Monitor<Handle>& monitor, std::mutex* lock,
+                      std::int64_t now) {
     if (!monitor.active()) return;
-    const std::int64_t now = mono_ns();
     int misses = 0, alive = 0, not_alive = 0;
     {
       std::optional<QuickLock> l;

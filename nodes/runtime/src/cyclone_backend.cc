@@ -319,8 +319,10 @@ class CycloneEndpoint final : public EndpointBackend, public LocalSink {
   bool write(const void* sample) noexcept override;
   bool wait_for_acks(std::chrono::nanoseconds timeout) override;
   bool take(void* sample, std::uint64_t* writer) noexcept override;
-  void poll_events(std::vector<EndpointEvent>& out) override;
-  bool readable() const noexcept override { return reader_ > 0 && maybe_data_.load(); }
+  void poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) override;
+  bool readable() const noexcept override {
+    return reader_ > 0 && (maybe_data_.load() || maybe_local_.load());
+  }
   int local_matched() const noexcept override {
     if (!local_) return 0;
     return writer_ > 0 ? local_->readers() : local_writers_.load();
@@ -346,7 +348,7 @@ class CycloneEndpoint final : public EndpointBackend, public LocalSink {
   // --- intra-process delivery (LocalSink: a local writer calls these) ------------------------
   void deliver(const void* record, std::uint64_t writer) noexcept override {
     local_queue_->push(record, writer);
-    maybe_data_.store(true);
+    maybe_local_.store(true);
     notify_data();
   }
   void local_writer_matched(std::uint64_t writer, const unsigned char* guid) override {
@@ -376,7 +378,8 @@ class CycloneEndpoint final : public EndpointBackend, public LocalSink {
   std::size_t sample_size_ = 0;  // of the C type (the local queues' records)
 
   std::atomic<bool> status_changed_{true};  // read the statuses at the next poll
-  std::atomic<bool> maybe_data_{true};      // data may be waiting
+  std::atomic<bool> maybe_data_{true};      // data may be waiting in the DDS reader
+  std::atomic<bool> maybe_local_{false};    // a local writer may have delivered (local_queue_)
 
   // Touched only by the thread using the endpoint (listeners only set flags; a node's cycle
   // never runs concurrently with itself): no lock.
@@ -519,17 +522,20 @@ bool CycloneEndpoint::wait_for_acks(std::chrono::nanoseconds timeout) {
 
 bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   if (reader_ <= 0) return false;
-  // Cleared before asking, so a sample that arrives meanwhile sets it again.
-  if (!maybe_data_.exchange(false)) return false;
+  // Each flag is cleared before asking, so a sample that arrives meanwhile sets it again. Apart,
+  // so a loop topic's reader asks DDS only when DDS delivered (a remote writer's sample): an
+  // empty dds_take after each local sample cost ~1 µs of a 10 kHz composed cycle.
   std::uint64_t local_writer = 0;
-  if (local_queue_ && local_queue_->pop(c_sample_.get(), local_writer)) {
+  if (local_queue_ && maybe_local_.exchange(false) &&
+      local_queue_->pop(c_sample_.get(), local_writer)) {
     // One instance per writer on the loop topics: the writer stands for its instance.
     if (monitor_.active()) monitor_.note(local_writer, local_writer, mono_ns());
     type_->from_cyclone(c_sample_.get(), sample);
     if (writer) *writer = local_writer;
-    maybe_data_.store(true);  // there may be more
+    maybe_local_.store(true);  // there may be more
     return true;
   }
+  if (!maybe_data_.exchange(false)) return false;
   void* buffers[1] = {c_sample_.get()};
   dds_sample_info_t info;
   while (dds_take(reader_, buffers, &info, 1, 1) > 0) {
@@ -543,8 +549,8 @@ bool CycloneEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   return false;
 }
 
-void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out) {
-  report_monitor(out, monitor_, nullptr);
+void CycloneEndpoint::poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) {
+  report_monitor(out, monitor_, nullptr, now_ns);
   // Local readers come and go without a DDS status change of the writer.
   const bool local_change = local_ && writer_ > 0 && local_->readers() != local_readers_seen_;
   if (!status_changed_.exchange(false) && !local_change) return;

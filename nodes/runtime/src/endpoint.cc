@@ -50,7 +50,10 @@ bool EndpointCore::take(void* sample, std::uint64_t* writer) noexcept {
   return impl_->take(sample, writer);
 }
 void EndpointCore::poll_events(std::vector<EndpointEvent>& out) {
-  impl_->poll_events(out);
+  impl_->poll_events(out, mono_ns());
+}
+void EndpointCore::poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) {
+  impl_->poll_events(out, now_ns);
 }
 bool EndpointCore::take_gone_writer(std::uint64_t& writer) noexcept {
   return impl_->take_gone_writer(writer);

@@ -262,7 +262,7 @@ class FastDdsEndpoint final : public EndpointBackend {
   bool write(const void* sample) noexcept override;
   bool wait_for_acks(std::chrono::nanoseconds timeout) override;
   bool take(void* sample, std::uint64_t* writer) noexcept override;
-  void poll_events(std::vector<EndpointEvent>& out) override;
+  void poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) override;
   bool readable() const noexcept override {
     if (!reader_) return false;
     return pretake_ ? pending_count_.load() > 0 : maybe_data_.load();
@@ -536,8 +536,8 @@ bool FastDdsEndpoint::take(void* sample, std::uint64_t* writer) noexcept {
   return false;
 }
 
-void FastDdsEndpoint::poll_events(std::vector<EndpointEvent>& out) {
-  report_monitor(out, monitor_, &lock_);
+void FastDdsEndpoint::poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns) {
+  report_monitor(out, monitor_, &lock_, now_ns);
   // DDS statuses: only when DDS signalled a change (each get_*_status takes a DDS lock).
   if (!status_changed_.exchange(false)) return;
   if (writer_) {

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <thread>
 
+#include "backend.h"  // mono_ns
 #include "loop_signal.h"
 
 namespace pkm::runtime {
@@ -69,7 +70,8 @@ bool NodeLoop::wait(std::chrono::nanoseconds timeout) {
 
 const std::vector<EndpointEvent>& NodeLoop::drain_events() {
   events_.clear();
-  for (auto* e : endpoints_) e->poll_events(events_);
+  const std::int64_t now = detail::mono_ns();  // once for every endpoint
+  for (auto* e : endpoints_) e->poll_events(events_, now);
   return events_;
 }
 

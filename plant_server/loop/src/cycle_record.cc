@@ -6,7 +6,16 @@
 
 namespace pkm::plant_server {
 
-CycleRecord::CycleRecord(const std::string& path, int n, int m) : out_(path) {
+namespace {
+constexpr std::size_t kBufferBytes = 256 * 1024;  // 50 ms at 10 kHz: ≈ 500 rows of ≈ 300 B
+constexpr std::chrono::milliseconds kFlushPeriod{50};
+}  // namespace
+
+CycleRecord::CycleRecord(const std::string& path, int n, int m)
+    : buffer_(std::make_unique<char[]>(kBufferBytes)) {
+  out_.rdbuf()->pubsetbuf(buffer_.get(), kBufferBytes);  // before open, or libstdc++ ignores it
+  out_.open(path);
+  flushed_ = std::chrono::steady_clock::now();
   out_ << "k,fresh,latency_ns,mode";
   for (const char* col : {"commanded", "applied"})
     for (int i = 0; i < n; ++i) out_ << ',' << col << i;
@@ -40,7 +49,9 @@ void CycleRecord::add(long long k, bool fresh, std::int64_t latency_ns, int mode
   for (int i = 0; i < X.size(); ++i) at = field(at, end, X[i]);
   *at++ = '\n';
   out_.write(row.data(), at - row.data());
-  if (k % 50 == 0) out_.flush();
+  if (k % 10 != 0) return;  // the clock read every 10th cycle only
+  if (const auto now = std::chrono::steady_clock::now(); now - flushed_ >= kFlushPeriod)
+    out_.flush(), flushed_ = now;
 }
 
 std::string result_line(const RunTotals& r) {

@@ -60,6 +60,8 @@ class EndpointCore {
   /// Appends the status changes since the last call (DDS statuses are read only after DDS
   /// signalled a change; deadline and liveliness of loop topics are checked here, see qos.h).
   void poll_events(std::vector<EndpointEvent>& out);
+  /// The same at `now_ns` (the monotonic clock in ns, read once by a caller polling many).
+  void poll_events(std::vector<EndpointEvent>& out, std::int64_t now_ns);
   const std::string& topic() const { return topic_; }
   /// Matched endpoints (as of the last poll_events), those in this process included.
   int matched() const;

@@ -1,8 +1,10 @@
 #pragma once
 // What plant_server reports of a run: the record of every cycle (--record CSV) and the one-line
 // JSON result on stdout that pkmctl and the tests parse.
+#include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <string>
 
 #include "pkm/plant_server/latency_histogram.h"
@@ -11,8 +13,9 @@
 namespace pkm::plant_server {
 
 /// One CSV row per cycle: what arrived (fresh or held, its latency, its mode), what was
-/// commanded, what the drives applied, and the true pose at the cycle's sample. Flushed every
-/// 50 cycles, so a killed plant keeps what it recorded.
+/// commanded, what the drives applied, and the true pose at the cycle's sample. Flushed about
+/// every 50 ms (it was every 50 cycles: 200 write(2) a second at 10 kHz), so a killed plant keeps
+/// what it recorded but its last 50–60 ms at most.
 class CycleRecord {
  public:
   /// Creates `path` with its header, for n actuators and m pose DOF.
@@ -24,7 +27,9 @@ class CycleRecord {
            const JointVector& applied, const PoseVector& X);
 
  private:
+  std::unique_ptr<char[]> buffer_;  // the stream's: a flush's rows in one write(2)
   std::ofstream out_;
+  std::chrono::steady_clock::time_point flushed_;
 };
 
 /// The run's result, as the last line plant_server prints.
