@@ -132,10 +132,11 @@ for ((r = 1; r <= rounds; ++r)); do
     # The plant's log, whatever the graph names the node (plant_server.log for a scenario).
     log=$(grep -l "samples in lockstep" "$out/$run_dir"/*.log 2>/dev/null | head -1 || true)
     samples=$(grep -o '"samples": [0-9]*' "$out/launch.json" | grep -o '[0-9]*$' || echo 0)
-    # The plant's loop: from "running … in lockstep" to "done" (less its 5 × 20 ms end notice).
+    # The plant's loop: from "running … in lockstep" to its "done, … missed commands" (less its
+    # 5 × 20 ms end notice); in a composed process's log the other components' "done" come later.
     rate=$(awk -v n="$samples" '
       function t(s) { split(substr(s, 2, 12), a, ":"); return a[1]*3600 + a[2]*60 + a[3] }
-      /running .* lockstep/ {t0 = t($1)} /: done/ {t1 = t($1)}
+      /running .* lockstep/ {t0 = t($1)} /: done, .* missed commands/ {t1 = t($1)}
       END {if (t0 && t1 > t0 + 0.1) printf "%.0f", n / (t1 - t0 - 0.1); else print "nan"}' "$log" 2>/dev/null || echo nan)
     read -r cs cpu < <(per_cycle "$out" "$samples")
     echo "round $r  $tag  lockstep: $samples cycles, $rate cycles/s (plant loop); cell: $cs context switches, $cpu µs CPU per cycle"

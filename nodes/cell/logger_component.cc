@@ -33,6 +33,7 @@ recording::SplitPolicy split_policy(const config::LoggerSpec& spec) {
 recording::McapOptions chunk_options(const config::LoggerSpec& spec) {
   recording::McapOptions o;
   if (spec.compression() == config::COMPRESSION_NONE) o.compression = recording::Compression::kNone;
+  if (spec.compression_level() != 0) o.zstd_level = spec.compression_level();
   if (spec.chunk_seconds() > 0)
     o.chunk_age = std::chrono::milliseconds(std::lround(spec.chunk_seconds() * 1000));
   return o;

@@ -187,6 +187,9 @@ void check_dds_and_plant(pkm::config::Graph& spec, const fs::path& path, const F
          "schemas)");
   if (!(logger.chunk_seconds() >= 0 && logger.chunk_seconds() <= 10))
     fail({{"logger", -1}}, "chunk_seconds", -1, "expected 0 (0.5 s) or a duration up to 10 s");
+  if (logger.compression_level() < -7 || logger.compression_level() > 19)
+    fail({{"logger", -1}}, "compression_level", -1,
+         "expected 0 (zstd level 1) or a zstd level from -7 (fastest) to 19 (smallest)");
 
   // The nodes: defaults, then one name each, the kinds a cell needs.
   if (spec.node().empty()) {

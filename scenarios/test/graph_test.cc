@@ -190,6 +190,13 @@ TEST(Graph, TheLoggersFileBoundsAreCheckedWhereWritten) {
   }
   EXPECT_EQ(error_of_text("chunk_ok", "logger { chunk_seconds: 2 compression: COMPRESSION_NONE }"),
             "(no error)");
+  for (const char* level : {"-8", "20"}) {
+    const auto e =
+        error_of_text("level", std::string("logger {\n  compression_level: ") + level + "\n}");
+    EXPECT_NE(e.find("level.pbtxt:3:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("expected 0 (zstd level 1) or a zstd level from -7"), std::string::npos) << e;
+  }
+  EXPECT_EQ(error_of_text("level_ok", "logger { compression_level: -4 }"), "(no error)");
 }
 
 // A reset's re-timing: its lead and its re-entry are durations in range, reported where written.
