@@ -143,9 +143,17 @@ TEST(Mcap, AFileCutOffReadsUpToItsLastChunkAndIsRecovered) {
 TEST(Mcap, AnIndexThatDoesNotAgreeWithTheFileIsSaidSo) {
   const auto path = temp("mcap_bad_index.mcap");
   write_file(path, 2000, {.chunk_bytes = 64 * 1024});
+  // A byte in the middle of a chunk's compressed records, found by the file's own index (the
+  // middle of the file can be a Message Index: where it falls depends on how well zstd packs).
+  const auto index = read_mcap(path).chunk_indexes;
+  ASSERT_GE(index.size(), 2u);
+  const auto& chunk = index[index.size() / 2];
+  const auto at = static_cast<std::streamoff>(chunk.chunk_start_offset + chunk.chunk_length / 2);
   std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-  f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(path) / 2));
-  f.put('\x5a');  // a byte of a compressed chunk
+  f.seekg(at);
+  const char byte = static_cast<char>(f.get());
+  f.seekp(at);
+  f.put(static_cast<char>(~byte));  // a different byte, whatever it was
   f.close();
   const auto check = check_index(path);
   EXPECT_FALSE(check.ok);
