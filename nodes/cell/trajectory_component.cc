@@ -1,12 +1,13 @@
 // trajectory: streams the scenario's setpoints (index, time, Cartesian sample, joint references)
 // ahead of the plant, at most a window ahead of the plant's progress. The progress comes from the
-// plant's status (50 Hz while it runs), not from its state: a reader of the 1 kHz state costs every
-// cycle a send, a receive-thread wake-up and a context switch or two for nothing, and the window
-// (runtime::kSetpointWindow) is many status periods long. A reset re-times the reference (the
-// supervisor's resume, trajectory/retimed_reference.h): the setpoints from its resume cycle on
-// are streamed again, re-timed, as the resume's segment. What goes out when: TrajectoryStream
-// (tested alone); this is its DDS side. An open-ended cell (no trajectory) streams the goals an
-// application sends on `goal` (GoalDesk, tested alone), answering each on `goal_status`.
+// plant's status (50 Hz while it runs, and every quarter window: lockstep), not from its state: a
+// reader of the 1 kHz state costs every cycle a send, a receive-thread wake-up and a context switch
+// or two for nothing, and the window (runtime::kSetpointWindow) is many status periods long. A
+// reset re-times the reference (the supervisor's resume, trajectory/retimed_reference.h): the
+// setpoints from its resume cycle on are streamed again, re-timed, as the resume's segment. What
+// goes out when: TrajectoryStream (tested alone); this is its DDS side. An open-ended cell (no
+// trajectory) streams the goals an application sends on `goal` (GoalDesk, tested alone), answering
+// each on `goal_status`.
 #include <optional>
 
 #include <pkm/msg/pkm_msgs.h>
